@@ -1,0 +1,7 @@
+file(GLOB EGOMAP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(egomap_cli ${EGOMAP_CLI_SOURCES})
+set_target_properties(egomap_cli PROPERTIES OUTPUT_NAME egomap RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(egomap_cli PRIVATE egomap nlohmann_json::nlohmann_json)
+target_compile_options(egomap_cli PRIVATE ${EGOMAP_WARNINGS})
+install(TARGETS egomap_cli RUNTIME DESTINATION bin)

@@ -1,0 +1,8 @@
+// One function per egomap subcommand; each returns the process exit status.
+#pragma once
+
+namespace egomap::cli {
+
+int RunInfo(int argc, char** argv);
+
+}  // namespace egomap::cli

@@ -1,0 +1,33 @@
+// egomap command-line program: dispatches to the subcommands.
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "commands.h"
+
+namespace {
+
+void PrintUsage() {
+  std::fprintf(stderr,
+               "usage: egomap <command> [options]\n"
+               "commands:\n"
+               "  info FILE             describe a glTF/VRM/BVH file as JSON\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage();
+    return 1;
+  }
+  std::string command = argv[1];
+  if (command == "info") return egomap::cli::RunInfo(argc - 2, argv + 2);
+  if (command == "--help" || command == "-h" || command == "help") {
+    PrintUsage();
+    return 0;
+  }
+  std::fprintf(stderr, "egomap: unknown command '%s'\n", command.c_str());
+  PrintUsage();
+  return 1;
+}

@@ -1,0 +1,40 @@
+# The egomap core: a static library. Sources are globbed so each stage is one file under src/.
+file(GLOB_RECURSE EGOMAP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(egomap STATIC ${EGOMAP_CORE_SOURCES})
+add_library(egomap::egomap ALIAS egomap)
+target_include_directories(egomap PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_include_directories(egomap PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(egomap PUBLIC cxx_std_17)
+target_compile_definitions(egomap PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+
+if(EGOMAP_WASM)
+  # Debian's Emscripten sysroot hides /usr/include: the wasm build exposes only the header folders
+  # it needs through a folder of links (see wasm/CMakeLists.txt).
+  target_include_directories(egomap SYSTEM PUBLIC ${EGOMAP_WASM_INCLUDE_DIR})
+  target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT)
+else()
+  find_package(nlohmann_json 3 REQUIRED)
+  target_link_libraries(egomap PRIVATE nlohmann_json::nlohmann_json)
+  find_package(meshoptimizer QUIET)
+  if(meshoptimizer_FOUND)
+    target_link_libraries(egomap PRIVATE meshoptimizer::meshoptimizer)
+  else()
+    target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT)
+  endif()
+endif()
+
+if(EGOMAP_WERROR)
+  set(EGOMAP_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+else()
+  set(EGOMAP_WARNINGS -Wall -Wextra -Wpedantic)
+endif()
+set(EGOMAP_WARNINGS ${EGOMAP_WARNINGS} PARENT_SCOPE)
+target_compile_options(egomap PRIVATE ${EGOMAP_WARNINGS})
+# tinygltf is compiled in one file of ours with its warnings silenced (third-party header).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/io/tinygltf_impl.cc PROPERTIES
+  COMPILE_OPTIONS "-w")
+
+install(TARGETS egomap EXPORT egomapTargets ARCHIVE DESTINATION lib)
+install(DIRECTORY include/egomap DESTINATION include)

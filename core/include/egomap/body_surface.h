@@ -1,0 +1,101 @@
+// Body surface approximation (METHOD.md section 2): a fixed-topology trunk/head crude mesh whose
+// vertices ride on canonical trunk/head bones, and 8 limb capsules.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "egomap/humanoid.h"
+#include "egomap/math.h"
+#include "egomap/measurements.h"
+#include "egomap/status.h"
+
+namespace egomap {
+
+enum class LimbSegment : int {
+  kLeftUpperArm = 0,
+  kLeftLowerArm,
+  kRightUpperArm,
+  kRightLowerArm,
+  kLeftUpperLeg,
+  kLeftLowerLeg,
+  kRightUpperLeg,
+  kRightLowerLeg,
+  kCount
+};
+constexpr int kLimbSegmentCount = 8;
+enum class Limb : int { kLeftArm = 0, kRightArm, kLeftLeg, kRightLeg, kCount };
+constexpr int kLimbCount = 4;
+
+inline constexpr int Index(LimbSegment s) { return static_cast<int>(s); }
+inline constexpr int Index(Limb l) { return static_cast<int>(l); }
+const char* LimbSegmentName(LimbSegment s);  // "leftUpperArm", ...
+Limb LimbOf(LimbSegment s);
+LimbSegment UpperSegment(Limb l);
+LimbSegment LowerSegment(Limb l);
+HumanBone LimbRootBone(Limb l);  // upperArm / upperLeg
+HumanBone LimbMidBone(Limb l);   // lowerArm / lowerLeg
+HumanBone LimbEndBone(Limb l);   // hand / foot
+HumanBone SegmentStartBone(LimbSegment s);
+HumanBone SegmentEndBone(LimbSegment s);
+
+// Fixed trunk/head mesh topology: same vertex and triangle ids on every character.
+constexpr int kTrunkVertexCount = 28;    // finalised by the BSA stage (body_surface.cc)
+constexpr int kTrunkTriangleCount = 48;  // 30..60 (issue 3)
+// Surface element ids: triangles 0..kTrunkTriangleCount-1, then the 8 capsules.
+constexpr int kSurfaceElementCount = kTrunkTriangleCount + kLimbSegmentCount;
+inline constexpr int CapsuleElementId(LimbSegment s) { return kTrunkTriangleCount + Index(s); }
+
+struct TrunkTopology {
+  std::array<HumanBone, kTrunkVertexCount> vertexAnchor;          // bone each vertex rides on
+  std::array<const char*, kTrunkVertexCount> vertexName;          // "navel", "chin", ...
+  std::array<std::array<uint8_t, 3>, kTrunkTriangleCount> triangles;  // counter-clockwise seen from outside
+  std::array<HumanBone, kTrunkTriangleCount> triangleAnchor;      // bone the triangle's kinematic path starts from
+};
+const TrunkTopology& GetTrunkTopology();
+
+// A humanoid pose in world space: canonical bone positions and canonical-frame rotations
+// (see character.h for the canonical frame). Bones missing from the map are filled in by the
+// Character (optional bones take their parent's values).
+struct HumanoidPose {
+  std::array<glm::vec3, kHumanBoneCount> positionWorld;
+  std::array<glm::quat, kHumanBoneCount> rotationWorld;
+};
+
+// Per-character calibration. Vertex offsets are expressed in the anchor bone's canonical frame
+// (character.h), so they turn with the bone and mean the same on every character.
+struct BodySurfaceCalibration {
+  std::array<glm::vec3, kTrunkVertexCount> vertexOffsetCanonical;
+  std::array<float, kLimbSegmentCount> capsuleRadius;
+  std::string source = "none";  // "skin", "measurements", "bones", "file"
+};
+
+struct SurfaceTriangle {
+  glm::vec3 aWorld, bWorld, cWorld;
+  glm::vec3 normalWorld;    // outward unit normal (zero for a degenerate triangle)
+  glm::quat frameWorld;     // element frame R_e: x along ab, z the normal
+  float area = 0.0f;
+};
+
+struct SurfaceCapsule {
+  glm::vec3 startWorld, endWorld;  // axis from the segment's joint to its child
+  float radius = 0.0f;
+  glm::quat frameWorld;  // the start bone's canonical frame (y along the axis)
+  float length = 0.0f;
+};
+
+struct PosedSurface {
+  std::array<glm::vec3, kTrunkVertexCount> verticesWorld;
+  std::array<SurfaceTriangle, kTrunkTriangleCount> triangles;
+  std::array<SurfaceCapsule, kLimbSegmentCount> capsules;
+};
+
+// Poses the surface. No allocation.
+void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPose& pose,
+                     PosedSurface* out);
+
+// Calibration JSON (written by `egomap calibrate`, read by --*-calibration).
+Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& json);
+std::string WriteCalibrationJson(const BodySurfaceCalibration& c);
+
+}  // namespace egomap

@@ -1,0 +1,22 @@
+// Calibration of the body surface approximation (METHOD.md section 2), three sources.
+#pragma once
+#include "egomap/asset.h"
+#include "egomap/body_surface.h"
+#include "egomap/character.h"
+#include "egomap/measurements.h"
+
+namespace egomap {
+
+// From the skinned mesh in bind pose. `character` has everything but `surface` filled
+// (rest = bind pose). Capsule radius: a robust statistic of the skin vertices' distances to each
+// segment axis; trunk/head vertices: where rays from the spine/head axes meet the skin.
+Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, const Asset& asset);
+
+// From Table 1 measurements for skeleton-only characters (BVH).
+Expected<BodySurfaceCalibration> CalibrateFromMeasurements(const Character& character,
+                                                           const BodyMeasurements& measurements);
+
+// From the skeleton alone: measurements estimated from bone lengths and height (documented).
+Expected<BodySurfaceCalibration> CalibrateFromBones(const Character& character);
+
+}  // namespace egomap

@@ -1,0 +1,57 @@
+// A character ready for retargeting: skeleton, humanoid map, rest pose, canonical bone frames and
+// body surface calibration.
+//
+// Canonical frame (docs/choices.md): for each canonical bone, a rotation that at rest has +Y along
+// the bone's primary direction (toward its canonical child; hands/feet/toes/head take their
+// parent segment's direction) and +Z toward the body's forward. It turns with the bone:
+//   canonicalWorld(b) = jointRotationWorld(b) * jointToCanonical[b].
+// Two characters in the same canonical pose have their limbs pointing the same way, whatever
+// their rest poses (T or A) and joint axes: rotation transfer and egocentric frames use it.
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "egomap/asset.h"
+#include "egomap/body_surface.h"
+#include "egomap/humanoid.h"
+#include "egomap/measurements.h"
+#include "egomap/skeleton.h"
+
+namespace egomap {
+
+struct Character {
+  std::string name;
+  Skeleton skeleton;
+  HumanoidMap humanoid;               // as mapped (optional bones may be -1)
+  std::array<int, kHumanBoneCount> resolvedJoint;  // optional bones resolved to a present joint
+  std::vector<Transform> restLocal;   // rest used for retargeting: bind pose when skinned
+  std::vector<glm::mat4> restGlobal;
+  std::array<glm::quat, kHumanBoneCount> jointToCanonical;
+  HumanoidPose restPose;              // canonical pose at rest
+  glm::vec3 forwardWorld{0, 0, 1};    // body facing at rest
+  glm::vec3 upWorld{0, 1, 0};
+  float height = 0.0f;      // standing height, metres
+  float hipsHeight = 0.0f;  // rest hips above the floor
+  float floorY = 0.0f;
+  BodySurfaceCalibration surface;
+  // Length of each required-bone segment from its RequiredParent (0 for hips), at rest.
+  std::array<float, kHumanBoneCount> segmentLength;
+};
+
+struct CharacterOptions {
+  std::string name;
+  const UserMapping* mapping = nullptr;
+  const BodyMeasurements* measurements = nullptr;     // skeleton-only inputs
+  const BodySurfaceCalibration* calibration = nullptr;  // overrides everything
+  bool useBindPose = true;  // rest = bind pose of the skin when there is one
+};
+
+// Maps, computes the rest frames and calibrates (file > skin > measurements > bone lengths).
+Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& options = {});
+
+// Fills `out` from world matrices of every skeleton joint. No allocation.
+void ComputeHumanoidPose(const Character& character, Span<const glm::mat4> globalWorld,
+                         HumanoidPose* out);
+
+}  // namespace egomap

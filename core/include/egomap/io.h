@@ -1,0 +1,62 @@
+// Loaders and writers. They read and write bytes, never files, so the browser can pass an
+// ArrayBuffer. Only core/src/io/ includes tinygltf.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "egomap/asset.h"
+#include "egomap/span.h"
+#include "egomap/status.h"
+
+namespace egomap {
+
+// Resource limits (issue 7); every one gives a clear error when exceeded.
+struct LoadLimits {
+  uint64_t maxBytes = 512ull << 20;
+  int maxNodes = 10000;
+  int maxJoints = 4096;
+  int maxFrames = 1000000;
+  uint64_t maxVertices = 10000000;
+};
+
+enum class BvhRestPose {
+  kAuto,         // zero-rotation pose if it is a usable T-pose, else frame 0 if it is one (documented)
+  kZeroRotation, // the OFFSETs with zero rotations
+  kFirstFrame,   // frame 0's rotations
+};
+
+struct LoadOptions {
+  std::string formatHint;  // "", "gltf", "glb", "vrm", "vrma", "bvh": "" = detect from the bytes
+  std::string name;        // file name, for messages only
+  LoadLimits limits;
+  BvhRestPose bvhRestPose = BvhRestPose::kAuto;
+  float bvhUnitScale = 0.0f;  // metres per BVH unit; 0 = detect
+  // BVH root channels: 0 = detect, 1 = absolute positions, 2 = relative to the root OFFSET.
+  int bvhRootMode = 0;
+};
+
+// Detects glb / gltf JSON / BVH from the bytes (and the hint), then loads.
+Expected<Asset> LoadAsset(Span<const uint8_t> bytes, const LoadOptions& options = {});
+Expected<Asset> LoadGltf(Span<const uint8_t> bytes, const LoadOptions& options = {});
+Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options = {});
+
+struct WriteOptions {
+  std::string generator = "egomap";
+  bool includeMeshes = true;
+};
+
+// Writes a .glb with the asset's nodes (names kept), skins, meshes and the given clips (sampled
+// clips are written as LINEAR keys). Passes the Khronos validator.
+Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<AnimationClip>& clips,
+                                        const WriteOptions& options = {});
+
+// Writes a BVH of the skeleton with the clip sampled at clip.frameRate (6 channels on the root,
+// 3 on the others, ZXY order), in `unitScale` metres per unit (0.01 = centimetres).
+Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& clip,
+                               float unitScale = 0.01f);
+
+// Reads a whole file into bytes (CLI and tests only; the library itself never opens files).
+Expected<std::vector<uint8_t>> ReadFileBytes(const std::string& path, uint64_t maxBytes = 1ull << 31);
+
+}  // namespace egomap

@@ -1,0 +1,55 @@
+// Math types and the few conversions everybody needs. GLM underneath.
+#pragma once
+#ifndef GLM_FORCE_XYZW_ONLY
+#define GLM_FORCE_XYZW_ONLY
+#endif
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+namespace egomap {
+
+// Local or global rigid-body-with-scale transform: T * R * S (glTF's TRS).
+struct Transform {
+  glm::vec3 translation{0.0f};
+  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  // glm order (w, x, y, z)
+  glm::vec3 scale{1.0f};
+};
+
+// The one and only conversion between the [x, y, z, w] order of glTF / three.js / BVH tools and
+// glm::quat, whose constructor takes (w, x, y, z).
+inline glm::quat QuatFromXyzw(const float* xyzw) {
+  return glm::quat(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+}
+inline glm::quat QuatFromXyzw(float x, float y, float z, float w) { return glm::quat(w, x, y, z); }
+inline void QuatToXyzw(const glm::quat& q, float* xyzwOut) {
+  xyzwOut[0] = q.x;
+  xyzwOut[1] = q.y;
+  xyzwOut[2] = q.z;
+  xyzwOut[3] = q.w;
+}
+
+// T * R * S as a matrix.
+glm::mat4 ToMatrix(const Transform& t);
+// Inverse of ToMatrix for matrices without shear (scale may be non-uniform, not negative).
+Transform FromMatrix(const glm::mat4& m);
+// Rotation part of an affine matrix, with the column scales removed.
+glm::quat RotationOf(const glm::mat4& m);
+inline glm::vec3 PositionOf(const glm::mat4& m) { return glm::vec3(m[3]); }
+
+// Shortest rotation taking unit vector `from` to unit vector `to` (handles opposite vectors).
+glm::quat RotationBetween(const glm::vec3& from, const glm::vec3& to);
+// Rotation whose +Y axis is `primary` and whose +Z axis is `secondary` made orthogonal to it.
+// Falls back to a stable perpendicular when they are parallel.
+glm::quat FrameFromAxes(const glm::vec3& primary, const glm::vec3& secondary);
+// Quaternion in the same hemisphere as `reference` (q and -q are the same rotation).
+inline glm::quat SameHemisphere(const glm::quat& q, const glm::quat& reference) {
+  return glm::dot(q, reference) < 0.0f ? -q : q;
+}
+// Angle of the rotation q in radians, in [0, pi].
+float AngleOf(const glm::quat& q);
+// True when every component is finite.
+bool IsFinite(const glm::vec3& v);
+bool IsFinite(const glm::quat& q);
+bool IsFinite(const glm::mat4& m);
+
+}  // namespace egomap

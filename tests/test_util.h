@@ -1,0 +1,39 @@
+// Helpers shared by the tests.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "egomap/asset.h"
+#include "egomap/status.h"
+
+namespace egomap::test {
+
+// ../shared/data path of a file, e.g. SharedData("motions/cmu_01_01_cgspeed_assimp.bvh").
+std::string SharedData(const std::string& relative);
+bool HaveSharedData();
+std::string SourcePath(const std::string& relative);  // inside the repository
+std::vector<uint8_t> ReadBytes(const std::string& path);
+std::string ReadText(const std::string& path);
+
+}  // namespace egomap::test
+
+// Skips the current test with a message when ../shared is absent.
+#define EGOMAP_REQUIRE_SHARED_DATA()                                              \
+  do {                                                                            \
+    if (!::egomap::test::HaveSharedData())                                        \
+      GTEST_SKIP() << "../shared/data is absent: test needs third-party data";    \
+  } while (0)
+
+#define EXPECT_OK(expr)                                     \
+  do {                                                      \
+    auto&& egomap_s_ = (expr);                              \
+    EXPECT_TRUE(egomap_s_.ok()) << egomap_s_.message();     \
+  } while (0)
+#define ASSERT_OK(expr)                                     \
+  do {                                                      \
+    auto&& egomap_s_ = (expr);                              \
+    ASSERT_TRUE(egomap_s_.ok()) << egomap_s_.message();     \
+  } while (0)
