@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "egomap/asset.h"
@@ -34,6 +35,9 @@ struct LoadOptions {
   float bvhUnitScale = 0.0f;  // metres per BVH unit; 0 = detect
   // BVH root channels: 0 = detect, 1 = absolute positions, 2 = relative to the root OFFSET.
   int bvhRootMode = 0;
+  // Extra files a .gltf refers to by relative URI (its .bin buffers), as {uri, bytes}: the
+  // library never opens files, so the caller supplies siblings. Embedded data: URIs need nothing.
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> resources;
 };
 
 // Detects glb / gltf JSON / BVH from the bytes (and the hint), then loads.
