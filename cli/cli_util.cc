@@ -1,0 +1,117 @@
+#include "cli_util.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "egomap/body_surface.h"
+#include "egomap/humanoid.h"
+#include "egomap/io.h"
+#include "egomap/measurements.h"
+
+namespace egomap::cli {
+
+Expected<Args> ParseArgs(int argc, char** argv, const std::vector<std::string>& allowedKeys,
+                         const std::vector<std::string>& allowedFlags) {
+  Args args;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.rfind("--", 0) == 0) {
+      std::string key = a.substr(2);
+      bool isFlag = false, isKey = false;
+      for (const auto& f : allowedFlags) isFlag |= f == key;
+      for (const auto& k : allowedKeys) isKey |= k == key;
+      if (isFlag) {
+        args.values[key] = "1";
+      } else if (isKey) {
+        if (i + 1 >= argc) return Status::Error("option --" + key + " needs a value");
+        args.values[key] = argv[++i];
+      } else {
+        return Status::Error("unknown option " + a);
+      }
+    } else {
+      args.positional.push_back(a);
+    }
+  }
+  return args;
+}
+
+Expected<Asset> LoadAssetFile(const std::string& path) {
+  auto bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return Status::Error(path + ": " + bytes.message());
+  LoadOptions options;
+  options.name = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  auto asset = LoadAsset(*bytes, options);
+  if (!asset.ok()) return Status::Error(path + ": " + asset.message());
+  return asset;
+}
+
+Expected<std::string> ReadTextFile(const std::string& path) {
+  auto bytes = ReadFileBytes(path, 64ull << 20);
+  if (!bytes.ok()) return Status::Error(path + ": " + bytes.message());
+  return std::string(bytes->begin(), bytes->end());
+}
+
+Status WriteFileAtomic(const std::string& path, const void* data, size_t size) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) return Status::Error(path + ": cannot open for writing");
+    f.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+    if (!f) {
+      std::remove(tmp.c_str());
+      return Status::Error(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return Status::Error(path + ": cannot rename the temporary file into place");
+  }
+  return Status::Ok();
+}
+
+Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asset,
+                                      const std::string& measurementsPath,
+                                      const std::string& calibrationPath,
+                                      const std::string& mappingPath) {
+  CharacterOptions options;
+  std::string base = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  options.name = base.substr(0, base.find_last_of('.'));
+  BodyMeasurements measurements;
+  BodySurfaceCalibration calibration;
+  UserMapping mapping;
+  if (!measurementsPath.empty()) {
+    auto text = ReadTextFile(measurementsPath);
+    if (!text.ok()) return text.status();
+    auto m = ParseMeasurementsJson(*text);
+    if (!m.ok()) return Status::Error(measurementsPath + ": " + m.message());
+    measurements = *m;
+    options.measurements = &measurements;
+  }
+  if (!calibrationPath.empty()) {
+    auto text = ReadTextFile(calibrationPath);
+    if (!text.ok()) return text.status();
+    auto c = ParseCalibrationJson(*text);
+    if (!c.ok()) return Status::Error(calibrationPath + ": " + c.message());
+    calibration = *c;
+    options.calibration = &calibration;
+  }
+  if (!mappingPath.empty()) {
+    auto text = ReadTextFile(mappingPath);
+    if (!text.ok()) return text.status();
+    auto m = ParseUserMapping(*text);
+    if (!m.ok()) return Status::Error(mappingPath + ": " + m.message());
+    mapping = *m;
+    options.mapping = &mapping;
+  }
+  auto c = BuildCharacter(asset, options);
+  if (!c.ok()) return Status::Error(path + ": " + c.message());
+  return c;
+}
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "egomap: %s\n", message.c_str());
+  return 1;
+}
+
+}  // namespace egomap::cli

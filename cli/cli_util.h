@@ -1,0 +1,42 @@
+// Helpers shared by the CLI subcommands: argument parsing, loading, atomic file output.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "egomap/asset.h"
+#include "egomap/character.h"
+#include "egomap/status.h"
+
+namespace egomap::cli {
+
+// --key value pairs and bare flags. Unknown keys are errors.
+struct Args {
+  std::map<std::string, std::string> values;
+  std::vector<std::string> positional;
+  bool Has(const std::string& key) const { return values.count(key) != 0; }
+  std::string Get(const std::string& key, const std::string& fallback = "") const {
+    auto it = values.find(key);
+    return it == values.end() ? fallback : it->second;
+  }
+};
+Expected<Args> ParseArgs(int argc, char** argv, const std::vector<std::string>& allowedKeys,
+                         const std::vector<std::string>& allowedFlags = {});
+
+// Reads and loads a glTF/VRM/BVH file; the message names the file.
+Expected<Asset> LoadAssetFile(const std::string& path);
+Expected<std::string> ReadTextFile(const std::string& path);
+// Writes through a temporary file and a rename, so no partial file is left on failure.
+Status WriteFileAtomic(const std::string& path, const void* data, size_t size);
+
+// Builds a character from a file with optional measurements / calibration / mapping files.
+Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asset,
+                                      const std::string& measurementsPath,
+                                      const std::string& calibrationPath,
+                                      const std::string& mappingPath);
+
+// Prints "egomap: <message>" on stderr and returns 1.
+int Fail(const std::string& message);
+
+}  // namespace egomap::cli
