@@ -1,0 +1,751 @@
+// Embind bindings of the egomap core for the browser and Node (wasm/README.md documents the JS API
+// that wasm/egomap.js builds on top of these).
+//
+// Conventions:
+// - No exceptions: a failing call returns null / false and leaves its message in LastError(); the
+//   JS wrapper turns that into a JS Error with the same text as the native CLI prints.
+// - Bulk data lives in buffers allocated once per object; JS reads and writes them through
+//   Float32Array / Int32Array views on the wasm heap (addresses from the *Ptr() methods), so the
+//   per-frame path allocates nothing on either side.
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "egomap/asset.h"
+#include "egomap/body_surface.h"
+#include "egomap/character.h"
+#include "egomap/humanoid.h"
+#include "egomap/io.h"
+#include "egomap/math.h"
+#include "egomap/measurements.h"
+#include "egomap/retargeter.h"
+#include "egomap/skeleton.h"
+
+namespace egomap::wasm {
+namespace {
+
+using emscripten::val;
+
+std::string& LastErrorStorage() {
+  static std::string message;
+  return message;
+}
+
+void SetLastError(const std::string& message) { LastErrorStorage() = message; }
+
+uint32_t Address(const void* p) { return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(p)); }
+
+// Copies a JS Uint8Array (or any array-like of bytes) into wasm memory. The wrapper checks the
+// type; a JS string would arrive UTF-8 encoded, which is why bytes never travel as strings.
+std::vector<uint8_t> BytesFromJs(const val& array) {
+  const size_t size = array["length"].as<size_t>();
+  std::vector<uint8_t> bytes(size);
+  // The view is made after the vector exists: allocation may grow (and move) the heap.
+  val heapView(emscripten::typed_memory_view(size, bytes.data()));
+  heapView.call<void>("set", array);
+  return bytes;
+}
+
+// Copies wasm bytes into a fresh JS Uint8Array that owns its memory.
+val BytesToJs(const std::vector<uint8_t>& bytes) {
+  val heapView(emscripten::typed_memory_view(bytes.size(), bytes.data()));
+  return val::global("Uint8Array").new_(heapView);
+}
+
+void WriteTransform(const Transform& t, int joint, float* rotationXyzw, float* translation,
+                    float* scale) {
+  QuatToXyzw(t.rotation, rotationXyzw + 4 * joint);
+  for (int k = 0; k < 3; ++k) {
+    translation[3 * joint + k] = t.translation[k];
+    scale[3 * joint + k] = t.scale[k];
+  }
+}
+
+Transform ReadTransform(int joint, const float* rotationXyzw, const float* translation,
+                        const float* scale) {
+  Transform t;
+  t.rotation = QuatFromXyzw(rotationXyzw + 4 * joint);
+  t.translation = glm::vec3(translation[3 * joint], translation[3 * joint + 1],
+                            translation[3 * joint + 2]);
+  t.scale = glm::vec3(scale[3 * joint], scale[3 * joint + 1], scale[3 * joint + 2]);
+  return t;
+}
+
+// Local pose buffers of one skeleton as flat float arrays (rotation xyzw, translation, scale).
+struct PoseBuffers {
+  std::vector<float> rotationXyzw;
+  std::vector<float> translation;
+  std::vector<float> scale;
+
+  void Resize(int jointCount) {
+    rotationXyzw.assign(4 * static_cast<size_t>(jointCount), 0.0f);
+    translation.assign(3 * static_cast<size_t>(jointCount), 0.0f);
+    scale.assign(3 * static_cast<size_t>(jointCount), 1.0f);
+  }
+  void Store(Span<const Transform> local) {
+    for (size_t i = 0; i < local.size(); ++i) {
+      WriteTransform(local[i], static_cast<int>(i), rotationXyzw.data(), translation.data(),
+                     scale.data());
+    }
+  }
+  void Load(Span<Transform> localOut) const {
+    for (size_t i = 0; i < localOut.size(); ++i) {
+      localOut[i] = ReadTransform(static_cast<int>(i), rotationXyzw.data(), translation.data(),
+                                  scale.data());
+    }
+  }
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Clips
+
+class ClipHandle {
+ public:
+  explicit ClipHandle(AnimationClip clip) : clip_(std::move(clip)) {}
+  std::string name() const { return clip_.name; }
+  float duration() const { return clip_.duration; }
+  float frameRate() const { return clip_.frameRate; }
+  int frameCount() const { return clip_.frameCount(); }
+  int trackCount() const { return static_cast<int>(clip_.tracks.size()); }
+  const AnimationClip& clip() const { return clip_; }
+
+ private:
+  AnimationClip clip_;
+};
+
+class ClipList {
+ public:
+  void push(const ClipHandle& clip) { clips_.push_back(clip.clip()); }
+  int size() const { return static_cast<int>(clips_.size()); }
+  const std::vector<AnimationClip>& clips() const { return clips_; }
+
+ private:
+  std::vector<AnimationClip> clips_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Assets
+
+class AssetHandle {
+ public:
+  explicit AssetHandle(Asset asset) : asset_(std::make_shared<Asset>(std::move(asset))) {
+    const int n = asset_->skeleton.jointCount();
+    pose_.Resize(n);
+    local_.resize(static_cast<size_t>(n));
+    pose_.Store(asset_->skeleton.restLocal);
+  }
+
+  std::string format() const { return FormatName(asset_->format); }
+  int jointCount() const { return asset_->skeleton.jointCount(); }
+  std::string jointName(int i) const { return InRange(i) ? asset_->skeleton.names[i] : ""; }
+  int parent(int i) const { return InRange(i) ? asset_->skeleton.parents[i] : -1; }
+  int sourceIndex(int i) const { return InRange(i) ? asset_->skeleton.sourceIndex[i] : -1; }
+  int clipCount() const { return static_cast<int>(asset_->clips.size()); }
+  int meshCount() const { return static_cast<int>(asset_->meshes.size()); }
+  int skinCount() const { return static_cast<int>(asset_->skins.size()); }
+  std::string units() const { return asset_->units; }
+  float unitScale() const { return asset_->unitScale; }
+  int warningCount() const { return static_cast<int>(asset_->warnings.size()); }
+  std::string warning(int i) const {
+    return i >= 0 && i < warningCount() ? asset_->warnings[i] : "";
+  }
+  bool hasHumanoidHint() const { return asset_->hasHumanoidHint; }
+
+  // A copy of clip `i` (null + LastError when out of range).
+  ClipHandle* clip(int i) const {
+    if (i < 0 || i >= clipCount()) {
+      SetLastError("clip index " + std::to_string(i) + " out of range (the file has " +
+                   std::to_string(clipCount()) + " clips)");
+      return nullptr;
+    }
+    return new ClipHandle(asset_->clips[i]);
+  }
+
+  // Samples clip `clipIndex` at `time` seconds into the pose buffers (no allocation).
+  bool sampleClip(int clipIndex, float time) {
+    if (clipIndex < 0 || clipIndex >= clipCount()) {
+      SetLastError("clip index " + std::to_string(clipIndex) + " out of range (the file has " +
+                   std::to_string(clipCount()) + " clips)");
+      return false;
+    }
+    Status status = SampleClip(asset_->skeleton, asset_->clips[clipIndex], time, local_);
+    if (!status.ok()) {
+      SetLastError(status.message());
+      return false;
+    }
+    pose_.Store(local_);
+    return true;
+  }
+  // Resets the pose buffers to the file's rest (default) local transforms.
+  void resetPose() { pose_.Store(asset_->skeleton.restLocal); }
+
+  uint32_t rotationsPtr() const { return Address(pose_.rotationXyzw.data()); }
+  uint32_t translationsPtr() const { return Address(pose_.translation.data()); }
+  uint32_t scalesPtr() const { return Address(pose_.scale.data()); }
+
+  const std::shared_ptr<Asset>& shared() const { return asset_; }
+
+ private:
+  bool InRange(int i) const { return i >= 0 && i < jointCount(); }
+  std::shared_ptr<Asset> asset_;
+  PoseBuffers pose_;
+  std::vector<Transform> local_;
+};
+
+AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint,
+                         const std::string& name) {
+  std::vector<uint8_t> data = BytesFromJs(bytes);
+  LoadOptions options;
+  options.formatHint = formatHint;
+  options.name = name;
+  Expected<Asset> asset = LoadAsset(Span<const uint8_t>(data.data(), data.size()), options);
+  if (!asset.ok()) {
+    SetLastError(asset.message());
+    return nullptr;
+  }
+  return new AssetHandle(std::move(asset.value()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Characters
+
+class CharacterHandle {
+ public:
+  explicit CharacterHandle(Character character)
+      : character_(std::make_shared<const Character>(std::move(character))) {}
+  std::string name() const { return character_->name; }
+  int jointCount() const { return character_->skeleton.jointCount(); }
+  std::string jointName(int i) const {
+    return i >= 0 && i < jointCount() ? character_->skeleton.names[i] : "";
+  }
+  int parent(int i) const { return i >= 0 && i < jointCount() ? character_->skeleton.parents[i] : -1; }
+  // Joint of canonical bone `bone` (HumanBone order), -1 when not present.
+  int humanoidJoint(int bone) const {
+    return bone >= 0 && bone < kHumanBoneCount ? character_->humanoid.joint[bone] : -1;
+  }
+  int resolvedJoint(int bone) const {
+    return bone >= 0 && bone < kHumanBoneCount ? character_->resolvedJoint[bone] : -1;
+  }
+  float height() const { return character_->height; }
+  float hipsHeight() const { return character_->hipsHeight; }
+  std::string surfaceSource() const { return character_->surface.source; }
+  float capsuleRadius(int segment) const {
+    return segment >= 0 && segment < kLimbSegmentCount ? character_->surface.capsuleRadius[segment]
+                                                       : 0.0f;
+  }
+  const std::shared_ptr<const Character>& shared() const { return character_; }
+
+ private:
+  std::shared_ptr<const Character> character_;
+};
+
+// mappingJson / measurementsJson: "" = none.
+CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& name,
+                                  const std::string& mappingJson,
+                                  const std::string& measurementsJson) {
+  CharacterOptions options;
+  options.name = name;
+  UserMapping mapping;
+  BodyMeasurements measurements;
+  if (!mappingJson.empty()) {
+    Expected<UserMapping> parsed = ParseUserMapping(mappingJson);
+    if (!parsed.ok()) {
+      SetLastError(parsed.message());
+      return nullptr;
+    }
+    mapping = parsed.value();
+    options.mapping = &mapping;
+  }
+  if (!measurementsJson.empty()) {
+    Expected<BodyMeasurements> parsed = ParseMeasurementsJson(measurementsJson);
+    if (!parsed.ok()) {
+      SetLastError(parsed.message());
+      return nullptr;
+    }
+    measurements = parsed.value();
+    options.measurements = &measurements;
+  }
+  Expected<Character> character = BuildCharacter(*asset.shared(), options);
+  if (!character.ok()) {
+    SetLastError(character.message());
+    return nullptr;
+  }
+  return new CharacterHandle(std::move(character.value()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Retargeter
+
+namespace {
+
+// Debug data of the last frame as flat arrays (layout documented in wasm/README.md).
+struct DebugBuffers {
+  int referencePointCount = 0;
+  int referencePointCapacity = 0;
+  int generation = 0;  // bumped when the reference point arrays move (JS rebuilds its views)
+  std::vector<float> referenceSourceWorld, referenceTargetWorld, referenceCandidateWorld;
+  std::vector<float> referenceImportance;
+  std::vector<int32_t> referenceJoint, referenceElement;
+  std::vector<float> targetPositionWorld = std::vector<float>(8 * 3, 0.0f);
+  std::vector<float> solvedPositionWorld = std::vector<float>(8 * 3, 0.0f);
+  int planeCount = 0;
+  std::vector<float> planePointWorld, planeNormalWorld, planeSigma;
+  std::vector<int32_t> planeConstrainedSegment, planeReferenceSegment;
+  // [0] source, [1] target posed surfaces.
+  std::array<std::vector<float>, 2> trunkVerticesWorld;
+  std::array<std::vector<float>, 2> capsuleStartWorld, capsuleEndWorld, capsuleRadius;
+
+  DebugBuffers() {
+    ReserveReferencePoints(8 * kSurfaceElementCount);
+    ReservePlanes(48);
+    for (int s = 0; s < 2; ++s) {
+      trunkVerticesWorld[s].assign(kTrunkVertexCount * 3, 0.0f);
+      capsuleStartWorld[s].assign(kLimbSegmentCount * 3, 0.0f);
+      capsuleEndWorld[s].assign(kLimbSegmentCount * 3, 0.0f);
+      capsuleRadius[s].assign(kLimbSegmentCount, 0.0f);
+    }
+  }
+  void ReserveReferencePoints(int capacity) {
+    referencePointCapacity = capacity;
+    const size_t n = static_cast<size_t>(capacity);
+    referenceSourceWorld.assign(3 * n, 0.0f);
+    referenceTargetWorld.assign(3 * n, 0.0f);
+    referenceCandidateWorld.assign(3 * n, 0.0f);
+    referenceImportance.assign(n, 0.0f);
+    referenceJoint.assign(n, 0);
+    referenceElement.assign(n, 0);
+    ++generation;
+  }
+  void ReservePlanes(int capacity) {
+    const size_t n = static_cast<size_t>(capacity);
+    planePointWorld.assign(3 * n, 0.0f);
+    planeNormalWorld.assign(3 * n, 0.0f);
+    planeSigma.assign(n, 0.0f);
+    planeConstrainedSegment.assign(n, 0);
+    planeReferenceSegment.assign(n, 0);
+    ++generation;
+  }
+
+  static void Put(std::vector<float>& v, size_t i, const glm::vec3& p) {
+    v[3 * i] = p.x;
+    v[3 * i + 1] = p.y;
+    v[3 * i + 2] = p.z;
+  }
+
+  void Store(const RetargetDebug& d) {
+    const int points = static_cast<int>(d.referencePoints.size());
+    // Grows only if the engine ever reports more points than 8 joints x all elements.
+    if (points > referencePointCapacity) ReserveReferencePoints(points);
+    referencePointCount = points;
+    for (int i = 0; i < points; ++i) {
+      const ReferencePointDebug& r = d.referencePoints[i];
+      Put(referenceSourceWorld, i, r.sourceWorld);
+      Put(referenceTargetWorld, i, r.targetWorld);
+      Put(referenceCandidateWorld, i, r.candidateWorld);
+      referenceImportance[i] = r.importance;
+      referenceJoint[i] = r.joint;
+      referenceElement[i] = r.element;
+    }
+    for (int j = 0; j < 8; ++j) {
+      Put(targetPositionWorld, j, d.targetPositionWorld[j]);
+      Put(solvedPositionWorld, j, d.solvedPositionWorld[j]);
+    }
+    const int planes = static_cast<int>(d.planes.size());
+    if (planes > static_cast<int>(planeSigma.size())) ReservePlanes(planes);
+    planeCount = planes;
+    for (int i = 0; i < planes; ++i) {
+      const PlaneDebug& p = d.planes[i];
+      Put(planePointWorld, i, p.pointWorld);
+      Put(planeNormalWorld, i, p.normalWorld);
+      planeSigma[i] = p.sigma;
+      planeConstrainedSegment[i] = p.constrainedSegment;
+      planeReferenceSegment[i] = p.referenceSegment;
+    }
+    const PosedSurface* surfaces[2] = {&d.sourceSurface, &d.targetSurface};
+    for (int s = 0; s < 2; ++s) {
+      for (int v = 0; v < kTrunkVertexCount; ++v) {
+        Put(trunkVerticesWorld[s], v, surfaces[s]->verticesWorld[v]);
+      }
+      for (int c = 0; c < kLimbSegmentCount; ++c) {
+        Put(capsuleStartWorld[s], c, surfaces[s]->capsules[c].startWorld);
+        Put(capsuleEndWorld[s], c, surfaces[s]->capsules[c].endWorld);
+        capsuleRadius[s][c] = surfaces[s]->capsules[c].radius;
+      }
+    }
+  }
+};
+
+float DistanceToSegment(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b) {
+  const glm::vec3 ab = b - a;
+  const float lengthSquared = glm::dot(ab, ab);
+  const float t = lengthSquared > 0.0f ? glm::clamp(glm::dot(p - a, ab) / lengthSquared, 0.0f, 1.0f)
+                                       : 0.0f;
+  return glm::length(p - (a + t * ab));
+}
+
+// Distance from p to triangle abc (closest point by region: inside the face, else the edges).
+float DistanceToTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                         const glm::vec3& c) {
+  const glm::vec3 normal = glm::cross(b - a, c - a);
+  const float area2 = glm::length(normal);
+  if (area2 > 1e-12f) {
+    const glm::vec3 n = normal / area2;
+    const glm::vec3 q = p - glm::dot(p - a, n) * n;
+    // Barycentric sign test: q inside when it is on the inner side of the three edges.
+    const bool inside = glm::dot(glm::cross(b - a, q - a), n) >= 0.0f &&
+                        glm::dot(glm::cross(c - b, q - b), n) >= 0.0f &&
+                        glm::dot(glm::cross(a - c, q - c), n) >= 0.0f;
+    if (inside) return std::fabs(glm::dot(p - a, n));
+  }
+  return std::min({DistanceToSegment(p, a, b), DistanceToSegment(p, b, c),
+                   DistanceToSegment(p, c, a)});
+}
+
+// Distance from p to the surface element `element` (trunk triangle or capsule), <= 0 inside.
+float DistanceToElement(const PosedSurface& surface, int element, const glm::vec3& p) {
+  if (element < kTrunkTriangleCount) {
+    const SurfaceTriangle& t = surface.triangles[element];
+    return DistanceToTriangle(p, t.aWorld, t.bWorld, t.cWorld);
+  }
+  const SurfaceCapsule& c = surface.capsules[element - kTrunkTriangleCount];
+  return DistanceToSegment(p, c.startWorld, c.endWorld) - c.radius;
+}
+
+}  // namespace
+
+class RetargeterHandle {
+ public:
+  RetargeterHandle(std::unique_ptr<Retargeter> retargeter,
+                   std::shared_ptr<const Character> source, std::shared_ptr<const Character> target,
+                   bool debugEnabled)
+      : retargeter_(std::move(retargeter)),
+        source_(std::move(source)),
+        target_(std::move(target)),
+        debugEnabled_(debugEnabled) {
+    const int ns = source_->skeleton.jointCount();
+    const int nt = target_->skeleton.jointCount();
+    sourceLocal_.resize(static_cast<size_t>(ns));
+    targetLocal_.resize(static_cast<size_t>(nt));
+    sourceGlobal_.resize(static_cast<size_t>(ns));
+    targetGlobal_.resize(static_cast<size_t>(nt));
+    sourcePose_.Resize(ns);
+    targetPose_.Resize(nt);
+    // Joints the caller does not animate keep the file's rest transforms, as SampleClip does.
+    sourcePose_.Store(source_->skeleton.restLocal);
+    targetPose_.Store(target_->skeleton.restLocal);
+  }
+
+  int sourceJointCount() const { return source_->skeleton.jointCount(); }
+  int targetJointCount() const { return target_->skeleton.jointCount(); }
+  // The joint whose local translation is "the root translation": the humanoid hips.
+  int sourceRootJoint() const { return source_->humanoid[HumanBone::kHips]; }
+  int targetRootJoint() const { return target_->humanoid[HumanBone::kHips]; }
+  std::string mode() const { return RetargetModeName(retargeter_->options().mode); }
+  bool setMode(const std::string& mode) {
+    RetargetMode parsed;
+    if (!ParseMode(mode, &parsed)) return false;
+    retargeter_->SetMode(parsed);
+    return true;
+  }
+
+  // Retargets the pose in the source buffers into the target buffers (no allocation).
+  bool retarget() {
+    sourcePose_.Load(sourceLocal_);
+    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_);
+    if (!status.ok()) {
+      SetLastError(status.message());
+      return false;
+    }
+    targetPose_.Store(targetLocal_);
+    if (debugEnabled_) debug_.Store(retargeter_->debug());
+    return true;
+  }
+
+  // Fills the source buffers from the clip of `asset` at `time` (the asset must have the source's
+  // skeleton: same joint count).
+  bool sampleSource(const AssetHandle& asset, int clipIndex, float time) {
+    const Asset& a = *asset.shared();
+    if (a.skeleton.jointCount() != sourceJointCount()) {
+      SetLastError("motion has " + std::to_string(a.skeleton.jointCount()) +
+                   " joints but the source character has " + std::to_string(sourceJointCount()));
+      return false;
+    }
+    if (clipIndex < 0 || clipIndex >= static_cast<int>(a.clips.size())) {
+      SetLastError("clip index " + std::to_string(clipIndex) + " out of range (the file has " +
+                   std::to_string(a.clips.size()) + " clips)");
+      return false;
+    }
+    Status status = SampleClip(a.skeleton, a.clips[clipIndex], time, sourceLocal_);
+    if (!status.ok()) {
+      SetLastError(status.message());
+      return false;
+    }
+    sourcePose_.Store(sourceLocal_);
+    return true;
+  }
+
+  ClipHandle* retargetClip(const ClipHandle& sourceClip) {
+    Expected<AnimationClip> clip = retargeter_->RetargetClip(sourceClip.clip());
+    if (!clip.ok()) {
+      SetLastError(clip.message());
+      return nullptr;
+    }
+    return new ClipHandle(std::move(clip.value()));
+  }
+
+  // Contact error of the last frame (METHOD.md section 8): over the 8 limb joints of the source
+  // closer than `threshold` metres (scaled by source height / 1.75) to a surface element other
+  // than their own limb's capsules, the mean target distance to the same element normalised by
+  // target height. -1 when no joint is in contact (or debug is off).
+  float contactError(float threshold) const {
+    return debugEnabled_ ? ContactError(threshold) : -1.0f;
+  }
+
+  uint32_t sourceRotationsPtr() const { return Address(sourcePose_.rotationXyzw.data()); }
+  uint32_t sourceTranslationsPtr() const { return Address(sourcePose_.translation.data()); }
+  uint32_t sourceScalesPtr() const { return Address(sourcePose_.scale.data()); }
+  uint32_t targetRotationsPtr() const { return Address(targetPose_.rotationXyzw.data()); }
+  uint32_t targetTranslationsPtr() const { return Address(targetPose_.translation.data()); }
+  uint32_t targetScalesPtr() const { return Address(targetPose_.scale.data()); }
+
+  bool debugEnabled() const { return debugEnabled_; }
+  int debugGeneration() const { return debug_.generation; }
+  int referencePointCount() const { return debug_.referencePointCount; }
+  int referencePointCapacity() const { return debug_.referencePointCapacity; }
+  int planeCount() const { return debug_.planeCount; }
+  int planeCapacity() const { return static_cast<int>(debug_.planeSigma.size()); }
+  // Addresses of the debug arrays, by name (layout in wasm/README.md).
+  val debugLayout() const {
+    val layout = val::object();
+    layout.set("referenceSourceWorld", Address(debug_.referenceSourceWorld.data()));
+    layout.set("referenceTargetWorld", Address(debug_.referenceTargetWorld.data()));
+    layout.set("referenceCandidateWorld", Address(debug_.referenceCandidateWorld.data()));
+    layout.set("referenceImportance", Address(debug_.referenceImportance.data()));
+    layout.set("referenceJoint", Address(debug_.referenceJoint.data()));
+    layout.set("referenceElement", Address(debug_.referenceElement.data()));
+    layout.set("targetPositionWorld", Address(debug_.targetPositionWorld.data()));
+    layout.set("solvedPositionWorld", Address(debug_.solvedPositionWorld.data()));
+    layout.set("planePointWorld", Address(debug_.planePointWorld.data()));
+    layout.set("planeNormalWorld", Address(debug_.planeNormalWorld.data()));
+    layout.set("planeSigma", Address(debug_.planeSigma.data()));
+    layout.set("planeConstrainedSegment", Address(debug_.planeConstrainedSegment.data()));
+    layout.set("planeReferenceSegment", Address(debug_.planeReferenceSegment.data()));
+    layout.set("sourceTrunkVerticesWorld", Address(debug_.trunkVerticesWorld[0].data()));
+    layout.set("targetTrunkVerticesWorld", Address(debug_.trunkVerticesWorld[1].data()));
+    layout.set("sourceCapsuleStartWorld", Address(debug_.capsuleStartWorld[0].data()));
+    layout.set("targetCapsuleStartWorld", Address(debug_.capsuleStartWorld[1].data()));
+    layout.set("sourceCapsuleEndWorld", Address(debug_.capsuleEndWorld[0].data()));
+    layout.set("targetCapsuleEndWorld", Address(debug_.capsuleEndWorld[1].data()));
+    layout.set("sourceCapsuleRadius", Address(debug_.capsuleRadius[0].data()));
+    layout.set("targetCapsuleRadius", Address(debug_.capsuleRadius[1].data()));
+    return layout;
+  }
+
+  static bool ParseMode(const std::string& mode, RetargetMode* out) {
+    if (mode == "egocentric" || mode.empty()) {
+      *out = RetargetMode::kEgocentric;
+      return true;
+    }
+    if (mode == "baseline") {
+      *out = RetargetMode::kBaseline;
+      return true;
+    }
+    SetLastError("unknown retarget mode '" + mode + "' (expected egocentric or baseline)");
+    return false;
+  }
+
+ private:
+  float ContactError(float threshold) const {
+    const RetargetDebug& d = retargeter_->debug();
+    if (!ComputeGlobalMatrices(source_->skeleton, sourceLocal_, sourceGlobal_).ok()) return -1.0f;
+    if (!ComputeGlobalMatrices(target_->skeleton, targetLocal_, targetGlobal_).ok()) return -1.0f;
+    ComputeHumanoidPose(*source_, sourceGlobal_, &sourceHumanoid_);
+    ComputeHumanoidPose(*target_, targetGlobal_, &targetHumanoid_);
+    const float sourceHeight = source_->height > 0.0f ? source_->height : 1.75f;
+    const float targetHeight = target_->height > 0.0f ? target_->height : 1.75f;
+    const float contactDistance = threshold * sourceHeight / 1.75f;
+    float sum = 0.0f;
+    int count = 0;
+    for (int l = 0; l < kLimbCount; ++l) {
+      const Limb limb = static_cast<Limb>(l);
+      const HumanBone bones[2] = {LimbMidBone(limb), LimbEndBone(limb)};
+      for (HumanBone bone : bones) {
+        const glm::vec3 sourceJoint = sourceHumanoid_.positionWorld[Index(bone)];
+        const glm::vec3 targetJoint = targetHumanoid_.positionWorld[Index(bone)];
+        for (int e = 0; e < kSurfaceElementCount; ++e) {
+          if (e >= kTrunkTriangleCount) {
+            const LimbSegment segment = static_cast<LimbSegment>(e - kTrunkTriangleCount);
+            if (LimbOf(segment) == limb) continue;  // a joint always touches its own limb
+          }
+          if (DistanceToElement(d.sourceSurface, e, sourceJoint) > contactDistance) continue;
+          sum += std::max(0.0f, DistanceToElement(d.targetSurface, e, targetJoint)) / targetHeight;
+          ++count;
+        }
+      }
+    }
+    return count > 0 ? sum / static_cast<float>(count) : -1.0f;
+  }
+
+  std::unique_ptr<Retargeter> retargeter_;
+  std::shared_ptr<const Character> source_;
+  std::shared_ptr<const Character> target_;
+  bool debugEnabled_ = false;
+  std::vector<Transform> sourceLocal_, targetLocal_;
+  mutable std::vector<glm::mat4> sourceGlobal_, targetGlobal_;
+  mutable HumanoidPose sourceHumanoid_, targetHumanoid_;
+  PoseBuffers sourcePose_, targetPose_;
+  DebugBuffers debug_;
+};
+
+RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
+                                     const std::string& mode, bool debug) {
+  RetargetOptions options;
+  if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
+  options.debug = debug;
+  Expected<std::unique_ptr<Retargeter>> retargeter =
+      Retargeter::Create(*source.shared(), *target.shared(), options);
+  if (!retargeter.ok()) {
+    SetLastError(retargeter.message());
+    return nullptr;
+  }
+  return new RetargeterHandle(std::move(retargeter.value()), source.shared(), target.shared(),
+                              debug);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writers and tables
+
+// The .glb bytes as a Uint8Array, or null + LastError.
+val WriteGlbJs(const AssetHandle& asset, const ClipList& clips, bool includeMeshes) {
+  WriteOptions options;
+  options.includeMeshes = includeMeshes;
+  Expected<std::vector<uint8_t>> bytes = WriteGlb(*asset.shared(), clips.clips(), options);
+  if (!bytes.ok()) {
+    SetLastError(bytes.message());
+    return val::null();
+  }
+  return BytesToJs(bytes.value());
+}
+
+std::string LastError() { return LastErrorStorage(); }
+int HumanBoneCount() { return kHumanBoneCount; }
+std::string HumanBoneNameJs(int bone) {
+  return bone >= 0 && bone < kHumanBoneCount ? HumanBoneName(static_cast<HumanBone>(bone)) : "";
+}
+int TrunkVertexCount() { return kTrunkVertexCount; }
+int TrunkTriangleCount() { return kTrunkTriangleCount; }
+int LimbSegmentCount() { return kLimbSegmentCount; }
+std::string LimbSegmentNameJs(int segment) {
+  return segment >= 0 && segment < kLimbSegmentCount
+             ? LimbSegmentName(static_cast<LimbSegment>(segment))
+             : "";
+}
+// The fixed trunk/head triangles as a flat Uint32Array of vertex ids (3 per triangle).
+val TrunkTriangles() {
+  const TrunkTopology& topology = GetTrunkTopology();
+  std::array<uint32_t, kTrunkTriangleCount * 3> indices{};
+  for (int t = 0; t < kTrunkTriangleCount; ++t) {
+    for (int k = 0; k < 3; ++k) indices[3 * t + k] = topology.triangles[t][k];
+  }
+  val heapView(emscripten::typed_memory_view(indices.size(), indices.data()));
+  return val::global("Uint32Array").new_(heapView);
+}
+
+}  // namespace egomap::wasm
+
+EMSCRIPTEN_BINDINGS(egomap) {
+  using namespace emscripten;
+  using namespace egomap::wasm;
+
+  class_<ClipHandle>("Clip")
+      .function("name", &ClipHandle::name)
+      .function("duration", &ClipHandle::duration)
+      .function("frameRate", &ClipHandle::frameRate)
+      .function("frameCount", &ClipHandle::frameCount)
+      .function("trackCount", &ClipHandle::trackCount);
+
+  class_<ClipList>("ClipList")
+      .constructor<>()
+      .function("push", &ClipList::push)
+      .function("size", &ClipList::size);
+
+  class_<AssetHandle>("Asset")
+      .function("format", &AssetHandle::format)
+      .function("jointCount", &AssetHandle::jointCount)
+      .function("jointName", &AssetHandle::jointName)
+      .function("parent", &AssetHandle::parent)
+      .function("sourceIndex", &AssetHandle::sourceIndex)
+      .function("clipCount", &AssetHandle::clipCount)
+      .function("meshCount", &AssetHandle::meshCount)
+      .function("skinCount", &AssetHandle::skinCount)
+      .function("units", &AssetHandle::units)
+      .function("unitScale", &AssetHandle::unitScale)
+      .function("warningCount", &AssetHandle::warningCount)
+      .function("warning", &AssetHandle::warning)
+      .function("hasHumanoidHint", &AssetHandle::hasHumanoidHint)
+      .function("clip", &AssetHandle::clip, allow_raw_pointers())
+      .function("sampleClip", &AssetHandle::sampleClip)
+      .function("resetPose", &AssetHandle::resetPose)
+      .function("rotationsPtr", &AssetHandle::rotationsPtr)
+      .function("translationsPtr", &AssetHandle::translationsPtr)
+      .function("scalesPtr", &AssetHandle::scalesPtr);
+
+  class_<CharacterHandle>("Character")
+      .function("name", &CharacterHandle::name)
+      .function("jointCount", &CharacterHandle::jointCount)
+      .function("jointName", &CharacterHandle::jointName)
+      .function("parent", &CharacterHandle::parent)
+      .function("humanoidJoint", &CharacterHandle::humanoidJoint)
+      .function("resolvedJoint", &CharacterHandle::resolvedJoint)
+      .function("height", &CharacterHandle::height)
+      .function("hipsHeight", &CharacterHandle::hipsHeight)
+      .function("surfaceSource", &CharacterHandle::surfaceSource)
+      .function("capsuleRadius", &CharacterHandle::capsuleRadius);
+
+  class_<RetargeterHandle>("Retargeter")
+      .function("sourceJointCount", &RetargeterHandle::sourceJointCount)
+      .function("targetJointCount", &RetargeterHandle::targetJointCount)
+      .function("sourceRootJoint", &RetargeterHandle::sourceRootJoint)
+      .function("targetRootJoint", &RetargeterHandle::targetRootJoint)
+      .function("mode", &RetargeterHandle::mode)
+      .function("setMode", &RetargeterHandle::setMode)
+      .function("retarget", &RetargeterHandle::retarget)
+      .function("sampleSource", &RetargeterHandle::sampleSource)
+      .function("retargetClip", &RetargeterHandle::retargetClip, allow_raw_pointers())
+      .function("contactError", &RetargeterHandle::contactError)
+      .function("sourceRotationsPtr", &RetargeterHandle::sourceRotationsPtr)
+      .function("sourceTranslationsPtr", &RetargeterHandle::sourceTranslationsPtr)
+      .function("sourceScalesPtr", &RetargeterHandle::sourceScalesPtr)
+      .function("targetRotationsPtr", &RetargeterHandle::targetRotationsPtr)
+      .function("targetTranslationsPtr", &RetargeterHandle::targetTranslationsPtr)
+      .function("targetScalesPtr", &RetargeterHandle::targetScalesPtr)
+      .function("debugEnabled", &RetargeterHandle::debugEnabled)
+      .function("debugGeneration", &RetargeterHandle::debugGeneration)
+      .function("referencePointCount", &RetargeterHandle::referencePointCount)
+      .function("referencePointCapacity", &RetargeterHandle::referencePointCapacity)
+      .function("planeCount", &RetargeterHandle::planeCount)
+      .function("planeCapacity", &RetargeterHandle::planeCapacity)
+      .function("debugLayout", &RetargeterHandle::debugLayout);
+
+  function("loadAsset", &LoadAssetJs, allow_raw_pointers());
+  function("buildCharacter", &BuildCharacterJs, allow_raw_pointers());
+  function("createRetargeter", &CreateRetargeterJs, allow_raw_pointers());
+  function("writeGlb", &WriteGlbJs);
+  function("lastError", &LastError);
+  function("humanBoneCount", &HumanBoneCount);
+  function("humanBoneName", &HumanBoneNameJs);
+  function("trunkVertexCount", &TrunkVertexCount);
+  function("trunkTriangleCount", &TrunkTriangleCount);
+  function("limbSegmentCount", &LimbSegmentCount);
+  function("limbSegmentName", &LimbSegmentNameJs);
+  function("trunkTriangles", &TrunkTriangles);
+}

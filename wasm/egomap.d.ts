@@ -1,0 +1,174 @@
+// Types of wasm/egomap.js (the egomap WebAssembly API). See wasm/README.md.
+
+export interface CreateEgomapOptions {
+  /** An Emscripten module factory to use instead of the bundled build. */
+  moduleFactory?: (args: object) => Promise<unknown>;
+  /** The .wasm bytes (Node reads them itself when omitted). */
+  wasmBinary?: Uint8Array | ArrayBuffer;
+  /** Browser: URL of egomap_wasm.wasm when it is not next to egomap_wasm.mjs. */
+  wasmUrl?: string;
+}
+
+/** Loads the module. Rejects if the wasm cannot be instantiated. */
+export function createEgomap(options?: CreateEgomapOptions): Promise<Egomap>;
+
+export type RetargetMode = 'egocentric' | 'baseline';
+
+export interface ClipInfo {
+  name: string;
+  duration: number;
+  frameRate: number;
+  frameCount: number;
+}
+
+export interface BuildCharacterOptions {
+  name?: string;
+  /** Canonical bone name -> file joint name, e.g. {leftUpperArm: 'Bip01 L UpperArm'}. */
+  mapping?: Record<string, string> | string;
+  /** Appendix Table 1 measurements in metres (height, armLength, ...) for skeleton-only files. */
+  measurements?: Record<string, number> | string;
+}
+
+export interface CreateRetargeterOptions {
+  mode?: RetargetMode;
+  /** Fill debug() every frame (default true). */
+  debug?: boolean;
+}
+
+export interface WriteGlbOptions {
+  includeMeshes?: boolean;
+}
+
+export class Egomap {
+  /** The raw Embind module. */
+  readonly module: unknown;
+  /** VRM 1.0 canonical bone names in the core's HumanBone order. */
+  readonly humanBoneNames: string[];
+  /** The 8 limb segments (capsules) in LimbSegment order. */
+  readonly limbSegmentNames: string[];
+  /** Fixed trunk/head mesh: 3 vertex ids per triangle. */
+  readonly trunkTriangles: Uint32Array;
+  readonly trunkVertexCount: number;
+  /** Throws Error (the core's message, e.g. "not a humanoid: missing leftLowerArm") on bad input. */
+  loadAsset(bytes: Uint8Array | ArrayBuffer, format?: string, name?: string): Asset;
+  buildCharacter(asset: Asset, options?: BuildCharacterOptions): Character;
+  createRetargeter(source: Character, target: Character,
+                   options?: CreateRetargeterOptions): Retargeter;
+  /** A .glb of the asset (nodes, skins, meshes) with the given clips. */
+  writeGlb(asset: Asset, clips?: Clip[], options?: WriteGlbOptions): Uint8Array;
+}
+
+/** A loaded file. Holds C++ memory: call delete() when done. */
+export class Asset {
+  readonly format: string;
+  readonly jointCount: number;
+  readonly jointNames: string[];
+  readonly parents: Int32Array;
+  /** glTF node index (or BVH joint order) of each joint. */
+  readonly sourceIndices: Int32Array;
+  readonly meshCount: number;
+  readonly skinCount: number;
+  readonly units: string;
+  readonly unitScale: number;
+  readonly hasHumanoidHint: boolean;
+  readonly warnings: string[];
+  readonly clips: ClipInfo[];
+  /** Pose written by sampleClip() (rest pose at first): x y z w per joint. Heap views. */
+  readonly localRotations: Float32Array;
+  readonly localTranslations: Float32Array;
+  readonly localScales: Float32Array;
+  sampleClip(index: number, time: number): void;
+  /** A copy of clip `index` in C++ memory (delete() it). */
+  clip(index: number): Clip;
+  /** Frees the C++ memory. The object is unusable afterwards. */
+  delete(): void;
+}
+
+/** An animation clip in C++ memory. Call delete() when done. */
+export class Clip implements ClipInfo {
+  readonly name: string;
+  readonly duration: number;
+  readonly frameRate: number;
+  readonly frameCount: number;
+  /** Frees the C++ memory. */
+  delete(): void;
+}
+
+/** A character ready for retargeting. Call delete() when done. */
+export class Character {
+  readonly name: string;
+  readonly jointCount: number;
+  readonly jointNames: string[];
+  readonly parents: Int32Array;
+  readonly height: number;
+  readonly hipsHeight: number;
+  /** Where the body surface calibration came from: "skin", "measurements", "bones", "file". */
+  readonly surfaceSource: string;
+  /** Canonical bone name -> joint index. */
+  readonly humanoid: Record<string, number>;
+  readonly capsuleRadii: Float32Array;
+  /** Frees the C++ memory (a Retargeter built from it keeps its own reference). */
+  delete(): void;
+}
+
+export interface SurfaceDebug {
+  trunkVerticesWorld: Float32Array;  // 3 per trunk vertex
+  trunkTriangles: Uint32Array;       // 3 vertex ids per triangle
+  capsuleStartWorld: Float32Array;   // 3 per capsule (8)
+  capsuleEndWorld: Float32Array;
+  capsuleRadius: Float32Array;       // 1 per capsule
+}
+
+export interface RetargetDebug {
+  referencePointCount: number;
+  referencePoints: {
+    sourceWorld: Float32Array;     // 3 per point
+    targetWorld: Float32Array;     // 3 per point
+    candidateWorld: Float32Array;  // 3 per point: the joint position it proposes
+    importance: Float32Array;      // normalised importance
+    joint: Int32Array;             // egocentric joint 0..7
+    element: Int32Array;           // surface element id
+  };
+  targetPositionWorld: Float32Array;  // 8 x 3
+  solvedPositionWorld: Float32Array;  // 8 x 3
+  planeCount: number;
+  planes: {
+    pointWorld: Float32Array;   // 3 per plane
+    normalWorld: Float32Array;  // 3 per plane
+    sigma: Float32Array;        // relaxation
+    constrainedSegment: Int32Array;
+    referenceSegment: Int32Array;
+  };
+  sourceSurface: SurfaceDebug;
+  targetSurface: SurfaceDebug;
+}
+
+/** Source -> target retargeter. Call delete() when done. */
+export class Retargeter {
+  readonly source: { name: string; jointCount: number };
+  readonly target: { name: string; jointCount: number };
+  readonly sourceRootJoint: number;
+  readonly targetRootJoint: number;
+  readonly debugEnabled: boolean;
+  mode: RetargetMode;
+  /** Preallocated heap views: write the inputs, read the outputs. */
+  readonly sourceLocalRotations: Float32Array;
+  readonly sourceLocalTranslations: Float32Array;
+  readonly sourceLocalScales: Float32Array;
+  readonly sourceRootTranslation: Float32Array;
+  readonly targetLocalRotations: Float32Array;
+  readonly targetLocalTranslations: Float32Array;
+  readonly targetLocalScales: Float32Array;
+  readonly targetRootTranslation: Float32Array;
+  /** One frame; no allocation. Arguments (optional) are copied into the input views first. */
+  retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array): void;
+  sampleSource(asset: Asset, clipIndex: number, time: number): void;
+  retargetAt(asset: Asset, clipIndex: number, time: number): void;
+  retargetClip(clip: Clip): Clip;
+  /** Normalised contact error of the last frame, null when nothing touches. */
+  contactError(threshold?: number): number | null;
+  /** Views valid until the next retarget(). */
+  debug(): RetargetDebug;
+  /** Frees the C++ memory. */
+  delete(): void;
+}
