@@ -1,0 +1,220 @@
+// BVH writer (issue 2): the skeleton as HIERARCHY, the clip sampled at its frame rate as MOTION,
+// rotations as absolute local rotations in ZXY Euler angles (docs/io-bvh.md, "Writer").
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "egomap/io.h"
+
+namespace egomap {
+namespace {
+
+constexpr double kRadToDeg = 57.295779513082320876798154814105;
+
+// Trailing zeros are dropped; "-0" becomes "0".
+void AppendNumber(double v, const char* format, std::string* out) {
+  char buffer[48];
+  int len = std::snprintf(buffer, sizeof buffer, format, v);
+  if (len <= 0 || len >= static_cast<int>(sizeof buffer)) {
+    out->append("0");
+    return;
+  }
+  bool hasDot = false, hasExponent = false;
+  for (int i = 0; i < len; ++i) {
+    if (buffer[i] == '.') hasDot = true;
+    if (buffer[i] == 'e' || buffer[i] == 'E') hasExponent = true;
+  }
+  if (hasDot && !hasExponent) {
+    while (len > 0 && buffer[len - 1] == '0') --len;
+    if (len > 0 && buffer[len - 1] == '.') --len;
+  }
+  if ((len == 2 && buffer[0] == '-' && buffer[1] == '0') || len == 0) {
+    out->append("0");
+    return;
+  }
+  out->append(buffer, static_cast<size_t>(len));
+}
+void AppendPosition(double v, std::string* out) { AppendNumber(v, "%.8g", out); }
+void AppendAngle(double v, std::string* out) { AppendNumber(v, "%.6f", out); }
+
+// Euler angles (degrees) of q for the channels "Zrotation Xrotation Yrotation", i.e.
+// R = Rz(z) * Rx(x) * Ry(y). At gimbal lock (x = +-90 degrees) y is set to 0.
+glm::dvec3 EulerZxyDegrees(const glm::quat& qFloat) {
+  glm::dquat q(qFloat);
+  double len = glm::length(q);
+  q = len > 0.0 ? q / len : glm::dquat(1.0, 0.0, 0.0, 0.0);
+  const glm::dmat3 m = glm::mat3_cast(q);  // m[column][row]
+  // R = Rz Rx Ry has R21 = sin x, R01 = -sin z cos x, R11 = cos z cos x,
+  // R20 = -cos x sin y, R22 = cos x cos y (rows, columns from 0).
+  const double r21 = m[1][2], r01 = m[1][0], r11 = m[1][1], r20 = m[0][2], r22 = m[2][2];
+  const double cosX = std::sqrt(r01 * r01 + r11 * r11);
+  double x = std::atan2(r21, cosX), y = 0.0, z = 0.0;
+  if (cosX > 1e-9) {
+    z = std::atan2(-r01, r11);
+    y = std::atan2(-r20, r22);
+  } else {
+    // Locked: only z +- y is defined; with y = 0, R00 = cos z and R10 = sin z.
+    z = std::atan2(m[0][1], m[0][0]);
+  }
+  return glm::dvec3(x, y, z) * kRadToDeg;
+}
+
+std::string SafeName(const std::string& name, int index) {
+  std::string s;
+  for (char c : name) {
+    bool bad = c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '{' || c == '}' ||
+               static_cast<unsigned char>(c) < 32;
+    s += bad ? '_' : c;
+  }
+  if (s.empty()) s = "joint" + std::to_string(index);
+  return s;
+}
+
+bool EndsWithEnd(const std::string& name) {
+  if (name.size() < 4) return false;
+  std::string tail = name.substr(name.size() - 4);
+  for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return tail == "_end";
+}
+
+void Indent(int depth, std::string* out) { out->append(static_cast<size_t>(std::min(depth, 32)), '\t'); }
+
+void AppendOffset(const glm::vec3& t, double toUnits, int depth, std::string* out) {
+  Indent(depth, out);
+  out->append("OFFSET ");
+  AppendPosition(t.x * toUnits, out);
+  out->push_back(' ');
+  AppendPosition(t.y * toUnits, out);
+  out->push_back(' ');
+  AppendPosition(t.z * toUnits, out);
+  out->push_back('\n');
+}
+
+}  // namespace
+
+Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& clip, float unitScale) {
+  EGOMAP_RETURN_IF_ERROR(skeleton.Validate());
+  const int n = skeleton.jointCount();
+  if (n == 0) return Status::Error("WriteBvh: the skeleton has no joints");
+  if (!std::isfinite(unitScale) || unitScale <= 0.0f)
+    return Status::Error("WriteBvh: unitScale must be a positive number of metres per unit");
+  if (!std::isfinite(clip.frameRate) || clip.frameRate <= 0.0f)
+    return Status::Error("WriteBvh: clip '" + clip.name + "' has no positive frame rate");
+  const int frames = clip.frameCount();
+  const double toUnits = 1.0 / static_cast<double>(unitScale);
+
+  // Sample every frame first: which joints need position channels depends on the whole clip.
+  std::vector<Transform> sampled(static_cast<size_t>(frames) * n);
+  for (int f = 0; f < frames; ++f) {
+    float time = std::min(static_cast<float>(f / static_cast<double>(clip.frameRate)), clip.duration);
+    EGOMAP_RETURN_IF_ERROR(
+        SampleClip(skeleton, clip, time, Span<Transform>(&sampled[static_cast<size_t>(f) * n], n)));
+  }
+  std::vector<char> animated(n, 0), moves(n, 0);
+  for (const Track& track : clip.tracks)
+    if (track.joint >= 0 && track.joint < n) animated[track.joint] = 1;
+  for (int j = 0; j < n; ++j) {
+    if (skeleton.parents[j] < 0) continue;
+    const glm::vec3& rest = skeleton.restLocal[j].translation;
+    const float tolerance = 1e-7f * (1.0f + glm::length(rest));
+    for (int f = 0; f < frames && !moves[j]; ++f)
+      if (glm::length(sampled[static_cast<size_t>(f) * n + j].translation - rest) > tolerance)
+        moves[j] = 1;
+  }
+  std::vector<std::vector<int>> children(n);
+  for (int j = 0; j < n; ++j)
+    if (skeleton.parents[j] >= 0) children[skeleton.parents[j]].push_back(j);
+
+  std::string out;
+  out.reserve(static_cast<size_t>(n) * 96 + static_cast<size_t>(frames) * n * 30);
+  out.append("HIERARCHY\n");
+  // Joints in the order their channels appear; 6 = position + rotation channels.
+  std::vector<std::pair<int, int>> channelOrder;
+  struct Open {
+    int joint;
+    size_t next;
+  };
+  std::vector<Open> stack;
+  for (int root = 0; root < n; ++root) {
+    if (skeleton.parents[root] >= 0) continue;
+    // The root OFFSET is zero (the CMU convention) so every reader agrees that the root
+    // channels are absolute; the other OFFSETs are the rest translations.
+    out.append("ROOT " + SafeName(skeleton.names[root], root) + "\n{\n");
+    AppendOffset(glm::vec3(0.0f), toUnits, 1, &out);
+    out.append("\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
+    channelOrder.emplace_back(root, 6);
+    stack.push_back({root, 0});
+    while (!stack.empty()) {
+      Open& top = stack.back();
+      const int depth = static_cast<int>(stack.size());
+      if (top.next < children[top.joint].size()) {
+        const int c = children[top.joint][top.next++];
+        const Transform& rest = skeleton.restLocal[c];
+        if (children[c].empty() && EndsWithEnd(skeleton.names[c]) && !animated[c] && !moves[c]) {
+          Indent(depth, &out);
+          out.append("End Site\n");
+          Indent(depth, &out);
+          out.append("{\n");
+          AppendOffset(rest.translation, toUnits, depth + 1, &out);
+          Indent(depth, &out);
+          out.append("}\n");
+          continue;
+        }
+        Indent(depth, &out);
+        out.append("JOINT " + SafeName(skeleton.names[c], c) + "\n");
+        Indent(depth, &out);
+        out.append("{\n");
+        AppendOffset(rest.translation, toUnits, depth + 1, &out);
+        Indent(depth + 1, &out);
+        out.append(moves[c] ? "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+                            : "CHANNELS 3 Zrotation Xrotation Yrotation\n");
+        channelOrder.emplace_back(c, moves[c] ? 6 : 3);
+        stack.push_back({c, 0});
+        continue;
+      }
+      if (children[top.joint].empty()) {
+        // A leaf JOINT gets a zero-length End Site: it adds no lowest joint and no bone.
+        Indent(depth, &out);
+        out.append("End Site\n");
+        Indent(depth, &out);
+        out.append("{\n");
+        AppendOffset(glm::vec3(0.0f), toUnits, depth + 1, &out);
+        Indent(depth, &out);
+        out.append("}\n");
+      }
+      Indent(depth - 1, &out);
+      out.append("}\n");
+      stack.pop_back();
+    }
+  }
+
+  out.append("MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ");
+  AppendNumber(1.0 / static_cast<double>(clip.frameRate), "%.9g", &out);
+  out.push_back('\n');
+  for (int f = 0; f < frames; ++f) {
+    const Transform* local = &sampled[static_cast<size_t>(f) * n];
+    bool first = true;
+    for (const auto& [joint, count] : channelOrder) {
+      if (count == 6) {
+        for (int k = 0; k < 3; ++k) {
+          if (!first) out.push_back(' ');
+          first = false;
+          AppendPosition(local[joint].translation[k] * toUnits, &out);
+        }
+      }
+      const glm::dvec3 euler = EulerZxyDegrees(local[joint].rotation);
+      const double zxy[3] = {euler.z, euler.x, euler.y};
+      for (double angle : zxy) {
+        if (!first) out.push_back(' ');
+        first = false;
+        AppendAngle(angle, &out);
+      }
+    }
+    out.push_back('\n');
+  }
+  return out;
+}
+
+}  // namespace egomap
