@@ -1,0 +1,179 @@
+// Egocentric coordinates of the 8 limb joints against the body surface approximation
+// (METHOD.md section 3, Appendix A importance, Appendix D storage), computed on the source per
+// frame, and their denormalisation on the target (METHOD.md section 4).
+// Decisions are written down in docs/egocentric-coordinates.md.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "egomap/body_surface.h"
+#include "egomap/humanoid.h"
+#include "egomap/math.h"
+#include "egomap/status.h"
+
+namespace egomap {
+
+// The 8 joints with egocentric coordinates (METHOD.md section 1, Appendix D: four limbs, data
+// stored twice per limb), in this order: leftLowerArm (elbow), leftHand, rightLowerArm,
+// rightHand, leftLowerLeg (knee), leftFoot, rightLowerLeg, rightFoot. Joint j is on limb j / 2.
+constexpr int kEgocentricJointCount = 8;
+HumanBone EgocentricJointBone(int joint);
+Limb EgocentricJointLimb(int joint);
+bool IsEndJoint(int joint);  // hand / foot (odd j); mid joints (elbow / knee) are even
+// The joint of the mirrored limb (left <-> right), same kind (mid / end).
+int MirrorEgocentricJoint(int joint);
+
+// Longest kinematic path in segments: a foot to the forearm capsule of the opposite arm, i.e. the
+// partial axis segment of the forearm capsule, then lowerArm-upperArm-chest-spine-hips-upperLeg-
+// lowerLeg-foot (7 bone segments): 1 + 7 = 8. Asserted by a test over the whole table.
+constexpr int kMaxKinematicPath = 8;
+
+// The kinematic path of one (joint, element) pair (METHOD.md section 3.5), over canonical bones and
+// RequiredParent only, so it is identical on every character. Segment k > 0 (or every segment when
+// the path does not start on a capsule axis) is the vector between canonical bone positions
+// bones[i] and bones[i + 1]; a capsule path starts with the partial axis segment from the capsule's
+// closest axis point to its start bone (docs/egocentric-coordinates.md).
+struct KinematicPath {
+  int length = 0;                    // n, the number of segments (0 for invalid pairs)
+  bool startsOnCapsuleAxis = false;  // segment 0 is the partial capsule axis segment
+  int boneCount = 0;                 // bones on the chain: anchor ... joint bone
+  std::array<HumanBone, kMaxKinematicPath + 1> bones{};
+};
+
+// The path from anchor bone `anchor` (triangle anchor, or a capsule's start bone) to `jointBone`,
+// up to the lowest common ancestor and down. An optional anchor is replaced by its nearest required
+// ancestor. `capsuleAxis` prepends the partial capsule axis segment.
+KinematicPath BuildKinematicPath(HumanBone anchor, HumanBone jointBone, bool capsuleAxis);
+// Precomputed table (built once at first use): the path of joint j to surface element e; length 0
+// for the joint's own limb capsules.
+const KinematicPath& GetKinematicPath(int joint, int element);
+// True when element e is a reference for joint j: every trunk triangle and the capsules of the
+// three other limbs (degenerate triangles are further skipped per pose).
+bool IsElementOfJoint(int joint, int element);
+
+// One joint x one surface element (Appendix D: 1 + 3 + 3 + 4 + n + 2 = 13 + n scalars).
+struct EgocentricCoordinate {
+  float importance = 0.0f;  // lambda = lambda_p * lambda_perp (raw, Appendix A)
+  // x-hat. Triangle: barycentrics (u, v, w) with x = u a + v b + w c. Capsule: (t, phi, theta) with
+  // t in [0,1] the axial fraction of the closest axis point, phi the angle around the axis in the
+  // capsule frame (0 = +Z, pi/2 = +X) and theta the elevation toward the axis (0 on the cylinder,
+  // +-pi/2 at the poles of the caps).
+  glm::vec3 referenceNormalized{0.0f};
+  glm::vec3 displacementNormalized{0.0f};             // v-hat = R_e^-1 v / tau
+  glm::quat orientationDeviation{1.0f, 0, 0, 0};      // beta = q_e^-1 q_J
+  std::array<float, kMaxKinematicPath> pathCosine{};  // C_k = |cos alpha_k|, k < pathLength
+  uint8_t pathLength = 0;                             // n (implied by the ids: not stored data)
+  bool valid = false;   // false: own-limb capsule, degenerate triangle
+  int16_t element = 0;  // surface element id
+  int16_t joint = 0;    // egocentric joint 0..7
+};
+
+// Appendix D scalar count of one entry: 13 + n (0 for an invalid entry).
+int StorageScalarCount(const EgocentricCoordinate& coordinate);
+
+// Source-side values kept for debugging and tests, not part of the Appendix D storage.
+struct EgocentricCoordinateDebug {
+  glm::vec3 referencePointWorld{0.0f};  // x
+  glm::vec3 displacementWorld{0.0f};    // v = p - x
+  glm::vec3 normalWorld{0.0f};          // n at x
+  float cosAlpha = 0.0f;                // cos of the angle between n and v (1 if v = 0)
+  float kinematicPathScale = 0.0f;      // tau
+};
+
+struct EgocentricCoordinates {
+  std::array<std::array<EgocentricCoordinate, kSurfaceElementCount>, kEgocentricJointCount> entries;
+  std::array<float, kEgocentricJointCount> importanceSum{};  // sum of lambda over valid entries
+  std::array<float, kEgocentricJointCount> maxImportance{};  // max lambda (Appendix C's gamma)
+  std::array<int, kEgocentricJointCount> validCount{};
+  std::array<std::array<EgocentricCoordinateDebug, kSurfaceElementCount>, kEgocentricJointCount>
+      debug;
+};
+
+// Total Appendix D scalar count of a pose: the sum of 13 + n over the valid entries.
+int StorageScalarCount(const EgocentricCoordinates& coordinates);
+// lambda-hat of an entry: lambda / sum of lambda over the joint's valid entries (0 if invalid).
+float NormalizedImportance(const EgocentricCoordinates& coordinates, int joint, int element);
+
+// Appendix A, eq. (1): lambda_p = 1/epsilon if |v| <= epsilon, else 1/|v|.
+float ProximityImportance(float displacementLength, float epsilon);
+// Appendix A, eq. (2) with the floor choice: lambda_perp = epsilon if cos(alpha) <= epsilon,
+// else cos(alpha) (the printed cos(epsilon) would reward surfaces facing away; METHOD.md 3.3).
+float OrthogonalityImportance(float cosAlpha, float epsilon);
+
+// A triangle element is degenerate (skipped) when its area or normal vanish.
+bool IsDegenerateTriangle(const SurfaceTriangle& triangle);
+// The rotation R_e of element e in a posed surface: a triangle's frameWorld; for a capsule,
+// SegmentFrameWorld (egocentric_planes.h): its frameWorld with +Y exactly along start->end.
+glm::quat ElementFrameWorld(const PosedSurface& surface, int element);
+
+// Stage: egocentric coordinates of the 8 joints of `pose` against `surface` (posed with `pose`).
+// No heap allocation in Run.
+struct ComputeEgocentricCoordinates {
+  const HumanoidPose* pose = nullptr;
+  const PosedSurface* surface = nullptr;
+  float epsilon = 1e-3f;  // Appendix A epsilon, metres (and cosine floor)
+  EgocentricCoordinates* output = nullptr;
+
+  Status Validate() const;  // lists every failure
+  Status Run() const;       // writes nothing on failure
+};
+
+// Target positions and orientations of the 8 joints (METHOD.md section 4).
+struct EgocentricTargets {
+  std::array<glm::vec3, kEgocentricJointCount> positionWorld{};  // p'_J = sum lambda-hat p'_e
+  std::array<glm::quat, kEgocentricJointCount>
+      rotationWorld{};                                       // canonical frame, blended q'_e beta
+  std::array<float, kEgocentricJointCount> maxImportance{};  // max raw lambda (Appendix C gamma)
+  std::array<int, kEgocentricJointCount> usedCount{};        // entries that contributed
+  // Per entry (debug): x' on the target, p'_e, q'_e beta and the lambda-hat used (0 if unused).
+  std::array<std::array<glm::vec3, kSurfaceElementCount>, kEgocentricJointCount>
+      referencePointWorld;
+  std::array<std::array<glm::vec3, kSurfaceElementCount>, kEgocentricJointCount>
+      candidatePositionWorld;
+  std::array<std::array<glm::quat, kSurfaceElementCount>, kEgocentricJointCount>
+      candidateRotationWorld;
+  std::array<std::array<float, kSurfaceElementCount>, kEgocentricJointCount> normalizedImportance;
+};
+
+// x' = e'(x-hat) on a posed surface: barycentric on a triangle; on a capsule t along the axis,
+// angles in SegmentFrameWorld, at the capsule radius (METHOD.md section 4).
+glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
+                                    const glm::vec3& referenceNormalized);
+// tau' = sum |s'_k| C_k on `pose` (and `surface` for a capsule's partial axis segment).
+float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint,
+                         int element, const EgocentricCoordinate& coordinate);
+// Weighted average of rotations (Markley: principal eigenvector of sum w q q^T, found by power
+// iteration from the hemisphere-aligned weighted sum). Zero weights are ignored; returns identity
+// when every weight is 0.
+glm::quat WeightedQuaternionAverage(const glm::quat* rotations, const float* weights, int count);
+
+// Stage: denormalises source coordinates on the target (`pose`: the target in its base-retargeted
+// pose, `surface`: the target surface posed with it). Entries whose target triangle is degenerate
+// are dropped and lambda-hat renormalised; a joint with no usable entry keeps its `pose` values.
+// No heap allocation in Run.
+struct DenormalizeEgocentricCoordinates {
+  const HumanoidPose* pose = nullptr;
+  const PosedSurface* surface = nullptr;
+  const EgocentricCoordinates* coordinates = nullptr;
+  EgocentricTargets* output = nullptr;
+
+  Status Validate() const;  // lists every failure
+  Status Run() const;       // writes nothing on failure
+};
+
+// Internal bits shared by the two stages (not a user API).
+namespace egocentric_internal {
+// Smallest kinematic path scale tau (metres) used in a division.
+constexpr float kMinPathScale = 1e-6f;
+// Lengths below this are treated as zero in divisions (metres).
+constexpr float kTinyLength = 1e-12f;
+// |v| <= kOnSurfaceFraction * epsilon is "the joint on the surface": alpha is float noise there
+// (about 1e-7 m at 1 m from the origin), so lambda_perp = 1 and C_k = 1.
+constexpr float kOnSurfaceFraction = 0.01f;
+// Validation helpers: append "name.field[i] is ..." messages to `errors`.
+void ValidatePose(const HumanoidPose& pose, const char* name, std::string* errors);
+void ValidateSurface(const PosedSurface& surface, const char* name, std::string* errors);
+}  // namespace egocentric_internal
+
+}  // namespace egomap

@@ -1,0 +1,156 @@
+// Denormalisation of egocentric coordinates on the target (METHOD.md section 4).
+#include <cmath>
+#include <string>
+
+#include "egomap/egocentric_coordinates.h"
+#include "egomap/egocentric_planes.h"
+
+namespace egomap {
+
+namespace {
+
+void AppendError(std::string* errors, const std::string& message) {
+  if (!errors->empty()) *errors += "; ";
+  *errors += message;
+}
+
+}  // namespace
+
+glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
+                                    const glm::vec3& referenceNormalized) {
+  if (element >= 0 && element < kTrunkTriangleCount) {
+    const SurfaceTriangle& tri = surface.triangles[element];
+    return referenceNormalized.x * tri.aWorld + referenceNormalized.y * tri.bWorld +
+           referenceNormalized.z * tri.cWorld;
+  }
+  if (element < kTrunkTriangleCount || element >= kSurfaceElementCount) return glm::vec3(0.0f);
+  // Capsule: the axis point at t, then the radial direction (phi around +Y from +Z toward +X,
+  // theta toward +Y) in the target's axis frame, at the target radius.
+  const SurfaceCapsule& cap = surface.capsules[element - kTrunkTriangleCount];
+  const float t = referenceNormalized.x, phi = referenceNormalized.y, theta = referenceNormalized.z;
+  const glm::vec3 radialLocal(std::cos(theta) * std::sin(phi), std::sin(theta),
+                              std::cos(theta) * std::cos(phi));
+  const glm::vec3 axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
+  return axisPoint + cap.radius * (SegmentFrameWorld(cap) * radialLocal);
+}
+
+float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint,
+                         int element, const EgocentricCoordinate& coordinate) {
+  const KinematicPath& path = GetKinematicPath(joint, element);
+  float tau = 0.0f;
+  int k = 0;
+  if (path.startsOnCapsuleAxis) {
+    // The partial axis segment: from the axis point at t to the capsule start, |s'_0| = t L'.
+    const SurfaceCapsule& cap = surface.capsules[element - kTrunkTriangleCount];
+    tau += std::fabs(coordinate.referenceNormalized.x) *
+           glm::length(cap.endWorld - cap.startWorld) * coordinate.pathCosine[k++];
+  }
+  for (int i = 0; i + 1 < path.boneCount && k < kMaxKinematicPath; ++i) {
+    const glm::vec3 s =
+        pose.positionWorld[Index(path.bones[i + 1])] - pose.positionWorld[Index(path.bones[i])];
+    tau += glm::length(s) * coordinate.pathCosine[k++];
+  }
+  return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
+}
+
+glm::quat WeightedQuaternionAverage(const glm::quat* rotations, const float* weights, int count) {
+  // Reference: the heaviest rotation; the hemisphere-aligned weighted sum starts the power
+  // iteration on M = sum w q q^T (sign-invariant, so q and -q count the same).
+  int best = -1;
+  for (int i = 0; i < count; ++i)
+    if (weights[i] > 0.0f && (best < 0 || weights[i] > weights[best])) best = i;
+  if (best < 0) return glm::quat(1, 0, 0, 0);
+  const glm::quat reference = glm::normalize(rotations[best]);
+  glm::quat sum(0, 0, 0, 0);
+  for (int i = 0; i < count; ++i) {
+    if (!(weights[i] > 0.0f)) continue;
+    sum += weights[i] * SameHemisphere(glm::normalize(rotations[i]), reference);
+  }
+  const float sumLength = glm::length(sum);
+  glm::quat q = sumLength > 1e-6f ? sum / sumLength : reference;
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    glm::quat next(0, 0, 0, 0);
+    for (int i = 0; i < count; ++i) {
+      if (!(weights[i] > 0.0f)) continue;
+      const glm::quat qi = glm::normalize(rotations[i]);
+      next += (weights[i] * glm::dot(qi, q)) * qi;
+    }
+    const float nextLength = glm::length(next);
+    if (!(nextLength > 1e-6f)) break;
+    q = next / nextLength;
+  }
+  return SameHemisphere(q, reference);
+}
+
+Status DenormalizeEgocentricCoordinates::Validate() const {
+  std::string errors;
+  if (pose == nullptr) AppendError(&errors, "pose is null");
+  if (surface == nullptr) AppendError(&errors, "surface is null");
+  if (coordinates == nullptr) AppendError(&errors, "coordinates is null");
+  if (output == nullptr) AppendError(&errors, "output is null");
+  if (pose != nullptr) egocentric_internal::ValidatePose(*pose, "pose", &errors);
+  if (surface != nullptr) egocentric_internal::ValidateSurface(*surface, "surface", &errors);
+  if (coordinates != nullptr) {
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      if (!std::isfinite(coordinates->importanceSum[j]) || coordinates->importanceSum[j] < 0.0f) {
+        AppendError(&errors, "coordinates.importanceSum[" + std::to_string(j) +
+                                 "] is negative or not finite");
+      }
+    }
+  }
+  if (errors.empty()) return Status::Ok();
+  return Status::Error("DenormalizeEgocentricCoordinates: " + errors);
+}
+
+Status DenormalizeEgocentricCoordinates::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  EgocentricTargets& out = *output;
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    const HumanBone bone = EgocentricJointBone(j);
+    auto& weights = out.normalizedImportance[j];
+    // Usable entries: valid on the source and non-degenerate on the target.
+    float importanceSum = 0.0f;
+    int used = 0;
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      const EgocentricCoordinate& c = coordinates->entries[j][e];
+      out.referencePointWorld[j][e] = glm::vec3(0.0f);
+      out.candidatePositionWorld[j][e] = glm::vec3(0.0f);
+      out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
+      weights[e] = 0.0f;
+      if (!c.valid || GetKinematicPath(j, e).length != c.pathLength) continue;
+      if (e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e])) continue;
+      // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
+      const glm::quat frame = ElementFrameWorld(*surface, e);
+      const glm::vec3 x = DenormalizeReferencePoint(*surface, e, c.referenceNormalized);
+      const float tau = KinematicPathScale(*pose, *surface, j, e, c);
+      out.referencePointWorld[j][e] = x;
+      out.candidatePositionWorld[j][e] = x + tau * (frame * c.displacementNormalized);
+      out.candidateRotationWorld[j][e] = glm::normalize(frame * c.orientationDeviation);
+      weights[e] = c.importance;
+      importanceSum += c.importance;
+      ++used;
+    }
+    out.usedCount[j] = used;
+    out.maxImportance[j] = coordinates->maxImportance[j];
+    if (used == 0 || !(importanceSum > 0.0f)) {
+      // Nothing to map from: keep the base-retargeted joint.
+      for (int e = 0; e < kSurfaceElementCount; ++e) weights[e] = 0.0f;
+      out.usedCount[j] = 0;
+      out.positionWorld[j] = pose->positionWorld[Index(bone)];
+      out.rotationWorld[j] = glm::normalize(pose->rotationWorld[Index(bone)]);
+      continue;
+    }
+    // lambda-hat over the usable entries; p'_J = sum lambda-hat p'_e.
+    glm::vec3 position(0.0f);
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      weights[e] /= importanceSum;
+      position += weights[e] * out.candidatePositionWorld[j][e];
+    }
+    out.positionWorld[j] = position;
+    out.rotationWorld[j] = WeightedQuaternionAverage(out.candidateRotationWorld[j].data(),
+                                                     weights.data(), kSurfaceElementCount);
+  }
+  return Status::Ok();
+}
+
+}  // namespace egomap

@@ -1,0 +1,377 @@
+// Egocentric coordinates on the source (METHOD.md section 3, Appendices A and D).
+#include "egomap/egocentric_coordinates.h"
+
+#include <cmath>
+#include <string>
+
+#include "egomap/egocentric_planes.h"
+
+namespace egomap {
+
+namespace {
+
+constexpr HumanBone kJointBones[kEgocentricJointCount] = {
+    HumanBone::kLeftLowerArm,  HumanBone::kLeftHand,     HumanBone::kRightLowerArm,
+    HumanBone::kRightHand,     HumanBone::kLeftLowerLeg, HumanBone::kLeftFoot,
+    HumanBone::kRightLowerLeg, HumanBone::kRightFoot};
+
+// Closest point of triangle abc to p, as barycentrics (u, v, w): x = u a + v b + w c. Voronoi
+// regions of the vertices, edges and face in turn (Ericson, Real-Time Collision Detection 5.1.5).
+glm::vec3 ClosestBarycentricOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                       const glm::vec3& c) {
+  const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0f && d2 <= 0.0f) return {1, 0, 0};
+  const glm::vec3 bp = p - b;
+  const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0f && d4 <= d3) return {0, 1, 0};
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) {
+    const float t = d1 / (d1 - d3);
+    return {1.0f - t, t, 0.0f};
+  }
+  const glm::vec3 cp = p - c;
+  const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0f && d5 <= d6) return {0, 0, 1};
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) {
+    const float t = d2 / (d2 - d6);
+    return {1.0f - t, 0.0f, t};
+  }
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f) {
+    const float t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0.0f, 1.0f - t, t};
+  }
+  const float denom = 1.0f / (va + vb + vc);
+  const float v = vb * denom, w = vc * denom;
+  return {1.0f - v - w, v, w};
+}
+
+// Axial fraction t in [0, 1] of the point of segment [start, end] closest to p.
+float ClosestFractionOnSegment(const glm::vec3& p, const glm::vec3& start, const glm::vec3& end) {
+  const glm::vec3 axis = end - start;
+  const float len2 = glm::dot(axis, axis);
+  if (!(len2 > 0.0f)) return 0.0f;
+  const float t = glm::dot(p - start, axis) / len2;
+  return t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+}
+
+void AppendError(std::string* errors, const std::string& message) {
+  if (!errors->empty()) *errors += "; ";
+  *errors += message;
+}
+
+bool IsRotation(const glm::quat& q) { return IsFinite(q) && glm::dot(q, q) > 1e-12f; }
+
+}  // namespace
+
+HumanBone EgocentricJointBone(int joint) {
+  return joint >= 0 && joint < kEgocentricJointCount ? kJointBones[joint] : HumanBone::kCount;
+}
+Limb EgocentricJointLimb(int joint) {
+  return joint >= 0 && joint < kEgocentricJointCount ? static_cast<Limb>(joint / 2) : Limb::kCount;
+}
+bool IsEndJoint(int joint) { return (joint & 1) == 1; }
+int MirrorEgocentricJoint(int joint) { return joint ^ 2; }  // left <-> right within arms / legs
+
+KinematicPath BuildKinematicPath(HumanBone anchor, HumanBone jointBone, bool capsuleAxis) {
+  KinematicPath path;
+  // Optional bones are not on every character: start from the nearest required ancestor.
+  for (int guard = 0; guard < kHumanBoneCount && anchor != HumanBone::kCount && !IsRequired(anchor);
+       ++guard) {
+    anchor = RequiredParent(anchor);
+  }
+  if (anchor == HumanBone::kCount || jointBone == HumanBone::kCount) return path;
+  // Chains to the root (hips), at most kHumanBoneCount long: no recursion.
+  std::array<HumanBone, kHumanBoneCount> up{}, down{};
+  int upCount = 0, downCount = 0;
+  for (HumanBone b = anchor; b != HumanBone::kCount && upCount < kHumanBoneCount;
+       b = RequiredParent(b)) {
+    up[upCount++] = b;
+  }
+  for (HumanBone b = jointBone; b != HumanBone::kCount && downCount < kHumanBoneCount;
+       b = RequiredParent(b)) {
+    down[downCount++] = b;
+  }
+  // Lowest common ancestor: the first bone of the anchor's chain on the joint's chain.
+  int lcaUp = -1, lcaDown = -1;
+  for (int i = 0; i < upCount && lcaUp < 0; ++i) {
+    for (int k = 0; k < downCount; ++k) {
+      if (up[i] == down[k]) {
+        lcaUp = i;
+        lcaDown = k;
+        break;
+      }
+    }
+  }
+  if (lcaUp < 0) return path;
+  const int boneCount = lcaUp + 1 + lcaDown;
+  const int length = boneCount - 1 + (capsuleAxis ? 1 : 0);
+  if (boneCount > kMaxKinematicPath + 1 || length > kMaxKinematicPath) return path;
+  for (int i = 0; i <= lcaUp; ++i) path.bones[path.boneCount++] = up[i];
+  for (int k = lcaDown - 1; k >= 0; --k) path.bones[path.boneCount++] = down[k];
+  path.length = length;
+  path.startsOnCapsuleAxis = capsuleAxis;
+  return path;
+}
+
+bool IsElementOfJoint(int joint, int element) {
+  if (joint < 0 || joint >= kEgocentricJointCount || element < 0 ||
+      element >= kSurfaceElementCount) {
+    return false;
+  }
+  if (element < kTrunkTriangleCount) return true;
+  const LimbSegment segment = static_cast<LimbSegment>(element - kTrunkTriangleCount);
+  return LimbOf(segment) != EgocentricJointLimb(joint);
+}
+
+const KinematicPath& GetKinematicPath(int joint, int element) {
+  // Depends only on the canonical topology: built once (thread-safe static initialisation).
+  struct Table {
+    std::array<std::array<KinematicPath, kSurfaceElementCount>, kEgocentricJointCount> paths;
+    Table() {
+      const TrunkTopology& topology = GetTrunkTopology();
+      for (int j = 0; j < kEgocentricJointCount; ++j) {
+        for (int e = 0; e < kSurfaceElementCount; ++e) {
+          if (!IsElementOfJoint(j, e)) continue;
+          if (e < kTrunkTriangleCount) {
+            paths[j][e] = BuildKinematicPath(topology.triangleAnchor[e], EgocentricJointBone(j),
+                                             /*capsuleAxis=*/false);
+          } else {
+            const LimbSegment s = static_cast<LimbSegment>(e - kTrunkTriangleCount);
+            paths[j][e] = BuildKinematicPath(SegmentStartBone(s), EgocentricJointBone(j),
+                                             /*capsuleAxis=*/true);
+          }
+        }
+      }
+    }
+  };
+  static const Table table;
+  static const KinematicPath empty;
+  if (joint < 0 || joint >= kEgocentricJointCount || element < 0 ||
+      element >= kSurfaceElementCount) {
+    return empty;
+  }
+  return table.paths[joint][element];
+}
+
+int StorageScalarCount(const EgocentricCoordinate& coordinate) {
+  // Appendix D: lambda (1) + x-hat (3) + v-hat (3) + beta (4) + C (n) + two ids (2).
+  return coordinate.valid ? 1 + 3 + 3 + 4 + coordinate.pathLength + 2 : 0;
+}
+
+int StorageScalarCount(const EgocentricCoordinates& coordinates) {
+  int total = 0;
+  for (const auto& joint : coordinates.entries)
+    for (const EgocentricCoordinate& c : joint) total += StorageScalarCount(c);
+  return total;
+}
+
+float NormalizedImportance(const EgocentricCoordinates& coordinates, int joint, int element) {
+  if (joint < 0 || joint >= kEgocentricJointCount || element < 0 ||
+      element >= kSurfaceElementCount) {
+    return 0.0f;
+  }
+  const EgocentricCoordinate& c = coordinates.entries[joint][element];
+  const float sum = coordinates.importanceSum[joint];
+  return c.valid && sum > 0.0f ? c.importance / sum : 0.0f;
+}
+
+float ProximityImportance(float displacementLength, float epsilon) {
+  return displacementLength <= epsilon ? 1.0f / epsilon : 1.0f / displacementLength;
+}
+
+float OrthogonalityImportance(float cosAlpha, float epsilon) {
+  // (choice, METHOD.md 3.3) floor epsilon instead of the printed cos(epsilon) ~ 1.
+  return cosAlpha <= epsilon ? epsilon : cosAlpha;
+}
+
+bool IsDegenerateTriangle(const SurfaceTriangle& triangle) {
+  const glm::vec3 cross =
+      glm::cross(triangle.bWorld - triangle.aWorld, triangle.cWorld - triangle.aWorld);
+  const float twiceArea = glm::length(cross);
+  // Relative to the squared edge lengths so the test is scale-free; also trust a zero normal.
+  const float edges =
+      glm::dot(triangle.bWorld - triangle.aWorld, triangle.bWorld - triangle.aWorld) +
+      glm::dot(triangle.cWorld - triangle.aWorld, triangle.cWorld - triangle.aWorld);
+  const float normal2 = glm::dot(triangle.normalWorld, triangle.normalWorld);
+  return !(twiceArea > 1e-6f * edges) || !(twiceArea > 1e-12f) || !(normal2 > 0.25f);
+}
+
+glm::quat ElementFrameWorld(const PosedSurface& surface, int element) {
+  if (element >= 0 && element < kTrunkTriangleCount)
+    return glm::normalize(surface.triangles[element].frameWorld);
+  if (element >= kTrunkTriangleCount && element < kSurfaceElementCount)
+    return SegmentFrameWorld(surface.capsules[element - kTrunkTriangleCount]);
+  return glm::quat(1, 0, 0, 0);
+}
+
+namespace egocentric_internal {
+
+void ValidatePose(const HumanoidPose& pose, const char* name, std::string* errors) {
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const char* bone = HumanBoneName(static_cast<HumanBone>(b));
+    if (!IsFinite(pose.positionWorld[b]))
+      AppendError(errors, std::string(name) + ".positionWorld[" + bone + "] is not finite");
+    if (!IsRotation(pose.rotationWorld[b]))
+      AppendError(errors, std::string(name) + ".rotationWorld[" + bone +
+                              "] is not a finite non-zero quaternion");
+  }
+}
+
+void ValidateSurface(const PosedSurface& surface, const char* name, std::string* errors) {
+  for (int t = 0; t < kTrunkTriangleCount; ++t) {
+    const SurfaceTriangle& tri = surface.triangles[t];
+    const std::string where = std::string(name) + ".triangles[" + std::to_string(t) + "]";
+    if (!IsFinite(tri.aWorld) || !IsFinite(tri.bWorld) || !IsFinite(tri.cWorld))
+      AppendError(errors, where + " has a non-finite vertex");
+    if (!IsFinite(tri.normalWorld) || !std::isfinite(tri.area))
+      AppendError(errors, where + " has a non-finite normal or area");
+    if (!IsRotation(tri.frameWorld))
+      AppendError(errors, where + ".frameWorld is not a finite non-zero quaternion");
+  }
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    const SurfaceCapsule& cap = surface.capsules[s];
+    const std::string where =
+        std::string(name) + ".capsules[" + LimbSegmentName(static_cast<LimbSegment>(s)) + "]";
+    if (!IsFinite(cap.startWorld) || !IsFinite(cap.endWorld))
+      AppendError(errors, where + " has a non-finite axis end");
+    if (!std::isfinite(cap.radius) || cap.radius < 0.0f)
+      AppendError(errors, where + ".radius is negative or not finite");
+    if (!IsRotation(cap.frameWorld))
+      AppendError(errors, where + ".frameWorld is not a finite non-zero quaternion");
+  }
+}
+
+}  // namespace egocentric_internal
+
+Status ComputeEgocentricCoordinates::Validate() const {
+  std::string errors;
+  if (pose == nullptr) AppendError(&errors, "pose is null");
+  if (surface == nullptr) AppendError(&errors, "surface is null");
+  if (output == nullptr) AppendError(&errors, "output is null");
+  if (!std::isfinite(epsilon) || !(epsilon > 0.0f))
+    AppendError(&errors, "epsilon must be finite and > 0 (got " + std::to_string(epsilon) + ")");
+  if (pose != nullptr) egocentric_internal::ValidatePose(*pose, "pose", &errors);
+  if (surface != nullptr) egocentric_internal::ValidateSurface(*surface, "surface", &errors);
+  if (errors.empty()) return Status::Ok();
+  return Status::Error("ComputeEgocentricCoordinates: " + errors);
+}
+
+Status ComputeEgocentricCoordinates::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  using egocentric_internal::kMinPathScale;
+  using egocentric_internal::kOnSurfaceFraction;
+  using egocentric_internal::kTinyLength;
+  EgocentricCoordinates& out = *output;
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    const HumanBone bone = EgocentricJointBone(j);
+    const glm::vec3 p = pose->positionWorld[Index(bone)];
+    const glm::quat rotationJoint = glm::normalize(pose->rotationWorld[Index(bone)]);
+    float importanceSum = 0.0f, maxImportance = 0.0f;
+    int validCount = 0;
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      EgocentricCoordinate& c = out.entries[j][e];
+      EgocentricCoordinateDebug& debug = out.debug[j][e];
+      c = EgocentricCoordinate();
+      debug = EgocentricCoordinateDebug();
+      c.element = static_cast<int16_t>(e);
+      c.joint = static_cast<int16_t>(j);
+      const KinematicPath& path = GetKinematicPath(j, e);
+      if (path.length == 0) continue;  // the joint's own limb (or no path)
+
+      // 3.1 Reference point x, normal n and x-hat.
+      glm::vec3 x, normal;
+      glm::quat frame;
+      glm::vec3 axisPoint(0.0f);  // capsules: closest axis point c
+      if (e < kTrunkTriangleCount) {
+        const SurfaceTriangle& tri = surface->triangles[e];
+        if (IsDegenerateTriangle(tri)) continue;
+        const glm::vec3 bary = ClosestBarycentricOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
+        x = bary.x * tri.aWorld + bary.y * tri.bWorld + bary.z * tri.cWorld;
+        normal = glm::normalize(tri.normalWorld);
+        frame = glm::normalize(tri.frameWorld);
+        c.referenceNormalized = bary;
+      } else {
+        const SurfaceCapsule& cap = surface->capsules[e - kTrunkTriangleCount];
+        frame = SegmentFrameWorld(cap);
+        const float t = ClosestFractionOnSegment(p, cap.startWorld, cap.endWorld);
+        axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
+        glm::vec3 radial = p - axisPoint;
+        const float radialLength = glm::length(radial);
+        // CoincidentCapsuleAxis: the radial direction is undefined; take the frame's +Z (front).
+        // (Float noise near the axis is about 1e-7 m: below 1e-5 of the capsule size, on it.)
+        const bool onAxis = !(radialLength > 1e-5f * (cap.radius + cap.length) + kTinyLength);
+        radial = onAxis ? frame * glm::vec3(0, 0, 1) : radial / radialLength;
+        x = axisPoint + cap.radius * radial;
+        normal = radial;
+        const glm::vec3 radialLocal = glm::conjugate(frame) * radial;
+        const float sinTheta = glm::clamp(radialLocal.y, -1.0f, 1.0f);
+        c.referenceNormalized =
+            glm::vec3(t, std::atan2(radialLocal.x, radialLocal.z), std::asin(sinTheta));
+      }
+
+      // 3.2 Displacement and angle to the normal; 3.3 importance.
+      const glm::vec3 v = p - x;
+      const float vLength = glm::length(v);
+      const bool onSurface = !(vLength > kOnSurfaceFraction * epsilon);
+      const float cosAlpha = onSurface ? 1.0f : glm::dot(normal, v) / vLength;
+      const float orthogonality = onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, epsilon);
+      c.importance = ProximityImportance(vLength, epsilon) * orthogonality;
+
+      // 3.5 Kinematic path: C_k = |cos alpha_k| and tau = sum |s_k| C_k.
+      c.pathLength = static_cast<uint8_t>(path.length);
+      float tau = 0.0f, pathTotal = 0.0f;
+      int k = 0;
+      auto addSegment = [&](const glm::vec3& s) {
+        const float sLength = glm::length(s);
+        float cosine;
+        if (onSurface) {
+          cosine = 1.0f;  // v = 0: any C gives v-hat = 0; 1 keeps tau = sum |s_k| well defined
+        } else if (sLength > kTinyLength) {
+          cosine = std::fabs(glm::dot(v, s)) / (vLength * sLength);
+          cosine = cosine > 1.0f ? 1.0f : cosine;
+        } else {
+          cosine = 0.0f;  // ZeroLengthBone: no direction, and |s_k| C_k = 0 either way
+        }
+        c.pathCosine[k++] = cosine;
+        tau += sLength * cosine;
+        pathTotal += sLength;
+      };
+      if (path.startsOnCapsuleAxis)
+        addSegment(surface->capsules[e - kTrunkTriangleCount].startWorld - axisPoint);
+      for (int i = 0; i + 1 < path.boneCount; ++i) {
+        addSegment(pose->positionWorld[Index(path.bones[i + 1])] -
+                   pose->positionWorld[Index(path.bones[i])]);
+      }
+      if (!(tau > 1e-6f * pathTotal) || !(tau > kMinPathScale)) {
+        // v orthogonal to every segment: fall back to C_k = 1 (tau = path length), stored in C
+        // so that the target uses the same rule (docs/egocentric-coordinates.md).
+        for (int i = 0; i < path.length; ++i) c.pathCosine[i] = 1.0f;
+        tau = pathTotal;
+      }
+      if (!(tau > kMinPathScale)) tau = kMinPathScale;
+
+      c.displacementNormalized = (glm::conjugate(frame) * v) / tau;
+      c.orientationDeviation = glm::conjugate(frame) * rotationJoint;  // 3.6 beta = q_e^-1 q_J
+      c.valid = true;
+
+      debug.referencePointWorld = x;
+      debug.displacementWorld = v;
+      debug.normalWorld = normal;
+      debug.cosAlpha = cosAlpha;
+      debug.kinematicPathScale = tau;
+
+      importanceSum += c.importance;
+      if (c.importance > maxImportance) maxImportance = c.importance;
+      ++validCount;
+    }
+    out.importanceSum[j] = importanceSum;
+    out.maxImportance[j] = maxImportance;
+    out.validCount[j] = validCount;
+  }
+  return Status::Ok();
+}
+
+}  // namespace egomap
