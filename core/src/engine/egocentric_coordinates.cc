@@ -5,6 +5,7 @@
 #include <string>
 
 #include "egomap/egocentric_planes.h"
+#include "egomap/geometry.h"
 
 namespace egomap {
 
@@ -14,48 +15,6 @@ constexpr HumanBone kJointBones[kEgocentricJointCount] = {
     HumanBone::kLeftLowerArm,  HumanBone::kLeftHand,     HumanBone::kRightLowerArm,
     HumanBone::kRightHand,     HumanBone::kLeftLowerLeg, HumanBone::kLeftFoot,
     HumanBone::kRightLowerLeg, HumanBone::kRightFoot};
-
-// Closest point of triangle abc to p, as barycentrics (u, v, w): x = u a + v b + w c. Voronoi
-// regions of the vertices, edges and face in turn (Ericson, Real-Time Collision Detection 5.1.5).
-glm::vec3 ClosestBarycentricOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
-                                       const glm::vec3& c) {
-  const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
-  const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
-  if (d1 <= 0.0f && d2 <= 0.0f) return {1, 0, 0};
-  const glm::vec3 bp = p - b;
-  const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
-  if (d3 >= 0.0f && d4 <= d3) return {0, 1, 0};
-  const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) {
-    const float t = d1 / (d1 - d3);
-    return {1.0f - t, t, 0.0f};
-  }
-  const glm::vec3 cp = p - c;
-  const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
-  if (d6 >= 0.0f && d5 <= d6) return {0, 0, 1};
-  const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) {
-    const float t = d2 / (d2 - d6);
-    return {1.0f - t, 0.0f, t};
-  }
-  const float va = d3 * d6 - d5 * d4;
-  if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f) {
-    const float t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0.0f, 1.0f - t, t};
-  }
-  const float denom = 1.0f / (va + vb + vc);
-  const float v = vb * denom, w = vc * denom;
-  return {1.0f - v - w, v, w};
-}
-
-// Axial fraction t in [0, 1] of the point of segment [start, end] closest to p.
-float ClosestFractionOnSegment(const glm::vec3& p, const glm::vec3& start, const glm::vec3& end) {
-  const glm::vec3 axis = end - start;
-  const float len2 = glm::dot(axis, axis);
-  if (!(len2 > 0.0f)) return 0.0f;
-  const float t = glm::dot(p - start, axis) / len2;
-  return t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
-}
 
 void AppendError(std::string* errors, const std::string& message) {
   if (!errors->empty()) *errors += "; ";
@@ -288,28 +247,23 @@ Status ComputeEgocentricCoordinates::Run() const {
       if (e < kTrunkTriangleCount) {
         const SurfaceTriangle& tri = surface->triangles[e];
         if (IsDegenerateTriangle(tri)) continue;
-        const glm::vec3 bary = ClosestBarycentricOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
-        x = bary.x * tri.aWorld + bary.y * tri.bWorld + bary.z * tri.cWorld;
+        const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
+        x = closest.point;
         normal = glm::normalize(tri.normalWorld);
         frame = glm::normalize(tri.frameWorld);
-        c.referenceNormalized = bary;
+        c.referenceNormalized = closest.barycentric;
       } else {
         const SurfaceCapsule& cap = surface->capsules[e - kTrunkTriangleCount];
         frame = SegmentFrameWorld(cap);
-        const float t = ClosestFractionOnSegment(p, cap.startWorld, cap.endWorld);
-        axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
-        glm::vec3 radial = p - axisPoint;
-        const float radialLength = glm::length(radial);
-        // CoincidentCapsuleAxis: the radial direction is undefined; take the frame's +Z (front).
-        // (Float noise near the axis is about 1e-7 m: below 1e-5 of the capsule size, on it.)
-        const bool onAxis = !(radialLength > 1e-5f * (cap.radius + cap.length) + kTinyLength);
-        radial = onAxis ? frame * glm::vec3(0, 0, 1) : radial / radialLength;
-        x = axisPoint + cap.radius * radial;
-        normal = radial;
-        const glm::vec3 radialLocal = glm::conjugate(frame) * radial;
+        // On the axis (CoincidentCapsuleAxis) the radial direction is the frame's +Z (front).
+        const CapsuleProjection projection = ProjectOnCapsule(p, cap);
+        axisPoint = projection.axisPoint;
+        x = projection.point;
+        normal = projection.normal;
+        const glm::vec3 radialLocal = glm::conjugate(frame) * normal;
         const float sinTheta = glm::clamp(radialLocal.y, -1.0f, 1.0f);
         c.referenceNormalized =
-            glm::vec3(t, std::atan2(radialLocal.x, radialLocal.z), std::asin(sinTheta));
+            glm::vec3(projection.t, std::atan2(radialLocal.x, radialLocal.z), std::asin(sinTheta));
       }
 
       // 3.2 Displacement and angle to the normal; 3.3 importance.

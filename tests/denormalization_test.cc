@@ -1,0 +1,457 @@
+// Denormalisation of egocentric coordinates on the target (METHOD.md section 4).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "egocentric_test_pose.h"
+#include "egomap/egocentric_coordinates.h"
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+using test::MakeReachingPose;
+using test::MakeTestSurface;
+using test::MakeTPose;
+using test::TestTriangleElement;
+
+constexpr int kLeftHand = 1;
+
+struct Character {
+  HumanoidPose pose;
+  PosedSurface surface;
+};
+
+Character MakeCharacter(const HumanoidPose& pose, float surfaceScale = 1.0f) {
+  return {pose, MakeTestSurface(pose, surfaceScale)};
+}
+
+std::unique_ptr<EgocentricCoordinates> Coordinates(const Character& source) {
+  auto out = std::make_unique<EgocentricCoordinates>();
+  ComputeEgocentricCoordinates stage;
+  stage.pose = &source.pose;
+  stage.surface = &source.surface;
+  stage.output = out.get();
+  Status s = stage.Run();
+  EXPECT_TRUE(s.ok()) << s.message();
+  return out;
+}
+
+std::unique_ptr<EgocentricTargets> Denormalize(const EgocentricCoordinates& coordinates,
+                                               const Character& target) {
+  auto out = std::make_unique<EgocentricTargets>();
+  DenormalizeEgocentricCoordinates stage;
+  stage.pose = &target.pose;
+  stage.surface = &target.surface;
+  stage.coordinates = &coordinates;
+  stage.output = out.get();
+  Status s = stage.Run();
+  EXPECT_TRUE(s.ok()) << s.message();
+  return out;
+}
+
+std::unique_ptr<EgocentricTargets> Retarget(const Character& source, const Character& target) {
+  return Denormalize(*Coordinates(source), target);
+}
+
+float AngleBetween(const glm::quat& a, const glm::quat& b) {
+  return AngleOf(glm::normalize(glm::conjugate(a) * b));
+}
+
+void ExpectNearVec(const glm::vec3& actual, const glm::vec3& expected, float tol,
+                   const std::string& what) {
+  EXPECT_LE(glm::length(actual - expected), tol)
+      << what << ": (" << actual.x << ", " << actual.y << ", " << actual.z << ") vs (" << expected.x
+      << ", " << expected.y << ", " << expected.z << ")";
+}
+
+HumanoidPose PosesToTest(int i) {
+  if (i == 0) return MakeTPose();
+  HumanoidPose pose = MakeReachingPose();
+  if (i == 2) {
+    // Hand touching the belly, a foot near the other shin, a twisted foot.
+    test::SetPosition(&pose, HumanBone::kLeftHand, {0.02f, 1.1f, 0.12f});
+    test::SetPosition(&pose, HumanBone::kRightFoot, {0.05f, 0.3f, 0.15f});
+    pose.rotationWorld[Index(HumanBone::kRightFoot)] =
+        glm::normalize(glm::angleAxis(1.1f, glm::normalize(glm::vec3(1, 0.2f, -0.4f))) *
+                       pose.rotationWorld[Index(HumanBone::kRightFoot)]);
+  }
+  return pose;
+}
+
+// Source = target: every joint comes back (METHOD.md 8, identities).
+TEST(Denormalization, IdentityReturnsEachJoint) {
+  for (int i = 0; i < 3; ++i) {
+    const Character c = MakeCharacter(PosesToTest(i));
+    auto coordinates = Coordinates(c);
+    auto targets = Denormalize(*coordinates, c);
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      const HumanBone bone = EgocentricJointBone(j);
+      ExpectNearVec(targets->positionWorld[j], c.pose.positionWorld[Index(bone)], 1e-5f,
+                    "pose " + std::to_string(i) + " joint " + std::to_string(j));
+      EXPECT_LT(AngleBetween(targets->rotationWorld[j], c.pose.rotationWorld[Index(bone)]), 1e-3f)
+          << i << " " << j;
+      EXPECT_EQ(targets->usedCount[j], coordinates->validCount[j]);
+      EXPECT_EQ(targets->maxImportance[j], coordinates->maxImportance[j]);
+      double weightSum = 0.0;
+      for (int e = 0; e < kSurfaceElementCount; ++e) {
+        weightSum += targets->normalizedImportance[j][e];
+        EXPECT_NEAR(targets->normalizedImportance[j][e], NormalizedImportance(*coordinates, j, e),
+                    1e-6f);
+        if (!coordinates->entries[j][e].valid) continue;
+        // Each candidate is the joint itself, each x' the source reference point.
+        ExpectNearVec(targets->referencePointWorld[j][e],
+                      coordinates->debug[j][e].referencePointWorld, 1e-5f, "x'");
+        ExpectNearVec(targets->candidatePositionWorld[j][e], c.pose.positionWorld[Index(bone)],
+                      1e-5f, "p'_e " + std::to_string(e));
+      }
+      EXPECT_NEAR(weightSum, 1.0, 1e-5);
+    }
+  }
+}
+
+// A uniformly scaled target (positions x k about the origin, offsets and radii x k): positions
+// x k, rotations unchanged.
+TEST(Denormalization, UniformlyScaledTargetScalesPositions) {
+  const float k = 1.7f;
+  for (int i = 0; i < 3; ++i) {
+    const Character source = MakeCharacter(PosesToTest(i));
+    const Character target =
+        MakeCharacter(test::TransformPose(source.pose, glm::quat(1, 0, 0, 0), k, glm::vec3(0)), k);
+    auto targets = Retarget(source, target);
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      const HumanBone bone = EgocentricJointBone(j);
+      ExpectNearVec(targets->positionWorld[j], k * source.pose.positionWorld[Index(bone)], 2e-5f,
+                    "joint " + std::to_string(j));
+      EXPECT_LT(AngleBetween(targets->rotationWorld[j], source.pose.rotationWorld[Index(bone)]),
+                1e-3f);
+    }
+  }
+}
+
+// A rigidly moved target gives the moved positions and rotations.
+TEST(Denormalization, TranslatedAndRotatedTargetTransformsTargets) {
+  const glm::quat r = glm::angleAxis(2.1f, glm::normalize(glm::vec3(0.2f, 1.0f, -0.3f)));
+  const glm::vec3 t(3.0f, -0.5f, 7.25f);
+  for (int i = 0; i < 3; ++i) {
+    const Character source = MakeCharacter(PosesToTest(i));
+    const Character target = MakeCharacter(test::TransformPose(source.pose, r, 1.0f, t));
+    auto targets = Retarget(source, target);
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      const HumanBone bone = EgocentricJointBone(j);
+      ExpectNearVec(targets->positionWorld[j], r * source.pose.positionWorld[Index(bone)] + t,
+                    5e-5f, "joint " + std::to_string(j));
+      EXPECT_LT(AngleBetween(targets->rotationWorld[j], r * source.pose.rotationWorld[Index(bone)]),
+                1e-3f);
+    }
+  }
+}
+
+// A target of other proportions: longer arms and legs (x 1.3), bigger trunk offsets (x 1.2).
+HumanoidPose LongLimbed(const HumanoidPose& pose) {
+  HumanoidPose out = pose;
+  using H = HumanBone;
+  // Each limb bone moves by 0.3 x its segment from the parent, children follow.
+  const H chains[4][3] = {{H::kLeftUpperArm, H::kLeftLowerArm, H::kLeftHand},
+                          {H::kRightUpperArm, H::kRightLowerArm, H::kRightHand},
+                          {H::kLeftUpperLeg, H::kLeftLowerLeg, H::kLeftFoot},
+                          {H::kRightUpperLeg, H::kRightLowerLeg, H::kRightFoot}};
+  for (const auto& chain : chains) {
+    glm::vec3 shift(0.0f);
+    for (int i = 1; i < 3; ++i) {
+      const glm::vec3 segment =
+          pose.positionWorld[Index(chain[i])] - pose.positionWorld[Index(chain[i - 1])];
+      shift += 0.3f * segment;
+      out.positionWorld[Index(chain[i])] += shift;
+    }
+  }
+  return out;
+}
+
+// Mirroring source and target mirrors the targets, entry by entry (left <-> right joints and
+// capsules; the test triangles are left-right symmetric).
+TEST(Denormalization, MirroredPoseGivesMirroredTargets) {
+  for (int i = 0; i < 3; ++i) {
+    const HumanoidPose sourcePose = PosesToTest(i);
+    const HumanoidPose targetPose = LongLimbed(sourcePose);
+    const Character source = MakeCharacter(sourcePose);
+    const Character target = MakeCharacter(targetPose, 1.2f);
+    const Character sourceMirror = MakeCharacter(test::MirrorPose(sourcePose));
+    const Character targetMirror = MakeCharacter(test::MirrorPose(targetPose), 1.2f);
+    auto a = Retarget(source, target);
+    auto b = Retarget(sourceMirror, targetMirror);
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      const int m = MirrorEgocentricJoint(j);
+      ExpectNearVec(b->positionWorld[m], test::MirrorX(a->positionWorld[j]), 2e-5f,
+                    "pose " + std::to_string(i) + " joint " + std::to_string(j));
+      EXPECT_LT(AngleBetween(b->rotationWorld[m], test::MirrorX(a->rotationWorld[j])), 1e-3f);
+      for (int e = 0; e < kSurfaceElementCount; ++e) {
+        const int me = test::MirrorElement(e);
+        EXPECT_NEAR(b->normalizedImportance[m][me], a->normalizedImportance[j][e], 1e-5f);
+        ExpectNearVec(b->candidatePositionWorld[m][me],
+                      test::MirrorX(a->candidatePositionWorld[j][e]), 2e-5f, "candidate");
+      }
+    }
+  }
+}
+
+// A hand touching the belly keeps touching it on a longer-limbed, thicker target: the belly
+// candidate is on the target triangle (v' = 0) and it dominates the blend.
+TEST(Denormalization, ContactCandidateStaysOnTargetElement) {
+  const HumanoidPose sourcePose = PosesToTest(2);
+  const Character source = MakeCharacter(sourcePose);
+  const Character target = MakeCharacter(LongLimbed(sourcePose), 1.2f);
+  auto targets = Retarget(source, target);
+  const int belly = TestTriangleElement(test::kBelly);
+  const SurfaceTriangle& tri = target.surface.triangles[belly];
+  // On the source x = (0.02, 1.1, 0.12): barycentrics (55/204, 89/204, 5/17) on the target.
+  const glm::vec3 expected =
+      (55.0f / 204.0f) * tri.aWorld + (89.0f / 204.0f) * tri.bWorld + (5.0f / 17.0f) * tri.cWorld;
+  ExpectNearVec(targets->referencePointWorld[kLeftHand][belly], expected, 1e-5f, "x'");
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly], expected, 1e-5f, "p'_e");
+  EXPECT_GT(targets->normalizedImportance[kLeftHand][belly], 0.9f);
+  // The blend stays within a centimetre of the contact point.
+  EXPECT_LT(glm::length(targets->positionWorld[kLeftHand] - expected), 0.01f);
+}
+
+// x' on a target capsule twice as thick and 1.5 times as long: t and the angles are kept.
+TEST(Denormalization, CapsuleReferencePointOnOtherProportions) {
+  PosedSurface surface;
+  SurfaceCapsule& cap = surface.capsules[Index(LimbSegment::kRightLowerArm)];
+  cap.startWorld = {-0.5f, 1.45f, 0.0f};
+  cap.endWorld = {-0.875f, 1.45f, 0.0f};
+  cap.radius = 0.08f;
+  cap.frameWorld = FrameFromAxes({-1, 0, 0}, {0, 0, 1});  // X = +Y world, Z = +Z world
+  cap.length = 0.375f;
+  const int e = CapsuleElementId(LimbSegment::kRightLowerArm);
+  // t = 0.4, phi = atan2(0.8, 0.6), theta = 0: axis point (-0.65, 1.45, 0), radial (0, 0.8, 0.6).
+  ExpectNearVec(DenormalizeReferencePoint(surface, e, {0.4f, std::atan2(0.8f, 0.6f), 0.0f}),
+                {-0.65f, 1.45f + 0.064f, 0.048f}, 1e-6f, "body");
+  // On the end cap: t = 1, phi = 0, theta = pi/4: end + r (-sqrt(1/2), 0, sqrt(1/2)).
+  const float h = std::sqrt(0.5f);
+  ExpectNearVec(DenormalizeReferencePoint(surface, e, {1.0f, 0.0f, glm::quarter_pi<float>()}),
+                {-0.875f - 0.08f * h, 1.45f, 0.08f * h}, 1e-6f, "cap");
+}
+
+// tau' = sum |s'_k| C_k with the target's own segment lengths (METHOD.md 4).
+TEST(Denormalization, KinematicPathScaleUsesTargetSegmentLengths) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  const int belly = TestTriangleElement(test::kBelly);
+  const EgocentricCoordinate& entry = coordinates->entries[kLeftHand][belly];
+  // Target: forearm twice as long (hand pushed along the forearm), the rest unchanged.
+  HumanoidPose targetPose = source.pose;
+  const glm::vec3 elbow = test::PositionOf(targetPose, HumanBone::kLeftLowerArm);
+  const glm::vec3 hand = test::PositionOf(targetPose, HumanBone::kLeftHand);
+  test::SetPosition(&targetPose, HumanBone::kLeftHand, elbow + 2.0f * (hand - elbow));
+  const Character target = MakeCharacter(targetPose);
+  // Source tau = 0.1 + 0.12 (upper arm and forearm parts along v); target: 0.1 + 2 * 0.12.
+  EXPECT_NEAR(KinematicPathScale(target.pose, target.surface, kLeftHand, belly, entry), 0.34f,
+              1e-5f);
+  auto targets = Denormalize(*coordinates, target);
+  // p'_e = x' + (tau' / tau) v = (0.02, 1.1, 0.12) + (0.34 / 0.22) (0, 0, 0.1).
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly],
+                {0.02f, 1.1f, 0.12f + 0.1f * 0.34f / 0.22f}, 1e-5f, "p'_e");
+}
+
+// Capsule partial segment: |s'_0| = t L' on the target.
+TEST(Denormalization, CapsulePartialSegmentScalesWithTargetCapsule) {
+  HumanoidPose pose = MakeTPose();
+  test::SetPosition(&pose, HumanBone::kLeftHand, {-0.6f, 1.45f, 0.2f});
+  test::SetPosition(&pose, HumanBone::kLeftLowerArm, {0.0f, 1.45f, 0.3f});
+  const Character source = MakeCharacter(pose);
+  auto coordinates = Coordinates(source);
+  const int e = CapsuleElementId(LimbSegment::kRightLowerArm);
+  const EgocentricCoordinate& entry = coordinates->entries[kLeftHand][e];
+  ASSERT_TRUE(entry.valid);
+  ASSERT_EQ(entry.pathLength, 6);
+  // v = (0, 0, 0.16) is orthogonal to the capsule axis: C_0 = 0, so tau' ignores t L'.
+  EXPECT_NEAR(entry.pathCosine[0], 0.0f, 1e-6f);
+  // Only lUpperArm->lLowerArm (-0.2, 0, 0.3) and lLowerArm->lHand (-0.6, 0, -0.1) are along v.
+  float tau = 0.3f + 0.1f;
+  EXPECT_NEAR(coordinates->debug[kLeftHand][e].kinematicPathScale, tau, 1e-5f);
+  // Target with that forearm capsule three times longer: the joint target is unchanged.
+  Character target = source;
+  SurfaceCapsule& cap = target.surface.capsules[Index(LimbSegment::kRightLowerArm)];
+  cap.endWorld = cap.startWorld + 3.0f * (cap.endWorld - cap.startWorld);
+  EXPECT_NEAR(KinematicPathScale(target.pose, target.surface, kLeftHand, e, entry), tau, 1e-5f);
+}
+
+TEST(Denormalization, WeightedQuaternionAverage) {
+  const glm::vec3 z(0, 0, 1);
+  const glm::quat a = glm::angleAxis(0.4f, z), b = glm::angleAxis(-0.4f, z);
+  const float equal[] = {1.0f, 1.0f};
+  glm::quat q[] = {a, b};
+  EXPECT_LT(AngleOf(WeightedQuaternionAverage(q, equal, 2)), 1e-5f);
+  // The sign of a quaternion does not matter (hemisphere alignment).
+  glm::quat flipped[] = {a, -b};
+  EXPECT_LT(AngleOf(WeightedQuaternionAverage(flipped, equal, 2)), 1e-5f);
+  // Weights 3:1 of 0 and 0.8 rad about z: on the geodesic, between 0.1 and 0.4 rad.
+  glm::quat c[] = {glm::quat(1, 0, 0, 0), glm::angleAxis(0.8f, z)};
+  const float w[] = {0.75f, 0.25f};
+  const glm::quat avg = WeightedQuaternionAverage(c, w, 2);
+  EXPECT_NEAR(glm::length(glm::vec2(avg.x, avg.y)), 0.0f, 1e-6f);
+  // Markley's average of two: tan(2 theta) = w2 sin(2 t) / (w1 + w2 cos(2 t)), half-angle t = 0.4.
+  const float halfAngle = 0.5f * std::atan2(0.25f * std::sin(0.8f), 0.75f + 0.25f * std::cos(0.8f));
+  EXPECT_NEAR(AngleOf(avg), 2.0f * halfAngle, 1e-4f);
+  EXPECT_NEAR(glm::length(avg), 1.0f, 1e-6f);
+  const float zero[] = {0.0f, 0.0f};
+  EXPECT_LT(AngleOf(WeightedQuaternionAverage(c, zero, 2)), 1e-7f);
+  const float single[] = {0.0f, 2.0f};
+  EXPECT_LT(AngleBetween(WeightedQuaternionAverage(c, single, 2), c[1]), 1e-5f);
+}
+
+// A triangle degenerate on the target only is dropped and lambda-hat renormalised.
+TEST(Denormalization, DegenerateTargetTriangleIsDropped) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  Character target = source;
+  const int face = TestTriangleElement(test::kFace);
+  SurfaceTriangle& tri = target.surface.triangles[face];
+  tri = test::MakeSurfaceTriangle(tri.aWorld, tri.aWorld, tri.cWorld);
+  auto targets = Denormalize(*coordinates, target);
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    EXPECT_EQ(targets->usedCount[j], coordinates->validCount[j] - 1);
+    EXPECT_EQ(targets->normalizedImportance[j][face], 0.0f);
+    double sum = 0.0;
+    for (int e = 0; e < kSurfaceElementCount; ++e) sum += targets->normalizedImportance[j][e];
+    EXPECT_NEAR(sum, 1.0, 1e-5);
+    // The other candidates still give the joint back (same pose and surface otherwise).
+    ExpectNearVec(targets->positionWorld[j],
+                  source.pose.positionWorld[Index(EgocentricJointBone(j))], 1e-5f,
+                  "joint " + std::to_string(j));
+  }
+}
+
+// No usable entry: the joint keeps its base-retargeted (target pose) position and rotation.
+TEST(Denormalization, NoUsableEntryKeepsTargetPose) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  for (auto& e : coordinates->entries[kLeftHand]) e.valid = false;
+  const Character target = MakeCharacter(MakeTPose());
+  auto targets = Denormalize(*coordinates, target);
+  EXPECT_EQ(targets->usedCount[kLeftHand], 0);
+  ExpectNearVec(targets->positionWorld[kLeftHand],
+                test::PositionOf(target.pose, HumanBone::kLeftHand), 0.0f, "kept");
+  EXPECT_LT(AngleBetween(targets->rotationWorld[kLeftHand],
+                         target.pose.rotationWorld[Index(HumanBone::kLeftHand)]),
+            1e-6f);
+}
+
+// The same identities on the real trunk/head mesh posed by PoseBodySurface (its own triangle
+// frames), with a made-up but deterministic calibration.
+BodySurfaceCalibration MadeUpCalibration(float scale) {
+  BodySurfaceCalibration calibration;
+  for (int v = 0; v < kTrunkVertexCount; ++v) {
+    const float f = static_cast<float>(v);
+    calibration.vertexOffsetCanonical[v] =
+        scale * glm::vec3(0.12f * std::sin(1.7f * f), 0.08f * std::cos(2.3f * f),
+                          0.1f * std::sin(0.9f * f + 0.4f));
+  }
+  for (int s = 0; s < kLimbSegmentCount; ++s)
+    calibration.capsuleRadius[s] = scale * test::kTestCapsuleRadius[s];
+  return calibration;
+}
+
+TEST(Denormalization, IdentityAndScaleOnPosedBodySurface) {
+  const float k = 0.6f;
+  for (int i = 0; i < 3; ++i) {
+    Character source{PosesToTest(i), {}};
+    PoseBodySurface(MadeUpCalibration(1.0f), source.pose, &source.surface);
+    Character scaled{test::TransformPose(source.pose, glm::quat(1, 0, 0, 0), k, glm::vec3(0)), {}};
+    PoseBodySurface(MadeUpCalibration(k), scaled.pose, &scaled.surface);
+    auto coordinates = Coordinates(source);
+    auto same = Denormalize(*coordinates, source);
+    auto small = Denormalize(*coordinates, scaled);
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      const HumanBone bone = EgocentricJointBone(j);
+      EXPECT_GT(coordinates->validCount[j], 6);
+      ExpectNearVec(same->positionWorld[j], source.pose.positionWorld[Index(bone)], 1e-5f,
+                    "identity " + std::to_string(j));
+      EXPECT_LT(AngleBetween(same->rotationWorld[j], source.pose.rotationWorld[Index(bone)]),
+                1e-3f);
+      ExpectNearVec(small->positionWorld[j], k * source.pose.positionWorld[Index(bone)], 1e-5f,
+                    "scaled " + std::to_string(j));
+    }
+  }
+}
+
+// ---- Validate: one test per bad field; Run writes nothing on failure.
+
+struct DenormFixture {
+  Character character = MakeCharacter(MakeReachingPose());
+  std::unique_ptr<EgocentricCoordinates> coordinates = Coordinates(character);
+  std::unique_ptr<EgocentricTargets> out = std::make_unique<EgocentricTargets>();
+  DenormalizeEgocentricCoordinates Stage() {
+    DenormalizeEgocentricCoordinates s;
+    s.pose = &character.pose;
+    s.surface = &character.surface;
+    s.coordinates = coordinates.get();
+    s.output = out.get();
+    return s;
+  }
+};
+
+void ExpectFailure(const DenormalizeEgocentricCoordinates& stage, const std::string& needle) {
+  Status v = stage.Validate();
+  EXPECT_FALSE(v.ok());
+  EXPECT_NE(v.message().find(needle), std::string::npos) << v.message();
+  if (stage.output != nullptr) {
+    stage.output->positionWorld[0] = glm::vec3(42.0f);
+    stage.output->usedCount[3] = -9;
+  }
+  Status r = stage.Run();
+  EXPECT_FALSE(r.ok());
+  if (stage.output != nullptr) {
+    EXPECT_EQ(stage.output->positionWorld[0], glm::vec3(42.0f));
+    EXPECT_EQ(stage.output->usedCount[3], -9);
+  }
+}
+
+TEST(DenormalizationValidate, OkWithInputs) {
+  DenormFixture f;
+  EXPECT_OK(f.Stage().Validate());
+}
+TEST(DenormalizationValidate, NullPose) {
+  DenormFixture f;
+  auto s = f.Stage();
+  s.pose = nullptr;
+  ExpectFailure(s, "pose is null");
+}
+TEST(DenormalizationValidate, NullSurface) {
+  DenormFixture f;
+  auto s = f.Stage();
+  s.surface = nullptr;
+  ExpectFailure(s, "surface is null");
+}
+TEST(DenormalizationValidate, NullCoordinates) {
+  DenormFixture f;
+  auto s = f.Stage();
+  s.coordinates = nullptr;
+  ExpectFailure(s, "coordinates is null");
+}
+TEST(DenormalizationValidate, NullOutput) {
+  DenormFixture f;
+  auto s = f.Stage();
+  s.output = nullptr;
+  ExpectFailure(s, "output is null");
+}
+TEST(DenormalizationValidate, NonFiniteTargetPose) {
+  DenormFixture f;
+  f.character.pose.positionWorld[Index(HumanBone::kRightUpperArm)].z = INFINITY;
+  ExpectFailure(f.Stage(), "pose.positionWorld[rightUpperArm] is not finite");
+}
+TEST(DenormalizationValidate, NonFiniteTargetSurface) {
+  DenormFixture f;
+  f.character.surface.capsules[Index(LimbSegment::kLeftLowerLeg)].endWorld.x = std::nanf("");
+  ExpectFailure(f.Stage(), "surface.capsules[leftLowerLeg] has a non-finite axis end");
+}
+TEST(DenormalizationValidate, BadImportanceSum) {
+  DenormFixture f;
+  f.coordinates->importanceSum[5] = std::nanf("");
+  ExpectFailure(f.Stage(), "coordinates.importanceSum[5]");
+}
+
+}  // namespace
+}  // namespace egomap
