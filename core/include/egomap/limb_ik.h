@@ -1,0 +1,58 @@
+// Analytic two-bone limb IK (METHOD.md section 7, Appendix C): the standard solution (end joint
+// first, swivel toward the mid target, restricted by the relaxed half-spaces of the egocentric
+// planes), the reversed solution (mid joint first), and their blend by gamma in joint-angle
+// space. No allocation. Choices are documented in docs/planes-and-ik.md.
+#pragma once
+#include "egomap/egocentric_planes.h"
+#include "egomap/math.h"
+#include "egomap/status.h"
+
+namespace egomap {
+
+// Appendix C: gamma = max lambda_mid / (max lambda_end + max lambda_mid); 0 when both are 0.
+float IkBlendGamma(float maxImportanceEnd, float maxImportanceMid);
+
+// Fraction of the full reach (l1 + l2) over which the reach is softly clamped at each end of the
+// reachable shell, so the limb never snaps straight (or fully folded) and does not pop.
+constexpr float kIkSoftReachFraction = 0.01f;
+
+struct LimbIkProblem {
+  // Current (base) joint positions; the bone lengths are taken from them.
+  glm::vec3 rootWorld{0.0f}, midWorld{0.0f}, endWorld{0.0f};
+  // Current global rotations of the three bones (any consistent frame).
+  glm::quat upperRotationWorld{1, 0, 0, 0}, lowerRotationWorld{1, 0, 0, 0},
+      endRotationWorld{1, 0, 0, 0};
+  glm::vec3 midTargetWorld{0.0f}, endTargetWorld{0.0f};
+  float gamma = 0.0f;  // 0: standard solution, 1: reversed (IkBlendGamma)
+  glm::quat endTargetRotationWorld{1, 0, 0, 0};
+  bool hasEndTargetRotation = false;
+  // Half-space constraints (RelaxedPlane: n . (x - point) >= radius on the whole segment).
+  const RelaxedPlane* upperPlanes[kPlanesPerSegment] = {};
+  const RelaxedPlane* lowerPlanes[kPlanesPerSegment] = {};
+  int upperPlaneCount = 0;
+  int lowerPlaneCount = 0;
+  float upperRadius = 0.0f;  // capsule radii of the two segments
+  float lowerRadius = 0.0f;
+};
+
+struct LimbIkSolution {
+  glm::vec3 midWorld{0.0f}, endWorld{0.0f};
+  glm::quat upperRotationWorld{1, 0, 0, 0}, lowerRotationWorld{1, 0, 0, 0},
+      endRotationWorld{1, 0, 0, 0};
+  // Swivel of the standard solution's mid joint around the root-end axis, in radians, measured
+  // from the preferred swivel (0 when the constraints allowed the preferred one), right-handed
+  // about root -> end.
+  float swivel = 0.0f;
+  bool reachClamped = false;          // the standard end joint could not reach endTarget
+  bool constraintsSatisfied = true;   // every plane the limb could satisfy holds on the result
+  int ignoredPlaneCount = 0;          // planes already violated by a fixed joint (root / end)
+};
+
+struct SolveLimbIk {
+  const LimbIkProblem* problem = nullptr;
+  LimbIkSolution* output = nullptr;
+  Status Validate() const;
+  Status Run() const;
+};
+
+}  // namespace egomap

@@ -1,0 +1,275 @@
+// Egocentric planes and their relaxation (METHOD.md section 5, Appendix B).
+#include "egomap/egocentric_planes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "egomap/geometry.h"
+
+namespace egomap {
+namespace {
+
+// The limb a segment belongs to. body_surface.h orders segments limb by limb (upper, lower).
+inline int LimbIndexOf(int segment) { return Index(LimbOf(static_cast<LimbSegment>(segment))); }
+
+// The k-th segment (k in 0..5) of the limbs other than `constrained`'s, in increasing order.
+int ReferenceOf(int constrained, int k) {
+  int seen = 0;
+  for (int j = 0; j < kLimbSegmentCount; ++j) {
+    if (LimbIndexOf(j) == LimbIndexOf(constrained)) continue;
+    if (seen == k) return j;
+    ++seen;
+  }
+  return -1;
+}
+
+bool CapsuleIsFinite(const SurfaceCapsule& c) {
+  return IsFinite(c.startWorld) && IsFinite(c.endWorld) && IsFinite(c.frameWorld) &&
+         std::isfinite(c.radius) && std::isfinite(c.length);
+}
+
+void AppendError(std::string* errors, const std::string& what) {
+  if (!errors->empty()) errors->append("; ");
+  errors->append(what);
+}
+
+// Plane ep_{i|j} on posed capsules (METHOD.md section 5, choice: through the middle of the gap
+// between the two surfaces along the closest-point line, normal toward i).
+EgocentricPlane BuildPlane(const SurfaceCapsule& ci, const SurfaceCapsule& cj, int i, int j) {
+  EgocentricPlane plane;
+  plane.constrained = i;
+  plane.reference = j;
+  // Parallel axes: the shared helper returns the middle of the overlap, so the plane does not
+  // jump from one end to the other as the segments slide.
+  const SegmentPair closest =
+      ClosestPointsBetweenSegments(ci.startWorld, ci.endWorld, cj.startWorld, cj.endWorld);
+  const float t = closest.t;
+  const glm::vec3 axisI = ci.endWorld - ci.startWorld;
+  const glm::vec3 axisJ = cj.endWorld - cj.startWorld;
+  const glm::vec3 closestI = closest.pointFirst;
+  const glm::vec3 closestJ = closest.pointSecond;
+  const float lengthJ = glm::length(axisJ);
+  const float scale = glm::length(axisI) + lengthJ + ci.radius + cj.radius;
+  const float tiny = 1e-6f * scale;
+
+  const glm::quat frameJ = SegmentFrameWorld(cj);
+  glm::vec3 delta = closestI - closestJ;
+  float distance = glm::length(delta);
+  glm::vec3 normal;
+  if (distance > tiny) {
+    normal = delta / distance;
+  } else {
+    // Axes meet: perpendicular to j's axis toward i's middle, else j's frame X (documented).
+    plane.degenerate = true;
+    distance = 0.0f;
+    const glm::vec3 axisDirJ = frameJ * glm::vec3(0, 1, 0);
+    glm::vec3 toMiddle = 0.5f * (ci.startWorld + ci.endWorld) - closestJ;
+    toMiddle -= axisDirJ * glm::dot(toMiddle, axisDirJ);
+    const float len = glm::length(toMiddle);
+    normal = len > tiny ? toMiddle / len : frameJ * glm::vec3(1, 0, 0);
+  }
+  const float gap = distance - ci.radius - cj.radius;
+  plane.axialFraction = t;
+  plane.normalReference = glm::normalize(glm::conjugate(frameJ) * normal);
+  plane.halfGapPerLength = lengthJ > tiny ? 0.5f * gap / lengthJ : 0.0f;
+  plane.sourceWorld.normalWorld = normal;
+  plane.sourceWorld.pointWorld = closestJ + normal * (cj.radius + 0.5f * gap);
+  return plane;
+}
+
+}  // namespace
+
+int EgocentricPlaneIndex(LimbSegment constrained, LimbSegment reference) {
+  const int i = Index(constrained);
+  const int j = Index(reference);
+  if (i < 0 || i >= kLimbSegmentCount || j < 0 || j >= kLimbSegmentCount) return -1;
+  for (int k = 0; k < kPlanesPerSegment; ++k) {
+    if (ReferenceOf(i, k) == j) return i * kPlanesPerSegment + k;
+  }
+  return -1;
+}
+
+LimbSegment EgocentricPlaneConstrained(int index) {
+  return static_cast<LimbSegment>(index / kPlanesPerSegment);
+}
+
+LimbSegment EgocentricPlaneReference(int index) {
+  return static_cast<LimbSegment>(
+      ReferenceOf(index / kPlanesPerSegment, index % kPlanesPerSegment));
+}
+
+glm::quat SegmentFrameWorld(const SurfaceCapsule& capsule) {
+  const glm::vec3 axis = capsule.endWorld - capsule.startWorld;
+  const float len2 = glm::dot(axis, axis);
+  const float scale = capsule.radius + capsule.length;
+  if (!(len2 > 1e-12f * scale * scale) || len2 <= 0.0f) return glm::normalize(capsule.frameWorld);
+  return FrameFromAxes(axis, capsule.frameWorld * glm::vec3(0, 0, 1));
+}
+
+WorldPlane DenormaliseEgocentricPlane(const EgocentricPlane& plane,
+                                      const SurfaceCapsule& reference) {
+  const glm::vec3 axis = reference.endWorld - reference.startWorld;
+  const glm::vec3 normal = glm::normalize(SegmentFrameWorld(reference) * plane.normalReference);
+  const float offset = reference.radius + plane.halfGapPerLength * glm::length(axis);
+  WorldPlane out;
+  out.normalWorld = normal;
+  out.pointWorld = reference.startWorld + plane.axialFraction * axis + normal * offset;
+  return out;
+}
+
+float CapsuleSignedDistance(const SurfaceCapsule& capsule, const WorldPlane& plane) {
+  // Linear along the axis, so the minimum is at an end.
+  const float a = glm::dot(plane.normalWorld, capsule.startWorld - plane.pointWorld);
+  const float b = glm::dot(plane.normalWorld, capsule.endWorld - plane.pointWorld);
+  return std::min(a, b) - capsule.radius;
+}
+
+Status ComputeEgocentricPlanes::Validate() const {
+  std::string errors;
+  if (surface == nullptr) AppendError(&errors, "surface is null");
+  if (output == nullptr) AppendError(&errors, "output is null");
+  if (surface != nullptr) {
+    for (int s = 0; s < kLimbSegmentCount; ++s) {
+      const SurfaceCapsule& c = surface->capsules[s];
+      const std::string name = LimbSegmentName(static_cast<LimbSegment>(s));
+      if (!CapsuleIsFinite(c)) AppendError(&errors, "capsule " + name + " is not finite");
+      if (!(c.radius >= 0.0f)) AppendError(&errors, "capsule " + name + " has a negative radius");
+      if (!(glm::dot(c.frameWorld, c.frameWorld) > 0.25f))
+        AppendError(&errors, "capsule " + name + " has a non-unit frameWorld");
+    }
+  }
+  if (errors.empty()) return Status::Ok();
+  return Status::Error("ComputeEgocentricPlanes: " + errors);
+}
+
+Status ComputeEgocentricPlanes::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  for (int i = 0; i < kLimbSegmentCount; ++i) {
+    for (int k = 0; k < kPlanesPerSegment; ++k) {
+      const int j = ReferenceOf(i, k);
+      output->planes[i * kPlanesPerSegment + k] =
+          BuildPlane(surface->capsules[i], surface->capsules[j], i, j);
+    }
+  }
+  return Status::Ok();
+}
+
+float RelaxationWeight(float d) {
+  // 2^-d overflows to +inf for very negative d, which correctly gives k = 0.
+  return 1.0f / (1.0f + std::exp2(-d));
+}
+
+float RelaxationSigma(float kPrime, float kPlus) {
+  const float sum = kPrime + kPlus;
+  if (!(sum > 1e-30f)) return 0.5f;
+  return kPrime / sum;
+}
+
+Status RelaxEgocentricPlanes::Validate() const {
+  std::string errors;
+  if (surface == nullptr) AppendError(&errors, "surface is null");
+  if (planes == nullptr) AppendError(&errors, "planes is null");
+  if (output == nullptr) AppendError(&errors, "output is null");
+  if (surface != nullptr) {
+    for (int s = 0; s < kLimbSegmentCount; ++s) {
+      const SurfaceCapsule& c = surface->capsules[s];
+      const std::string name = LimbSegmentName(static_cast<LimbSegment>(s));
+      if (!CapsuleIsFinite(c)) AppendError(&errors, "target capsule " + name + " is not finite");
+      // d is measured in units of the constrained segment's radius (METHOD.md section 5).
+      if (!(c.radius > 0.0f))
+        AppendError(&errors, "target capsule " + name + " needs a positive radius");
+      if (!(glm::dot(c.frameWorld, c.frameWorld) > 0.25f))
+        AppendError(&errors, "target capsule " + name + " has a non-unit frameWorld");
+    }
+  }
+  if (planes != nullptr) {
+    for (int p = 0; p < kEgocentricPlaneCount; ++p) {
+      const EgocentricPlane& e = planes->planes[p];
+      const std::string where = "plane " + std::to_string(p);
+      if (e.constrained != Index(EgocentricPlaneConstrained(p)) ||
+          e.reference != Index(EgocentricPlaneReference(p)))
+        AppendError(&errors, where + " has segments that do not match its index");
+      if (!std::isfinite(e.axialFraction) || !std::isfinite(e.halfGapPerLength) ||
+          !IsFinite(e.normalReference))
+        AppendError(&errors, where + " is not finite");
+      else if (std::fabs(glm::length(e.normalReference) - 1.0f) > 1e-3f)
+        AppendError(&errors, where + " has a non-unit normal");
+    }
+  }
+  if (errors.empty()) return Status::Ok();
+  return Status::Error("RelaxEgocentricPlanes: " + errors);
+}
+
+Status RelaxEgocentricPlanes::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  for (int p = 0; p < kEgocentricPlaneCount; ++p) {
+    const EgocentricPlane& plane = planes->planes[p];
+    const int i = plane.constrained;
+    const int j = plane.reference;
+    const SurfaceCapsule& ci = surface->capsules[i];
+    const SurfaceCapsule& cj = surface->capsules[j];
+    const WorldPlane prime = DenormaliseEgocentricPlane(plane, cj);
+
+    // ep+: ep'_{j|i} (denormalised on i') moved to the tangent of ls'_j, pointing the other way
+    // (Appendix B). Its point is ep''s point projected on it, so it varies continuously.
+    const int transposed =
+        EgocentricPlaneIndex(static_cast<LimbSegment>(j), static_cast<LimbSegment>(i));
+    const WorldPlane other = DenormaliseEgocentricPlane(planes->planes[transposed], ci);
+    WorldPlane plus;
+    plus.normalWorld = -other.normalWorld;
+    const float tangentOffset = std::max(glm::dot(plus.normalWorld, cj.startWorld),
+                                         glm::dot(plus.normalWorld, cj.endWorld)) +
+                                cj.radius;
+    plus.pointWorld =
+        prime.pointWorld -
+        (glm::dot(plus.normalWorld, prime.pointWorld) - tangentOffset) * plus.normalWorld;
+
+    const float dPrime = CapsuleSignedDistance(ci, prime) / ci.radius;
+    const float dPlus = CapsuleSignedDistance(ci, plus) / ci.radius;
+    const float sigma = RelaxationSigma(RelaxationWeight(dPrime), RelaxationWeight(dPlus));
+
+    // Interpolated plane (Appendix B, Fig. 2e): the plane equations n.x - c are blended, so the
+    // relaxed plane turns about the line where ep' and ep+ meet (the pencil of planes) and every
+    // point in front of both stays in front of it. Opposite normals blended half and half have no
+    // direction: keep the heavier plane (docs/planes-and-ik.md).
+    const float offsetPrime = glm::dot(prime.normalWorld, prime.pointWorld);
+    glm::vec3 normal = sigma * prime.normalWorld + (1.0f - sigma) * plus.normalWorld;
+    float offset = sigma * offsetPrime + (1.0f - sigma) * tangentOffset;
+    const float len = glm::length(normal);
+    if (len > 1e-4f) {
+      normal /= len;
+      offset /= len;
+    } else if (sigma >= 0.5f) {
+      normal = prime.normalWorld;
+      offset = offsetPrime;
+    } else {
+      normal = plus.normalWorld;
+      offset = tangentOffset;
+    }
+    // Its point: the blend of the two planes' points, put on the relaxed plane.
+    const glm::vec3 pivot = sigma * prime.pointWorld + (1.0f - sigma) * plus.pointWorld;
+    RelaxedPlane& out = output->relaxed[p];
+    out.normalWorld = normal;
+    out.pointWorld = pivot - (glm::dot(normal, pivot) - offset) * normal;
+    out.sigma = sigma;
+    out.dPrime = dPrime;
+    out.dPlus = dPlus;
+    out.constrained = i;
+    out.reference = j;
+    output->denormalised[p] = prime;
+    output->safe[p] = plus;
+  }
+  return Status::Ok();
+}
+
+void PlanesConstrainingSegment(const RelaxedPlanes& planes, LimbSegment segment,
+                               const RelaxedPlane** out6) {
+  const int i = Index(segment);
+  for (int k = 0; k < kPlanesPerSegment; ++k) {
+    out6[k] = (i >= 0 && i < kLimbSegmentCount) ? &planes.relaxed[i * kPlanesPerSegment + k]
+                                                : nullptr;
+  }
+}
+
+}  // namespace egomap

@@ -1,0 +1,382 @@
+// Analytic two-bone limb IK with swivel, half-space constraints and the Appendix C blend
+// (METHOD.md section 7). Everything is closed form and allocation-free; all tolerances are
+// relative to the limb's reach so the solver is scale invariant.
+#include "egomap/limb_ik.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace egomap {
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+constexpr int kMaxConstraints = 2 * kPlanesPerSegment;
+// Sequential projection passes on the reversed solution's spheres (fixed cost, no iteration to
+// convergence: docs/planes-and-ik.md).
+constexpr int kProjectionPasses = 4;
+
+// n . x >= bound, for x the point the constraint restricts (mid or end joint).
+struct HalfSpace {
+  glm::vec3 normal;
+  float bound;
+};
+
+// Swivel constraint on the mid circle: slack(theta) = a cos(theta) + b sin(theta) - e >= 0.
+struct SwivelArc {
+  float a, b, e;
+};
+
+float WrapAngle(float theta) {
+  while (theta > kPi) theta -= 2.0f * kPi;
+  while (theta <= -kPi) theta += 2.0f * kPi;
+  return theta;
+}
+
+glm::vec3 AnyPerpendicular(const glm::vec3& axis) {
+  const glm::vec3 helper = std::fabs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+  return glm::normalize(glm::cross(axis, helper));
+}
+
+// Component of v orthogonal to the unit axis, normalised when longer than `tiny`.
+bool PerpendicularDirection(const glm::vec3& v, const glm::vec3& axis, float tiny,
+                            glm::vec3* out) {
+  const glm::vec3 w = v - axis * glm::dot(v, axis);
+  const float len = glm::length(w);
+  if (!(len > tiny)) return false;
+  *out = w / len;
+  return true;
+}
+
+glm::vec3 DirectionOr(const glm::vec3& v, float tiny, const glm::vec3& fallback) {
+  const float len = glm::length(v);
+  return len > tiny ? v / len : fallback;
+}
+
+glm::quat Slerp(const glm::quat& a, const glm::quat& b, float t) {
+  return glm::normalize(glm::slerp(a, SameHemisphere(b, a), t));
+}
+
+// Reach with soft clamps at both ends of the shell [lo, hi] (docs/planes-and-ik.md): identity
+// inside, an exponential approach of the limit over the last `band` (C1 continuous), so the limb
+// never snaps fully straight or folded and the elbow's speed stays bounded near full extension.
+float SoftReach(float distance, float reachMin, float reachMax, float band) {
+  const float hi = reachMax - band;
+  const float lo = reachMin + band;
+  if (distance > hi) return hi + band * (1.0f - std::exp(-(distance - hi) / band));
+  if (distance < lo) return lo - band * (1.0f - std::exp(-(lo - distance) / band));
+  return distance;
+}
+
+float Slack(const SwivelArc& c, float theta) {
+  return c.a * std::cos(theta) + c.b * std::sin(theta) - c.e;
+}
+
+float MinSlack(const SwivelArc* arcs, int count, float theta) {
+  float m = 3.4e38f;
+  for (int k = 0; k < count; ++k) m = std::min(m, Slack(arcs[k], theta));
+  return m;
+}
+
+// Feasible swivel nearest 0 (the preferred swivel); when the arcs do not intersect, the swivel
+// maximising the minimum slack (METHOD.md section 7, closed form on the mid circle).
+float ChooseSwivel(const SwivelArc* arcs, int count, float tolerance) {
+  if (count == 0 || MinSlack(arcs, count, 0.0f) >= -tolerance) return 0.0f;
+  // The feasible set is an intersection of arcs: its point nearest 0 is an arc end.
+  bool found = false;
+  float best = 0.0f;
+  for (int k = 0; k < count; ++k) {
+    const float rho = std::hypot(arcs[k].a, arcs[k].b);
+    if (!(rho > tolerance) || std::fabs(arcs[k].e) > rho) continue;
+    const float phi = std::atan2(arcs[k].b, arcs[k].a);
+    const float half = std::acos(std::clamp(arcs[k].e / rho, -1.0f, 1.0f));
+    for (int side = -1; side <= 1; side += 2) {
+      const float theta = WrapAngle(phi + side * half);
+      if (MinSlack(arcs, count, theta) < -tolerance) continue;
+      if (!found || std::fabs(theta) < std::fabs(best)) best = theta;
+      found = true;
+    }
+  }
+  if (found) return best;
+  // Empty: the max of a minimum of sinusoids is at one's peak or where two cross.
+  float bestSlack = MinSlack(arcs, count, 0.0f);
+  auto consider = [&](float theta) {
+    theta = WrapAngle(theta);
+    const float slack = MinSlack(arcs, count, theta);
+    if (slack > bestSlack + tolerance ||
+        (slack > bestSlack - tolerance && std::fabs(theta) < std::fabs(best))) {
+      bestSlack = std::max(slack, bestSlack);
+      best = theta;
+    }
+  };
+  for (int k = 0; k < count; ++k) {
+    if (std::hypot(arcs[k].a, arcs[k].b) > tolerance) consider(std::atan2(arcs[k].b, arcs[k].a));
+    for (int m = k + 1; m < count; ++m) {
+      const float da = arcs[k].a - arcs[m].a;
+      const float db = arcs[k].b - arcs[m].b;
+      const float de = arcs[k].e - arcs[m].e;
+      const float rho = std::hypot(da, db);
+      if (!(rho > tolerance) || std::fabs(de) > rho) continue;
+      const float phi = std::atan2(db, da);
+      const float half = std::acos(std::clamp(de / rho, -1.0f, 1.0f));
+      consider(phi + half);
+      consider(phi - half);
+    }
+  }
+  return best;
+}
+
+// Moves the unit direction w onto the cap n . w >= m by rotating it toward n (shortest move).
+glm::vec3 ProjectOnCap(const glm::vec3& w, const glm::vec3& n, float m) {
+  if (glm::dot(n, w) >= m) return w;
+  glm::vec3 tangent;
+  if (!PerpendicularDirection(w, n, 1e-6f, &tangent)) tangent = AnyPerpendicular(n);
+  return m * n + std::sqrt(std::max(0.0f, 1.0f - m * m)) * tangent;
+}
+
+// Direction from `centre` with length `radius`, pulled onto the caps of the half-spaces that the
+// fixed centre itself satisfies (reversed solution, docs/planes-and-ik.md).
+glm::vec3 ConstrainedDirection(glm::vec3 w, const glm::vec3& centre, float radius,
+                               const HalfSpace* spaces, int count) {
+  for (int pass = 0; pass < kProjectionPasses; ++pass) {
+    for (int k = 0; k < count; ++k) {
+      const float m = (spaces[k].bound - glm::dot(spaces[k].normal, centre)) / radius;
+      if (m > 1.0f) continue;  // out of reach on this sphere: nothing to gain
+      w = ProjectOnCap(w, spaces[k].normal, m);
+    }
+  }
+  return w;
+}
+
+HalfSpace ToHalfSpace(const RelaxedPlane& plane, float radius) {
+  return HalfSpace{plane.normalWorld, glm::dot(plane.normalWorld, plane.pointWorld) + radius};
+}
+
+bool IsUnitQuat(const glm::quat& q) {
+  return IsFinite(q) && std::fabs(glm::length(q) - 1.0f) < 1e-2f;
+}
+
+void AppendError(std::string* errors, const std::string& what) {
+  if (!errors->empty()) errors->append("; ");
+  errors->append(what);
+}
+
+}  // namespace
+
+float IkBlendGamma(float maxImportanceEnd, float maxImportanceMid) {
+  const float sum = maxImportanceEnd + maxImportanceMid;
+  if (!(sum > 0.0f) || !std::isfinite(sum)) {
+    // 0/0: nothing near either joint, the standard solution. inf: the infinite one wins.
+    if (std::isinf(maxImportanceMid) && !std::isinf(maxImportanceEnd)) return 1.0f;
+    if (std::isinf(maxImportanceMid) && std::isinf(maxImportanceEnd)) return 0.5f;
+    return 0.0f;
+  }
+  return std::clamp(maxImportanceMid / sum, 0.0f, 1.0f);
+}
+
+Status SolveLimbIk::Validate() const {
+  std::string errors;
+  if (problem == nullptr) AppendError(&errors, "problem is null");
+  if (output == nullptr) AppendError(&errors, "output is null");
+  if (problem != nullptr) {
+    const LimbIkProblem& p = *problem;
+    if (!IsFinite(p.rootWorld)) AppendError(&errors, "rootWorld is not finite");
+    if (!IsFinite(p.midWorld)) AppendError(&errors, "midWorld is not finite");
+    if (!IsFinite(p.endWorld)) AppendError(&errors, "endWorld is not finite");
+    if (!IsFinite(p.midTargetWorld)) AppendError(&errors, "midTargetWorld is not finite");
+    if (!IsFinite(p.endTargetWorld)) AppendError(&errors, "endTargetWorld is not finite");
+    if (!IsUnitQuat(p.upperRotationWorld))
+      AppendError(&errors, "upperRotationWorld is not a finite unit quaternion");
+    if (!IsUnitQuat(p.lowerRotationWorld))
+      AppendError(&errors, "lowerRotationWorld is not a finite unit quaternion");
+    if (!IsUnitQuat(p.endRotationWorld))
+      AppendError(&errors, "endRotationWorld is not a finite unit quaternion");
+    if (p.hasEndTargetRotation && !IsUnitQuat(p.endTargetRotationWorld))
+      AppendError(&errors, "endTargetRotationWorld is not a finite unit quaternion");
+    if (!(p.gamma >= 0.0f && p.gamma <= 1.0f))
+      AppendError(&errors, "gamma " + std::to_string(p.gamma) + " is outside [0, 1]");
+    if (IsFinite(p.rootWorld) && IsFinite(p.midWorld) && IsFinite(p.endWorld)) {
+      const float l1 = glm::length(p.midWorld - p.rootWorld);
+      const float l2 = glm::length(p.endWorld - p.midWorld);
+      const float reach = l1 + l2;
+      if (!(l1 > 1e-6f * reach))
+        AppendError(&errors, "ZeroLengthBone: the upper bone (root to mid) has length 0");
+      if (!(l2 > 1e-6f * reach))
+        AppendError(&errors, "ZeroLengthBone: the lower bone (mid to end) has length 0");
+    }
+    if (!(std::isfinite(p.upperRadius) && p.upperRadius >= 0.0f))
+      AppendError(&errors, "upperRadius must be finite and >= 0");
+    if (!(std::isfinite(p.lowerRadius) && p.lowerRadius >= 0.0f))
+      AppendError(&errors, "lowerRadius must be finite and >= 0");
+    const int counts[2] = {p.upperPlaneCount, p.lowerPlaneCount};
+    const RelaxedPlane* const* lists[2] = {p.upperPlanes, p.lowerPlanes};
+    const char* names[2] = {"upperPlanes", "lowerPlanes"};
+    for (int s = 0; s < 2; ++s) {
+      if (counts[s] < 0 || counts[s] > kPlanesPerSegment) {
+        AppendError(&errors, std::string(names[s]) + " count " + std::to_string(counts[s]) +
+                                 " is outside [0, 6]");
+        continue;
+      }
+      for (int k = 0; k < counts[s]; ++k) {
+        const std::string where = std::string(names[s]) + "[" + std::to_string(k) + "]";
+        const RelaxedPlane* plane = lists[s][k];
+        if (plane == nullptr) {
+          AppendError(&errors, where + " is null");
+        } else if (!IsFinite(plane->pointWorld) || !IsFinite(plane->normalWorld)) {
+          AppendError(&errors, where + " is not finite");
+        } else if (std::fabs(glm::length(plane->normalWorld) - 1.0f) > 1e-3f) {
+          AppendError(&errors, where + " has a non-unit normal");
+        }
+      }
+    }
+  }
+  if (errors.empty()) return Status::Ok();
+  return Status::Error("SolveLimbIk: " + errors);
+}
+
+Status SolveLimbIk::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  const LimbIkProblem& p = *problem;
+  const glm::vec3 root = p.rootWorld;
+  const float l1 = glm::length(p.midWorld - root);
+  const float l2 = glm::length(p.endWorld - p.midWorld);
+  const float reach = l1 + l2;
+  const float tiny = 1e-6f * reach;
+  const float tolerance = 1e-6f * reach;
+  const glm::vec3 upperDir0 = (p.midWorld - root) / l1;
+  const glm::vec3 lowerDir0 = (p.endWorld - p.midWorld) / l2;
+  const glm::quat upper0 = glm::normalize(p.upperRotationWorld);
+  const glm::quat lower0 = glm::normalize(p.lowerRotationWorld);
+  const glm::quat end0 = glm::normalize(p.endRotationWorld);
+
+  HalfSpace upperSpaces[kPlanesPerSegment];
+  HalfSpace lowerSpaces[kPlanesPerSegment];
+  for (int k = 0; k < p.upperPlaneCount; ++k)
+    upperSpaces[k] = ToHalfSpace(*p.upperPlanes[k], p.upperRadius);
+  for (int k = 0; k < p.lowerPlaneCount; ++k)
+    lowerSpaces[k] = ToHalfSpace(*p.lowerPlanes[k], p.lowerRadius);
+
+  // ---- Standard solution: end joint first, then the swivel (METHOD.md section 7).
+  const glm::vec3 toTarget = p.endTargetWorld - root;
+  const float distance = glm::length(toTarget);
+  const glm::vec3 axis =
+      DirectionOr(toTarget, tiny, DirectionOr(p.endWorld - root, tiny, upperDir0));
+  const float reachMin = std::fabs(l1 - l2);
+  const float band = std::min(kIkSoftReachFraction * reach, 0.5f * (reach - reachMin));
+  const float reached = SoftReach(distance, reachMin, reach, band);
+  const glm::vec3 endStandard = root + axis * reached;
+  // Mid circle: centre on the root-end axis, radius from the law of cosines.
+  const float along = (l1 * l1 - l2 * l2 + reached * reached) / (2.0f * reached);
+  const float circleRadius = std::sqrt(std::max(0.0f, l1 * l1 - along * along));
+  const glm::vec3 centre = root + axis * along;
+  // Preferred swivel: mid target projected on the circle plane, else the current mid's swivel.
+  glm::vec3 u;
+  if (!PerpendicularDirection(p.midTargetWorld - centre, axis, tiny, &u) &&
+      !PerpendicularDirection(p.midWorld - centre, axis, tiny, &u) &&
+      !PerpendicularDirection(upper0 * glm::vec3(0, 0, 1), axis, 1e-3f, &u)) {
+    u = AnyPerpendicular(axis);
+  }
+  const glm::vec3 v = glm::cross(axis, u);
+
+  // Half-spaces as arcs of the swivel. Planes the fixed root (upper) or end (lower) already
+  // violates cannot be fixed by the swivel and are ignored; so are those the swivel cannot move.
+  SwivelArc arcs[kMaxConstraints];
+  int arcCount = 0;
+  auto addArc = [&](const HalfSpace& h, const glm::vec3& fixedJoint) {
+    if (glm::dot(h.normal, fixedJoint) < h.bound - tolerance) return;
+    const SwivelArc arc{circleRadius * glm::dot(h.normal, u), circleRadius * glm::dot(h.normal, v),
+                        h.bound - glm::dot(h.normal, centre)};
+    if (!(std::hypot(arc.a, arc.b) > tolerance)) return;
+    arcs[arcCount++] = arc;
+  };
+  for (int k = 0; k < p.upperPlaneCount; ++k) addArc(upperSpaces[k], root);
+  for (int k = 0; k < p.lowerPlaneCount; ++k) addArc(lowerSpaces[k], endStandard);
+  const float swivel = ChooseSwivel(arcs, arcCount, tolerance);
+  const glm::vec3 midStandard =
+      centre + circleRadius * (std::cos(swivel) * u + std::sin(swivel) * v);
+
+  // ---- Reversed solution: mid joint first on its sphere, then the lower bone aims the end.
+  glm::vec3 upperDirReversed = DirectionOr(p.midTargetWorld - root, tiny, upperDir0);
+  {
+    HalfSpace spaces[kMaxConstraints];
+    int count = 0;
+    for (int k = 0; k < p.upperPlaneCount; ++k) {
+      if (glm::dot(upperSpaces[k].normal, root) >= upperSpaces[k].bound - tolerance)
+        spaces[count++] = upperSpaces[k];
+    }
+    for (int k = 0; k < p.lowerPlaneCount; ++k) spaces[count++] = lowerSpaces[k];
+    upperDirReversed = ConstrainedDirection(upperDirReversed, root, l1, spaces, count);
+  }
+  const glm::vec3 midReversed = root + l1 * upperDirReversed;
+  glm::vec3 lowerDirReversed = DirectionOr(p.endTargetWorld - midReversed, tiny, lowerDir0);
+  {
+    HalfSpace spaces[kPlanesPerSegment];
+    int count = 0;
+    for (int k = 0; k < p.lowerPlaneCount; ++k) {
+      if (glm::dot(lowerSpaces[k].normal, midReversed) >= lowerSpaces[k].bound - tolerance)
+        spaces[count++] = lowerSpaces[k];
+    }
+    lowerDirReversed =
+        ConstrainedDirection(lowerDirReversed, midReversed, l2, spaces, count);
+  }
+
+  // ---- Blend in joint-angle space (Appendix C): bone rotations = minimal rotation of the bone
+  // direction times the current rotation (twist kept); the upper slerped globally, the lower
+  // slerped local to the upper; positions follow from the rotations and bone lengths.
+  const glm::quat upperStandard =
+      glm::normalize(RotationBetween(upperDir0, (midStandard - root) / l1) * upper0);
+  const glm::quat lowerStandard = glm::normalize(
+      RotationBetween(lowerDir0, DirectionOr(endStandard - midStandard, tiny, lowerDir0)) *
+      lower0);
+  const glm::quat upperReversed = glm::normalize(RotationBetween(upperDir0, upperDirReversed) * upper0);
+  const glm::quat lowerReversed =
+      glm::normalize(RotationBetween(lowerDir0, lowerDirReversed) * lower0);
+
+  const float gamma = p.gamma;
+  const glm::quat upperBlend = Slerp(upperStandard, upperReversed, gamma);
+  const glm::quat lowerLocalBlend = Slerp(glm::conjugate(upperStandard) * lowerStandard,
+                                          glm::conjugate(upperReversed) * lowerReversed, gamma);
+  const glm::quat lowerBlend = glm::normalize(upperBlend * lowerLocalBlend);
+  const glm::vec3 upperDirLocal = glm::conjugate(upper0) * upperDir0;
+  const glm::vec3 lowerDirLocal = glm::conjugate(lower0) * lowerDir0;
+  const glm::vec3 mid = root + l1 * glm::normalize(upperBlend * upperDirLocal);
+  const glm::vec3 end = mid + l2 * glm::normalize(lowerBlend * lowerDirLocal);
+
+  // Which planes the result satisfies (those violated at the root / final end are ignored).
+  bool satisfied = true;
+  int ignored = 0;
+  const float check = 1e-4f * reach;
+  for (int k = 0; k < p.upperPlaneCount; ++k) {
+    const HalfSpace& h = upperSpaces[k];
+    if (glm::dot(h.normal, root) < h.bound - tolerance) {
+      ++ignored;
+    } else if (glm::dot(h.normal, mid) < h.bound - check) {
+      satisfied = false;
+    }
+  }
+  for (int k = 0; k < p.lowerPlaneCount; ++k) {
+    const HalfSpace& h = lowerSpaces[k];
+    if (glm::dot(h.normal, end) < h.bound - tolerance) {
+      ++ignored;
+    } else if (glm::dot(h.normal, mid) < h.bound - check) {
+      satisfied = false;
+    }
+  }
+
+  LimbIkSolution& out = *output;
+  out.midWorld = mid;
+  out.endWorld = end;
+  out.upperRotationWorld = upperBlend;
+  out.lowerRotationWorld = lowerBlend;
+  // End orientation: the egocentric target when given, else kept relative to its parent.
+  out.endRotationWorld = p.hasEndTargetRotation
+                             ? glm::normalize(p.endTargetRotationWorld)
+                             : glm::normalize(lowerBlend * glm::conjugate(lower0) * end0);
+  out.swivel = swivel;
+  out.reachClamped = std::fabs(reached - distance) > tiny;
+  out.constraintsSatisfied = satisfied;
+  out.ignoredPlaneCount = ignored;
+  return Status::Ok();
+}
+
+}  // namespace egomap

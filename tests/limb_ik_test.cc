@@ -1,0 +1,558 @@
+// Analytic limb IK (METHOD.md section 7, Appendix C), hand-computed.
+#include "egomap/limb_ik.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+constexpr float kDeg = 3.14159265358979f / 180.0f;
+
+void ExpectVecNear(const glm::vec3& a, const glm::vec3& b, float tolerance) {
+  EXPECT_NEAR(a.x, b.x, tolerance);
+  EXPECT_NEAR(a.y, b.y, tolerance);
+  EXPECT_NEAR(a.z, b.z, tolerance);
+}
+
+void ExpectQuatNear(const glm::quat& a, const glm::quat& b, float tolerance) {
+  EXPECT_NEAR(std::fabs(glm::dot(a, b)), 1.0f, tolerance) << "quaternions differ";
+}
+
+// Upper bone 0.3 along +Y from the origin, lower bone 0.25 along +X (l1 = 0.3, l2 = 0.25).
+LimbIkProblem BaseProblem() {
+  LimbIkProblem p;
+  p.rootWorld = {0, 0, 0};
+  p.midWorld = {0, 0.3f, 0};
+  p.endWorld = {0.25f, 0.3f, 0};
+  p.upperRotationWorld = FrameFromAxes(p.midWorld - p.rootWorld, {0, 0, 1});
+  p.lowerRotationWorld = FrameFromAxes(p.endWorld - p.midWorld, {0, 0, 1});
+  p.endRotationWorld = glm::angleAxis(0.3f, glm::normalize(glm::vec3(1, 1, 0))) *
+                       p.lowerRotationWorld;
+  // End target on +X at 0.4: circle centre at a = (0.09 - 0.0625 + 0.16) / 0.8 = 0.234375,
+  // radius R = sqrt(0.09 - a^2) = 0.18726548. Mid target toward +Z: preferred mid (a, 0, R).
+  p.endTargetWorld = {0.4f, 0, 0};
+  p.midTargetWorld = {0.1f, 0, 0.5f};
+  p.upperRadius = 0.04f;
+  p.lowerRadius = 0.03f;
+  return p;
+}
+constexpr float kCentre = 0.234375f;
+constexpr float kCircleRadius = 0.18726548f;
+
+LimbIkSolution Solve(const LimbIkProblem& p) {
+  LimbIkSolution s;
+  const Status status = SolveLimbIk{&p, &s}.Run();
+  EXPECT_TRUE(status.ok()) << status.message();
+  return s;
+}
+
+void ExpectBoneLengths(const LimbIkProblem& p, const LimbIkSolution& s) {
+  EXPECT_NEAR(glm::length(s.midWorld - p.rootWorld), glm::length(p.midWorld - p.rootWorld), 1e-5f);
+  EXPECT_NEAR(glm::length(s.endWorld - s.midWorld), glm::length(p.endWorld - p.midWorld), 1e-5f);
+}
+
+// Mid on the circle at swivel theta from +Z (positive turns toward v = X cross Z = -Y).
+glm::vec3 MidAtSwivel(float theta) {
+  return {kCentre, -kCircleRadius * std::sin(theta), kCircleRadius * std::cos(theta)};
+}
+
+RelaxedPlane MakePlane(const glm::vec3& normal, float bound, float radius) {
+  // n . x >= bound for the joint  <=>  plane point p with n . p = bound - radius.
+  RelaxedPlane plane;
+  plane.normalWorld = glm::normalize(normal);
+  plane.pointWorld = (bound - radius) * plane.normalWorld;
+  return plane;
+}
+
+TEST(LimbIkTest, IkBlendGammaIsAppendixC) {
+  EXPECT_FLOAT_EQ(IkBlendGamma(3.0f, 1.0f), 0.25f);
+  EXPECT_FLOAT_EQ(IkBlendGamma(1.0f, 3.0f), 0.75f);
+  EXPECT_FLOAT_EQ(IkBlendGamma(2.0f, 0.0f), 0.0f);
+  EXPECT_FLOAT_EQ(IkBlendGamma(0.0f, 2.0f), 1.0f);
+  EXPECT_FLOAT_EQ(IkBlendGamma(0.0f, 0.0f), 0.0f);  // 0/0: the standard solution
+}
+
+TEST(LimbIkTest, StandardReachesTheTargetAtThePreferredSwivel) {
+  const LimbIkProblem p = BaseProblem();
+  const LimbIkSolution s = Solve(p);
+  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+  ExpectVecNear(s.midWorld, {kCentre, 0, kCircleRadius}, 1e-5f);
+  ExpectBoneLengths(p, s);
+  EXPECT_NEAR(s.swivel, 0.0f, 1e-6f);
+  EXPECT_FALSE(s.reachClamped);
+  EXPECT_TRUE(s.constraintsSatisfied);
+  // The bones' rotations carry their directions: upper +Y -> (mid - root).
+  ExpectVecNear(s.upperRotationWorld * glm::conjugate(p.upperRotationWorld) * glm::vec3(0, 1, 0),
+                glm::normalize(s.midWorld - p.rootWorld), 1e-5f);
+}
+
+TEST(LimbIkTest, MidTargetOnTheAxisKeepsTheCurrentSwivel) {
+  LimbIkProblem p = BaseProblem();
+  p.midTargetWorld = {0.2f, 0, 0};  // on the root-end axis
+  // The current mid (0, 0.3, 0) is on the +Y side of the axis.
+  const LimbIkSolution s = Solve(p);
+  ExpectVecNear(s.midWorld, {kCentre, kCircleRadius, 0}, 1e-5f);
+  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+}
+
+TEST(LimbIkTest, TargetOutOfReachClampsAlongTheDirection) {
+  LimbIkProblem p = BaseProblem();
+  p.endTargetWorld = glm::vec3(2, 1, 2) / 3.0f * 3.0f;  // 3 m away, direction (2, 1, 2) / 3
+  const LimbIkSolution s = Solve(p);
+  EXPECT_TRUE(s.reachClamped);
+  const glm::vec3 direction = glm::vec3(2, 1, 2) / 3.0f;
+  ExpectVecNear(glm::normalize(s.endWorld), direction, 1e-5f);
+  // The soft clamp approaches full reach exponentially: 3 m is many bands beyond.
+  EXPECT_NEAR(glm::length(s.endWorld), 0.55f, 1e-5f);
+  ExpectBoneLengths(p, s);
+}
+
+TEST(LimbIkTest, TooCloseTargetClampsToTheInnerShell) {
+  LimbIkProblem p = BaseProblem();
+  p.endTargetWorld = {0.0f, 0.0f, 0.001f};  // inside |l1 - l2| = 0.05
+  const LimbIkSolution s = Solve(p);
+  EXPECT_TRUE(s.reachClamped);
+  EXPECT_GT(glm::length(s.endWorld), 0.05f);
+  EXPECT_LT(glm::length(s.endWorld), 0.05f + 0.0055f);
+  ExpectVecNear(glm::normalize(s.endWorld), {0, 0, 1}, 1e-4f);
+  ExpectBoneLengths(p, s);
+}
+
+TEST(LimbIkTest, ContinuousAcrossFullExtension) {
+  LimbIkProblem p = BaseProblem();
+  // Sweep the target 1 mm at a time from 3 cm inside to 3 cm beyond full reach (0.55).
+  LimbIkSolution previous{};
+  float maxMidStep = 0.0f;
+  float maxEndStep = 0.0f;
+  for (int step = 0; step <= 60; ++step) {
+    p.endTargetWorld = {0.52f + 0.001f * step, 0, 0};
+    const LimbIkSolution s = Solve(p);
+    if (step > 0) {
+      maxMidStep = std::max(maxMidStep, glm::length(s.midWorld - previous.midWorld));
+      maxEndStep = std::max(maxEndStep, glm::length(s.endWorld - previous.endWorld));
+    }
+    EXPECT_LT(glm::length(s.endWorld), 0.55f);  // never snaps straight
+    previous = s;
+  }
+  EXPECT_LE(maxEndStep, 0.00101f);
+  // A hard clamp would move the elbow by sqrt(2 l1 l2 / L * 1 mm) = 12 mm in the last millimetre.
+  EXPECT_LT(maxMidStep, 0.005f);
+}
+
+TEST(LimbIkTest, ReversedPutsTheMidExactlyAtAReachableMidTarget) {
+  LimbIkProblem p = BaseProblem();
+  p.gamma = 1.0f;
+  p.midTargetWorld = glm::vec3(0.6f, 0.0f, 0.8f) * 0.3f;  // |.| = l1
+  p.endTargetWorld = {0.5f, -0.3f, 0.24f};
+  const LimbIkSolution s = Solve(p);
+  ExpectVecNear(s.midWorld, p.midTargetWorld, 1e-5f);
+  // The lower bone aims at the end target: (0.5, -0.3, 0.24) - (0.18, 0, 0.24) = (0.32, -0.3, 0).
+  const glm::vec3 aim = glm::normalize(glm::vec3(0.32f, -0.3f, 0.0f));
+  ExpectVecNear(s.endWorld, p.midTargetWorld + 0.25f * aim, 1e-5f);
+}
+
+TEST(LimbIkTest, ReversedProjectsTheMidTargetOnItsSphere) {
+  LimbIkProblem p = BaseProblem();
+  p.gamma = 1.0f;
+  p.midTargetWorld = {0.0f, 0.0f, 2.0f};
+  const LimbIkSolution s = Solve(p);
+  ExpectVecNear(s.midWorld, {0, 0, 0.3f}, 1e-5f);
+  ExpectBoneLengths(p, s);
+}
+
+TEST(LimbIkTest, GammaBlendsStandardToReversedInJointAngleSpace) {
+  LimbIkProblem p = BaseProblem();
+  p.midTargetWorld = glm::vec3(0, 0.6f, 0.8f) * 0.3f;
+  p.gamma = 0.0f;
+  const LimbIkSolution standard = Solve(p);
+  p.gamma = 1.0f;
+  const LimbIkSolution reversed = Solve(p);
+  ExpectVecNear(standard.endWorld, p.endTargetWorld, 1e-5f);
+  ExpectVecNear(reversed.midWorld, p.midTargetWorld, 1e-5f);
+  p.gamma = 0.5f;
+  const LimbIkSolution half = Solve(p);
+  ExpectBoneLengths(p, half);
+  // Upper bone: global slerp, halfway between the two.
+  ExpectQuatNear(half.upperRotationWorld,
+                 glm::slerp(standard.upperRotationWorld,
+                            SameHemisphere(reversed.upperRotationWorld,
+                                           standard.upperRotationWorld),
+                            0.5f),
+                 1e-5f);
+  // Lower bone: slerp of its rotation local to the upper bone.
+  const glm::quat localStandard =
+      glm::conjugate(standard.upperRotationWorld) * standard.lowerRotationWorld;
+  const glm::quat localReversed =
+      glm::conjugate(reversed.upperRotationWorld) * reversed.lowerRotationWorld;
+  ExpectQuatNear(glm::conjugate(half.upperRotationWorld) * half.lowerRotationWorld,
+                 glm::slerp(localStandard, SameHemisphere(localReversed, localStandard), 0.5f),
+                 1e-5f);
+  // Between the two mid positions, at neither.
+  EXPECT_GT(glm::length(half.midWorld - standard.midWorld), 1e-3f);
+  EXPECT_GT(glm::length(half.midWorld - reversed.midWorld), 1e-3f);
+}
+
+TEST(LimbIkTest, EndOrientationFromTargetOrKeptRelativeToParent) {
+  LimbIkProblem p = BaseProblem();
+  const LimbIkSolution kept = Solve(p);
+  ExpectQuatNear(glm::conjugate(kept.lowerRotationWorld) * kept.endRotationWorld,
+                 glm::conjugate(p.lowerRotationWorld) * p.endRotationWorld, 1e-6f);
+  p.hasEndTargetRotation = true;
+  p.endTargetRotationWorld = glm::angleAxis(1.0f, glm::vec3(0, 0, 1));
+  ExpectQuatNear(Solve(p).endRotationWorld, p.endTargetRotationWorld, 1e-6f);
+}
+
+TEST(LimbIkTest, RotationsKeepTheBoneTwist) {
+  // The upper rotation is the minimal rotation of the bone direction times the current one.
+  const LimbIkProblem p = BaseProblem();
+  const LimbIkSolution s = Solve(p);
+  const glm::vec3 from = glm::normalize(p.midWorld - p.rootWorld);
+  const glm::vec3 to = glm::normalize(s.midWorld - p.rootWorld);
+  ExpectQuatNear(s.upperRotationWorld, RotationBetween(from, to) * p.upperRotationWorld, 1e-5f);
+}
+
+// Upper plane n = (0, 0.6, -0.8), n . mid >= -0.1: on the circle
+// -0.8 R cos(t) - 0.6 R sin(t) >= -0.1, i.e. cos(t - 36.87 deg) <= 0.1 / R: the preferred swivel
+// 0 is infeasible; the nearest arc end is t = atan2(0.6, 0.8) - acos(0.1 / R) = -20.857 deg.
+float ExpectedConstrainedSwivel() {
+  return std::atan2(0.6f, 0.8f) - std::acos(0.1f / kCircleRadius);
+}
+
+TEST(LimbIkTest, UpperPlaneMovesTheSwivelToTheArcEnd) {
+  LimbIkProblem p = BaseProblem();
+  const RelaxedPlane plane = MakePlane({0, 0.6f, -0.8f}, -0.1f, p.upperRadius);
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  const LimbIkSolution s = Solve(p);
+  const float expected = ExpectedConstrainedSwivel();
+  EXPECT_NEAR(expected, -20.857f * kDeg, 1e-4f);
+  EXPECT_NEAR(s.swivel, expected, 1e-4f);
+  ExpectVecNear(s.midWorld, MidAtSwivel(expected), 1e-5f);
+  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+  EXPECT_NEAR(glm::dot(plane.normalWorld, s.midWorld - plane.pointWorld), p.upperRadius, 1e-5f);
+  EXPECT_TRUE(s.constraintsSatisfied);
+  EXPECT_EQ(s.ignoredPlaneCount, 0);
+}
+
+TEST(LimbIkTest, LowerPlaneMovesTheSwivelToTheArcEnd) {
+  LimbIkProblem p = BaseProblem();
+  const RelaxedPlane plane = MakePlane({0, 0.6f, -0.8f}, -0.1f, p.lowerRadius);
+  p.lowerPlanes[0] = &plane;
+  p.lowerPlaneCount = 1;
+  const LimbIkSolution s = Solve(p);
+  EXPECT_NEAR(s.swivel, ExpectedConstrainedSwivel(), 1e-4f);
+  EXPECT_NEAR(glm::dot(plane.normalWorld, s.midWorld - plane.pointWorld), p.lowerRadius, 1e-5f);
+  EXPECT_TRUE(s.constraintsSatisfied);
+}
+
+TEST(LimbIkTest, PlaneViolatedByTheRootIsIgnored) {
+  LimbIkProblem p = BaseProblem();
+  const RelaxedPlane plane = MakePlane({0, 0, 1}, 0.1f, p.upperRadius);  // z >= 0.1: root z = 0
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  const LimbIkSolution s = Solve(p);
+  EXPECT_NEAR(s.swivel, 0.0f, 1e-6f);
+  EXPECT_EQ(s.ignoredPlaneCount, 1);
+  EXPECT_TRUE(s.constraintsSatisfied);
+}
+
+TEST(LimbIkTest, InfeasiblePlanesPickTheMaxMinSlackSwivel) {
+  LimbIkProblem p = BaseProblem();
+  // |z| <= 0.06 and |y| <= 0.08 (roughly) cannot hold on a circle of radius 0.187 around X.
+  const RelaxedPlane planes[4] = {
+      MakePlane({0, 0, 1}, -0.05f, p.upperRadius), MakePlane({0, 0, -1}, -0.06f, p.upperRadius),
+      MakePlane({0, 1, 0}, -0.07f, p.lowerRadius), MakePlane({0, -1, 0}, -0.08f, p.lowerRadius)};
+  p.upperPlanes[0] = &planes[0];
+  p.upperPlanes[1] = &planes[1];
+  p.lowerPlanes[0] = &planes[2];
+  p.lowerPlanes[1] = &planes[3];
+  p.upperPlaneCount = 2;
+  p.lowerPlaneCount = 2;
+  const LimbIkSolution s = Solve(p);
+  EXPECT_FALSE(s.constraintsSatisfied);
+  auto minSlack = [&](const glm::vec3& mid) {
+    float m = 1e9f;
+    for (int k = 0; k < 4; ++k) {
+      const float radius = k < 2 ? p.upperRadius : p.lowerRadius;
+      m = std::min(m, glm::dot(planes[k].normalWorld, mid - planes[k].pointWorld) - radius);
+    }
+    return m;
+  };
+  // Brute force over the circle.
+  float best = -1e9f;
+  for (int k = 0; k < 36000; ++k) best = std::max(best, minSlack(MidAtSwivel(k * 0.01f * kDeg)));
+  EXPECT_LT(best, 0.0f);
+  EXPECT_GE(minSlack(s.midWorld), best - 1e-6f);
+  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+}
+
+TEST(LimbIkTest, ReversedStaysInFrontOfAnUpperPlane) {
+  LimbIkProblem p = BaseProblem();
+  p.gamma = 1.0f;
+  p.midTargetWorld = {0, 0, 0.3f};
+  const RelaxedPlane plane = MakePlane({0, 0, -1}, -0.15f, p.upperRadius);  // z <= 0.15
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  const LimbIkSolution s = Solve(p);
+  // The mid target direction +Z is turned away from the plane normal until z = 0.15; the
+  // azimuth is arbitrary (the target is straight along -n), so only z and |mid| are fixed.
+  EXPECT_NEAR(s.midWorld.z, 0.15f, 1e-5f);
+  EXPECT_NEAR(glm::length(s.midWorld), 0.3f, 1e-5f);
+  EXPECT_TRUE(s.constraintsSatisfied);
+}
+
+TEST(LimbIkTest, ReversedProjectsAnOffCentreMidTargetOnTheCap) {
+  LimbIkProblem p = BaseProblem();
+  p.gamma = 1.0f;
+  p.midTargetWorld = glm::vec3(0.6f, 0, 0.8f) * 0.3f;  // (0.18, 0, 0.24)
+  const RelaxedPlane plane = MakePlane({0, 0, -1}, -0.15f, p.upperRadius);  // z <= 0.15
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  const LimbIkSolution s = Solve(p);
+  // Shortest move on the sphere: keep the azimuth (+X), z = 0.15, x = sqrt(0.09 - 0.0225).
+  ExpectVecNear(s.midWorld, {std::sqrt(0.0675f), 0, 0.15f}, 1e-5f);
+}
+
+// Applies x -> scale * rotation * x + translation (or a mirror) to a problem and its solution.
+struct Similarity {
+  glm::quat rotation{1, 0, 0, 0};
+  glm::vec3 translation{0.0f};
+  float scale = 1.0f;
+  bool mirrorX = false;
+  glm::vec3 Point(const glm::vec3& x) const { return scale * Direction(x) + translation; }
+  glm::vec3 Direction(const glm::vec3& d) const {
+    const glm::vec3 m = mirrorX ? glm::vec3(-d.x, d.y, d.z) : d;
+    return rotation * m;
+  }
+  glm::quat Rotation(const glm::quat& q) const {
+    // Mirror M R M of a rotation is the quaternion (w, x, -y, -z).
+    const glm::quat m = mirrorX ? glm::quat(q.w, q.x, -q.y, -q.z) : q;
+    return rotation * m;
+  }
+};
+
+struct PlaneSet {
+  RelaxedPlane planes[4];
+};
+
+LimbIkProblem GeneralProblem(PlaneSet* set) {
+  LimbIkProblem p = BaseProblem();
+  p.endTargetWorld = {0.35f, 0.12f, -0.05f};
+  p.midTargetWorld = {0.15f, -0.1f, 0.3f};
+  set->planes[0] = MakePlane({0.1f, 0.6f, -0.8f}, -0.1f, p.upperRadius);
+  set->planes[1] = MakePlane({0.3f, -0.2f, -1.0f}, -0.2f, p.upperRadius);
+  set->planes[2] = MakePlane({-0.2f, 0.9f, -0.3f}, -0.09f, p.lowerRadius);
+  set->planes[3] = MakePlane({0.0f, 0.0f, 1.0f}, 0.5f, p.lowerRadius);  // violated at the end
+  p.upperPlanes[0] = &set->planes[0];
+  p.upperPlanes[1] = &set->planes[1];
+  p.lowerPlanes[0] = &set->planes[2];
+  p.lowerPlanes[1] = &set->planes[3];
+  p.upperPlaneCount = 2;
+  p.lowerPlaneCount = 2;
+  p.gamma = 0.3f;
+  return p;
+}
+
+void ExpectSolutionTransforms(const Similarity& t) {
+  PlaneSet set;
+  const LimbIkProblem p = GeneralProblem(&set);
+  const LimbIkSolution s = Solve(p);
+  PlaneSet movedSet = set;
+  LimbIkProblem q = p;
+  q.rootWorld = t.Point(p.rootWorld);
+  q.midWorld = t.Point(p.midWorld);
+  q.endWorld = t.Point(p.endWorld);
+  q.midTargetWorld = t.Point(p.midTargetWorld);
+  q.endTargetWorld = t.Point(p.endTargetWorld);
+  q.upperRotationWorld = t.Rotation(p.upperRotationWorld);
+  q.lowerRotationWorld = t.Rotation(p.lowerRotationWorld);
+  q.endRotationWorld = t.Rotation(p.endRotationWorld);
+  q.upperRadius *= t.scale;
+  q.lowerRadius *= t.scale;
+  for (int k = 0; k < 4; ++k) {
+    movedSet.planes[k].pointWorld = t.Point(set.planes[k].pointWorld);
+    movedSet.planes[k].normalWorld = t.Direction(set.planes[k].normalWorld);
+  }
+  q.upperPlanes[0] = &movedSet.planes[0];
+  q.upperPlanes[1] = &movedSet.planes[1];
+  q.lowerPlanes[0] = &movedSet.planes[2];
+  q.lowerPlanes[1] = &movedSet.planes[3];
+  const LimbIkSolution r = Solve(q);
+  const float tolerance = 2e-5f * t.scale;
+  ExpectVecNear(r.midWorld, t.Point(s.midWorld), tolerance);
+  ExpectVecNear(r.endWorld, t.Point(s.endWorld), tolerance);
+  ExpectQuatNear(r.upperRotationWorld, t.Rotation(s.upperRotationWorld), 1e-5f);
+  ExpectQuatNear(r.lowerRotationWorld, t.Rotation(s.lowerRotationWorld), 1e-5f);
+  ExpectQuatNear(r.endRotationWorld, t.Rotation(s.endRotationWorld), 1e-5f);
+  EXPECT_NEAR(std::fabs(r.swivel), std::fabs(s.swivel), 1e-4f);
+  EXPECT_EQ(r.constraintsSatisfied, s.constraintsSatisfied);
+  EXPECT_EQ(r.ignoredPlaneCount, s.ignoredPlaneCount);
+}
+
+TEST(LimbIkTest, GeneralProblemIsConstrainedAndSatisfied) {
+  PlaneSet set;
+  const LimbIkProblem p = GeneralProblem(&set);
+  const LimbIkSolution s = Solve(p);
+  EXPECT_EQ(s.ignoredPlaneCount, 1);
+  ExpectBoneLengths(p, s);
+  LimbIkProblem standard = p;
+  standard.gamma = 0.0f;
+  const LimbIkSolution st = Solve(standard);
+  EXPECT_GT(std::fabs(st.swivel), 0.01f);  // the planes moved the swivel
+  EXPECT_TRUE(st.constraintsSatisfied);
+}
+
+TEST(LimbIkTest, InvariantUnderTranslationRotationAndUniformScale) {
+  Similarity t;
+  t.rotation = glm::angleAxis(1.1f, glm::normalize(glm::vec3(-1, 2, 0.5f)));
+  t.translation = {2, -3, 0.5f};
+  t.scale = 2.5f;
+  ExpectSolutionTransforms(t);
+  t.scale = 0.01f;  // a 5.5 mm limb, near the origin so float resolution is not the limit
+  t.translation = {0.02f, -0.03f, 0.005f};
+  ExpectSolutionTransforms(t);
+}
+
+TEST(LimbIkTest, MirroredProblemGivesTheMirroredSolution) {
+  Similarity t;
+  t.mirrorX = true;
+  ExpectSolutionTransforms(t);
+}
+
+// ---- Validate: one test per bad field.
+
+void ExpectInvalid(const LimbIkProblem& p, const char* fragment) {
+  LimbIkSolution s;
+  s.swivel = 123.0f;
+  const Status status = SolveLimbIk{&p, &s}.Run();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find(fragment), std::string::npos) << status.message();
+  EXPECT_EQ(s.swivel, 123.0f);  // nothing written on failure
+}
+
+TEST(LimbIkValidateTest, NullProblemAndOutput) {
+  const Status s = SolveLimbIk{}.Validate();
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("problem is null"), std::string::npos);
+  EXPECT_NE(s.message().find("output is null"), std::string::npos);
+}
+
+TEST(LimbIkValidateTest, NonFiniteRoot) {
+  LimbIkProblem p = BaseProblem();
+  p.rootWorld.y = std::nanf("");
+  ExpectInvalid(p, "rootWorld is not finite");
+}
+
+TEST(LimbIkValidateTest, NonFiniteMid) {
+  LimbIkProblem p = BaseProblem();
+  p.midWorld.x = INFINITY;
+  ExpectInvalid(p, "midWorld is not finite");
+}
+
+TEST(LimbIkValidateTest, NonFiniteEnd) {
+  LimbIkProblem p = BaseProblem();
+  p.endWorld.z = std::nanf("");
+  ExpectInvalid(p, "endWorld is not finite");
+}
+
+TEST(LimbIkValidateTest, NonFiniteMidTarget) {
+  LimbIkProblem p = BaseProblem();
+  p.midTargetWorld.z = -INFINITY;
+  ExpectInvalid(p, "midTargetWorld is not finite");
+}
+
+TEST(LimbIkValidateTest, NonFiniteEndTarget) {
+  LimbIkProblem p = BaseProblem();
+  p.endTargetWorld.x = std::nanf("");
+  ExpectInvalid(p, "endTargetWorld is not finite");
+}
+
+TEST(LimbIkValidateTest, BadUpperRotation) {
+  LimbIkProblem p = BaseProblem();
+  p.upperRotationWorld = glm::quat(0, 0, 0, 0);
+  ExpectInvalid(p, "upperRotationWorld");
+}
+
+TEST(LimbIkValidateTest, BadLowerRotation) {
+  LimbIkProblem p = BaseProblem();
+  p.lowerRotationWorld.w = std::nanf("");
+  ExpectInvalid(p, "lowerRotationWorld");
+}
+
+TEST(LimbIkValidateTest, BadEndRotation) {
+  LimbIkProblem p = BaseProblem();
+  p.endRotationWorld = glm::quat(2, 0, 0, 0);
+  ExpectInvalid(p, "endRotationWorld");
+}
+
+TEST(LimbIkValidateTest, BadEndTargetRotationOnlyWhenUsed) {
+  LimbIkProblem p = BaseProblem();
+  p.endTargetRotationWorld = glm::quat(0, 0, 0, 0);
+  LimbIkSolution s;
+  EXPECT_OK((SolveLimbIk{&p, &s}.Run()));
+  p.hasEndTargetRotation = true;
+  ExpectInvalid(p, "endTargetRotationWorld");
+}
+
+TEST(LimbIkValidateTest, GammaOutsideUnitInterval) {
+  LimbIkProblem p = BaseProblem();
+  p.gamma = 1.5f;
+  ExpectInvalid(p, "gamma");
+  p.gamma = -0.01f;
+  ExpectInvalid(p, "gamma");
+  p.gamma = std::nanf("");
+  ExpectInvalid(p, "gamma");
+}
+
+TEST(LimbIkValidateTest, ZeroLengthBone) {
+  LimbIkProblem p = BaseProblem();
+  p.midWorld = p.rootWorld;
+  ExpectInvalid(p, "ZeroLengthBone: the upper bone");
+  p = BaseProblem();
+  p.endWorld = p.midWorld;
+  ExpectInvalid(p, "ZeroLengthBone: the lower bone");
+}
+
+TEST(LimbIkValidateTest, NegativeRadius) {
+  LimbIkProblem p = BaseProblem();
+  p.upperRadius = -0.1f;
+  ExpectInvalid(p, "upperRadius");
+  p = BaseProblem();
+  p.lowerRadius = std::nanf("");
+  ExpectInvalid(p, "lowerRadius");
+}
+
+TEST(LimbIkValidateTest, PlaneCountOutOfRange) {
+  LimbIkProblem p = BaseProblem();
+  p.upperPlaneCount = 7;
+  ExpectInvalid(p, "upperPlanes count 7");
+  p = BaseProblem();
+  p.lowerPlaneCount = -1;
+  ExpectInvalid(p, "lowerPlanes count -1");
+}
+
+TEST(LimbIkValidateTest, NullPlane) {
+  LimbIkProblem p = BaseProblem();
+  p.lowerPlaneCount = 1;
+  ExpectInvalid(p, "lowerPlanes[0] is null");
+}
+
+TEST(LimbIkValidateTest, BadPlane) {
+  LimbIkProblem p = BaseProblem();
+  RelaxedPlane nonUnit;
+  nonUnit.normalWorld = {0, 2, 0};
+  p.upperPlanes[0] = &nonUnit;
+  p.upperPlaneCount = 1;
+  ExpectInvalid(p, "upperPlanes[0] has a non-unit normal");
+  RelaxedPlane nan;
+  nan.pointWorld.x = std::nanf("");
+  p.upperPlanes[0] = &nan;
+  ExpectInvalid(p, "upperPlanes[0] is not finite");
+}
+
+}  // namespace
+}  // namespace egomap
