@@ -21,6 +21,7 @@
 #include "egomap/asset.h"
 #include "egomap/body_surface.h"
 #include "egomap/character.h"
+#include "egomap/clip_util.h"
 #include "egomap/humanoid.h"
 #include "egomap/io.h"
 #include "egomap/math.h"
@@ -137,7 +138,8 @@ class ClipList {
 
 class AssetHandle {
  public:
-  explicit AssetHandle(Asset asset) : asset_(std::make_shared<Asset>(std::move(asset))) {
+  AssetHandle(Asset asset, std::string name)
+      : asset_(std::make_shared<Asset>(std::move(asset))), name_(std::move(name)) {
     const int n = asset_->skeleton.jointCount();
     pose_.Resize(n);
     local_.resize(static_cast<size_t>(n));
@@ -145,6 +147,11 @@ class AssetHandle {
   }
 
   std::string format() const { return FormatName(asset_->format); }
+  // The name given at load time ("" = none); messages about this asset start with "name: ".
+  const std::string& name() const { return name_; }
+  std::string Prefixed(const std::string& message) const {
+    return name_.empty() ? message : name_ + ": " + message;
+  }
   int jointCount() const { return asset_->skeleton.jointCount(); }
   std::string jointName(int i) const { return InRange(i) ? asset_->skeleton.names[i] : ""; }
   int parent(int i) const { return InRange(i) ? asset_->skeleton.parents[i] : -1; }
@@ -197,6 +204,7 @@ class AssetHandle {
  private:
   bool InRange(int i) const { return i >= 0 && i < jointCount(); }
   std::shared_ptr<Asset> asset_;
+  std::string name_;
   PoseBuffers pose_;
   std::vector<Transform> local_;
 };
@@ -209,10 +217,11 @@ AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint,
   options.name = name;
   Expected<Asset> asset = LoadAsset(Span<const uint8_t>(data.data(), data.size()), options);
   if (!asset.ok()) {
-    SetLastError(asset.message());
+    // The native CLI prints "<file>: <message>"; so does this when given the file name.
+    SetLastError(name.empty() ? asset.message() : name + ": " + asset.message());
     return nullptr;
   }
-  return new AssetHandle(std::move(asset.value()));
+  return new AssetHandle(std::move(asset.value()), name);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -276,10 +285,29 @@ CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& n
   }
   Expected<Character> character = BuildCharacter(*asset.shared(), options);
   if (!character.ok()) {
-    SetLastError(character.message());
+    SetLastError(asset.Prefixed(character.message()));
     return nullptr;
   }
   return new CharacterHandle(std::move(character.value()));
+}
+
+// Clip `clipIndex` of `motion` moved onto the same-named joints of `character` (the CLI's
+// --motion path), null + LastError when no animated joint matches.
+ClipHandle* RemapClipJs(const AssetHandle& motion, int clipIndex, const CharacterHandle& character) {
+  const Asset& a = *motion.shared();
+  if (clipIndex < 0 || clipIndex >= static_cast<int>(a.clips.size())) {
+    SetLastError(motion.Prefixed("clip index " + std::to_string(clipIndex) +
+                                 " out of range (the file has " + std::to_string(a.clips.size()) +
+                                 " clips)"));
+    return nullptr;
+  }
+  Expected<AnimationClip> clip =
+      RemapClipByName(a.skeleton, a.clips[clipIndex], character.shared()->skeleton);
+  if (!clip.ok()) {
+    SetLastError(motion.Prefixed(clip.message()));
+    return nullptr;
+  }
+  return new ClipHandle(std::move(clip.value()));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -305,7 +333,7 @@ struct DebugBuffers {
   std::array<std::vector<float>, 2> capsuleStartWorld, capsuleEndWorld, capsuleRadius;
 
   DebugBuffers() {
-    ReserveReferencePoints(8 * kSurfaceElementCount);
+    ReserveReferencePoints(1024);  // the engine reports up to 8 joints x 64 points
     ReservePlanes(48);
     for (int s = 0; s < 2; ++s) {
       trunkVerticesWorld[s].assign(kTrunkVertexCount * 3, 0.0f);
@@ -493,10 +521,21 @@ class RetargeterHandle {
     return true;
   }
 
+  // Fills the source buffers from a clip on the source skeleton (e.g. from remapClip) at `time`.
+  bool sampleClip(const ClipHandle& clip, float time) {
+    Status status = SampleClip(source_->skeleton, clip.clip(), time, sourceLocal_);
+    if (!status.ok()) {
+      SetLastError(status.message());
+      return false;
+    }
+    sourcePose_.Store(sourceLocal_);
+    return true;
+  }
+
   ClipHandle* retargetClip(const ClipHandle& sourceClip) {
     Expected<AnimationClip> clip = retargeter_->RetargetClip(sourceClip.clip());
     if (!clip.ok()) {
-      SetLastError(clip.message());
+      SetLastError("retarget: " + clip.message());  // as the CLI says it
       return nullptr;
     }
     return new ClipHandle(std::move(clip.value()));
@@ -680,6 +719,7 @@ EMSCRIPTEN_BINDINGS(egomap) {
 
   class_<AssetHandle>("Asset")
       .function("format", &AssetHandle::format)
+      .function("name", &AssetHandle::name)
       .function("jointCount", &AssetHandle::jointCount)
       .function("jointName", &AssetHandle::jointName)
       .function("parent", &AssetHandle::parent)
@@ -720,6 +760,7 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("setMode", &RetargeterHandle::setMode)
       .function("retarget", &RetargeterHandle::retarget)
       .function("sampleSource", &RetargeterHandle::sampleSource)
+      .function("sampleClip", &RetargeterHandle::sampleClip)
       .function("retargetClip", &RetargeterHandle::retargetClip, allow_raw_pointers())
       .function("contactError", &RetargeterHandle::contactError)
       .function("sourceRotationsPtr", &RetargeterHandle::sourceRotationsPtr)
@@ -738,6 +779,7 @@ EMSCRIPTEN_BINDINGS(egomap) {
 
   function("loadAsset", &LoadAssetJs, allow_raw_pointers());
   function("buildCharacter", &BuildCharacterJs, allow_raw_pointers());
+  function("remapClip", &RemapClipJs, allow_raw_pointers());
   function("createRetargeter", &CreateRetargeterJs, allow_raw_pointers());
   function("writeGlb", &WriteGlbJs);
   function("lastError", &LastError);

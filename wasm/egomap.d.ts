@@ -54,6 +54,8 @@ export class Egomap {
   buildCharacter(asset: Asset, options?: BuildCharacterOptions): Character;
   createRetargeter(source: Character, target: Character,
                    options?: CreateRetargeterOptions): Retargeter;
+  /** Clip `clipIndex` of `motion` on the same-named joints of `character` (CLI --motion). */
+  remapClip(motion: Asset, clipIndex: number, character: Character): Clip;
   /** A .glb of the asset (nodes, skins, meshes) with the given clips. */
   writeGlb(asset: Asset, clips?: Clip[], options?: WriteGlbOptions): Uint8Array;
 }
@@ -106,6 +108,8 @@ export class Character {
   readonly surfaceSource: string;
   /** Canonical bone name -> joint index. */
   readonly humanoid: Record<string, number>;
+  /** Canonical bone name -> joint index, optional bones resolved to a present joint. */
+  readonly resolvedJoints: Record<string, number>;
   readonly capsuleRadii: Float32Array;
   /** Frees the C++ memory (a Retargeter built from it keeps its own reference). */
   delete(): void;
@@ -163,6 +167,8 @@ export class Retargeter {
   /** One frame; no allocation. Arguments (optional) are copied into the input views first. */
   retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array): void;
   sampleSource(asset: Asset, clipIndex: number, time: number): void;
+  /** Fills the inputs from a clip on the source skeleton at `time` seconds. */
+  sampleClip(clip: Clip, time: number): void;
   retargetAt(asset: Asset, clipIndex: number, time: number): void;
   retargetClip(clip: Clip): Clip;
   /** Normalised contact error of the last frame, null when nothing touches. */

@@ -87,6 +87,18 @@ export class Egomap {
     return new Character(this, native);
   }
 
+  /**
+   * Clip `clipIndex` of `motion` moved onto the same-named joints of `character` (what the CLI
+   * does with --motion): a Clip for Retargeter.sampleClip / retargetClip.
+   */
+  remapClip(motion, clipIndex, character) {
+    checkAlive(motion, 'motion');
+    checkAlive(character, 'character');
+    const native = this.module.remapClip(motion._native, clipIndex, character._native);
+    if (!native) throw this._error();
+    return new Clip(native);
+  }
+
   /** mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame. */
   createRetargeter(source, target, options = {}) {
     checkAlive(source, 'source character');
@@ -209,9 +221,13 @@ export class Character {
     this.surfaceSource = native.surfaceSource();
     /** Canonical bone name -> joint index (bones not present are left out). */
     this.humanoid = {};
+    /** Canonical bone name -> joint index, optional bones resolved to a present joint. */
+    this.resolvedJoints = {};
     api.humanBoneNames.forEach((bone, i) => {
       const joint = native.humanoidJoint(i);
       if (joint >= 0) this.humanoid[bone] = joint;
+      const resolved = native.resolvedJoint(i);
+      if (resolved >= 0) this.resolvedJoints[bone] = resolved;
     });
     this.capsuleRadii = Float32Array.from({ length: api.limbSegmentNames.length },
       (_, i) => native.capsuleRadius(i));
@@ -308,6 +324,13 @@ export class Retargeter {
     checkAlive(this, 'retargeter');
     checkAlive(asset, 'asset');
     if (!this._native.sampleSource(asset._native, clipIndex, time)) throw this._api._error();
+  }
+
+  /** Fills the input views from a Clip on the source skeleton (see Egomap.remapClip) at `time`. */
+  sampleClip(clip, time) {
+    checkAlive(this, 'retargeter');
+    checkAlive(clip, 'clip');
+    if (!this._native.sampleClip(clip._native, time)) throw this._api._error();
   }
 
   /** sampleSource() then retarget(). */
