@@ -82,4 +82,10 @@ Expected<UserMapping> ParseUserMapping(const std::string& json);
 Expected<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidMap* hint,
                                   const UserMapping* user, const std::vector<int>& candidates = {});
 
+// The same mapping without the missing-bones check: the bones that could be found (for reports
+// such as `egomap info` on a non-humanoid). Still fails on a bad hint or user mapping.
+Expected<HumanoidMap> MapHumanoidPartial(const Skeleton& skeleton, const HumanoidMap* hint,
+                                         const UserMapping* user,
+                                         const std::vector<int>& candidates = {});
+
 }  // namespace egomap
