@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "egomap/humanoid.h"
 #include "egomap/math.h"
@@ -40,8 +41,9 @@ HumanBone SegmentStartBone(LimbSegment s);
 HumanBone SegmentEndBone(LimbSegment s);
 
 // Fixed trunk/head mesh topology: same vertex and triangle ids on every character.
-constexpr int kTrunkVertexCount = 28;    // finalised by the BSA stage (body_surface.cc)
-constexpr int kTrunkTriangleCount = 48;  // 30..60 (issue 3)
+// Closed mesh: 31 vertices, 58 triangles (docs/body-surface.md lists them).
+constexpr int kTrunkVertexCount = 31;
+constexpr int kTrunkTriangleCount = 58;  // 30..60 (issue 3)
 // Surface element ids: triangles 0..kTrunkTriangleCount-1, then the 8 capsules.
 constexpr int kSurfaceElementCount = kTrunkTriangleCount + kLimbSegmentCount;
 inline constexpr int CapsuleElementId(LimbSegment s) { return kTrunkTriangleCount + Index(s); }
@@ -53,6 +55,14 @@ struct TrunkTopology {
   std::array<HumanBone, kTrunkTriangleCount> triangleAnchor;      // bone the triangle's kinematic path starts from
 };
 const TrunkTopology& GetTrunkTopology();
+// The topology is left/right symmetric: the mirror image (through the body's sagittal plane) of
+// vertex v is MirroredTrunkVertex(v), of triangle (a, b, c) the triangle
+// MirroredTrunkTriangle(t) = (m(a), m(c), m(b)) (the order flips so it stays counter-clockwise).
+int MirroredTrunkVertex(int v);
+int MirroredTrunkTriangle(int t);
+LimbSegment MirroredSegment(LimbSegment s);  // leftUpperArm <-> rightUpperArm, ...
+// Index of a vertex by name ("navel", "mouth", ...), -1 if unknown.
+int FindTrunkVertex(const std::string& name);
 
 // A humanoid pose in world space: canonical bone positions and canonical-frame rotations
 // (see character.h for the canonical frame). Bones missing from the map are filled in by the
@@ -65,9 +75,12 @@ struct HumanoidPose {
 // Per-character calibration. Vertex offsets are expressed in the anchor bone's canonical frame
 // (character.h), so they turn with the bone and mean the same on every character.
 struct BodySurfaceCalibration {
-  std::array<glm::vec3, kTrunkVertexCount> vertexOffsetCanonical;
-  std::array<float, kLimbSegmentCount> capsuleRadius;
+  std::array<glm::vec3, kTrunkVertexCount> vertexOffsetCanonical{};
+  std::array<float, kLimbSegmentCount> capsuleRadius{};
   std::string source = "none";  // "skin", "measurements", "bones", "file"
+  // What calibration had to guess (e.g. a ray that missed the skin and took the measurement
+  // estimate). Informational.
+  std::vector<std::string> warnings;
 };
 
 struct SurfaceTriangle {

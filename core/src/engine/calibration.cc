@@ -1,0 +1,606 @@
+// Calibration of the body surface approximation (METHOD.md section 2, docs/body-surface.md):
+// from the skin, from Table 1 measurements, or from the bones alone.
+#include "egomap/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "engine/body_surface_internal.h"
+#include "engine/geometry.h"
+
+namespace egomap {
+namespace {
+
+using internal::GetTrunkVertexSpec;
+using internal::TrunkLevel;
+using internal::TrunkVertexSpec;
+
+// Ring heights as fractions from the hip line (mid upperLeg joints) to the shoulder line (mid
+// upperArm joints); the neck ring between the neck and head joints.
+constexpr float kHipsLevel = 0.08f;
+constexpr float kBellyLevel = 0.30f;
+constexpr float kChestLevel = 0.80f;
+constexpr float kNeckLevel = 0.35f;
+// Measurement shapes (docs/body-surface.md "From measurements").
+constexpr float kTrunkForwardShift = 0.10f;  // ellipse centre ahead of the joint axis, x depth
+constexpr float kHipsDepthOfBelly = 0.90f;
+constexpr float kHipsDepthOfWidth = 0.60f;
+constexpr float kBellyWidthOfHips = 0.90f;
+constexpr float kChestWidthOfShoulders = 0.80f;
+constexpr float kChestWidthOfBelly = 0.90f;
+constexpr float kChestDepthOfBelly = 0.75f;
+constexpr float kChestDepthOfWidth = 0.70f;
+constexpr float kNeckRadiusOfHead = 0.26f;
+constexpr float kHeadHalfWidthOfSize = 0.34f;
+constexpr float kHeadHalfDepthOfSize = 0.42f;
+constexpr float kHeadForwardOfSize = 0.05f;
+constexpr float kHeadSizeOfTopToHeadJoint = 1.4f;
+constexpr float kHeadSizeMinOfHeight = 0.09f;
+constexpr float kHeadSizeMaxOfHeight = 0.30f;
+// Bones-only estimate: appendix Table 1, woman (cm / height 168 cm).
+constexpr float kTable1WomanHeight = 168.0f;
+constexpr float kUpperArmRadiusOfHeight = 5.0f / kTable1WomanHeight;
+constexpr float kLowerArmRadiusOfHeight = 4.0f / kTable1WomanHeight;
+constexpr float kUpperLegRadiusOfHeight = 8.0f / kTable1WomanHeight;
+constexpr float kLowerLegRadiusOfHeight = 4.0f / kTable1WomanHeight;
+constexpr float kBellyThicknessOfHeight = 16.0f / kTable1WomanHeight;
+// Skin: axial window and minimum sample count for a capsule radius; ray hit acceptance.
+constexpr float kAxialMin = 0.2f;
+constexpr float kAxialMax = 0.8f;
+constexpr size_t kMinRadiusSamples = 8;
+constexpr float kMaxHitOfEstimate = 2.5f;
+
+// Body frame at rest: x = left, y = up, z = forward (left = up x forward, so the same handedness
+// as the canonical frame: X = Y x Z).
+struct BodyFrame {
+  glm::vec3 left{1, 0, 0}, up{0, 1, 0}, forward{0, 0, 1};
+  glm::vec3 ToWorld(const glm::vec3& body) const {
+    return left * body.x + up * body.y + forward * body.z;
+  }
+  glm::vec3 ToBody(const glm::vec3& world) const {
+    return {glm::dot(world, left), glm::dot(world, up), glm::dot(world, forward)};
+  }
+};
+
+BodyFrame MakeBodyFrame(const Character& c) {
+  BodyFrame f;
+  glm::vec3 up = c.upWorld;
+  if (!IsFinite(up) || glm::length(up) < 1e-6f) up = {0, 1, 0};
+  up = glm::normalize(up);
+  glm::vec3 forward = c.forwardWorld - up * glm::dot(c.forwardWorld, up);
+  if (!IsFinite(forward) || glm::length(forward) < 1e-6f) {
+    forward = glm::vec3(0, 0, 1) - up * up.z;
+    if (glm::length(forward) < 1e-6f) forward = glm::vec3(1, 0, 0) - up * up.x;
+  }
+  f.up = up;
+  f.forward = glm::normalize(forward);
+  f.left = glm::cross(f.up, f.forward);
+  return f;
+}
+
+glm::vec3 Pos(const Character& c, HumanBone b) { return c.restPose.positionWorld[Index(b)]; }
+
+// Where every calibration ray starts, from the rest joints.
+struct RestLandmarks {
+  BodyFrame frame;
+  glm::vec3 hipLine, shoulderLine;
+  float hipHeight = 0, shoulderHeight = 0;
+  float hipJointDistance = 0, shoulderJointDistance = 0;
+  float topHeight = 0;                 // top of the head, along up
+  std::array<glm::vec3, 4> trunkAxis;  // hip line, spine, chest, neck
+};
+
+Status CheckRestPose(const Character& c) {
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    if (!IsFinite(c.restPose.positionWorld[b]) || !IsFinite(c.restPose.rotationWorld[b]))
+      return Status::Error(std::string("calibration: rest pose of ") +
+                           HumanBoneName(static_cast<HumanBone>(b)) + " is not finite");
+    if (std::fabs(glm::length(c.restPose.rotationWorld[b]) - 1.0f) > 1e-3f)
+      return Status::Error(std::string("calibration: rest rotation of ") +
+                           HumanBoneName(static_cast<HumanBone>(b)) + " is not a unit quaternion");
+  }
+  return Status::Ok();
+}
+
+Expected<RestLandmarks> MakeLandmarks(const Character& c, float height) {
+  EGOMAP_RETURN_IF_ERROR(CheckRestPose(c));
+  if (!(height > 0.0f) || !std::isfinite(height))
+    return Status::Error("calibration: the character's height must be positive (got " +
+                         std::to_string(height) + ")");
+  RestLandmarks l;
+  l.frame = MakeBodyFrame(c);
+  l.hipLine = 0.5f * (Pos(c, HumanBone::kLeftUpperLeg) + Pos(c, HumanBone::kRightUpperLeg));
+  l.shoulderLine = 0.5f * (Pos(c, HumanBone::kLeftUpperArm) + Pos(c, HumanBone::kRightUpperArm));
+  l.hipHeight = glm::dot(l.hipLine, l.frame.up);
+  l.shoulderHeight = glm::dot(l.shoulderLine, l.frame.up);
+  if (!(l.shoulderHeight - l.hipHeight > 0.05f * height))
+    return Status::Error(
+        "calibration: the upperArm joints are not above the upperLeg joints at rest (shoulder "
+        "line " +
+        std::to_string(l.shoulderHeight) + ", hip line " + std::to_string(l.hipHeight) + ")");
+  // Degenerate widths (joints on the midline) fall back to human ratios so the mesh stays open.
+  l.hipJointDistance =
+      glm::length(Pos(c, HumanBone::kLeftUpperLeg) - Pos(c, HumanBone::kRightUpperLeg));
+  if (l.hipJointDistance < 0.02f * height) l.hipJointDistance = 0.1f * height;
+  l.shoulderJointDistance =
+      glm::length(Pos(c, HumanBone::kLeftUpperArm) - Pos(c, HumanBone::kRightUpperArm));
+  if (l.shoulderJointDistance < 0.04f * height) l.shoulderJointDistance = 0.2f * height;
+  l.topHeight = c.floorY * glm::dot(glm::vec3(0, 1, 0), l.frame.up) + height;
+  l.trunkAxis = {l.hipLine, Pos(c, HumanBone::kSpine), Pos(c, HumanBone::kChest),
+                 Pos(c, HumanBone::kNeck)};
+  return l;
+}
+
+// Point of the trunk axis polyline at `height` (along up): the first bracketing segment,
+// interpolated; outside the polyline, its end's horizontal position. Height is then exact.
+glm::vec3 TrunkAxisAt(const RestLandmarks& l, float height) {
+  const glm::vec3& up = l.frame.up;
+  glm::vec3 point = l.trunkAxis[0];
+  bool found = false;
+  for (size_t i = 0; i + 1 < l.trunkAxis.size() && !found; ++i) {
+    const float h0 = glm::dot(l.trunkAxis[i], up), h1 = glm::dot(l.trunkAxis[i + 1], up);
+    const float lo = std::min(h0, h1), hi = std::max(h0, h1);
+    if (height >= lo && height <= hi) {
+      const float t = hi - lo > 1e-6f ? (height - h0) / (h1 - h0) : 0.0f;
+      point = glm::mix(l.trunkAxis[i], l.trunkAxis[i + 1], t);
+      found = true;
+    }
+  }
+  if (!found && height > glm::dot(l.trunkAxis.back(), up)) point = l.trunkAxis.back();
+  return point + up * (height - glm::dot(point, up));
+}
+
+// The analytic body of the measurement calibration (and the skin calibration's fallback).
+struct BodyShape {
+  float hipsHalfWidth, hipsHalfDepth;
+  float bellyHalfWidth, bellyHalfDepth;
+  float chestHalfWidth, chestHalfDepth;
+  float neckRadius;
+  float headSize;
+  glm::vec3 headCentre;        // world
+  glm::vec3 headSemiAxesBody;  // left, up, forward
+  float leftShoulderRadius, rightShoulderRadius;
+};
+
+Status CheckMeasurements(const BodyMeasurements& m) {
+  std::ostringstream errors;
+  const std::pair<const char*, float> required[] = {
+      {"height", m.height},
+      {"upperArmRadius", m.upperArmRadius},
+      {"lowerArmRadius", m.lowerArmRadius},
+      {"upperLegRadius", m.upperLegRadius},
+      {"lowerLegRadius", m.lowerLegRadius},
+      {"bellyThickness", m.bellyThickness},
+  };
+  for (const auto& [name, value] : required)
+    if (!std::isfinite(value) || !(value > 0.0f))
+      errors << name << " must be a positive number (got " << value << "); ";
+  const std::pair<const char*, float> optional[] = {
+      {"headSize", m.headSize}, {"bellyWidth", m.bellyWidth}, {"chestThickness", m.chestThickness}};
+  for (const auto& [name, value] : optional)
+    if (!std::isfinite(value) || value < 0.0f)
+      errors << name << " must be 0 (derive) or a positive number (got " << value << "); ";
+  std::string s = errors.str();
+  if (s.empty()) return Status::Ok();
+  s.resize(s.size() - 2);
+  return Status::Error("calibration measurements: " + s);
+}
+
+BodyShape MakeShape(const Character& c, const RestLandmarks& l, const BodyMeasurements& m) {
+  BodyShape s;
+  const float H = m.height;
+  const float hipsWidth = l.hipJointDistance + 2.0f * m.upperLegRadius;
+  s.hipsHalfWidth = 0.5f * hipsWidth;
+  s.hipsHalfDepth =
+      0.5f * std::max(kHipsDepthOfBelly * m.bellyThickness, kHipsDepthOfWidth * hipsWidth);
+  const float bellyWidth = m.bellyWidth > 0.0f
+                               ? m.bellyWidth
+                               : std::max(m.bellyThickness, kBellyWidthOfHips * hipsWidth);
+  s.bellyHalfWidth = 0.5f * bellyWidth;
+  s.bellyHalfDepth = 0.5f * m.bellyThickness;
+  const float chestWidth =
+      std::max(kChestWidthOfShoulders * l.shoulderJointDistance, kChestWidthOfBelly * bellyWidth);
+  s.chestHalfWidth = 0.5f * chestWidth;
+  s.chestHalfDepth =
+      0.5f * (m.chestThickness > 0.0f ? m.chestThickness
+                                      : std::max(kChestDepthOfBelly * m.bellyThickness,
+                                                 kChestDepthOfWidth * chestWidth));
+  const glm::vec3 head = Pos(c, HumanBone::kHead);
+  const float headHeight = glm::dot(head, l.frame.up);
+  float headSize = m.headSize;
+  if (!(headSize > 0.0f)) {
+    headSize = std::clamp(kHeadSizeOfTopToHeadJoint * (l.topHeight - headHeight),
+                          kHeadSizeMinOfHeight * H, kHeadSizeMaxOfHeight * H);
+  }
+  s.headSize = headSize;
+  s.neckRadius = kNeckRadiusOfHead * headSize;
+  const float centreHeight = l.topHeight - 0.5f * headSize;
+  s.headCentre = head + l.frame.forward * (kHeadForwardOfSize * headSize) +
+                 l.frame.up * (centreHeight - headHeight);
+  s.headSemiAxesBody = {kHeadHalfWidthOfSize * headSize, 0.5f * headSize,
+                        kHeadHalfDepthOfSize * headSize};
+  s.leftShoulderRadius = m.upperArmRadius;
+  s.rightShoulderRadius = m.upperArmRadius;
+  return s;
+}
+
+// Ray from `originRel` (body coordinates, relative to the ellipsoid centre, inside it) along unit
+// `dirBody`; semi-axes with 0 are unbounded (an elliptic cylinder). Returns the exit distance.
+float RayExitEllipsoid(const glm::vec3& originRel, const glm::vec3& dirBody,
+                       const glm::vec3& semiAxes) {
+  glm::vec3 inv2(0.0f);
+  for (int i = 0; i < 3; ++i)
+    inv2[i] = semiAxes[i] > 0.0f ? 1.0f / (semiAxes[i] * semiAxes[i]) : 0.0f;
+  const float A = glm::dot(dirBody * dirBody, inv2);
+  const float B = 2.0f * glm::dot(originRel * dirBody, inv2);
+  const float C = glm::dot(originRel * originRel, inv2) - 1.0f;
+  if (!(A > 0.0f)) return 0.0f;
+  const float disc = std::max(0.0f, B * B - 4.0f * A * C);
+  return std::max(0.0f, (-B + std::sqrt(disc)) / (2.0f * A));
+}
+
+struct Ray {
+  glm::vec3 originWorld;
+  glm::vec3 dirWorld;
+};
+
+Ray MakeRay(const TrunkVertexSpec& spec, const Character& c, const RestLandmarks& l,
+            const glm::vec3& headCentre) {
+  Ray r;
+  r.dirWorld = l.frame.ToWorld(internal::SpecDirectionBody(spec));
+  const float span = l.shoulderHeight - l.hipHeight;
+  switch (spec.level) {
+    case TrunkLevel::kHips:
+      r.originWorld = TrunkAxisAt(l, l.hipHeight + kHipsLevel * span);
+      break;
+    case TrunkLevel::kBelly:
+      r.originWorld = TrunkAxisAt(l, l.hipHeight + kBellyLevel * span);
+      break;
+    case TrunkLevel::kChest:
+      r.originWorld = TrunkAxisAt(l, l.hipHeight + kChestLevel * span);
+      break;
+    case TrunkLevel::kLeftShoulder:
+      r.originWorld = Pos(c, HumanBone::kLeftUpperArm);
+      break;
+    case TrunkLevel::kRightShoulder:
+      r.originWorld = Pos(c, HumanBone::kRightUpperArm);
+      break;
+    case TrunkLevel::kNeck:
+      r.originWorld = glm::mix(Pos(c, HumanBone::kNeck), Pos(c, HumanBone::kHead), kNeckLevel);
+      break;
+    case TrunkLevel::kHead:
+      r.originWorld = headCentre;
+      break;
+  }
+  return r;
+}
+
+// Distance along the ray to the analytic body.
+float AnalyticHit(const TrunkVertexSpec& spec, const Ray& ray, const RestLandmarks& l,
+                  const BodyShape& s) {
+  const glm::vec3 dir = l.frame.ToBody(ray.dirWorld);
+  auto ring = [&](float halfWidth, float halfDepth) {
+    const glm::vec3 originRel(0.0f, 0.0f, -kTrunkForwardShift * 2.0f * halfDepth);
+    return RayExitEllipsoid(originRel, dir, {halfWidth, 0.0f, halfDepth});
+  };
+  switch (spec.level) {
+    case TrunkLevel::kHips:
+      return ring(s.hipsHalfWidth, s.hipsHalfDepth);
+    case TrunkLevel::kBelly:
+      return ring(s.bellyHalfWidth, s.bellyHalfDepth);
+    case TrunkLevel::kChest:
+      return ring(s.chestHalfWidth, s.chestHalfDepth);
+    case TrunkLevel::kLeftShoulder:
+      return s.leftShoulderRadius;
+    case TrunkLevel::kRightShoulder:
+      return s.rightShoulderRadius;
+    case TrunkLevel::kNeck:
+      return RayExitEllipsoid({}, dir, {s.neckRadius, 0.0f, s.neckRadius});
+    case TrunkLevel::kHead: {
+      const glm::vec3 originRel = l.frame.ToBody(ray.originWorld - s.headCentre);
+      return RayExitEllipsoid(originRel, dir, s.headSemiAxesBody);
+    }
+  }
+  return 0.0f;
+}
+
+glm::vec3 OffsetInAnchor(const Character& c, HumanBone anchor, const glm::vec3& pointWorld) {
+  const int b = Index(anchor);
+  return glm::inverse(c.restPose.rotationWorld[b]) * (pointWorld - c.restPose.positionWorld[b]);
+}
+
+BodyMeasurements EstimateFromBones(const Character& c) {
+  BodyMeasurements m;
+  const float H = c.height;
+  m.height = H;
+  auto chain = [&](HumanBone a, HumanBone b, HumanBone e) {
+    return glm::length(Pos(c, b) - Pos(c, a)) + glm::length(Pos(c, e) - Pos(c, b));
+  };
+  m.armLength =
+      0.5f * (chain(HumanBone::kLeftUpperArm, HumanBone::kLeftLowerArm, HumanBone::kLeftHand) +
+              chain(HumanBone::kRightUpperArm, HumanBone::kRightLowerArm, HumanBone::kRightHand));
+  m.legLength =
+      0.5f * (chain(HumanBone::kLeftUpperLeg, HumanBone::kLeftLowerLeg, HumanBone::kLeftFoot) +
+              chain(HumanBone::kRightUpperLeg, HumanBone::kRightLowerLeg, HumanBone::kRightFoot));
+  m.upperArmRadius = kUpperArmRadiusOfHeight * H;
+  m.lowerArmRadius = kLowerArmRadiusOfHeight * H;
+  m.upperLegRadius = kUpperLegRadiusOfHeight * H;
+  m.lowerLegRadius = kLowerLegRadiusOfHeight * H;
+  m.bellyThickness = kBellyThicknessOfHeight * H;
+  return m;
+}
+
+float MeasuredRadius(const BodyMeasurements& m, LimbSegment s) {
+  switch (s) {
+    case LimbSegment::kLeftUpperArm:
+    case LimbSegment::kRightUpperArm:
+      return m.upperArmRadius;
+    case LimbSegment::kLeftLowerArm:
+    case LimbSegment::kRightLowerArm:
+      return m.lowerArmRadius;
+    case LimbSegment::kLeftUpperLeg:
+    case LimbSegment::kRightUpperLeg:
+      return m.upperLegRadius;
+    case LimbSegment::kLeftLowerLeg:
+    case LimbSegment::kRightLowerLeg:
+      return m.lowerLegRadius;
+    case LimbSegment::kCount:
+      break;
+  }
+  return 0.0f;
+}
+
+Expected<BodySurfaceCalibration> FromMeasurements(const Character& c, const BodyMeasurements& m,
+                                                  const char* source) {
+  EGOMAP_RETURN_IF_ERROR(CheckMeasurements(m));
+  Expected<RestLandmarks> landmarks = MakeLandmarks(c, m.height);
+  if (!landmarks.ok()) return landmarks.status();
+  const RestLandmarks& l = *landmarks;
+  const BodyShape shape = MakeShape(c, l, m);
+  BodySurfaceCalibration out;
+  out.source = source;
+  for (int s = 0; s < kLimbSegmentCount; ++s)
+    out.capsuleRadius[s] = MeasuredRadius(m, static_cast<LimbSegment>(s));
+  for (int v = 0; v < kTrunkVertexCount; ++v) {
+    const TrunkVertexSpec& spec = GetTrunkVertexSpec(v);
+    const Ray ray = MakeRay(spec, c, l, shape.headCentre);
+    const glm::vec3 hit = ray.originWorld + ray.dirWorld * AnalyticHit(spec, ray, l, shape);
+    out.vertexOffsetCanonical[v] = OffsetInAnchor(c, spec.anchor, hit);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Skin.
+
+using BoneMask = uint32_t;
+constexpr BoneMask Bit(HumanBone b) { return BoneMask(1) << Index(b); }
+constexpr BoneMask kTrunkBones = Bit(HumanBone::kHips) | Bit(HumanBone::kSpine) |
+                                 Bit(HumanBone::kChest) | Bit(HumanBone::kUpperChest);
+constexpr BoneMask kShoulderBones = Bit(HumanBone::kLeftShoulder) | Bit(HumanBone::kRightShoulder);
+constexpr BoneMask kUpperLegBones = Bit(HumanBone::kLeftUpperLeg) | Bit(HumanBone::kRightUpperLeg);
+
+// Skin parts a ray may hit: the trunk rings ignore the arms (an A-pose arm lies beside the
+// chest), the head ignores everything below the neck, and so on.
+BoneMask AllowedOwners(TrunkLevel level) {
+  switch (level) {
+    case TrunkLevel::kHips:
+      return kTrunkBones | kUpperLegBones;
+    case TrunkLevel::kBelly:
+    case TrunkLevel::kChest:
+      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck);
+    case TrunkLevel::kLeftShoulder:
+      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) | Bit(HumanBone::kLeftUpperArm);
+    case TrunkLevel::kRightShoulder:
+      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) | Bit(HumanBone::kRightUpperArm);
+    case TrunkLevel::kNeck:
+      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck);
+    case TrunkLevel::kHead:
+      return Bit(HumanBone::kHead) | Bit(HumanBone::kNeck);
+  }
+  return 0;
+}
+
+struct SkinTriangle {
+  glm::vec3 a, b, c;
+  BoneMask owners;  // union of the three vertices' owner bones
+};
+
+struct SkinSample {
+  glm::vec3 positionWorld;
+  int owner;  // HumanBone index, -1 when the joint is outside the humanoid
+};
+
+// Owner of every skeleton joint: the nearest mapped canonical bone at or above it (twist, finger
+// and helper joints belong to the bone they hang from). Parents come before children.
+std::vector<int> JointOwners(const Character& c) {
+  const int n = c.skeleton.jointCount();
+  std::vector<int> mapped(n, -1), owner(n, -1);
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const int j = c.humanoid.joint[b];
+    if (j >= 0 && j < n) mapped[j] = b;
+  }
+  for (int j = 0; j < n; ++j) {
+    const int parent = c.skeleton.parents[j];
+    owner[j] = mapped[j] >= 0 ? mapped[j] : (parent >= 0 && parent < j ? owner[parent] : -1);
+  }
+  return owner;
+}
+
+float Median(std::vector<float>* values) {
+  const size_t mid = values->size() / 2;
+  std::nth_element(values->begin(), values->begin() + mid, values->end());
+  float m = (*values)[mid];
+  if (values->size() % 2 == 0) {
+    const float lower = *std::max_element(values->begin(), values->begin() + mid);
+    m = 0.5f * (m + lower);
+  }
+  return m;
+}
+
+}  // namespace
+
+Expected<BodySurfaceCalibration> CalibrateFromMeasurements(const Character& character,
+                                                           const BodyMeasurements& measurements) {
+  return FromMeasurements(character, measurements, "measurements");
+}
+
+Expected<BodySurfaceCalibration> CalibrateFromBones(const Character& character) {
+  if (!(character.height > 0.0f) || !std::isfinite(character.height))
+    return Status::Error("calibration from bones: the character's height must be positive (got " +
+                         std::to_string(character.height) + ")");
+  EGOMAP_RETURN_IF_ERROR(CheckRestPose(character));
+  return FromMeasurements(character, EstimateFromBones(character), "bones");
+}
+
+Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, const Asset& asset) {
+  const Character& c = character;
+  const int jointCount = c.skeleton.jointCount();
+  if (static_cast<int>(c.skeleton.parents.size()) != jointCount)
+    return Status::Error("calibration from skin: the character's skeleton is inconsistent");
+  if (asset.skeleton.jointCount() != jointCount)
+    return Status::Error("calibration from skin: the asset has " +
+                         std::to_string(asset.skeleton.jointCount()) +
+                         " joints but the character " + std::to_string(jointCount));
+  if (!(c.height > 0.0f) || !std::isfinite(c.height))
+    return Status::Error("calibration from skin: the character's height must be positive");
+  EGOMAP_RETURN_IF_ERROR(CheckRestPose(c));
+
+  BodySurfaceCalibration out;
+  out.source = "skin";
+  const std::vector<int> owners = JointOwners(c);
+
+  // Skin vertices with their owner (dominant weight), and the skin triangles.
+  std::vector<SkinSample> samples;
+  std::vector<SkinTriangle> triangles;
+  std::vector<int> vertexOwner;
+  for (size_t mi = 0; mi < asset.meshes.size(); ++mi) {
+    const MeshPrimitive& mesh = asset.meshes[mi];
+    if (mesh.skin < 0) continue;
+    const std::string where = "mesh " + std::to_string(mi) + " '" + mesh.name + "'";
+    if (mesh.skin >= static_cast<int>(asset.skins.size())) {
+      out.warnings.push_back(where + ": skin index out of range, ignored");
+      continue;
+    }
+    const Skin& skin = asset.skins[mesh.skin];
+    const size_t n = mesh.positions.size();
+    if (mesh.jointIndices.size() != n || mesh.weights.size() != n) {
+      out.warnings.push_back(where + ": joints/weights do not match the positions, ignored");
+      continue;
+    }
+    vertexOwner.assign(n, -1);
+    for (size_t v = 0; v < n; ++v) {
+      if (!IsFinite(mesh.positions[v])) continue;
+      int best = 0;
+      for (int k = 1; k < 4; ++k)
+        if (mesh.weights[v][k] > mesh.weights[v][best]) best = k;
+      if (!(mesh.weights[v][best] > 0.0f)) continue;
+      const int skinJoint = mesh.jointIndices[v][best];
+      if (skinJoint >= static_cast<int>(skin.joints.size())) continue;
+      const int joint = skin.joints[skinJoint];
+      if (joint < 0 || joint >= jointCount) continue;
+      vertexOwner[v] = owners[joint];
+      samples.push_back({mesh.positions[v], owners[joint]});
+    }
+    for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+      const uint32_t ia = mesh.indices[i], ib = mesh.indices[i + 1], ic = mesh.indices[i + 2];
+      if (ia >= n || ib >= n || ic >= n) continue;
+      if (vertexOwner[ia] < 0 || vertexOwner[ib] < 0 || vertexOwner[ic] < 0) continue;
+      triangles.push_back({mesh.positions[ia], mesh.positions[ib], mesh.positions[ic],
+                           Bit(static_cast<HumanBone>(vertexOwner[ia])) |
+                               Bit(static_cast<HumanBone>(vertexOwner[ib])) |
+                               Bit(static_cast<HumanBone>(vertexOwner[ic]))});
+    }
+  }
+  if (samples.empty())
+    return Status::Error("calibration from skin: no skinned vertex weighted to the humanoid");
+
+  // Capsule radii: median distance to the axis of the start bone's vertices in the middle of the
+  // segment (METHOD.md section 2: a robust statistic; the median ignores the joint bulges).
+  BodyMeasurements estimate = EstimateFromBones(c);
+  std::vector<float> distances;
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    const LimbSegment segment = static_cast<LimbSegment>(s);
+    const HumanBone startBone = SegmentStartBone(segment);
+    const glm::vec3 a = Pos(c, startBone), b = Pos(c, SegmentEndBone(segment));
+    const glm::vec3 axis = b - a;
+    const float len2 = glm::dot(axis, axis);
+    distances.clear();
+    if (len2 > 1e-10f) {
+      for (const SkinSample& sample : samples) {
+        if (sample.owner != Index(startBone)) continue;
+        const float t = glm::dot(sample.positionWorld - a, axis) / len2;
+        if (t < kAxialMin || t > kAxialMax) continue;
+        distances.push_back(glm::length(sample.positionWorld - (a + t * axis)));
+      }
+    }
+    if (distances.size() >= kMinRadiusSamples && Median(&distances) > 0.0f) {
+      out.capsuleRadius[s] = Median(&distances);
+    } else {
+      out.capsuleRadius[s] = MeasuredRadius(estimate, segment);
+      out.warnings.push_back(std::string("capsule ") + LimbSegmentName(segment) + ": only " +
+                             std::to_string(distances.size()) +
+                             " skin vertices around the segment, radius estimated from height");
+    }
+  }
+  // The analytic fallback shares the skin radii.
+  estimate.upperArmRadius = 0.5f * (out.capsuleRadius[Index(LimbSegment::kLeftUpperArm)] +
+                                    out.capsuleRadius[Index(LimbSegment::kRightUpperArm)]);
+  estimate.upperLegRadius = 0.5f * (out.capsuleRadius[Index(LimbSegment::kLeftUpperLeg)] +
+                                    out.capsuleRadius[Index(LimbSegment::kRightUpperLeg)]);
+  Expected<RestLandmarks> landmarks = MakeLandmarks(c, c.height);
+  if (!landmarks.ok()) return landmarks.status();
+  const RestLandmarks& l = *landmarks;
+  BodyShape shape = MakeShape(c, l, estimate);
+  shape.leftShoulderRadius = out.capsuleRadius[Index(LimbSegment::kLeftUpperArm)];
+  shape.rightShoulderRadius = out.capsuleRadius[Index(LimbSegment::kRightUpperArm)];
+
+  // Head centre from the head's skin: the middle of its extent along each body axis.
+  glm::vec3 headMin(std::numeric_limits<float>::max()), headMax(-std::numeric_limits<float>::max());
+  size_t headCount = 0;
+  for (const SkinSample& sample : samples) {
+    if (sample.owner != Index(HumanBone::kHead)) continue;
+    const glm::vec3 p = l.frame.ToBody(sample.positionWorld);
+    headMin = glm::min(headMin, p);
+    headMax = glm::max(headMax, p);
+    ++headCount;
+  }
+  glm::vec3 headCentre = shape.headCentre;
+  if (headCount >= 20) {
+    headCentre = l.frame.ToWorld(0.5f * (headMin + headMax));
+  } else {
+    out.warnings.push_back("head: " + std::to_string(headCount) +
+                           " skin vertices on the head, head centre estimated from height");
+  }
+
+  // Trunk/head vertices: outermost hit of each ray with the allowed skin (docs/body-surface.md).
+  for (int v = 0; v < kTrunkVertexCount; ++v) {
+    const TrunkVertexSpec& spec = GetTrunkVertexSpec(v);
+    const Ray ray = MakeRay(spec, c, l, headCentre);
+    // The analytic head keeps its own centre; the ray starts at the skin's.
+    float analytic = AnalyticHit(spec, ray, l, shape);
+    if (!(analytic > 0.0f)) analytic = 0.5f * shape.headSize;
+    const float limit = kMaxHitOfEstimate * std::max(analytic, 0.01f * c.height);
+    const BoneMask allowed = AllowedOwners(spec.level);
+    float best = -1.0f;
+    for (const SkinTriangle& tri : triangles) {
+      if ((tri.owners & ~allowed) != 0) continue;
+      float t = 0.0f;
+      if (IntersectRayTriangle(ray.originWorld, ray.dirWorld, tri.a, tri.b, tri.c, &t) &&
+          t <= limit && t > best)
+        best = t;
+    }
+    if (best <= 0.0f) {
+      best = analytic;
+      out.warnings.push_back(std::string("trunk vertex ") + spec.name +
+                             ": the ray missed the skin, measurement estimate used");
+    }
+    out.vertexOffsetCanonical[v] =
+        OffsetInAnchor(c, spec.anchor, ray.originWorld + ray.dirWorld * best);
+  }
+  return out;
+}
+
+}  // namespace egomap

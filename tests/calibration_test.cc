@@ -1,0 +1,221 @@
+// Calibration of the body surface: from Table 1 measurements, from bones, from a skinned mesh.
+#include "egomap/calibration.h"
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+#include "tpose_character.h"
+
+namespace egomap {
+namespace {
+
+int V(const char* name) { return FindTrunkVertex(name); }
+
+PosedSurface PoseRest(const Character& c, const BodySurfaceCalibration& cal) {
+  PosedSurface posed;
+  PoseBodySurface(cal, c.restPose, &posed);
+  return posed;
+}
+
+// Front-to-back depth at the navel, along the body's forward.
+float BellyDepth(const Character& c, const BodySurfaceCalibration& cal) {
+  const PosedSurface posed = PoseRest(c, cal);
+  return glm::dot(posed.verticesWorld[V("navel")] - posed.verticesWorld[V("lowerBack")],
+                  c.forwardWorld);
+}
+
+// Appendix Table 1 (cm): height, arm length, UAR, LAR, leg length, ULR, LLR, BT.
+BodyMeasurements Table1(float h, float al, float uar, float lar, float ll, float ulr, float llr,
+                        float bt) {
+  BodyMeasurements m;
+  m.height = h / 100;
+  m.armLength = al / 100;
+  m.upperArmRadius = uar / 100;
+  m.lowerArmRadius = lar / 100;
+  m.legLength = ll / 100;
+  m.upperLegRadius = ulr / 100;
+  m.lowerLegRadius = llr / 100;
+  m.bellyThickness = bt / 100;
+  return m;
+}
+
+// The T-pose adult scaled to a height, feet on the floor.
+Character ScaledCharacter(float height) {
+  Character c = test::TPoseCharacter();
+  const float k = height / c.height;
+  for (auto& p : c.restPose.positionWorld) p *= k;
+  c.height = height;
+  return c;
+}
+
+TEST(CalibrationMeasurements, ReproducesTable1RadiiAndBelly) {
+  const BodyMeasurements table1[] = {
+      Table1(120, 38, 5, 4, 48, 6, 5, 17),  // child
+      Table1(152, 42, 3, 2, 66, 5, 2, 27),  // alien
+      Table1(168, 51, 5, 4, 80, 8, 4, 16),  // woman
+  };
+  for (const BodyMeasurements& m : table1) {
+    const Character c = ScaledCharacter(m.height);
+    Expected<BodySurfaceCalibration> cal = CalibrateFromMeasurements(c, m);
+    ASSERT_OK(cal);
+    EXPECT_EQ(cal->source, "measurements");
+    const float expected[kLimbSegmentCount] = {m.upperArmRadius, m.lowerArmRadius, m.upperArmRadius,
+                                               m.lowerArmRadius, m.upperLegRadius, m.lowerLegRadius,
+                                               m.upperLegRadius, m.lowerLegRadius};
+    for (int s = 0; s < kLimbSegmentCount; ++s) EXPECT_EQ(cal->capsuleRadius[s], expected[s]);
+    EXPECT_NEAR(BellyDepth(c, *cal), m.bellyThickness, 1e-5f);
+    // The shoulder tops sit one upper-arm radius above the upperArm joints.
+    const PosedSurface posed = PoseRest(c, *cal);
+    EXPECT_NEAR(posed.verticesWorld[V("leftShoulder")].y -
+                    c.restPose.positionWorld[Index(HumanBone::kLeftUpperArm)].y,
+                m.upperArmRadius, 1e-5f);
+    // The top of the head is at the character's height.
+    EXPECT_NEAR(posed.verticesWorld[V("headTop")].y, m.height, 1e-4f);
+    EXPECT_TRUE(cal->warnings.empty());
+  }
+}
+
+TEST(CalibrationMeasurements, OptionalMeasurementsAreUsed) {
+  const Character c = test::TPoseCharacter();
+  BodyMeasurements m;
+  m.height = c.height;
+  m.bellyWidth = 0.4f;
+  m.chestThickness = 0.3f;
+  m.headSize = 0.25f;
+  Expected<BodySurfaceCalibration> cal = CalibrateFromMeasurements(c, m);
+  ASSERT_OK(cal);
+  const PosedSurface posed = PoseRest(c, *cal);
+  // Chest depth and head size as given; the belly's left/right vertices lie on the 0.4 m ellipse.
+  EXPECT_NEAR(posed.verticesWorld[V("sternum")].z - posed.verticesWorld[V("upperBack")].z, 0.3f,
+              1e-5f);
+  EXPECT_NEAR(posed.verticesWorld[V("headTop")].y - posed.verticesWorld[V("leftEar")].y, 0.125f,
+              1e-4f);
+  const glm::vec3 side = posed.verticesWorld[V("leftBellyFront")];
+  const float a = 0.2f, b = 0.5f * m.bellyThickness, shift = 0.1f * m.bellyThickness;
+  EXPECT_NEAR(side.x * side.x / (a * a) + (side.z - shift) * (side.z - shift) / (b * b), 1.0f,
+              1e-4f);
+}
+
+TEST(CalibrationMeasurements, BadMeasurementsAndCharactersAreErrors) {
+  const Character c = test::TPoseCharacter();
+  BodyMeasurements m;
+  m.lowerLegRadius = 0.0f;
+  Expected<BodySurfaceCalibration> cal = CalibrateFromMeasurements(c, m);
+  EXPECT_FALSE(cal.ok());
+  EXPECT_NE(cal.message().find("lowerLegRadius must be a positive number"), std::string::npos)
+      << cal.message();
+  m = BodyMeasurements();
+  m.bellyThickness = std::nanf("");
+  EXPECT_FALSE(CalibrateFromMeasurements(c, m).ok());
+  m = BodyMeasurements();
+  m.headSize = -1.0f;
+  EXPECT_NE(CalibrateFromMeasurements(c, m).message().find("headSize"), std::string::npos);
+  // Shoulders below the hips.
+  Character upsideDown = c;
+  for (auto& p : upsideDown.restPose.positionWorld) p.y = -p.y;
+  cal = CalibrateFromMeasurements(upsideDown, BodyMeasurements());
+  EXPECT_FALSE(cal.ok());
+  EXPECT_NE(cal.message().find("not above"), std::string::npos) << cal.message();
+  Character broken = c;
+  broken.restPose.positionWorld[Index(HumanBone::kChest)].x = std::nanf("");
+  cal = CalibrateFromMeasurements(broken, BodyMeasurements());
+  EXPECT_NE(cal.message().find("chest is not finite"), std::string::npos) << cal.message();
+}
+
+TEST(CalibrationBones, RadiiAreTable1WomanRatiosOfHeight) {
+  const Character c = ScaledCharacter(1.2f);
+  Expected<BodySurfaceCalibration> cal = CalibrateFromBones(c);
+  ASSERT_OK(cal);
+  EXPECT_EQ(cal->source, "bones");
+  EXPECT_NEAR(cal->capsuleRadius[Index(LimbSegment::kLeftUpperArm)], 1.2f * 5 / 168, 1e-6f);
+  EXPECT_NEAR(cal->capsuleRadius[Index(LimbSegment::kRightLowerArm)], 1.2f * 4 / 168, 1e-6f);
+  EXPECT_NEAR(cal->capsuleRadius[Index(LimbSegment::kLeftUpperLeg)], 1.2f * 8 / 168, 1e-6f);
+  EXPECT_NEAR(cal->capsuleRadius[Index(LimbSegment::kRightLowerLeg)], 1.2f * 4 / 168, 1e-6f);
+  EXPECT_NEAR(BellyDepth(c, *cal), 1.2f * 16 / 168, 1e-5f);
+  Character flat = c;
+  flat.height = 0.0f;
+  EXPECT_FALSE(CalibrateFromBones(flat).ok());
+}
+
+TEST(CalibrationSkin, SyntheticBodyGivesItsRadiiAndDepth) {
+  const Character c = test::TPoseCharacter();
+  test::SyntheticSkinOptions o;
+  o.upperArmRadius = 0.05f;
+  o.lowerArmRadius = 0.03f;
+  o.upperLegRadius = 0.08f;
+  o.lowerLegRadius = 0.045f;
+  o.bellyHalfDepth = 0.13f;
+  const Asset asset = test::SyntheticSkinnedAsset(c, o);
+  Expected<BodySurfaceCalibration> cal = CalibrateFromSkin(c, asset);
+  ASSERT_OK(cal);
+  EXPECT_EQ(cal->source, "skin");
+  for (const std::string& w : cal->warnings) ADD_FAILURE() << w;
+  const float expected[kLimbSegmentCount] = {0.05f, 0.03f,  0.05f, 0.03f,
+                                             0.08f, 0.045f, 0.08f, 0.045f};
+  // Tube vertices are exactly at the radius.
+  for (int s = 0; s < kLimbSegmentCount; ++s)
+    EXPECT_NEAR(cal->capsuleRadius[s], expected[s], 1e-4f)
+        << LimbSegmentName(static_cast<LimbSegment>(s));
+  EXPECT_NEAR(BellyDepth(c, *cal), 0.26f, 0.005f);
+  const PosedSurface posed = PoseRest(c, *cal);
+  // Trunk side vertices on the 0.16 x 0.13 elliptic cylinder, shoulder tops on the arm tubes,
+  // the head vertices on the ellipsoid (centre (0, 1.64, 0.01), semi-axes 0.078, 0.115, 0.097).
+  for (const char* name : {"leftBellyFront", "rightChestBack", "leftHip", "sternum"}) {
+    const glm::vec3 p = posed.verticesWorld[V(name)];
+    EXPECT_NEAR(p.x * p.x / (0.16f * 0.16f) + p.z * p.z / (0.13f * 0.13f), 1.0f, 0.03f) << name;
+  }
+  EXPECT_NEAR(posed.verticesWorld[V("leftShoulder")].y, 1.45f + 0.05f, 1e-3f);
+  EXPECT_NEAR(posed.verticesWorld[V("rightShoulder")].y, 1.45f + 0.05f, 1e-3f);
+  for (const char* name :
+       {"chin", "mouth", "forehead", "headTop", "backHead", "leftEar", "rightCheek"}) {
+    const glm::vec3 p = posed.verticesWorld[V(name)] - glm::vec3(0, 1.64f, 0.01f);
+    const float e = p.x * p.x / (0.078f * 0.078f) + p.y * p.y / (0.115f * 0.115f) +
+                    p.z * p.z / (0.097f * 0.097f);
+    EXPECT_NEAR(e, 1.0f, 0.03f) << name;
+  }
+  EXPECT_NEAR(posed.verticesWorld[V("headTop")].y, 1.755f, 2e-3f);
+  const glm::vec3 neck = posed.verticesWorld[V("leftNeck")];
+  EXPECT_NEAR(glm::length(glm::vec2(neck.x, neck.z)), 0.06f, 2e-3f);
+}
+
+TEST(CalibrationSkin, MissingSkinFallsBackWithWarnings) {
+  const Character c = test::TPoseCharacter();
+  test::SyntheticSkinOptions o;
+  o.withArms = false;
+  const Asset asset = test::SyntheticSkinnedAsset(c, o);
+  Expected<BodySurfaceCalibration> cal = CalibrateFromSkin(c, asset);
+  ASSERT_OK(cal);
+  // Arm radii from the height ratios, and a warning for each.
+  EXPECT_NEAR(cal->capsuleRadius[Index(LimbSegment::kLeftUpperArm)], c.height * 5 / 168, 1e-6f);
+  int armWarnings = 0;
+  for (const std::string& w : cal->warnings)
+    armWarnings += w.find("Arm: only 0") != std::string::npos;
+  EXPECT_EQ(armWarnings, 4);
+  // The shoulder rays miss (no arm skin above the joints): estimated, and said so.
+  bool shoulderWarned = false;
+  for (const std::string& w : cal->warnings)
+    shoulderWarned = shoulderWarned || w.find("trunk vertex leftShoulder") != std::string::npos;
+  EXPECT_TRUE(shoulderWarned);
+  EXPECT_NEAR(BellyDepth(c, *cal), 0.22f, 0.005f);
+}
+
+TEST(CalibrationSkin, NoSkinIsAnError) {
+  const Character c = test::TPoseCharacter();
+  Asset asset = test::SyntheticSkinnedAsset(c);
+  asset.meshes[0].skin = -1;
+  Expected<BodySurfaceCalibration> cal = CalibrateFromSkin(c, asset);
+  EXPECT_FALSE(cal.ok());
+  EXPECT_NE(cal.message().find("no skinned vertex"), std::string::npos) << cal.message();
+  Asset mismatched = test::SyntheticSkinnedAsset(c);
+  mismatched.skeleton.names.pop_back();
+  mismatched.skeleton.parents.pop_back();
+  EXPECT_FALSE(CalibrateFromSkin(c, mismatched).ok());
+  // Malformed weights are ignored with a warning, not read out of bounds.
+  Asset malformed = test::SyntheticSkinnedAsset(c);
+  malformed.meshes[0].weights.pop_back();
+  cal = CalibrateFromSkin(c, malformed);
+  EXPECT_FALSE(cal.ok());
+}
+
+}  // namespace
+}  // namespace egomap
