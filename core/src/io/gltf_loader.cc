@@ -1135,6 +1135,11 @@ Status ReadMeshes(Doc& d, Asset* asset, const std::vector<SkinInfo>& infos) {
   EGOMAP_RETURN_IF_ERROR(TopArray(d, "meshes", &meshes, &meshCount));
   uint64_t budget = d.options->limits.maxVertices;
   const Skeleton& skeleton = asset->skeleton;
+  // Primitives in glTF mesh order (then joint order for instanced meshes), as the writer emits.
+  struct Use {
+    int mesh, joint, skin;
+  };
+  std::vector<Use> uses;
   for (int j = 0; j < skeleton.jointCount(); ++j) {
     const int node = skeleton.sourceIndex[j];
     const json& jn = (*d.nodes)[node];
@@ -1142,7 +1147,12 @@ Status ReadMeshes(Doc& d, Asset* asset, const std::vector<SkinInfo>& infos) {
     const std::string nw = "node " + S(node);
     EGOMAP_RETURN_IF_ERROR(GetIndex(d, jn, "mesh", nw, meshCount, "meshes", &mesh, false));
     EGOMAP_RETURN_IF_ERROR(GetIndex(d, jn, "skin", nw, asset->skins.size(), "skins", &skin, false));
-    if (mesh < 0) continue;
+    if (mesh >= 0) uses.push_back({mesh, j, skin});
+  }
+  std::stable_sort(uses.begin(), uses.end(),
+                   [](const Use& a, const Use& b) { return a.mesh < b.mesh; });
+  for (const Use& use : uses) {
+    const int mesh = use.mesh, skin = use.skin, j = use.joint;
     const json& jm = (*meshes)[mesh];
     const json* primitives = Find(jm, "primitives");
     if (!primitives || !primitives->is_array())
@@ -1389,6 +1399,15 @@ Expected<Asset> LoadGltf(Span<const uint8_t> bytes, const LoadOptions& options) 
     d.isGlb = true;
     EGOMAP_RETURN_IF_ERROR(ParseGlbContainer(d, bytes, &text));
   } else {
+    size_t i = 0;
+    if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
+    while (i < bytes.size() && std::strchr(" \t\r\n", bytes[i]) != nullptr && bytes[i] != 0) ++i;
+    if (i == bytes.size() || bytes[i] != '{') {
+      std::string magic;
+      for (size_t k = 0; k < 4 && k < bytes.size(); ++k)
+        magic += (bytes[k] >= 32 && bytes[k] < 127) ? static_cast<char>(bytes[k]) : '?';
+      return d.Error("neither a GLB (wrong magic '" + magic + "', expected 'glTF') nor glTF JSON");
+    }
     text.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   }
   if (text.size() >= 3 && static_cast<uint8_t>(text[0]) == 0xEF &&
