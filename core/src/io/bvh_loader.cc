@@ -55,8 +55,10 @@ class Tokenizer {
     t.begin = pos_;
     if (pos_ == end_) {
       t.end = pos_;
+      t.line = lastLine_;  // errors at the end of the file name its last line
       return t;
     }
+    lastLine_ = line_;
     if (*pos_ == '{' || *pos_ == '}') {
       ++pos_;
     } else {
@@ -68,10 +70,11 @@ class Tokenizer {
 
   Token Peek() {
     const char* savedPos = pos_;
-    int savedLine = line_;
+    int savedLine = line_, savedLastLine = lastLine_;
     Token t = Next();
     pos_ = savedPos;
     line_ = savedLine;
+    lastLine_ = savedLastLine;
     return t;
   }
 
@@ -95,6 +98,7 @@ class Tokenizer {
   const char* pos_;
   const char* end_;
   int line_ = 1;
+  int lastLine_ = 1;
 };
 
 enum class NumberResult { kOk, kNotNumber, kNotFinite };
@@ -494,8 +498,9 @@ class Parser {
       lastLine = line;
     }
     if (rows < frames && channels > 0)
-      return Error(lastLine, "the file ends after " + std::to_string(rows) +
-                                 " frame rows but 'Frames:' says " + std::to_string(frames));
+      return Error(lastLine, "the file ends after " + std::to_string(rows) + " of the " +
+                                 std::to_string(frames) + " frame rows of 'Frames: " +
+                                 std::to_string(frames) + "'");
     if (channels == 0) out->values.clear();
     return Status::Ok();
   }
@@ -879,7 +884,8 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
                          " units is outside every known range; assuming " + best->name);
     }
     units = best->name;
-    unitScale = best->metresPerUnit;
+    // The float reported in Asset::unitScale is the one applied, so writers can invert it.
+    unitScale = static_cast<double>(static_cast<float>(best->metresPerUnit));
   }
   const float scale = static_cast<float>(unitScale);
 
@@ -932,7 +938,9 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
   if (frames > 0) {
     for (Transform& t : firstPose) t.translation *= scale;
     forward(firstPose);
-    const float shift = -lowestY();
+    // Below a micrometre the file already stands on the floor: keep its numbers exact.
+    float shift = -lowestY();
+    if (std::fabs(shift) < 1e-6f) shift = 0.0f;
     for (Track& track : clip.tracks)
       if (track.path == TrackPath::kTranslation && bvh.joints[track.joint].parent < 0)
         for (glm::vec4& v : track.values) v.y += shift;
@@ -940,7 +948,8 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
       if (bvh.joints[j].parent < 0) rest[j].translation = firstPose[j].translation + glm::vec3(0, shift, 0);
   }
   forward(rest);
-  const float restShift = -lowestY();
+  float restShift = -lowestY();
+  if (std::fabs(restShift) < 1e-6f) restShift = 0.0f;
   for (int j = 0; j < n; ++j)
     if (bvh.joints[j].parent < 0) rest[j].translation.y += restShift;
   for (int j = 0; j < n; ++j) rest[j].rotation = glm::normalize(rest[j].rotation);

@@ -1,8 +1,10 @@
 // BVH writer (issue 2): the skeleton as HIERARCHY, the clip sampled at its frame rate as MOTION,
 // rotations as absolute local rotations in ZXY Euler angles (docs/io-bvh.md, "Writer").
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -36,7 +38,25 @@ void AppendNumber(double v, const char* format, std::string* out) {
   }
   out->append(buffer, static_cast<size_t>(len));
 }
-void AppendPosition(double v, std::string* out) { AppendNumber(v, "%.8g", out); }
+// The shortest of 6..9 significant digits that reads back (times unitScale) as the same float
+// metres, so 0.15f m is written "15" cm rather than "15.0000006".
+void AppendPosition(float metres, float unitScale, std::string* out) {
+  const double units = static_cast<double>(metres) / static_cast<double>(unitScale);
+  char format[8];
+  for (int digits = 6; digits < 9; ++digits) {
+    char buffer[48];
+    std::snprintf(format, sizeof format, "%%.%dg", digits);
+    std::snprintf(buffer, sizeof buffer, format, units);
+    double parsed = std::strtod(buffer, nullptr);
+    float back = static_cast<float>(static_cast<double>(static_cast<float>(parsed)) *
+                                    static_cast<double>(unitScale));
+    if (back == metres) {
+      AppendNumber(units, format, out);
+      return;
+    }
+  }
+  AppendNumber(units, "%.9g", out);
+}
 void AppendAngle(double v, std::string* out) { AppendNumber(v, "%.6f", out); }
 
 // Euler angles (degrees) of q for the channels "Zrotation Xrotation Yrotation", i.e.
@@ -81,14 +101,14 @@ bool EndsWithEnd(const std::string& name) {
 
 void Indent(int depth, std::string* out) { out->append(static_cast<size_t>(std::min(depth, 32)), '\t'); }
 
-void AppendOffset(const glm::vec3& t, double toUnits, int depth, std::string* out) {
+void AppendOffset(const glm::vec3& t, float unitScale, int depth, std::string* out) {
   Indent(depth, out);
   out->append("OFFSET ");
-  AppendPosition(t.x * toUnits, out);
+  AppendPosition(t.x, unitScale, out);
   out->push_back(' ');
-  AppendPosition(t.y * toUnits, out);
+  AppendPosition(t.y, unitScale, out);
   out->push_back(' ');
-  AppendPosition(t.z * toUnits, out);
+  AppendPosition(t.z, unitScale, out);
   out->push_back('\n');
 }
 
@@ -103,7 +123,6 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
   if (!std::isfinite(clip.frameRate) || clip.frameRate <= 0.0f)
     return Status::Error("WriteBvh: clip '" + clip.name + "' has no positive frame rate");
   const int frames = clip.frameCount();
-  const double toUnits = 1.0 / static_cast<double>(unitScale);
 
   // Sample every frame first: which joints need position channels depends on the whole clip.
   std::vector<Transform> sampled(static_cast<size_t>(frames) * n);
@@ -142,7 +161,7 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
     // The root OFFSET is zero (the CMU convention) so every reader agrees that the root
     // channels are absolute; the other OFFSETs are the rest translations.
     out.append("ROOT " + SafeName(skeleton.names[root], root) + "\n{\n");
-    AppendOffset(glm::vec3(0.0f), toUnits, 1, &out);
+    AppendOffset(glm::vec3(0.0f), unitScale, 1, &out);
     out.append("\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
     channelOrder.emplace_back(root, 6);
     stack.push_back({root, 0});
@@ -157,7 +176,7 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
           out.append("End Site\n");
           Indent(depth, &out);
           out.append("{\n");
-          AppendOffset(rest.translation, toUnits, depth + 1, &out);
+          AppendOffset(rest.translation, unitScale, depth + 1, &out);
           Indent(depth, &out);
           out.append("}\n");
           continue;
@@ -166,7 +185,7 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
         out.append("JOINT " + SafeName(skeleton.names[c], c) + "\n");
         Indent(depth, &out);
         out.append("{\n");
-        AppendOffset(rest.translation, toUnits, depth + 1, &out);
+        AppendOffset(rest.translation, unitScale, depth + 1, &out);
         Indent(depth + 1, &out);
         out.append(moves[c] ? "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
                             : "CHANNELS 3 Zrotation Xrotation Yrotation\n");
@@ -180,7 +199,7 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
         out.append("End Site\n");
         Indent(depth, &out);
         out.append("{\n");
-        AppendOffset(glm::vec3(0.0f), toUnits, depth + 1, &out);
+        AppendOffset(glm::vec3(0.0f), unitScale, depth + 1, &out);
         Indent(depth, &out);
         out.append("}\n");
       }
@@ -201,7 +220,7 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
         for (int k = 0; k < 3; ++k) {
           if (!first) out.push_back(' ');
           first = false;
-          AppendPosition(local[joint].translation[k] * toUnits, &out);
+          AppendPosition(local[joint].translation[k], unitScale, &out);
         }
       }
       const glm::dvec3 euler = EulerZxyDegrees(local[joint].rotation);
