@@ -30,8 +30,8 @@ LimbIkProblem BaseProblem() {
   p.endWorld = {0.25f, 0.3f, 0};
   p.upperRotationWorld = FrameFromAxes(p.midWorld - p.rootWorld, {0, 0, 1});
   p.lowerRotationWorld = FrameFromAxes(p.endWorld - p.midWorld, {0, 0, 1});
-  p.endRotationWorld = glm::angleAxis(0.3f, glm::normalize(glm::vec3(1, 1, 0))) *
-                       p.lowerRotationWorld;
+  p.endRotationWorld =
+      glm::angleAxis(0.3f, glm::normalize(glm::vec3(1, 1, 0))) * p.lowerRotationWorld;
   // End target on +X at 0.4: circle centre at a = (0.09 - 0.0625 + 0.16) / 0.8 = 0.234375,
   // radius R = sqrt(0.09 - a^2) = 0.18726548. Mid target toward +Z: preferred mid (a, 0, R).
   p.endTargetWorld = {0.4f, 0, 0};
@@ -177,12 +177,11 @@ TEST(LimbIkTest, GammaBlendsStandardToReversedInJointAngleSpace) {
   const LimbIkSolution half = Solve(p);
   ExpectBoneLengths(p, half);
   // Upper bone: global slerp, halfway between the two.
-  ExpectQuatNear(half.upperRotationWorld,
-                 glm::slerp(standard.upperRotationWorld,
-                            SameHemisphere(reversed.upperRotationWorld,
-                                           standard.upperRotationWorld),
-                            0.5f),
-                 1e-5f);
+  ExpectQuatNear(
+      half.upperRotationWorld,
+      glm::slerp(standard.upperRotationWorld,
+                 SameHemisphere(reversed.upperRotationWorld, standard.upperRotationWorld), 0.5f),
+      1e-5f);
   // Lower bone: slerp of its rotation local to the upper bone.
   const glm::quat localStandard =
       glm::conjugate(standard.upperRotationWorld) * standard.lowerRotationWorld;
@@ -308,7 +307,7 @@ TEST(LimbIkTest, ReversedStaysInFrontOfAnUpperPlane) {
 TEST(LimbIkTest, ReversedProjectsAnOffCentreMidTargetOnTheCap) {
   LimbIkProblem p = BaseProblem();
   p.gamma = 1.0f;
-  p.midTargetWorld = glm::vec3(0.6f, 0, 0.8f) * 0.3f;  // (0.18, 0, 0.24)
+  p.midTargetWorld = glm::vec3(0.6f, 0, 0.8f) * 0.3f;                       // (0.18, 0, 0.24)
   const RelaxedPlane plane = MakePlane({0, 0, -1}, -0.15f, p.upperRadius);  // z <= 0.15
   p.upperPlanes[0] = &plane;
   p.upperPlaneCount = 1;

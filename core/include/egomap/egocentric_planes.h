@@ -36,9 +36,9 @@ struct WorldPlane {
 // The tangent part follows each character's own thickness (a contact stays a contact), the gap
 // scales with the limb length (the body size); docs/planes-and-ik.md.
 struct EgocentricPlane {
-  int constrained = 0;  // segment i, the one the half-space constrains
-  int reference = 0;    // segment j, the one the plane is expressed on
-  float axialFraction = 0.0f;     // t in [0, 1] of the closest point on j's axis
+  int constrained = 0;                          // segment i, the one the half-space constrains
+  int reference = 0;                            // segment j, the one the plane is expressed on
+  float axialFraction = 0.0f;                   // t in [0, 1] of the closest point on j's axis
   glm::vec3 normalReference{1.0f, 0.0f, 0.0f};  // unit normal toward i, in j's segment frame
   float halfGapPerLength = 0.0f;  // (gap between the capsule surfaces / 2) / length_j; < 0 inside
   bool degenerate = false;        // the two axes met: the normal came from the fallback rule
@@ -54,7 +54,8 @@ struct EgocentricPlanes {
 glm::quat SegmentFrameWorld(const SurfaceCapsule& capsule);
 
 // Denormalises ep_{i|j} on the capsule j' of another character (METHOD.md section 5).
-WorldPlane DenormaliseEgocentricPlane(const EgocentricPlane& plane, const SurfaceCapsule& reference);
+WorldPlane DenormaliseEgocentricPlane(const EgocentricPlane& plane,
+                                      const SurfaceCapsule& reference);
 
 // Signed distance of a capsule's surface to a plane: min over the axis of n . (x - p), minus the
 // radius (negative when the capsule pokes through the plane).

@@ -43,9 +43,9 @@ struct LimbIkSolution {
   // from the preferred swivel (0 when the constraints allowed the preferred one), right-handed
   // about root -> end.
   float swivel = 0.0f;
-  bool reachClamped = false;          // the standard end joint could not reach endTarget
-  bool constraintsSatisfied = true;   // every plane the limb could satisfy holds on the result
-  int ignoredPlaneCount = 0;          // planes already violated by a fixed joint (root / end)
+  bool reachClamped = false;         // the standard end joint could not reach endTarget
+  bool constraintsSatisfied = true;  // every plane the limb could satisfy holds on the result
+  int ignoredPlaneCount = 0;         // planes already violated by a fixed joint (root / end)
 };
 
 struct SolveLimbIk {

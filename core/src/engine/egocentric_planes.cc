@@ -24,6 +24,9 @@ int ReferenceOf(int constrained, int k) {
   return -1;
 }
 
+WorldPlane DenormaliseOnFrame(const EgocentricPlane& plane, const SurfaceCapsule& reference,
+                              const glm::quat& frame);
+
 bool CapsuleIsFinite(const SurfaceCapsule& c) {
   return IsFinite(c.startWorld) && IsFinite(c.endWorld) && IsFinite(c.frameWorld) &&
          std::isfinite(c.radius) && std::isfinite(c.length);
@@ -36,7 +39,8 @@ void AppendError(std::string* errors, const std::string& what) {
 
 // Plane ep_{i|j} on posed capsules (METHOD.md section 5, choice: through the middle of the gap
 // between the two surfaces along the closest-point line, normal toward i).
-EgocentricPlane BuildPlane(const SurfaceCapsule& ci, const SurfaceCapsule& cj, int i, int j) {
+EgocentricPlane BuildPlane(const SurfaceCapsule& ci, const SurfaceCapsule& cj,
+                           const glm::quat& frameJ, int i, int j) {
   EgocentricPlane plane;
   plane.constrained = i;
   plane.reference = j;
@@ -53,7 +57,6 @@ EgocentricPlane BuildPlane(const SurfaceCapsule& ci, const SurfaceCapsule& cj, i
   const float scale = glm::length(axisI) + lengthJ + ci.radius + cj.radius;
   const float tiny = 1e-6f * scale;
 
-  const glm::quat frameJ = SegmentFrameWorld(cj);
   glm::vec3 delta = closestI - closestJ;
   float distance = glm::length(delta);
   glm::vec3 normal;
@@ -109,14 +112,21 @@ glm::quat SegmentFrameWorld(const SurfaceCapsule& capsule) {
 
 WorldPlane DenormaliseEgocentricPlane(const EgocentricPlane& plane,
                                       const SurfaceCapsule& reference) {
+  return DenormaliseOnFrame(plane, reference, SegmentFrameWorld(reference));
+}
+
+namespace {
+WorldPlane DenormaliseOnFrame(const EgocentricPlane& plane, const SurfaceCapsule& reference,
+                              const glm::quat& frame) {
   const glm::vec3 axis = reference.endWorld - reference.startWorld;
-  const glm::vec3 normal = glm::normalize(SegmentFrameWorld(reference) * plane.normalReference);
+  const glm::vec3 normal = glm::normalize(frame * plane.normalReference);
   const float offset = reference.radius + plane.halfGapPerLength * glm::length(axis);
   WorldPlane out;
   out.normalWorld = normal;
   out.pointWorld = reference.startWorld + plane.axialFraction * axis + normal * offset;
   return out;
 }
+}  // namespace
 
 float CapsuleSignedDistance(const SurfaceCapsule& capsule, const WorldPlane& plane) {
   // Linear along the axis, so the minimum is at an end.
@@ -132,11 +142,13 @@ Status ComputeEgocentricPlanes::Validate() const {
   if (surface != nullptr) {
     for (int s = 0; s < kLimbSegmentCount; ++s) {
       const SurfaceCapsule& c = surface->capsules[s];
-      const std::string name = LimbSegmentName(static_cast<LimbSegment>(s));
-      if (!CapsuleIsFinite(c)) AppendError(&errors, "capsule " + name + " is not finite");
-      if (!(c.radius >= 0.0f)) AppendError(&errors, "capsule " + name + " has a negative radius");
+      const char* name = LimbSegmentName(static_cast<LimbSegment>(s));
+      if (!CapsuleIsFinite(c))
+        AppendError(&errors, std::string("capsule ") + name + " is not finite");
+      if (!(c.radius >= 0.0f))
+        AppendError(&errors, std::string("capsule ") + name + " has a negative radius");
       if (!(glm::dot(c.frameWorld, c.frameWorld) > 0.25f))
-        AppendError(&errors, "capsule " + name + " has a non-unit frameWorld");
+        AppendError(&errors, std::string("capsule ") + name + " has a non-unit frameWorld");
     }
   }
   if (errors.empty()) return Status::Ok();
@@ -145,11 +157,13 @@ Status ComputeEgocentricPlanes::Validate() const {
 
 Status ComputeEgocentricPlanes::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  std::array<glm::quat, kLimbSegmentCount> frames;
+  for (int s = 0; s < kLimbSegmentCount; ++s) frames[s] = SegmentFrameWorld(surface->capsules[s]);
   for (int i = 0; i < kLimbSegmentCount; ++i) {
     for (int k = 0; k < kPlanesPerSegment; ++k) {
       const int j = ReferenceOf(i, k);
       output->planes[i * kPlanesPerSegment + k] =
-          BuildPlane(surface->capsules[i], surface->capsules[j], i, j);
+          BuildPlane(surface->capsules[i], surface->capsules[j], frames[j], i, j);
     }
   }
   return Status::Ok();
@@ -174,27 +188,29 @@ Status RelaxEgocentricPlanes::Validate() const {
   if (surface != nullptr) {
     for (int s = 0; s < kLimbSegmentCount; ++s) {
       const SurfaceCapsule& c = surface->capsules[s];
-      const std::string name = LimbSegmentName(static_cast<LimbSegment>(s));
-      if (!CapsuleIsFinite(c)) AppendError(&errors, "target capsule " + name + " is not finite");
+      // Names are built only on failure: Validate runs every frame and must not allocate.
+      const auto name = [s] {
+        return std::string("target capsule ") + LimbSegmentName(static_cast<LimbSegment>(s));
+      };
+      if (!CapsuleIsFinite(c)) AppendError(&errors, name() + " is not finite");
       // d is measured in units of the constrained segment's radius (METHOD.md section 5).
-      if (!(c.radius > 0.0f))
-        AppendError(&errors, "target capsule " + name + " needs a positive radius");
+      if (!(c.radius > 0.0f)) AppendError(&errors, name() + " needs a positive radius");
       if (!(glm::dot(c.frameWorld, c.frameWorld) > 0.25f))
-        AppendError(&errors, "target capsule " + name + " has a non-unit frameWorld");
+        AppendError(&errors, name() + " has a non-unit frameWorld");
     }
   }
   if (planes != nullptr) {
     for (int p = 0; p < kEgocentricPlaneCount; ++p) {
       const EgocentricPlane& e = planes->planes[p];
-      const std::string where = "plane " + std::to_string(p);
+      const auto where = [p] { return "plane " + std::to_string(p); };
       if (e.constrained != Index(EgocentricPlaneConstrained(p)) ||
           e.reference != Index(EgocentricPlaneReference(p)))
-        AppendError(&errors, where + " has segments that do not match its index");
+        AppendError(&errors, where() + " has segments that do not match its index");
       if (!std::isfinite(e.axialFraction) || !std::isfinite(e.halfGapPerLength) ||
           !IsFinite(e.normalReference))
-        AppendError(&errors, where + " is not finite");
+        AppendError(&errors, where() + " is not finite");
       else if (std::fabs(glm::length(e.normalReference) - 1.0f) > 1e-3f)
-        AppendError(&errors, where + " has a non-unit normal");
+        AppendError(&errors, where() + " has a non-unit normal");
     }
   }
   if (errors.empty()) return Status::Ok();
@@ -203,19 +219,21 @@ Status RelaxEgocentricPlanes::Validate() const {
 
 Status RelaxEgocentricPlanes::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  std::array<glm::quat, kLimbSegmentCount> frames;
+  for (int s = 0; s < kLimbSegmentCount; ++s) frames[s] = SegmentFrameWorld(surface->capsules[s]);
   for (int p = 0; p < kEgocentricPlaneCount; ++p) {
     const EgocentricPlane& plane = planes->planes[p];
     const int i = plane.constrained;
     const int j = plane.reference;
     const SurfaceCapsule& ci = surface->capsules[i];
     const SurfaceCapsule& cj = surface->capsules[j];
-    const WorldPlane prime = DenormaliseEgocentricPlane(plane, cj);
+    const WorldPlane prime = DenormaliseOnFrame(plane, cj, frames[j]);
 
     // ep+: ep'_{j|i} (denormalised on i') moved to the tangent of ls'_j, pointing the other way
     // (Appendix B). Its point is ep''s point projected on it, so it varies continuously.
     const int transposed =
         EgocentricPlaneIndex(static_cast<LimbSegment>(j), static_cast<LimbSegment>(i));
-    const WorldPlane other = DenormaliseEgocentricPlane(planes->planes[transposed], ci);
+    const WorldPlane other = DenormaliseOnFrame(planes->planes[transposed], ci, frames[i]);
     WorldPlane plus;
     plus.normalWorld = -other.normalWorld;
     const float tangentOffset = std::max(glm::dot(plus.normalWorld, cj.startWorld),
@@ -267,8 +285,8 @@ void PlanesConstrainingSegment(const RelaxedPlanes& planes, LimbSegment segment,
                                const RelaxedPlane** out6) {
   const int i = Index(segment);
   for (int k = 0; k < kPlanesPerSegment; ++k) {
-    out6[k] = (i >= 0 && i < kLimbSegmentCount) ? &planes.relaxed[i * kPlanesPerSegment + k]
-                                                : nullptr;
+    out6[k] =
+        (i >= 0 && i < kLimbSegmentCount) ? &planes.relaxed[i * kPlanesPerSegment + k] : nullptr;
   }
 }
 

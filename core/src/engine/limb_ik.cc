@@ -39,8 +39,7 @@ glm::vec3 AnyPerpendicular(const glm::vec3& axis) {
 }
 
 // Component of v orthogonal to the unit axis, normalised when longer than `tiny`.
-bool PerpendicularDirection(const glm::vec3& v, const glm::vec3& axis, float tiny,
-                            glm::vec3* out) {
+bool PerpendicularDirection(const glm::vec3& v, const glm::vec3& axis, float tiny, glm::vec3* out) {
   const glm::vec3 w = v - axis * glm::dot(v, axis);
   const float len = glm::length(w);
   if (!(len > tiny)) return false;
@@ -316,8 +315,7 @@ Status SolveLimbIk::Run() const {
       if (glm::dot(lowerSpaces[k].normal, midReversed) >= lowerSpaces[k].bound - tolerance)
         spaces[count++] = lowerSpaces[k];
     }
-    lowerDirReversed =
-        ConstrainedDirection(lowerDirReversed, midReversed, l2, spaces, count);
+    lowerDirReversed = ConstrainedDirection(lowerDirReversed, midReversed, l2, spaces, count);
   }
 
   // ---- Blend in joint-angle space (Appendix C): bone rotations = minimal rotation of the bone
@@ -326,9 +324,9 @@ Status SolveLimbIk::Run() const {
   const glm::quat upperStandard =
       glm::normalize(RotationBetween(upperDir0, (midStandard - root) / l1) * upper0);
   const glm::quat lowerStandard = glm::normalize(
-      RotationBetween(lowerDir0, DirectionOr(endStandard - midStandard, tiny, lowerDir0)) *
-      lower0);
-  const glm::quat upperReversed = glm::normalize(RotationBetween(upperDir0, upperDirReversed) * upper0);
+      RotationBetween(lowerDir0, DirectionOr(endStandard - midStandard, tiny, lowerDir0)) * lower0);
+  const glm::quat upperReversed =
+      glm::normalize(RotationBetween(upperDir0, upperDirReversed) * upper0);
   const glm::quat lowerReversed =
       glm::normalize(RotationBetween(lowerDir0, lowerDirReversed) * lower0);
 
