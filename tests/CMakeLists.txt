@@ -10,3 +10,4 @@ target_compile_definitions(egomap_tests PRIVATE
   EGOMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 include(GoogleTest)
 gtest_discover_tests(egomap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+add_test(NAME GltfValidator.WrittenFiles COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/node/validate_glb.mjs $<TARGET_FILE:egomap_tests> ${CMAKE_BINARY_DIR}/validator-node)

@@ -2,6 +2,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -880,7 +881,8 @@ TEST(GltfWriter, SharedFilesRoundTrip) {
 
 // Writes the files that tests/node/validate_glb.mjs runs the Khronos glTF validator on.
 TEST(GltfWriter, WritesFilesForValidator) {
-  const std::string dir = std::string(EGOMAP_BINARY_DIR) + "/validator";
+  const char* override = std::getenv("EGOMAP_VALIDATOR_DIR");
+  const std::string dir = override ? override : std::string(EGOMAP_BINARY_DIR) + "/validator";
   mkdir(dir.c_str(), 0755);
   auto write = [&](const std::string& name, const std::vector<uint8_t>& bytes) {
     std::ofstream f(dir + "/" + name, std::ios::binary);
