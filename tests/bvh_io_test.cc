@@ -27,7 +27,8 @@ std::string Join(const std::vector<std::string>& lines) {
   return s;
 }
 
-std::vector<glm::vec3> WorldPositions(const Skeleton& skeleton, const std::vector<Transform>& local) {
+std::vector<glm::vec3> WorldPositions(const Skeleton& skeleton,
+                                      const std::vector<Transform>& local) {
   std::vector<glm::mat4> g(skeleton.jointCount());
   EXPECT_OK(ComputeGlobalMatrices(skeleton, local, g));
   std::vector<glm::vec3> p;
@@ -162,7 +163,8 @@ TEST(BvhIoShared, EveryFileLoadsStandingOnTheFloor) {
     EXPECT_EQ(warned, file.rest == SharedBvh::kFirstWarned);
     std::vector<Transform> first = Sample(*asset, 0.0f);
     for (int j = 0; j < s.jointCount(); ++j) {
-      const glm::quat expected = file.rest == SharedBvh::kZero ? glm::quat(1, 0, 0, 0) : first[j].rotation;
+      const glm::quat expected =
+          file.rest == SharedBvh::kZero ? glm::quat(1, 0, 0, 0) : first[j].rotation;
       EXPECT_LT(RotationDistance(s.restLocal[j].rotation, expected), 1e-4f) << s.names[j];
     }
   }
@@ -194,8 +196,8 @@ TEST(BvhIoShared, RootChannelConventions) {
   EXPECT_NEAR(s.restLocal[spine].translation.z, -0.0228207f, 1e-6f);
 
   // CC3: relative root positions; the hips are at about OFFSET + 6 cm above the file's origin.
-  Expected<Asset> cc3 = LoadBvh(
-      test::ReadBytes(test::SharedData("motions/cmu_05_03_folding_arms_iclone-ccrig.bvh")));
+  Expected<Asset> cc3 =
+      LoadBvh(test::ReadBytes(test::SharedData("motions/cmu_05_03_folding_arms_iclone-ccrig.bvh")));
   ASSERT_OK(cc3);
   const Track* root = FindTrack(cc3->clips[0], 0, TrackPath::kTranslation);
   ASSERT_NE(root, nullptr);
@@ -262,8 +264,9 @@ std::string Num(double v) {
 // A T-pose humanoid with the hips 97 file units above its toes times `s`, 6-channel root.
 std::string HumanoidBvh(double s, const std::string& rootOffset = "0 0 0",
                         const std::string& firstRow = "") {
-  std::vector<std::string> l = {"HIERARCHY", "ROOT Hips", "{", "OFFSET " + rootOffset,
-                                "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"};
+  std::vector<std::string> l = {
+      "HIERARCHY", "ROOT Hips", "{", "OFFSET " + rootOffset,
+      "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"};
   auto joint = [&](const std::string& name, double x, double y, double z) {
     l.push_back("JOINT " + name);
     l.push_back("{");
@@ -324,8 +327,8 @@ TEST(BvhIoUnits, DetectedFromTheHipHeight) {
   struct Case {
     double unitsPerMetre;
     const char* units;
-  } cases[] = {{1.0, "m"}, {100.0, "cm"}, {1000.0, "mm"}, {1.0 / 0.0254, "inch"},
-               {0.45 / 0.0254, "cmu"}};
+  } cases[] = {
+      {1.0, "m"}, {100.0, "cm"}, {1000.0, "mm"}, {1.0 / 0.0254, "inch"}, {0.45 / 0.0254, "cmu"}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.units);
     Expected<Asset> a = LoadText(HumanoidBvh(c.unitsPerMetre / 100.0));
@@ -431,14 +434,29 @@ TEST(BvhIoEuler, ProductInChannelOrderMatchesHandComputedQuaternions) {
 TEST(BvhIoChannels, ThreeChannelRootAndSixChannelJoints) {
   // A root with rotations only keeps its OFFSET as a constant translation track; a child with
   // position channels that move keeps them, one whose channels equal the OFFSET drops them.
-  std::string text = Join({"HIERARCHY", "ROOT Hips", "{", "OFFSET 0 100 0",
-                           "CHANNELS 3 Yrotation Xrotation Zrotation", "JOINT Slider", "{",
+  std::string text = Join({"HIERARCHY",
+                           "ROOT Hips",
+                           "{",
+                           "OFFSET 0 100 0",
+                           "CHANNELS 3 Yrotation Xrotation Zrotation",
+                           "JOINT Slider",
+                           "{",
                            "OFFSET 0 -50 0",
                            "CHANNELS 6 Zrotation Xrotation Yrotation Xposition Yposition Zposition",
-                           "JOINT Fixed", "{", "OFFSET 0 -50 0",
+                           "JOINT Fixed",
+                           "{",
+                           "OFFSET 0 -50 0",
                            "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation",
-                           "End Site", "{", "OFFSET 0 0 0", "}", "}", "}", "}", "MOTION",
-                           "Frames: 2", "Frame Time: 0.1",
+                           "End Site",
+                           "{",
+                           "OFFSET 0 0 0",
+                           "}",
+                           "}",
+                           "}",
+                           "}",
+                           "MOTION",
+                           "Frames: 2",
+                           "Frame Time: 0.1",
                            "0 0 0  0 0 0 0 -50 0  0 -50 0 0 0 0",
                            "90 0 0  0 0 0 10 -50 0  0 -50 0 0 0 0"});
   LoadOptions o;
@@ -482,19 +500,19 @@ TEST(BvhIoParser, ToleratesLayoutVariations) {
       EXPECT_EQ(a->skeleton.restLocal[j].translation, reference->skeleton.restLocal[j].translation);
   }
   // Glued labels, names with spaces, braces on the name line, keywords in any case.
-  Expected<Asset> b = LoadText(Join({"hierarchy", "ROOT My Hips {", "OFFSET 0 0 0",
-                                     "channels 3 zrotation xrotation yrotation",
-                                     "End Site {", "OFFSET 0 -1 0 } }", "MOTION", "Frames:2",
-                                     "Frame Time:.5", "1e1 -0 +2.5", "0 0 0"}));
+  Expected<Asset> b =
+      LoadText(Join({"hierarchy", "ROOT My Hips {", "OFFSET 0 0 0",
+                     "channels 3 zrotation xrotation yrotation", "End Site {", "OFFSET 0 -1 0 } }",
+                     "MOTION", "Frames:2", "Frame Time:.5", "1e1 -0 +2.5", "0 0 0"}));
   ASSERT_OK(b);
   EXPECT_EQ(b->skeleton.names[0], "My Hips");
   EXPECT_EQ(b->skeleton.names[1], "My Hips_end");
   EXPECT_EQ(b->clips[0].frameCount(), 2);
   EXPECT_FLOAT_EQ(b->clips[0].frameRate, 2.0f);
   // Frame rates close to an integer are rounded (1 / 0.016667 = 59.9988).
-  Expected<Asset> c = LoadText(Join({"HIERARCHY", "ROOT A", "{", "OFFSET 0 0 0",
-                                     "CHANNELS 1 Zrotation", "}", "MOTION", "Frames: 1",
-                                     "Frame Time: 0.016667", "0"}));
+  Expected<Asset> c =
+      LoadText(Join({"HIERARCHY", "ROOT A", "{", "OFFSET 0 0 0", "CHANNELS 1 Zrotation", "}",
+                     "MOTION", "Frames: 1", "Frame Time: 0.016667", "0"}));
   ASSERT_OK(c);
   EXPECT_FLOAT_EQ(c->clips[0].frameRate, 60.0f);
   EXPECT_EQ(c->clips[0].name, "bvh");
@@ -505,26 +523,26 @@ TEST(BvhIoParser, ToleratesLayoutVariations) {
 
 std::vector<std::string> BaseLines() {
   return {
-      "HIERARCHY",                                                                  // 1
-      "ROOT Hips",                                                                  // 2
-      "{",                                                                          // 3
-      "  OFFSET 0 0 0",                                                             // 4
-      "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation",   // 5
-      "  JOINT Chest",                                                              // 6
-      "  {",                                                                        // 7
-      "    OFFSET 0 10 0",                                                          // 8
-      "    CHANNELS 3 Zrotation Xrotation Yrotation",                               // 9
-      "    End Site",                                                               // 10
-      "    {",                                                                      // 11
-      "      OFFSET 0 5 0",                                                         // 12
-      "    }",                                                                      // 13
-      "  }",                                                                        // 14
-      "}",                                                                          // 15
-      "MOTION",                                                                     // 16
-      "Frames: 2",                                                                  // 17
-      "Frame Time: 0.04",                                                           // 18
-      "0 90 0 0 0 0 0 0 0",                                                         // 19
-      "1 90 0 0 0 0 10 0 0",                                                        // 20
+      "HIERARCHY",                                                                 // 1
+      "ROOT Hips",                                                                 // 2
+      "{",                                                                         // 3
+      "  OFFSET 0 0 0",                                                            // 4
+      "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation",  // 5
+      "  JOINT Chest",                                                             // 6
+      "  {",                                                                       // 7
+      "    OFFSET 0 10 0",                                                         // 8
+      "    CHANNELS 3 Zrotation Xrotation Yrotation",                              // 9
+      "    End Site",                                                              // 10
+      "    {",                                                                     // 11
+      "      OFFSET 0 5 0",                                                        // 12
+      "    }",                                                                     // 13
+      "  }",                                                                       // 14
+      "}",                                                                         // 15
+      "MOTION",                                                                    // 16
+      "Frames: 2",                                                                 // 17
+      "Frame Time: 0.04",                                                          // 18
+      "0 90 0 0 0 0 0 0 0",                                                        // 19
+      "1 90 0 0 0 0 10 0 0",                                                       // 20
   };
 }
 
@@ -576,7 +594,8 @@ TEST(BvhIoErrors, ExactMessages) {
       {Edited(8, "OFFSET 0 1x 0"), "BVH line 8: expected an OFFSET value, got '1x'"},
       {Edited(8, "OFFSET 0 inf 0"), "BVH line 8: an OFFSET value 'inf' is not a finite number"},
       {Without(8), "BVH line 13: 'Chest' (line 6) has no OFFSET"},
-      {Edited(20, "1 90 0 0 0 0 10 0"), "BVH line 20: frame 1 has 8 values, the CHANNELS declare 9"},
+      {Edited(20, "1 90 0 0 0 0 10 0"),
+       "BVH line 20: frame 1 has 8 values, the CHANNELS declare 9"},
       {Edited(20, "1 90 0 0 0 0 10 0 0 0"),
        "BVH line 20: frame 1 has 10 values, the CHANNELS declare 9"},
       {Edited(17, "Frames: 3"),
@@ -589,7 +608,8 @@ TEST(BvhIoErrors, ExactMessages) {
       {Edited(17, "Frames: -2"),
        "BVH line 17: expected the frame count (a non-negative integer), got '-2'"},
       {Edited(17, "Frame: 2"), "BVH line 17: expected 'Frames:', got 'Frame:'"},
-      {Edited(19, "0 nan 0 0 0 0 0 0 0"), "BVH line 19: frame 0: value 'nan' is not a finite number"},
+      {Edited(19, "0 nan 0 0 0 0 0 0 0"),
+       "BVH line 19: frame 0: value 'nan' is not a finite number"},
       {Edited(19, "0 1.#INF 0 0 0 0 0 0 0"),
        "BVH line 19: frame 0: value '1.#INF' is not a finite number"},
       {Edited(19, "0 -nan(ind) 0 0 0 0 0 0 0"),
@@ -643,7 +663,8 @@ TEST(BvhIoErrors, LimitsAndNesting) {
                 " bytes exceed the limit of 100 (LoadLimits::maxBytes)");
 
   // 300 nested joints: refused at the limit, without recursion.
-  std::string deep = "HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  std::string deep =
+      "HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
   for (int i = 1; i < 300; ++i)
     deep += "JOINT J" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 1 Zrotation\n";
   Expected<Asset> a = LoadText(deep);
@@ -652,7 +673,8 @@ TEST(BvhIoErrors, LimitsAndNesting) {
   EXPECT_EQ(a.message(), "BVH line " + std::to_string(5 + 255 * 4 + 1) +
                              ": joints nested deeper than 256 levels");
   // 200 levels are fine.
-  std::string ok = "HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  std::string ok =
+      "HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
   for (int i = 1; i < 200; ++i)
     ok += "JOINT J" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 1 Zrotation\n";
   for (int i = 0; i < 200; ++i) ok += "}\n";
@@ -712,11 +734,13 @@ TEST(BvhIoWriter, FormatOfTheOutput) {
   Expected<std::string> text = WriteBvh(a->skeleton, a->clips[0], 0.01f);
   ASSERT_OK(text);
   const std::string& t = *text;
-  EXPECT_EQ(t.rfind("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n"
-                    "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-                    "\tJOINT Spine\n\t{\n\t\tOFFSET 0 10 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n",
-                    0),
-            0u);
+  EXPECT_EQ(
+      t.rfind(
+          "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n"
+          "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+          "\tJOINT Spine\n\t{\n\t\tOFFSET 0 10 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n",
+          0),
+      0u);
   // Head_end is written back as the End Site it came from.
   EXPECT_NE(t.find("\t\tJOINT Head\n\t\t{\n\t\t\tOFFSET 0 50 0\n"
                    "\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
@@ -738,11 +762,12 @@ TEST(BvhIoWriter, FormatOfTheOutput) {
   clip.frameRate = 10.0f;
   Expected<std::string> two = WriteBvh(s, clip, 1.0f);
   ASSERT_OK(two);
-  EXPECT_EQ(*two, "HIERARCHY\nROOT root_bone\n{\n\tOFFSET 0 0 0\n"
-                  "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-                  "\tJOINT tip\n\t{\n\t\tOFFSET 0 0.5 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
-                  "\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 0 0\n\t\t}\n\t}\n}\n"
-                  "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0 0 0 0 0 0 0\n");
+  EXPECT_EQ(*two,
+            "HIERARCHY\nROOT root_bone\n{\n\tOFFSET 0 0 0\n"
+            "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+            "\tJOINT tip\n\t{\n\t\tOFFSET 0 0.5 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            "\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 0 0\n\t\t}\n\t}\n}\n"
+            "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0 0 0 0 0 0 0\n");
   EXPECT_EQ(WriteBvh(s, clip, 0.0f).message(),
             "WriteBvh: unitScale must be a positive number of metres per unit");
   clip.frameRate = 0.0f;
@@ -751,10 +776,10 @@ TEST(BvhIoWriter, FormatOfTheOutput) {
 
 TEST(BvhIoWriter, RoundTripOfTheSharedFiles) {
   EGOMAP_REQUIRE_SHARED_DATA();
-  for (const char* path : {"motions/rltonoli_source_animation-entender.bvh",
-                           "motions/cmu_05_03_folding_arms_iclone-ccrig.bvh",
-                           "motions/cmu_01_01_cgspeed_assimp.bvh",
-                           "characters/rltonoli_target_skeleton.bvh"}) {
+  for (const char* path :
+       {"motions/rltonoli_source_animation-entender.bvh",
+        "motions/cmu_05_03_folding_arms_iclone-ccrig.bvh", "motions/cmu_01_01_cgspeed_assimp.bvh",
+        "characters/rltonoli_target_skeleton.bvh"}) {
     SCOPED_TRACE(path);
     Expected<Asset> original = LoadBvh(test::ReadBytes(test::SharedData(path)));
     ASSERT_OK(original);

@@ -287,7 +287,8 @@ class Parser {
 
   Status OpenJoint(ParsedBvh* out, const Token& at, std::string name, bool endSite) {
     if (static_cast<int>(stack_.size()) >= kMaxBvhDepth)
-      return Error(at.line, "joints nested deeper than " + std::to_string(kMaxBvhDepth) + " levels");
+      return Error(at.line,
+                   "joints nested deeper than " + std::to_string(kMaxBvhDepth) + " levels");
     if (static_cast<int>(out->joints.size()) >= options_.limits.maxJoints)
       return Error(at.line, "more than " + std::to_string(options_.limits.maxJoints) +
                                 " joints (LoadLimits::maxJoints)");
@@ -307,7 +308,8 @@ class Parser {
     Token first = tok_.Next();
     if (first.eof()) return Error(first.line, "empty file, expected HIERARCHY");
     if (!first.Is("HIERARCHY"))
-      return Error(first.line, "expected HIERARCHY at the start of a BVH file, got " + Quoted(first));
+      return Error(first.line,
+                   "expected HIERARCHY at the start of a BVH file, got " + Quoted(first));
     for (;;) {
       Token t = tok_.Next();
       if (t.eof()) {
@@ -337,7 +339,8 @@ class Parser {
         EGOMAP_RETURN_IF_ERROR(OpenJoint(out, t, std::move(name), false));
       } else if (t.Is("End")) {
         Token site = tok_.Next();
-        if (!site.Is("Site")) return Error(t.line, "expected 'End Site', got 'End' " + Quoted(site));
+        if (!site.Is("Site"))
+          return Error(t.line, "expected 'End Site', got 'End' " + Quoted(site));
         if (stack_.empty()) return Error(t.line, "End Site outside a ROOT block");
         BvhJoint& parent = out->joints[stack_.back()];
         if (parent.endSite) return Error(t.line, "End Site inside an End Site");
@@ -375,12 +378,18 @@ class Parser {
         for (int k = 0; k < count; ++k) {
           Token c = tok_.Next();
           Channel channel;
-          if (c.Is("Xposition")) channel = kXposition;
-          else if (c.Is("Yposition")) channel = kYposition;
-          else if (c.Is("Zposition")) channel = kZposition;
-          else if (c.Is("Xrotation")) channel = kXrotation;
-          else if (c.Is("Yrotation")) channel = kYrotation;
-          else if (c.Is("Zrotation")) channel = kZrotation;
+          if (c.Is("Xposition"))
+            channel = kXposition;
+          else if (c.Is("Yposition"))
+            channel = kYposition;
+          else if (c.Is("Zposition"))
+            channel = kZposition;
+          else if (c.Is("Xrotation"))
+            channel = kXrotation;
+          else if (c.Is("Yrotation"))
+            channel = kYrotation;
+          else if (c.Is("Zrotation"))
+            channel = kZrotation;
           else
             return Error(c.line, "CHANNELS " + std::to_string(count) + " of '" + joint.name +
                                      "': channel " + std::to_string(k + 1) + " is " +
@@ -390,8 +399,10 @@ class Parser {
             if (joint.channels[m] == channel)
               return Error(c.line, "channel " + c.Text() + " twice in '" + joint.name + "'");
           joint.channels[k] = channel;
-          if (channel <= kZposition) joint.positionIndex[channel] = k;
-          else ++joint.rotationCount;
+          if (channel <= kZposition)
+            joint.positionIndex[channel] = k;
+          else
+            ++joint.rotationCount;
         }
         joint.channelCount = static_cast<int>(count);
         joint.hasChannels = true;
@@ -451,11 +462,13 @@ class Parser {
     EGOMAP_RETURN_IF_ERROR(ReadCount(framesToken, "the frame count", maxFrames, &frames));
     if (frames > maxFrames)
       return Error(framesToken.line, "Frames: " + framesToken.Text() + " exceeds the limit of " +
-                                         std::to_string(maxFrames) + " frames (LoadLimits::maxFrames)");
+                                         std::to_string(maxFrames) +
+                                         " frames (LoadLimits::maxFrames)");
     Token frameWord = tok_.Next();
     if (!frameWord.Is("Frame"))
-      return Error(frameWord.line, "expected 'Frame Time:', got " +
-                                       (frameWord.eof() ? std::string("end of file") : Quoted(frameWord)));
+      return Error(frameWord.line,
+                   "expected 'Frame Time:', got " +
+                       (frameWord.eof() ? std::string("end of file") : Quoted(frameWord)));
     Token timeToken;
     EGOMAP_RETURN_IF_ERROR(ReadLabelledValue("Time", &timeToken));
     double frameTime = 0.0;
@@ -485,8 +498,8 @@ class Parser {
           return Error(line, "frame " + std::to_string(rows) + ": value " + Quoted(t) +
                                  " is not a finite number");
         if (r == NumberResult::kNotNumber)
-          return Error(line, "frame " + std::to_string(rows) + ": " + Quoted(t) +
-                                 " is not a number");
+          return Error(line,
+                       "frame " + std::to_string(rows) + ": " + Quoted(t) + " is not a number");
         if (count < channels) out->values.push_back(static_cast<float>(v));
         ++count;
         t = tok_.Next();
@@ -499,8 +512,8 @@ class Parser {
     }
     if (rows < frames && channels > 0)
       return Error(lastLine, "the file ends after " + std::to_string(rows) + " of the " +
-                                 std::to_string(frames) + " frame rows of 'Frames: " +
-                                 std::to_string(frames) + "'");
+                                 std::to_string(frames) +
+                                 " frame rows of 'Frames: " + std::to_string(frames) + "'");
     if (channels == 0) out->values.clear();
     return Status::Ok();
   }
@@ -641,11 +654,9 @@ struct UnitGuess {
 };
 // Hip heights of adults and children, 0.25 m to 3 m, expressed in each unit.
 const UnitGuess kUnits[] = {
-    {"m", 1.0, 0.25, 3.0},
-    {"cmu", 0.0254 / 0.45, 10.0, 23.5},  // CMU ASF length unit: 1/0.45 inch (SOURCES.md 2)
-    {"inch", 0.0254, 23.5, 55.0},
-    {"cm", 0.01, 55.0, 300.0},
-    {"mm", 0.001, 300.0, 3000.0},
+    {"m", 1.0, 0.25, 3.0},        {"cmu", 0.0254 / 0.45, 10.0, 23.5},  // CMU ASF length unit:
+                                                                       // 1/0.45 inch (SOURCES.md 2)
+    {"inch", 0.0254, 23.5, 55.0}, {"cm", 0.01, 55.0, 300.0},          {"mm", 0.001, 300.0, 3000.0},
 };
 
 std::string ClipName(const std::string& fileName) {
@@ -668,8 +679,9 @@ std::string FormatFloat(double v) {
 Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
   const std::string where = options.name.empty() ? std::string("BVH") : options.name;
   if (bytes.size() > options.limits.maxBytes)
-    return Status::Error(where + ": " + std::to_string(bytes.size()) + " bytes exceed the limit of " +
-                         std::to_string(options.limits.maxBytes) + " (LoadLimits::maxBytes)");
+    return Status::Error(where + ": " + std::to_string(bytes.size()) +
+                         " bytes exceed the limit of " + std::to_string(options.limits.maxBytes) +
+                         " (LoadLimits::maxBytes)");
   if (options.bvhRootMode < 0 || options.bvhRootMode > 2)
     return Status::Error(where + ": bvhRootMode must be 0 (detect), 1 (absolute) or 2 (relative)");
   if (!std::isfinite(options.bvhUnitScale) || options.bvhUnitScale < 0.0f)
@@ -685,7 +697,8 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
   const int frames = bvh.frames;
   const int stride = bvh.channelTotal;
   auto value = [&](int frame, const BvhJoint& j, int slot) {
-    return static_cast<double>(bvh.values[static_cast<size_t>(frame) * stride + j.channelStart + slot]);
+    return static_cast<double>(
+        bvh.values[static_cast<size_t>(frame) * stride + j.channelStart + slot]);
   };
   std::vector<std::string> warnings;
 
@@ -746,8 +759,8 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
     local->assign(n, Transform());
     for (int j = 0; j < n; ++j) {
       const BvhJoint& joint = bvh.joints[j];
-      (*local)[j].translation = glm::vec3(hasPosition(joint) ? channelTranslation(joint, frame, absolute)
-                                                              : joint.offset);
+      (*local)[j].translation =
+          glm::vec3(hasPosition(joint) ? channelTranslation(joint, frame, absolute) : joint.offset);
       (*local)[j].rotation = glm::quat(frameRotation(joint, frame));
     }
   };
@@ -867,10 +880,10 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
     const UnitGuess* best = nullptr;
     double bestDistance = 1e30;
     for (const UnitGuess& u : kUnits) {
-      double d = hipHeight <= 0.0 ? 1e30
-                 : hipHeight < u.minHip ? std::log(u.minHip / hipHeight)
+      double d = hipHeight <= 0.0        ? 1e30
+                 : hipHeight < u.minHip  ? std::log(u.minHip / hipHeight)
                  : hipHeight >= u.maxHip ? std::log(hipHeight / u.maxHip)
-                 : 0.0;
+                                         : 0.0;
       if (d < bestDistance) {
         bestDistance = d;
         best = &u;
@@ -923,7 +936,8 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
         track.values.resize(frames);
         glm::quat previous(1.0f, 0.0f, 0.0f, 0.0f);
         for (int f = 0; f < frames; ++f) {
-          glm::quat q = SameHemisphere(glm::normalize(glm::quat(frameRotation(joint, f))), previous);
+          glm::quat q =
+              SameHemisphere(glm::normalize(glm::quat(frameRotation(joint, f))), previous);
           previous = q;
           track.values[f] = glm::vec4(q.x, q.y, q.z, q.w);
         }
@@ -945,7 +959,8 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
       if (track.path == TrackPath::kTranslation && bvh.joints[track.joint].parent < 0)
         for (glm::vec4& v : track.values) v.y += shift;
     for (int j = 0; j < n; ++j)
-      if (bvh.joints[j].parent < 0) rest[j].translation = firstPose[j].translation + glm::vec3(0, shift, 0);
+      if (bvh.joints[j].parent < 0)
+        rest[j].translation = firstPose[j].translation + glm::vec3(0, shift, 0);
   }
   forward(rest);
   float restShift = -lowestY();

@@ -99,7 +99,9 @@ bool EndsWithEnd(const std::string& name) {
   return tail == "_end";
 }
 
-void Indent(int depth, std::string* out) { out->append(static_cast<size_t>(std::min(depth, 32)), '\t'); }
+void Indent(int depth, std::string* out) {
+  out->append(static_cast<size_t>(std::min(depth, 32)), '\t');
+}
 
 void AppendOffset(const glm::vec3& t, float unitScale, int depth, std::string* out) {
   Indent(depth, out);
@@ -114,7 +116,8 @@ void AppendOffset(const glm::vec3& t, float unitScale, int depth, std::string* o
 
 }  // namespace
 
-Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& clip, float unitScale) {
+Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& clip,
+                               float unitScale) {
   EGOMAP_RETURN_IF_ERROR(skeleton.Validate());
   const int n = skeleton.jointCount();
   if (n == 0) return Status::Error("WriteBvh: the skeleton has no joints");
@@ -127,7 +130,8 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
   // Sample every frame first: which joints need position channels depends on the whole clip.
   std::vector<Transform> sampled(static_cast<size_t>(frames) * n);
   for (int f = 0; f < frames; ++f) {
-    float time = std::min(static_cast<float>(f / static_cast<double>(clip.frameRate)), clip.duration);
+    float time =
+        std::min(static_cast<float>(f / static_cast<double>(clip.frameRate)), clip.duration);
     EGOMAP_RETURN_IF_ERROR(
         SampleClip(skeleton, clip, time, Span<Transform>(&sampled[static_cast<size_t>(f) * n], n)));
   }
@@ -187,8 +191,9 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
         out.append("{\n");
         AppendOffset(rest.translation, unitScale, depth + 1, &out);
         Indent(depth + 1, &out);
-        out.append(moves[c] ? "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-                            : "CHANNELS 3 Zrotation Xrotation Yrotation\n");
+        out.append(moves[c]
+                       ? "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+                       : "CHANNELS 3 Zrotation Xrotation Yrotation\n");
         channelOrder.emplace_back(c, moves[c] ? 6 : 3);
         stack.push_back({c, 0});
         continue;
