@@ -94,6 +94,11 @@ TEST(KinematicPath, HandToSpineAnchoredTriangle) {
   EXPECT_EQ(path.bones[2], HumanBone::kLeftUpperArm);
   EXPECT_EQ(path.bones[3], HumanBone::kLeftLowerArm);
   EXPECT_EQ(path.bones[4], HumanBone::kLeftHand);
+  // Each bone segment is the segment of its child bone from the RequiredParent.
+  EXPECT_EQ(path.segmentChild[0], HumanBone::kChest);
+  EXPECT_EQ(path.segmentChild[1], HumanBone::kLeftUpperArm);
+  EXPECT_EQ(path.segmentChild[2], HumanBone::kLeftLowerArm);
+  EXPECT_EQ(path.segmentChild[3], HumanBone::kLeftHand);
 }
 
 TEST(KinematicPath, OptionalAnchorStartsFromRequiredAncestor) {
@@ -122,6 +127,14 @@ TEST(KinematicPath, LongestPathIsFootToOppositeForearmAndMatchesConstant) {
       EXPECT_EQ(p.length > 0, IsElementOfJoint(j, e)) << j << " " << e;
       if (p.length > 0) {
         EXPECT_EQ(p.bones[p.boneCount - 1], EgocentricJointBone(j));
+        EXPECT_EQ(p.length, p.boneCount - 1 + (p.startsOnCapsuleAxis ? 1 : 0));
+        EXPECT_EQ(p.startsOnCapsuleAxis, e >= kTrunkTriangleCount);
+      }
+      for (int i = 0; i + 1 < p.boneCount; ++i) {
+        const HumanBone child = p.segmentChild[i];
+        const HumanBone other = child == p.bones[i] ? p.bones[i + 1] : p.bones[i];
+        EXPECT_TRUE(child == p.bones[i] || child == p.bones[i + 1]);
+        EXPECT_EQ(RequiredParent(child), other) << j << " " << e << " " << i;
       }
       longest = std::max(longest, p.length);
     }

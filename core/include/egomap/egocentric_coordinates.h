@@ -39,6 +39,9 @@ struct KinematicPath {
   bool startsOnCapsuleAxis = false;  // segment 0 is the partial capsule axis segment
   int boneCount = 0;                 // bones on the chain: anchor ... joint bone
   std::array<HumanBone, kMaxKinematicPath + 1> bones{};
+  // For bone segment i (bones[i] - bones[i + 1]): the one of the two bones whose RequiredParent
+  // is the other, so the segment is that bone's segment from its parent.
+  std::array<HumanBone, kMaxKinematicPath> segmentChild{};
 };
 
 // The path from anchor bone `anchor` (triangle anchor, or a capsule's start bone) to `jointBone`,

@@ -34,8 +34,12 @@ glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
   return axisPoint + cap.radius * (SegmentFrameWorld(cap) * radialLocal);
 }
 
-float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint,
-                         int element, const EgocentricCoordinate& coordinate) {
+namespace {
+
+// tau' with the target's bone lengths, precomputed per pose when `boneLength` is given.
+float PathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint, int element,
+                const EgocentricCoordinate& coordinate,
+                const std::array<float, kHumanBoneCount>* boneLength) {
   const KinematicPath& path = GetKinematicPath(joint, element);
   float tau = 0.0f;
   int k = 0;
@@ -46,11 +50,20 @@ float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, 
            glm::length(cap.endWorld - cap.startWorld) * coordinate.pathCosine[k++];
   }
   for (int i = 0; i + 1 < path.boneCount && k < kMaxKinematicPath; ++i) {
-    const glm::vec3 s =
-        pose.positionWorld[Index(path.bones[i + 1])] - pose.positionWorld[Index(path.bones[i])];
-    tau += glm::length(s) * coordinate.pathCosine[k++];
+    const float length = boneLength != nullptr
+                             ? (*boneLength)[Index(path.segmentChild[i])]
+                             : glm::length(pose.positionWorld[Index(path.bones[i + 1])] -
+                                           pose.positionWorld[Index(path.bones[i])]);
+    tau += length * coordinate.pathCosine[k++];
   }
   return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
+}
+
+}  // namespace
+
+float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint,
+                         int element, const EgocentricCoordinate& coordinate) {
+  return PathScale(pose, surface, joint, element, coordinate, nullptr);
 }
 
 glm::quat WeightedQuaternionAverage(const glm::quat* rotations, const float* weights, int count) {
@@ -105,6 +118,13 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
 Status DenormalizeEgocentricCoordinates::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
   EgocentricTargets& out = *output;
+  std::array<float, kHumanBoneCount> boneLength;
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
+    boneLength[b] = parent == HumanBone::kCount
+                        ? 0.0f
+                        : glm::length(pose->positionWorld[b] - pose->positionWorld[Index(parent)]);
+  }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     auto& weights = out.normalizedImportance[j];
@@ -122,7 +142,7 @@ Status DenormalizeEgocentricCoordinates::Run() const {
       // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
       const glm::quat frame = ElementFrameWorld(*surface, e);
       const glm::vec3 x = DenormalizeReferencePoint(*surface, e, c.referenceNormalized);
-      const float tau = KinematicPathScale(*pose, *surface, j, e, c);
+      const float tau = PathScale(*pose, *surface, j, e, c, &boneLength);
       out.referencePointWorld[j][e] = x;
       out.candidatePositionWorld[j][e] = x + tau * (frame * c.displacementNormalized);
       out.candidateRotationWorld[j][e] = glm::normalize(frame * c.orientationDeviation);

@@ -68,8 +68,14 @@ KinematicPath BuildKinematicPath(HumanBone anchor, HumanBone jointBone, bool cap
   const int boneCount = lcaUp + 1 + lcaDown;
   const int length = boneCount - 1 + (capsuleAxis ? 1 : 0);
   if (boneCount > kMaxKinematicPath + 1 || length > kMaxKinematicPath) return path;
-  for (int i = 0; i <= lcaUp; ++i) path.bones[path.boneCount++] = up[i];
-  for (int k = lcaDown - 1; k >= 0; --k) path.bones[path.boneCount++] = down[k];
+  for (int i = 0; i <= lcaUp; ++i) {
+    if (i > 0) path.segmentChild[path.boneCount - 1] = up[i - 1];
+    path.bones[path.boneCount++] = up[i];
+  }
+  for (int k = lcaDown - 1; k >= 0; --k) {
+    path.segmentChild[path.boneCount - 1] = down[k];
+    path.bones[path.boneCount++] = down[k];
+  }
   path.length = length;
   path.startsOnCapsuleAxis = capsuleAxis;
   return path;
@@ -180,26 +186,29 @@ void ValidatePose(const HumanoidPose& pose, const char* name, std::string* error
 }
 
 void ValidateSurface(const PosedSurface& surface, const char* name, std::string* errors) {
+  // Messages are only built on failure: Validate runs every frame and must not allocate.
   for (int t = 0; t < kTrunkTriangleCount; ++t) {
     const SurfaceTriangle& tri = surface.triangles[t];
+    const bool vertices = IsFinite(tri.aWorld) && IsFinite(tri.bWorld) && IsFinite(tri.cWorld);
+    const bool normal = IsFinite(tri.normalWorld) && std::isfinite(tri.area);
+    const bool frame = IsRotation(tri.frameWorld);
+    if (vertices && normal && frame) continue;
     const std::string where = std::string(name) + ".triangles[" + std::to_string(t) + "]";
-    if (!IsFinite(tri.aWorld) || !IsFinite(tri.bWorld) || !IsFinite(tri.cWorld))
-      AppendError(errors, where + " has a non-finite vertex");
-    if (!IsFinite(tri.normalWorld) || !std::isfinite(tri.area))
-      AppendError(errors, where + " has a non-finite normal or area");
-    if (!IsRotation(tri.frameWorld))
-      AppendError(errors, where + ".frameWorld is not a finite non-zero quaternion");
+    if (!vertices) AppendError(errors, where + " has a non-finite vertex");
+    if (!normal) AppendError(errors, where + " has a non-finite normal or area");
+    if (!frame) AppendError(errors, where + ".frameWorld is not a finite non-zero quaternion");
   }
   for (int s = 0; s < kLimbSegmentCount; ++s) {
     const SurfaceCapsule& cap = surface.capsules[s];
+    const bool axis = IsFinite(cap.startWorld) && IsFinite(cap.endWorld);
+    const bool radius = std::isfinite(cap.radius) && cap.radius >= 0.0f;
+    const bool frame = IsRotation(cap.frameWorld);
+    if (axis && radius && frame) continue;
     const std::string where =
         std::string(name) + ".capsules[" + LimbSegmentName(static_cast<LimbSegment>(s)) + "]";
-    if (!IsFinite(cap.startWorld) || !IsFinite(cap.endWorld))
-      AppendError(errors, where + " has a non-finite axis end");
-    if (!std::isfinite(cap.radius) || cap.radius < 0.0f)
-      AppendError(errors, where + ".radius is negative or not finite");
-    if (!IsRotation(cap.frameWorld))
-      AppendError(errors, where + ".frameWorld is not a finite non-zero quaternion");
+    if (!axis) AppendError(errors, where + " has a non-finite axis end");
+    if (!radius) AppendError(errors, where + ".radius is negative or not finite");
+    if (!frame) AppendError(errors, where + ".frameWorld is not a finite non-zero quaternion");
   }
 }
 
@@ -224,6 +233,16 @@ Status ComputeEgocentricCoordinates::Run() const {
   using egocentric_internal::kOnSurfaceFraction;
   using egocentric_internal::kTinyLength;
   EgocentricCoordinates& out = *output;
+  // Every bone segment of a kinematic path is a bone's segment from its RequiredParent.
+  std::array<glm::vec3, kHumanBoneCount> boneSegment;
+  std::array<float, kHumanBoneCount> boneLength;
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
+    boneSegment[b] = parent == HumanBone::kCount
+                         ? glm::vec3(0.0f)
+                         : pose->positionWorld[b] - pose->positionWorld[Index(parent)];
+    boneLength[b] = glm::length(boneSegment[b]);
+  }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     const glm::vec3 p = pose->positionWorld[Index(bone)];
@@ -278,8 +297,7 @@ Status ComputeEgocentricCoordinates::Run() const {
       c.pathLength = static_cast<uint8_t>(path.length);
       float tau = 0.0f, pathTotal = 0.0f;
       int k = 0;
-      auto addSegment = [&](const glm::vec3& s) {
-        const float sLength = glm::length(s);
+      auto addSegment = [&](const glm::vec3& s, float sLength) {
         float cosine;
         if (onSurface) {
           cosine = 1.0f;  // v = 0: any C gives v-hat = 0; 1 keeps tau = sum |s_k| well defined
@@ -293,11 +311,13 @@ Status ComputeEgocentricCoordinates::Run() const {
         tau += sLength * cosine;
         pathTotal += sLength;
       };
-      if (path.startsOnCapsuleAxis)
-        addSegment(surface->capsules[e - kTrunkTriangleCount].startWorld - axisPoint);
+      if (path.startsOnCapsuleAxis) {
+        const glm::vec3 partial = surface->capsules[e - kTrunkTriangleCount].startWorld - axisPoint;
+        addSegment(partial, glm::length(partial));
+      }
       for (int i = 0; i + 1 < path.boneCount; ++i) {
-        addSegment(pose->positionWorld[Index(path.bones[i + 1])] -
-                   pose->positionWorld[Index(path.bones[i])]);
+        const int child = Index(path.segmentChild[i]);
+        addSegment(boneSegment[child], boneLength[child]);
       }
       if (!(tau > 1e-6f * pathTotal) || !(tau > kMinPathScale)) {
         // v orthogonal to every segment: fall back to C_k = 1 (tau = path length), stored in C
