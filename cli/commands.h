@@ -4,5 +4,7 @@
 namespace egomap::cli {
 
 int RunInfo(int argc, char** argv);
+int RunCharacter(int argc, char** argv);
+int RunAssets(int argc, char** argv);
 
 }  // namespace egomap::cli

@@ -11,7 +11,9 @@ void PrintUsage() {
   std::fprintf(stderr,
                "usage: egomap <command> [options]\n"
                "commands:\n"
-               "  info FILE             describe a glTF/VRM/BVH file as JSON\n");
+               "  info FILE             describe a glTF/VRM/BVH file as JSON\n"
+               "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
+               "  assets --out DIR      regenerate every shipped character and motion\n");
 }
 
 }  // namespace
@@ -23,6 +25,8 @@ int main(int argc, char** argv) {
   }
   std::string command = argv[1];
   if (command == "info") return egomap::cli::RunInfo(argc - 2, argv + 2);
+  if (command == "character") return egomap::cli::RunCharacter(argc - 2, argv + 2);
+  if (command == "assets") return egomap::cli::RunAssets(argc - 2, argv + 2);
   if (command == "--help" || command == "-h" || command == "help") {
     PrintUsage();
     return 0;
