@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "egomap/geometry.h"
 #include "test_util.h"
 
 namespace egomap {
@@ -420,6 +421,78 @@ TEST(LimbIkTest, MirroredProblemGivesTheMirroredSolution) {
   Similarity t;
   t.mirrorX = true;
   ExpectSolutionTransforms(t);
+}
+
+SurfaceCapsule MakeCapsule(const glm::vec3& start, const glm::vec3& end, float radius) {
+  SurfaceCapsule c;
+  c.startWorld = start;
+  c.endWorld = end;
+  c.radius = radius;
+  c.length = glm::length(end - start);
+  c.frameWorld = FrameFromAxes(end - start, glm::vec3(0, 0, 1));
+  return c;
+}
+
+// Planes and IK together: the left forearm lies over the right one on the source; on the target
+// the elbow is pulled down so that, without the planes, the forearm would cut through the right
+// forearm. The relaxed plane ep_{leftLowerArm|rightLowerArm} keeps it above.
+TEST(LimbIkTest, RelaxedPlanesKeepTheForearmOnItsSide) {
+  PosedSurface surface{};
+  for (int k = 0; k < kLimbSegmentCount; ++k) {  // the other limbs far away
+    const glm::vec3 start(0.0f, 0.0f, 20.0f + 5.0f * k);
+    surface.capsules[k] = MakeCapsule(start, start + glm::vec3(0, -0.3f, 0), 0.04f);
+  }
+  const int leftUpper = Index(LimbSegment::kLeftUpperArm);
+  const int leftLower = Index(LimbSegment::kLeftLowerArm);
+  const int rightLower = Index(LimbSegment::kRightLowerArm);
+  surface.capsules[rightLower] = MakeCapsule({-0.2f, 0, 0.2f}, {0.2f, 0, 0.2f}, 0.04f);
+  surface.capsules[leftUpper] = MakeCapsule({0.2f, 0.3f, 0}, {0.3f, 0.15f, 0.2f}, 0.05f);
+  surface.capsules[leftLower] = MakeCapsule({0.3f, 0.15f, 0.2f}, {-0.1f, 0.15f, 0.2f}, 0.04f);
+  EgocentricPlanes planes;
+  RelaxedPlanes relaxed;
+  ASSERT_OK((ComputeEgocentricPlanes{&surface, &planes}.Run()));
+  ASSERT_OK((RelaxEgocentricPlanes{&surface, &planes, &relaxed}.Run()));
+  // Source = target here: ep' is y = 0.04 + 0.035 (mid-gap), ep+ is y = 0.04 (j's tangent);
+  // d' = (0.15 - 0.075 - 0.04) / 0.04 = 0.875, d+ = (0.15 - 0.04 - 0.04) / 0.04 = 1.75.
+  const RelaxedPlane& plane =
+      relaxed
+          .relaxed[EgocentricPlaneIndex(LimbSegment::kLeftLowerArm, LimbSegment::kRightLowerArm)];
+  const float kPrime = 1.0f / (1.0f + std::pow(2.0f, -0.875f));
+  const float kPlus = 1.0f / (1.0f + std::pow(2.0f, -1.75f));
+  const float sigma = kPrime / (kPrime + kPlus);
+  EXPECT_NEAR(plane.sigma, sigma, 1e-5f);
+  ExpectVecNear(plane.normalWorld, {0, 1, 0}, 1e-5f);
+  const float planeY = sigma * 0.075f + (1.0f - sigma) * 0.04f;
+  EXPECT_NEAR(plane.pointWorld.y, planeY, 1e-5f);
+
+  LimbIkProblem p;
+  p.rootWorld = surface.capsules[leftUpper].startWorld;
+  p.midWorld = surface.capsules[leftUpper].endWorld;
+  p.endWorld = surface.capsules[leftLower].endWorld;
+  p.upperRotationWorld = surface.capsules[leftUpper].frameWorld;
+  p.lowerRotationWorld = surface.capsules[leftLower].frameWorld;
+  p.endRotationWorld = p.lowerRotationWorld;
+  p.endTargetWorld = {-0.1f, 0.1f, 0.3f};
+  p.midTargetWorld = {0.2f, -0.4f, 0.1f};  // pulls the elbow down, under the right forearm
+  p.upperRadius = 0.05f;
+  p.lowerRadius = 0.04f;
+  const SurfaceCapsule& other = surface.capsules[rightLower];
+  const LimbIkSolution free = Solve(p);
+  EXPECT_LT(CapsuleCapsuleSignedDistance(free.midWorld, free.endWorld, p.lowerRadius,
+                                         other.startWorld, other.endWorld, other.radius),
+            -0.005f);
+
+  PlanesConstrainingSegment(relaxed, LimbSegment::kLeftUpperArm, p.upperPlanes);
+  PlanesConstrainingSegment(relaxed, LimbSegment::kLeftLowerArm, p.lowerPlanes);
+  p.upperPlaneCount = kPlanesPerSegment;
+  p.lowerPlaneCount = kPlanesPerSegment;
+  const LimbIkSolution constrained = Solve(p);
+  EXPECT_TRUE(constrained.constraintsSatisfied);
+  ExpectVecNear(constrained.endWorld, p.endTargetWorld, 1e-5f);
+  EXPECT_NEAR(constrained.midWorld.y, planeY + p.lowerRadius, 1e-5f);  // on the arc's end
+  EXPECT_GT(CapsuleCapsuleSignedDistance(constrained.midWorld, constrained.endWorld, p.lowerRadius,
+                                         other.startWorld, other.endWorld, other.radius),
+            0.01f);
 }
 
 // ---- Validate: one test per bad field.
