@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "egomap/io.h"
 #include "test_util.h"
 
 namespace egomap {
@@ -36,8 +37,8 @@ Skeleton Make(const std::vector<J>& joints) {
     for (size_t k = 0; k < i; ++k)
       if (joints[k].name == joints[i].parent) parent[i] = static_cast<int>(k);
     if (!joints[i].parent.empty() && parent[i] < 0)
-      ADD_FAILURE() << "test skeleton: parent '" << joints[i].parent << "' of '"
-                    << joints[i].name << "' must come first";
+      ADD_FAILURE() << "test skeleton: parent '" << joints[i].parent << "' of '" << joints[i].name
+                    << "' must come first";
   }
   for (size_t i = joints.size(); i-- > 0;) {
     if (parent[i] >= 0) {
@@ -88,9 +89,12 @@ void ExpectMapping(const Skeleton& skeleton, const Expected<HumanoidMap>& map,
 
 // Standard proportions in metres: hips at 1 m, legs 0.45 + 0.45, arms 0.28 + 0.25.
 std::vector<J> VrmNames() {
-  std::vector<J> trunk = {{"hips", "", 0, 1.0f, 0},         {"spine", "hips", 0, 0.1f, 0},
-                          {"chest", "spine", 0, 0.15f, 0},  {"upperChest", "chest", 0, 0.15f, 0},
-                          {"neck", "upperChest", 0, 0.12f, 0}, {"head", "neck", 0, 0.1f, 0}};
+  std::vector<J> trunk = {{"hips", "", 0, 1.0f, 0},
+                          {"spine", "hips", 0, 0.1f, 0},
+                          {"chest", "spine", 0, 0.15f, 0},
+                          {"upperChest", "chest", 0, 0.15f, 0},
+                          {"neck", "upperChest", 0, 0.12f, 0},
+                          {"head", "neck", 0, 0.1f, 0}};
   std::vector<J> left = {{"leftShoulder", "upperChest", 0.05f, 0.1f, 0},
                          {"leftUpperArm", "leftShoulder", 0.1f, 0, 0},
                          {"leftLowerArm", "leftUpperArm", 0.28f, 0, 0},
@@ -129,7 +133,8 @@ TEST(HumanoidNames, RoundTripAndCaseInsensitive) {
 
 TEST(HumanoidNames, RequiredAndParents) {
   int optional = 0;
-  for (int i = 0; i < kHumanBoneCount; ++i) optional += IsRequired(static_cast<HumanBone>(i)) ? 0 : 1;
+  for (int i = 0; i < kHumanBoneCount; ++i)
+    optional += IsRequired(static_cast<HumanBone>(i)) ? 0 : 1;
   EXPECT_EQ(optional, 5);
   EXPECT_FALSE(IsRequired(HumanBone::kUpperChest));
   EXPECT_FALSE(IsRequired(HumanBone::kLeftShoulder));
@@ -216,8 +221,8 @@ std::vector<J> MixamoNames(const std::string& p) {
 }
 
 Expect MixamoExpect(const std::string& p) {
-  Expect e = {{"hips", "Hips"},   {"spine", "Spine"}, {"chest", "Spine1"}, {"upperChest", "Spine2"},
-              {"neck", "Neck"},   {"head", "Head"}};
+  Expect e = {{"hips", "Hips"},         {"spine", "Spine"}, {"chest", "Spine1"},
+              {"upperChest", "Spine2"}, {"neck", "Neck"},   {"head", "Head"}};
   for (std::string side : {"left", "right"}) {
     std::string s = side == "left" ? "Left" : "Right";
     e[side + "Shoulder"] = s + "Shoulder";
@@ -242,9 +247,12 @@ TEST(HumanoidMapping, MixamoWithAndWithoutPrefix) {
 }
 
 TEST(HumanoidMapping, CmuBvhSkipsHipJointAndNeck1) {
-  std::vector<J> trunk = {{"Hips", "", 0, 1.0f, 0},        {"LowerBack", "Hips", 0, 0, 0},
-                          {"Spine", "LowerBack", 0, 0.12f, 0}, {"Spine1", "Spine", 0, 0.12f, 0},
-                          {"Neck", "Spine1", 0, 0.1f, 0},  {"Neck1", "Neck", 0, 0.05f, 0},
+  std::vector<J> trunk = {{"Hips", "", 0, 1.0f, 0},
+                          {"LowerBack", "Hips", 0, 0, 0},
+                          {"Spine", "LowerBack", 0, 0.12f, 0},
+                          {"Spine1", "Spine", 0, 0.12f, 0},
+                          {"Neck", "Spine1", 0, 0.1f, 0},
+                          {"Neck1", "Neck", 0, 0.05f, 0},
                           {"Head", "Neck1", 0, 0.05f, 0}};
   std::vector<J> left = {{"LHipJoint", "Hips", 0, 0, 0},
                          {"LeftUpLeg", "LHipJoint", 0.1f, -0.05f, 0},
@@ -272,20 +280,16 @@ TEST(HumanoidMapping, CmuBvhSkipsHipJointAndNeck1) {
 }
 
 TEST(HumanoidMapping, ViconSpine3ForeFoot) {
-  std::vector<J> trunk = {{"Hips", "", 0, 0.97f, 0},          {"Spine", "Hips", 0, 0.11f, 0},
-                          {"Spine1", "Spine", 0, 0.11f, 0},    {"Spine2", "Spine1", 0, 0.11f, 0},
-                          {"Spine3", "Spine2", 0, 0.11f, 0},   {"Neck", "Spine3", 0, 0.14f, 0},
-                          {"Neck1", "Neck", 0, 0.05f, 0},      {"Head", "Neck1", 0, 0.05f, 0}};
-  std::vector<J> left = {{"LeftShoulder", "Spine3", 0.05f, 0.1f, 0},
-                         {"LeftArm", "LeftShoulder", 0.1f, 0, 0},
-                         {"LeftForeArm", "LeftArm", 0.28f, 0, 0},
-                         {"LeftHand", "LeftForeArm", 0.25f, 0, 0},
-                         {"LeftHandMiddle1", "LeftHand", 0.1f, 0, 0},
-                         {"LeftUpLeg", "Hips", 0.1f, 0, 0},
-                         {"LeftLeg", "LeftUpLeg", 0, -0.45f, 0},
-                         {"LeftFoot", "LeftLeg", 0, -0.44f, 0},
-                         {"LeftForeFoot", "LeftFoot", 0, -0.04f, 0},
-                         {"LeftToeBase", "LeftForeFoot", 0, 0, 0.17f}};
+  std::vector<J> trunk = {{"Hips", "", 0, 0.97f, 0},         {"Spine", "Hips", 0, 0.11f, 0},
+                          {"Spine1", "Spine", 0, 0.11f, 0},  {"Spine2", "Spine1", 0, 0.11f, 0},
+                          {"Spine3", "Spine2", 0, 0.11f, 0}, {"Neck", "Spine3", 0, 0.14f, 0},
+                          {"Neck1", "Neck", 0, 0.05f, 0},    {"Head", "Neck1", 0, 0.05f, 0}};
+  std::vector<J> left = {
+      {"LeftShoulder", "Spine3", 0.05f, 0.1f, 0},  {"LeftArm", "LeftShoulder", 0.1f, 0, 0},
+      {"LeftForeArm", "LeftArm", 0.28f, 0, 0},     {"LeftHand", "LeftForeArm", 0.25f, 0, 0},
+      {"LeftHandMiddle1", "LeftHand", 0.1f, 0, 0}, {"LeftUpLeg", "Hips", 0.1f, 0, 0},
+      {"LeftLeg", "LeftUpLeg", 0, -0.45f, 0},      {"LeftFoot", "LeftLeg", 0, -0.44f, 0},
+      {"LeftForeFoot", "LeftFoot", 0, -0.04f, 0},  {"LeftToeBase", "LeftForeFoot", 0, 0, 0.17f}};
   Skeleton s = Make(Concat({trunk, left, Mirror(left, "Left", "Right")}));
   Expect e = MixamoExpect("");
   e["chest"] = "Spine2";
@@ -304,24 +308,23 @@ TEST(HumanoidMapping, ReallusionCc3SkipsTwistAndShareBones) {
                           {"CC_Base_NeckTwist02", "CC_Base_NeckTwist01", 0, 0.04f, 0},
                           {"CC_Base_Head", "CC_Base_NeckTwist02", 0, 0.04f, 0},
                           {"CC_Base_FacialBone", "CC_Base_Head", 0, 0, 0}};
-  std::vector<J> left = {
-      {"CC_Base_L_Thigh", "CC_Base_Pelvis", 0.1f, -0.02f, 0},
-      {"CC_Base_L_ThighTwist01", "CC_Base_L_Thigh", 0, 0, 0},
-      {"CC_Base_L_ThighTwist02", "CC_Base_L_ThighTwist01", 0, -0.24f, 0},
-      {"CC_Base_L_Calf", "CC_Base_L_Thigh", 0, -0.47f, 0},
-      {"CC_Base_L_CalfTwist01", "CC_Base_L_Calf", 0, 0, 0},
-      {"CC_Base_L_KneeShareBone", "CC_Base_L_Calf", 0, 0, 0},
-      {"CC_Base_L_Foot", "CC_Base_L_Calf", 0, -0.5f, 0},
-      {"CC_Base_L_ToeBaseShareBone", "CC_Base_L_Foot", 0, -0.05f, 0.13f},
-      {"CC_Base_L_ToeBase", "CC_Base_L_Foot", 0, -0.05f, 0.13f},
-      {"CC_Base_L_Clavicle", "CC_Base_Spine02", 0.05f, 0.21f, 0},
-      {"CC_Base_L_Upperarm", "CC_Base_L_Clavicle", 0.13f, 0, 0},
-      {"CC_Base_L_UpperarmTwist01", "CC_Base_L_Upperarm", 0, 0, 0},
-      {"CC_Base_L_UpperarmTwist02", "CC_Base_L_UpperarmTwist01", 0.13f, 0, 0},
-      {"CC_Base_L_Forearm", "CC_Base_L_Upperarm", 0.28f, 0, 0},
-      {"CC_Base_L_ForearmTwist01", "CC_Base_L_Forearm", 0, 0, 0},
-      {"CC_Base_L_ElbowShareBone", "CC_Base_L_Forearm", 0, 0, 0},
-      {"CC_Base_L_Hand", "CC_Base_L_Forearm", 0.26f, 0, 0}};
+  std::vector<J> left = {{"CC_Base_L_Thigh", "CC_Base_Pelvis", 0.1f, -0.02f, 0},
+                         {"CC_Base_L_ThighTwist01", "CC_Base_L_Thigh", 0, 0, 0},
+                         {"CC_Base_L_ThighTwist02", "CC_Base_L_ThighTwist01", 0, -0.24f, 0},
+                         {"CC_Base_L_Calf", "CC_Base_L_Thigh", 0, -0.47f, 0},
+                         {"CC_Base_L_CalfTwist01", "CC_Base_L_Calf", 0, 0, 0},
+                         {"CC_Base_L_KneeShareBone", "CC_Base_L_Calf", 0, 0, 0},
+                         {"CC_Base_L_Foot", "CC_Base_L_Calf", 0, -0.5f, 0},
+                         {"CC_Base_L_ToeBaseShareBone", "CC_Base_L_Foot", 0, -0.05f, 0.13f},
+                         {"CC_Base_L_ToeBase", "CC_Base_L_Foot", 0, -0.05f, 0.13f},
+                         {"CC_Base_L_Clavicle", "CC_Base_Spine02", 0.05f, 0.21f, 0},
+                         {"CC_Base_L_Upperarm", "CC_Base_L_Clavicle", 0.13f, 0, 0},
+                         {"CC_Base_L_UpperarmTwist01", "CC_Base_L_Upperarm", 0, 0, 0},
+                         {"CC_Base_L_UpperarmTwist02", "CC_Base_L_UpperarmTwist01", 0.13f, 0, 0},
+                         {"CC_Base_L_Forearm", "CC_Base_L_Upperarm", 0.28f, 0, 0},
+                         {"CC_Base_L_ForearmTwist01", "CC_Base_L_Forearm", 0, 0, 0},
+                         {"CC_Base_L_ElbowShareBone", "CC_Base_L_Forearm", 0, 0, 0},
+                         {"CC_Base_L_Hand", "CC_Base_L_Forearm", 0.26f, 0, 0}};
   Skeleton s = Make(Concat({trunk, left, Mirror(left, "_L_", "_R_")}));
   Expect e = {{"hips", "CC_Base_Hip"},         {"spine", "CC_Base_Waist"},
               {"chest", "CC_Base_Spine01"},    {"upperChest", "CC_Base_Spine02"},
@@ -341,11 +344,16 @@ TEST(HumanoidMapping, ReallusionCc3SkipsTwistAndShareBones) {
 }
 
 TEST(HumanoidMapping, MakeHumanFirstOfTwistPairs) {
-  std::vector<J> trunk = {{"root", "", 0, 0.8f, 0},          {"spine05", "root", 0, 0.08f, 0},
-                          {"spine04", "spine05", 0, 0.08f, 0}, {"spine03", "spine04", 0, 0.065f, 0},
-                          {"spine02", "spine03", 0, 0.09f, 0}, {"spine01", "spine02", 0, 0.15f, 0},
-                          {"neck01", "spine01", 0, 0.14f, 0},  {"neck02", "neck01", 0, 0.04f, 0},
-                          {"neck03", "neck02", 0, 0.035f, 0},  {"head", "neck03", 0, 0.037f, 0},
+  std::vector<J> trunk = {{"root", "", 0, 0.8f, 0},
+                          {"spine05", "root", 0, 0.08f, 0},
+                          {"spine04", "spine05", 0, 0.08f, 0},
+                          {"spine03", "spine04", 0, 0.065f, 0},
+                          {"spine02", "spine03", 0, 0.09f, 0},
+                          {"spine01", "spine02", 0, 0.15f, 0},
+                          {"neck01", "spine01", 0, 0.14f, 0},
+                          {"neck02", "neck01", 0, 0.04f, 0},
+                          {"neck03", "neck02", 0, 0.035f, 0},
+                          {"head", "neck03", 0, 0.037f, 0},
                           {"jaw", "head", 0, -0.02f, 0.05f}};
   std::vector<J> left = {{"clavicle.L", "spine01", 0.02f, 0.07f, 0.016f},
                          {"shoulder01.L", "clavicle.L", 0.07f, 0, 0},
@@ -364,8 +372,8 @@ TEST(HumanoidMapping, MakeHumanFirstOfTwistPairs) {
                          {"toe2-1.L", "foot.L", 0.0f, -0.04f, 0.12f}};
   Skeleton s = Make(Concat({trunk, left, Mirror(left, ".L", ".R")}));
   // The hips must carry the legs: MakeHuman's "root" (docs/humanoid-mapping.md).
-  Expect e = {{"hips", "root"},       {"spine", "spine05"}, {"chest", "spine02"},
-              {"upperChest", "spine01"}, {"neck", "neck01"}, {"head", "head"}};
+  Expect e = {{"hips", "root"},          {"spine", "spine05"}, {"chest", "spine02"},
+              {"upperChest", "spine01"}, {"neck", "neck01"},   {"head", "head"}};
   for (std::string side : {"left", "right"}) {
     std::string p = side == "left" ? ".L" : ".R";
     e[side + "Shoulder"] = "shoulder01" + p;
@@ -381,24 +389,22 @@ TEST(HumanoidMapping, MakeHumanFirstOfTwistPairs) {
 }
 
 TEST(HumanoidMapping, BlenderRigifyNumberedSpine) {
-  std::vector<J> trunk = {{"spine", "", 0, 1.0f, 0},           {"spine.001", "spine", 0, 0.12f, 0},
+  std::vector<J> trunk = {{"spine", "", 0, 1.0f, 0},
+                          {"spine.001", "spine", 0, 0.12f, 0},
                           {"spine.002", "spine.001", 0, 0.12f, 0},
                           {"spine.003", "spine.002", 0, 0.15f, 0},
                           {"spine.004", "spine.003", 0, 0.12f, 0},
                           {"spine.005", "spine.004", 0, 0.05f, 0},
                           {"spine.006", "spine.005", 0, 0.05f, 0}};
-  std::vector<J> left = {{"shoulder.L", "spine.003", 0.05f, 0.1f, 0},
-                         {"upper_arm.L", "shoulder.L", 0.1f, 0, 0},
-                         {"forearm.L", "upper_arm.L", 0.28f, 0, 0},
-                         {"hand.L", "forearm.L", 0.25f, 0, 0},
-                         {"thigh.L", "spine", 0.1f, -0.05f, 0},
-                         {"shin.L", "thigh.L", 0, -0.45f, 0},
-                         {"foot.L", "shin.L", 0, -0.45f, 0},
-                         {"toe.L", "foot.L", 0, -0.05f, 0.12f},
-                         {"heel.02.L", "shin.L", 0, -0.5f, -0.05f}};
+  std::vector<J> left = {
+      {"shoulder.L", "spine.003", 0.05f, 0.1f, 0}, {"upper_arm.L", "shoulder.L", 0.1f, 0, 0},
+      {"forearm.L", "upper_arm.L", 0.28f, 0, 0},   {"hand.L", "forearm.L", 0.25f, 0, 0},
+      {"thigh.L", "spine", 0.1f, -0.05f, 0},       {"shin.L", "thigh.L", 0, -0.45f, 0},
+      {"foot.L", "shin.L", 0, -0.45f, 0},          {"toe.L", "foot.L", 0, -0.05f, 0.12f},
+      {"heel.02.L", "shin.L", 0, -0.5f, -0.05f}};
   Skeleton s = Make(Concat({trunk, left, Mirror(left, ".L", ".R")}));
-  Expect e = {{"hips", "spine"},          {"spine", "spine.001"}, {"chest", "spine.002"},
-              {"upperChest", "spine.003"}, {"neck", "spine.004"}, {"head", "spine.006"}};
+  Expect e = {{"hips", "spine"},           {"spine", "spine.001"}, {"chest", "spine.002"},
+              {"upperChest", "spine.003"}, {"neck", "spine.004"},  {"head", "spine.006"}};
   for (std::string side : {"left", "right"}) {
     std::string p = side == "left" ? ".L" : ".R";
     e[side + "Shoulder"] = "shoulder" + p;
@@ -429,8 +435,11 @@ TEST(HumanoidMapping, BlenderDefPrefixWithNamedNeck) {
                          {"DEF-foot.L", "DEF-shin.L", 0, -0.45f, 0},
                          {"DEF-toe.L", "DEF-foot.L", 0, -0.05f, 0.12f}};
   Skeleton s = Make(Concat({trunk, left, Mirror(left, ".L", ".R")}));
-  Expect e = {{"hips", "DEF-hips"}, {"spine", "DEF-spine"}, {"chest", "DEF-chest"},
-              {"neck", "DEF-neck"}, {"head", "DEF-head"}};
+  Expect e = {{"hips", "DEF-hips"},
+              {"spine", "DEF-spine"},
+              {"chest", "DEF-chest"},
+              {"neck", "DEF-neck"},
+              {"head", "DEF-head"}};
   for (std::string side : {"left", "right"}) {
     std::string p = side == "left" ? ".L" : ".R";
     e[side + "Shoulder"] = "DEF-shoulder" + p;
@@ -448,23 +457,22 @@ TEST(HumanoidMapping, BlenderDefPrefixWithNamedNeck) {
 // Quaternius: "Body" carries the legs and the "Hips" spine bone; the feet hang from the root
 // (IK-driven) and pole targets are siblings.
 TEST(HumanoidMapping, QuaterniusDetachedIkFeet) {
-  std::vector<J> trunk = {{"Root", "", 0, 0, 0},         {"Body", "Root", 0, 1.12f, 0.07f},
-                          {"Hips", "Body", 0, -0.1f, -0.1f}, {"Abdomen", "Hips", 0, 0.22f, 0},
-                          {"Torso", "Abdomen", 0, 0.32f, 0}, {"Neck", "Torso", 0, 0.43f, 0},
+  std::vector<J> trunk = {{"Root", "", 0, 0, 0},
+                          {"Body", "Root", 0, 1.12f, 0.07f},
+                          {"Hips", "Body", 0, -0.1f, -0.1f},
+                          {"Abdomen", "Hips", 0, 0.22f, 0},
+                          {"Torso", "Abdomen", 0, 0.32f, 0},
+                          {"Neck", "Torso", 0, 0.43f, 0},
                           {"Head", "Neck", 0, 0.13f, 0}};
-  std::vector<J> left = {{"Shoulder.L", "Torso", 0.12f, 0.14f, 0},
-                         {"UpperArm.L", "Shoulder.L", 0.1f, 0.02f, 0},
-                         {"LowerArm.L", "UpperArm.L", 0.3f, 0, 0},
-                         {"Fist.L", "LowerArm.L", 0.3f, 0, 0},
-                         {"Fist1.L", "Fist.L", 0.1f, 0, 0},
-                         {"Thumb1.L", "LowerArm.L", 0.3f, 0, 0.05f},
-                         {"UpperLeg.L", "Body", 0.2f, 0.02f, -0.09f},
-                         {"LowerLeg.L", "UpperLeg.L", 0, -0.55f, 0.1f},
-                         {"Foot.L", "Root", 0.2f, 0.02f, -0.04f},
-                         {"PoleTarget.L", "Root", 0.2f, 0.72f, 0.96f}};
+  std::vector<J> left = {
+      {"Shoulder.L", "Torso", 0.12f, 0.14f, 0},    {"UpperArm.L", "Shoulder.L", 0.1f, 0.02f, 0},
+      {"LowerArm.L", "UpperArm.L", 0.3f, 0, 0},    {"Fist.L", "LowerArm.L", 0.3f, 0, 0},
+      {"Fist1.L", "Fist.L", 0.1f, 0, 0},           {"Thumb1.L", "LowerArm.L", 0.3f, 0, 0.05f},
+      {"UpperLeg.L", "Body", 0.2f, 0.02f, -0.09f}, {"LowerLeg.L", "UpperLeg.L", 0, -0.55f, 0.1f},
+      {"Foot.L", "Root", 0.2f, 0.02f, -0.04f},     {"PoleTarget.L", "Root", 0.2f, 0.72f, 0.96f}};
   Skeleton s = Make(Concat({trunk, left, Mirror(left, ".L", ".R")}));
-  Expect e = {{"hips", "Body"}, {"spine", "Hips"}, {"chest", "Torso"}, {"neck", "Neck"},
-              {"head", "Head"}};
+  Expect e = {
+      {"hips", "Body"}, {"spine", "Hips"}, {"chest", "Torso"}, {"neck", "Neck"}, {"head", "Head"}};
   for (std::string side : {"left", "right"}) {
     std::string p = side == "left" ? ".L" : ".R";
     e[side + "Shoulder"] = "Shoulder" + p;
@@ -479,10 +487,14 @@ TEST(HumanoidMapping, QuaterniusDetachedIkFeet) {
 }
 
 TEST(HumanoidMapping, UnrealSkipsTwistAndIkBones) {
-  std::vector<J> trunk = {{"root", "", 0, 0, 0},              {"pelvis", "root", 0, 1.0f, 0},
-                          {"spine_01", "pelvis", 0, 0.1f, 0},  {"spine_02", "spine_01", 0, 0.15f, 0},
-                          {"spine_03", "spine_02", 0, 0.15f, 0}, {"neck_01", "spine_03", 0, 0.12f, 0},
-                          {"head", "neck_01", 0, 0.1f, 0},     {"ik_foot_root", "root", 0, 0, 0}};
+  std::vector<J> trunk = {{"root", "", 0, 0, 0},
+                          {"pelvis", "root", 0, 1.0f, 0},
+                          {"spine_01", "pelvis", 0, 0.1f, 0},
+                          {"spine_02", "spine_01", 0, 0.15f, 0},
+                          {"spine_03", "spine_02", 0, 0.15f, 0},
+                          {"neck_01", "spine_03", 0, 0.12f, 0},
+                          {"head", "neck_01", 0, 0.1f, 0},
+                          {"ik_foot_root", "root", 0, 0, 0}};
   std::vector<J> left = {{"clavicle_l", "spine_03", 0.05f, 0.1f, 0},
                          {"upperarm_l", "clavicle_l", 0.1f, 0, 0},
                          {"upperarm_twist_01_l", "upperarm_l", 0.1f, 0, 0},
@@ -497,8 +509,8 @@ TEST(HumanoidMapping, UnrealSkipsTwistAndIkBones) {
                          {"ball_l", "foot_l", 0, -0.05f, 0.12f},
                          {"ik_foot_l", "ik_foot_root", 0.1f, 0.05f, 0}};
   Skeleton s = Make(Concat({trunk, left, Mirror(left, "_l", "_r")}));
-  Expect e = {{"hips", "pelvis"}, {"spine", "spine_01"},    {"chest", "spine_02"},
-              {"upperChest", "spine_03"}, {"neck", "neck_01"}, {"head", "head"}};
+  Expect e = {{"hips", "pelvis"},         {"spine", "spine_01"}, {"chest", "spine_02"},
+              {"upperChest", "spine_03"}, {"neck", "neck_01"},   {"head", "head"}};
   for (std::string side : {"left", "right"}) {
     std::string p = side == "left" ? "_l" : "_r";
     e[side + "Shoulder"] = "clavicle" + p;
@@ -536,7 +548,7 @@ TEST(HumanoidMapping, BipedThighsOnSpine) {
                            {bip + " L Toe0Nub", bip + " L Toe0", 0, 0, 0.05f}};
     Skeleton s = Make(Concat({trunk, left, Mirror(left, " L ", " R ")}));
     // Biped hangs the clavicles on the neck, so the chest is found below the arms' branch.
-    Expect e = {{"hips", bip + " Pelvis"}, {"spine", bip + " Spine"},
+    Expect e = {{"hips", bip + " Pelvis"},  {"spine", bip + " Spine"},
                 {"chest", bip + " Spine1"}, {"upperChest", bip + " Spine2"},
                 {"neck", bip + " Neck"},    {"head", bip + " Head"}};
     for (std::string side : {"left", "right"}) {
@@ -566,33 +578,28 @@ TEST(HumanoidMapping, KhronosNumberedJoints) {
                             {"torso_joint_3", p + "torso_joint_2", 0, 0.25f, 0},
                             {p + "neck_joint_1", "torso_joint_3", 0, 0.065f, 0},
                             {p + "neck_joint_2", p + "neck_joint_1", 0, 0.05f, 0}};
-    std::vector<std::string> armL = cesium ? std::vector<std::string>{"Skeleton_arm_joint_L__4_",
-                                                                      "Skeleton_arm_joint_L__3_",
-                                                                      "Skeleton_arm_joint_L__2_"}
-                                           : std::vector<std::string>{"arm_joint_L_1", "arm_joint_L_2",
-                                                                      "arm_joint_L_3"};
-    std::vector<std::string> armR = cesium ? std::vector<std::string>{"Skeleton_arm_joint_R",
-                                                                      "Skeleton_arm_joint_R__2_",
-                                                                      "Skeleton_arm_joint_R__3_"}
-                                           : std::vector<std::string>{"arm_joint_R_1", "arm_joint_R_2",
-                                                                      "arm_joint_R_3"};
-    std::vector<J> arms = {{armL[0], "torso_joint_3", 0.09f, 0, 0},
-                           {armL[1], armL[0], 0.22f, -0.1f, 0},
-                           {armL[2], armL[1], 0.15f, -0.09f, 0},
-                           {armR[0], "torso_joint_3", -0.09f, 0, 0},
-                           {armR[1], armR[0], -0.22f, -0.1f, 0},
-                           {armR[2], armR[1], -0.15f, -0.09f, 0}};
+    std::vector<std::string> armL =
+        cesium ? std::vector<std::string>{"Skeleton_arm_joint_L__4_", "Skeleton_arm_joint_L__3_",
+                                          "Skeleton_arm_joint_L__2_"}
+               : std::vector<std::string>{"arm_joint_L_1", "arm_joint_L_2", "arm_joint_L_3"};
+    std::vector<std::string> armR =
+        cesium ? std::vector<std::string>{"Skeleton_arm_joint_R", "Skeleton_arm_joint_R__2_",
+                                          "Skeleton_arm_joint_R__3_"}
+               : std::vector<std::string>{"arm_joint_R_1", "arm_joint_R_2", "arm_joint_R_3"};
+    std::vector<J> arms = {
+        {armL[0], "torso_joint_3", 0.09f, 0, 0}, {armL[1], armL[0], 0.22f, -0.1f, 0},
+        {armL[2], armL[1], 0.15f, -0.09f, 0},    {armR[0], "torso_joint_3", -0.09f, 0, 0},
+        {armR[1], armR[0], -0.22f, -0.1f, 0},    {armR[2], armR[1], -0.15f, -0.09f, 0}};
     std::vector<J> left = {{"leg_joint_L_1", p + "torso_joint_1", 0.07f, -0.06f, 0},
                            {"leg_joint_L_2", "leg_joint_L_1", 0, -0.26f, 0},
                            {"leg_joint_L_3", "leg_joint_L_2", 0, -0.27f, 0},
                            {"leg_joint_L_5", "leg_joint_L_3", 0, -0.06f, 0.03f}};
     Skeleton s = Make(Concat({trunk, arms, left, Mirror(left, "_L_", "_R_")}));
-    Expect e = {{"hips", p + "torso_joint_1"}, {"spine", p + "torso_joint_2"},
-                {"chest", "torso_joint_3"},    {"neck", p + "neck_joint_1"},
-                {"head", p + "neck_joint_2"},  {"leftUpperArm", armL[0]},
-                {"leftLowerArm", armL[1]},     {"leftHand", armL[2]},
-                {"rightUpperArm", armR[0]},    {"rightLowerArm", armR[1]},
-                {"rightHand", armR[2]}};
+    Expect e = {
+        {"hips", p + "torso_joint_1"}, {"spine", p + "torso_joint_2"}, {"chest", "torso_joint_3"},
+        {"neck", p + "neck_joint_1"},  {"head", p + "neck_joint_2"},   {"leftUpperArm", armL[0]},
+        {"leftLowerArm", armL[1]},     {"leftHand", armL[2]},          {"rightUpperArm", armR[0]},
+        {"rightLowerArm", armR[1]},    {"rightHand", armR[2]}};
     for (std::string side : {"left", "right"}) {
       std::string q = side == "left" ? "_L_" : "_R_";
       e[side + "UpperLeg"] = "leg_joint" + q + "1";
@@ -605,8 +612,10 @@ TEST(HumanoidMapping, KhronosNumberedJoints) {
 }
 
 TEST(HumanoidMapping, PlainDescriptiveNames) {
-  std::vector<J> trunk = {{"Pelvis", "", 0, 1.0f, 0}, {"Spine", "Pelvis", 0, 0.15f, 0},
-                          {"Chest", "Spine", 0, 0.2f, 0}, {"Neck", "Chest", 0, 0.15f, 0},
+  std::vector<J> trunk = {{"Pelvis", "", 0, 1.0f, 0},
+                          {"Spine", "Pelvis", 0, 0.15f, 0},
+                          {"Chest", "Spine", 0, 0.2f, 0},
+                          {"Neck", "Chest", 0, 0.15f, 0},
                           {"Head", "Neck", 0, 0.1f, 0}};
   std::vector<J> limbs = {{"Left Upper Arm", "Chest", 0.15f, 0.1f, 0},
                           {"Left Forearm", "Left Upper Arm", 0.28f, 0, 0},
@@ -907,6 +916,137 @@ TEST(HumanoidMapping, EmptyAndMalformedSkeletons) {
   for (int i = 1; i < 3000; ++i)
     chain.push_back({"b" + std::to_string(i), "b" + std::to_string(i - 1), 0, 0.01f, 0});
   EXPECT_FALSE(MapHumanoid(Make(chain), nullptr, nullptr).ok());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The shared data files (SOURCES.md), through the real loaders. Skinned files match only their
+// skin joints, as BuildCharacter does.
+
+Expected<HumanoidMap> MapFile(const std::string& relative, Skeleton* skeletonOut) {
+  std::vector<uint8_t> bytes = test::ReadBytes(test::SharedData(relative));
+  LoadOptions options;
+  options.name = relative;
+  auto asset = LoadAsset(bytes, options);
+  if (!asset.ok()) return Status::Error("load: " + asset.message());
+  *skeletonOut = asset->skeleton;
+  std::vector<int> candidates;
+  if (!asset->skins.empty()) candidates = asset->SkinJoints();
+  return MapHumanoid(asset->skeleton, asset->hasHumanoidHint ? &asset->humanoidHint : nullptr,
+                     nullptr, candidates);
+}
+
+std::string Joint(const Skeleton& s, const HumanoidMap& m, HumanBone b) {
+  return m[b] < 0 ? "(none)" : s.names[m[b]];
+}
+
+TEST(HumanoidSharedData, EveryHumanoidFileMaps) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  for (const char* file :
+       {"characters/khronos_CesiumMan.glb", "characters/khronos_RiggedFigure.glb",
+        "characters/quaternius_Wizard.glb", "characters/quaternius_Robot.glb",
+        "characters/stamenov_girl.glb", "characters/valid_White_F_2_Busi.glb",
+        "characters/valid_White_M_2_Medi.glb", "characters/vrmc_isBinary_Overrides.vrm",
+        "characters/rltonoli_target_skeleton.bvh", "motions/three-vrm_test.vrma",
+        "motions/cmu_01_01_cgspeed_assimp.bvh", "motions/cmu_02_10_wash_self_iclone-ccrig.bvh",
+        "motions/cmu_05_03_folding_arms_iclone-ccrig.bvh",
+        "motions/cmu_05_04_folding_arms_iclone-ccrig.bvh",
+        "motions/rltonoli_source_animation-boca.bvh",
+        "motions/rltonoli_source_animation-entender.bvh"}) {
+    SCOPED_TRACE(file);
+    Skeleton s;
+    auto map = MapFile(file, &s);
+    ASSERT_TRUE(map.ok()) << map.message();
+    EXPECT_TRUE(map->MissingRequired().empty());
+    // Left and right never come from the same joint or the opposite side's name.
+    for (auto [l, r] : {std::pair{HumanBone::kLeftHand, HumanBone::kRightHand},
+                        std::pair{HumanBone::kLeftFoot, HumanBone::kRightFoot}}) {
+      EXPECT_NE((*map)[l], (*map)[r]);
+      std::string ln = Joint(s, *map, l), rn = Joint(s, *map, r);
+      EXPECT_EQ(ln.find("Right"), std::string::npos) << ln;
+      EXPECT_EQ(rn.find("Left"), std::string::npos) << rn;
+    }
+  }
+}
+
+TEST(HumanoidSharedData, StructureDecidesOnRealRigs) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  struct Case {
+    const char* file;
+    HumanBone bone;
+    const char* joint;
+  };
+  // Each line is a rule of docs/humanoid-mapping.md seen on a real file.
+  const Case cases[] = {
+      // Khronos numbered chains: the tree order, not the numbers.
+      {"characters/khronos_CesiumMan.glb", HumanBone::kLeftUpperArm, "Skeleton_arm_joint_L__4_"},
+      {"characters/khronos_CesiumMan.glb", HumanBone::kLeftHand, "Skeleton_arm_joint_L__2_"},
+      {"characters/khronos_CesiumMan.glb", HumanBone::kRightHand, "Skeleton_arm_joint_R__3_"},
+      {"characters/khronos_CesiumMan.glb", HumanBone::kHead, "Skeleton_neck_joint_2"},
+      {"characters/khronos_RiggedFigure.glb", HumanBone::kLeftToes, "leg_joint_L_5"},
+      // Quaternius: "Body" carries legs and spine; the IK feet hang from the root.
+      {"characters/quaternius_Wizard.glb", HumanBone::kHips, "Body"},
+      {"characters/quaternius_Wizard.glb", HumanBone::kSpine, "Hips"},
+      {"characters/quaternius_Wizard.glb", HumanBone::kLeftFoot, "Foot.L"},
+      {"characters/quaternius_Wizard.glb", HumanBone::kLeftHand, "Fist.L"},
+      {"characters/quaternius_Robot.glb", HumanBone::kRightFoot, "Foot.R"},
+      {"characters/quaternius_Robot.glb", HumanBone::kLeftHand, "Palm2.L"},  // middle finger
+      {"characters/stamenov_girl.glb", HumanBone::kHips, "Root"},
+      {"characters/stamenov_girl.glb", HumanBone::kChest, "UpperSpine"},
+      // Mixamo names without the prefix.
+      {"characters/valid_White_F_2_Busi.glb", HumanBone::kUpperChest, "Spine2"},
+      {"characters/valid_White_F_2_Busi.glb", HumanBone::kLeftToes, "LeftToeBase"},
+      // MakeHuman: root carries the legs; first of each twist pair.
+      {"characters/rltonoli_target_skeleton.bvh", HumanBone::kHips, "root"},
+      {"characters/rltonoli_target_skeleton.bvh", HumanBone::kSpine, "spine05"},
+      {"characters/rltonoli_target_skeleton.bvh", HumanBone::kLeftShoulder, "shoulder01.L"},
+      {"characters/rltonoli_target_skeleton.bvh", HumanBone::kLeftUpperArm, "upperarm01.L"},
+      {"characters/rltonoli_target_skeleton.bvh", HumanBone::kLeftLowerArm, "lowerarm01.L"},
+      {"characters/rltonoli_target_skeleton.bvh", HumanBone::kLeftHand, "wrist.L"},
+      {"characters/rltonoli_target_skeleton.bvh", HumanBone::kRightLowerLeg, "lowerleg01.R"},
+      // CMU: LHipJoint and Neck1 are extras.
+      {"motions/cmu_01_01_cgspeed_assimp.bvh", HumanBone::kLeftUpperLeg, "LeftUpLeg"},
+      {"motions/cmu_01_01_cgspeed_assimp.bvh", HumanBone::kNeck, "Neck"},
+      // CC3: hips above the pelvis, no twist or share bones.
+      {"motions/cmu_02_10_wash_self_iclone-ccrig.bvh", HumanBone::kHips, "CC_Base_Hip"},
+      {"motions/cmu_02_10_wash_self_iclone-ccrig.bvh", HumanBone::kLeftLowerArm,
+       "CC_Base_L_Forearm"},
+      {"motions/cmu_02_10_wash_self_iclone-ccrig.bvh", HumanBone::kRightToes, "CC_Base_R_ToeBase"},
+      {"motions/cmu_02_10_wash_self_iclone-ccrig.bvh", HumanBone::kNeck, "CC_Base_NeckTwist01"},
+      // Vicon: four spine joints, ForeFoot skipped.
+      {"motions/rltonoli_source_animation-boca.bvh", HumanBone::kUpperChest, "Spine3"},
+      {"motions/rltonoli_source_animation-boca.bvh", HumanBone::kLeftToes, "LeftToeBase"},
+      // The VRM and VRMA humanoid extensions.
+      {"characters/vrmc_isBinary_Overrides.vrm", HumanBone::kLeftToes, "Toes.L"},
+      {"motions/three-vrm_test.vrma", HumanBone::kRightUpperArm, "rightUpperArm"},
+  };
+  std::map<std::string, std::pair<Skeleton, Expected<HumanoidMap>>> loaded;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.file) + " " + HumanBoneName(c.bone));
+    auto it = loaded.find(c.file);
+    if (it == loaded.end()) {
+      Skeleton s;
+      auto map = MapFile(c.file, &s);
+      it = loaded.emplace(c.file, std::make_pair(s, map)).first;
+    }
+    const Expected<HumanoidMap>& map = it->second.second;
+    ASSERT_TRUE(map.ok()) << map.message();
+    EXPECT_EQ(Joint(it->second.first, *map, c.bone), c.joint);
+  }
+}
+
+TEST(HumanoidSharedData, FoxAndGreenmanAreRejected) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  Skeleton s;
+  auto fox = MapFile("characters/khronos_Fox_nonhumanoid.glb", &s);
+  ASSERT_FALSE(fox.ok());
+  EXPECT_EQ(fox.message(),
+            "not a humanoid: missing leftUpperArm, leftLowerArm, leftHand, rightUpperArm, "
+            "rightLowerArm, rightHand");
+  auto greenman = MapFile("characters/ipzaur_greenman.glb", &s);
+  ASSERT_FALSE(greenman.ok());
+  EXPECT_EQ(greenman.message(),
+            "not a humanoid: missing spine, chest, neck, head, leftUpperArm, leftLowerArm, "
+            "leftHand, rightUpperArm, rightLowerArm, rightHand, leftFoot, rightFoot");
 }
 
 }  // namespace

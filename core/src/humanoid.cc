@@ -2,12 +2,11 @@
 // it. Names give candidates; the joint tree then decides (docs/humanoid-mapping.md).
 #include "egomap/humanoid.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -16,10 +15,10 @@ namespace egomap {
 namespace {
 
 constexpr const char* kBoneNames[kHumanBoneCount] = {
-    "hips",          "spine",         "chest",        "upperChest",    "neck",
-    "head",          "leftShoulder",  "leftUpperArm", "leftLowerArm",  "leftHand",
-    "rightShoulder", "rightUpperArm", "rightLowerArm", "rightHand",    "leftUpperLeg",
-    "leftLowerLeg",  "leftFoot",      "leftToes",     "rightUpperLeg", "rightLowerLeg",
+    "hips",          "spine",         "chest",         "upperChest",    "neck",
+    "head",          "leftShoulder",  "leftUpperArm",  "leftLowerArm",  "leftHand",
+    "rightShoulder", "rightUpperArm", "rightLowerArm", "rightHand",     "leftUpperLeg",
+    "leftLowerLeg",  "leftFoot",      "leftToes",      "rightUpperLeg", "rightLowerLeg",
     "rightFoot",     "rightToes"};
 
 std::string Lower(const std::string& s) {
@@ -56,10 +55,10 @@ enum class NameClass {
 struct JointName {
   Side side = Side::kNone;
   NameClass cls = NameClass::kNone;
-  std::string core;     // e.g. "upperarm", "forearm", "leg"
-  long number = -1;     // first number in the name (spine01 -> 1), -1 if none
+  std::string core;       // e.g. "upperarm", "forearm", "leg"
+  long number = -1;       // first number in the name (spine01 -> 1), -1 if none
   bool excluded = false;  // end / socket / IK / pole target joints are never chosen
-  bool middle = false;    // core starts with "middle" (hand tie-break: the palm of the middle finger)
+  bool middle = false;  // core starts with "middle" (hand tie-break: the palm of the middle finger)
 };
 
 bool IsAlpha(char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; }
@@ -115,39 +114,71 @@ struct CoreEntry {
 // Core words per class. "leg" is the Mixamo/CMU lower leg, "arm" the Mixamo upper arm; a sided
 // "hip" is the descriptive upper leg (l_hip), an unsided one the hips (CC_Base_Hip).
 constexpr CoreEntry kCoreTable[] = {
-    {"hips", NameClass::kHips},          {"pelvis", NameClass::kHips},
-    {"spine", NameClass::kSpine},        {"waist", NameClass::kSpine},
-    {"abdomen", NameClass::kSpine},      {"lowerback", NameClass::kSpine},
-    {"back", NameClass::kSpine},         {"torsojoint", NameClass::kSpine},
-    {"spinejoint", NameClass::kSpine},   {"lowerspine", NameClass::kSpine},
-    {"upperspine", NameClass::kSpine},   {"belly", NameClass::kSpine},
-    {"chest", NameClass::kChest},        {"torso", NameClass::kChest},
-    {"ribcage", NameClass::kChest},      {"thorax", NameClass::kChest},
+    {"hips", NameClass::kHips},
+    {"pelvis", NameClass::kHips},
+    {"spine", NameClass::kSpine},
+    {"waist", NameClass::kSpine},
+    {"abdomen", NameClass::kSpine},
+    {"lowerback", NameClass::kSpine},
+    {"back", NameClass::kSpine},
+    {"torsojoint", NameClass::kSpine},
+    {"spinejoint", NameClass::kSpine},
+    {"lowerspine", NameClass::kSpine},
+    {"upperspine", NameClass::kSpine},
+    {"belly", NameClass::kSpine},
+    {"chest", NameClass::kChest},
+    {"torso", NameClass::kChest},
+    {"ribcage", NameClass::kChest},
+    {"thorax", NameClass::kChest},
     {"upperchest", NameClass::kUpperChest},
-    {"neck", NameClass::kNeck},          {"necktwist", NameClass::kNeck},
-    {"neckjoint", NameClass::kNeck},     {"head", NameClass::kHead},
-    {"skull", NameClass::kHead},         {"shoulder", NameClass::kShoulder},
-    {"clavicle", NameClass::kShoulder},  {"collar", NameClass::kShoulder},
-    {"collarbone", NameClass::kShoulder}, {"clav", NameClass::kShoulder},
-    {"upperarm", NameClass::kUpperArm},  {"arm", NameClass::kUpperArm},
-    {"uparm", NameClass::kUpperArm},     {"armupper", NameClass::kUpperArm},
-    {"humerus", NameClass::kUpperArm},   {"forearm", NameClass::kLowerArm},
-    {"lowerarm", NameClass::kLowerArm},  {"lowarm", NameClass::kLowerArm},
-    {"loarm", NameClass::kLowerArm},     {"elbow", NameClass::kLowerArm},
-    {"armlower", NameClass::kLowerArm},  {"hand", NameClass::kHand},
-    {"wrist", NameClass::kHand},         {"palm", NameClass::kHand},
-    {"fist", NameClass::kHand},          {"upleg", NameClass::kUpperLeg},
-    {"upperleg", NameClass::kUpperLeg},  {"thigh", NameClass::kUpperLeg},
-    {"legupper", NameClass::kUpperLeg},  {"femur", NameClass::kUpperLeg},
-    {"uleg", NameClass::kUpperLeg},      {"leg", NameClass::kLowerLeg},
-    {"lowerleg", NameClass::kLowerLeg},  {"lowleg", NameClass::kLowerLeg},
-    {"loleg", NameClass::kLowerLeg},     {"calf", NameClass::kLowerLeg},
-    {"shin", NameClass::kLowerLeg},      {"knee", NameClass::kLowerLeg},
-    {"leglower", NameClass::kLowerLeg},  {"tibia", NameClass::kLowerLeg},
-    {"foot", NameClass::kFoot},          {"ankle", NameClass::kFoot},
-    {"toes", NameClass::kToes},          {"toe", NameClass::kToes},
-    {"toebase", NameClass::kToes},       {"ball", NameClass::kToes},
-    {"armjoint", NameClass::kArmChain},  {"legjoint", NameClass::kLegChain},
+    {"neck", NameClass::kNeck},
+    {"necktwist", NameClass::kNeck},
+    {"neckjoint", NameClass::kNeck},
+    {"head", NameClass::kHead},
+    {"skull", NameClass::kHead},
+    {"shoulder", NameClass::kShoulder},
+    {"clavicle", NameClass::kShoulder},
+    {"collar", NameClass::kShoulder},
+    {"collarbone", NameClass::kShoulder},
+    {"clav", NameClass::kShoulder},
+    {"upperarm", NameClass::kUpperArm},
+    {"arm", NameClass::kUpperArm},
+    {"uparm", NameClass::kUpperArm},
+    {"armupper", NameClass::kUpperArm},
+    {"humerus", NameClass::kUpperArm},
+    {"forearm", NameClass::kLowerArm},
+    {"lowerarm", NameClass::kLowerArm},
+    {"lowarm", NameClass::kLowerArm},
+    {"loarm", NameClass::kLowerArm},
+    {"elbow", NameClass::kLowerArm},
+    {"armlower", NameClass::kLowerArm},
+    {"hand", NameClass::kHand},
+    {"wrist", NameClass::kHand},
+    {"palm", NameClass::kHand},
+    {"fist", NameClass::kHand},
+    {"upleg", NameClass::kUpperLeg},
+    {"upperleg", NameClass::kUpperLeg},
+    {"thigh", NameClass::kUpperLeg},
+    {"legupper", NameClass::kUpperLeg},
+    {"femur", NameClass::kUpperLeg},
+    {"uleg", NameClass::kUpperLeg},
+    {"leg", NameClass::kLowerLeg},
+    {"lowerleg", NameClass::kLowerLeg},
+    {"lowleg", NameClass::kLowerLeg},
+    {"loleg", NameClass::kLowerLeg},
+    {"calf", NameClass::kLowerLeg},
+    {"shin", NameClass::kLowerLeg},
+    {"knee", NameClass::kLowerLeg},
+    {"leglower", NameClass::kLowerLeg},
+    {"tibia", NameClass::kLowerLeg},
+    {"foot", NameClass::kFoot},
+    {"ankle", NameClass::kFoot},
+    {"toes", NameClass::kToes},
+    {"toe", NameClass::kToes},
+    {"toebase", NameClass::kToes},
+    {"ball", NameClass::kToes},
+    {"armjoint", NameClass::kArmChain},
+    {"legjoint", NameClass::kLegChain},
 };
 
 JointName AnalyzeName(const std::string& name) {
@@ -169,8 +200,8 @@ JointName AnalyzeName(const std::string& name) {
   }
   tokens.erase(tokens.begin(), tokens.begin() + static_cast<long>(first));
   for (const std::string& t : tokens)
-    if (OneOf(t, {"end", "socket", "pole", "target", "ik", "nub", "tip", "site", "ctrl",
-                  "control", "helper", "dummy", "effector", "goal"}))
+    if (OneOf(t, {"end", "socket", "pole", "target", "ik", "nub", "tip", "site", "ctrl", "control",
+                  "helper", "dummy", "effector", "goal"}))
       out.excluded = true;
   // Side marker: a whole token (L, Left, l_, _r, .R), else a glued "left"/"right" at the start.
   for (size_t i = 0; i < tokens.size() && out.side == Side::kNone; ++i) {
@@ -206,7 +237,8 @@ JointName AnalyzeName(const std::string& name) {
       break;
     }
   }
-  if (out.core == "hip") out.cls = out.side == Side::kNone ? NameClass::kHips : NameClass::kUpperLeg;
+  if (out.core == "hip")
+    out.cls = out.side == Side::kNone ? NameClass::kHips : NameClass::kUpperLeg;
   // A sided pelvis (MakeHuman pelvis.L) is an extra joint above the upper leg.
   if (out.cls == NameClass::kHips && out.side != Side::kNone && out.core != "hip")
     out.cls = NameClass::kNone;
@@ -224,8 +256,7 @@ struct Limb {
 
 class Resolver {
  public:
-  Resolver(const Skeleton& skeleton, const std::vector<int>& candidates,
-           const HumanoidMap& pinned)
+  Resolver(const Skeleton& skeleton, const std::vector<int>& candidates, const HumanoidMap& pinned)
       : sk_(skeleton), pinned_(pinned) {
     const int n = sk_.jointCount();
     names_.resize(static_cast<size_t>(n));
@@ -258,8 +289,8 @@ class Resolver {
          HumanBone::kLeftFoot, HumanBone::kLeftToes, NameClass::kUpperLeg, NameClass::kLowerLeg,
          NameClass::kFoot, NameClass::kLegChain, Side::kLeft},
         {HumanBone::kCount, HumanBone::kRightUpperLeg, HumanBone::kRightLowerLeg,
-         HumanBone::kRightFoot, HumanBone::kRightToes, NameClass::kUpperLeg,
-         NameClass::kLowerLeg, NameClass::kFoot, NameClass::kLegChain, Side::kRight}};
+         HumanBone::kRightFoot, HumanBone::kRightToes, NameClass::kUpperLeg, NameClass::kLowerLeg,
+         NameClass::kFoot, NameClass::kLegChain, Side::kRight}};
     for (const Limb& limb : limbs) ResolveLimb(limb);
     ResolveHeadAndNeck();
     ResolveHips();
@@ -462,8 +493,7 @@ class Resolver {
       for (int c : children_[cur]) {
         NameClass k = N(c).cls;
         bool trunk = k == NameClass::kSpine || k == NameClass::kChest ||
-                     k == NameClass::kUpperChest || k == NameClass::kNeck ||
-                     k == NameClass::kHead;
+                     k == NameClass::kUpperChest || k == NameClass::kNeck || k == NameClass::kHead;
         if (Usable(c) && N(c).side == Side::kNone && trunk) {
           next = c;
           break;
@@ -664,10 +694,10 @@ class Resolver {
       if (above < 0.4f * torso) front = true;
     }
     if (!front) return;
-    for (HumanBone b : {HumanBone::kLeftShoulder, HumanBone::kLeftUpperArm,
-                        HumanBone::kLeftLowerArm, HumanBone::kLeftHand, HumanBone::kRightShoulder,
-                        HumanBone::kRightUpperArm, HumanBone::kRightLowerArm,
-                        HumanBone::kRightHand})
+    for (HumanBone b :
+         {HumanBone::kLeftShoulder, HumanBone::kLeftUpperArm, HumanBone::kLeftLowerArm,
+          HumanBone::kLeftHand, HumanBone::kRightShoulder, HumanBone::kRightUpperArm,
+          HumanBone::kRightLowerArm, HumanBone::kRightHand})
       if (!Pinned(b)) map_[b] = -1;
   }
 
@@ -861,11 +891,11 @@ Expected<HumanoidMap> MapHumanoidPartial(const Skeleton& skeleton, const Humanoi
     if (problem.empty() && pj >= 0 && !isAncestor(pj, j)) {
       // An IK-driven foot outside the hips' subtree (quaternius rigs) stays.
       int hips = map[HumanBone::kHips];
-      bool detachedFoot = IsFootBone(b) && hips >= 0 && j != hips && !isAncestor(hips, j) &&
-                          !isAncestor(j, hips);
+      bool detachedFoot =
+          IsFootBone(b) && hips >= 0 && j != hips && !isAncestor(hips, j) && !isAncestor(j, hips);
       if (!detachedFoot)
-        problem = std::string("is not below ") + HumanBoneName(parent) + " '" +
-                  skeleton.names[pj] + "' in the joint tree";
+        problem = std::string("is not below ") + HumanBoneName(parent) + " '" + skeleton.names[pj] +
+                  "' in the joint tree";
     }
     // Below a dropped bone, a found bone goes too (its chain is broken).
     if (problem.empty() && parent != HumanBone::kCount && dropped[Index(parent)] &&

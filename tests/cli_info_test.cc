@@ -1,0 +1,213 @@
+// `egomap info` end to end: runs the built binary and parses its JSON (cli/info.cc).
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+struct RunResult {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string Binary() { return std::string(EGOMAP_BINARY_DIR) + "/bin/egomap"; }
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Runs `egomap <args>`, capturing stdout through popen and stderr through a temporary file.
+RunResult RunEgomap(const std::string& args) {
+  RunResult r;
+  const std::string errPath = ::testing::TempDir() + "egomap_info_stderr.txt";
+  const std::string command = Quote(Binary()) + " " + args + " 2>" + Quote(errPath);
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
+  int status = pclose(pipe);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = test::ReadText(errPath);
+  std::remove(errPath.c_str());
+  return r;
+}
+
+class CliInfo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    struct stat st;
+    ASSERT_EQ(stat(Binary().c_str(), &st), 0)
+        << Binary() << " is missing: build the egomap_cli target (cmake --build ... ) first";
+  }
+  // Runs info on a file and parses stdout; fails the test when it is not a JSON object.
+  nlohmann::json Info(const std::string& args) {
+    RunResult r = RunEgomap("info " + args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+    EXPECT_TRUE(j.is_object()) << r.out;
+    return j.is_object() ? j : nlohmann::json::object();
+  }
+};
+
+TEST_F(CliInfo, SkinnedGltfHumanoid) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  nlohmann::json j = Info(Quote(test::SharedData("characters/khronos_CesiumMan.glb")));
+  EXPECT_EQ(j.value("format", ""), "gltf");
+  EXPECT_EQ(j.value("joints", 0), 19);
+  ASSERT_TRUE(j["jointNames"].is_array());
+  EXPECT_EQ(j["jointNames"].size(), 19u);
+  EXPECT_TRUE(j.value("skinned", false));
+  EXPECT_EQ(j.value("units", ""), "m");
+  const nlohmann::json& h = j["humanoid"];
+  EXPECT_TRUE(h.value("ok", false));
+  EXPECT_TRUE(h["missing"].is_array() && h["missing"].empty());
+  EXPECT_EQ(h["mapped"].value("leftUpperArm", ""), "Skeleton_arm_joint_L__4_");
+  EXPECT_EQ(h["mapped"].value("head", ""), "Skeleton_neck_joint_2");
+  EXPECT_EQ(h["mapped"].size(), 19u);  // 17 required + both toes, no shoulders or upper chest
+  // SOURCES.md: about 1.2 m to the neck joint, so a standing height between 1.2 and 1.8 m.
+  EXPECT_GT(j.value("height", 0.0), 1.2);
+  EXPECT_LT(j.value("height", 0.0), 1.8);
+  EXPECT_EQ(j.value("heightSource", ""), "character");
+  ASSERT_EQ(j["clips"].size(), 1u);
+  EXPECT_NEAR(j["clips"][0].value("duration", 0.0), 2.0, 0.05);
+  EXPECT_GT(j["clips"][0].value("frames", 0), 1);
+  EXPECT_TRUE(j["warnings"].is_array());
+}
+
+TEST_F(CliInfo, BvhClipAndUnits) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  nlohmann::json j = Info(Quote(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh")));
+  EXPECT_EQ(j.value("format", ""), "bvh");
+  EXPECT_FALSE(j.value("skinned", true));
+  EXPECT_EQ(j.value("units", ""), "cmu");
+  EXPECT_TRUE(j["humanoid"].value("ok", false));
+  EXPECT_EQ(j["humanoid"]["mapped"].value("spine", ""), "LowerBack");
+  EXPECT_EQ(j["humanoid"]["mapped"].value("leftUpperLeg", ""), "LeftUpLeg");
+  ASSERT_EQ(j["clips"].size(), 1u);
+  EXPECT_EQ(j["clips"][0].value("frames", 0), 2752);  // SOURCES.md: 2752 frames @120 fps
+  EXPECT_NEAR(j["clips"][0].value("fps", 0.0), 120.0, 0.01);
+  // About 1.5 m to the head joint (SOURCES.md): the standing height is above that.
+  EXPECT_GT(j.value("height", 0.0), 1.4);
+  EXPECT_LT(j.value("height", 0.0), 1.9);
+}
+
+TEST_F(CliInfo, VrmUsesTheFileHumanoid) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  nlohmann::json j = Info(Quote(test::SharedData("characters/vrmc_isBinary_Overrides.vrm")));
+  EXPECT_EQ(j.value("format", ""), "vrm");
+  EXPECT_EQ(j["humanoid"].value("source", ""), "file");
+  EXPECT_EQ(j["humanoid"]["mapped"].size(), 22u);
+  EXPECT_EQ(j["humanoid"]["mapped"].value("upperChest", ""), "UpperChest");
+}
+
+TEST_F(CliInfo, NonHumanoidIsReportedNotFailed) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  nlohmann::json j = Info(Quote(test::SharedData("characters/khronos_Fox_nonhumanoid.glb")));
+  EXPECT_FALSE(j["humanoid"].value("ok", true));
+  EXPECT_EQ(j["humanoid"]["missing"],
+            nlohmann::json({"leftUpperArm", "leftLowerArm", "leftHand", "rightUpperArm",
+                            "rightLowerArm", "rightHand"}));
+  EXPECT_EQ(j["humanoid"].value("error", ""),
+            "not a humanoid: missing leftUpperArm, leftLowerArm, leftHand, rightUpperArm, "
+            "rightLowerArm, rightHand");
+  EXPECT_EQ(j["humanoid"]["mapped"].value("hips", ""), "b_Hip_01");
+  EXPECT_EQ(j.value("joints", 0), 24);
+  EXPECT_EQ(j["clips"].size(), 3u);
+  EXPECT_GT(j.value("height", 0.0), 0.0);  // estimated from the skin
+  EXPECT_EQ(j.value("heightSource", ""), "skin");
+}
+
+TEST_F(CliInfo, UserMappingFile) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const std::string mapping = ::testing::TempDir() + "egomap_info_mapping.json";
+  {
+    std::ofstream f(mapping);
+    f << R"({"leftUpperArm": "b_LeftUpperArm_09", "leftLowerArm": "b_LeftForeArm_010",
+             "leftHand": "b_LeftHand_011", "rightUpperArm": "b_RightUpperArm_06",
+             "rightLowerArm": "b_RightForeArm_07", "rightHand": "b_RightHand_08"})";
+  }
+  nlohmann::json j = Info(Quote(test::SharedData("characters/khronos_Fox_nonhumanoid.glb")) +
+                          " --mapping " + Quote(mapping));
+  EXPECT_EQ(j["humanoid"].value("source", ""), "user");
+  EXPECT_TRUE(j["humanoid"]["missing"].empty());
+  EXPECT_EQ(j["humanoid"]["mapped"].value("leftHand", ""), "b_LeftHand_011");
+  {
+    std::ofstream f(mapping);
+    f << R"({"leftUpperArm": "NoSuchJoint"})";
+  }
+  const std::string fox = test::SharedData("characters/khronos_Fox_nonhumanoid.glb");
+  RunResult r = RunEgomap("info " + Quote(fox) + " --mapping " + Quote(mapping));
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "egomap: " + fox +
+                       ": humanoid mapping: leftUpperArm: no joint named 'NoSuchJoint' in the "
+                       "skeleton\n");
+  {
+    std::ofstream f(mapping);
+    f << "{not json";
+  }
+  r = RunEgomap("info " + Quote(fox) + " --mapping " + Quote(mapping));
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "egomap: " + mapping + ": humanoid mapping: not valid JSON\n");
+  std::remove(mapping.c_str());
+}
+
+TEST_F(CliInfo, BadInputOneLineOnStderr) {
+  const std::string bad = ::testing::TempDir() + "egomap_info_bad.glb";
+  {
+    std::ofstream f(bad, std::ios::binary);
+    f << "this is not a model";
+  }
+  RunResult r = RunEgomap("info " + Quote(bad));
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.rfind("egomap: " + bad + ": ", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  std::remove(bad.c_str());
+
+  const std::string missing = ::testing::TempDir() + "egomap_info_does_not_exist.bvh";
+  r = RunEgomap("info " + Quote(missing));
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind("egomap: " + missing + ": ", 0), 0u) << r.err;
+
+  r = RunEgomap("info");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+  r = RunEgomap("info --no-such-option x");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+}
+
+TEST_F(CliInfo, TruncatedBvh) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  std::string text = test::ReadText(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
+  const std::string cut = ::testing::TempDir() + "egomap_info_cut.bvh";
+  {
+    std::ofstream f(cut, std::ios::binary);
+    f << text.substr(0, text.size() / 2);  // the motion block ends mid-frame
+  }
+  RunResult r = RunEgomap("info " + Quote(cut));
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind("egomap: " + cut + ": ", 0), 0u) << r.err;
+  std::remove(cut.c_str());
+}
+
+}  // namespace
+}  // namespace egomap
