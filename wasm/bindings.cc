@@ -217,8 +217,8 @@ AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint,
   options.name = name;
   Expected<Asset> asset = LoadAsset(Span<const uint8_t>(data.data(), data.size()), options);
   if (!asset.ok()) {
-    // The native CLI prints "<file>: <message>"; so does this when given the file name.
-    SetLastError(name.empty() ? asset.message() : name + ": " + asset.message());
+    // The loader's message already names the file (options.name), as the CLI's does.
+    SetLastError(asset.message());
     return nullptr;
   }
   return new AssetHandle(std::move(asset.value()), name);

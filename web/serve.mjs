@@ -7,6 +7,7 @@
 //   /assets/...            shipped characters and motions
 //   /manifest.json         the shipped characters and motions, listed from assets/
 // Usage: node web/serve.mjs [--port N] [--host 127.0.0.1] [--wasm-dir build/wasm/dist]
+//                           [--assets assets]   (PORT, EGOMAP_WASM_DIST, EGOMAP_ASSETS too)
 import { createServer } from 'node:http';
 import { readFile, readdir, stat } from 'node:fs/promises';
 import { extname, join, normalize, resolve, sep } from 'node:path';
@@ -18,9 +19,11 @@ const option = (name, fallback) => {
   const i = args.indexOf(`--${name}`);
   return i >= 0 && i + 1 < args.length ? args[i + 1] : fallback;
 };
-const port = Number(option('port', process.env.PORT || 8080));
+const port = Number(option('port', process.env.PORT ?? 8080));  // 0 = any free port
 const host = option('host', '127.0.0.1');
 const wasmDir = resolve(root, option('wasm-dir', process.env.EGOMAP_WASM_DIST || 'build/wasm/dist'));
+// Another assets folder (same layout: characters/, motions/) for local experiments.
+const assetsDir = resolve(root, option('assets', process.env.EGOMAP_ASSETS || 'assets'));
 
 const MIME = {
   '.html': 'text/html; charset=utf-8',
@@ -46,12 +49,12 @@ const MOUNTS = [
   ['/wasm/', wasmDir],
   ['/node_modules/three/', join(root, 'node_modules', 'three')],
   ['/node_modules/lil-gui/', join(root, 'node_modules', 'lil-gui')],
-  ['/assets/', join(root, 'assets')],
+  ['/assets/', assetsDir],
 ];
 
 async function listAssets(folder, extensions) {
   try {
-    const names = await readdir(join(root, 'assets', folder));
+    const names = await readdir(join(assetsDir, folder));
     return names.filter((n) => extensions.includes(extname(n).toLowerCase())).sort()
       .map((n) => ({ name: n.replace(/\.[^.]+$/, ''), url: `/assets/${folder}/${n}` }));
   } catch {

@@ -1,0 +1,191 @@
+// The demo page in Debian's headless Chromium (SwiftShader WebGL), driven by playwright-core:
+// loads without console errors, becomes ready, animates, every overlay toggle changes what is
+// drawn (counts and pixels), dropped files are accepted or rejected with their message, and a
+// screenshot is saved as artifacts/demo.png.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
+const sharedData = resolve(process.env.EGOMAP_SHARED_DIR || join(repoRoot, '..', 'shared'), 'data');
+const artifacts = join(repoRoot, 'artifacts');
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const OVERLAYS = ['referencePoints', 'lines', 'planes', 'capsules', 'trunk', 'targets'];
+
+let server;
+let baseUrl;
+let context;
+let page;
+let profile;
+const consoleErrors = [];
+
+function firstFile(candidates) {
+  return candidates.find((p) => p && existsSync(p)) || null;
+}
+function listFolder(folder, extension) {
+  if (!existsSync(folder)) return [];
+  return readdirSync(folder).filter((n) => n.endsWith(extension)).sort().map((n) => join(folder, n));
+}
+
+async function startServer() {
+  const args = [join(repoRoot, 'web', 'serve.mjs'), '--port', '0'];
+  server = spawn(process.execPath, args, { stdio: ['ignore', 'pipe', 'inherit'],
+    env: { ...process.env } });
+  return new Promise((resolveUrl, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error(`server did not start: ${out}`)), 20000);
+    server.stdout.on('data', (chunk) => {
+      out += chunk;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) {
+        clearTimeout(timer);
+        resolveUrl(`http://127.0.0.1:${m[1]}/`);
+      }
+    });
+    server.on('exit', (code) => reject(new Error(`server exited with ${code}: ${out}`)));
+  });
+}
+
+before(async () => {
+  baseUrl = await startServer();
+  profile = mkdtempSync(join(tmpdir(), 'egomap-chromium-'));
+  context = await chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM,
+    headless: true,
+    viewport: { width: 1280, height: 720 },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--enable-unsafe-swiftshader',
+      '--use-angle=swiftshader'],
+  });
+  page = context.pages()[0] || await context.newPage();
+  page.on('console', (message) => {
+    if (message.type() === 'error') consoleErrors.push(message.text());
+  });
+  page.on('pageerror', (error) => consoleErrors.push(`pageerror: ${error.message}`));
+});
+
+after(async () => {
+  if (context) await context.close();
+  if (server) server.kill('SIGTERM');
+  if (profile) rmSync(profile, { recursive: true, force: true });
+});
+
+const demo = (fn, arg) => page.evaluate(fn, arg);
+async function waitFrames(count) {
+  const start = await demo(() => window.egomapDemo.frames);
+  await page.waitForFunction((n) => window.egomapDemo.frames >= n, start + count,
+    { timeout: 60000 });
+}
+async function screenshot() {
+  return page.screenshot({ type: 'png' });
+}
+
+async function drop(path, name) {
+  const b64 = readFileSync(path).toString('base64');
+  return page.evaluate(async ({ fileName, data }) => {
+    const binary = atob(data);
+    const bytes = new Uint8Array(binary.length);
+    for (let i = 0; i < binary.length; i++) bytes[i] = binary.charCodeAt(i);
+    const transfer = new DataTransfer();
+    transfer.items.add(new File([bytes], fileName));
+    document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, bubbles: true,
+      cancelable: true }));
+    await window.egomapDemo.pendingDrop;
+    return { lastDrop: window.egomapDemo.lastDrop, error: window.egomapDemo.error };
+  }, { fileName: name, data: b64 });
+}
+
+test('the page loads, becomes ready without console errors, and animates', async () => {
+  await page.goto(baseUrl);
+  await page.waitForFunction(() => window.egomapDemo && (window.egomapDemo.ready ||
+    window.egomapDemo.error), null, { timeout: 180000 });
+  const state = await demo(() => ({ ready: window.egomapDemo.ready, error: window.egomapDemo.error,
+    characters: window.egomapDemo.characters, targets: window.egomapDemo.targetNames() }));
+  assert.equal(state.error, null);
+  assert.equal(state.ready, true);
+  assert.ok(state.targets.length >= 1, 'no target characters');
+  const t0 = await demo(() => window.egomapDemo.time);
+  await waitFrames(10);
+  const s = await demo(() => ({ frames: window.egomapDemo.frames, time: window.egomapDemo.time,
+    ms: window.egomapDemo.msPerFrame, characters: window.egomapDemo.characters }));
+  assert.ok(s.frames >= 10);
+  assert.notEqual(s.time, t0, 'time does not advance');
+  assert.ok(s.ms > 0, 'no time spent in wasm');
+  // Both modes of every target are drawn by default.
+  assert.ok(s.characters.some((c) => c.mode === 'egocentric'));
+  assert.ok(s.characters.some((c) => c.mode === 'baseline'));
+  assert.deepEqual(consoleErrors, []);
+});
+
+test('every overlay toggle changes the counts and the pixels', async () => {
+  await demo(() => { window.egomapDemo.pause(); window.egomapDemo.seek(0.4); });
+  for (const kind of OVERLAYS) await demo((k) => window.egomapDemo.setOverlay(k, false), kind);
+  await waitFrames(3);
+  const off = await screenshot();
+  const counts = await demo(() => ({ ...window.egomapDemo.overlays }));
+  for (const kind of OVERLAYS) assert.equal(counts[kind], 0, `${kind} drawn while off`);
+  for (const kind of OVERLAYS) {
+    await demo((k) => window.egomapDemo.setOverlay(k, true), kind);
+    await waitFrames(3);
+    const on = await screenshot();
+    const c = await demo(() => ({ ...window.egomapDemo.overlays }));
+    assert.ok(c[kind] > 0, `${kind}: nothing drawn when on`);
+    assert.ok(!on.equals(off), `${kind}: the picture did not change`);
+    await demo((k) => window.egomapDemo.setOverlay(k, false), kind);
+    await waitFrames(3);
+    const back = await demo(() => ({ ...window.egomapDemo.overlays }));
+    assert.equal(back[kind], 0, `${kind}: still counted after turning it off`);
+  }
+  // The default look for the screenshot: overlays on the first target, playing.
+  const first = await demo(() => window.egomapDemo.targetNames()[0]);
+  for (const kind of ['referencePoints', 'lines', 'planes', 'capsules', 'targets']) {
+    await demo(([k, n]) => window.egomapDemo.setOverlay(k, true, n), [kind, first]);
+  }
+  await demo(() => window.egomapDemo.play());
+  await waitFrames(5);
+  mkdirSync(artifacts, { recursive: true });
+  await page.screenshot({ path: join(artifacts, 'demo.png') });
+  assert.deepEqual(consoleErrors, []);
+});
+
+test('dropped files: a character and a motion are accepted, a non-humanoid is rejected',
+  async () => {
+    const glb = firstFile([join(repoRoot, 'assets', 'characters', 'woman.glb'),
+      ...listFolder(join(repoRoot, 'assets', 'characters'), '.glb'),
+      join(sharedData, 'characters', 'stamenov_girl.glb')]);
+    const bvh = firstFile([...listFolder(join(repoRoot, 'assets', 'motions'), '.bvh'),
+      join(sharedData, 'motions', 'cmu_05_03_folding_arms_iclone-ccrig.bvh')]);
+    assert.ok(glb, 'no glb character to drop');
+    const r1 = await drop(glb, 'dropped_character.glb');
+    assert.equal(r1.error, null);
+    assert.equal(r1.lastDrop.accepted, true);
+    assert.ok((await demo(() => window.egomapDemo.targetNames())).includes('dropped_character'));
+    await waitFrames(3);
+    if (bvh) {
+      const r2 = await drop(bvh, 'dropped_motion.bvh');
+      assert.equal(r2.error, null, r2.error);
+      assert.equal(r2.lastDrop.kind, 'motion');
+      assert.equal(await demo(() => window.egomapDemo.motion), 'dropped_motion.bvh');
+      await waitFrames(3);
+    }
+    // A three-joint chain: a valid glTF that is not a humanoid.
+    const chain = join(mkdtempSync(join(tmpdir(), 'egomap-chain-')), 'chain.gltf');
+    const { writeFileSync } = await import('node:fs');
+    writeFileSync(chain, JSON.stringify({ asset: { version: '2.0' }, scene: 0,
+      scenes: [{ nodes: [0] }], nodes: [{ name: 'root', children: [1] },
+        { name: 'middle', children: [2], translation: [0, 0.5, 0] },
+        { name: 'tip', translation: [0, 0.5, 0] }] }));
+    const r3 = await drop(chain, 'chain.gltf');
+    assert.equal(r3.lastDrop.accepted, false);
+    assert.match(r3.error, /not a humanoid: missing [a-zA-Z]+/);
+    const shown = await page.textContent('#error');
+    assert.match(shown, /not a humanoid: missing/);
+    assert.ok(await page.isVisible('#error'));
+    await waitFrames(3);
+    assert.deepEqual(consoleErrors, []);
+  });
