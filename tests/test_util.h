@@ -37,3 +37,21 @@ std::string ReadText(const std::string& path);
     auto&& egomap_s_ = (expr);                              \
     ASSERT_TRUE(egomap_s_.ok()) << egomap_s_.message();     \
   } while (0)
+
+namespace egomap::test {
+
+// A synthetic skeleton-only humanoid with VRM joint names, facing +Z, feet on y = 0.
+// `scale` scales every length; `armDownDegrees` lowers the arms from a T-pose (A-pose) by turning
+// the upperArm joints' rest rotation; `jointAxisTwist` turns every joint's rest frame about its
+// bone (so joint axes differ from another rig) while keeping the same rest positions.
+struct SyntheticHumanoidOptions {
+  float scale = 1.0f;
+  float armDownDegrees = 0.0f;
+  float jointAxisTwistDegrees = 0.0f;
+  float armLengthFactor = 1.0f;
+  float legLengthFactor = 1.0f;
+  bool withTwistBones = false;  // adds leftUpperArmTwist between upperArm and lowerArm
+};
+Asset MakeSyntheticHumanoid(const SyntheticHumanoidOptions& options = {});
+
+}  // namespace egomap::test

@@ -56,9 +56,9 @@ glm::quat FrameFromAxes(const glm::vec3& primary, const glm::vec3& secondary) {
 }
 
 float AngleOf(const glm::quat& q) {
-  float w = std::fabs(q.w);
-  if (w > 1.0f) w = 1.0f;
-  return 2.0f * std::acos(w);
+  // atan2 keeps full precision near the identity, where acos(w) loses it (w = 1 - 1e-8).
+  float s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  return 2.0f * std::atan2(s, std::fabs(q.w));
 }
 
 bool IsFinite(const glm::vec3& v) {
