@@ -3,6 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include "egomap/character.h"
+#include "egomap/generator.h"
+#include "egomap/geometry.h"
+#include "egomap/io.h"
 #include "test_util.h"
 #include "tpose_character.h"
 
@@ -159,7 +165,7 @@ TEST(CalibrationSkin, SyntheticBodyGivesItsRadiiAndDepth) {
   EXPECT_NEAR(BellyDepth(c, *cal), 0.26f, 0.005f);
   const PosedSurface posed = PoseRest(c, *cal);
   // Trunk side vertices on the 0.16 x 0.13 elliptic cylinder, shoulder tops on the arm tubes,
-  // the head vertices on the ellipsoid (centre (0, 1.64, 0.01), semi-axes 0.078, 0.115, 0.097).
+  // the head vertices on the ellipsoid (centre (0, 1.66, 0.01), semi-axes 0.078, 0.095, 0.097).
   for (const char* name : {"leftBellyFront", "rightChestBack", "leftHip", "sternum"}) {
     const glm::vec3 p = posed.verticesWorld[V(name)];
     EXPECT_NEAR(p.x * p.x / (0.16f * 0.16f) + p.z * p.z / (0.13f * 0.13f), 1.0f, 0.03f) << name;
@@ -168,8 +174,8 @@ TEST(CalibrationSkin, SyntheticBodyGivesItsRadiiAndDepth) {
   EXPECT_NEAR(posed.verticesWorld[V("rightShoulder")].y, 1.45f + 0.05f, 1e-3f);
   for (const char* name :
        {"chin", "mouth", "forehead", "headTop", "backHead", "leftEar", "rightCheek"}) {
-    const glm::vec3 p = posed.verticesWorld[V(name)] - glm::vec3(0, 1.64f, 0.01f);
-    const float e = p.x * p.x / (0.078f * 0.078f) + p.y * p.y / (0.115f * 0.115f) +
+    const glm::vec3 p = posed.verticesWorld[V(name)] - glm::vec3(0, 1.66f, 0.01f);
+    const float e = p.x * p.x / (0.078f * 0.078f) + p.y * p.y / (0.095f * 0.095f) +
                     p.z * p.z / (0.097f * 0.097f);
     EXPECT_NEAR(e, 1.0f, 0.03f) << name;
   }
@@ -215,6 +221,84 @@ TEST(CalibrationSkin, NoSkinIsAnError) {
   malformed.meshes[0].weights.pop_back();
   cal = CalibrateFromSkin(c, malformed);
   EXPECT_FALSE(cal.ok());
+}
+
+// The generated characters (issue 4) are built from their measurements: the automatic skin
+// calibration must give them back (radii and belly depth within 10 %, the issue's bound).
+TEST(CalibrationSkin, GeneratedCharactersGiveBackTheirMeasurements) {
+  const std::vector<ShippedCharacter> shipped = ShippedCharacters();
+  ASSERT_FALSE(shipped.empty());
+  for (const ShippedCharacter& sc : shipped) {
+    SCOPED_TRACE(sc.name);
+    Expected<Asset> asset = GenerateCharacter(sc.measurements, GeneratorOptions{sc.name});
+    ASSERT_OK(asset);
+    Expected<Character> c = BuildCharacter(*asset);
+    ASSERT_OK(c);
+    Expected<BodySurfaceCalibration> cal = CalibrateFromSkin(*c, *asset);
+    ASSERT_OK(cal);
+    for (const std::string& w : cal->warnings) ADD_FAILURE() << w;
+    const BodyMeasurements& m = sc.measurements;
+    const float expected[kLimbSegmentCount] = {m.upperArmRadius, m.lowerArmRadius, m.upperArmRadius,
+                                               m.lowerArmRadius, m.upperLegRadius, m.lowerLegRadius,
+                                               m.upperLegRadius, m.lowerLegRadius};
+    for (int s = 0; s < kLimbSegmentCount; ++s)
+      EXPECT_NEAR(cal->capsuleRadius[s], expected[s], 0.1f * expected[s])
+          << LimbSegmentName(static_cast<LimbSegment>(s));
+    EXPECT_NEAR(BellyDepth(*c, *cal), m.bellyThickness, 0.1f * m.bellyThickness);
+    // The face: the mouth is in front of the head and below the top, above the chin.
+    const PosedSurface posed = PoseRest(*c, *cal);
+    const glm::vec3 head = c->restPose.positionWorld[Index(HumanBone::kHead)];
+    EXPECT_GT(glm::dot(posed.verticesWorld[V("mouth")] - head, c->forwardWorld), 0.0f);
+    EXPECT_GT(posed.verticesWorld[V("mouth")].y, posed.verticesWorld[V("chin")].y);
+    EXPECT_NEAR(posed.verticesWorld[V("headTop")].y, c->floorY + c->height, 0.02f * c->height);
+  }
+}
+
+Expected<Character> LoadSharedCharacter(const std::string& file, Asset* assetOut) {
+  const std::vector<uint8_t> bytes = test::ReadBytes(test::SharedData("characters/" + file));
+  Expected<Asset> asset = LoadAsset(Span<const uint8_t>(bytes.data(), bytes.size()));
+  if (!asset.ok()) return asset.status();
+  *assetOut = *asset;
+  return BuildCharacter(*asset);
+}
+
+// Third-party skinned characters: radii positive and plausible for their size, the trunk closed
+// around the spine (belly depth positive), the face in front.
+TEST(CalibrationSkin, ThirdPartyCharactersArePlausible) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  for (const char* file : {"khronos_CesiumMan.glb", "quaternius_Wizard.glb"}) {
+    SCOPED_TRACE(file);
+    Asset asset;
+    Expected<Character> c = LoadSharedCharacter(file, &asset);
+    ASSERT_OK(c);
+    Expected<BodySurfaceCalibration> cal = CalibrateFromSkin(*c, asset);
+    ASSERT_OK(cal);
+    for (int s = 0; s < kLimbSegmentCount; ++s) {
+      // 0.01 to 0.2 m for a human-sized character, scaled with height for the 3 m Wizard.
+      const float scale = std::max(1.0f, c->height / 1.75f);
+      EXPECT_GT(cal->capsuleRadius[s], 0.01f * scale)
+          << LimbSegmentName(static_cast<LimbSegment>(s));
+      EXPECT_LT(cal->capsuleRadius[s], 0.2f * scale)
+          << LimbSegmentName(static_cast<LimbSegment>(s));
+    }
+    // Left and right agree (both files are symmetric characters).
+    for (LimbSegment s : {LimbSegment::kLeftUpperArm, LimbSegment::kLeftLowerArm,
+                          LimbSegment::kLeftUpperLeg, LimbSegment::kLeftLowerLeg}) {
+      const float l = cal->capsuleRadius[Index(s)];
+      const float r = cal->capsuleRadius[Index(MirroredSegment(s))];
+      EXPECT_NEAR(l, r, 0.1f * l) << LimbSegmentName(s);
+    }
+    const float depth = BellyDepth(*c, *cal);
+    EXPECT_GT(depth, 0.05f * c->height);
+    EXPECT_LT(depth, 0.4f * c->height);
+    const PosedSurface posed = PoseRest(*c, *cal);
+    const glm::vec3 head = c->restPose.positionWorld[Index(HumanBone::kHead)];
+    EXPECT_GT(glm::dot(posed.verticesWorld[V("mouth")] - head, c->forwardWorld), 0.0f);
+    // Closed and outward around the body: the belly's centre is inside the trunk mesh.
+    const glm::vec3 belly =
+        0.5f * (posed.verticesWorld[V("navel")] + posed.verticesWorld[V("lowerBack")]);
+    EXPECT_NEAR(SignedDistanceToTrunk(belly, posed).windingNumber, 1.0f, 1e-3f);
+  }
 }
 
 }  // namespace

@@ -279,14 +279,15 @@ inline Asset SyntheticSkinnedAsset(const Character& c, const SyntheticSkinOption
                          0.06f * std::cos(angle));
       },
       [&](int) { return Index(HumanBone::kNeck); }, true, true);
-  // Head: ellipsoid centre (0, 1.64, 0.01), semi-axes (0.078, 0.115, 0.097): top at 1.755.
+  // Head: ellipsoid centre (0, 1.66, 0.01), semi-axes (0.078, 0.095, 0.097): chin at 1.565,
+  // top at 1.755.
   builder.Tube(
       25, 24,
       [&](int r, int s) {
         const float polar = glm::pi<float>() * (static_cast<float>(r) + 0.5f) / 25.0f;
         const float angle = twoPi * static_cast<float>(s) / 24.0f;
         return glm::vec3(0.078f * std::sin(polar) * std::sin(angle),
-                         1.64f - 0.115f * std::cos(polar),
+                         1.66f - 0.095f * std::cos(polar),
                          0.01f + 0.097f * std::sin(polar) * std::cos(angle));
       },
       [&](int) { return Index(HumanBone::kHead); }, true, true);

@@ -3,6 +3,7 @@
 #include "egomap/calibration.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -49,8 +50,9 @@ constexpr float kBellyThicknessOfHeight = 16.0f / kTable1WomanHeight;
 // Skin: axial window and minimum sample count for a capsule radius; ray hit acceptance.
 constexpr float kAxialMin = 0.2f;
 constexpr float kAxialMax = 0.8f;
-constexpr size_t kMinRadiusSamples = 8;
+constexpr size_t kMinRadiusSamples = 4;
 constexpr float kMaxHitOfEstimate = 2.5f;
+constexpr float kMaxHitOfHeight = 0.25f;
 
 // Body frame at rest: x = left, y = up, z = forward (left = up x forward, so the same handedness
 // as the canonical frame: X = Y x Z).
@@ -390,13 +392,13 @@ BoneMask AllowedOwners(TrunkLevel level) {
       return kTrunkBones | kUpperLegBones;
     case TrunkLevel::kBelly:
     case TrunkLevel::kChest:
-      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck);
+      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) | kUpperLegBones;
     case TrunkLevel::kLeftShoulder:
       return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) | Bit(HumanBone::kLeftUpperArm);
     case TrunkLevel::kRightShoulder:
       return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) | Bit(HumanBone::kRightUpperArm);
-    case TrunkLevel::kNeck:
-      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck);
+    case TrunkLevel::kNeck:  // the throat skin is often weighted to the head (jaw)
+      return kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) | Bit(HumanBone::kHead);
     case TrunkLevel::kHead:
       return Bit(HumanBone::kHead) | Bit(HumanBone::kNeck);
   }
@@ -405,8 +407,17 @@ BoneMask AllowedOwners(TrunkLevel level) {
 
 struct SkinTriangle {
   glm::vec3 a, b, c;
-  BoneMask owners;  // union of the three vertices' owner bones
+  std::array<BoneMask, 3> owners;  // owner bone of each vertex, as a bit
 };
+
+// A ray may hit a triangle when at least two of its vertices belong to allowed bones: rigs blend
+// weights at part boundaries (a belly vertex dominated by the thigh), and one vertex of another
+// part does not make a triangle foreign.
+bool Allowed(const SkinTriangle& t, BoneMask allowed) {
+  int count = 0;
+  for (BoneMask o : t.owners) count += (o & allowed) != 0;
+  return count >= 2;
+}
 
 struct SkinSample {
   glm::vec3 positionWorld;
@@ -508,10 +519,12 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
       const uint32_t ia = mesh.indices[i], ib = mesh.indices[i + 1], ic = mesh.indices[i + 2];
       if (ia >= n || ib >= n || ic >= n) continue;
       if (vertexOwner[ia] < 0 || vertexOwner[ib] < 0 || vertexOwner[ic] < 0) continue;
-      triangles.push_back({mesh.positions[ia], mesh.positions[ib], mesh.positions[ic],
-                           Bit(static_cast<HumanBone>(vertexOwner[ia])) |
-                               Bit(static_cast<HumanBone>(vertexOwner[ib])) |
-                               Bit(static_cast<HumanBone>(vertexOwner[ic]))});
+      triangles.push_back({mesh.positions[ia],
+                           mesh.positions[ib],
+                           mesh.positions[ic],
+                           {Bit(static_cast<HumanBone>(vertexOwner[ia])),
+                            Bit(static_cast<HumanBone>(vertexOwner[ib])),
+                            Bit(static_cast<HumanBone>(vertexOwner[ic]))}});
     }
   }
   if (samples.empty())
@@ -527,17 +540,29 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
     const glm::vec3 a = Pos(c, startBone), b = Pos(c, SegmentEndBone(segment));
     const glm::vec3 axis = b - a;
     const float len2 = glm::dot(axis, axis);
-    distances.clear();
-    if (len2 > 1e-10f) {
+    // Middle of the segment, start bone's vertices; a low-poly limb whose only vertex rings sit
+    // at the joints gets the whole segment and the end bone's vertices too (said in a warning).
+    const auto collect = [&](float tMin, float tMax, bool withEndBone) {
+      distances.clear();
+      if (!(len2 > 1e-10f)) return;
+      const int endBone = Index(SegmentEndBone(segment));
       for (const SkinSample& sample : samples) {
-        if (sample.owner != Index(startBone)) continue;
+        if (sample.owner != Index(startBone) && !(withEndBone && sample.owner == endBone)) continue;
         const float t = glm::dot(sample.positionWorld - a, axis) / len2;
-        if (t < kAxialMin || t > kAxialMax) continue;
+        if (t < tMin || t > tMax) continue;
         distances.push_back(glm::length(sample.positionWorld - (a + t * axis)));
       }
+    };
+    collect(kAxialMin, kAxialMax, false);
+    if (distances.size() < kMinRadiusSamples) {
+      collect(0.0f, 1.0f, true);
+      if (distances.size() >= kMinRadiusSamples)
+        out.warnings.push_back(std::string("capsule ") + LimbSegmentName(segment) +
+                               ": few skin vertices mid-segment, radius from the joint rings");
     }
-    if (distances.size() >= kMinRadiusSamples && Median(&distances) > 0.0f) {
-      out.capsuleRadius[s] = Median(&distances);
+    const float median = distances.size() >= kMinRadiusSamples ? Median(&distances) : 0.0f;
+    if (median > 0.0f) {
+      out.capsuleRadius[s] = median;
     } else {
       out.capsuleRadius[s] = MeasuredRadius(estimate, segment);
       out.warnings.push_back(std::string("capsule ") + LimbSegmentName(segment) + ": only " +
@@ -582,15 +607,21 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
     // The analytic head keeps its own centre; the ray starts at the skin's.
     float analytic = AnalyticHit(spec, ray, l, shape);
     if (!(analytic > 0.0f)) analytic = 0.5f * shape.headSize;
-    const float limit = kMaxHitOfEstimate * std::max(analytic, 0.01f * c.height);
+    // Outermost hit, but not absurdly far (a cape, a raised prop): a bound from the estimate,
+    // generous enough for a big belly or a big head.
+    const float limit = std::max(kMaxHitOfEstimate * analytic, kMaxHitOfHeight * c.height);
     const BoneMask allowed = AllowedOwners(spec.level);
+    // Outermost hit (clothes over a body, never the teeth or the eyes), except on the neck, where
+    // the innermost is the skin and farther hits are hair, collars or a beard.
+    const bool innermost = spec.level == TrunkLevel::kNeck;
     float best = -1.0f;
     for (const SkinTriangle& tri : triangles) {
-      if ((tri.owners & ~allowed) != 0) continue;
+      if (!Allowed(tri, allowed)) continue;
       float t = 0.0f;
-      if (IntersectRayTriangle(ray.originWorld, ray.dirWorld, tri.a, tri.b, tri.c, &t) &&
-          t <= limit && t > best)
-        best = t;
+      if (!IntersectRayTriangle(ray.originWorld, ray.dirWorld, tri.a, tri.b, tri.c, &t) ||
+          !(t > 0.0f) || t > limit)
+        continue;
+      if (best < 0.0f || (innermost ? t < best : t > best)) best = t;
     }
     if (best <= 0.0f) {
       best = analytic;
