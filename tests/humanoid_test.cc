@@ -918,6 +918,27 @@ TEST(HumanoidMapping, EmptyAndMalformedSkeletons) {
   EXPECT_FALSE(MapHumanoid(Make(chain), nullptr, nullptr).ok());
 }
 
+TEST(HumanoidMapping, ThousandsOfLookalikeNamesStayBounded) {
+  // Hostile input: a deep chain of "LeftArm" joints and a wide fan of "LeftForeArm" leaves. The
+  // search caps its tries, so this returns (and maps the left arm to the topmost pair).
+  std::vector<J> j = MixamoNames("");
+  std::string parent = "LeftShoulder";
+  for (int i = 0; i < 2000; ++i) {
+    j.push_back(J{"LeftArm", parent, 0.001f, 0, 0});
+    parent = "LeftArm#" + std::to_string(i);
+    j.back().name = parent;
+  }
+  for (int i = 0; i < 2000; ++i) j.push_back(J{"LeftForeArm", "Spine", 0, 0, 0});
+  Skeleton s = Make(j);
+  for (int i = 0; i < s.jointCount(); ++i)
+    if (s.names[i].rfind("LeftArm#", 0) == 0) s.names[i] = "LeftArm";
+  auto map = MapHumanoid(s, nullptr, nullptr);
+  ASSERT_TRUE(map.ok()) << map.message();
+  EXPECT_EQ((*map)[HumanBone::kLeftUpperArm], s.FindJoint("LeftArm"));
+  EXPECT_EQ(s.names[(*map)[HumanBone::kLeftLowerArm]], "LeftForeArm");
+  EXPECT_EQ(s.parents[(*map)[HumanBone::kLeftLowerArm]], s.FindJoint("LeftArm"));
+}
+
 // ---------------------------------------------------------------------------------------------
 // The shared data files (SOURCES.md), through the real loaders. Skinned files match only their
 // skin joints, as BuildCharacter does.

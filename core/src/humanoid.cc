@@ -256,6 +256,8 @@ struct Limb {
 
 class Resolver {
  public:
+  static constexpr size_t kMaxTries = 64;
+
   Resolver(const Skeleton& skeleton, const std::vector<int>& candidates, const HumanoidMap& pinned)
       : sk_(skeleton), pinned_(pinned) {
     const int n = sk_.jointCount();
@@ -272,6 +274,27 @@ class Resolver {
       if (p >= 0 && p < i) {
         depth_[i] = depth_[p] + 1;
         children_[p].push_back(i);
+      }
+    }
+    // Entry/exit numbers of an iterative depth-first walk (no recursion: depth is the file's).
+    enter_.assign(static_cast<size_t>(n), 0);
+    exit_.assign(static_cast<size_t>(n), 0);
+    int clock = 0;
+    std::vector<std::pair<int, size_t>> stack;
+    for (int root = 0; root < n; ++root) {
+      if (sk_.parents[root] >= 0) continue;
+      stack.push_back({root, 0});
+      enter_[root] = clock++;
+      while (!stack.empty()) {
+        auto& [j, next] = stack.back();
+        if (next < children_[j].size()) {
+          int c = children_[j][next++];
+          enter_[c] = clock++;
+          stack.push_back({c, 0});
+        } else {
+          exit_[j] = clock++;
+          stack.pop_back();
+        }
       }
     }
   }
@@ -307,11 +330,10 @@ class Resolver {
   bool Usable(int j) const { return j >= 0 && j < sk_.jointCount() && allowed_[j]; }
   const JointName& N(int j) const { return names_[j]; }
 
+  // Proper ancestor test in O(1) from the depth-first entry/exit numbers.
   bool IsAncestor(int ancestor, int joint) const {
-    if (ancestor < 0 || joint < 0) return false;
-    for (int p = sk_.parents[joint]; p >= 0; p = sk_.parents[p])
-      if (p == ancestor) return true;
-    return false;
+    if (ancestor < 0 || joint < 0 || ancestor == joint) return false;
+    return enter_[ancestor] < enter_[joint] && exit_[joint] <= exit_[ancestor];
   }
 
   int Lca(int a, int b) const {
@@ -371,7 +393,7 @@ class Resolver {
     std::vector<int> chain;
     if (all.empty()) return chain;
     chain.push_back(all.front());
-    while (true) {
+    while (chain.size() < 5) {  // a limb uses at most four
       int next = FirstDescendant(chain.back(), cls, side);
       if (next < 0) break;
       chain.push_back(next);
@@ -391,7 +413,9 @@ class Resolver {
     // Named chain: the topmost upper joint with a lower joint below it (first of a twist pair:
     // upperarm01 before upperarm02; twist bones have other core words).
     std::vector<int> uppers = JointsOf(limb.upperClass, limb.side);
-    for (int u : uppers) {
+    // A bounded number of tries keeps hostile files (thousands of "arm" joints) cheap.
+    for (size_t k = 0; k < uppers.size() && k < kMaxTries; ++k) {
+      int u = uppers[k];
       int l = FirstDescendant(u, limb.lowerClass, limb.side);
       if (l >= 0) {
         upper = u;
@@ -464,7 +488,9 @@ class Resolver {
       // Prefer a head below a neck joint (a mesh node called "Head" is not the head).
       int best = -1;
       bool bestHasNeck = false;
-      for (int j : JointsOf(NameClass::kHead, Side::kNone)) {
+      std::vector<int> heads = JointsOf(NameClass::kHead, Side::kNone);
+      if (heads.size() > kMaxTries) heads.resize(kMaxTries);
+      for (int j : heads) {
         bool hasNeck = false;
         for (int p = sk_.parents[j]; p >= 0 && !hasNeck; p = sk_.parents[p])
           hasNeck = N(p).cls == NameClass::kNeck && Usable(p);
@@ -706,6 +732,7 @@ class Resolver {
   HumanoidMap map_;
   std::vector<JointName> names_;
   std::vector<int> depth_;
+  std::vector<int> enter_, exit_;
   std::vector<std::vector<int>> children_;
   std::vector<char> allowed_;
   std::vector<glm::mat4> global_;
