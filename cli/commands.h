@@ -4,6 +4,7 @@
 namespace egomap::cli {
 
 int RunInfo(int argc, char** argv);
+int RunRetarget(int argc, char** argv);
 int RunCharacter(int argc, char** argv);
 int RunAssets(int argc, char** argv);
 

@@ -12,6 +12,11 @@ void PrintUsage() {
                "usage: egomap <command> [options]\n"
                "commands:\n"
                "  info FILE             describe a glTF/VRM/BVH file as JSON\n"
+               "  retarget --source S --target T [--motion M] [--clip NAME] --out OUT.glb\n"
+               "           [--mode egocentric|baseline] [--source-measurements J]\n"
+               "           [--target-measurements J] [--source-calibration C]\n"
+               "           [--target-calibration C] [--source-mapping M] [--target-mapping M]\n"
+               "           [--report R.json] [--no-planes]\n"
                "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
                "  assets --out DIR      regenerate every shipped character and motion\n");
 }
@@ -25,6 +30,7 @@ int main(int argc, char** argv) {
   }
   std::string command = argv[1];
   if (command == "info") return egomap::cli::RunInfo(argc - 2, argv + 2);
+  if (command == "retarget") return egomap::cli::RunRetarget(argc - 2, argv + 2);
   if (command == "character") return egomap::cli::RunCharacter(argc - 2, argv + 2);
   if (command == "assets") return egomap::cli::RunAssets(argc - 2, argv + 2);
   if (command == "--help" || command == "-h" || command == "help") {

@@ -1,0 +1,287 @@
+// The retargeter (METHOD.md pipeline): source surface -> egocentric coordinates and planes;
+// base retarget -> target surface -> denormalised joint targets and relaxed planes -> limb IK.
+// Everything is allocated in Create(); Retarget() only writes into those buffers.
+#include "egomap/retargeter.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "egomap/base_retarget.h"
+#include "egomap/egocentric_coordinates.h"
+#include "egomap/egocentric_planes.h"
+#include "egomap/limb_ik.h"
+
+namespace egomap {
+
+const char* RetargetModeName(RetargetMode mode) {
+  return mode == RetargetMode::kBaseline ? "baseline" : "egocentric";
+}
+
+struct Retargeter::Impl {
+  Character source;
+  Character target;
+  RetargetOptions options;
+  BaseRetargetMap map;
+  // Per-frame buffers, sized once.
+  std::vector<glm::mat4> sourceGlobal;
+  std::vector<Transform> targetLocal;
+  std::vector<glm::mat4> targetGlobal;
+  std::vector<glm::quat> targetRotationWorld;
+  std::vector<unsigned char> hasTargetRotation;
+  std::vector<Transform> clipSourceLocal;
+  HumanoidPose sourcePose;
+  HumanoidPose targetPose;
+  PosedSurface sourceSurface;
+  PosedSurface targetSurface;
+  EgocentricCoordinates coordinates;
+  EgocentricTargets egocentricTargets;
+  EgocentricPlanes planes;
+  RelaxedPlanes relaxedPlanes;
+  RetargetDebug debug;
+
+  Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
+  Status SolveLimbs();
+  void FillDebug();
+};
+
+Retargeter::Retargeter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Retargeter::~Retargeter() = default;
+
+Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source,
+                                                         const Character& target,
+                                                         const RetargetOptions& options) {
+  if (!(options.epsilon > 0.0f) || !std::isfinite(options.epsilon))
+    return Status::Error("retargeter: epsilon must be a positive finite number");
+  auto impl = std::make_unique<Impl>();
+  impl->source = source;
+  impl->target = target;
+  impl->options = options;
+  auto map = BuildBaseRetargetMap(impl->source, impl->target);
+  if (!map.ok()) return map.status();
+  impl->map = std::move(*map);
+  const size_t ns = static_cast<size_t>(source.skeleton.jointCount());
+  const size_t nt = static_cast<size_t>(target.skeleton.jointCount());
+  impl->sourceGlobal.resize(ns);
+  impl->clipSourceLocal.resize(ns);
+  impl->targetLocal.resize(nt);
+  impl->targetGlobal.resize(nt);
+  impl->targetRotationWorld.assign(nt, glm::quat(1, 0, 0, 0));
+  impl->hasTargetRotation.assign(nt, 0);
+  impl->debug.referencePoints.reserve(kEgocentricJointCount * kSurfaceElementCount);
+  impl->debug.planes.reserve(kEgocentricPlaneCount);
+  return std::unique_ptr<Retargeter>(new Retargeter(std::move(impl)));
+}
+
+Status Retargeter::Retarget(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut) {
+  return impl_->RunFrame(sourceLocal, targetLocalOut);
+}
+
+const RetargetDebug& Retargeter::debug() const { return impl_->debug; }
+const Character& Retargeter::source() const { return impl_->source; }
+const Character& Retargeter::target() const { return impl_->target; }
+const RetargetOptions& Retargeter::options() const { return impl_->options; }
+void Retargeter::SetMode(RetargetMode mode) { impl_->options.mode = mode; }
+
+Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut) {
+  if (sourceLocal.size() != sourceGlobal.size())
+    return Status::Error("retarget: the source pose has " + std::to_string(sourceLocal.size()) +
+                         " joints, the source character " + std::to_string(sourceGlobal.size()));
+  if (targetLocalOut.size() != targetLocal.size())
+    return Status::Error("retarget: the output has room for " + std::to_string(targetLocalOut.size()) +
+                         " joints, the target character has " + std::to_string(targetLocal.size()));
+  for (size_t i = 0; i < sourceLocal.size(); ++i) {
+    const Transform& t = sourceLocal[i];
+    if (!IsFinite(t.translation) || !IsFinite(t.rotation) || !IsFinite(t.scale))
+      return Status::Error("retarget: source joint '" + source.skeleton.names[i] +
+                           "' has a non-finite transform");
+  }
+  EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(source.skeleton, sourceLocal, sourceGlobal));
+
+  BaseRetarget base;
+  base.source = &source;
+  base.target = &target;
+  base.map = &map;
+  base.sourceGlobalWorld = sourceGlobal;
+  base.targetLocalOut = Span<Transform>(targetLocal);
+  base.targetGlobalWorldOut = Span<glm::mat4>(targetGlobal);
+  EGOMAP_RETURN_IF_ERROR(base.Run());
+
+  const bool egocentric = options.mode == RetargetMode::kEgocentric;
+  if (egocentric || options.debug) {
+    ComputeHumanoidPose(source, sourceGlobal, &sourcePose);
+    PoseBodySurface(source.surface, sourcePose, &sourceSurface);
+    ComputeHumanoidPose(target, targetGlobal, &targetPose);
+    PoseBodySurface(target.surface, targetPose, &targetSurface);
+  }
+  if (egocentric) {
+    ComputeEgocentricCoordinates coords;
+    coords.pose = &sourcePose;
+    coords.surface = &sourceSurface;
+    coords.epsilon = options.epsilon;
+    coords.output = &coordinates;
+    EGOMAP_RETURN_IF_ERROR(coords.Run());
+
+    DenormalizeEgocentricCoordinates denorm;
+    denorm.pose = &targetPose;
+    denorm.surface = &targetSurface;
+    denorm.coordinates = &coordinates;
+    denorm.output = &egocentricTargets;
+    EGOMAP_RETURN_IF_ERROR(denorm.Run());
+
+    if (options.usePlanes) {
+      ComputeEgocentricPlanes computePlanes;
+      computePlanes.surface = &sourceSurface;
+      computePlanes.output = &planes;
+      EGOMAP_RETURN_IF_ERROR(computePlanes.Run());
+      RelaxEgocentricPlanes relax;
+      relax.surface = &targetSurface;
+      relax.planes = &planes;
+      relax.output = &relaxedPlanes;
+      EGOMAP_RETURN_IF_ERROR(relax.Run());
+    }
+    EGOMAP_RETURN_IF_ERROR(SolveLimbs());
+  }
+  for (size_t i = 0; i < targetLocal.size(); ++i) {
+    const Transform& t = targetLocal[i];
+    if (!IsFinite(t.translation) || !IsFinite(t.rotation))
+      return Status::Error("retarget: produced a non-finite transform for target joint '" +
+                           target.skeleton.names[i] + "'");
+  }
+  if (options.debug) FillDebug();
+  for (size_t i = 0; i < targetLocal.size(); ++i) targetLocalOut[i] = targetLocal[i];
+  return Status::Ok();
+}
+
+Status Retargeter::Impl::SolveLimbs() {
+  // One pass on the base pose (docs/choices.md "Which target pose"): the capsules and trunk used
+  // for denormalisation and planes are those of the base-retargeted target.
+  for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
+  for (int l = 0; l < kLimbCount; ++l) {
+    const Limb limb = static_cast<Limb>(l);
+    const HumanBone rootBone = LimbRootBone(limb), midBone = LimbMidBone(limb), endBone = LimbEndBone(limb);
+    const int midJoint = 2 * l, endJoint = 2 * l + 1;  // egocentric joint order (per limb: mid, end)
+    LimbIkProblem problem;
+    problem.rootWorld = targetPose.positionWorld[Index(rootBone)];
+    problem.midWorld = targetPose.positionWorld[Index(midBone)];
+    problem.endWorld = targetPose.positionWorld[Index(endBone)];
+    problem.upperRotationWorld = targetPose.rotationWorld[Index(rootBone)];
+    problem.lowerRotationWorld = targetPose.rotationWorld[Index(midBone)];
+    problem.endRotationWorld = targetPose.rotationWorld[Index(endBone)];
+    problem.midTargetWorld = egocentricTargets.positionWorld[midJoint];
+    problem.endTargetWorld = egocentricTargets.positionWorld[endJoint];
+    problem.gamma = IkBlendGamma(egocentricTargets.maxImportance[endJoint],
+                                 egocentricTargets.maxImportance[midJoint]);
+    problem.endTargetRotationWorld = egocentricTargets.rotationWorld[endJoint];
+    problem.hasEndTargetRotation = true;
+    const LimbSegment upper = UpperSegment(limb), lower = LowerSegment(limb);
+    problem.upperRadius = targetSurface.capsules[Index(upper)].radius;
+    problem.lowerRadius = targetSurface.capsules[Index(lower)].radius;
+    problem.upperPlaneCount = 0;
+    problem.lowerPlaneCount = 0;
+    if (options.usePlanes) {
+      PlanesConstrainingSegment(relaxedPlanes, upper, problem.upperPlanes);
+      PlanesConstrainingSegment(relaxedPlanes, lower, problem.lowerPlanes);
+      problem.upperPlaneCount = kPlanesPerSegment;
+      problem.lowerPlaneCount = kPlanesPerSegment;
+    }
+    LimbIkSolution solution;
+    SolveLimbIk solve;
+    solve.problem = &problem;
+    solve.output = &solution;
+    EGOMAP_RETURN_IF_ERROR(solve.Run());
+    debug.solvedPositionWorld[midJoint] = solution.midWorld;
+    debug.solvedPositionWorld[endJoint] = solution.endWorld;
+    // Canonical world rotations back to the target's joints.
+    const HumanBone bones[3] = {rootBone, midBone, endBone};
+    const glm::quat canonical[3] = {solution.upperRotationWorld, solution.lowerRotationWorld,
+                                    solution.endRotationWorld};
+    for (int k = 0; k < 3; ++k) {
+      const int joint = target.humanoid[bones[k]];
+      if (joint < 0) continue;
+      targetRotationWorld[joint] =
+          glm::normalize(canonical[k] * glm::inverse(target.jointToCanonical[Index(bones[k])]));
+      hasTargetRotation[joint] = 1;
+    }
+  }
+  ForwardKinematicsWithGlobalRotations(target.skeleton, Span<Transform>(targetLocal),
+                                       targetRotationWorld, hasTargetRotation,
+                                       Span<glm::mat4>(targetGlobal));
+  return Status::Ok();
+}
+
+void Retargeter::Impl::FillDebug() {
+  debug.sourceSurface = sourceSurface;
+  debug.targetSurface = targetSurface;
+  debug.referencePoints.clear();
+  debug.planes.clear();
+  if (options.mode != RetargetMode::kEgocentric) return;
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    debug.targetPositionWorld[j] = egocentricTargets.positionWorld[j];
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      const EgocentricCoordinate& c = coordinates.entries[j][e];
+      if (!c.valid) continue;
+      ReferencePointDebug r;
+      r.sourceWorld = coordinates.debug[j][e].referencePointWorld;
+      r.targetWorld = egocentricTargets.referencePointWorld[j][e];
+      r.candidateWorld = egocentricTargets.candidatePositionWorld[j][e];
+      r.importance = egocentricTargets.normalizedImportance[j][e];
+      r.joint = j;
+      r.element = e;
+      debug.referencePoints.push_back(r);
+    }
+  }
+  if (!options.usePlanes) return;
+  for (int k = 0; k < kEgocentricPlaneCount; ++k) {
+    const RelaxedPlane& p = relaxedPlanes.relaxed[k];
+    PlaneDebug d;
+    d.pointWorld = p.pointWorld;
+    d.normalWorld = p.normalWorld;
+    d.sigma = p.sigma;
+    d.constrainedSegment = p.constrained;
+    d.referenceSegment = p.reference;
+    debug.planes.push_back(d);
+  }
+}
+
+Expected<AnimationClip> Retargeter::RetargetClip(const AnimationClip& sourceClip) {
+  Impl& s = *impl_;
+  if (!(sourceClip.frameRate > 0.0f) || !std::isfinite(sourceClip.frameRate))
+    return Status::Error("retarget clip: frame rate must be positive");
+  const int frames = sourceClip.frameCount();
+  if (frames <= 0) return Status::Error("retarget clip: the clip has no frames");
+  const int nt = s.target.skeleton.jointCount();
+  AnimationClip out;
+  out.name = sourceClip.name;
+  out.frameRate = sourceClip.frameRate;
+  out.duration = static_cast<float>(frames - 1) / sourceClip.frameRate;
+  // Rotation tracks for every joint, translation for the hips (the root motion).
+  out.tracks.resize(nt + 1);
+  for (int j = 0; j < nt; ++j) {
+    out.tracks[j].joint = j;
+    out.tracks[j].path = TrackPath::kRotation;
+    out.tracks[j].times.resize(frames);
+    out.tracks[j].values.resize(frames);
+  }
+  Track& hips = out.tracks[nt];
+  hips.joint = s.map.targetHipsJoint;
+  hips.path = TrackPath::kTranslation;
+  hips.times.resize(frames);
+  hips.values.resize(frames);
+  std::vector<Transform> targetLocal(nt);
+  for (int f = 0; f < frames; ++f) {
+    const float t = static_cast<float>(f) / sourceClip.frameRate;
+    EGOMAP_RETURN_IF_ERROR(SampleClip(s.source.skeleton, sourceClip, t, s.clipSourceLocal));
+    EGOMAP_RETURN_IF_ERROR(s.RunFrame(s.clipSourceLocal, targetLocal));
+    for (int j = 0; j < nt; ++j) {
+      const glm::quat& q = targetLocal[j].rotation;
+      out.tracks[j].times[f] = t;
+      out.tracks[j].values[f] = glm::vec4(q.x, q.y, q.z, q.w);
+    }
+    hips.times[f] = t;
+    hips.values[f] = glm::vec4(targetLocal[s.map.targetHipsJoint].translation, 0.0f);
+  }
+  return out;
+}
+
+}  // namespace egomap

@@ -1,0 +1,154 @@
+// The retargeter end to end on synthetic characters: the METHOD.md section 8 identities and the
+// no-allocation-per-frame rule.
+#include "egomap/retargeter.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "egomap/character.h"
+#include "test_util.h"
+
+// Counts heap allocations so a test can assert that Retarget() makes none.
+namespace {
+std::atomic<long> gAllocations{0};
+}
+void* operator new(std::size_t size) {
+  gAllocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  gAllocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace egomap {
+namespace {
+
+using test::MakeSyntheticHumanoid;
+using test::SyntheticHumanoidOptions;
+
+Character Build(const SyntheticHumanoidOptions& o) {
+  auto c = BuildCharacter(MakeSyntheticHumanoid(o), {});
+  EXPECT_TRUE(c.ok()) << c.message();
+  return *c;
+}
+
+// Hands near the body: the right hand on the belly, the left forearm across the chest.
+std::vector<Transform> ContactPose(const Character& c) {
+  std::vector<Transform> local = c.restLocal;
+  auto turn = [&](HumanBone b, float degrees, glm::vec3 axis) {
+    int j = c.humanoid[b];
+    local[j].rotation =
+        glm::normalize(local[j].rotation * glm::angleAxis(glm::radians(degrees), glm::normalize(axis)));
+  };
+  turn(HumanBone::kRightUpperArm, 70, {0, 0, 1});
+  turn(HumanBone::kRightLowerArm, 100, {0, 1, 0});
+  turn(HumanBone::kLeftUpperArm, -60, {0, 0, 1});
+  turn(HumanBone::kLeftLowerArm, -110, {0, 1, 0});
+  turn(HumanBone::kLeftUpperLeg, 20, {1, 0, 0});
+  turn(HumanBone::kLeftLowerLeg, -30, {1, 0, 0});
+  return local;
+}
+
+std::vector<glm::mat4> Globals(const Character& c, const std::vector<Transform>& local) {
+  std::vector<glm::mat4> g(c.skeleton.jointCount());
+  EXPECT_TRUE(ComputeGlobalMatrices(c.skeleton, local, g).ok());
+  return g;
+}
+
+TEST(Retargeter, SourceEqualsTargetGivesTheMotionBack) {
+  Character c = Build({});
+  auto r = Retargeter::Create(c, c, {});
+  ASSERT_OK(r);
+  std::vector<Transform> pose = ContactPose(c), out(c.skeleton.jointCount());
+  ASSERT_OK((*r)->Retarget(pose, out));
+  auto expected = Globals(c, pose), got = Globals(c, out);
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    int j = c.resolvedJoint[b];
+    EXPECT_LT(AngleOf(glm::inverse(RotationOf(expected[j])) * RotationOf(got[j])), 1e-3f)
+        << HumanBoneName(static_cast<HumanBone>(b));
+    EXPECT_LT(glm::length(PositionOf(expected[j]) - PositionOf(got[j])), 1e-4f)
+        << HumanBoneName(static_cast<HumanBone>(b));
+  }
+}
+
+TEST(Retargeter, UniformlyScaledTargetGivesTheMotionScaled) {
+  Character source = Build({});
+  SyntheticHumanoidOptions big;
+  big.scale = 0.7f;
+  Character target = Build(big);
+  auto r = Retargeter::Create(source, target, {});
+  ASSERT_OK(r);
+  std::vector<Transform> pose = ContactPose(source), out(target.skeleton.jointCount());
+  ASSERT_OK((*r)->Retarget(pose, out));
+  auto src = Globals(source, pose), got = Globals(target, out);
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    glm::vec3 expected = PositionOf(src[source.resolvedJoint[b]]) * 0.7f;
+    EXPECT_LT(glm::length(expected - PositionOf(got[target.resolvedJoint[b]])), 1e-3f)
+        << HumanBoneName(static_cast<HumanBone>(b));
+  }
+}
+
+TEST(Retargeter, NoHeapAllocationPerFrame) {
+  Character source = Build({});
+  SyntheticHumanoidOptions other;
+  other.armLengthFactor = 1.2f;
+  other.scale = 0.8f;
+  Character target = Build(other);
+  RetargetOptions options;
+  options.debug = true;
+  auto r = Retargeter::Create(source, target, options);
+  ASSERT_OK(r);
+  std::vector<Transform> pose = ContactPose(source), out(target.skeleton.jointCount());
+  ASSERT_OK((*r)->Retarget(pose, out));  // first frame may size nothing; still measured below
+  long before = gAllocations.load();
+  for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
+  EXPECT_EQ(gAllocations.load() - before, 0);
+}
+
+TEST(Retargeter, RejectsWrongPoseSizeAndNaN) {
+  Character c = Build({});
+  auto r = Retargeter::Create(c, c, {});
+  ASSERT_OK(r);
+  std::vector<Transform> shortPose(3), out(c.skeleton.jointCount());
+  Status st = (*r)->Retarget(shortPose, out);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("has 3 joints"), std::string::npos) << st.message();
+  std::vector<Transform> pose = c.restLocal;
+  pose[5].rotation.x = std::nanf("");
+  st = (*r)->Retarget(pose, out);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("non-finite"), std::string::npos) << st.message();
+}
+
+TEST(Retargeter, BaselineModeEqualsTheBaseRetarget) {
+  Character source = Build({});
+  SyntheticHumanoidOptions other;
+  other.armLengthFactor = 0.8f;
+  Character target = Build(other);
+  RetargetOptions options;
+  options.mode = RetargetMode::kBaseline;
+  auto r = Retargeter::Create(source, target, options);
+  ASSERT_OK(r);
+  std::vector<Transform> pose = ContactPose(source), out(target.skeleton.jointCount());
+  ASSERT_OK((*r)->Retarget(pose, out));
+  // Rotation transfer: the target's canonical rotations equal the source's.
+  auto src = Globals(source, pose), got = Globals(target, out);
+  for (HumanBone b : {HumanBone::kLeftUpperArm, HumanBone::kRightLowerArm, HumanBone::kLeftLowerLeg}) {
+    glm::quat qs = RotationOf(src[source.resolvedJoint[Index(b)]]) * source.jointToCanonical[Index(b)];
+    glm::quat qt = RotationOf(got[target.resolvedJoint[Index(b)]]) * target.jointToCanonical[Index(b)];
+    EXPECT_LT(AngleOf(glm::inverse(qs) * qt), 1e-4f) << HumanBoneName(b);
+  }
+}
+
+}  // namespace
+}  // namespace egomap
