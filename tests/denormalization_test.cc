@@ -377,6 +377,60 @@ TEST(Denormalization, IdentityAndScaleOnPosedBodySurface) {
   }
 }
 
+// Mirror symmetry on the real trunk/head mesh: a left-right symmetric calibration (a vertex's
+// offset is the mirror of its mirror vertex's), a target of other proportions and thickness;
+// entries map through MirroredTrunkTriangle and MirroredSegment.
+BodySurfaceCalibration SymmetricCalibration(float scale) {
+  BodySurfaceCalibration calibration = MadeUpCalibration(scale);
+  for (int v = 0; v < kTrunkVertexCount; ++v) {
+    const int m = MirroredTrunkVertex(v);
+    if (m == v) calibration.vertexOffsetCanonical[v].x = 0.0f;
+    if (m > v)
+      calibration.vertexOffsetCanonical[m] = test::MirrorX(calibration.vertexOffsetCanonical[v]);
+  }
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    calibration.capsuleRadius[Index(MirroredSegment(static_cast<LimbSegment>(s)))] =
+        calibration.capsuleRadius[s];
+  }
+  return calibration;
+}
+
+TEST(Denormalization, MirroredPoseGivesMirroredTargetsOnPosedBodySurface) {
+  for (int v = 0; v < kTrunkVertexCount; ++v) {
+    ASSERT_EQ(test::MirrorBone(GetTrunkTopology().vertexAnchor[v]),
+              GetTrunkTopology().vertexAnchor[MirroredTrunkVertex(v)]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const HumanoidPose sourcePose = PosesToTest(i);
+    const HumanoidPose targetPose = LongLimbed(sourcePose);
+    const HumanoidPose poses[4] = {sourcePose, targetPose, test::MirrorPose(sourcePose),
+                                   test::MirrorPose(targetPose)};
+    Character c[4];
+    for (int k = 0; k < 4; ++k) {
+      c[k].pose = poses[k];
+      PoseBodySurface(SymmetricCalibration(k % 2 == 0 ? 1.0f : 1.25f), poses[k], &c[k].surface);
+    }
+    auto a = Retarget(c[0], c[1]);
+    auto b = Retarget(c[2], c[3]);
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      const int m = MirrorEgocentricJoint(j);
+      ExpectNearVec(b->positionWorld[m], test::MirrorX(a->positionWorld[j]), 2e-5f,
+                    "pose " + std::to_string(i) + " joint " + std::to_string(j));
+      EXPECT_LT(AngleBetween(b->rotationWorld[m], test::MirrorX(a->rotationWorld[j])), 1e-3f);
+      for (int e = 0; e < kSurfaceElementCount; ++e) {
+        const int me = e < kTrunkTriangleCount
+                           ? MirroredTrunkTriangle(e)
+                           : CapsuleElementId(MirroredSegment(
+                                 static_cast<LimbSegment>(e - kTrunkTriangleCount)));
+        EXPECT_NEAR(b->normalizedImportance[m][me], a->normalizedImportance[j][e], 1e-5f);
+        ExpectNearVec(b->candidatePositionWorld[m][me],
+                      test::MirrorX(a->candidatePositionWorld[j][e]), 2e-5f,
+                      "candidate " + std::to_string(e));
+      }
+    }
+  }
+}
+
 // ---- Validate: one test per bad field; Run writes nothing on failure.
 
 struct DenormFixture {

@@ -170,9 +170,17 @@ TEST(EgocentricCoordinates, JointTenCentimetresInFrontOfTriangle) {
   EXPECT_NEAR(entry.importance, 10.0f, 1e-4f);  // (1 / 0.1) * cos 0
   // Barycentrics: w = 0.05 / 0.17, v - u = 0.02 / 0.12, u + v = 1 - w.
   ExpectVec(entry.referenceNormalized, {55.0f / 204.0f, 89.0f / 204.0f, 5.0f / 17.0f}, 1e-6f);
-  // beta = q_e^-1 q_J, and the belly frame is the identity here.
+  // R_e: +Y along the median from a to mid(b, c) = (0.06, 1.135, 0.12), i.e. (0.18, 0.085, 0),
+  // +Z the normal (0, 0, 1), +X = Y x Z.
+  const glm::vec3 median = glm::normalize(glm::vec3(0.18f, 0.085f, 0.0f));
+  const glm::quat frame =
+      glm::quat_cast(glm::mat3(glm::cross(median, glm::vec3(0, 0, 1)), median, glm::vec3(0, 0, 1)));
+  const glm::quat frameWorld = ElementFrameWorld(c.surface, belly);
+  EXPECT_NEAR(std::fabs(glm::dot(frameWorld, frame)), 1.0f, 1e-6f);
+  // beta = q_e^-1 q_J.
   const glm::quat hand = c.pose.rotationWorld[Index(HumanBone::kLeftHand)];
-  EXPECT_NEAR(std::fabs(glm::dot(entry.orientationDeviation, hand)), 1.0f, 1e-6f);
+  EXPECT_NEAR(std::fabs(glm::dot(entry.orientationDeviation, glm::conjugate(frame) * hand)), 1.0f,
+              1e-6f);
 }
 
 // Kinematic path of the same entry: spine -> chest -> leftUpperArm -> leftLowerArm -> leftHand.

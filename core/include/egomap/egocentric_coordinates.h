@@ -106,8 +106,9 @@ float OrthogonalityImportance(float cosAlpha, float epsilon);
 
 // A triangle element is degenerate (skipped) when its area or normal vanish.
 bool IsDegenerateTriangle(const SurfaceTriangle& triangle);
-// The rotation R_e of element e in a posed surface: a triangle's frameWorld; for a capsule,
-// SegmentFrameWorld (egocentric_planes.h): its frameWorld with +Y exactly along start->end.
+// The rotation R_e of element e in a posed surface. Triangle: +Y along the median from a to the
+// middle of bc, +Z the normal (mirror-covariant, unlike the edge-based frameWorld); capsule:
+// SegmentFrameWorld (egocentric_planes.h), its frameWorld with +Y exactly along start->end.
 glm::quat ElementFrameWorld(const PosedSurface& surface, int element);
 
 // Stage: egocentric coordinates of the 8 joints of `pose` against `surface` (posed with `pose`).

@@ -125,6 +125,13 @@ Status DenormalizeEgocentricCoordinates::Run() const {
                         ? 0.0f
                         : glm::length(pose->positionWorld[b] - pose->positionWorld[Index(parent)]);
   }
+  // Target element frames R'_e, once per pose; triangles degenerate on the target are unusable.
+  std::array<glm::quat, kSurfaceElementCount> frames;
+  std::array<bool, kSurfaceElementCount> usable;
+  for (int e = 0; e < kSurfaceElementCount; ++e) {
+    usable[e] = e >= kTrunkTriangleCount || !IsDegenerateTriangle(surface->triangles[e]);
+    frames[e] = usable[e] ? ElementFrameWorld(*surface, e) : glm::quat(1, 0, 0, 0);
+  }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     auto& weights = out.normalizedImportance[j];
@@ -138,9 +145,9 @@ Status DenormalizeEgocentricCoordinates::Run() const {
       out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
       weights[e] = 0.0f;
       if (!c.valid || GetKinematicPath(j, e).length != c.pathLength) continue;
-      if (e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e])) continue;
+      if (!usable[e]) continue;
       // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
-      const glm::quat frame = ElementFrameWorld(*surface, e);
+      const glm::quat& frame = frames[e];
       const glm::vec3 x = DenormalizeReferencePoint(*surface, e, c.referenceNormalized);
       const float tau = PathScale(*pose, *surface, j, e, c, &boneLength);
       out.referencePointWorld[j][e] = x;

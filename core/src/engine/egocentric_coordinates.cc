@@ -165,8 +165,13 @@ bool IsDegenerateTriangle(const SurfaceTriangle& triangle) {
 }
 
 glm::quat ElementFrameWorld(const PosedSurface& surface, int element) {
-  if (element >= 0 && element < kTrunkTriangleCount)
-    return glm::normalize(surface.triangles[element].frameWorld);
+  if (element >= 0 && element < kTrunkTriangleCount) {
+    // +Y along the median from a, +Z the normal: the mirror image of triangle (a, b, c) is
+    // (m(a), m(c), m(b)), whose median from m(a) is the mirrored median, so mirrored poses get
+    // mirrored frames exactly (an edge-based x axis would not; docs/egocentric-coordinates.md).
+    const SurfaceTriangle& tri = surface.triangles[element];
+    return FrameFromAxes(0.5f * (tri.bWorld + tri.cWorld) - tri.aWorld, tri.normalWorld);
+  }
   if (element >= kTrunkTriangleCount && element < kSurfaceElementCount)
     return SegmentFrameWorld(surface.capsules[element - kTrunkTriangleCount]);
   return glm::quat(1, 0, 0, 0);
@@ -243,6 +248,12 @@ Status ComputeEgocentricCoordinates::Run() const {
                          : pose->positionWorld[b] - pose->positionWorld[Index(parent)];
     boneLength[b] = glm::length(boneSegment[b]);
   }
+  // Element frames R_e, once per pose (degenerate triangles are skipped below).
+  std::array<glm::quat, kSurfaceElementCount> frames;
+  for (int e = 0; e < kSurfaceElementCount; ++e) {
+    const bool degenerate = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
+    frames[e] = degenerate ? glm::quat(1, 0, 0, 0) : ElementFrameWorld(*surface, e);
+  }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     const glm::vec3 p = pose->positionWorld[Index(bone)];
@@ -269,11 +280,11 @@ Status ComputeEgocentricCoordinates::Run() const {
         const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
         x = closest.point;
         normal = glm::normalize(tri.normalWorld);
-        frame = glm::normalize(tri.frameWorld);
+        frame = frames[e];
         c.referenceNormalized = closest.barycentric;
       } else {
         const SurfaceCapsule& cap = surface->capsules[e - kTrunkTriangleCount];
-        frame = SegmentFrameWorld(cap);
+        frame = frames[e];
         // On the axis (CoincidentCapsuleAxis) the radial direction is the frame's +Z (front).
         const CapsuleProjection projection = ProjectOnCapsule(p, cap);
         axisPoint = projection.axisPoint;
