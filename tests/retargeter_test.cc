@@ -54,8 +54,9 @@ std::vector<Transform> ContactPose(const Character& c) {
   turn(HumanBone::kRightLowerArm, 100, {0, 1, 0});
   turn(HumanBone::kLeftUpperArm, -60, {0, 0, 1});
   turn(HumanBone::kLeftLowerArm, -110, {0, 1, 0});
-  turn(HumanBone::kLeftUpperLeg, 20, {1, 0, 0});
-  turn(HumanBone::kLeftLowerLeg, -30, {1, 0, 0});
+  // Joint frames have +X along the bone: bend about Z.
+  turn(HumanBone::kLeftUpperLeg, 20, {0, 0, 1});
+  turn(HumanBone::kLeftLowerLeg, -30, {0, 0, 1});
   return local;
 }
 

@@ -1,0 +1,106 @@
+// Contact metrics (METHOD.md section 8).
+#include "egomap/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "egomap/geometry.h"
+
+namespace egomap {
+namespace {
+
+// Penetration into the trunk counts the outer part of the upper segments only: their joints sit
+// inside the trunk at the shoulder and hip by construction.
+float TrunkDepth(const SurfaceCapsule& capsule, bool upper, const PosedSurface& surface) {
+  if (!upper) return CapsuleTrunkPenetrationDepth(capsule, surface);
+  SurfaceCapsule outer = capsule;
+  outer.startWorld = glm::mix(capsule.startWorld, capsule.endWorld, 0.5f);
+  return CapsuleTrunkPenetrationDepth(outer, surface);
+}
+
+bool IsUpper(int segment) {
+  LimbSegment s = static_cast<LimbSegment>(segment);
+  return UpperSegment(LimbOf(s)) == s;
+}
+
+float MaxTrunkDepth(const PosedSurface& surface) {
+  float depth = 0.0f;
+  for (int s = 0; s < kLimbSegmentCount; ++s)
+    depth = std::max(depth, TrunkDepth(surface.capsules[s], IsUpper(s), surface));
+  return depth;
+}
+
+float MaxCapsuleDepth(const PosedSurface& surface) {
+  float depth = 0.0f;
+  for (int i = 0; i < kLimbSegmentCount; ++i)
+    for (int j = i + 1; j < kLimbSegmentCount; ++j) {
+      if (LimbOf(static_cast<LimbSegment>(i)) == LimbOf(static_cast<LimbSegment>(j))) continue;
+      // Both upper legs meet at the hips: their overlap near the joints is anatomy, not error.
+      depth = std::max(depth, CapsulePenetrationDepth(surface.capsules[i], surface.capsules[j]));
+    }
+  return depth;
+}
+
+}  // namespace
+
+float DistanceToElement(const glm::vec3& pointWorld, const PosedSurface& surface, int element) {
+  if (element < kTrunkTriangleCount) {
+    const SurfaceTriangle& t = surface.triangles[element];
+    return glm::length(pointWorld - ClosestPointOnTriangle(pointWorld, t.aWorld, t.bWorld, t.cWorld).point);
+  }
+  const SurfaceCapsule& c = surface.capsules[element - kTrunkTriangleCount];
+  return SignedDistanceToCapsule(pointWorld, c.startWorld, c.endWorld, c.radius);
+}
+
+void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& sourceSurface,
+                          float sourceHeight, const HumanoidPose& targetPose,
+                          const PosedSurface& targetSurface, float targetHeight,
+                          const EgocentricPlanes* sourcePlanes,
+                          const ContactMetricsOptions& options, FrameContactMetrics* out) {
+  *out = FrameContactMetrics();
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    const int bone = Index(EgocentricJointBone(j));
+    const glm::vec3 sourceJoint = sourcePose.positionWorld[bone];
+    float best = 1e30f;
+    int bestElement = -1;
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      if (!IsElementOfJoint(j, e)) continue;
+      if (e < kTrunkTriangleCount && IsDegenerateTriangle(sourceSurface.triangles[e])) continue;
+      float d = DistanceToElement(sourceJoint, sourceSurface, e);
+      if (d < best) {
+        best = d;
+        bestElement = e;
+      }
+    }
+    if (bestElement < 0) continue;
+    out->element[j] = bestElement;
+    out->sourceDistance[j] = best;
+    out->targetDistance[j] =
+        DistanceToElement(targetPose.positionWorld[bone], targetSurface, bestElement);
+    out->inContact[j] = best < options.contactThreshold * sourceHeight;
+    if (out->inContact[j]) {
+      out->contactError[j] =
+          std::fabs(out->targetDistance[j] / targetHeight - out->sourceDistance[j] / sourceHeight);
+      out->maxContactError = std::max(out->maxContactError, out->contactError[j]);
+      ++out->contactCount;
+    }
+  }
+  const float ratio = targetHeight / sourceHeight;
+  out->trunkPenetration = std::max(0.0f, MaxTrunkDepth(targetSurface) - ratio * MaxTrunkDepth(sourceSurface));
+  out->capsulePenetration =
+      std::max(0.0f, MaxCapsuleDepth(targetSurface) - ratio * MaxCapsuleDepth(sourceSurface));
+  if (sourcePlanes) {
+    for (int k = 0; k < kEgocentricPlaneCount; ++k) {
+      const EgocentricPlane& plane = sourcePlanes->planes[k];
+      const WorldPlane world =
+          DenormaliseEgocentricPlane(plane, targetSurface.capsules[plane.reference]);
+      const SurfaceCapsule& c = targetSurface.capsules[plane.constrained];
+      const float dStart = glm::dot(world.normalWorld, c.startWorld - world.pointWorld);
+      const float dEnd = glm::dot(world.normalWorld, c.endWorld - world.pointWorld);
+      // Wholly behind the plane: the segment changed sides, not merely grazed it.
+      if (std::max(dStart, dEnd) < 0.0f) ++out->orderViolations;
+    }
+  }
+}
+
+}  // namespace egomap
