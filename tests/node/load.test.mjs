@@ -46,7 +46,7 @@ for (const path of [...shipped, ...shared]) {
       const egomap = await loadEgomap();
       const bytes = readBytes(path);
       // Debian's meshoptimizer is a native library: the wasm build says it cannot decode.
-      if (new TextDecoder().decode(bytes.subarray(0, 4096)).includes('EXT_meshopt_compression')) {
+      if (new TextDecoder().decode(bytes.subarray(0, 1 << 20)).includes('EXT_meshopt_compression')) {
         assert.throws(() => egomap.loadAsset(bytes, '', basename(path)),
           /EXT_meshopt_compression, which this build \(WebAssembly\) cannot decode/);
         return;
@@ -58,7 +58,9 @@ for (const path of [...shipped, ...shared]) {
         for (let i = 0; i < asset.jointCount; i++) assert.ok(asset.parents[i] < i);
         const info = nativeInfo(path);
         if (info) {
-          assert.equal(asset.jointCount, info.joints, 'joint count differs from native');
+          // info counts the humanoid candidates (skin joints); the asset has every node.
+          assert.ok(asset.jointCount >= info.joints, 'fewer joints than native');
+          for (const name of info.jointNames || []) assert.ok(asset.jointNames.includes(name), name);
           assert.equal(asset.clips.length, info.clips.length, 'clip count differs from native');
           info.clips.forEach((c, i) => assert.equal(asset.clips[i].frameCount, c.frames));
         }

@@ -58,7 +58,12 @@ for (const mode of ['egocentric', 'baseline']) {
       try {
         const { clip, retargeter: r, target } = c;
         assert.equal(clip.frameCount, report.frames);
+        // End joints, head: 1e-5. Mid joints (elbow, knee) come from the swivel angle, whose
+        // acos() near the tangent of a feasible arc amplifies 1-ulp libm differences (glibc
+        // natively, musl in wasm) to a few 1e-5 m: 1e-4 for them (wasm/README.md).
+        const MID = new Set(['leftLowerArm', 'rightLowerArm', 'leftLowerLeg', 'rightLowerLeg']);
         let worst = 0;
+        let worstMid = 0;
         let compared = 0;
         for (let f = 0; f < clip.frameCount; f++) {
           r.sampleClip(clip, f / clip.frameRate);
@@ -70,13 +75,15 @@ for (const mode of ['egocentric', 'baseline']) {
             assert.ok(joint !== undefined, `no joint for ${bone}`);
             for (let k = 0; k < 3; k++) {
               const d = Math.abs(world[16 * joint + 12 + k] - track[f][k]);
-              worst = Math.max(worst, d);
+              if (MID.has(bone)) worstMid = Math.max(worstMid, d);
+              else worst = Math.max(worst, d);
               compared++;
             }
           }
         }
         assert.ok(compared > 0);
         assert.ok(worst <= TOLERANCE, `largest difference ${worst} m over ${compared} values`);
+        assert.ok(worstMid <= 10 * TOLERANCE, `largest mid-joint difference ${worstMid} m`);
       } finally {
         c.cleanup();
         c.targetAsset.delete();
@@ -175,7 +182,7 @@ test('debug views: reference points, 48 planes, 8 targets, posed surfaces', { sk
       const perJoint = new Float64Array(8);
       for (let i = 0; i < d.referencePointCount; i++) {
         assert.ok(rp.joint[i] >= 0 && rp.joint[i] < 8);
-        assert.ok(rp.element[i] >= 0 && rp.element[i] < 56);
+        assert.ok(rp.element[i] >= 0 && rp.element[i] < egomap.trunkTriangles.length / 3 + 8);
         assert.ok(Number.isFinite(rp.importance[i]) && rp.importance[i] >= 0);
         perJoint[rp.joint[i]] += rp.importance[i];
       }
