@@ -324,6 +324,29 @@ TEST(Denormalization, DegenerateTargetTriangleIsDropped) {
   }
 }
 
+// Every bone of the path has zero length on the source: no scale to transfer, C_k = 0 and the
+// displacement is carried unscaled (v' = v here, the belly being the same on both).
+TEST(Denormalization, ZeroLengthPathKeepsDisplacement) {
+  HumanoidPose pose = MakeTPose();
+  const glm::vec3 spine = test::PositionOf(pose, HumanBone::kSpine);  // (0, 1.1, 0)
+  for (HumanBone b : {HumanBone::kChest, HumanBone::kLeftUpperArm, HumanBone::kLeftLowerArm,
+                      HumanBone::kLeftHand}) {
+    test::SetPosition(&pose, b, spine);
+  }
+  const Character source = MakeCharacter(pose);
+  auto coordinates = Coordinates(source);
+  const int belly = TestTriangleElement(test::kBelly);
+  const EgocentricCoordinate& entry = coordinates->entries[kLeftHand][belly];
+  ASSERT_TRUE(entry.valid);
+  for (int k = 0; k < entry.pathLength; ++k) EXPECT_EQ(entry.pathCosine[k], 0.0f);
+  EXPECT_TRUE(IsFinite(entry.displacementNormalized));
+  const Character target = MakeCharacter(MakeTPose());
+  auto targets = Denormalize(*coordinates, target);
+  // x' = (0, 1.1, 0.12) on the target belly, v' = v = (0, 0, -0.12).
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly], {0.0f, 1.1f, 0.0f}, 1e-5f,
+                "p'_e");
+}
+
 // No usable entry: the joint keeps its base-retargeted (target pose) position and rotation.
 TEST(Denormalization, NoUsableEntryKeepsTargetPose) {
   const Character source = MakeCharacter(MakeReachingPose());

@@ -250,9 +250,10 @@ Status ComputeEgocentricCoordinates::Run() const {
   }
   // Element frames R_e, once per pose (degenerate triangles are skipped below).
   std::array<glm::quat, kSurfaceElementCount> frames;
+  std::array<bool, kSurfaceElementCount> degenerate;
   for (int e = 0; e < kSurfaceElementCount; ++e) {
-    const bool degenerate = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
-    frames[e] = degenerate ? glm::quat(1, 0, 0, 0) : ElementFrameWorld(*surface, e);
+    degenerate[e] = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
+    frames[e] = degenerate[e] ? glm::quat(1, 0, 0, 0) : ElementFrameWorld(*surface, e);
   }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
@@ -276,7 +277,7 @@ Status ComputeEgocentricCoordinates::Run() const {
       glm::vec3 axisPoint(0.0f);  // capsules: closest axis point c
       if (e < kTrunkTriangleCount) {
         const SurfaceTriangle& tri = surface->triangles[e];
-        if (IsDegenerateTriangle(tri)) continue;
+        if (degenerate[e]) continue;
         const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
         x = closest.point;
         normal = glm::normalize(tri.normalWorld);
@@ -330,13 +331,17 @@ Status ComputeEgocentricCoordinates::Run() const {
         const int child = Index(path.segmentChild[i]);
         addSegment(boneSegment[child], boneLength[child]);
       }
-      if (!(tau > 1e-6f * pathTotal) || !(tau > kMinPathScale)) {
+      if (!(pathTotal > kMinPathScale)) {
+        // Every path bone has zero length: no scale to transfer; C_k = 0 makes tau' the same
+        // floor on the target, so v' = v (docs/egocentric-coordinates.md).
+        for (int i = 0; i < path.length; ++i) c.pathCosine[i] = 0.0f;
+        tau = kMinPathScale;
+      } else if (!(tau > 1e-6f * pathTotal) || !(tau > kMinPathScale)) {
         // v orthogonal to every segment: fall back to C_k = 1 (tau = path length), stored in C
-        // so that the target uses the same rule (docs/egocentric-coordinates.md).
+        // so that the target uses the same rule.
         for (int i = 0; i < path.length; ++i) c.pathCosine[i] = 1.0f;
         tau = pathTotal;
       }
-      if (!(tau > kMinPathScale)) tau = kMinPathScale;
 
       c.displacementNormalized = (glm::conjugate(frame) * v) / tau;
       c.orientationDeviation = glm::conjugate(frame) * rotationJoint;  // 3.6 beta = q_e^-1 q_J
