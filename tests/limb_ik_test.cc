@@ -144,6 +144,31 @@ TEST(LimbIkTest, ContinuousAcrossFullExtension) {
   EXPECT_LT(maxMidStep, 0.005f);
 }
 
+// Targets at the current joints give the current pose back, also for a limb 99.7 % extended,
+// inside the soft-clamp band (source = target must return the source motion).
+TEST(LimbIkTest, CurrentPoseIsAFixedPointEvenNearFullExtension) {
+  for (float bend : {0.8f, 0.1f, 0.02f, 0.0f}) {
+    LimbIkProblem p = BaseProblem();
+    p.midWorld = {0.3f, 0, 0};
+    p.endWorld = p.midWorld + 0.25f * glm::vec3(std::cos(bend), std::sin(bend), 0.0f);
+    p.lowerRotationWorld = FrameFromAxes(p.endWorld - p.midWorld, {0, 0, 1});
+    p.upperRotationWorld = FrameFromAxes(p.midWorld - p.rootWorld, {0, 0, 1});
+    p.midTargetWorld = p.midWorld;
+    p.endTargetWorld = p.endWorld;
+    for (float gamma : {0.0f, 0.4f, 1.0f}) {
+      p.gamma = gamma;
+      const LimbIkSolution s = Solve(p);
+      ExpectVecNear(s.midWorld, p.midWorld, 2e-5f);
+      ExpectVecNear(s.endWorld, p.endWorld, 2e-5f);
+      EXPECT_LT(AngleOf(glm::conjugate(s.upperRotationWorld) * p.upperRotationWorld), 1e-4f)
+          << bend << " " << gamma;
+      EXPECT_LT(AngleOf(glm::conjugate(s.lowerRotationWorld) * p.lowerRotationWorld), 1e-4f)
+          << bend << " " << gamma;
+      EXPECT_FALSE(s.reachClamped) << bend;
+    }
+  }
+}
+
 TEST(LimbIkTest, ReversedPutsTheMidExactlyAtAReachableMidTarget) {
   LimbIkProblem p = BaseProblem();
   p.gamma = 1.0f;

@@ -56,14 +56,26 @@ glm::quat Slerp(const glm::quat& a, const glm::quat& b, float t) {
   return glm::normalize(glm::slerp(a, SameHemisphere(b, a), t));
 }
 
-// Reach with soft clamps at both ends of the shell [lo, hi] (docs/planes-and-ik.md): identity
-// inside, an exponential approach of the limit over the last `band` (C1 continuous), so the limb
-// never snaps fully straight or folded and the elbow's speed stays bounded near full extension.
-float SoftReach(float distance, float reachMin, float reachMax, float band) {
-  const float hi = reachMax - band;
-  const float lo = reachMin + band;
-  if (distance > hi) return hi + band * (1.0f - std::exp(-(distance - hi) / band));
-  if (distance < lo) return lo - band * (1.0f - std::exp(-(lo - distance) / band));
+// Reach with soft clamps at both ends of the shell (docs/planes-and-ik.md): identity inside, an
+// exponential approach of the limit over the last `band` (C1 continuous), so the limb never snaps
+// fully straight or folded and the elbow's speed stays bounded near full extension. The bands
+// never start before the current extension, so the current pose is always a fixed point (source
+// = target gives the motion back even for straight legs); a band narrower than `tiny` is a hard
+// clamp.
+float SoftReach(float distance, float reachMin, float reachMax, float band, float current,
+                float tiny) {
+  const float hi = std::max(reachMax - band, current);
+  const float lo = std::min(reachMin + band, current);
+  if (distance > hi) {
+    const float width = reachMax - hi;
+    if (!(width > tiny)) return std::min(distance, reachMax);
+    return hi + width * (1.0f - std::exp(-(distance - hi) / width));
+  }
+  if (distance < lo) {
+    const float width = lo - reachMin;
+    if (!(width > tiny)) return std::max(distance, reachMin);
+    return lo - width * (1.0f - std::exp(-(lo - distance) / width));
+  }
   return distance;
 }
 
@@ -262,7 +274,9 @@ Status SolveLimbIk::Run() const {
       DirectionOr(toTarget, tiny, DirectionOr(p.endWorld - root, tiny, upperDir0));
   const float reachMin = std::fabs(l1 - l2);
   const float band = std::min(kIkSoftReachFraction * reach, 0.5f * (reach - reachMin));
-  const float reached = SoftReach(distance, reachMin, reach, band);
+  const float current = std::clamp(glm::length(p.endWorld - root), reachMin, reach);
+  // (Equal bones fully folded onto the root: keep a tiny reach so the circle is defined.)
+  const float reached = std::max(SoftReach(distance, reachMin, reach, band, current, tiny), tiny);
   const glm::vec3 endStandard = root + axis * reached;
   // Mid circle: centre on the root-end axis, radius from the law of cosines.
   const float along = (l1 * l1 - l2 * l2 + reached * reached) / (2.0f * reached);
