@@ -910,3 +910,53 @@ TEST(GltfWriter, WritesFilesForValidator) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// Random corruptions of a valid file must give an error or a usable asset, never a crash (run
+// under the sanitizers in scripts/test.d/20-sanitizers.sh).
+TEST(GltfLoaderRobustness, MutatedBytesNeverCrash) {
+  TestGltf g;
+  std::vector<uint8_t> base = g.Glb();
+  Expected<std::vector<uint8_t>> written = WriteGlb(MakeWriterAsset(), MakeWriterClips());
+  ASSERT_OK(written);
+  uint32_t state = 12345;
+  auto next = [&]() {
+    state = state * 1664525u + 1013904223u;
+    return state >> 8;
+  };
+  const char kJsonNoise[] = "-9e{}[],\":0.1234567890";
+  int loaded = 0, rejected = 0;
+  for (int iteration = 0; iteration < 4000; ++iteration) {
+    std::vector<uint8_t> bytes = iteration % 2 ? base : *written;
+    const int kind = iteration % 5;
+    if (kind == 4) {
+      bytes.resize(next() % bytes.size());
+    } else {
+      const int edits = 1 + static_cast<int>(next() % 4);
+      for (int e = 0; e < edits; ++e) {
+        size_t at = 20 + next() % (bytes.size() - 20);  // keep the GLB header mostly intact
+        if (kind == 3) at = next() % bytes.size();
+        bytes[at] = kind == 0 ? static_cast<uint8_t>(next())
+                              : static_cast<uint8_t>(kJsonNoise[next() % (sizeof(kJsonNoise) - 1)]);
+      }
+    }
+    Expected<Asset> asset = LoadBytes(bytes);
+    if (!asset.ok()) {
+      EXPECT_FALSE(asset.message().empty());
+      ++rejected;
+      continue;
+    }
+    ++loaded;
+    std::vector<Transform> local(asset->skeleton.jointCount());
+    for (const AnimationClip& clip : asset->clips)
+      EXPECT_OK(SampleClip(asset->skeleton, clip, clip.duration * 0.5f, local));
+    (void)WriteGlb(*asset, asset->clips);  // may refuse, must not crash
+  }
+  EXPECT_GT(rejected, 100);
+  EXPECT_GT(loaded, 10);
+}
+
+}  // namespace
+}  // namespace egomap
