@@ -12,8 +12,9 @@ namespace egomap {
 struct ContactMetricsOptions {
   // A source joint touches an element when its distance to the element's surface is below this
   // share of the source height (the hand joint sits at the wrist: a palm on the belly puts it a
-  // few centimetres off the skin).
-  float contactThreshold = 0.04f;
+  // few centimetres off the skin, a hand over the mouth about a hand length: 13 cm on a 1.6 m
+  // performer in rltonoli boca.bvh).
+  float contactThreshold = 0.09f;
 };
 
 // Distance of a point to a surface element's surface: unsigned to a triangle, |p - c| - r to a
@@ -46,5 +47,38 @@ void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& so
                           const PosedSurface& targetSurface, float targetHeight,
                           const EgocentricPlanes* sourcePlanes,
                           const ContactMetricsOptions& options, FrameContactMetrics* out);
+
+}  // namespace egomap
+
+#include <vector>
+
+#include "egomap/character.h"
+
+namespace egomap {
+
+// Measures retargeted frames: poses both characters' surfaces from local transforms, builds the
+// source planes, and calls MeasureFrameContacts. Buffers are allocated once.
+class FrameEvaluator {
+ public:
+  FrameEvaluator(const Character& source, const Character& target,
+                 const ContactMetricsOptions& options = {});
+  Status Measure(Span<const Transform> sourceLocal, Span<const Transform> targetLocal,
+                 FrameContactMetrics* out);
+  // Poses and surfaces of the last measured frame.
+  const HumanoidPose& sourcePose() const { return sourcePose_; }
+  const HumanoidPose& targetPose() const { return targetPose_; }
+  const PosedSurface& sourceSurface() const { return sourceSurface_; }
+  const PosedSurface& targetSurface() const { return targetSurface_; }
+  const std::vector<glm::mat4>& targetGlobal() const { return targetGlobal_; }
+
+ private:
+  const Character& source_;
+  const Character& target_;
+  ContactMetricsOptions options_;
+  std::vector<glm::mat4> sourceGlobal_, targetGlobal_;
+  HumanoidPose sourcePose_, targetPose_;
+  PosedSurface sourceSurface_, targetSurface_;
+  EgocentricPlanes planes_;
+};
 
 }  // namespace egomap

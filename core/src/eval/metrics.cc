@@ -104,3 +104,32 @@ void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& so
 }
 
 }  // namespace egomap
+
+namespace egomap {
+
+FrameEvaluator::FrameEvaluator(const Character& source, const Character& target,
+                               const ContactMetricsOptions& options)
+    : source_(source),
+      target_(target),
+      options_(options),
+      sourceGlobal_(source.skeleton.jointCount()),
+      targetGlobal_(target.skeleton.jointCount()) {}
+
+Status FrameEvaluator::Measure(Span<const Transform> sourceLocal, Span<const Transform> targetLocal,
+                               FrameContactMetrics* out) {
+  EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(source_.skeleton, sourceLocal, sourceGlobal_));
+  EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(target_.skeleton, targetLocal, targetGlobal_));
+  ComputeHumanoidPose(source_, sourceGlobal_, &sourcePose_);
+  ComputeHumanoidPose(target_, targetGlobal_, &targetPose_);
+  PoseBodySurface(source_.surface, sourcePose_, &sourceSurface_);
+  PoseBodySurface(target_.surface, targetPose_, &targetSurface_);
+  ComputeEgocentricPlanes planes;
+  planes.surface = &sourceSurface_;
+  planes.output = &planes_;
+  EGOMAP_RETURN_IF_ERROR(planes.Run());
+  MeasureFrameContacts(sourcePose_, sourceSurface_, source_.height, targetPose_, targetSurface_,
+                       target_.height, &planes_, options_, out);
+  return Status::Ok();
+}
+
+}  // namespace egomap
