@@ -251,6 +251,33 @@ TEST(CalibrationSkin, GeneratedCharactersGiveBackTheirMeasurements) {
     EXPECT_GT(glm::dot(posed.verticesWorld[V("mouth")] - head, c->forwardWorld), 0.0f);
     EXPECT_GT(posed.verticesWorld[V("mouth")].y, posed.verticesWorld[V("chin")].y);
     EXPECT_NEAR(posed.verticesWorld[V("headTop")].y, c->floorY + c->height, 0.02f * c->height);
+    // Hand over the mouth: 3 cm in front of it, the nearest element is a face triangle around
+    // the mouth, facing forward.
+    const MeshDistance toMouth =
+        SignedDistanceToTrunk(posed.verticesWorld[V("mouth")] + 0.03f * c->forwardWorld, posed);
+    ASSERT_GE(toMouth.triangle, 0);
+    const auto& face = GetTrunkTopology().triangles[toMouth.triangle];
+    EXPECT_TRUE(face[0] == V("mouth") || face[1] == V("mouth") || face[2] == V("mouth"));
+    EXPECT_GT(glm::dot(posed.triangles[toMouth.triangle].normalWorld, c->forwardWorld), 0.5f);
+    // Every triangle faces away from the centre of the part its anchor carries (trunk: the
+    // belly's centre; neck: the neck ring's; head: between the ears), whatever the proportions.
+    const glm::vec3 bellyCentre =
+        0.5f * (posed.verticesWorld[V("navel")] + posed.verticesWorld[V("lowerBack")]);
+    const glm::vec3 neckCentre =
+        0.5f * (posed.verticesWorld[V("throat")] + posed.verticesWorld[V("nape")]);
+    const glm::vec3 headCentre =
+        0.5f * (posed.verticesWorld[V("leftEar")] + posed.verticesWorld[V("rightEar")]);
+    for (int t = 0; t < kTrunkTriangleCount; ++t) {
+      const SurfaceTriangle& tri = posed.triangles[t];
+      const glm::vec3 centroid = (tri.aWorld + tri.bWorld + tri.cWorld) / 3.0f;
+      const HumanBone anchor = GetTrunkTopology().triangleAnchor[t];
+      const glm::vec3 centre = anchor == HumanBone::kHead   ? headCentre
+                               : anchor == HumanBone::kNeck ? neckCentre
+                                                            : bellyCentre;
+      const glm::vec3 out = centroid - centre;
+      EXPECT_GT(tri.area, 0.0f) << t;
+      EXPECT_GT(glm::dot(tri.normalWorld, out), 0.0f) << "triangle " << t;
+    }
   }
 }
 
