@@ -796,6 +796,43 @@ TEST(HumanoidMapping, UserMappingOverridesNamesAndHint) {
   EXPECT_EQ((*map)[HumanBone::kSpine], -1);
 }
 
+TEST(HumanoidMapping, EmptyUserEntryUnmapsABone) {
+  Skeleton s = Make(MixamoNames(""));
+  auto user = ParseUserMapping(R"({"leftToes": "", "upperChest": ""})");
+  ASSERT_TRUE(user.ok()) << user.message();
+  auto map = MapHumanoid(s, nullptr, &*user);
+  ASSERT_TRUE(map.ok()) << map.message();
+  EXPECT_EQ((*map)[HumanBone::kLeftToes], -1);
+  EXPECT_EQ((*map)[HumanBone::kUpperChest], -1);
+  EXPECT_EQ((*map)[HumanBone::kRightToes], s.FindJoint("RightToeBase"));
+  auto required = ParseUserMapping(R"({"leftHand": ""})");
+  ASSERT_TRUE(required.ok());
+  map = MapHumanoid(s, nullptr, &*required);
+  ASSERT_FALSE(map.ok());
+  EXPECT_EQ(map.message(), "not a humanoid: missing leftHand");
+}
+
+TEST(HumanoidMapping, SpecificLegWordBeatsAmbiguousHip) {
+  std::vector<J> j = MixamoNames("");
+  std::vector<J> out;
+  for (J x : j) {
+    // Insert a helper "LeftHip"/"RightHip" between Hips and the up legs.
+    if (x.name == "LeftUpLeg" || x.name == "RightUpLeg") {
+      std::string side = x.name == "LeftUpLeg" ? "Left" : "Right";
+      out.push_back(J{side + "Hip", "Hips", x.x, 0, 0});
+      x.parent = side + "Hip";
+      x.x = 0;
+    }
+    out.push_back(x);
+  }
+  Skeleton s = Make(out);
+  auto map = MapHumanoid(s, nullptr, nullptr);
+  ASSERT_TRUE(map.ok()) << map.message();
+  EXPECT_EQ((*map)[HumanBone::kLeftUpperLeg], s.FindJoint("LeftUpLeg"));
+  EXPECT_EQ((*map)[HumanBone::kRightUpperLeg], s.FindJoint("RightUpLeg"));
+  EXPECT_EQ((*map)[HumanBone::kHips], s.FindJoint("Hips"));
+}
+
 TEST(HumanoidMapping, UserMappingRescuesUnknownNames) {
   Skeleton s = Make(MixamoNames(""));
   // Rename the left elbow to something no table knows.
@@ -854,6 +891,9 @@ TEST(HumanoidMapping, ParseUserMappingErrors) {
   EXPECT_EQ(bad.message(), "humanoid mapping: the value of 'leftHand' must be a joint name string");
   bad = ParseUserMapping("");
   EXPECT_FALSE(bad.ok());
+  bad = ParseUserMapping(R"({"Hips": "a", "hips": "b"})");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.message(), "humanoid mapping: 'Hips' and 'hips' both name hips");
   auto good = ParseUserMapping(R"({"leftUpperArm": "Bip01 L UpperArm", "Hips": "Bip01 Pelvis"})");
   ASSERT_TRUE(good.ok()) << good.message();
   ASSERT_EQ(good->entries.size(), 2u);

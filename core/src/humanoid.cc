@@ -58,6 +58,7 @@ struct JointName {
   std::string core;       // e.g. "upperarm", "forearm", "leg"
   long number = -1;       // first number in the name (spine01 -> 1), -1 if none
   bool excluded = false;  // end / socket / IK / pole target joints are never chosen
+  bool weak = false;      // an ambiguous word (a sided "hip"): tried after the specific ones
   bool middle = false;  // core starts with "middle" (hand tie-break: the palm of the middle finger)
 };
 
@@ -237,8 +238,10 @@ JointName AnalyzeName(const std::string& name) {
       break;
     }
   }
-  if (out.core == "hip")
+  if (out.core == "hip") {
     out.cls = out.side == Side::kNone ? NameClass::kHips : NameClass::kUpperLeg;
+    out.weak = out.side != Side::kNone;
+  }
   // A sided pelvis (MakeHuman pelvis.L) is an extra joint above the upper leg.
   if (out.cls == NameClass::kHips && out.side != Side::kNone && out.core != "hip")
     out.cls = NameClass::kNone;
@@ -413,6 +416,8 @@ class Resolver {
     // Named chain: the topmost upper joint with a lower joint below it (first of a twist pair:
     // upperarm01 before upperarm02; twist bones have other core words).
     std::vector<int> uppers = JointsOf(limb.upperClass, limb.side);
+    // "LeftHip -> LeftUpLeg -> LeftLeg": the specific word wins over the shallower ambiguous one.
+    std::stable_partition(uppers.begin(), uppers.end(), [&](int j) { return !N(j).weak; });
     // A bounded number of tries keeps hostile files (thousands of "arm" joints) cheap.
     for (size_t k = 0; k < uppers.size() && k < kMaxTries; ++k) {
       int u = uppers[k];
@@ -835,10 +840,15 @@ Expected<UserMapping> ParseUserMapping(const std::string& json) {
   if (!doc.is_object())
     return Status::Error("humanoid mapping: expected a JSON object {\"leftUpperArm\": \"joint\"}");
   UserMapping mapping;
+  std::vector<std::string> seen(kHumanBoneCount);
   for (auto it = doc.begin(); it != doc.end(); ++it) {
     HumanBone bone;
     if (!ParseHumanBoneName(it.key(), &bone))
       return Status::Error("humanoid mapping: unknown humanoid bone '" + it.key() + "'");
+    if (!seen[Index(bone)].empty())
+      return Status::Error("humanoid mapping: '" + seen[Index(bone)] + "' and '" + it.key() +
+                           "' both name " + HumanBoneName(bone));
+    seen[Index(bone)] = it.key();
     if (!it.value().is_string())
       return Status::Error("humanoid mapping: the value of '" + it.key() +
                            "' must be a joint name string");
