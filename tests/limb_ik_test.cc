@@ -342,6 +342,58 @@ TEST(LimbIkTest, ReversedProjectsAnOffCentreMidTargetOnTheCap) {
   ExpectVecNear(s.midWorld, {std::sqrt(0.0675f), 0, 0.15f}, 1e-5f);
 }
 
+TEST(LimbIkTest, SwivelMovesContinuouslyWhileAPlaneIsActive) {
+  // Slide the plane n = (0, 0.6, -0.8) from inactive to strongly active: the mid joint follows
+  // the arc end without jumps.
+  LimbIkProblem p = BaseProblem();
+  RelaxedPlane plane;
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  glm::vec3 previous(0.0f);
+  float maxStep = 0.0f;
+  for (int k = 0; k <= 100; ++k) {
+    const float bound = -0.2f + 0.0018f * k;  // from -0.2 (inactive) to -0.02
+    plane = MakePlane({0, 0.6f, -0.8f}, bound, p.upperRadius);
+    const LimbIkSolution s = Solve(p);
+    EXPECT_TRUE(s.constraintsSatisfied) << bound;
+    if (k > 0) maxStep = std::max(maxStep, glm::length(s.midWorld - previous));
+    previous = s.midWorld;
+  }
+  // The whole sweep moves the mid by about R * 1.4 rad = 0.26 m over 100 steps.
+  EXPECT_LT(maxStep, 0.01f);
+  EXPECT_GT(glm::length(previous - glm::vec3(kCentre, 0, kCircleRadius)), 0.1f);
+}
+
+TEST(LimbIkTest, DegenerateTargetsKeepTheCurrentDirections) {
+  LimbIkProblem p = BaseProblem();
+  p.endTargetWorld = p.rootWorld;  // no direction: the current end direction (0.25, 0.3, 0)
+  const LimbIkSolution s = Solve(p);
+  ExpectBoneLengths(p, s);
+  ExpectVecNear(glm::normalize(s.endWorld - p.rootWorld), glm::normalize(p.endWorld), 1e-4f);
+  p = BaseProblem();
+  p.gamma = 1.0f;
+  p.midTargetWorld = p.rootWorld;  // reversed with no direction: the current upper direction
+  const LimbIkSolution r = Solve(p);
+  ExpectVecNear(r.midWorld, p.midWorld, 1e-5f);
+}
+
+TEST(LimbIkTest, PlaneAlongTheAxisCannotBeFixedBySwivel) {
+  // n = +X is the root-end axis: n . mid is the same all around the circle (0.234375).
+  LimbIkProblem p = BaseProblem();
+  // mid.x <= 0.2 holds at the root but nowhere on the circle (mid.x = 0.234375 for every swivel).
+  const RelaxedPlane plane = MakePlane({-1, 0, 0}, -0.2f, p.upperRadius);
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  RelaxedPlane rootSide = MakePlane({1, 0, 0}, -0.1f, p.upperRadius);  // satisfied everywhere
+  p.upperPlanes[1] = &rootSide;
+  p.upperPlaneCount = 2;
+  p.midTargetWorld = {0.1f, 0.5f, 0.0f};
+  const LimbIkSolution s = Solve(p);
+  ExpectVecNear(s.midWorld, {kCentre, kCircleRadius, 0}, 1e-5f);  // preferred swivel kept
+  EXPECT_FALSE(s.constraintsSatisfied);                           // honestly reported
+  EXPECT_EQ(s.ignoredPlaneCount, 0);
+}
+
 // Applies x -> scale * rotation * x + translation (or a mirror) to a problem and its solution.
 struct Similarity {
   glm::quat rotation{1, 0, 0, 0};
