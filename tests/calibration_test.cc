@@ -281,6 +281,33 @@ TEST(CalibrationSkin, GeneratedCharactersGiveBackTheirMeasurements) {
   }
 }
 
+// The same on the shipped files (assets/characters/*.glb), read back through the glTF loader.
+TEST(CalibrationSkin, ShippedCharacterFilesGiveBackTheirMeasurements) {
+  int checked = 0;
+  for (const ShippedCharacter& sc : ShippedCharacters()) {
+    const std::vector<uint8_t> bytes =
+        test::ReadBytes(test::SourcePath("assets/characters/" + sc.name + ".glb"));
+    if (bytes.empty()) continue;
+    SCOPED_TRACE(sc.name);
+    ++checked;
+    Expected<Asset> asset = LoadAsset(Span<const uint8_t>(bytes.data(), bytes.size()));
+    ASSERT_OK(asset);
+    Expected<Character> c = BuildCharacter(*asset);
+    ASSERT_OK(c);
+    Expected<BodySurfaceCalibration> cal = CalibrateFromSkin(*c, *asset);
+    ASSERT_OK(cal);
+    const BodyMeasurements& m = sc.measurements;
+    const float expected[kLimbSegmentCount] = {m.upperArmRadius, m.lowerArmRadius, m.upperArmRadius,
+                                               m.lowerArmRadius, m.upperLegRadius, m.lowerLegRadius,
+                                               m.upperLegRadius, m.lowerLegRadius};
+    for (int s = 0; s < kLimbSegmentCount; ++s)
+      EXPECT_NEAR(cal->capsuleRadius[s], expected[s], 0.1f * expected[s])
+          << LimbSegmentName(static_cast<LimbSegment>(s));
+    EXPECT_NEAR(BellyDepth(*c, *cal), m.bellyThickness, 0.1f * m.bellyThickness);
+  }
+  if (checked == 0) GTEST_SKIP() << "assets/characters/*.glb not generated yet";
+}
+
 Expected<Character> LoadSharedCharacter(const std::string& file, Asset* assetOut) {
   const std::vector<uint8_t> bytes = test::ReadBytes(test::SharedData("characters/" + file));
   Expected<Asset> asset = LoadAsset(Span<const uint8_t>(bytes.data(), bytes.size()));
