@@ -293,6 +293,35 @@ TEST(EgocentricPlanesTest, UprightTargetKeepsEpPrimeWhenEpPlusIsMeaningless) {
   EXPECT_GT(r.sigma, 0.999f);
 }
 
+// No popping: as i' turns about j's middle (through the over-constrained Fig. 2 situation and
+// beyond), the relaxed plane and sigma change by small steps.
+TEST(EgocentricPlanesTest, RelaxedPlaneIsContinuousAsTheTargetTurns) {
+  float maxSigmaStep = 0.0f;
+  float maxNormalStep = 0.0f;
+  float maxOffsetStep = 0.0f;
+  RelaxedPlane previous;
+  for (int k = 0; k <= 180; ++k) {
+    const float angle = (-80.0f + k * (160.0f / 180.0f)) * 3.14159265f / 180.0f;
+    const glm::vec3 direction(std::cos(angle), std::sin(angle), 0.0f);
+    const glm::vec3 centre(0.5f, 0.3f, 0.0f);
+    RelaxedPlanes all;
+    const RelaxedPlane r = RelaxOnTarget(
+        MakeCapsule(centre - 0.5f * direction, centre + 0.5f * direction, 0.05f), &all);
+    if (k > 0) {
+      maxSigmaStep = std::max(maxSigmaStep, std::fabs(r.sigma - previous.sigma));
+      maxNormalStep = std::max(maxNormalStep, glm::length(r.normalWorld - previous.normalWorld));
+      maxOffsetStep =
+          std::max(maxOffsetStep, std::fabs(glm::dot(r.normalWorld, r.pointWorld) -
+                                            glm::dot(previous.normalWorld, previous.pointWorld)));
+    }
+    previous = r;
+  }
+  // 0.9 degree steps: a smooth plane moves by about 0.016 rad per step.
+  EXPECT_LT(maxSigmaStep, 0.05f);
+  EXPECT_LT(maxNormalStep, 0.05f);
+  EXPECT_LT(maxOffsetStep, 0.02f);
+}
+
 TEST(EgocentricPlanesTest, PlanesConstrainingSegmentReturnsItsSix) {
   RelaxedPlanes all;
   RelaxOnTarget(MakeCapsule({0, 0.3f, 0}, {1, 0.3f, 0}, 0.05f), &all);
