@@ -30,10 +30,9 @@ int MirrorEgocentricJoint(int joint);
 constexpr int kMaxKinematicPath = 8;
 
 // The kinematic path of one (joint, element) pair (METHOD.md section 3.5), over canonical bones and
-// RequiredParent only, so it is identical on every character. Segment k > 0 (or every segment when
-// the path does not start on a capsule axis) is the vector between canonical bone positions
-// bones[i] and bones[i + 1]; a capsule path starts with the partial axis segment from the capsule's
-// closest axis point to its start bone (docs/egocentric-coordinates.md).
+// RequiredParent only, so it is identical on every character. Its bone segments join consecutive
+// canonical bone positions bones[i], bones[i + 1]; a capsule's path first has the partial axis
+// segment from the closest axis point to the capsule start (docs/egocentric-coordinates.md).
 struct KinematicPath {
   int length = 0;                    // n, the number of segments (0 for invalid pairs)
   bool startsOnCapsuleAxis = false;  // segment 0 is the partial capsule axis segment
@@ -59,9 +58,9 @@ bool IsElementOfJoint(int joint, int element);
 struct EgocentricCoordinate {
   float importance = 0.0f;  // lambda = lambda_p * lambda_perp (raw, Appendix A)
   // x-hat. Triangle: barycentrics (u, v, w) with x = u a + v b + w c. Capsule: (t, phi, theta) with
-  // t in [0,1] the axial fraction of the closest axis point, phi the angle around the axis in the
-  // capsule frame (0 = +Z, pi/2 = +X) and theta the elevation toward the axis (0 on the cylinder,
-  // +-pi/2 at the poles of the caps).
+  // t in [0,1] the axial fraction of the closest axis point, phi the angle around the axis in
+  // SegmentFrameWorld (0 = +Z, pi/2 = +X) and theta the elevation toward the axis (0 on the
+  // cylinder, +-pi/2 at the poles of the caps).
   glm::vec3 referenceNormalized{0.0f};
   glm::vec3 displacementNormalized{0.0f};             // v-hat = R_e^-1 v / tau
   glm::quat orientationDeviation{1.0f, 0, 0, 0};      // beta = q_e^-1 q_J
