@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -360,14 +359,6 @@ struct Author {
       }
       ContactResult r;
       status = SolveContact(b, placements, effector, body, p, &r, motion);
-      if (!status.ok() && std::getenv("EGOMAP_MOTION_DEBUG")) {  // DEBUG-ONLY
-        std::fprintf(stderr, "%s\n", status.message().c_str());
-        status = Status::Ok();
-        for (const Placement& pl : placements) PlaceLimb(b, pl, 0.0f, p);
-        r.effector = effector;
-        r.body = body;
-        r.gap = -1.0f;
-      }
       if (!status.ok()) return false;
       if (it + 1 == iterations && contacts != nullptr) contacts->push_back(r);
     }
@@ -493,13 +484,13 @@ void ArmsCrossed(Author* a) {
   // The left hand holds the right upper arm high, the right hand the left one near the elbow, so
   // the forearms cross at different heights (left over right).
   Author::Touch left{LimbKind::kLeftArm,
-                     {"rightUpperArm", rua + glm::vec3(-0.45f * l1, 0, 0), {0, 0.5f, 1},
+                     {"rightUpperArm", rua + glm::vec3(-0.3f * l1, 0, 0), {0, 0, 1},
                       {"rightUpperArm"}},
-                     {-0.3f, 1, 0}, {0.3f, -0.5f, 1}};
+                     {-1, 0.6f, 0}, {0.3f, -0.6f, 1}};
   Author::Touch right{LimbKind::kRightArm,
-                      {"leftUpperArm", lua + glm::vec3(0.85f * l1, 0, 0), {0, 0.5f, 1},
+                      {"leftUpperArm", lua + glm::vec3(0.6f * l1, 0, 0), {0, 1, 0.4f},
                        {"leftUpperArm"}},
-                      {0.3f, 1, 0}, {-0.3f, -0.7f, 1}};
+                      {0.3f, 1, 0}, {-0.2f, -1, 0.3f}};
   Pose base = a->Neutral();
   a->Rot(&base, "leftUpperArm", 0, -35, -80);
   a->Rot(&base, "rightUpperArm", 0, 35, 80);
@@ -510,10 +501,14 @@ void ArmsCrossed(Author* a) {
   // The forearms are part of the effector: they rest on each other as the hands hold the arms.
   const std::vector<std::string> forLeft = {"rightUpperArm", "rightLowerArm", "rightHand"};
   const std::vector<std::string> forRight = {"leftUpperArm", "leftLowerArm", "leftHand"};
+  if (!a->status.ok()) return;
   for (int it = 0; it < 3; ++it) {
-    std::vector<ContactResult>* out = it == 2 ? &c : nullptr;
-    a->Contact(&touch, {right}, {"rightHand", "rightLowerArm"}, forRight, out);
-    a->Contact(&touch, {left}, {"leftHand", "leftLowerArm"}, forLeft, out);
+    // Gauss-Seidel passes: each hand's target moves with the other arm. A failed intermediate
+    // pass keeps the previous pose; only the final pass must succeed.
+    a->Contact(&touch, {right}, {"rightHand", "rightLowerArm"}, forRight, nullptr);
+    a->status = Status::Ok();
+    a->Contact(&touch, {left}, {"leftHand", "leftLowerArm"}, forLeft, nullptr);
+    a->status = Status::Ok();
   }
   // The right hand moved the left arm's target: re-check the right hand last.
   c.clear();
