@@ -7,5 +7,6 @@ int RunInfo(int argc, char** argv);
 int RunRetarget(int argc, char** argv);
 int RunCharacter(int argc, char** argv);
 int RunAssets(int argc, char** argv);
+int RunCalibrate(int argc, char** argv);
 
 }  // namespace egomap::cli

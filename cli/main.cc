@@ -18,7 +18,9 @@ void PrintUsage() {
                "           [--target-calibration C] [--source-mapping M] [--target-mapping M]\n"
                "           [--report R.json] [--no-planes]\n"
                "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
-               "  assets --out DIR      regenerate every shipped character and motion\n");
+               "  assets --out DIR      regenerate every shipped character and motion\n"
+               "  calibrate FILE [--measurements J] [--calibration C] [--mapping M] [--out C.json]\n"
+               "                        write the body surface calibration JSON\n");
 }
 
 }  // namespace
@@ -33,6 +35,7 @@ int main(int argc, char** argv) {
   if (command == "retarget") return egomap::cli::RunRetarget(argc - 2, argv + 2);
   if (command == "character") return egomap::cli::RunCharacter(argc - 2, argv + 2);
   if (command == "assets") return egomap::cli::RunAssets(argc - 2, argv + 2);
+  if (command == "calibrate") return egomap::cli::RunCalibrate(argc - 2, argv + 2);
   if (command == "--help" || command == "-h" || command == "help") {
     PrintUsage();
     return 0;
