@@ -652,6 +652,78 @@ TEST(HumanoidMapping, PlainDescriptiveNames) {
   ExpectMapping(s, MapHumanoid(s, nullptr, nullptr), e);
 }
 
+TEST(HumanoidMapping, DazGenesisBendTwistPairs) {
+  std::vector<J> trunk = {{"hip", "", 0, 1.0f, 0},
+                          {"pelvis", "hip", 0, 0, 0},
+                          {"abdomenLower", "hip", 0, 0.08f, 0},
+                          {"abdomenUpper", "abdomenLower", 0, 0.08f, 0},
+                          {"chestLower", "abdomenUpper", 0, 0.12f, 0},
+                          {"chestUpper", "chestLower", 0, 0.1f, 0},
+                          {"neckLower", "chestUpper", 0, 0.12f, 0},
+                          {"neckUpper", "neckLower", 0, 0.05f, 0},
+                          {"head", "neckUpper", 0, 0.06f, 0}};
+  std::vector<J> left = {{"lCollar", "chestUpper", 0.05f, 0.08f, 0},
+                         {"lShldrBend", "lCollar", 0.1f, 0, 0},
+                         {"lShldrTwist", "lShldrBend", 0.14f, 0, 0},
+                         {"lForearmBend", "lShldrTwist", 0.14f, 0, 0},
+                         {"lForearmTwist", "lForearmBend", 0.12f, 0, 0},
+                         {"lHand", "lForearmTwist", 0.13f, 0, 0},
+                         {"lThighBend", "pelvis", 0.1f, -0.08f, 0},
+                         {"lThighTwist", "lThighBend", 0, -0.2f, 0},
+                         {"lShin", "lThighTwist", 0, -0.25f, 0},
+                         {"lFoot", "lShin", 0, -0.42f, 0},
+                         {"lToe", "lFoot", 0, -0.05f, 0.13f}};
+  std::vector<J> right = left;  // Daz's side is the leading "l" / "r"
+  for (J& j : right) {
+    j.name[0] = 'r';
+    if (j.parent[0] == 'l') j.parent[0] = 'r';
+    j.x = -j.x;
+  }
+  Skeleton s = Make(Concat({trunk, left, right}));
+  Expect e = {{"hips", "hip"},         {"spine", "abdomenLower"},
+              {"chest", "chestLower"}, {"upperChest", "chestUpper"},
+              {"neck", "neckLower"},   {"head", "head"}};
+  for (std::string side : {"left", "right"}) {
+    std::string p = side == "left" ? "l" : "r";
+    e[side + "Shoulder"] = p + "Collar";
+    e[side + "UpperArm"] = p + "ShldrBend";
+    e[side + "LowerArm"] = p + "ForearmBend";
+    e[side + "Hand"] = p + "Hand";
+    e[side + "UpperLeg"] = p + "ThighBend";
+    e[side + "LowerLeg"] = p + "Shin";
+    e[side + "Foot"] = p + "Foot";
+    e[side + "Toes"] = p + "Toe";
+  }
+  ExpectMapping(s, MapHumanoid(s, nullptr, nullptr), e);
+}
+
+TEST(HumanoidMapping, XsensVertebraeNames) {
+  std::vector<J> trunk = {{"Pelvis", "", 0, 1.0f, 0},  {"L5", "Pelvis", 0, 0.1f, 0},
+                          {"L3", "L5", 0, 0.1f, 0},    {"T12", "L3", 0, 0.1f, 0},
+                          {"T8", "T12", 0, 0.1f, 0},   {"Neck", "T8", 0, 0.15f, 0},
+                          {"Head", "Neck", 0, 0.1f, 0}};
+  std::vector<J> left = {
+      {"LeftShoulder", "T8", 0.05f, 0.1f, 0},       {"LeftUpperArm", "LeftShoulder", 0.1f, 0, 0},
+      {"LeftForeArm", "LeftUpperArm", 0.28f, 0, 0}, {"LeftHand", "LeftForeArm", 0.25f, 0, 0},
+      {"LeftUpperLeg", "Pelvis", 0.1f, -0.05f, 0},  {"LeftLowerLeg", "LeftUpperLeg", 0, -0.45f, 0},
+      {"LeftFoot", "LeftLowerLeg", 0, -0.45f, 0},   {"LeftToe", "LeftFoot", 0, -0.05f, 0.12f}};
+  Skeleton s = Make(Concat({trunk, left, Mirror(left, "Left", "Right")}));
+  Expect e = {{"hips", "Pelvis"},   {"spine", "L5"},  {"chest", "T12"},
+              {"upperChest", "T8"}, {"neck", "Neck"}, {"head", "Head"}};
+  for (std::string side : {"left", "right"}) {
+    std::string p = side == "left" ? "Left" : "Right";
+    e[side + "Shoulder"] = p + "Shoulder";
+    e[side + "UpperArm"] = p + "UpperArm";
+    e[side + "LowerArm"] = p + "ForeArm";
+    e[side + "Hand"] = p + "Hand";
+    e[side + "UpperLeg"] = p + "UpperLeg";
+    e[side + "LowerLeg"] = p + "LowerLeg";
+    e[side + "Foot"] = p + "Foot";
+    e[side + "Toes"] = p + "Toe";
+  }
+  ExpectMapping(s, MapHumanoid(s, nullptr, nullptr), e);
+}
+
 TEST(HumanoidMapping, UnmappableNamesListEveryMissingBone) {
   Skeleton s = Make({{"Bone", "", 0, 1, 0},
                      {"Bone.001", "Bone", 0, 0.3f, 0},

@@ -178,6 +178,17 @@ constexpr CoreEntry kCoreTable[] = {
     {"toe", NameClass::kToes},
     {"toebase", NameClass::kToes},
     {"ball", NameClass::kToes},
+    // Daz Genesis: the first of each bend/twist pair.
+    {"abdomenlower", NameClass::kSpine},
+    {"abdomenupper", NameClass::kSpine},
+    {"chestlower", NameClass::kChest},
+    {"chestupper", NameClass::kUpperChest},
+    {"necklower", NameClass::kNeck},
+    {"neckupper", NameClass::kNeck},
+    {"shldr", NameClass::kUpperArm},
+    {"shldrbend", NameClass::kUpperArm},
+    {"forearmbend", NameClass::kLowerArm},
+    {"thighbend", NameClass::kUpperLeg},
     {"armjoint", NameClass::kArmChain},
     {"legjoint", NameClass::kLegChain},
 };
