@@ -14,10 +14,9 @@ void AppendError(std::string* errors, const std::string& message) {
   *errors += message;
 }
 
-}  // namespace
-
-glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
-                                    const glm::vec3& referenceNormalized) {
+// x' with the element frame given (computed once per pose by the stage).
+glm::vec3 ReferencePointInFrame(const PosedSurface& surface, int element,
+                                const glm::vec3& referenceNormalized, const glm::quat& frame) {
   if (element >= 0 && element < kTrunkTriangleCount) {
     const SurfaceTriangle& tri = surface.triangles[element];
     return referenceNormalized.x * tri.aWorld + referenceNormalized.y * tri.bWorld +
@@ -31,7 +30,17 @@ glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
   const glm::vec3 radialLocal(std::cos(theta) * std::sin(phi), std::sin(theta),
                               std::cos(theta) * std::cos(phi));
   const glm::vec3 axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
-  return axisPoint + cap.radius * (SegmentFrameWorld(cap) * radialLocal);
+  return axisPoint + cap.radius * (frame * radialLocal);
+}
+
+}  // namespace
+
+glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
+                                    const glm::vec3& referenceNormalized) {
+  const bool capsule = element >= kTrunkTriangleCount && element < kSurfaceElementCount;
+  return ReferencePointInFrame(
+      surface, element, referenceNormalized,
+      capsule ? ElementFrameWorld(surface, element) : glm::quat(1, 0, 0, 0));
 }
 
 namespace {
@@ -68,7 +77,8 @@ float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, 
 
 glm::quat WeightedQuaternionAverage(const glm::quat* rotations, const float* weights, int count) {
   // Reference: the heaviest rotation; the hemisphere-aligned weighted sum starts the power
-  // iteration on M = sum w q q^T (sign-invariant, so q and -q count the same).
+  // iteration on M = sum w q q^T / |q|^2 (sign-invariant, so q and -q count the same; dividing by
+  // |q|^2 instead of normalising each q saves a square root per term).
   int best = -1;
   for (int i = 0; i < count; ++i)
     if (weights[i] > 0.0f && (best < 0 || weights[i] > weights[best])) best = i;
@@ -77,16 +87,19 @@ glm::quat WeightedQuaternionAverage(const glm::quat* rotations, const float* wei
   glm::quat sum(0, 0, 0, 0);
   for (int i = 0; i < count; ++i) {
     if (!(weights[i] > 0.0f)) continue;
-    sum += weights[i] * SameHemisphere(glm::normalize(rotations[i]), reference);
+    const glm::quat& qi = rotations[i];
+    const float scale = weights[i] / std::sqrt(glm::dot(qi, qi));
+    sum += (glm::dot(qi, reference) < 0.0f ? -scale : scale) * qi;
   }
   const float sumLength = glm::length(sum);
   glm::quat q = sumLength > 1e-6f ? sum / sumLength : reference;
-  for (int iteration = 0; iteration < 3; ++iteration) {
+  // Clustered candidates (the usual case) converge in one or two steps.
+  for (int iteration = 0; iteration < 2; ++iteration) {
     glm::quat next(0, 0, 0, 0);
     for (int i = 0; i < count; ++i) {
       if (!(weights[i] > 0.0f)) continue;
-      const glm::quat qi = glm::normalize(rotations[i]);
-      next += (weights[i] * glm::dot(qi, q)) * qi;
+      const glm::quat& qi = rotations[i];
+      next += (weights[i] * glm::dot(qi, q) / glm::dot(qi, qi)) * qi;
     }
     const float nextLength = glm::length(next);
     if (!(nextLength > 1e-6f)) break;
@@ -148,7 +161,7 @@ Status DenormalizeEgocentricCoordinates::Run() const {
       if (!usable[e]) continue;
       // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
       const glm::quat& frame = frames[e];
-      const glm::vec3 x = DenormalizeReferencePoint(*surface, e, c.referenceNormalized);
+      const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
       const float tau = PathScale(*pose, *surface, j, e, c, &boneLength);
       out.referencePointWorld[j][e] = x;
       out.candidatePositionWorld[j][e] = x + tau * (frame * c.displacementNormalized);
