@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "test_util.h"
@@ -261,6 +263,54 @@ TEST(GeometryMesh, SignedDistanceToClosedMesh) {
               1e-5f);
   EXPECT_NEAR(CapsuleMeshPenetrationDepth({0.5f, 1.2f, 0.5f}, {0.5f, 2, 0.5f}, 0.1f, v, t), 0.0f,
               1e-6f);
+}
+
+// Deterministic pseudo-random numbers in [-1, 1] (a fixed LCG, so failures reproduce).
+struct Lcg {
+  uint32_t state = 12345u;
+  float Next() {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / static_cast<float>(1u << 24) * 2.0f - 1.0f;
+  }
+  glm::vec3 Vec() { return {Next(), Next(), Next()}; }
+};
+
+TEST(GeometryTriangle, NoSampledPointOfTheTriangleIsCloser) {
+  Lcg rng;
+  for (int trial = 0; trial < 200; ++trial) {
+    const glm::vec3 a = rng.Vec(), b = rng.Vec(), c = rng.Vec(), p = 2.0f * rng.Vec();
+    const TrianglePoint q = ClosestPointOnTriangle(p, a, b, c);
+    const float best = glm::length(p - q.point);
+    ExpectVec(q.barycentric.x * a + q.barycentric.y * b + q.barycentric.z * c, q.point, 1e-5f);
+    EXPECT_NEAR(q.barycentric.x + q.barycentric.y + q.barycentric.z, 1.0f, 1e-5f);
+    EXPECT_GE(std::min({q.barycentric.x, q.barycentric.y, q.barycentric.z}), -1e-6f);
+    const int n = 40;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        const float u = static_cast<float>(i) / n, v = static_cast<float>(j) / n;
+        const glm::vec3 s = a + u * (b - a) + v * (c - a);
+        ASSERT_GE(glm::length(p - s), best - 1e-5f) << "trial " << trial;
+      }
+  }
+}
+
+TEST(GeometrySegment, NoSampledPairOfPointsIsCloser) {
+  Lcg rng;
+  for (int trial = 0; trial < 200; ++trial) {
+    const glm::vec3 p1 = rng.Vec(), q1 = rng.Vec(), p2 = rng.Vec();
+    // Every fourth pair parallel, to exercise that branch too.
+    const glm::vec3 q2 = trial % 4 == 0 ? p2 + 0.7f * (q1 - p1) : rng.Vec();
+    const SegmentPair r = ClosestPointsBetweenSegments(p1, q1, p2, q2);
+    ExpectVec(r.pointFirst, p1 + r.s * (q1 - p1), 1e-5f);
+    ExpectVec(r.pointSecond, p2 + r.t * (q2 - p2), 1e-5f);
+    const int n = 60;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const glm::vec3 a = p1 + (static_cast<float>(i) / n) * (q1 - p1);
+        const glm::vec3 b = p2 + (static_cast<float>(j) / n) * (q2 - p2);
+        ASSERT_GE(glm::length(a - b), r.distance - 1e-5f) << "trial " << trial;
+      }
+  }
 }
 
 }  // namespace
