@@ -206,6 +206,63 @@ TEST(EgocentricPlanesTest, RelaxedPlanesFollowASimilarityOfTheTarget) {
   }
 }
 
+glm::vec3 MirrorX(const glm::vec3& v) { return {-v.x, v.y, v.z}; }
+int MirrorSegment(int s) { return s ^ 2; }  // left <-> right: 0 <-> 2, 1 <-> 3, 4 <-> 6, 5 <-> 7
+
+PosedSurface MirrorSurface(const PosedSurface& surface) {
+  PosedSurface m = surface;
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    const SurfaceCapsule& c = surface.capsules[s];
+    SurfaceCapsule& out = m.capsules[MirrorSegment(s)];
+    out = c;
+    out.startWorld = MirrorX(c.startWorld);
+    out.endWorld = MirrorX(c.endWorld);
+    out.frameWorld = glm::quat(c.frameWorld.w, c.frameWorld.x, -c.frameWorld.y, -c.frameWorld.z);
+  }
+  return m;
+}
+
+// A body-like asymmetric pose: mirroring it mirrors every plane, with left and right swapped.
+TEST(EgocentricPlanesTest, MirroredSurfaceGivesMirroredPlanes) {
+  PosedSurface source{};
+  const glm::vec3 joints[8][2] = {
+      {{0.18f, 1.4f, 0}, {0.24f, 1.12f, 0.1f}},  {{0.24f, 1.12f, 0.1f}, {-0.05f, 1.2f, 0.2f}},
+      {{-0.18f, 1.4f, 0}, {-0.2f, 1.1f, 0.05f}}, {{-0.2f, 1.1f, 0.05f}, {0.1f, 1.15f, 0.18f}},
+      {{0.1f, 0.9f, 0}, {0.14f, 0.5f, 0.1f}},    {{0.14f, 0.5f, 0.1f}, {0.12f, 0.08f, 0}},
+      {{-0.1f, 0.9f, 0}, {-0.1f, 0.5f, -0.05f}}, {{-0.1f, 0.5f, -0.05f}, {-0.13f, 0.08f, 0}}};
+  const float radii[8] = {0.05f, 0.04f, 0.055f, 0.042f, 0.07f, 0.05f, 0.072f, 0.052f};
+  for (int s = 0; s < kLimbSegmentCount; ++s)
+    source.capsules[s] = MakeCapsule(joints[s][0], joints[s][1], radii[s]);
+  PosedSurface target = source;  // a different target pose: the right forearm lower
+  target.capsules[3] = MakeCapsule({-0.2f, 1.1f, 0.05f}, {0.08f, 1.08f, 0.25f}, 0.045f);
+
+  EgocentricPlanes planes, mirroredPlanes;
+  RelaxedPlanes relaxed, mirroredRelaxed;
+  const PosedSurface mirroredSource = MirrorSurface(source);
+  const PosedSurface mirroredTarget = MirrorSurface(target);
+  ASSERT_OK((ComputeEgocentricPlanes{&source, &planes}.Run()));
+  ASSERT_OK((ComputeEgocentricPlanes{&mirroredSource, &mirroredPlanes}.Run()));
+  ASSERT_OK((RelaxEgocentricPlanes{&target, &planes, &relaxed}.Run()));
+  ASSERT_OK((RelaxEgocentricPlanes{&mirroredTarget, &mirroredPlanes, &mirroredRelaxed}.Run()));
+  for (int p = 0; p < kEgocentricPlaneCount; ++p) {
+    const int i = Index(EgocentricPlaneConstrained(p));
+    const int j = Index(EgocentricPlaneReference(p));
+    const int q = EgocentricPlaneIndex(static_cast<LimbSegment>(MirrorSegment(i)),
+                                       static_cast<LimbSegment>(MirrorSegment(j)));
+    const EgocentricPlane& a = planes.planes[p];
+    const EgocentricPlane& b = mirroredPlanes.planes[q];
+    EXPECT_NEAR(a.axialFraction, b.axialFraction, 1e-5f) << p;
+    EXPECT_NEAR(a.halfGapPerLength, b.halfGapPerLength, 1e-5f) << p;
+    ExpectVecNear(MirrorX(a.sourceWorld.pointWorld), b.sourceWorld.pointWorld, 1e-5f);
+    ExpectVecNear(MirrorX(a.sourceWorld.normalWorld), b.sourceWorld.normalWorld, 1e-5f);
+    const RelaxedPlane& ra = relaxed.relaxed[p];
+    const RelaxedPlane& rb = mirroredRelaxed.relaxed[q];
+    EXPECT_NEAR(ra.sigma, rb.sigma, 1e-5f) << p;
+    ExpectVecNear(MirrorX(ra.normalWorld), rb.normalWorld, 1e-5f);
+    ExpectVecNear(MirrorX(ra.pointWorld), rb.pointWorld, 1e-5f);
+  }
+}
+
 // Relaxes the (i|j) plane of the parallel source on a target where j' stays and i' moves.
 RelaxedPlane RelaxOnTarget(const SurfaceCapsule& iTarget, RelaxedPlanes* all) {
   PosedSurface source = FarSurface();
