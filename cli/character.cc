@@ -38,8 +38,9 @@ int RunCharacter(int argc, char** argv) {
   Expected<Args> args = ParseArgs(argc, argv, {"measurements", "out", "name", "color"});
   if (!args.ok()) return Fail("character: " + args.message());
   if (!args->Has("measurements") || !args->Has("out"))
-    return Fail("character: usage: egomap character --measurements M.json --out OUT.glb "
-                "[--name NAME] [--color R,G,B]");
+    return Fail(
+        "character: usage: egomap character --measurements M.json --out OUT.glb "
+        "[--name NAME] [--color R,G,B]");
   const std::string path = args->Get("measurements");
   Expected<std::string> text = ReadTextFile(path);
   if (!text.ok()) return Fail(text.message());

@@ -36,7 +36,8 @@ Posed SkinAll(const Asset& asset, const std::vector<glm::mat4>& global) {
     for (size_t i = 0; i < prim.positions.size(); ++i) {
       glm::vec4 sum(0.0f);
       for (int k = 0; k < 4; ++k)
-        sum += prim.weights[i][k] * (skinning[prim.jointIndices[i][k]] * glm::vec4(prim.positions[i], 1));
+        sum += prim.weights[i][k] *
+               (skinning[prim.jointIndices[i][k]] * glm::vec4(prim.positions[i], 1));
       p.push_back(glm::vec3(sum));
     }
   }
@@ -50,7 +51,8 @@ float PointTriangleDistance(const glm::vec3& p, const glm::vec3& a, const glm::v
   const float nn = glm::dot(n, n);
   if (nn > 0.0f) {
     const glm::vec3 q = p - n * (glm::dot(p - a, n) / nn);
-    const float u = glm::dot(glm::cross(c - b, q - b), n), v = glm::dot(glm::cross(a - c, q - c), n),
+    const float u = glm::dot(glm::cross(c - b, q - b), n),
+                v = glm::dot(glm::cross(a - c, q - c), n),
                 w = glm::dot(glm::cross(b - a, q - a), n);
     if (u >= 0 && v >= 0 && w >= 0) return glm::length(p - q);
   }
@@ -62,7 +64,8 @@ float PointTriangleDistance(const glm::vec3& p, const glm::vec3& a, const glm::v
   return std::min(seg(a, b), std::min(seg(b, c), seg(c, a)));
 }
 
-bool Inside(const std::vector<glm::vec3>& pos, const std::vector<uint32_t>& idx, const glm::vec3& p) {
+bool Inside(const std::vector<glm::vec3>& pos, const std::vector<uint32_t>& idx,
+            const glm::vec3& p) {
   const glm::vec3 d = glm::normalize(glm::vec3(0.31f, 0.72f, 0.62f));
   int crossings = 0;
   for (size_t t = 0; t < idx.size(); t += 3) {
@@ -99,7 +102,8 @@ Gap Measure(const Posed& posed, const std::vector<std::string>& effector,
         const glm::vec3 a = pos[idx[t]], b = pos[idx[t + 1]], c = pos[idx[t + 2]];
         // Cheap reject: the triangle's bounding sphere is farther than the best so far.
         const glm::vec3 centre = (a + b + c) / 3.0f;
-        const float r = std::max(glm::length(a - centre), std::max(glm::length(b - centre), glm::length(c - centre)));
+        const float r = std::max(glm::length(a - centre),
+                                 std::max(glm::length(b - centre), glm::length(c - centre)));
         if (glm::length(p - centre) - r > g.distance) continue;
         g.distance = std::min(g.distance, PointTriangleDistance(p, a, b, c));
       }
@@ -119,7 +123,8 @@ class AssetsTest : public ::testing::Test {
     files_ = new Expected<std::vector<GeneratedFile>>(GenerateAllAssets());
     for (const ShippedCharacter& c : ShippedCharacters())
       if (c.name == "performer")
-        performer_ = new Expected<Asset>(GenerateCharacter(c.measurements, GeneratorOptions{c.name}));
+        performer_ =
+            new Expected<Asset>(GenerateCharacter(c.measurements, GeneratorOptions{c.name}));
     if (performer_ != nullptr && performer_->ok())
       motions_ = new Expected<std::vector<GeneratedMotion>>(GenerateMotions(**performer_));
   }
@@ -142,7 +147,8 @@ TEST_F(AssetsTest, RegeneratedFilesEqualTheCommittedOnes) {
   for (const GeneratedFile& f : **files_) {
     paths.insert(f.path);
     const std::vector<uint8_t> committed = test::ReadBytes(test::SourcePath("assets/" + f.path));
-    EXPECT_FALSE(committed.empty()) << "assets/" << f.path << " is missing: run scripts/make-assets";
+    EXPECT_FALSE(committed.empty())
+        << "assets/" << f.path << " is missing: run scripts/make-assets";
     EXPECT_TRUE(committed == f.bytes)
         << "assets/" << f.path << " is out of date: run scripts/make-assets";
     EXPECT_LT(f.bytes.size(), 400u * 1024u) << f.path;  // a few hundred KB at most
@@ -159,8 +165,8 @@ TEST_F(AssetsTest, RegeneratedFilesEqualTheCommittedOnes) {
 
 TEST_F(AssetsTest, CommittedMeasurementsParseToTheShippedValues) {
   for (const ShippedCharacter& c : ShippedCharacters()) {
-    Expected<BodyMeasurements> m =
-        ParseMeasurementsJson(test::ReadText(test::SourcePath("assets/measurements/" + c.name + ".json")));
+    Expected<BodyMeasurements> m = ParseMeasurementsJson(
+        test::ReadText(test::SourcePath("assets/measurements/" + c.name + ".json")));
     ASSERT_OK(m);
     EXPECT_FLOAT_EQ(m->height, c.measurements.height) << c.name;
     EXPECT_FLOAT_EQ(m->bellyThickness, c.measurements.bellyThickness) << c.name;
@@ -168,10 +174,16 @@ TEST_F(AssetsTest, CommittedMeasurementsParseToTheShippedValues) {
 }
 
 TEST_F(AssetsTest, MotionLibraryHasTheTenMotions) {
-  const std::vector<std::string> want = {"hand_over_mouth", "hands_on_head", "hands_on_belly",
-                                         "hands_on_hips", "arms_crossed", "clapping",
-                                         "hand_on_opposite_shoulder", "scratch_back_of_head",
-                                         "sitting_hands_on_knees", "foot_touching_knee"};
+  const std::vector<std::string> want = {"hand_over_mouth",
+                                         "hands_on_head",
+                                         "hands_on_belly",
+                                         "hands_on_hips",
+                                         "arms_crossed",
+                                         "clapping",
+                                         "hand_on_opposite_shoulder",
+                                         "scratch_back_of_head",
+                                         "sitting_hands_on_knees",
+                                         "foot_touching_knee"};
   EXPECT_EQ(MotionNames(), want);
 }
 
@@ -187,8 +199,10 @@ TEST_F(AssetsTest, MotionsAre30FpsThreeToSixSecondsFromRest) {
     EXPECT_LE(m.clip.duration, 6.0f);
     ASSERT_OK(SampleClip(performer.skeleton, m.clip, 0.0f, local));
     for (int j = 0; j < performer.skeleton.jointCount(); ++j) {
-      EXPECT_LT(AngleOf(local[j].rotation * glm::inverse(performer.skeleton.restLocal[j].rotation)), 1e-3f);
-      EXPECT_LT(glm::length(local[j].translation - performer.skeleton.restLocal[j].translation), 1e-5f);
+      EXPECT_LT(AngleOf(local[j].rotation * glm::inverse(performer.skeleton.restLocal[j].rotation)),
+                1e-3f);
+      EXPECT_LT(glm::length(local[j].translation - performer.skeleton.restLocal[j].translation),
+                1e-5f);
     }
     // Contacts are held at least 0.5 s: some effector is in contact on two key frames >= 15
     // frames apart.
@@ -248,13 +262,15 @@ TEST_F(AssetsTest, CommittedMotionFilesLoadBack) {
   ASSERT_OK(*motions_);
   for (const GeneratedMotion& m : **motions_) {
     SCOPED_TRACE(m.name);
-    const std::vector<uint8_t> glb = test::ReadBytes(test::SourcePath("assets/motions/" + m.name + ".glb"));
+    const std::vector<uint8_t> glb =
+        test::ReadBytes(test::SourcePath("assets/motions/" + m.name + ".glb"));
     Expected<Asset> asset = LoadAsset(glb);
     ASSERT_OK(asset);
     ASSERT_EQ(asset->clips.size(), 1u);
     EXPECT_EQ(asset->clips[0].frameCount(), m.clip.frameCount());
     EXPECT_GE(asset->skeleton.FindJoint("leftUpperArm"), 0);
-    const std::vector<uint8_t> bvh = test::ReadBytes(test::SourcePath("assets/motions/" + m.name + ".bvh"));
+    const std::vector<uint8_t> bvh =
+        test::ReadBytes(test::SourcePath("assets/motions/" + m.name + ".bvh"));
     Expected<Asset> motion = LoadAsset(bvh);
     ASSERT_OK(motion);
     ASSERT_EQ(motion->clips.size(), 1u);

@@ -73,8 +73,8 @@ TEST(GeneratorMeasurements, CompletesWithDocumentedRatios) {
   EXPECT_NEAR(c->headSize, 0.13f * 1.75f, 1e-5f);
   EXPECT_NEAR(c->neckLength, 0.05f * 1.75f, 1e-5f);
   // The vertical chain adds up: ankle 0.039 H + legs + 0.02 H + torso + neck + 0.85 headSize.
-  const float sum = 0.039f * 1.75f + c->legLength + 0.02f * 1.75f + c->torsoLength +
-                    c->neckLength + 0.85f * c->headSize;
+  const float sum = 0.039f * 1.75f + c->legLength + 0.02f * 1.75f + c->torsoLength + c->neckLength +
+                    0.85f * c->headSize;
   EXPECT_NEAR(sum, 1.75f, 1e-5f);
   EXPECT_NEAR(c->bellyWidth, std::max(0.16f * 1.75f, 1.15f * 0.22f), 1e-5f);
 }
@@ -139,18 +139,20 @@ void ExpectMatchesMeasurements(const std::string& name, const BodyMeasurements& 
   EXPECT_NEAR(maxY - minY, m->height, 0.02f * m->height);
   for (const char* side : {"left", "right"}) {
     const std::string s = side;
-    const float arm = glm::length(RestJoint(*asset, s + "Hand") - RestJoint(*asset, s + "UpperArm"));
+    const float arm =
+        glm::length(RestJoint(*asset, s + "Hand") - RestJoint(*asset, s + "UpperArm"));
     EXPECT_NEAR(arm, m->armLength, 0.02f * m->armLength);
-    const float leg = glm::length(RestJoint(*asset, s + "Foot") - RestJoint(*asset, s + "UpperLeg"));
+    const float leg =
+        glm::length(RestJoint(*asset, s + "Foot") - RestJoint(*asset, s + "UpperLeg"));
     EXPECT_NEAR(leg, m->legLength, 0.02f * m->legLength);
     EXPECT_NEAR(MedianRadius(*asset, s + "UpperArm", s + "UpperArm", s + "LowerArm"),
                 m->upperArmRadius, 0.1f * m->upperArmRadius);
-    EXPECT_NEAR(MedianRadius(*asset, s + "LowerArm", s + "LowerArm", s + "Hand"),
-                m->lowerArmRadius, 0.1f * m->lowerArmRadius);
+    EXPECT_NEAR(MedianRadius(*asset, s + "LowerArm", s + "LowerArm", s + "Hand"), m->lowerArmRadius,
+                0.1f * m->lowerArmRadius);
     EXPECT_NEAR(MedianRadius(*asset, s + "UpperLeg", s + "UpperLeg", s + "LowerLeg"),
                 m->upperLegRadius, 0.1f * m->upperLegRadius);
-    EXPECT_NEAR(MedianRadius(*asset, s + "LowerLeg", s + "LowerLeg", s + "Foot"),
-                m->lowerLegRadius, 0.1f * m->lowerLegRadius);
+    EXPECT_NEAR(MedianRadius(*asset, s + "LowerLeg", s + "LowerLeg", s + "Foot"), m->lowerLegRadius,
+                0.1f * m->lowerLegRadius);
   }
   // Belly thickness: front-to-back extent of the torso skin at the navel (the spine joint).
   const float navelY = RestJoint(*asset, "spine").y;
@@ -194,14 +196,14 @@ TEST(CharacterGenerator, TableOneCharactersUseTheAppendixValues) {
   ASSERT_EQ(byName.count("child"), 1u);
   ASSERT_EQ(byName.count("alien"), 1u);
   ASSERT_EQ(byName.count("woman"), 1u);
-  // Appendix E, Table 1 (cm): C 120 38 5 4 48 6 5 17, A 152 42 3 2 66 5 2 27, W 168 51 5 4 80 8 4 16.
-  const float table[3][8] = {{120, 38, 5, 4, 48, 6, 5, 17},
-                             {152, 42, 3, 2, 66, 5, 2, 27},
-                             {168, 51, 5, 4, 80, 8, 4, 16}};
+  // Appendix E, Table 1 (cm): C 120 38 5 4 48 6 5 17, A 152 42 3 2 66 5 2 27, W 168 51 5 4 80 8
+  // 4 16.
+  const float table[3][8] = {
+      {120, 38, 5, 4, 48, 6, 5, 17}, {152, 42, 3, 2, 66, 5, 2, 27}, {168, 51, 5, 4, 80, 8, 4, 16}};
   const char* names[3] = {"child", "alien", "woman"};
   for (int i = 0; i < 3; ++i) {
     const BodyMeasurements& m = byName[names[i]];
-    const float got[8] = {m.height, m.armLength, m.upperArmRadius, m.lowerArmRadius,
+    const float got[8] = {m.height,    m.armLength,      m.upperArmRadius, m.lowerArmRadius,
                           m.legLength, m.upperLegRadius, m.lowerLegRadius, m.bellyThickness};
     for (int k = 0; k < 8; ++k) EXPECT_NEAR(got[k], table[i][k] / 100.0f, 1e-6f) << names[i] << k;
   }
@@ -212,11 +214,12 @@ TEST(CharacterGenerator, PartsAreClosedOutwardAndSkinned) {
   ASSERT_OK(asset);
   ASSERT_EQ(asset->skins.size(), 1u);
   EXPECT_OK(asset->skeleton.Validate());
-  const char* required[] = {"hips", "spine", "chest", "upperChest", "neck", "head",
-                            "leftShoulder", "leftUpperArm", "leftLowerArm", "leftHand",
-                            "rightShoulder", "rightUpperArm", "rightLowerArm", "rightHand",
-                            "leftUpperLeg", "leftLowerLeg", "leftFoot", "leftToes",
-                            "rightUpperLeg", "rightLowerLeg", "rightFoot", "rightToes"};
+  const char* required[] = {"hips",          "spine",     "chest",         "upperChest",
+                            "neck",          "head",      "leftShoulder",  "leftUpperArm",
+                            "leftLowerArm",  "leftHand",  "rightShoulder", "rightUpperArm",
+                            "rightLowerArm", "rightHand", "leftUpperLeg",  "leftLowerLeg",
+                            "leftFoot",      "leftToes",  "rightUpperLeg", "rightLowerLeg",
+                            "rightFoot",     "rightToes"};
   for (const char* n : required) EXPECT_GE(asset->skeleton.FindJoint(n), 0) << n;
   int blended = 0;
   for (const MeshPrimitive& prim : asset->meshes) {

@@ -4,10 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "generator/proportions.h"
 
@@ -131,7 +130,8 @@ Expected<BodyMeasurements> CompleteMeasurements(const BodyMeasurements& input) {
   fill(&m.handLength, p::kHandLength);
   fill(&m.footLength, p::kFootLength);
   fill(&m.chestThickness, p::kChestThickness);
-  if (m.bellyWidth == 0.0f) m.bellyWidth = std::fmax(p::kBellyWidth * h, p::kBellyWidthPerThickness * m.bellyThickness);
+  if (m.bellyWidth == 0.0f)
+    m.bellyWidth = std::fmax(p::kBellyWidth * h, p::kBellyWidthPerThickness * m.bellyThickness);
   // The vertical chain must add up to the height: ankle + legLength + hips offset + torso + neck
   // + head part above the head joint. torsoLength and neckLength, when not given, take the rest.
   const float fixed = p::kAnkleHeight * h + m.legLength + p::kHipsAboveLegs * h +
@@ -149,16 +149,20 @@ Expected<BodyMeasurements> CompleteMeasurements(const BodyMeasurements& input) {
                      " but the height leaves " + Metres(rest) +
                      " above the legs and below the head: give at most one of them");
   }
-  if (h < 0.3f || h > 4.0f) errors.push_back("'height' must be between 0.3 m and 4 m, got " + Metres(h));
+  if (h < 0.3f || h > 4.0f)
+    errors.push_back("'height' must be between 0.3 m and 4 m, got " + Metres(h));
   if (m.legLength > 0.8f * h)
-    errors.push_back("'legLength' " + Metres(m.legLength) + " leaves no room for the torso and head in 'height' " + Metres(h));
-  if (m.headSize > 0.5f * h) errors.push_back("'headSize' " + Metres(m.headSize) + " is more than half the height");
+    errors.push_back("'legLength' " + Metres(m.legLength) +
+                     " leaves no room for the torso and head in 'height' " + Metres(h));
+  if (m.headSize > 0.5f * h)
+    errors.push_back("'headSize' " + Metres(m.headSize) + " is more than half the height");
   if (errors.empty() && m.torsoLength < 0.1f * h)
     errors.push_back("'torsoLength' would be " + Metres(m.torsoLength) +
                      ": 'height' is too small for 'legLength', 'headSize' and 'neckLength'");
   if (errors.empty() && m.neckLength < 0.01f * h)
     errors.push_back("'neckLength' would be " + Metres(m.neckLength) + ", too short");
-  if (m.armLength > 3.0f * h) errors.push_back("'armLength' " + Metres(m.armLength) + " is more than 3 times the height");
+  if (m.armLength > 3.0f * h)
+    errors.push_back("'armLength' " + Metres(m.armLength) + " is more than 3 times the height");
   const float upperArm = p::kUpperArmFraction * m.armLength;
   const float lowerArm = m.armLength - upperArm;
   const float upperLeg = p::kUpperLegFraction * m.legLength;
@@ -173,9 +177,11 @@ Expected<BodyMeasurements> CompleteMeasurements(const BodyMeasurements& input) {
   radiusCheck("upperLegRadius", m.upperLegRadius, upperLeg, "upper leg");
   radiusCheck("lowerLegRadius", m.lowerLegRadius, lowerLeg, "lower leg");
   if (m.bellyThickness > 0.6f * h)
-    errors.push_back("'bellyThickness' " + Metres(m.bellyThickness) + " is more than 0.6 times the height");
+    errors.push_back("'bellyThickness' " + Metres(m.bellyThickness) +
+                     " is more than 0.6 times the height");
   if (m.upperArmRadius * 2.0f > m.shoulderWidth)
-    errors.push_back("'upperArmRadius' " + Metres(m.upperArmRadius) + " is wider than half the shoulder width " + Metres(m.shoulderWidth));
+    errors.push_back("'upperArmRadius' " + Metres(m.upperArmRadius) +
+                     " is wider than half the shoulder width " + Metres(m.shoulderWidth));
   if (!errors.empty()) {
     std::string s = "measurements: ";
     for (size_t i = 0; i < errors.size(); ++i) s += (i ? "; " : "") + errors[i];

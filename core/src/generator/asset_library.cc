@@ -16,7 +16,8 @@ Expected<std::vector<GeneratedFile>> GenerateAllAssets() {
   bool havePerformer = false;
   for (const ShippedCharacter& c : ShippedCharacters()) {
     const std::string json = WriteMeasurementsJson(c.measurements);
-    files.push_back({"measurements/" + c.name + ".json", std::vector<uint8_t>(json.begin(), json.end())});
+    files.push_back(
+        {"measurements/" + c.name + ".json", std::vector<uint8_t>(json.begin(), json.end())});
     Expected<Asset> asset = GenerateCharacter(c.measurements, GeneratorOptions{c.name});
     if (!asset.ok()) return Status::Error("character '" + c.name + "': " + asset.message());
     Expected<std::vector<uint8_t>> glb = WriteGlb(*asset, {}, writeOptions);
@@ -45,7 +46,8 @@ Expected<std::vector<GeneratedFile>> GenerateAllAssets() {
     files.push_back({"motions/" + motion.name + ".glb", std::move(*glb)});
     Expected<std::string> bvh = WriteBvh(joints, motion.clip, 0.01f);
     if (!bvh.ok()) return Status::Error("motion '" + motion.name + "' BVH: " + bvh.message());
-    files.push_back({"motions/" + motion.name + ".bvh", std::vector<uint8_t>(bvh->begin(), bvh->end())});
+    files.push_back(
+        {"motions/" + motion.name + ".bvh", std::vector<uint8_t>(bvh->begin(), bvh->end())});
   }
   return files;
 }

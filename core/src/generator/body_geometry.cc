@@ -12,8 +12,8 @@ Status PoseParts(const Asset& asset, const std::vector<glm::mat4>& jointGlobal, 
   out->boxMin.resize(asset.meshes.size());
   out->boxMax.resize(asset.meshes.size());
   for (size_t i = 0; i < asset.meshes.size(); ++i) {
-    EGOMAP_RETURN_IF_ERROR(
-        SkinPrimitive(asset, asset.meshes[i], Span<const glm::mat4>(jointGlobal), &out->positions[i]));
+    EGOMAP_RETURN_IF_ERROR(SkinPrimitive(asset, asset.meshes[i], Span<const glm::mat4>(jointGlobal),
+                                         &out->positions[i]));
     glm::vec3 lo(1e30f), hi(-1e30f);
     for (const glm::vec3& p : out->positions[i]) {
       lo = glm::min(lo, p);

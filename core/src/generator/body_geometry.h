@@ -35,8 +35,8 @@ glm::vec3 ClosestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const g
                                  const glm::vec3& c);
 
 struct SkinGap {
-  float distance = 1e9f;    // smallest distance between effector vertices and body triangles
-                            // (and body vertices and effector triangles)
+  float distance = 1e9f;     // smallest distance between effector vertices and body triangles
+                             // (and body vertices and effector triangles)
   bool penetrating = false;  // an effector vertex inside a body part or the reverse
   int insideCount = 0;
 };

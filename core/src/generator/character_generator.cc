@@ -18,25 +18,58 @@ constexpr float kPi = 3.14159265358979f;
 
 // Joint order of the generated skeleton: parents before children, VRM humanoid names.
 enum Joint : int {
-  kHips = 0, kSpine, kChest, kUpperChest, kNeck, kHead,
-  kLeftShoulder, kLeftUpperArm, kLeftLowerArm, kLeftHand,
-  kRightShoulder, kRightUpperArm, kRightLowerArm, kRightHand,
-  kLeftUpperLeg, kLeftLowerLeg, kLeftFoot, kLeftToes,
-  kRightUpperLeg, kRightLowerLeg, kRightFoot, kRightToes,
+  kHips = 0,
+  kSpine,
+  kChest,
+  kUpperChest,
+  kNeck,
+  kHead,
+  kLeftShoulder,
+  kLeftUpperArm,
+  kLeftLowerArm,
+  kLeftHand,
+  kRightShoulder,
+  kRightUpperArm,
+  kRightLowerArm,
+  kRightHand,
+  kLeftUpperLeg,
+  kLeftLowerLeg,
+  kLeftFoot,
+  kLeftToes,
+  kRightUpperLeg,
+  kRightLowerLeg,
+  kRightFoot,
+  kRightToes,
   kJointCount
 };
 const char* const kJointNames[kJointCount] = {
-    "hips", "spine", "chest", "upperChest", "neck", "head",
-    "leftShoulder", "leftUpperArm", "leftLowerArm", "leftHand",
-    "rightShoulder", "rightUpperArm", "rightLowerArm", "rightHand",
-    "leftUpperLeg", "leftLowerLeg", "leftFoot", "leftToes",
-    "rightUpperLeg", "rightLowerLeg", "rightFoot", "rightToes"};
-const int kJointParents[kJointCount] = {
-    -1, kHips, kSpine, kChest, kUpperChest, kNeck,
-    kUpperChest, kLeftShoulder, kLeftUpperArm, kLeftLowerArm,
-    kUpperChest, kRightShoulder, kRightUpperArm, kRightLowerArm,
-    kHips, kLeftUpperLeg, kLeftLowerLeg, kLeftFoot,
-    kHips, kRightUpperLeg, kRightLowerLeg, kRightFoot};
+    "hips",          "spine",         "chest",         "upperChest",    "neck",
+    "head",          "leftShoulder",  "leftUpperArm",  "leftLowerArm",  "leftHand",
+    "rightShoulder", "rightUpperArm", "rightLowerArm", "rightHand",     "leftUpperLeg",
+    "leftLowerLeg",  "leftFoot",      "leftToes",      "rightUpperLeg", "rightLowerLeg",
+    "rightFoot",     "rightToes"};
+const int kJointParents[kJointCount] = {-1,
+                                        kHips,
+                                        kSpine,
+                                        kChest,
+                                        kUpperChest,
+                                        kNeck,
+                                        kUpperChest,
+                                        kLeftShoulder,
+                                        kLeftUpperArm,
+                                        kLeftLowerArm,
+                                        kUpperChest,
+                                        kRightShoulder,
+                                        kRightUpperArm,
+                                        kRightLowerArm,
+                                        kHips,
+                                        kLeftUpperLeg,
+                                        kLeftLowerLeg,
+                                        kLeftFoot,
+                                        kHips,
+                                        kRightUpperLeg,
+                                        kRightLowerLeg,
+                                        kRightFoot};
 
 float SmoothStep(float edge0, float edge1, float x) {
   float t = (x - edge0) / (edge1 - edge0);
@@ -305,12 +338,18 @@ glm::vec4 ColorFromName(const std::string& name) {
   const float c = v * s;
   const float x = c * (1.0f - std::fabs(std::fmod(hue, 2.0f) - 1.0f));
   glm::vec3 rgb;
-  if (hue < 1) rgb = {c, x, 0};
-  else if (hue < 2) rgb = {x, c, 0};
-  else if (hue < 3) rgb = {0, c, x};
-  else if (hue < 4) rgb = {0, x, c};
-  else if (hue < 5) rgb = {x, 0, c};
-  else rgb = {c, 0, x};
+  if (hue < 1)
+    rgb = {c, x, 0};
+  else if (hue < 2)
+    rgb = {x, c, 0};
+  else if (hue < 3)
+    rgb = {0, c, x};
+  else if (hue < 4)
+    rgb = {0, x, c};
+  else if (hue < 5)
+    rgb = {x, 0, c};
+  else
+    rgb = {c, 0, x};
   rgb += glm::vec3(v - c);
   return glm::vec4(rgb, 1.0f);
 }
@@ -400,7 +439,9 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
     };
     const int keyCount = static_cast<int>(sizeof(keys) / sizeof(keys[0]));
     const glm::vec3 u(0, 0, 1), v(1, 0, 0);  // u x v = +Y
-    auto ring = [&](const Key& k) { return Ring{{0, k.y, k.centerZ}, u, v, k.halfDepth, k.halfWidth}; };
+    auto ring = [&](const Key& k) {
+      return Ring{{0, k.y, k.centerZ}, u, v, k.halfDepth, k.halfWidth};
+    };
     torso.rings.push_back(ring(keys[0]));
     for (int i = 1; i < keyCount; ++i) {
       const Key& a = keys[i - 1];
@@ -437,8 +478,11 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
     const glm::vec3 u(0, 0, 1), v(1, 0, 0);
     for (int k = 1; k < n; ++k) {
       const float t = 0.5f - 0.5f * std::cos(kPi * static_cast<float>(k) / static_cast<float>(n));
-      part.rings.push_back(Ring{{0, head.chinY + t * head.size, head.CenterZ(t)}, u, v,
-                                head.HalfDepth(t), head.HalfWidth(t)});
+      part.rings.push_back(Ring{{0, head.chinY + t * head.size, head.CenterZ(t)},
+                                u,
+                                v,
+                                head.HalfDepth(t),
+                                head.HalfWidth(t)});
     }
     part.startPole = {0, head.chinY, head.CenterZ(0.0f)};
     part.endPole = {0, h, head.CenterZ(1.0f)};
@@ -450,8 +494,8 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
     const float rootT = 0.45f, tipT = 0.36f;
     const glm::vec3 root(0, head.chinY + rootT * head.size, head.FrontZ(rootT) - 0.05f * head.size);
     const glm::vec3 tip(0, head.chinY + tipT * head.size, head.FrontZ(tipT) + 0.07f * head.size);
-    PartBuilder nose = Limb("nose", root, tip, 0.07f * head.size, 0.06f * head.size,
-                            0.04f * head.size, 10);
+    PartBuilder nose =
+        Limb("nose", root, tip, 0.07f * head.size, 0.06f * head.size, 0.04f * head.size, 10);
     parts.push_back({nose, trunkWeights});
     fixedJoint.push_back(kHead);
   }
@@ -467,10 +511,10 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
     const float upperArm = p::kUpperArmFraction * m.armLength;
     arm.starts = {0.0f, upperArm, m.armLength};
     arm.bands = {0.0f, 0.8f * l.elbowRadius, 0.8f * l.wristRadius};
-    parts.push_back({Limb(prefix + "UpperArm", l.joint[kLeftUpperArm + o],
-                          l.joint[kLeftLowerArm + o], 1.05f * m.upperArmRadius,
-                          m.upperArmRadius, l.elbowRadius, 14),
-                     arm});
+    parts.push_back(
+        {Limb(prefix + "UpperArm", l.joint[kLeftUpperArm + o], l.joint[kLeftLowerArm + o],
+              1.05f * m.upperArmRadius, m.upperArmRadius, l.elbowRadius, 14),
+         arm});
     fixedJoint.push_back(-1);
     parts.push_back({Limb(prefix + "LowerArm", l.joint[kLeftLowerArm + o], l.joint[kLeftHand + o],
                           l.elbowRadius, m.lowerArmRadius, l.wristRadius, 14),
@@ -485,15 +529,16 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
       const glm::vec3 v = glm::cross(axis, u);
       const float hl = m.handLength;
       const float lar = m.lowerArmRadius;
-      const Profile width{{0.0f, 0.15f, 0.4f, 0.65f, 0.85f, 0.95f},
-                          {0.9f * lar, std::max(0.22f * hl, lar), 0.25f * hl, 0.24f * hl,
-                           0.21f * hl, 0.17f * hl}};
+      const Profile width{
+          {0.0f, 0.15f, 0.4f, 0.65f, 0.85f, 0.95f},
+          {0.9f * lar, std::max(0.22f * hl, lar), 0.25f * hl, 0.24f * hl, 0.21f * hl, 0.17f * hl}};
       const Profile thick{{0.0f, 0.15f, 0.4f, 0.65f, 0.85f, 0.95f},
-                          {0.75f * lar, std::min(0.075f * hl, 0.8f * lar), 0.075f * hl,
-                           0.06f * hl, 0.05f * hl, 0.045f * hl}};
+                          {0.75f * lar, std::min(0.075f * hl, 0.8f * lar), 0.075f * hl, 0.06f * hl,
+                           0.05f * hl, 0.045f * hl}};
       const float ts[] = {0.0f, 0.08f, 0.15f, 0.28f, 0.4f, 0.52f, 0.65f, 0.75f, 0.85f, 0.95f};
       const glm::vec3 wrist = l.joint[kLeftHand + o];
-      for (float t : ts) hand.rings.push_back(Ring{wrist + axis * (t * hl), u, v, thick(t), width(t)});
+      for (float t : ts)
+        hand.rings.push_back(Ring{wrist + axis * (t * hl), u, v, thick(t), width(t)});
       const Ring first = hand.rings.front();
       const Ring last = hand.rings.back();
       hand.CapRings(first, -axis, 0.9f * first.ru, 3, true);
@@ -512,10 +557,10 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
     const float upperLeg = p::kUpperLegFraction * m.legLength;
     leg.starts = {0.0f, upperLeg, m.legLength};
     leg.bands = {0.0f, 0.8f * l.kneeRadius, 0.6f * l.ankleRadius};
-    parts.push_back({Limb(prefix + "UpperLeg", l.joint[kLeftUpperLeg + o],
-                          l.joint[kLeftLowerLeg + o], m.upperLegRadius, m.upperLegRadius,
-                          l.kneeRadius, 14),
-                     leg});
+    parts.push_back(
+        {Limb(prefix + "UpperLeg", l.joint[kLeftUpperLeg + o], l.joint[kLeftLowerLeg + o],
+              m.upperLegRadius, m.upperLegRadius, l.kneeRadius, 14),
+         leg});
     fixedJoint.push_back(-1);
     parts.push_back({Limb(prefix + "LowerLeg", l.joint[kLeftLowerLeg + o], l.joint[kLeftFoot + o],
                           l.kneeRadius, m.lowerLegRadius, l.ankleRadius, 14),
@@ -534,9 +579,9 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
       const float ay = l.ankleY;
       const Profile width{{0.0f, 0.15f, 0.35f, 0.6f, 0.8f, 1.0f},
                           {0.11f * fl, 0.14f * fl, 0.17f * fl, 0.2f * fl, 0.19f * fl, 0.14f * fl}};
-      const Profile height{{0.0f, 0.15f, 0.3f, 0.6f, 0.8f, 1.0f},
-                           {0.45f * ay, 0.58f * ay, 0.55f * ay, 0.33f * ay, 0.26f * ay,
-                            0.22f * ay}};
+      const Profile height{
+          {0.0f, 0.15f, 0.3f, 0.6f, 0.8f, 1.0f},
+          {0.45f * ay, 0.58f * ay, 0.55f * ay, 0.33f * ay, 0.26f * ay, 0.22f * ay}};
       const float capLength = 0.06f;
       const float ts[] = {0.06f, 0.15f, 0.25f, 0.35f, 0.48f, 0.6f, 0.7f, 0.8f, 0.9f, 0.94f};
       for (float t : ts) {

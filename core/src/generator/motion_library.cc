@@ -26,8 +26,8 @@ namespace {
 
 using generator::FindPart;
 using generator::MeasureGap;
-using generator::PoseParts;
 using generator::PosedParts;
+using generator::PoseParts;
 using generator::SkinGap;
 
 constexpr float kFps = 30.0f;
@@ -37,7 +37,8 @@ constexpr float kMaxGap = 0.01f;
 glm::quat Euler(float xDeg, float yDeg, float zDeg) {
   // Intrinsic Z then Y then X about world-aligned axes (q = qz * qy * qx).
   const float r = 3.14159265358979f / 180.0f;
-  return glm::angleAxis(zDeg * r, glm::vec3(0, 0, 1)) * glm::angleAxis(yDeg * r, glm::vec3(0, 1, 0)) *
+  return glm::angleAxis(zDeg * r, glm::vec3(0, 0, 1)) *
+         glm::angleAxis(yDeg * r, glm::vec3(0, 1, 0)) *
          glm::angleAxis(xDeg * r, glm::vec3(1, 0, 0));
 }
 
@@ -56,10 +57,10 @@ enum class LimbKind { kLeftArm, kRightArm, kLeftLeg, kRightLeg };
 
 struct LimbJoints {
   int root, mid, end;
-  glm::vec3 restDir, flexDir;  // bone direction at rest; the direction the child folds towards
-  glm::vec3 contactLocal;      // palm centre / sole centre, in the end joint's frame
-  glm::vec3 normalLocal;       // palm / sole outward normal, end joint frame
-  glm::vec3 alongLocal;        // fingers / toes direction, end joint frame
+  glm::vec3 restDir, flexDir;      // bone direction at rest; the direction the child folds towards
+  glm::vec3 contactLocal;          // palm centre / sole centre, in the end joint's frame
+  glm::vec3 normalLocal;           // palm / sole outward normal, end joint frame
+  glm::vec3 alongLocal;            // fingers / toes direction, end joint frame
   std::vector<std::string> parts;  // effector parts
 };
 
@@ -119,7 +120,8 @@ void SetWorldRotation(const Body& b, Pose* pose, const std::vector<glm::mat4>& g
 }
 
 // Rotation taking the orthonormal pair (a0, b0) to (a1, b1).
-glm::quat MapPair(const glm::vec3& a0, const glm::vec3& b0, const glm::vec3& a1, const glm::vec3& b1) {
+glm::quat MapPair(const glm::vec3& a0, const glm::vec3& b0, const glm::vec3& a1,
+                  const glm::vec3& b1) {
   return FrameFromAxes(a1, b1) * glm::inverse(FrameFromAxes(a0, b0));
 }
 
@@ -414,10 +416,14 @@ void HandsOnHead(Author* a) {
   const Body& b = a->b;
   Start(a);
   const glm::vec3 center = HeadPoint(b, 0.55f, b.headCenterZ);
-  Author::Touch left{LimbKind::kLeftArm, {"head", center, {0.5f, 1, 0.15f}, {"head"}},
-                     {-1, 0, -0.5f}, {1, 0.1f, -0.2f}};
-  Author::Touch right{LimbKind::kRightArm, {"head", center, {-0.5f, 1, -0.15f}, {"head"}},
-                      {1, 0, -0.5f}, {-1, 0.1f, -0.2f}};
+  Author::Touch left{LimbKind::kLeftArm,
+                     {"head", center, {0.5f, 1, 0.15f}, {"head"}},
+                     {-1, 0, -0.5f},
+                     {1, 0.1f, -0.2f}};
+  Author::Touch right{LimbKind::kRightArm,
+                      {"head", center, {-0.5f, 1, -0.15f}, {"head"}},
+                      {1, 0, -0.5f},
+                      {-1, 0.1f, -0.2f}};
   Pose approach = a->Neutral();
   a->Contact(&approach, {left, right}, {}, {}, nullptr, 0.1f);
   Pose touch = a->Neutral();
@@ -437,10 +443,12 @@ void HandsOnBelly(Author* a) {
   const glm::vec3 spine = b.restWorld[b.J("spine")];
   Author::Touch left{LimbKind::kLeftArm,
                      {"spine", spine + glm::vec3(0.04f, -0.01f, 0), {0.35f, 0, 1}, {"torso"}},
-                     {-1, -0.3f, 0}, {1, -0.6f, -0.6f}};
+                     {-1, -0.3f, 0},
+                     {1, -0.6f, -0.6f}};
   Author::Touch right{LimbKind::kRightArm,
                       {"spine", spine + glm::vec3(-0.04f, -0.05f, 0), {-0.35f, 0, 1}, {"torso"}},
-                      {1, -0.3f, 0}, {-1, -0.6f, -0.6f}};
+                      {1, -0.3f, 0},
+                      {-1, -0.6f, -0.6f}};
   Pose approach = a->Neutral();
   a->Contact(&approach, {left, right}, {}, {}, nullptr, 0.08f);
   Pose touch = a->Neutral();
@@ -458,10 +466,10 @@ void HandsOnHips(Author* a) {
   const Body& b = a->b;
   Start(a);
   const glm::vec3 hips = b.restWorld[b.J("hips")] + glm::vec3(0, 0.03f, 0);
-  Author::Touch left{LimbKind::kLeftArm, {"hips", hips, {1, 0, 0.1f}, {"torso"}},
-                     {0, -0.6f, 1}, {1, 0, -0.8f}};
-  Author::Touch right{LimbKind::kRightArm, {"hips", hips, {-1, 0, 0.1f}, {"torso"}},
-                      {0, -0.6f, 1}, {-1, 0, -0.8f}};
+  Author::Touch left{
+      LimbKind::kLeftArm, {"hips", hips, {1, 0, 0.1f}, {"torso"}}, {0, -0.6f, 1}, {1, 0, -0.8f}};
+  Author::Touch right{
+      LimbKind::kRightArm, {"hips", hips, {-1, 0, 0.1f}, {"torso"}}, {0, -0.6f, 1}, {-1, 0, -0.8f}};
   Pose approach = a->Neutral();
   a->Contact(&approach, {left, right}, {}, {}, nullptr, 0.08f);
   Pose touch = a->Neutral();
@@ -483,14 +491,16 @@ void ArmsCrossed(Author* a) {
   const float l1 = glm::length(b.restWorld[b.J("leftLowerArm")] - lua);
   // The left hand holds the right upper arm high, the right hand the left one near the elbow, so
   // the forearms cross at different heights (left over right).
-  Author::Touch left{LimbKind::kLeftArm,
-                     {"rightUpperArm", rua + glm::vec3(-0.3f * l1, 0, 0), {0, 0, 1},
-                      {"rightUpperArm"}},
-                     {-1, 0.6f, 0}, {0.3f, -0.6f, 1}};
-  Author::Touch right{LimbKind::kRightArm,
-                      {"leftUpperArm", lua + glm::vec3(0.6f * l1, 0, 0), {0, 1, 0.4f},
-                       {"leftUpperArm"}},
-                      {0.3f, 1, 0}, {-0.2f, -1, 0.3f}};
+  Author::Touch left{
+      LimbKind::kLeftArm,
+      {"rightUpperArm", rua + glm::vec3(-0.3f * l1, 0, 0), {0, 0, 1}, {"rightUpperArm"}},
+      {-1, 0.6f, 0},
+      {0.3f, -0.6f, 1}};
+  Author::Touch right{
+      LimbKind::kRightArm,
+      {"leftUpperArm", lua + glm::vec3(0.6f * l1, 0, 0), {0, 1, 0.4f}, {"leftUpperArm"}},
+      {0.3f, 1, 0},
+      {-0.2f, -1, 0.3f}};
   Pose base = a->Neutral();
   a->Rot(&base, "leftUpperArm", 0, -35, -80);
   a->Rot(&base, "rightUpperArm", 0, 35, 80);
@@ -527,10 +537,16 @@ void Clapping(Author* a) {
   const glm::vec3 chest = b.restWorld[b.J("upperChest")];
   // Both palms meet on the mid-sagittal plane 35 cm in front of the chest: the "surface" of each
   // placement is that plane (normal towards the hand), moved together by the solver.
-  Placement left{LimbKind::kLeftArm, chest + glm::vec3(0, -0.05f, 0.35f), {1, 0, 0}, {0, 0.5f, 1},
+  Placement left{LimbKind::kLeftArm,
+                 chest + glm::vec3(0, -0.05f, 0.35f),
+                 {1, 0, 0},
+                 {0, 0.5f, 1},
                  {1, -1, -0.3f}};
-  Placement right{LimbKind::kRightArm, chest + glm::vec3(0, -0.05f, 0.35f), {-1, 0, 0},
-                  {0, 0.5f, 1}, {-1, -1, -0.3f}};
+  Placement right{LimbKind::kRightArm,
+                  chest + glm::vec3(0, -0.05f, 0.35f),
+                  {-1, 0, 0},
+                  {0, 0.5f, 1},
+                  {-1, -1, -0.3f}};
   Pose apart = a->Neutral();
   if (!a->status.ok()) return;
   a->status = PlaceLimb(b, left, 0.12f, &apart);
@@ -555,10 +571,11 @@ void HandOnOppositeShoulder(Author* a) {
   const Body& b = a->b;
   Start(a);
   const glm::vec3 lua = b.restWorld[b.J("leftUpperArm")];
-  Author::Touch t{LimbKind::kRightArm,
-                  {"leftUpperArm", lua + glm::vec3(-0.02f, 0, 0), {-0.15f, 1, 0.1f},
-                   {"leftUpperArm", "torso"}},
-                  {0.4f, 0, -1}, {0, -1, 0.6f}};
+  Author::Touch t{
+      LimbKind::kRightArm,
+      {"leftUpperArm", lua + glm::vec3(-0.02f, 0, 0), {-0.15f, 1, 0.1f}, {"leftUpperArm", "torso"}},
+      {0.4f, 0, -1},
+      {0, -1, 0.6f}};
   Pose approach = a->Neutral();
   a->Contact(&approach, {t}, {}, {}, nullptr, 0.08f);
   Pose touch = a->Neutral();
@@ -575,9 +592,11 @@ void ScratchBackOfHead(Author* a) {
   const Body& b = a->b;
   Start(a);
   auto touch = [&](float height) {
-    return Author::Touch{LimbKind::kRightArm,
-                         {"head", HeadPoint(b, height, b.headCenterZ), {-0.2f, 0.15f, -1}, {"head"}},
-                         {0.3f, 1, 0}, {-1, 0.4f, 0.3f}};
+    return Author::Touch{
+        LimbKind::kRightArm,
+        {"head", HeadPoint(b, height, b.headCenterZ), {-0.2f, 0.15f, -1}, {"head"}},
+        {0.3f, 1, 0},
+        {-1, 0.4f, 0.3f}};
   };
   Pose approach = a->Neutral();
   a->Contact(&approach, {touch(0.55f)}, {}, {}, nullptr, 0.08f);
@@ -599,7 +618,8 @@ void ScratchBackOfHead(Author* a) {
 Pose Sitting(const Author& a) {
   const Body& b = a.b;
   Pose p = a.Neutral();
-  const float thigh = glm::length(b.restWorld[b.J("leftLowerLeg")] - b.restWorld[b.J("leftUpperLeg")]);
+  const float thigh =
+      glm::length(b.restWorld[b.J("leftLowerLeg")] - b.restWorld[b.J("leftUpperLeg")]);
   const float shin = glm::length(b.restWorld[b.J("leftFoot")] - b.restWorld[b.J("leftLowerLeg")]);
   const int hips = b.J("hips");
   const float hipsAboveLegs = b.restWorld[hips].y - b.restWorld[b.J("leftUpperLeg")].y;
@@ -620,13 +640,19 @@ void SittingHandsOnKnees(Author* a) {
   const int lul = b.J("leftUpperLeg"), rul = b.J("rightUpperLeg");
   const float thigh = glm::length(b.restWorld[b.J("leftLowerLeg")] - b.restWorld[lul]);
   Author::Touch left{LimbKind::kLeftArm,
-                     {"leftUpperLeg", b.restWorld[lul] + glm::vec3(0, -0.82f * thigh, 0),
-                      {0, 0, 1}, {"leftUpperLeg"}},
-                     {0, -0.3f, 1}, {1, 0, -0.6f}};
+                     {"leftUpperLeg",
+                      b.restWorld[lul] + glm::vec3(0, -0.82f * thigh, 0),
+                      {0, 0, 1},
+                      {"leftUpperLeg"}},
+                     {0, -0.3f, 1},
+                     {1, 0, -0.6f}};
   Author::Touch right{LimbKind::kRightArm,
-                      {"rightUpperLeg", b.restWorld[rul] + glm::vec3(0, -0.82f * thigh, 0),
-                       {0, 0, 1}, {"rightUpperLeg"}},
-                      {0, -0.3f, 1}, {-1, 0, -0.6f}};
+                      {"rightUpperLeg",
+                       b.restWorld[rul] + glm::vec3(0, -0.82f * thigh, 0),
+                       {0, 0, 1},
+                       {"rightUpperLeg"}},
+                      {0, -0.3f, 1},
+                      {-1, 0, -0.6f}};
   const Pose sit = Sitting(*a);
   Pose approach = sit;
   a->Contact(&approach, {left, right}, {}, {}, nullptr, 0.1f);
@@ -647,9 +673,12 @@ void FootTouchingKnee(Author* a) {
   const int rll = b.J("rightLowerLeg");
   // The left sole against the inner side of the right knee (tree pose), arms out for balance.
   Author::Touch foot{LimbKind::kLeftLeg,
-                     {"rightLowerLeg", b.restWorld[rll] + glm::vec3(0, 0.02f, 0), {1, 0, 0.1f},
+                     {"rightLowerLeg",
+                      b.restWorld[rll] + glm::vec3(0, 0.02f, 0),
+                      {1, 0, 0.1f},
                       {"rightLowerLeg", "rightUpperLeg"}},
-                     {0, -1, 0.4f}, {1, 0, 1}};
+                     {0, -1, 0.4f},
+                     {1, 0, 1}};
   Pose base = a->Neutral();
   a->Rot(&base, "leftUpperArm", 0, 0, -40);
   a->Rot(&base, "rightUpperArm", 0, 0, 40);
@@ -686,9 +715,9 @@ Status MakeBody(const Asset& performer, Body* b) {
   std::vector<glm::mat4> global(sk.jointCount());
   EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(sk, sk.restLocal, global));
   for (int j = 0; j < sk.jointCount(); ++j) b->restWorld[j] = PositionOf(global[j]);
-  const char* needed[] = {"hips", "spine", "upperChest", "head", "leftUpperArm", "leftLowerArm",
-                          "leftHand", "rightHand", "leftUpperLeg", "leftLowerLeg", "leftFoot",
-                          "rightLowerLeg"};
+  const char* needed[] = {"hips",         "spine",        "upperChest", "head",
+                          "leftUpperArm", "leftLowerArm", "leftHand",   "rightHand",
+                          "leftUpperLeg", "leftLowerLeg", "leftFoot",   "rightLowerLeg"};
   for (const char* n : needed)
     if (sk.FindJoint(n) < 0)
       return Status::Error(std::string("motion library: the performer has no joint ") + n);
