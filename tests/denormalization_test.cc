@@ -524,6 +524,13 @@ TEST(DenormalizationValidate, NonFiniteTargetSurface) {
   f.character.surface.capsules[Index(LimbSegment::kLeftLowerLeg)].endWorld.x = std::nanf("");
   ExpectFailure(f.Stage(), "surface.capsules[leftLowerLeg] has a non-finite axis end");
 }
+TEST(DenormalizationValidate, NonFiniteEntry) {
+  DenormFixture f;
+  const int belly = TestTriangleElement(test::kBelly);
+  f.coordinates->entries[kLeftHand][belly].displacementNormalized.y = INFINITY;
+  ExpectFailure(f.Stage(),
+                "coordinates.entries[1][" + std::to_string(belly) + "] has non-finite values");
+}
 TEST(DenormalizationValidate, BadImportanceSum) {
   DenormFixture f;
   f.coordinates->importanceSum[5] = std::nanf("");

@@ -117,6 +117,30 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
   if (pose != nullptr) egocentric_internal::ValidatePose(*pose, "pose", &errors);
   if (surface != nullptr) egocentric_internal::ValidateSurface(*surface, "surface", &errors);
   if (coordinates != nullptr) {
+    // NaN and infinity propagate through a sum: one cheap pass, then locate the culprit.
+    float total = 0.0f;
+    for (const auto& joint : coordinates->entries) {
+      for (const EgocentricCoordinate& c : joint) {
+        if (!c.valid) continue;
+        total += c.importance + c.referenceNormalized.x + c.referenceNormalized.y +
+                 c.referenceNormalized.z + c.displacementNormalized.x + c.displacementNormalized.y +
+                 c.displacementNormalized.z + c.orientationDeviation.w + c.orientationDeviation.x +
+                 c.orientationDeviation.y + c.orientationDeviation.z;
+      }
+    }
+    if (!std::isfinite(total)) {
+      for (int j = 0; j < kEgocentricJointCount; ++j) {
+        for (int e = 0; e < kSurfaceElementCount; ++e) {
+          const EgocentricCoordinate& c = coordinates->entries[j][e];
+          if (c.valid &&
+              !(std::isfinite(c.importance) && IsFinite(c.referenceNormalized) &&
+                IsFinite(c.displacementNormalized) && IsFinite(c.orientationDeviation))) {
+            AppendError(&errors, "coordinates.entries[" + std::to_string(j) + "][" +
+                                     std::to_string(e) + "] has non-finite values");
+          }
+        }
+      }
+    }
     for (int j = 0; j < kEgocentricJointCount; ++j) {
       if (!std::isfinite(coordinates->importanceSum[j]) || coordinates->importanceSum[j] < 0.0f) {
         AppendError(&errors, "coordinates.importanceSum[" + std::to_string(j) +
