@@ -38,7 +38,7 @@ constexpr float kHeadHalfWidthOfSize = 0.34f;
 constexpr float kHeadHalfDepthOfSize = 0.42f;
 constexpr float kHeadForwardOfSize = 0.05f;
 constexpr float kHeadSizeOfTopToHeadJoint = 1.4f;
-constexpr float kHeadSizeMinOfHeight = 0.09f;
+constexpr float kHeadSizeMinOfHeight = 0.12f;
 constexpr float kHeadSizeMaxOfHeight = 0.30f;
 // Bones-only estimate: appendix Table 1, woman (cm / height 168 cm).
 constexpr float kTable1WomanHeight = 168.0f;
