@@ -468,6 +468,12 @@ TEST(BodySurfaceJson, EachBadFieldIsAClearError) {
   ExpectError("{\"source\": \"file\"}", "'trunkVertices' must be an object");
   ExpectError(Replace(good, "\"source\"", "\"warnings\": [1], \"source\""),
               "warnings[0] must be a string");
+  // Deep nesting is refused cleanly (no recursion on the input's depth).
+  const std::string deep(100000, '[');
+  ExpectError(deep + std::string(100000, ']'), "top level must be an object");
+  ExpectError("{\"capsuleRadius\": " + deep + std::string(100000, ']') + "}",
+              "'capsuleRadius' must be an object");
+  ExpectError("", "not valid JSON");
 }
 
 }  // namespace
