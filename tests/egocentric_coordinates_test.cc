@@ -57,6 +57,12 @@ TEST(EgocentricJoints, OrderBonesLimbsAndKinds) {
   EXPECT_EQ(EgocentricJointBone(8), HumanBone::kCount);
   EXPECT_EQ(EgocentricJointLimb(3), Limb::kRightArm);
   EXPECT_EQ(EgocentricJointLimb(4), Limb::kLeftLeg);
+  EXPECT_EQ(EgocentricJointLimb(-1), Limb::kCount);
+  EXPECT_FALSE(IsEndJoint(-1));
+  EXPECT_FALSE(IsEndJoint(9));
+  EXPECT_EQ(MirrorEgocentricJoint(8), -1);
+  EXPECT_EQ(MirrorEgocentricJoint(1), 3);
+  EXPECT_EQ(MirrorEgocentricJoint(6), 4);
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     EXPECT_EQ(IsEndJoint(j), j % 2 == 1);
     EXPECT_EQ(LimbEndBone(EgocentricJointLimb(j)) == EgocentricJointBone(j), IsEndJoint(j));

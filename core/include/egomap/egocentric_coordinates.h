@@ -21,7 +21,7 @@ constexpr int kEgocentricJointCount = 8;
 HumanBone EgocentricJointBone(int joint);
 Limb EgocentricJointLimb(int joint);
 bool IsEndJoint(int joint);  // hand / foot (odd j); mid joints (elbow / knee) are even
-// The joint of the mirrored limb (left <-> right), same kind (mid / end).
+// The joint of the mirrored limb (left <-> right), same kind (mid / end); -1 when out of range.
 int MirrorEgocentricJoint(int joint);
 
 // Longest kinematic path in segments: a foot to the forearm capsule of the opposite arm, i.e. the

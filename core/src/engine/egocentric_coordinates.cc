@@ -31,8 +31,11 @@ HumanBone EgocentricJointBone(int joint) {
 Limb EgocentricJointLimb(int joint) {
   return joint >= 0 && joint < kEgocentricJointCount ? static_cast<Limb>(joint / 2) : Limb::kCount;
 }
-bool IsEndJoint(int joint) { return (joint & 1) == 1; }
-int MirrorEgocentricJoint(int joint) { return joint ^ 2; }  // left <-> right within arms / legs
+bool IsEndJoint(int joint) { return joint >= 0 && joint < kEgocentricJointCount && joint % 2 == 1; }
+int MirrorEgocentricJoint(int joint) {
+  // Left <-> right within the arms (0..3) and within the legs (4..7).
+  return joint >= 0 && joint < kEgocentricJointCount ? joint ^ 2 : -1;
+}
 
 KinematicPath BuildKinematicPath(HumanBone anchor, HumanBone jointBone, bool capsuleAxis) {
   KinematicPath path;
