@@ -260,7 +260,7 @@ TEST(LimbIkTest, UpperPlaneMovesTheSwivelToTheArcEnd) {
   ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
   EXPECT_NEAR(glm::dot(plane.normalWorld, s.midWorld - plane.pointWorld), p.upperRadius, 1e-5f);
   EXPECT_TRUE(s.constraintsSatisfied);
-  EXPECT_EQ(s.ignoredPlaneCount, 0);
+  EXPECT_EQ(s.loosenedPlaneCount, 0);
 }
 
 TEST(LimbIkTest, LowerPlaneMovesTheSwivelToTheArcEnd) {
@@ -274,15 +274,45 @@ TEST(LimbIkTest, LowerPlaneMovesTheSwivelToTheArcEnd) {
   EXPECT_TRUE(s.constraintsSatisfied);
 }
 
-TEST(LimbIkTest, PlaneViolatedByTheRootIsIgnored) {
+TEST(LimbIkTest, PlaneViolatedByTheRootIsLoosenedToTheRoot) {
   LimbIkProblem p = BaseProblem();
-  const RelaxedPlane plane = MakePlane({0, 0, 1}, 0.1f, p.upperRadius);  // z >= 0.1: root z = 0
+  // n = (0, 0.3, 1) / |.|, n . x >= 0.1: the root (n . root = 0) violates it, so the mid only has
+  // to do no worse than the root: n . mid >= 0.
+  const glm::vec3 n = glm::normalize(glm::vec3(0, 0.3f, 1));
+  const RelaxedPlane plane = MakePlane(n, 0.1f, p.upperRadius);
   p.upperPlanes[0] = &plane;
   p.upperPlaneCount = 1;
-  const LimbIkSolution s = Solve(p);
-  EXPECT_NEAR(s.swivel, 0.0f, 1e-6f);
-  EXPECT_EQ(s.ignoredPlaneCount, 1);
-  EXPECT_TRUE(s.constraintsSatisfied);
+  const LimbIkSolution kept = Solve(p);  // preferred mid (a, 0, R): n . mid > 0, kept
+  EXPECT_NEAR(kept.swivel, 0.0f, 1e-6f);
+  EXPECT_EQ(kept.loosenedPlaneCount, 1);
+  EXPECT_TRUE(kept.constraintsSatisfied);
+  // Mid target toward -Z: u = -Z, v = X cross u = +Y, mid(t) = C + R (-cos t Z + sin t Y);
+  // n . mid >= 0  <=>  0.3 sin t >= cos t: the arc starts at t = atan2(1, 0.3) = 73.3 deg.
+  p.midTargetWorld = {0.1f, 0, -0.5f};
+  const LimbIkSolution moved = Solve(p);
+  EXPECT_NEAR(moved.swivel, std::atan2(1.0f, 0.3f), 1e-4f);
+  EXPECT_NEAR(glm::dot(n, moved.midWorld), 0.0f, 1e-5f);
+  EXPECT_TRUE(moved.constraintsSatisfied);
+}
+
+TEST(LimbIkTest, NoJumpWhenTheRootCrossesAPlane) {
+  // Slide the plane above from "satisfied by the root" to "violated by the root": dropping it
+  // would send the mid back to the preferred swivel at once (0.24 m); loosening is continuous.
+  LimbIkProblem p = BaseProblem();
+  p.midTargetWorld = {0.1f, 0, -0.5f};
+  const glm::vec3 n = glm::normalize(glm::vec3(0, 0.3f, 1));
+  RelaxedPlane plane;
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  glm::vec3 previous(0.0f);
+  float maxStep = 0.0f;
+  for (int k = 0; k <= 100; ++k) {
+    plane = MakePlane(n, -0.05f + 0.001f * k, p.upperRadius);
+    const LimbIkSolution s = Solve(p);
+    if (k > 0) maxStep = std::max(maxStep, glm::length(s.midWorld - previous));
+    previous = s.midWorld;
+  }
+  EXPECT_LT(maxStep, 0.005f);
 }
 
 TEST(LimbIkTest, InfeasiblePlanesPickTheMaxMinSlackSwivel) {
@@ -391,7 +421,7 @@ TEST(LimbIkTest, PlaneAlongTheAxisCannotBeFixedBySwivel) {
   const LimbIkSolution s = Solve(p);
   ExpectVecNear(s.midWorld, {kCentre, kCircleRadius, 0}, 1e-5f);  // preferred swivel kept
   EXPECT_FALSE(s.constraintsSatisfied);                           // honestly reported
-  EXPECT_EQ(s.ignoredPlaneCount, 0);
+  EXPECT_EQ(s.loosenedPlaneCount, 0);
 }
 
 // Applies x -> scale * rotation * x + translation (or a mirror) to a problem and its solution.
@@ -467,14 +497,14 @@ void ExpectSolutionTransforms(const Similarity& t) {
   ExpectQuatNear(r.endRotationWorld, t.Rotation(s.endRotationWorld), 1e-5f);
   EXPECT_NEAR(std::fabs(r.swivel), std::fabs(s.swivel), 1e-4f);
   EXPECT_EQ(r.constraintsSatisfied, s.constraintsSatisfied);
-  EXPECT_EQ(r.ignoredPlaneCount, s.ignoredPlaneCount);
+  EXPECT_EQ(r.loosenedPlaneCount, s.loosenedPlaneCount);
 }
 
 TEST(LimbIkTest, GeneralProblemIsConstrainedAndSatisfied) {
   PlaneSet set;
   const LimbIkProblem p = GeneralProblem(&set);
   const LimbIkSolution s = Solve(p);
-  EXPECT_EQ(s.ignoredPlaneCount, 1);
+  EXPECT_EQ(s.loosenedPlaneCount, 1);
   ExpectBoneLengths(p, s);
   LimbIkProblem standard = p;
   standard.gamma = 0.0f;

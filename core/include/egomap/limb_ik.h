@@ -44,8 +44,10 @@ struct LimbIkSolution {
   // about root -> end.
   float swivel = 0.0f;
   bool reachClamped = false;         // the standard end joint could not reach endTarget
-  bool constraintsSatisfied = true;  // every plane the limb could satisfy holds on the result
-  int ignoredPlaneCount = 0;         // planes already violated by a fixed joint (root / end)
+  bool constraintsSatisfied = true;  // every plane (loosened as below) holds on the result
+  // Planes the fixed joint (root for the upper segment, end for the lower) already violates:
+  // loosened to pass through it (the other joint must do no worse than the fixed one).
+  int loosenedPlaneCount = 0;
 };
 
 struct SolveLimbIk {

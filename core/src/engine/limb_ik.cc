@@ -159,6 +159,13 @@ glm::vec3 ConstrainedDirection(glm::vec3 w, const glm::vec3& centre, float radiu
   return w;
 }
 
+// A half-space the fixed joint of the segment already violates cannot be reached by moving the
+// other joint: it is loosened to pass through the fixed joint ("no worse than the fixed joint").
+// Unlike dropping it, this is continuous as the fixed joint crosses the plane.
+HalfSpace LoosenedTo(const HalfSpace& h, const glm::vec3& fixedJoint) {
+  return HalfSpace{h.normal, std::min(h.bound, glm::dot(h.normal, fixedJoint))};
+}
+
 HalfSpace ToHalfSpace(const RelaxedPlane& plane, float radius) {
   return HalfSpace{plane.normalWorld, glm::dot(plane.normalWorld, plane.pointWorld) + radius};
 }
@@ -291,45 +298,38 @@ Status SolveLimbIk::Run() const {
   }
   const glm::vec3 v = glm::cross(axis, u);
 
-  // Half-spaces as arcs of the swivel. Planes the fixed root (upper) or end (lower) already
-  // violates cannot be fixed by the swivel and are ignored; so are those the swivel cannot move.
+  // Half-spaces as arcs of the swivel, loosened to the fixed root (upper) or end (lower); those
+  // whose value does not depend on the swivel are left out (the swivel cannot change them).
   SwivelArc arcs[kMaxConstraints];
   int arcCount = 0;
-  auto addArc = [&](const HalfSpace& h, const glm::vec3& fixedJoint) {
-    if (glm::dot(h.normal, fixedJoint) < h.bound - tolerance) return;
+  auto addArc = [&](const HalfSpace& h) {
     const SwivelArc arc{circleRadius * glm::dot(h.normal, u), circleRadius * glm::dot(h.normal, v),
                         h.bound - glm::dot(h.normal, centre)};
     if (!(std::hypot(arc.a, arc.b) > tolerance)) return;
     arcs[arcCount++] = arc;
   };
-  for (int k = 0; k < p.upperPlaneCount; ++k) addArc(upperSpaces[k], root);
-  for (int k = 0; k < p.lowerPlaneCount; ++k) addArc(lowerSpaces[k], endStandard);
+  for (int k = 0; k < p.upperPlaneCount; ++k) addArc(LoosenedTo(upperSpaces[k], root));
+  for (int k = 0; k < p.lowerPlaneCount; ++k) addArc(LoosenedTo(lowerSpaces[k], endStandard));
   const float swivel = ChooseSwivel(arcs, arcCount, tolerance);
   const glm::vec3 midStandard =
       centre + circleRadius * (std::cos(swivel) * u + std::sin(swivel) * v);
 
   // ---- Reversed solution: mid joint first on its sphere, then the lower bone aims the end.
+  // The mid's sphere around the root takes the upper planes (loosened to the root); the end's
+  // sphere around the new mid takes the lower planes (loosened to the mid).
   glm::vec3 upperDirReversed = DirectionOr(p.midTargetWorld - root, tiny, upperDir0);
   {
-    HalfSpace spaces[kMaxConstraints];
-    int count = 0;
-    for (int k = 0; k < p.upperPlaneCount; ++k) {
-      if (glm::dot(upperSpaces[k].normal, root) >= upperSpaces[k].bound - tolerance)
-        spaces[count++] = upperSpaces[k];
-    }
-    for (int k = 0; k < p.lowerPlaneCount; ++k) spaces[count++] = lowerSpaces[k];
-    upperDirReversed = ConstrainedDirection(upperDirReversed, root, l1, spaces, count);
+    HalfSpace spaces[kPlanesPerSegment];
+    for (int k = 0; k < p.upperPlaneCount; ++k) spaces[k] = LoosenedTo(upperSpaces[k], root);
+    upperDirReversed = ConstrainedDirection(upperDirReversed, root, l1, spaces, p.upperPlaneCount);
   }
   const glm::vec3 midReversed = root + l1 * upperDirReversed;
   glm::vec3 lowerDirReversed = DirectionOr(p.endTargetWorld - midReversed, tiny, lowerDir0);
   {
     HalfSpace spaces[kPlanesPerSegment];
-    int count = 0;
-    for (int k = 0; k < p.lowerPlaneCount; ++k) {
-      if (glm::dot(lowerSpaces[k].normal, midReversed) >= lowerSpaces[k].bound - tolerance)
-        spaces[count++] = lowerSpaces[k];
-    }
-    lowerDirReversed = ConstrainedDirection(lowerDirReversed, midReversed, l2, spaces, count);
+    for (int k = 0; k < p.lowerPlaneCount; ++k) spaces[k] = LoosenedTo(lowerSpaces[k], midReversed);
+    lowerDirReversed =
+        ConstrainedDirection(lowerDirReversed, midReversed, l2, spaces, p.lowerPlaneCount);
   }
 
   // ---- Blend in joint-angle space (Appendix C): bone rotations = minimal rotation of the bone
@@ -354,25 +354,17 @@ Status SolveLimbIk::Run() const {
   const glm::vec3 mid = root + l1 * glm::normalize(upperBlend * upperDirLocal);
   const glm::vec3 end = mid + l2 * glm::normalize(lowerBlend * lowerDirLocal);
 
-  // Which planes the result satisfies (those violated at the root / final end are ignored).
+  // Which planes the result satisfies, each loosened to the segment's fixed joint (root for the
+  // upper segment, the final end for the lower one); loosened planes are counted.
   bool satisfied = true;
-  int ignored = 0;
+  int loosened = 0;
   const float check = 1e-4f * reach;
-  for (int k = 0; k < p.upperPlaneCount; ++k) {
-    const HalfSpace& h = upperSpaces[k];
-    if (glm::dot(h.normal, root) < h.bound - tolerance) {
-      ++ignored;
-    } else if (glm::dot(h.normal, mid) < h.bound - check) {
-      satisfied = false;
-    }
-  }
-  for (int k = 0; k < p.lowerPlaneCount; ++k) {
-    const HalfSpace& h = lowerSpaces[k];
-    if (glm::dot(h.normal, end) < h.bound - tolerance) {
-      ++ignored;
-    } else if (glm::dot(h.normal, mid) < h.bound - check) {
-      satisfied = false;
-    }
+  for (int k = 0; k < p.upperPlaneCount + p.lowerPlaneCount; ++k) {
+    const bool upper = k < p.upperPlaneCount;
+    const HalfSpace& h = upper ? upperSpaces[k] : lowerSpaces[k - p.upperPlaneCount];
+    const HalfSpace l = LoosenedTo(h, upper ? root : end);
+    if (l.bound < h.bound - tolerance) ++loosened;
+    if (glm::dot(h.normal, mid) < l.bound - check) satisfied = false;
   }
 
   LimbIkSolution& out = *output;
@@ -387,7 +379,7 @@ Status SolveLimbIk::Run() const {
   out.swivel = swivel;
   out.reachClamped = std::fabs(reached - distance) > tiny;
   out.constraintsSatisfied = satisfied;
-  out.ignoredPlaneCount = ignored;
+  out.loosenedPlaneCount = loosened;
   return Status::Ok();
 }
 
