@@ -74,6 +74,8 @@ if(EGOMAP_BUILD_TESTS AND EXISTS /usr/src/googletest/googletest/src/gtest-all.cc
     ${CMAKE_SOURCE_DIR}/core/src /usr/src/googletest/googletest)
   target_include_directories(egomap_tests_wasm SYSTEM PRIVATE /usr/src/googletest/googletest/include)
   target_link_libraries(egomap_tests_wasm PRIVATE egomap)
+  # The core keeps -O3; the test code itself at -O1 compiles several times faster under em++.
+  target_compile_options(egomap_tests_wasm PRIVATE -O1)
   target_compile_definitions(egomap_tests_wasm PRIVATE
     EGOMAP_SHARED_DIR="${EGOMAP_SHARED_DIR}"
     EGOMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -26,6 +26,7 @@
 #include "egomap/io.h"
 #include "egomap/math.h"
 #include "egomap/measurements.h"
+#include "egomap/metrics.h"
 #include "egomap/retargeter.h"
 #include "egomap/skeleton.h"
 
@@ -412,42 +413,6 @@ struct DebugBuffers {
   }
 };
 
-float DistanceToSegment(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b) {
-  const glm::vec3 ab = b - a;
-  const float lengthSquared = glm::dot(ab, ab);
-  const float t = lengthSquared > 0.0f ? glm::clamp(glm::dot(p - a, ab) / lengthSquared, 0.0f, 1.0f)
-                                       : 0.0f;
-  return glm::length(p - (a + t * ab));
-}
-
-// Distance from p to triangle abc (closest point by region: inside the face, else the edges).
-float DistanceToTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
-                         const glm::vec3& c) {
-  const glm::vec3 normal = glm::cross(b - a, c - a);
-  const float area2 = glm::length(normal);
-  if (area2 > 1e-12f) {
-    const glm::vec3 n = normal / area2;
-    const glm::vec3 q = p - glm::dot(p - a, n) * n;
-    // Barycentric sign test: q inside when it is on the inner side of the three edges.
-    const bool inside = glm::dot(glm::cross(b - a, q - a), n) >= 0.0f &&
-                        glm::dot(glm::cross(c - b, q - b), n) >= 0.0f &&
-                        glm::dot(glm::cross(a - c, q - c), n) >= 0.0f;
-    if (inside) return std::fabs(glm::dot(p - a, n));
-  }
-  return std::min({DistanceToSegment(p, a, b), DistanceToSegment(p, b, c),
-                   DistanceToSegment(p, c, a)});
-}
-
-// Distance from p to the surface element `element` (trunk triangle or capsule), <= 0 inside.
-float DistanceToElement(const PosedSurface& surface, int element, const glm::vec3& p) {
-  if (element < kTrunkTriangleCount) {
-    const SurfaceTriangle& t = surface.triangles[element];
-    return DistanceToTriangle(p, t.aWorld, t.bWorld, t.cWorld);
-  }
-  const SurfaceCapsule& c = surface.capsules[element - kTrunkTriangleCount];
-  return DistanceToSegment(p, c.startWorld, c.endWorld) - c.radius;
-}
-
 }  // namespace
 
 class RetargeterHandle {
@@ -463,8 +428,6 @@ class RetargeterHandle {
     const int nt = target_->skeleton.jointCount();
     sourceLocal_.resize(static_cast<size_t>(ns));
     targetLocal_.resize(static_cast<size_t>(nt));
-    sourceGlobal_.resize(static_cast<size_t>(ns));
-    targetGlobal_.resize(static_cast<size_t>(nt));
     sourcePose_.Resize(ns);
     targetPose_.Resize(nt);
     // Joints the caller does not animate keep the file's rest transforms, as SampleClip does.
@@ -541,13 +504,31 @@ class RetargeterHandle {
     return new ClipHandle(std::move(clip.value()));
   }
 
-  // Contact error of the last frame (METHOD.md section 8): over the 8 limb joints of the source
-  // closer than `threshold` metres (scaled by source height / 1.75) to a surface element other
-  // than their own limb's capsules, the mean target distance to the same element normalised by
-  // target height. -1 when no joint is in contact (or debug is off).
-  float contactError(float threshold) const {
-    return debugEnabled_ ? ContactError(threshold) : -1.0f;
+  // Contact metrics of the last frame (METHOD.md section 8, core/include/egomap/metrics.h), as
+  // the CLI's eval measures them. The evaluator is made on first use; measuring allocates nothing.
+  bool measureContacts() {
+    if (!evaluator_) evaluator_ = std::make_unique<FrameEvaluator>(*source_, *target_);
+    Status status = evaluator_->Measure(sourceLocal_, targetLocal_, &metrics_);
+    if (!status.ok()) {
+      SetLastError(status.message());
+      return false;
+    }
+    return true;
   }
+  int contactCount() const { return metrics_.contactCount; }
+  float maxContactError() const { return metrics_.maxContactError; }
+  // Mean over the joints in contact; -1 when none is.
+  float meanContactError() const {
+    if (metrics_.contactCount == 0) return -1.0f;
+    float sum = 0.0f;
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      if (metrics_.inContact[j]) sum += metrics_.contactError[j];
+    }
+    return sum / static_cast<float>(metrics_.contactCount);
+  }
+  float trunkPenetration() const { return metrics_.trunkPenetration; }
+  float capsulePenetration() const { return metrics_.capsulePenetration; }
+  int orderViolations() const { return metrics_.orderViolations; }
 
   uint32_t sourceRotationsPtr() const { return Address(sourcePose_.rotationXyzw.data()); }
   uint32_t sourceTranslationsPtr() const { return Address(sourcePose_.translation.data()); }
@@ -603,44 +584,13 @@ class RetargeterHandle {
   }
 
  private:
-  float ContactError(float threshold) const {
-    const RetargetDebug& d = retargeter_->debug();
-    if (!ComputeGlobalMatrices(source_->skeleton, sourceLocal_, sourceGlobal_).ok()) return -1.0f;
-    if (!ComputeGlobalMatrices(target_->skeleton, targetLocal_, targetGlobal_).ok()) return -1.0f;
-    ComputeHumanoidPose(*source_, sourceGlobal_, &sourceHumanoid_);
-    ComputeHumanoidPose(*target_, targetGlobal_, &targetHumanoid_);
-    const float sourceHeight = source_->height > 0.0f ? source_->height : 1.75f;
-    const float targetHeight = target_->height > 0.0f ? target_->height : 1.75f;
-    const float contactDistance = threshold * sourceHeight / 1.75f;
-    float sum = 0.0f;
-    int count = 0;
-    for (int l = 0; l < kLimbCount; ++l) {
-      const Limb limb = static_cast<Limb>(l);
-      const HumanBone bones[2] = {LimbMidBone(limb), LimbEndBone(limb)};
-      for (HumanBone bone : bones) {
-        const glm::vec3 sourceJoint = sourceHumanoid_.positionWorld[Index(bone)];
-        const glm::vec3 targetJoint = targetHumanoid_.positionWorld[Index(bone)];
-        for (int e = 0; e < kSurfaceElementCount; ++e) {
-          if (e >= kTrunkTriangleCount) {
-            const LimbSegment segment = static_cast<LimbSegment>(e - kTrunkTriangleCount);
-            if (LimbOf(segment) == limb) continue;  // a joint always touches its own limb
-          }
-          if (DistanceToElement(d.sourceSurface, e, sourceJoint) > contactDistance) continue;
-          sum += std::max(0.0f, DistanceToElement(d.targetSurface, e, targetJoint)) / targetHeight;
-          ++count;
-        }
-      }
-    }
-    return count > 0 ? sum / static_cast<float>(count) : -1.0f;
-  }
-
   std::unique_ptr<Retargeter> retargeter_;
   std::shared_ptr<const Character> source_;
   std::shared_ptr<const Character> target_;
   bool debugEnabled_ = false;
   std::vector<Transform> sourceLocal_, targetLocal_;
-  mutable std::vector<glm::mat4> sourceGlobal_, targetGlobal_;
-  mutable HumanoidPose sourceHumanoid_, targetHumanoid_;
+  std::unique_ptr<FrameEvaluator> evaluator_;
+  FrameContactMetrics metrics_;
   PoseBuffers sourcePose_, targetPose_;
   DebugBuffers debug_;
 };
@@ -762,7 +712,13 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("sampleSource", &RetargeterHandle::sampleSource)
       .function("sampleClip", &RetargeterHandle::sampleClip)
       .function("retargetClip", &RetargeterHandle::retargetClip, allow_raw_pointers())
-      .function("contactError", &RetargeterHandle::contactError)
+      .function("measureContacts", &RetargeterHandle::measureContacts)
+      .function("contactCount", &RetargeterHandle::contactCount)
+      .function("maxContactError", &RetargeterHandle::maxContactError)
+      .function("meanContactError", &RetargeterHandle::meanContactError)
+      .function("trunkPenetration", &RetargeterHandle::trunkPenetration)
+      .function("capsulePenetration", &RetargeterHandle::capsulePenetration)
+      .function("orderViolations", &RetargeterHandle::orderViolations)
       .function("sourceRotationsPtr", &RetargeterHandle::sourceRotationsPtr)
       .function("sourceTranslationsPtr", &RetargeterHandle::sourceTranslationsPtr)
       .function("sourceScalesPtr", &RetargeterHandle::sourceScalesPtr)

@@ -147,6 +147,16 @@ export interface RetargetDebug {
   targetSurface: SurfaceDebug;
 }
 
+export interface ContactMetrics {
+  contactCount: number;
+  /** Mean over the joints in contact of |dTarget/hTarget - dSource/hSource|; null if none. */
+  meanContactError: number | null;
+  maxContactError: number;
+  trunkPenetration: number;    // metres added by retargeting
+  capsulePenetration: number;  // metres added by retargeting
+  orderViolations: number;     // of the 48 planes
+}
+
 /** Source -> target retargeter. Call delete() when done. */
 export class Retargeter {
   readonly source: { name: string; jointCount: number };
@@ -171,8 +181,10 @@ export class Retargeter {
   sampleClip(clip: Clip, time: number): void;
   retargetAt(asset: Asset, clipIndex: number, time: number): void;
   retargetClip(clip: Clip): Clip;
-  /** Normalised contact error of the last frame, null when nothing touches. */
-  contactError(threshold?: number): number | null;
+  /** Mean normalised contact error of the last frame, null when nothing touches. */
+  contactError(): number | null;
+  /** Contact metrics of the last frame (a reused object). */
+  contactMetrics(): ContactMetrics;
   /** Views valid until the next retarget(). */
   debug(): RetargetDebug;
   /** Frees the C++ memory. */

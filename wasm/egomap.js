@@ -349,14 +349,28 @@ export class Retargeter {
   }
 
   /**
-   * Contact error of the last frame (METHOD.md section 8): mean target distance, normalised by
-   * target height, to the elements the source limb joints touch (closer than `threshold` m for a
-   * 1.75 m source). null when nothing touches or debug is off.
+   * Contact metrics of the last frame (METHOD.md section 8, core metrics.h): where a source limb
+   * joint touches a surface element, |target distance / target height - source distance / source
+   * height|. Returns a reused object {contactCount, meanContactError, maxContactError,
+   * trunkPenetration, capsulePenetration, orderViolations}.
    */
-  contactError(threshold = 0.03) {
+  contactMetrics() {
     checkAlive(this, 'retargeter');
-    const e = this._native.contactError(threshold);
-    return e < 0 ? null : e;
+    const n = this._native;
+    if (!n.measureContacts()) throw this._api._error();
+    const m = this._metrics || (this._metrics = {});
+    m.contactCount = n.contactCount();
+    m.meanContactError = m.contactCount > 0 ? n.meanContactError() : null;
+    m.maxContactError = n.maxContactError();
+    m.trunkPenetration = n.trunkPenetration();
+    m.capsulePenetration = n.capsulePenetration();
+    m.orderViolations = n.orderViolations();
+    return m;
+  }
+
+  /** Mean contact error of the last frame, null when no source joint touches the body. */
+  contactError() {
+    return this.contactMetrics().meanContactError;
   }
 
   /** Debug data of the last frame as typed-array views (valid until the next retarget()). */

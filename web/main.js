@@ -214,7 +214,8 @@ class TargetRig {
     const start = performance.now();
     for (const mode of ['egocentric', 'baseline']) {
       const r = this.retargeters[mode];
-      r.sampleClip(source.clip, time);
+      // Without a motion the source stays in its rest pose (the input views start there).
+      if (source.clip) r.sampleClip(source.clip, time);
       r.retarget();
     }
     this.ms = 0.5 * (performance.now() - start);  // per retargeted character
@@ -300,6 +301,8 @@ async function setSourceCharacter(name, bytes) {
   source.character = character;
   source.view = view;
   scene.add(view.root);
+  // Until a motion is put on it, the new source stands in its rest pose.
+  for (const t of targets) t.rebuildRetargeters();
 }
 
 function disposeSource() {
@@ -439,8 +442,11 @@ function downloadRetargeted() {
 function refreshMotionPicker(selected) {
   const names = Array.from(motionFiles.keys());
   if (selected) params.motion = selected;
-  if (motionController) motionController.options(names).setValue(params.motion)
-    .onChange(onMotionPicked);
+  // lil-gui's options() replaces the controller: keep the new one.
+  if (motionController) {
+    motionController = motionController.options(names).name('motion').onChange(onMotionPicked);
+    motionController.updateDisplay();
+  }
 }
 
 async function onMotionPicked(name) {
@@ -457,8 +463,9 @@ async function onMotionPicked(name) {
 function refreshTargetPicker(selected) {
   params.target = selected || 'all';
   if (targetController) {
-    targetController.options(['all', ...targets.map((t) => t.name)]).setValue(params.target)
-      .onChange(applyVisibility);
+    targetController = targetController.options(['all', ...targets.map((t) => t.name)])
+      .name('target').onChange(applyVisibility);
+    targetController.updateDisplay();
   }
   applyVisibility();
 }
@@ -516,7 +523,7 @@ function frame() {
     if (params.time > source.clip.duration) params.time = 0;
   }
   demo.time = params.time;
-  if (source.clip) {
+  if (source.character) {
     let total = 0;
     let count = 0;
     for (const t of visibleTargets()) {
@@ -582,7 +589,8 @@ function updateReadout() {
       `${formatContact(t.contact.egocentric).padStart(26)}   ` +
       `${formatContact(t.contact.baseline).padStart(8)}`);
   }
-  lines.push('contact error: target distance to the touched elements / target height');
+  lines.push('contact error (METHOD 8): |d_target/h_target - d_source/h_source| where a source');
+  lines.push('limb joint touches the body, mean over touching joints');
   readout.textContent = lines.join('\n');
 }
 

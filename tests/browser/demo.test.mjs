@@ -114,7 +114,8 @@ test('the page loads, becomes ready without console errors, and animates', async
   const s = await demo(() => ({ frames: window.egomapDemo.frames, time: window.egomapDemo.time,
     ms: window.egomapDemo.msPerFrame, characters: window.egomapDemo.characters }));
   assert.ok(s.frames >= 10);
-  assert.notEqual(s.time, t0, 'time does not advance');
+  const motion = await demo(() => window.egomapDemo.motion);
+  if (motion !== null) assert.notEqual(s.time, t0, 'time does not advance');
   assert.ok(s.ms > 0, 'no time spent in wasm');
   // Both modes of every target are drawn by default.
   assert.ok(s.characters.some((c) => c.mode === 'egocentric'));

@@ -208,3 +208,46 @@ test('debug views: reference points, 48 planes, 8 targets, posed surfaces', { sk
       c.targetAsset.delete();
     }
   });
+
+test('contact metrics: retargeting a character onto itself keeps every contact', { skip: !which },
+  async () => {
+    const egomap = await loadEgomap();
+    const asset = egomap.loadAsset(readBytes(which.source), '', which.source);
+    const character = egomap.buildCharacter(asset, { name: 'self' });
+    let clip;
+    if (which.motion) {
+      const motion = egomap.loadAsset(readBytes(which.motion), '', which.motion);
+      clip = egomap.remapClip(motion, 0, character);
+      motion.delete();
+    } else {
+      clip = asset.clip(0);
+    }
+    const r = egomap.createRetargeter(character, character, { mode: 'egocentric', debug: false });
+    try {
+      let contacts = 0;
+      for (let f = 0; f < clip.frameCount; f += 3) {
+        r.sampleClip(clip, f / clip.frameRate);
+        r.retarget();
+        const m = r.contactMetrics();
+        assert.ok(m.contactCount >= 0 && m.contactCount <= 8);
+        assert.ok(m.maxContactError >= 0 && Number.isFinite(m.maxContactError));
+        if (m.contactCount > 0) {
+          contacts++;
+          // Source = target gives the source motion back (METHOD.md section 8 identity).
+          // Measured up to 1.0e-3 (1.8 mm on 1.75 m): the blend of candidates is not exactly the
+          // source joint; 5e-3 still catches a wrong surface or a mirrored element.
+          assert.ok(m.meanContactError < 5e-3, `frame ${f}: ${m.meanContactError}`);
+          assert.equal(r.contactError(), m.meanContactError);
+        } else {
+          assert.equal(m.meanContactError, null);
+        }
+      }
+      // The shipped motions are contact-rich by construction (issue 4).
+      if (which.motion) assert.ok(contacts > 0, 'no contact in a shipped motion');
+    } finally {
+      r.delete();
+      clip.delete();
+      character.delete();
+      asset.delete();
+    }
+  });
