@@ -1,6 +1,7 @@
 // egomap info FILE [--mapping M.json]: describes a glTF / VRM / VRMA / BVH file as JSON on stdout
 // (format, joints, humanoid mapping, units, standing height, clips, warnings).
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -49,6 +50,31 @@ float EstimateHeight(const Asset& asset, std::string* source) {
   return VerticalExtent(points);
 }
 
+// A .gltf names its buffers by relative URI; the library never opens files, so the siblings are
+// read here (docs/humanoid-mapping.md); one that cannot be read is the error.
+Status AddGltfResources(const std::vector<uint8_t>& bytes, const std::string& path,
+                        LoadOptions* options) {
+  size_t first = 0;
+  while (first < bytes.size() && std::isspace(bytes[first])) ++first;
+  if (first >= bytes.size() || bytes[first] != '{') return Status::Ok();
+  nlohmann::json doc = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
+  if (!doc.is_object() || !doc.contains("buffers") || !doc["buffers"].is_array())
+    return Status::Ok();  // the loader reports malformed JSON itself
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  for (const nlohmann::json& buffer : doc["buffers"]) {
+    if (!buffer.is_object() || !buffer.contains("uri") || !buffer["uri"].is_string()) continue;
+    const std::string uri = buffer["uri"].get<std::string>();
+    if (uri.rfind("data:", 0) == 0 || uri.empty() || uri[0] == '/' ||
+        uri.find("://") != std::string::npos)
+      continue;
+    auto data = ReadFileBytes(dir + uri);
+    if (!data.ok()) return Status::Error("buffer '" + uri + "': " + data.message());
+    options->resources.emplace_back(uri, std::move(*data));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 int RunInfo(int argc, char** argv) {
@@ -80,6 +106,8 @@ int RunInfo(int argc, char** argv) {
   LoadOptions options;
   options.name =
       path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  Status resources = AddGltfResources(*bytes, path, &options);
+  if (!resources.ok()) return Fail(path + ": " + resources.message());
   auto asset = LoadAsset(*bytes, options);
   if (!asset.ok()) {
     std::string m = asset.message();

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "test_util.h"
 
@@ -164,6 +165,48 @@ TEST_F(CliInfo, UserMappingFile) {
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(r.err, "egomap: " + mapping + ": humanoid mapping: not valid JSON\n");
   std::remove(mapping.c_str());
+}
+
+// A .gltf with its buffer in a sibling .bin: RiggedFigure's GLB chunks written out as two files.
+TEST_F(CliInfo, GltfWithExternalBuffer) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  std::vector<uint8_t> glb =
+      test::ReadBytes(test::SharedData("characters/khronos_RiggedFigure.glb"));
+  auto u32 = [&](size_t at) {
+    return static_cast<uint32_t>(glb[at]) | static_cast<uint32_t>(glb[at + 1]) << 8 |
+           static_cast<uint32_t>(glb[at + 2]) << 16 | static_cast<uint32_t>(glb[at + 3]) << 24;
+  };
+  ASSERT_GT(glb.size(), 28u);
+  const uint32_t jsonLength = u32(12);
+  ASSERT_LT(20u + jsonLength + 8u, glb.size());
+  const size_t binAt = 20 + jsonLength;
+  const uint32_t binLength = u32(binAt);
+  ASSERT_LE(binAt + 8 + binLength, glb.size());
+  nlohmann::json doc =
+      nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + jsonLength, nullptr, false);
+  ASSERT_TRUE(doc.is_object() && doc["buffers"].is_array() && doc["buffers"].size() == 1u);
+  doc["buffers"][0]["uri"] = "rigged figure.bin";
+  const std::string dir = ::testing::TempDir();
+  const std::string gltf = dir + "egomap_info_rigged.gltf", bin = dir + "rigged figure.bin";
+  {
+    std::ofstream f(gltf, std::ios::binary);
+    f << doc.dump();
+    std::ofstream b(bin, std::ios::binary);
+    b.write(reinterpret_cast<const char*>(glb.data() + binAt + 8), binLength);
+  }
+  nlohmann::json j = Info(Quote(gltf));
+  EXPECT_EQ(j.value("format", ""), "gltf");
+  EXPECT_EQ(j.value("joints", 0), 19);
+  EXPECT_TRUE(j["humanoid"].value("ok", false));
+  EXPECT_EQ(j["humanoid"]["mapped"].value("leftHand", ""), "arm_joint_L_3");
+  // Without the .bin the error names the buffer and the file that could not be read.
+  std::remove(bin.c_str());
+  RunResult r = RunEgomap("info " + Quote(gltf));
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "egomap: " + gltf + ": buffer 'rigged figure.bin': " + bin +
+                       ": cannot open the file\n");
+  std::remove(gltf.c_str());
 }
 
 TEST_F(CliInfo, BadInputOneLineOnStderr) {
