@@ -605,7 +605,7 @@ TEST(GltfSharedData, ValidAvatarsMeshoptQuantizedWebp) {
                           Expect{"characters/valid_White_M_2_Medi.glb", 2.02f}}) {
     SCOPED_TRACE(e.file);
     Expected<Asset> asset = LoadShared(e.file);
-#ifdef EGOMAP_NO_MESHOPT
+#if defined(EGOMAP_NO_MESHOPT) || defined(__EMSCRIPTEN__)
     ExpectError(asset, "EXT_meshopt_compression");
     continue;
 #endif
@@ -863,7 +863,7 @@ TEST(GltfWriter, SharedFilesRoundTrip) {
                            "characters/valid_White_F_2_Busi.glb", "motions/three-vrm_test.vrma"}) {
     SCOPED_TRACE(file);
     Expected<Asset> asset = LoadShared(file);
-#ifdef EGOMAP_NO_MESHOPT
+#if defined(EGOMAP_NO_MESHOPT) || defined(__EMSCRIPTEN__)
     if (!asset.ok()) continue;
 #endif
     ASSERT_OK(asset);

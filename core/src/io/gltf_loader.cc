@@ -511,7 +511,6 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
     if (!matrixN) return static_cast<uint64_t>(c) * compSize;
     return (c / matrixN) * columnStride + (c % matrixN) * compSize;
   };
-  out->assign(static_cast<size_t>(count * comps), T(0));
   auto decodeElement = [&](const uint8_t* p, size_t element) -> Status {
     for (int c = 0; c < comps; ++c) {
       double value = ReadComponent(p + componentOffset(c), ct, normalized);
@@ -540,8 +539,11 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
       return d.Error(where + ": byteOffset " + S(offset) + " + " + S(count) + " elements of " +
                      S(elementSize) + " bytes (stride " + S(stride) + ") need " + S(needed) +
                      " bytes, but bufferView " + S(viewIndex) + " has only " + S(view.size()));
+    out->assign(static_cast<size_t>(count * comps), T(0));  // after the range check
     for (uint64_t e = 0; e < count; ++e)
       EGOMAP_RETURN_IF_ERROR(decodeElement(view.data() + offset + e * stride, e));
+  } else {
+    out->assign(static_cast<size_t>(count * comps), T(0));  // no bufferView: zeros (+ sparse)
   }
 
   if (const json* sparse = Find(a, "sparse")) {
