@@ -239,7 +239,8 @@ Expect MixamoExpect(const std::string& p) {
 }
 
 TEST(HumanoidMapping, MixamoWithAndWithoutPrefix) {
-  for (std::string prefix : {"mixamorig:", "mixamorig1:", "", "Armature|"}) {
+  for (std::string prefix :
+       {"mixamorig:", "mixamorig1:", "", "Armature|", "mixamorig", "Character1_"}) {
     SCOPED_TRACE(prefix);
     Skeleton s = Make(MixamoNames(prefix));
     ExpectMapping(s, MapHumanoid(s, nullptr, nullptr), MixamoExpect(prefix));
