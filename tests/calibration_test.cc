@@ -308,6 +308,49 @@ TEST(CalibrationSkin, ShippedCharacterFilesGiveBackTheirMeasurements) {
   if (checked == 0) GTEST_SKIP() << "assets/characters/*.glb not generated yet";
 }
 
+// How far the trunk/head skin lies from the crude mesh: |signed distance| of every skin vertex
+// whose dominant joint is a trunk/head bone, above the hips ring. Sorted.
+std::vector<float> SkinToMeshDistances(const Character& c, const Asset& asset,
+                                       const PosedSurface& posed) {
+  std::vector<int> owner(c.skeleton.jointCount(), -1);
+  for (int b = 0; b < kHumanBoneCount; ++b)
+    if (c.humanoid.joint[b] >= 0) owner[c.humanoid.joint[b]] = b;
+  for (int j = 0; j < c.skeleton.jointCount(); ++j)
+    if (owner[j] < 0 && c.skeleton.parents[j] >= 0) owner[j] = owner[c.skeleton.parents[j]];
+  const float bottom = glm::dot(posed.verticesWorld[V("hipFront")], c.upWorld);
+  std::vector<float> out;
+  for (const MeshPrimitive& m : asset.meshes) {
+    if (m.skin < 0) continue;
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      int best = 0;
+      for (int k = 1; k < 4; ++k)
+        if (m.weights[v][k] > m.weights[v][best]) best = k;
+      const int o = owner[asset.skins[m.skin].joints[m.jointIndices[v][best]]];
+      if (o < 0 || o > Index(HumanBone::kHead)) continue;  // hips .. head
+      if (glm::dot(m.positions[v], c.upWorld) < bottom) continue;
+      out.push_back(std::fabs(SignedDistanceToTrunk(m.positions[v], posed).signedDistance));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The crude mesh hugs the skin of the generated characters: its vertices are on the skin and
+// its faces cut slightly inside, by 1 to 2 cm typically (docs/body-surface.md).
+TEST(CalibrationSkin, CrudeMeshHugsTheGeneratedSkin) {
+  for (const ShippedCharacter& sc : ShippedCharacters()) {
+    SCOPED_TRACE(sc.name);
+    Expected<Asset> asset = GenerateCharacter(sc.measurements, GeneratorOptions{sc.name});
+    ASSERT_OK(asset);
+    Expected<Character> c = BuildCharacter(*asset);
+    ASSERT_OK(c);
+    const std::vector<float> d = SkinToMeshDistances(*c, *asset, PoseRest(*c, c->surface));
+    ASSERT_GT(d.size(), 100u);
+    EXPECT_LT(d[d.size() / 2], 0.025f);
+    EXPECT_LT(d[d.size() * 9 / 10], 0.06f);
+  }
+}
+
 Expected<Character> LoadSharedCharacter(const std::string& file, Asset* assetOut) {
   const std::vector<uint8_t> bytes = test::ReadBytes(test::SharedData("characters/" + file));
   Expected<Asset> asset = LoadAsset(Span<const uint8_t>(bytes.data(), bytes.size()));
