@@ -929,3 +929,102 @@ TEST(BvhIoWriter, RandomSkeletonsAndChannelOrdersRoundTrip) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// Random byte edits and truncations of valid files never crash: each load either succeeds with
+// a valid skeleton and finite tracks, or fails with a located message.
+TEST(BvhIoErrors, MutatedFilesFailCleanly) {
+  std::mt19937 rng(777);
+  const std::string sources[] = {Join(BaseLines()), HumanoidBvh(1.0)};
+  const char alphabet[] = "0123456789.-+eE{}\n\r\t :#naifNSJROTCHxyzXYZ";
+  int failures = 0, successes = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    std::string text = sources[trial % 2];
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits && !text.empty(); ++e) {
+      size_t at = rng() % text.size();
+      switch (rng() % 4) {
+        case 0:
+          text[at] = alphabet[rng() % (sizeof alphabet - 1)];
+          break;
+        case 1:
+          text.erase(at, 1 + rng() % 8);
+          break;
+        case 2:
+          text.insert(at, 1, alphabet[rng() % (sizeof alphabet - 1)]);
+          break;
+        default:
+          text.resize(at);
+          break;
+      }
+    }
+    Expected<Asset> a = LoadText(text);
+    if (!a.ok()) {
+      ++failures;
+      EXPECT_EQ(a.message().rfind("BVH line ", 0), 0u) << a.message();
+      continue;
+    }
+    ++successes;
+    EXPECT_OK(a->skeleton.Validate());
+    for (const Track& t : a->clips[0].tracks)
+      for (const glm::vec4& v : t.values)
+        EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) &&
+                    std::isfinite(v.w));
+  }
+  // Both outcomes occur (edits inside numbers often keep the file valid).
+  EXPECT_GT(failures, 100);
+  EXPECT_GT(successes, 10);
+}
+
+}  // namespace
+}  // namespace egomap
+
+namespace egomap {
+namespace {
+
+std::string WithEndOffset(const std::string& y) {
+  return Join({"HIERARCHY", "ROOT A", "{", "OFFSET 0 0 0", "CHANNELS 1 Zrotation", "End Site", "{",
+               "OFFSET 0 " + y + " 0", "}", "End Site", "{", "OFFSET 0 0 0", "}", "}", "MOTION",
+               "Frames: 1", "Frame Time: 0.1", "0"});
+}
+
+TEST(BvhIoParser, NumberSpellings) {
+  struct Case {
+    const char* text;
+    float value;
+  } cases[] = {{"0.1234567890123456789012345", 0.12345679f},
+               {"1.5E+2", 150.0f},
+               {"-.5e-1", -0.05f},
+               {"+00012.50", 12.5f},
+               {"5.", 5.0f},
+               {"8.88178e-016", 8.88178e-16f},
+               {"1e-999", 0.0f},
+               {"12345678901234567890123", 1.2345679e22f},
+               {"0.000000000000000000000000000000000000000000000000000000000000000001e66", 1.0f}};
+  LoadOptions o;
+  o.bvhUnitScale = 1.0f;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    Expected<Asset> a = LoadText(WithEndOffset(c.text), o);
+    ASSERT_OK(a);
+    ASSERT_EQ(a->skeleton.names[1], "A_end");
+    EXPECT_EQ(a->skeleton.names[2], "A_end2");  // a second End Site of the same joint
+    EXPECT_FLOAT_EQ(a->skeleton.restLocal[1].translation.y, c.value);
+  }
+  struct Bad {
+    const char* text;
+    const char* message;
+  } bad[] = {{"1e400", "BVH line 8: an OFFSET value '1e400' is not a finite number"},
+             {"1e", "BVH line 8: expected an OFFSET value, got '1e'"},
+             {".", "BVH line 8: expected an OFFSET value, got '.'"},
+             {"--1", "BVH line 8: expected an OFFSET value, got '--1'"},
+             {"1.2.3", "BVH line 8: expected an OFFSET value, got '1.2.3'"},
+             {"0x10", "BVH line 8: expected an OFFSET value, got '0x10'"},
+             {"Infinity", "BVH line 8: an OFFSET value 'Infinity' is not a finite number"}};
+  for (const Bad& b : bad) EXPECT_EQ(LoadText(WithEndOffset(b.text)).message(), b.message);
+}
+
+}  // namespace
+}  // namespace egomap

@@ -170,17 +170,12 @@ NumberResult ParseNumber(const char* p, const char* end, double* out) {
   }
   double value = static_cast<double>(mantissa);
   if (mantissa != 0) {
+    // 19 digits and |exponent| <= 400 cover every double; beyond, the value is 0 or infinite.
+    if (exponent > 400) return NumberResult::kNotFinite;
+    if (exponent < -400) exponent = -400;
     int e = exponent;
-    while (e > 22) {
-      value *= 1e22;
-      e -= 22;
-      if (std::isinf(value)) break;
-    }
-    while (e < -22) {
-      value /= 1e22;
-      e += 22;
-      if (value == 0.0) break;
-    }
+    for (; e > 22; e -= 22) value *= 1e22;
+    for (; e < -22; e += 22) value /= 1e22;
     value = e >= 0 ? value * kPow10[e] : value / kPow10[-e];
   }
   if (!std::isfinite(value)) return NumberResult::kNotFinite;
@@ -654,9 +649,12 @@ struct UnitGuess {
 };
 // Hip heights of adults and children, 0.25 m to 3 m, expressed in each unit.
 const UnitGuess kUnits[] = {
-    {"m", 1.0, 0.25, 3.0},        {"cmu", 0.0254 / 0.45, 10.0, 23.5},  // CMU ASF length unit:
-                                                                       // 1/0.45 inch (SOURCES.md 2)
-    {"inch", 0.0254, 23.5, 55.0}, {"cm", 0.01, 55.0, 300.0},          {"mm", 0.001, 300.0, 3000.0},
+    {"m", 1.0, 0.25, 3.0},
+    {"cmu", 0.0254 / 0.45, 10.0, 23.5},  // CMU ASF length unit:
+                                         // 1/0.45 inch (SOURCES.md 2)
+    {"inch", 0.0254, 23.5, 55.0},
+    {"cm", 0.01, 55.0, 300.0},
+    {"mm", 0.001, 300.0, 3000.0},
 };
 
 std::string ClipName(const std::string& fileName) {

@@ -42,10 +42,8 @@ void AppendNumber(double v, const char* format, std::string* out) {
 // metres, so 0.15f m is written "15" cm rather than "15.0000006".
 void AppendPosition(float metres, float unitScale, std::string* out) {
   const double units = static_cast<double>(metres) / static_cast<double>(unitScale);
-  char format[8];
-  for (int digits = 6; digits < 9; ++digits) {
+  for (const char* format : {"%.6g", "%.7g", "%.8g"}) {
     char buffer[48];
-    std::snprintf(format, sizeof format, "%%.%dg", digits);
     std::snprintf(buffer, sizeof buffer, format, units);
     double parsed = std::strtod(buffer, nullptr);
     float back = static_cast<float>(static_cast<double>(static_cast<float>(parsed)) *
