@@ -609,6 +609,10 @@ TEST(HumanoidMapping, KhronosNumberedJoints) {
       e[side + "Toes"] = "leg_joint" + q + "5";
     }
     ExpectMapping(s, MapHumanoid(s, nullptr, nullptr), e);
+    // Pinning the upper arm keeps the chain below it.
+    UserMapping user;
+    user.entries = {{"leftUpperArm", armL[0]}};
+    ExpectMapping(s, MapHumanoid(s, nullptr, &user), e);
   }
 }
 

@@ -489,8 +489,12 @@ class Resolver {
       }
     }
     Set(limb.upper, upper);
-    if (Pinned(limb.upper) && !Pinned(limb.lower))
-      lower = FirstDescendant(map_[limb.upper], limb.lowerClass, limb.side);
+    if (Pinned(limb.upper) && !Pinned(limb.lower)) {
+      // Below the pinned upper joint; the name search's own answer if it lies there too
+      // (Khronos chains have no lower-arm word).
+      int l = FirstDescendant(map_[limb.upper], limb.lowerClass, limb.side);
+      lower = l >= 0 ? l : IsAncestor(map_[limb.upper], lower) ? lower : -1;
+    }
     Set(limb.lower, lower);
     if (map_[limb.lower] != lower || lower < 0)
       end = map_[limb.lower] < 0 ? -1 : FirstDescendant(map_[limb.lower], limb.endClass, limb.side);
