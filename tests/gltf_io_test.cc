@@ -860,7 +860,8 @@ TEST(GltfWriter, RejectsInvalidInput) {
 TEST(GltfWriter, SharedFilesRoundTrip) {
   EGOMAP_REQUIRE_SHARED_DATA();
   for (const char* file : {"characters/khronos_CesiumMan.glb", "characters/quaternius_Wizard.glb",
-                           "characters/valid_White_F_2_Busi.glb", "motions/three-vrm_test.vrma"}) {
+                           "characters/valid_White_F_2_Busi.glb", "motions/three-vrm_test.vrma",
+                           "motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"}) {
     SCOPED_TRACE(file);
     Expected<Asset> asset = LoadShared(file);
 #if defined(EGOMAP_NO_MESHOPT) || defined(__EMSCRIPTEN__)
@@ -897,7 +898,8 @@ TEST(GltfWriter, WritesFilesForValidator) {
                            "characters/quaternius_Robot.glb", "characters/stamenov_girl.glb",
                            "characters/valid_White_M_2_Medi.glb",
                            "characters/vrmc_isBinary_Overrides.vrm",
-                           "motions/three-vrm_test.vrma"}) {
+                           "motions/three-vrm_test.vrma",
+                           "motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"}) {
     Expected<Asset> asset = LoadShared(file);
     if (!asset.ok()) continue;  // a build without meshopt cannot read the VALID avatars
     Expected<std::vector<uint8_t>> glb = WriteGlb(*asset, asset->clips);
@@ -956,6 +958,34 @@ TEST(GltfLoaderRobustness, MutatedBytesNeverCrash) {
   }
   EXPECT_GT(rejected, 100);
   EXPECT_GT(loaded, 10);
+}
+
+}  // namespace
+}  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// Depth comes from the file: nothing may recurse on it (a 5000-node chain, deeply nested JSON).
+TEST(GltfLoaderRobustness, DeepHierarchiesAndNesting) {
+  json doc = {{"asset", {{"version", "2.0"}}}};
+  doc["nodes"] = json::array();
+  const int n = 5000;
+  for (int i = 0; i < n; ++i) {
+    json node = {{"translation", {0.0, 0.001, 0.0}}};
+    if (i + 1 < n) node["children"] = {i + 1};
+    doc["nodes"].push_back(node);
+  }
+  std::string text = doc.dump();
+  Expected<Asset> asset = LoadBytes(std::vector<uint8_t>(text.begin(), text.end()));
+  ASSERT_OK(asset);
+  ASSERT_EQ(asset->skeleton.jointCount(), n);
+  EXPECT_EQ(asset->skeleton.parents[n - 1], n - 2);
+  std::vector<glm::mat4> global = Globals(asset->skeleton, asset->skeleton.restLocal);
+  EXPECT_NEAR(global[n - 1][3].y, 0.001f * n, 1e-3f);
+
+  std::string nested = "{\"a\":" + std::string(100000, '[') + std::string(100000, ']') + "}";
+  ExpectError(LoadBytes(std::vector<uint8_t>(nested.begin(), nested.end())), "has no nodes");
 }
 
 }  // namespace
