@@ -82,7 +82,9 @@ if(EGOMAP_BUILD_TESTS AND EXISTS /usr/src/googletest/googletest/src/gtest-all.cc
     EGOMAP_BINARY_DIR="${CMAKE_BINARY_DIR}"
     GTEST_HAS_PTHREAD=0)
   target_link_options(egomap_tests_wasm PRIVATE -sALLOW_MEMORY_GROWTH=1 -sNODERAWFS=1
-    -sENVIRONMENT=node -sEXIT_RUNTIME=1)
+    -sENVIRONMENT=node -sEXIT_RUNTIME=1 --pre-js ${CMAKE_CURRENT_SOURCE_DIR}/node_pre.js)
+  set_target_properties(egomap_tests_wasm PROPERTIES LINK_DEPENDS
+    ${CMAKE_CURRENT_SOURCE_DIR}/node_pre.js)
   set_target_properties(egomap_tests_wasm PROPERTIES SUFFIX ".js"
     RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tests)
   # The .js loads under Node with "type": "module" above it only when named .cjs.

@@ -670,8 +670,11 @@ function frameAll() {
   for (const t of targets) _box.expandByObject(t.group);
   if (_box.isEmpty()) return;
   _box.getCenter(_center);
-  controls.target.set(_center.x, Math.max(0.6, _center.y), 0);
-  camera.position.set(_center.x, 1.5, Math.max(4.5, (_box.max.x - _box.min.x) * 1.25 + 2.5));
+  // A little to the right of the centre: the panel covers the right side of the canvas.
+  const width = _box.max.x - _box.min.x;
+  const x = _center.x + 0.08 * width;
+  controls.target.set(x, Math.max(0.7, 0.8 * _center.y), 0);
+  camera.position.set(x, 1.25, Math.max(3.2, 0.85 * width + 1.6));
 }
 
 // Hooks for automation (tests/browser/demo.test.mjs) and the console.
