@@ -379,6 +379,28 @@ TEST(EgocentricPlanesTest, RelaxedPlaneIsContinuousAsTheTargetTurns) {
   EXPECT_LT(maxOffsetStep, 0.02f);
 }
 
+TEST(EgocentricPlanesTest, OppositeNormalsAtEqualWeightsKeepOneOfThePlanes) {
+  RelaxedPlanes all;
+  // i' reversed end for end: its frame turns half a turn, so ep'_{j|i} points up and ep+ down
+  // (n+ = -n'). At y = 0.05: d' = (0.05 - 0.15 - 0.05) / 0.05 = -3 and
+  // d+ = (-0.05 - 0.05 - 0.05) / 0.05 = -3, sigma = 1/2: the blended normal vanishes.
+  const RelaxedPlane r = RelaxOnTarget(MakeCapsule({1, 0.05f, 0}, {0, 0.05f, 0}, 0.05f), &all);
+  ExpectVecNear(all.safe[PlaneIndex(kI, kJ)].normalWorld, {0, -1, 0}, 1e-6f);
+  EXPECT_NEAR(r.dPrime, -3.0f, 1e-4f);
+  EXPECT_NEAR(r.dPlus, -3.0f, 1e-4f);
+  EXPECT_NEAR(r.sigma, 0.5f, 1e-4f);
+  // Either plane, whole (never a NaN or a zero normal).
+  EXPECT_NEAR(glm::length(r.normalWorld), 1.0f, 1e-5f);
+  const float offset = glm::dot(r.normalWorld, r.pointWorld);
+  if (r.normalWorld.y > 0.0f) {
+    ExpectVecNear(r.normalWorld, {0, 1, 0}, 1e-5f);
+    EXPECT_NEAR(offset, 0.15f, 1e-5f);
+  } else {
+    ExpectVecNear(r.normalWorld, {0, -1, 0}, 1e-5f);
+    EXPECT_NEAR(offset, 0.05f, 1e-5f);
+  }
+}
+
 TEST(EgocentricPlanesTest, PlanesConstrainingSegmentReturnsItsSix) {
   RelaxedPlanes all;
   RelaxOnTarget(MakeCapsule({0, 0.3f, 0}, {1, 0.3f, 0}, 0.05f), &all);
