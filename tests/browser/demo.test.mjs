@@ -174,6 +174,14 @@ test('dropped files: a character and a motion are accepted, a non-humanoid is re
       assert.equal(await demo(() => window.egomapDemo.motion), 'dropped_motion.bvh');
       await waitFrames(3);
     }
+    // The download button: the selected target with the current motion, written by wasm.
+    const download = await demo(() => {
+      window.egomapDemo.download();
+      return { error: window.egomapDemo.error, last: window.egomapDemo.lastDownload };
+    });
+    assert.equal(download.error, null);
+    assert.ok(download.last && download.last.bytes > 1000, JSON.stringify(download));
+    assert.match(download.last.name, /\.glb$/);
     // A three-joint chain: a valid glTF that is not a humanoid.
     const chain = join(mkdtempSync(join(tmpdir(), 'egomap-chain-')), 'chain.gltf');
     const { writeFileSync } = await import('node:fs');
