@@ -990,3 +990,37 @@ TEST(GltfLoaderRobustness, DeepHierarchiesAndNesting) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+#if !defined(EGOMAP_NO_MESHOPT) && !defined(__EMSCRIPTEN__)
+// Corrupt or lying EXT_meshopt_compression data gives an error naming the bufferView.
+TEST(GltfLoaderErrors, CorruptMeshoptData) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  std::vector<uint8_t> bytes = test::ReadBytes(SharedData("characters/valid_White_F_2_Busi.glb"));
+  ASSERT_GT(bytes.size(), 20u);
+  uint32_t jsonLength = 0;
+  std::memcpy(&jsonLength, &bytes[12], 4);
+  json doc = json::parse(bytes.begin() + 20, bytes.begin() + 20 + jsonLength, nullptr, false);
+  ASSERT_FALSE(doc.is_discarded());
+  int view = -1;
+  for (size_t v = 0; v < doc["bufferViews"].size() && view < 0; ++v) {
+    const json& ext = doc["bufferViews"][v]["extensions"];
+    if (ext.is_object() && ext.contains("EXT_meshopt_compression") &&
+        ext["EXT_meshopt_compression"]["mode"] == "ATTRIBUTES")
+      view = static_cast<int>(v);
+  }
+  ASSERT_GE(view, 0);
+  const json& ext = doc["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
+  const size_t binStart = 20 + jsonLength + 8;
+  const size_t offset = binStart + ext.value("byteOffset", 0u);
+  std::vector<uint8_t> corrupt = bytes;
+  corrupt[offset] = 0x00;  // the vertex codec header byte
+  ExpectError(LoadBytes(corrupt), "bufferView " + std::to_string(view));
+  ExpectError(LoadBytes(corrupt), "(EXT_meshopt_compression): compressed data is corrupt");
+}
+#endif
+
+}  // namespace
+}  // namespace egomap
