@@ -1028,3 +1028,56 @@ TEST(BvhIoParser, NumberSpellings) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+TEST(BvhIoParser, ZeroFramesAndSeveralRoots) {
+  // A skeleton-only file: no tracks, the rest is the zero pose standing on the floor.
+  std::string text = HumanoidBvh(1.0);
+  text = text.substr(0, text.find("MOTION")) + "MOTION\nFrames: 0\nFrame Time: 0.04\n";
+  Expected<Asset> a = LoadText(text);
+  ASSERT_OK(a);
+  EXPECT_TRUE(a->clips[0].tracks.empty());
+  EXPECT_EQ(a->clips[0].frameCount(), 1);
+  EXPECT_EQ(a->units, "cm");
+  std::vector<glm::vec3> p = WorldPositions(a->skeleton, Sample(*a, 0.0f));
+  EXPECT_NEAR(LowestY(p), 0.0f, 1e-6f);
+  EXPECT_NEAR(p[0].y, 0.97f, 1e-5f);
+
+  // Two ROOT blocks: two roots, one translation track each, one floor for both.
+  Expected<Asset> b = LoadText(Join({"HIERARCHY",
+                                     "ROOT A",
+                                     "{",
+                                     "OFFSET 0 0 0",
+                                     "CHANNELS 3 Xposition Yposition Zposition",
+                                     "End Site",
+                                     "{",
+                                     "OFFSET 0 -10 0",
+                                     "}",
+                                     "}",
+                                     "ROOT B",
+                                     "{",
+                                     "OFFSET 0 0 0",
+                                     "CHANNELS 3 Xposition Yposition Zposition",
+                                     "End Site",
+                                     "{",
+                                     "OFFSET 0 -10 0",
+                                     "}",
+                                     "}",
+                                     "MOTION",
+                                     "Frames: 1",
+                                     "Frame Time: 0.1",
+                                     "0 50 0 100 80 0"}));
+  ASSERT_OK(b);
+  ASSERT_EQ(b->skeleton.jointCount(), 4);
+  EXPECT_EQ(b->skeleton.parents[2], -1);
+  std::vector<glm::vec3> q = WorldPositions(b->skeleton, Sample(*b, 0.0f));
+  const float s = b->unitScale;
+  EXPECT_NEAR(q[1].y, 0.0f, 1e-6f);             // A's end is the lowest joint
+  EXPECT_NEAR(q[2].y - q[0].y, 30 * s, 1e-6f);  // B keeps its height above A
+  EXPECT_NEAR(q[2].x, 100 * s, 1e-6f);
+}
+
+}  // namespace
+}  // namespace egomap
