@@ -56,7 +56,8 @@ async function listAssets(folder, extensions) {
   try {
     const names = await readdir(join(assetsDir, folder));
     return names.filter((n) => extensions.includes(extname(n).toLowerCase())).sort()
-      .map((n) => ({ name: n.replace(/\.[^.]+$/, ''), url: `/assets/${folder}/${n}` }));
+      // "clapping" for clapping.glb, "clapping.bvh" for its BVH twin: names stay unique.
+      .map((n) => ({ name: n.replace(/\.glb$/i, ''), url: `/assets/${folder}/${n}` }));
   } catch {
     return [];
   }
