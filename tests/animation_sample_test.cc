@@ -94,9 +94,9 @@ TEST(AnimationSample, CubicSplineTangentsAreScaledByKeySpacing) {
   AnimationClip clip;
   clip.duration = 2.0f;
   // Keys (in, value, out): x from 0 to 1 over 2 s, out-tangent 2 at key 0, in-tangent 3 at key 1.
-  clip.tracks.push_back(MakeTrack(0, TrackPath::kTranslation, Interpolation::kCubicSpline, {0, 2},
-                                  {{0, 0, 0, 0}, {0, 0, 0, 0}, {2, 0, 0, 0},
-                                   {3, 0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0, 0}}));
+  clip.tracks.push_back(MakeTrack(
+      0, TrackPath::kTranslation, Interpolation::kCubicSpline, {0, 2},
+      {{0, 0, 0, 0}, {0, 0, 0, 0}, {2, 0, 0, 0}, {3, 0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0, 0}}));
   std::vector<Transform> local(2);
   ASSERT_OK(SampleClip(s, clip, 1.0f, local));
   // u = 0.5, dt = 2: h10 = 0.125, h01 = 0.5, h11 = -0.125 ->
@@ -114,9 +114,9 @@ TEST(AnimationSample, CubicSplineRotationIsNormalized) {
   AnimationClip clip;
   clip.duration = 1.0f;
   const glm::quat quarter = glm::angleAxis(glm::half_pi<float>(), glm::vec3(1, 0, 0));
-  clip.tracks.push_back(MakeTrack(1, TrackPath::kRotation, Interpolation::kCubicSpline, {0, 1},
-                                  {{0, 0, 0, 0}, {0, 0, 0, 1}, {0, 0, 0, 0},
-                                   {0, 0, 0, 0}, Xyzw(quarter), {0, 0, 0, 0}}));
+  clip.tracks.push_back(MakeTrack(
+      1, TrackPath::kRotation, Interpolation::kCubicSpline, {0, 1},
+      {{0, 0, 0, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}, {0, 0, 0, 0}, Xyzw(quarter), {0, 0, 0, 0}}));
   std::vector<Transform> local(2);
   ASSERT_OK(SampleClip(s, clip, 0.5f, local));
   EXPECT_NEAR(glm::length(local[1].rotation), 1.0f, 1e-6f);
@@ -151,7 +151,8 @@ TEST(AnimationSample, FailuresWriteNothing) {
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("3 transforms, the skeleton has 2 joints"), std::string::npos);
 
-  clip.tracks.push_back(MakeTrack(7, TrackPath::kScale, Interpolation::kLinear, {0}, {{1, 1, 1, 0}}));
+  clip.tracks.push_back(
+      MakeTrack(7, TrackPath::kScale, Interpolation::kLinear, {0}, {{1, 1, 1, 0}}));
   std::vector<Transform> local(2);
   local[0].translation = glm::vec3(42.0f);
   st = SampleClip(s, clip, 0.0f, local);
@@ -177,7 +178,7 @@ TEST(AnimationSample, FrameCountIncludesBothEnds) {
   clip.duration = 3.42f;
   clip.frameRate = 30.0f;
   EXPECT_EQ(clip.frameCount(), 104);  // 102.6 intervals: one more frame reaches the end
-  clip.duration = 947.0f / 120.0f;     // a 948-frame BVH at 120 fps
+  clip.duration = 947.0f / 120.0f;    // a 948-frame BVH at 120 fps
   clip.frameRate = 120.0f;
   EXPECT_EQ(clip.frameCount(), 948);
   clip.duration = 0.0f;

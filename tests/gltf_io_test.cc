@@ -62,8 +62,8 @@ struct TestGltf {
   }
   int AddAccessor(int view, int componentType, size_t count, const char* type,
                   bool normalized = false, size_t byteOffset = 0) {
-    json a = {{"bufferView", view}, {"componentType", componentType}, {"count", count},
-              {"type", type}};
+    json a = {
+        {"bufferView", view}, {"componentType", componentType}, {"count", count}, {"type", type}};
     if (normalized) a["normalized"] = true;
     if (byteOffset) a["byteOffset"] = byteOffset;
     doc["accessors"].push_back(a);
@@ -71,11 +71,11 @@ struct TestGltf {
   }
   template <class T>
   int Add(const std::vector<T>& values, int componentType, const char* type) {
-    int components = std::strcmp(type, "SCALAR") == 0  ? 1
-                     : std::strcmp(type, "VEC3") == 0  ? 3
-                     : std::strcmp(type, "VEC4") == 0  ? 4
-                     : std::strcmp(type, "MAT4") == 0  ? 16
-                                                       : 2;
+    int components = std::strcmp(type, "SCALAR") == 0 ? 1
+                     : std::strcmp(type, "VEC3") == 0 ? 3
+                     : std::strcmp(type, "VEC4") == 0 ? 4
+                     : std::strcmp(type, "MAT4") == 0 ? 16
+                                                      : 2;
     int view = AddView(values.data(), values.size() * sizeof(T));
     return AddAccessor(view, componentType, values.size() / components, type);
   }
@@ -91,7 +91,7 @@ struct TestGltf {
     std::vector<uint16_t> joints = {0, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0};
     std::vector<float> weights = {1, 0, 0, 0, 0.25f, 0.25f, 0, 0, 1, 0, 0, 0};
     std::vector<uint16_t> indices = {0, 1, 2};
-    std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1,
+    std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0,  0, 1,
                               1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 1};
     int pos = Add(positions, 5126, "VEC3");
     int jnt = Add(joints, 5123, "VEC4");
@@ -198,8 +198,9 @@ TEST(GltfLoader, SyntheticFileLoads) {
   EXPECT_NEAR(clip.tracks[0].values[1].w, std::sqrt(0.5f), 1e-7);
   // IBMs equal the inverse rest globals: bind = rest.
   for (int j = 0; j < 3; ++j)
-    EXPECT_NEAR(glm::length(asset->bindLocal[j].translation -
-                            asset->skeleton.restLocal[j].translation), 0.0f, 1e-6f);
+    EXPECT_NEAR(
+        glm::length(asset->bindLocal[j].translation - asset->skeleton.restLocal[j].translation),
+        0.0f, 1e-6f);
 }
 
 TEST(GltfLoader, NodeMatrixIsDecomposed) {
@@ -240,9 +241,10 @@ TEST(GltfLoader, NormalizedSparseAndStridedAccessors) {
   std::vector<int16_t> sparseValues = {0, 16384, 0, 0};
   int iView = g.AddView(sparseIndices.data(), 1);
   int vView = g.AddView(sparseValues.data(), 6);
-  g.doc["accessors"][pos]["sparse"] = {{"count", 1},
-                                      {"indices", {{"bufferView", iView}, {"componentType", 5121}}},
-                                      {"values", {{"bufferView", vView}}}};
+  g.doc["accessors"][pos]["sparse"] = {
+      {"count", 1},
+      {"indices", {{"bufferView", iView}, {"componentType", 5121}}},
+      {"values", {{"bufferView", vView}}}};
   g.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = pos;
   Expected<Asset> asset = LoadBytes(g.Glb());
   ASSERT_OK(asset);
@@ -321,10 +323,12 @@ TEST(GltfLoader, CubicSplineAndStepAnimations) {
 
 TEST(GltfLoader, VrmHumanoidExtensions) {
   TestGltf g;
-  g.doc["extensions"]["VRMC_vrm"] = {
-      {"specVersion", "1.0"},
-      {"humanoid", {{"humanBones", {{"hips", {{"node", 0}}}, {"spine", {{"node", 1}}},
-                                    {"leftThumbProximal", {{"node", 1}}}}}}}};
+  g.doc["extensions"]["VRMC_vrm"] = {{"specVersion", "1.0"},
+                                     {"humanoid",
+                                      {{"humanBones",
+                                        {{"hips", {{"node", 0}}},
+                                         {"spine", {{"node", 1}}},
+                                         {"leftThumbProximal", {{"node", 1}}}}}}}};
   Expected<Asset> vrm1 = LoadBytes(g.Glb());
   ASSERT_OK(vrm1);
   EXPECT_EQ(vrm1->format, Format::kVrm);
@@ -335,7 +339,8 @@ TEST(GltfLoader, VrmHumanoidExtensions) {
 
   TestGltf g0;
   g0.doc["extensions"]["VRM"] = {
-      {"humanoid", {{"humanBones", {{{"bone", "hips"}, {"node", 0}}, {{"bone", "chest"}, {"node", 1}}}}}}};
+      {"humanoid",
+       {{"humanBones", {{{"bone", "hips"}, {"node", 0}}, {{"bone", "chest"}, {"node", 1}}}}}}};
   Expected<Asset> vrm0 = LoadBytes(g0.Glb());
   ASSERT_OK(vrm0);
   EXPECT_EQ(vrm0->format, Format::kVrm);
@@ -375,8 +380,7 @@ TEST(GltfLoaderErrors, WrongMagic) {
 
 TEST(GltfLoaderErrors, BadJson) {
   std::string text = "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [ {,] }";
-  ExpectError(LoadBytes(std::vector<uint8_t>(text.begin(), text.end())),
-              "invalid JSON at line 3");
+  ExpectError(LoadBytes(std::vector<uint8_t>(text.begin(), text.end())), "invalid JSON at line 3");
   std::string wrongType = "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": {\"a\": 1}}";
   ExpectError(LoadBytes(std::vector<uint8_t>(wrongType.begin(), wrongType.end())),
               "'nodes' must be an array");
@@ -398,8 +402,9 @@ TEST(GltfLoaderErrors, AccessorOutOfRange) {
 TEST(GltfLoaderErrors, LyingBufferViewLength) {
   TestGltf g;
   g.doc["bufferViews"][0]["byteLength"] = 1000000;
-  ExpectError(LoadBytes(g.Glb()), "bufferView 0 (used by accessor 0): byteOffset 0 + byteLength "
-                                  "1000000 exceeds buffer 0's");
+  ExpectError(LoadBytes(g.Glb()),
+              "bufferView 0 (used by accessor 0): byteOffset 0 + byteLength "
+              "1000000 exceeds buffer 0's");
   TestGltf h;
   std::vector<uint8_t> glb = h.Glb();
   // The buffer claims more bytes than the BIN chunk has.
@@ -674,8 +679,8 @@ TEST(GltfSharedData, VrmaClipAndHint) {
   EXPECT_NEAR(asset->clips[0].duration, 3.0f, 1e-4f);
   bool armTrack = false;
   for (const Track& t : asset->clips[0].tracks)
-    armTrack |= t.joint == asset->humanoidHint[HumanBone::kRightUpperArm] &&
-                t.path == TrackPath::kRotation;
+    armTrack |=
+        t.joint == asset->humanoidHint[HumanBone::kRightUpperArm] && t.path == TrackPath::kRotation;
   EXPECT_TRUE(armTrack);
 }
 
@@ -700,7 +705,8 @@ void ExpectSameAsset(const Asset& a, const Asset& b, const std::vector<Animation
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r)
           EXPECT_NEAR(a.skins[s].inverseBindMatrices[k][c][r],
-                      b.skins[s].inverseBindMatrices[k][c][r], 1e-6f * (1 + std::fabs(a.skins[s].inverseBindMatrices[k][c][r])));
+                      b.skins[s].inverseBindMatrices[k][c][r],
+                      1e-6f * (1 + std::fabs(a.skins[s].inverseBindMatrices[k][c][r])));
   }
   ASSERT_EQ(a.meshes.size(), b.meshes.size());
   for (size_t m = 0; m < a.meshes.size(); ++m) {
@@ -814,7 +820,7 @@ std::vector<AnimationClip> MakeWriterClips() {
   cubic.path = TrackPath::kScale;
   cubic.interpolation = Interpolation::kCubicSpline;
   cubic.times = {0.0f, 1.0f};
-  cubic.values = {{0, 0, 0, 0}, {1, 1, 1, 0}, {0.5f, 0, 0, 0},
+  cubic.values = {{0, 0, 0, 0},    {1, 1, 1, 0}, {0.5f, 0, 0, 0},
                   {0, 0.5f, 0, 0}, {2, 2, 2, 0}, {0, 0, 0, 0}};
   clip.tracks = {rotation, step, cubic};
   AnimationClip second;
@@ -887,19 +893,19 @@ TEST(GltfWriter, WritesFilesForValidator) {
   mkdir(dir.c_str(), 0755);
   auto write = [&](const std::string& name, const std::vector<uint8_t>& bytes) {
     std::ofstream f(dir + "/" + name, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    f.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
     ASSERT_TRUE(f.good()) << dir << "/" << name;
   };
   Expected<std::vector<uint8_t>> synthetic = WriteGlb(MakeWriterAsset(), MakeWriterClips());
   ASSERT_OK(synthetic);
   write("synthetic.glb", *synthetic);
   if (!test::HaveSharedData()) return;
-  for (const char* file : {"characters/khronos_CesiumMan.glb", "characters/quaternius_Wizard.glb",
-                           "characters/quaternius_Robot.glb", "characters/stamenov_girl.glb",
-                           "characters/valid_White_M_2_Medi.glb",
-                           "characters/vrmc_isBinary_Overrides.vrm",
-                           "motions/three-vrm_test.vrma",
-                           "motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"}) {
+  for (const char* file :
+       {"characters/khronos_CesiumMan.glb", "characters/quaternius_Wizard.glb",
+        "characters/quaternius_Robot.glb", "characters/stamenov_girl.glb",
+        "characters/valid_White_M_2_Medi.glb", "characters/vrmc_isBinary_Overrides.vrm",
+        "motions/three-vrm_test.vrma", "motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"}) {
     Expected<Asset> asset = LoadShared(file);
     if (!asset.ok()) continue;  // a build without meshopt cannot read the VALID avatars
     Expected<std::vector<uint8_t>> glb = WriteGlb(*asset, asset->clips);

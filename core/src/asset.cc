@@ -65,7 +65,8 @@ glm::vec4 EvaluateTrack(const Track& track, float time) {
     if (track.path == TrackPath::kRotation) {
       const glm::vec4& a = track.values[prev];
       const glm::vec4& b = track.values[next];
-      glm::quat q = SlerpShortest(QuatFromXyzw(a.x, a.y, a.z, a.w), QuatFromXyzw(b.x, b.y, b.z, b.w), u);
+      glm::quat q =
+          SlerpShortest(QuatFromXyzw(a.x, a.y, a.z, a.w), QuatFromXyzw(b.x, b.y, b.z, b.w), u);
       return glm::vec4(q.x, q.y, q.z, q.w);
     }
     return track.values[prev] * (1.0f - u) + track.values[next] * u;

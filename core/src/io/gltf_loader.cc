@@ -250,8 +250,8 @@ Status GetString(const Doc& d, const json& o, const char* key, const std::string
 }
 
 // A fixed-size array of numbers (translation, rotation, matrix, baseColorFactor...).
-Status GetNumbers(const Doc& d, const json& o, const char* key, const std::string& where,
-                  size_t n, float* out, bool* present) {
+Status GetNumbers(const Doc& d, const json& o, const char* key, const std::string& where, size_t n,
+                  float* out, bool* present) {
   const json* v = Find(o, key);
   if (present) *present = v != nullptr;
   if (v == nullptr) return Status::Ok();
@@ -326,7 +326,8 @@ Status ResolveBuffer(Doc& d, int index, Span<const uint8_t>* out) {
     if (!d.haveBin) return d.Error(where + " has no uri and the GLB has no BIN chunk");
     data = d.bin;
   } else if (IsMeshoptFallback(b)) {
-    return d.Error(where + " has no data (it is an EXT_meshopt_compression fallback buffer) "
+    return d.Error(where +
+                   " has no data (it is an EXT_meshopt_compression fallback buffer) "
                    "but a bufferView without EXT_meshopt_compression reads it");
   } else {
     return d.Error(where + " has no uri (only buffer 0 of a .glb may use the BIN chunk)");
@@ -443,7 +444,8 @@ Status ResolveView(Doc& d, int viewIndex, const std::string& user, Span<const ui
     // Without the decoder the uncompressed fallback data is usable only if the file has it.
     Span<const uint8_t> fallback;
     if (!ResolveBuffer(d, buffer, &fallback).ok())
-      return d.Error(where + " is compressed with EXT_meshopt_compression, which this build "
+      return d.Error(where +
+                     " is compressed with EXT_meshopt_compression, which this build "
                      "(WebAssembly) cannot decode; decompress the file first");
 #endif
   }
@@ -461,11 +463,11 @@ Status ResolveView(Doc& d, int viewIndex, const std::string& user, Span<const ui
 }
 
 struct AccessorRequest {
-  std::string use;          // for messages, e.g. "POSITION of mesh 0 primitive 1"
-  int components = 1;       // required number of components
-  uint64_t maxCount = 0;    // limit on the element count
-  bool allowFloat = true;   // FLOAT component type accepted
-  bool allowInteger = true; // integer component types accepted
+  std::string use;           // for messages, e.g. "POSITION of mesh 0 primitive 1"
+  int components = 1;        // required number of components
+  uint64_t maxCount = 0;     // limit on the element count
+  bool allowFloat = true;    // FLOAT component type accepted
+  bool allowInteger = true;  // integer component types accepted
 };
 
 // Reads an accessor into count * components values (sparse applied, normalized converted).
@@ -653,7 +655,7 @@ Status ParseJson(Doc& d, const std::string& text) {
 
 // Extensions we can ignore safely: images, textures and materials are never decoded.
 bool IsIgnorableExtension(const std::string& name) {
-  static const char* const kPrefixes[] = {"KHR_materials_", "KHR_texture_", "EXT_texture_",
+  static const char* const kPrefixes[] = {"KHR_materials_", "KHR_texture_",  "EXT_texture_",
                                           "KHR_lights_",    "MSFT_texture_", "KHR_xmp"};
   for (const char* prefix : kPrefixes)
     if (name.compare(0, std::strlen(prefix), prefix) == 0) return true;
@@ -706,10 +708,11 @@ Status BuildParents(Doc& d, std::vector<int>* parents) {
       if (child >= n)
         return d.Error(where + ": child " + S(child) + " is out of range (the file has " + S(n) +
                        " nodes)");
-      if (child == i) return d.Error(where + " lists itself as a child: the node graph has a cycle");
+      if (child == i)
+        return d.Error(where + " lists itself as a child: the node graph has a cycle");
       if ((*parents)[child] != -1)
-        return d.Error("node " + S(child) + " has two parents (node " +
-                       S((*parents)[child]) + " and node " + S(i) + ")");
+        return d.Error("node " + S(child) + " has two parents (node " + S((*parents)[child]) +
+                       " and node " + S(i) + ")");
       (*parents)[child] = static_cast<int>(i);
     }
   }
@@ -750,8 +753,7 @@ Status ReadNodeTransform(Doc& d, size_t index, Transform* out) {
   out->translation = glm::vec3(t[0], t[1], t[2]);
   out->rotation = QuatFromXyzw(r);
   out->scale = glm::vec3(s[0], s[1], s[2]);
-  if (glm::length(out->rotation) < 1e-6f)
-    return d.Error(where + ": rotation is a zero quaternion");
+  if (glm::length(out->rotation) < 1e-6f) return d.Error(where + ": rotation is a zero quaternion");
   return Status::Ok();
 }
 
@@ -765,8 +767,8 @@ Status BuildSceneSkeleton(Doc& d, Asset* asset) {
   EGOMAP_RETURN_IF_ERROR(TopArray(d, "scenes", &scenes, &sceneCount));
   if (sceneCount > 0) {
     int scene = 0;
-    EGOMAP_RETURN_IF_ERROR(GetIndex(d, d.root, "scene", "the file", sceneCount, "scenes", &scene,
-                                    false));
+    EGOMAP_RETURN_IF_ERROR(
+        GetIndex(d, d.root, "scene", "the file", sceneCount, "scenes", &scene, false));
     const json& s = (*scenes)[scene];
     const std::string where = "scene " + S(scene);
     const json* nodes = Find(s, "nodes");
@@ -776,8 +778,8 @@ Status BuildSceneSkeleton(Doc& d, Asset* asset) {
     for (size_t k = 0; nodes && k < nodes->size(); ++k) {
       const json& e = (*nodes)[k];
       if (!e.is_number_unsigned() || e.get<uint64_t>() >= d.nodeCount)
-        return d.Error(where + ": node entry " + S(k) + " is not a valid node index (the file has " +
-                       S(d.nodeCount) + " nodes)");
+        return d.Error(where + ": node entry " + S(k) +
+                       " is not a valid node index (the file has " + S(d.nodeCount) + " nodes)");
       const int node = static_cast<int>(e.get<uint64_t>());
       if (parents[node] != -1)
         return d.Error(where + " lists node " + S(node) + ", which is a child of node " +
@@ -913,8 +915,8 @@ Status ReadSkins(Doc& d, Asset* asset, std::vector<SkinInfo>* infos) {
       skin.joints.push_back(joint);
     }
     int ibm = -1;
-    EGOMAP_RETURN_IF_ERROR(GetIndex(d, js, "inverseBindMatrices", where, d.accessorCount,
-                                    "accessors", &ibm, false));
+    EGOMAP_RETURN_IF_ERROR(
+        GetIndex(d, js, "inverseBindMatrices", where, d.accessorCount, "accessors", &ibm, false));
     skin.inverseBindMatrices.assign(skin.joints.size(), glm::mat4(1.0f));
     if (ibm >= 0) {
       std::vector<float> values;
@@ -927,7 +929,8 @@ Status ReadSkins(Doc& d, Asset* asset, std::vector<SkinInfo>* infos) {
                        S(count) + " matrices for " + S(skin.joints.size()) + " joints");
       for (size_t k = 0; k < skin.joints.size(); ++k)
         for (int c = 0; c < 4; ++c)
-          for (int r = 0; r < 4; ++r) skin.inverseBindMatrices[k][c][r] = values[k * 16 + c * 4 + r];
+          for (int r = 0; r < 4; ++r)
+            skin.inverseBindMatrices[k][c][r] = values[k * 16 + c * 4 + r];
     }
     SkinInfo& info = (*infos)[s];
     glm::mat4 correction(1.0f);
@@ -935,10 +938,12 @@ Status ReadSkins(Doc& d, Asset* asset, std::vector<SkinInfo>* infos) {
       info.correction = correction;
       info.corrected = true;
       Transform c = FromMatrix(correction);
-      d.Warn(where + ": vertices are stored in a space other than the scene's (Z-up root or "
-             "quantized positions); moved to scene space (scale " + std::to_string(c.scale.x) +
-             ", rotation " + std::to_string(AngleOf(c.rotation) * 57.2957795f) +
-             " deg, translation " + std::to_string(glm::length(c.translation)) + ")");
+      d.Warn(where +
+             ": vertices are stored in a space other than the scene's (Z-up root or "
+             "quantized positions); moved to scene space (scale " +
+             std::to_string(c.scale.x) + ", rotation " +
+             std::to_string(AngleOf(c.rotation) * 57.2957795f) + " deg, translation " +
+             std::to_string(glm::length(c.translation)) + ")");
       const glm::mat4 inverse = glm::inverse(correction);
       for (glm::mat4& m : skin.inverseBindMatrices) m = m * inverse;
     }
@@ -993,8 +998,8 @@ Status ReadMaterialColor(Doc& d, int material, glm::vec4* color) {
 }
 
 Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int skinIndex,
-                     const Asset& asset, const std::vector<SkinInfo>& infos,
-                     uint64_t* vertexBudget, MeshPrimitive* out, bool* skipped) {
+                     const Asset& asset, const std::vector<SkinInfo>& infos, uint64_t* vertexBudget,
+                     MeshPrimitive* out, bool* skipped) {
   *skipped = false;
   uint64_t mode = 4;
   EGOMAP_RETURN_IF_ERROR(GetUint(d, prim, "mode", where, &mode, false));
@@ -1011,8 +1016,8 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
     return d.Error(where + ": 'attributes' must be an object");
   int position = -1, normal = -1, joints = -1, weights = -1, indices = -1, material = -1;
   const std::string aw = where + " attributes";
-  EGOMAP_RETURN_IF_ERROR(GetIndex(d, *attributes, "POSITION", aw, d.accessorCount, "accessors",
-                                  &position, false));
+  EGOMAP_RETURN_IF_ERROR(
+      GetIndex(d, *attributes, "POSITION", aw, d.accessorCount, "accessors", &position, false));
   if (position < 0) {
     d.Warn(where + " has no POSITION; primitive skipped");
     *skipped = true;
@@ -1055,7 +1060,8 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
   }
   out->skin = -1;
   if (skinIndex >= 0 && (joints < 0 || weights < 0)) {
-    d.Warn(where + ": the node has a skin but the primitive has no JOINTS_0/WEIGHTS_0; treated "
+    d.Warn(where +
+           ": the node has a skin but the primitive has no JOINTS_0/WEIGHTS_0; treated "
            "as not skinned");
   } else if (skinIndex >= 0) {
     const size_t skinJoints = asset.skins[skinIndex].joints.size();
@@ -1079,9 +1085,9 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
         const uint32_t joint = jointValues[4 * v + k];
         if (w[k] == 0.0f) continue;  // unused slots may hold anything; keep them at joint 0
         if (joint >= skinJoints)
-          return d.Error("accessor " + S(joints) + " (JOINTS_0 of " + where + "): vertex " +
-                         S(v) + " uses joint " + S(joint) + " but skin " + S(skinIndex) +
-                         " has " + S(skinJoints) + " joints");
+          return d.Error("accessor " + S(joints) + " (JOINTS_0 of " + where + "): vertex " + S(v) +
+                         " uses joint " + S(joint) + " but skin " + S(skinIndex) + " has " +
+                         S(skinJoints) + " joints");
         ji[k] = static_cast<uint16_t>(joint);
       }
       float sum = w.x + w.y + w.z + w.w;
@@ -1166,8 +1172,8 @@ Status ReadMeshes(Doc& d, Asset* asset, const std::vector<SkinInfo>& infos) {
       const std::string where = "mesh " + S(mesh) + " primitive " + S(p);
       MeshPrimitive prim;
       bool skipped = false;
-      EGOMAP_RETURN_IF_ERROR(ReadPrimitive(d, (*primitives)[p], where, skin, *asset, infos,
-                                           &budget, &prim, &skipped));
+      EGOMAP_RETURN_IF_ERROR(
+          ReadPrimitive(d, (*primitives)[p], where, skin, *asset, infos, &budget, &prim, &skipped));
       if (skipped) continue;
       prim.name = primitives->size() > 1 ? meshName + "." + S(p) : meshName;
       prim.node = j;
@@ -1254,7 +1260,8 @@ Status ReadAnimations(Doc& d, Asset* asset) {
       const json& js = (*samplers)[sampler];
       int input = -1, output = -1;
       const std::string sw = aw + " sampler " + S(sampler);
-      EGOMAP_RETURN_IF_ERROR(GetIndex(d, js, "input", sw, d.accessorCount, "accessors", &input, true));
+      EGOMAP_RETURN_IF_ERROR(
+          GetIndex(d, js, "input", sw, d.accessorCount, "accessors", &input, true));
       EGOMAP_RETURN_IF_ERROR(
           GetIndex(d, js, "output", sw, d.accessorCount, "accessors", &output, true));
       std::string interpolation = "LINEAR";
@@ -1272,8 +1279,7 @@ Status ReadAnimations(Doc& d, Asset* asset) {
       AccessorRequest ireq{tw + " input", 1, maxKeys, true, false};
       EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, input, ireq, &track.times, &keys));
       for (size_t k = 0; k < track.times.size(); ++k) {
-        if (track.times[k] < 0.0f)
-          return d.Error(tw + ": key " + S(k) + " has a negative time");
+        if (track.times[k] < 0.0f) return d.Error(tw + ": key " + S(k) + " has a negative time");
         if (k > 0 && track.times[k] < track.times[k - 1])
           return d.Error(tw + ": key times are not increasing at key " + S(k) + " (" +
                          std::to_string(track.times[k]) + " after " +
@@ -1297,8 +1303,7 @@ Status ReadAnimations(Doc& d, Asset* asset) {
         const bool isKeyValue = perKey == 1 || v % 3 == 1;
         if (track.path == TrackPath::kRotation && isKeyValue) {
           float len = glm::length(value);
-          if (len < 1e-6f)
-            return d.Error(tw + ": key " + S(v / perKey) + " is a zero quaternion");
+          if (len < 1e-6f) return d.Error(tw + ": key " + S(v / perKey) + " is a zero quaternion");
           value /= len;
         }
         track.values[v] = value;

@@ -40,8 +40,8 @@ class BinBuilder {
                   int components, int target, json min = nullptr, json max = nullptr) {
     const size_t componentSize = componentType == kUnsignedShort ? 2 : 4;
     int view = AddView(data, count * components * componentSize, target);
-    json a = {{"bufferView", view}, {"componentType", componentType}, {"count", count},
-              {"type", type}};
+    json a = {
+        {"bufferView", view}, {"componentType", componentType}, {"count", count}, {"type", type}};
     if (!min.is_null()) a["min"] = std::move(min);
     if (!max.is_null()) a["max"] = std::move(max);
     accessors_.push_back(std::move(a));
@@ -137,8 +137,8 @@ Status WriteMeshGroup(const Asset& asset, const std::vector<size_t>& group, BinB
           if (w[k] < 0.0f) return Status::Error(where + ": negative weight");
           if (w[k] == 0.0f) j[k] = 0;
           if (j[k] >= skinJoints)
-            return Status::Error(where + ": vertex " + S(v) + " uses joint " + S(j[k]) +
-                                 " of a " + S(skinJoints) + "-joint skin");
+            return Status::Error(where + ": vertex " + S(v) + " uses joint " + S(j[k]) + " of a " +
+                                 S(skinJoints) + "-joint skin");
         }
         float sum = w.x + w.y + w.z + w.w;
         weights[v] = sum > 0.0f ? w / sum : glm::vec4(1, 0, 0, 0);
@@ -180,7 +180,8 @@ Status WriteClip(const AnimationClip& clip, size_t clipIndex, int jointCount, Bi
   std::vector<char> targeted(static_cast<size_t>(jointCount) * 3, 0);
   for (size_t t = 0; t < clip.tracks.size(); ++t) {
     const Track& track = clip.tracks[t];
-    const std::string where = "WriteGlb: clip " + S(clipIndex) + " '" + clip.name + "' track " + S(t);
+    const std::string where =
+        "WriteGlb: clip " + S(clipIndex) + " '" + clip.name + "' track " + S(t);
     if (track.joint < 0 || track.joint >= jointCount)
       return Status::Error(where + ": joint " + std::to_string(track.joint) + " out of range");
     char& seen = targeted[static_cast<size_t>(track.joint) * 3 + static_cast<int>(track.path)];
@@ -225,8 +226,9 @@ Status WriteClip(const AnimationClip& clip, size_t clipIndex, int jointCount, Bi
     }
     int output = bin->AddAccessor(out.data(), track.values.size(), kFloat,
                                   rotation ? "VEC4" : "VEC3", comps, 0);
-    samplers.push_back(
-        {{"input", input}, {"output", output}, {"interpolation", InterpolationName(interpolation)}});
+    samplers.push_back({{"input", input},
+                        {"output", output},
+                        {"interpolation", InterpolationName(interpolation)}});
     channels.push_back({{"sampler", samplers.size() - 1},
                         {"target", {{"node", track.joint}, {"path", PathName(track.path)}}}});
   }
@@ -253,7 +255,8 @@ Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<An
     if (p >= j || p < Skeleton::kNoParent)
       return Status::Error("WriteGlb: joint " + S(j) + " has an invalid parent");
     if (!IsFinite(t.translation) || !IsFinite(t.rotation) || !IsFinite(t.scale))
-      return Status::Error("WriteGlb: joint '" + skeleton.names[j] + "' has a non-finite transform");
+      return Status::Error("WriteGlb: joint '" + skeleton.names[j] +
+                           "' has a non-finite transform");
     float r[4];
     QuatToXyzw(glm::normalize(t.rotation), r);
     nodes.push_back({{"name", skeleton.names[j]},
@@ -303,8 +306,8 @@ Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<An
       if (prim.node >= n || prim.skin >= static_cast<int>(asset.skins.size()))
         return Status::Error("WriteGlb: mesh primitive " + S(i) + " has an invalid node or skin");
       std::pair<int, int> key(prim.node, prim.skin);
-      auto it = std::find_if(groups.begin(), groups.end(),
-                             [&](const auto& g) { return g.first == key; });
+      auto it =
+          std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == key; });
       if (it == groups.end()) {
         groups.push_back({key, {i}});
       } else {

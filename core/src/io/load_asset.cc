@@ -30,8 +30,10 @@ Expected<Asset> LoadAsset(Span<const uint8_t> bytes, const LoadOptions& options)
   std::string start;
   for (size_t k = i; k < bytes.size() && start.size() < 8; ++k)
     start += (bytes[k] >= 32 && bytes[k] < 127) ? static_cast<char>(bytes[k]) : '?';
-  return Status::Error(file + ": unrecognised format (expected GLB, glTF JSON, VRM, VRMA or BVH; "
-                       "the data starts with '" + start + "')");
+  return Status::Error(file +
+                       ": unrecognised format (expected GLB, glTF JSON, VRM, VRMA or BVH; "
+                       "the data starts with '" +
+                       start + "')");
 }
 
 Expected<std::vector<uint8_t>> ReadFileBytes(const std::string& path, uint64_t maxBytes) {
