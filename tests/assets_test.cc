@@ -89,8 +89,12 @@ struct Gap {
   int inside = 0;
 };
 
+// Pairs of parts that already overlap in the rest pose are joined by design (a limb root inside
+// the torso); their overlap is not interpenetration. `joined` may be null (nothing skipped).
+using Joined = std::set<std::pair<std::string, std::string>>;
+
 Gap Measure(const Posed& posed, const std::vector<std::string>& effector,
-            const std::vector<std::string>& body) {
+            const std::vector<std::string>& body, const Joined* joined = nullptr) {
   Gap g;
   auto oneWay = [&](const std::string& from, const std::string& to) {
     const std::vector<glm::vec3>& pts = posed.positions.at(from);
@@ -111,10 +115,25 @@ Gap Measure(const Posed& posed, const std::vector<std::string>& effector,
   };
   for (const std::string& e : effector)
     for (const std::string& b : body) {
+      if (e == b || (joined != nullptr && joined->count({e, b}) != 0)) continue;
       oneWay(e, b);
       oneWay(b, e);
     }
   return g;
+}
+
+Joined JoinedAtRest(const Asset& asset) {
+  std::vector<glm::mat4> global(asset.skeleton.jointCount());
+  EXPECT_OK(ComputeGlobalMatrices(asset.skeleton, asset.skeleton.restLocal, global));
+  const Posed rest = SkinAll(asset, global);
+  Joined joined;
+  for (const MeshPrimitive& a : asset.meshes)
+    for (const MeshPrimitive& b : asset.meshes)
+      if (a.name < b.name && Measure(rest, {a.name}, {b.name}).inside > 0) {
+        joined.insert({a.name, b.name});
+        joined.insert({b.name, a.name});
+      }
+  return joined;
 }
 
 class AssetsTest : public ::testing::Test {
@@ -227,6 +246,12 @@ TEST_F(AssetsTest, ContactsTouchTheSkinWithoutPassingThrough) {
   const Asset& performer = **performer_;
   std::vector<Transform> local(performer.skeleton.jointCount());
   std::vector<glm::mat4> global(performer.skeleton.jointCount());
+  const Joined joined = JoinedAtRest(performer);
+  // Joined pairs are limb roots and neighbouring segments, never a hand with the trunk or head.
+  EXPECT_EQ(joined.count({"rightHand", "torso"}), 0u);
+  EXPECT_EQ(joined.count({"rightHand", "head"}), 0u);
+  EXPECT_EQ(joined.count({"leftFoot", "rightLowerLeg"}), 0u);
+  EXPECT_EQ(joined.count({"leftUpperArm", "torso"}), 1u);
   int checked = 0;
   for (const GeneratedMotion& m : **motions_) {
     for (const AuthoredContact& c : m.contacts) {
@@ -234,7 +259,7 @@ TEST_F(AssetsTest, ContactsTouchTheSkinWithoutPassingThrough) {
       ASSERT_OK(SampleClip(performer.skeleton, m.clip, static_cast<float>(c.frame) / 30.0f, local));
       ASSERT_OK(ComputeGlobalMatrices(performer.skeleton, local, global));
       const Posed posed = SkinAll(performer, global);
-      const Gap g = Measure(posed, c.effectorParts, c.bodyParts);
+      const Gap g = Measure(posed, c.effectorParts, c.bodyParts, &joined);
       EXPECT_EQ(g.inside, 0);
       EXPECT_GE(g.distance, 0.0f);
       EXPECT_LT(g.distance, 0.01f);

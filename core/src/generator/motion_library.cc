@@ -50,6 +50,9 @@ struct Body {
   float height = 0, headSize = 0, chinY = 0, headCenterZ = 0;
   float handLength = 0, palmDepth = 0;
   float footLength = 0, ankleY = 0, heelBack = 0;
+  // Parts that already overlap at rest are joined by design (a limb root inside the torso, two
+  // segments sharing a ball joint): their overlap is not interpenetration.
+  std::vector<std::vector<char>> joinedAtRest;
   int J(const char* name) const { return asset->skeleton.FindJoint(name); }
 };
 
@@ -194,8 +197,9 @@ Status PlaceLimb(const Body& b, const Placement& pl, float offset, Pose* pose) {
 struct Anchor {
   const char* joint;
   glm::vec3 originRest;     // world position at rest of the ray origin (inside the parts)
-  glm::vec3 directionRest;  // direction at rest
+  glm::vec3 directionRest;  // direction at rest (turns with the joint unless worldDirection)
   std::vector<std::string> parts;
+  bool worldDirection = false;
 };
 
 Status Resolve(const Body& b, const Evaluated& ev, const Anchor& a, glm::vec3* point,
@@ -204,7 +208,9 @@ Status Resolve(const Body& b, const Evaluated& ev, const Anchor& a, glm::vec3* p
   if (j < 0) return Status::Error(std::string("motion library: no joint ") + a.joint);
   const glm::vec3 originLocal = a.originRest - b.restWorld[j];
   const glm::vec3 origin = glm::vec3(ev.global[j] * glm::vec4(originLocal, 1.0f));
-  const glm::vec3 dir = glm::normalize(glm::mat3(ev.global[j]) * glm::normalize(a.directionRest));
+  const glm::vec3 dir =
+      a.worldDirection ? glm::normalize(a.directionRest)
+                       : glm::normalize(glm::mat3(ev.global[j]) * glm::normalize(a.directionRest));
   float best = -1.0f;
   for (const std::string& name : a.parts) {
     const int part = FindPart(*b.asset, name);
@@ -222,6 +228,23 @@ Status Resolve(const Body& b, const Evaluated& ev, const Anchor& a, glm::vec3* p
                          " does not start inside its parts");
   *point = origin + dir * best;
   return Status::Ok();
+}
+
+// Gap between two part sets, skipping the pairs joined at rest.
+SkinGap MeasurePairs(const Body& b, const PosedParts& posed, const std::vector<int>& effector,
+                     const std::vector<int>& body, float searchRadius) {
+  SkinGap total;
+  total.distance = searchRadius;
+  for (int e : effector) {
+    for (int o : body) {
+      if (e == o || b.joinedAtRest[e][o]) continue;
+      const SkinGap g = MeasureGap(*b.asset, posed, {e}, {o}, searchRadius);
+      total.distance = std::min(total.distance, g.distance);
+      total.insideCount += g.insideCount;
+    }
+  }
+  total.penetrating = total.insideCount > 0;
+  return total;
 }
 
 std::vector<int> PartIds(const Body& b, const std::vector<std::string>& names) {
@@ -243,7 +266,7 @@ struct ContactResult {
 Status SolveContact(const Body& b, const std::vector<Placement>& placements,
                     const std::vector<std::string>& effectorNames,
                     const std::vector<std::string>& bodyNames, Pose* pose, ContactResult* result,
-                    const std::string& where) {
+                    const std::string& where, float startOffset = 0.12f) {
   const std::vector<int> effector = PartIds(b, effectorNames);
   const std::vector<int> body = PartIds(b, bodyNames);
   Evaluated ev;
@@ -251,22 +274,22 @@ Status SolveContact(const Body& b, const std::vector<Placement>& placements,
     *out = *pose;
     for (const Placement& pl : placements) EGOMAP_RETURN_IF_ERROR(PlaceLimb(b, pl, offset, out));
     EGOMAP_RETURN_IF_ERROR(Evaluate(b, *out, &ev));
-    *gap = MeasureGap(*b.asset, ev.parts, effector, body, 0.05f);
+    *gap = MeasurePairs(b, ev.parts, effector, body, 0.05f);
     return Status::Ok();
   };
   Pose trial;
   SkinGap gap;
   // Walk in from 12 cm in 1 cm steps until the skins first interpenetrate (small steps so thin
   // parts cannot pass through each other between two steps), then bisect that centimetre.
-  float hi = 0.12f;
+  float hi = startOffset;
   EGOMAP_RETURN_IF_ERROR(at(hi, &trial, &gap));
   if (gap.penetrating) {
     std::string which;
     for (size_t k = 0; k < body.size(); ++k)
-      if (MeasureGap(*b.asset, ev.parts, effector, {body[k]}, 0.01f).penetrating)
+      if (MeasurePairs(b, ev.parts, effector, {body[k]}, 0.01f).penetrating)
         which += " " + bodyNames[k];
     return Status::Error(where + ": " + effectorNames[0] + " penetrating" + which +
-                         " even when backed off 12 cm");
+                         " even when backed off");
   }
   float lo = hi;
   for (;;) {
@@ -322,7 +345,29 @@ struct Author {
     Rot(&p, "rightLowerArm", 0, 12, 0);
     return p;
   }
+  // Adds a key; its contacts are measured again on this pose (a later solve of another limb may
+  // have moved what an earlier contact touched).
   void Add(float time, const Pose& p, std::vector<ContactResult> contacts = {}) {
+    if (!status.ok()) return;
+    if (!contacts.empty()) {
+      Evaluated ev;
+      status = Evaluate(b, p, &ev);
+      if (!status.ok()) return;
+      for (ContactResult& c : contacts) {
+        const SkinGap gap =
+            MeasurePairs(b, ev.parts, PartIds(b, c.effector), PartIds(b, c.body), 0.05f);
+        if (gap.penetrating || gap.distance > kMaxGap) {
+          char buffer[200];
+          std::snprintf(buffer, sizeof(buffer),
+                        "%s: contact of %s lost in the final key pose (gap %.4f m, %d inside)",
+                        motion.c_str(), c.effector[0].c_str(), static_cast<double>(gap.distance),
+                        gap.insideCount);
+          status = Status::Error(buffer);
+          return;
+        }
+        c.gap = gap.distance;
+      }
+    }
     keys.push_back(Key{time, p, std::move(contacts)});
   }
   // Places limbs on anchors; `offset` > 0 gives an approach pose instead of a contact.
@@ -333,7 +378,7 @@ struct Author {
   };
   bool Contact(Pose* p, const std::vector<Touch>& touches, const std::vector<std::string>& effector,
                const std::vector<std::string>& body, std::vector<ContactResult>* contacts,
-               float approach = 0.0f, int iterations = 1) {
+               float approach = 0.0f, int iterations = 1, float startOffset = 0.12f) {
     if (!status.ok()) return false;
     for (int it = 0; it < iterations; ++it) {
       Evaluated ev;
@@ -360,7 +405,7 @@ struct Author {
         continue;
       }
       ContactResult r;
-      status = SolveContact(b, placements, effector, body, p, &r, motion);
+      status = SolveContact(b, placements, effector, body, p, &r, motion, startOffset);
       if (!status.ok()) return false;
       if (it + 1 == iterations && contacts != nullptr) contacts->push_back(r);
     }
@@ -493,12 +538,12 @@ void ArmsCrossed(Author* a) {
   // the forearms cross at different heights (left over right).
   Author::Touch left{
       LimbKind::kLeftArm,
-      {"rightUpperArm", rua + glm::vec3(-0.3f * l1, 0, 0), {0, 0, 1}, {"rightUpperArm"}},
+      {"rightUpperArm", rua + glm::vec3(-0.3f * l1, 0, 0), {-0.5f, 0, 1}, {"rightUpperArm"}, true},
       {-1, 0.6f, 0},
       {0.3f, -0.6f, 1}};
   Author::Touch right{
       LimbKind::kRightArm,
-      {"leftUpperArm", lua + glm::vec3(0.6f * l1, 0, 0), {0, 1, 0.4f}, {"leftUpperArm"}},
+      {"leftUpperArm", lua + glm::vec3(0.6f * l1, 0, 0), {0.7f, 0, 1}, {"leftUpperArm"}, true},
       {0.3f, 1, 0},
       {-0.2f, -1, 0.3f}};
   Pose base = a->Neutral();
@@ -509,21 +554,22 @@ void ArmsCrossed(Author* a) {
   Pose touch = base;
   std::vector<ContactResult> c;
   // The forearms are part of the effector: they rest on each other as the hands hold the arms.
-  const std::vector<std::string> forLeft = {"rightUpperArm", "rightLowerArm", "rightHand"};
-  const std::vector<std::string> forRight = {"leftUpperArm", "leftLowerArm", "leftHand"};
+  const std::vector<std::string> forLeft = {"torso",         "neck",          "head",
+                                            "rightUpperArm", "rightLowerArm", "rightHand"};
+  const std::vector<std::string> forRight = {"torso",        "neck",         "head",
+                                             "leftUpperArm", "leftLowerArm", "leftHand"};
   if (!a->status.ok()) return;
   for (int it = 0; it < 3; ++it) {
     // Gauss-Seidel passes: each hand's target moves with the other arm. A failed intermediate
     // pass keeps the previous pose; only the final pass must succeed.
-    a->Contact(&touch, {right}, {"rightHand", "rightLowerArm"}, forRight, nullptr);
+    a->Contact(&touch, {right}, {"rightHand", "rightLowerArm", "rightUpperArm"}, forRight, nullptr);
     a->status = Status::Ok();
-    a->Contact(&touch, {left}, {"leftHand", "leftLowerArm"}, forLeft, nullptr);
+    a->Contact(&touch, {left}, {"leftHand", "leftLowerArm", "leftUpperArm"}, forLeft, nullptr);
     a->status = Status::Ok();
   }
-  // The right hand moved the left arm's target: re-check the right hand last.
-  c.clear();
-  a->Contact(&touch, {right}, {"rightHand", "rightLowerArm"}, forRight, &c);
-  a->Contact(&touch, {left}, {"leftHand", "leftLowerArm"}, forLeft, &c);
+  // Add() measures both contacts again on the final pose.
+  c.push_back(ContactResult{{"rightHand", "rightLowerArm", "rightUpperArm"}, forRight, 0.0f});
+  c.push_back(ContactResult{{"leftHand", "leftLowerArm", "leftUpperArm"}, forLeft, 0.0f});
   a->Add(1.3f, approach);
   a->Add(1.9f, touch, c);
   a->Add(3.1f, touch, c);
@@ -699,7 +745,8 @@ const MotionDef kMotions[] = {
     {"hands_on_head", "both palms on top of the head", HandsOnHead},
     {"hands_on_belly", "both palms on the belly", HandsOnBelly},
     {"hands_on_hips", "both hands on the hips, elbows out", HandsOnHips},
-    {"arms_crossed", "arms crossed over the chest, each hand on the other upper arm", ArmsCrossed},
+    {"arms_crossed", "left forearm across the chest onto the right arm, the arms touching",
+     ArmsCrossed},
     {"clapping", "three claps in front of the chest", Clapping},
     {"hand_on_opposite_shoulder", "the right hand on the left shoulder", HandOnOppositeShoulder},
     {"scratch_back_of_head", "the right hand scratches the back of the head", ScratchBackOfHead},
@@ -721,6 +768,17 @@ Status MakeBody(const Asset& performer, Body* b) {
   for (const char* n : needed)
     if (sk.FindJoint(n) < 0)
       return Status::Error(std::string("motion library: the performer has no joint ") + n);
+  {
+    PosedParts rest;
+    EGOMAP_RETURN_IF_ERROR(PoseParts(performer, global, &rest));
+    const size_t n = performer.meshes.size();
+    b->joinedAtRest.assign(n, std::vector<char>(n, 0));
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = i + 1; j < n; ++j)
+        if (MeasureGap(performer, rest, {static_cast<int>(i)}, {static_cast<int>(j)}, 0.001f)
+                .penetrating)
+          b->joinedAtRest[i][j] = b->joinedAtRest[j][i] = 1;
+  }
   const char* parts[] = {"head", "leftHand", "leftFoot", "torso"};
   for (const char* n : parts)
     if (FindPart(performer, n) < 0)
