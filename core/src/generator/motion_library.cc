@@ -534,8 +534,9 @@ void ArmsCrossed(Author* a) {
   const glm::vec3 lua = b.restWorld[b.J("leftUpperArm")];
   const glm::vec3 rua = b.restWorld[b.J("rightUpperArm")];
   const float l1 = glm::length(b.restWorld[b.J("leftLowerArm")] - lua);
-  // The left hand holds the right upper arm high, the right hand the left one near the elbow, so
-  // the forearms cross at different heights (left over right).
+  // Targets on the other upper arm (world directions: the other arm's own IK twists its frame).
+  // The whole arm is the effector and the trunk + other arm the body, so nothing interpenetrates;
+  // the result is only half crossed (docs/generator.md, known limitation).
   Author::Touch left{
       LimbKind::kLeftArm,
       {"rightUpperArm", rua + glm::vec3(-0.3f * l1, 0, 0), {-0.5f, 0, 1}, {"rightUpperArm"}, true},
@@ -553,15 +554,14 @@ void ArmsCrossed(Author* a) {
   a->Contact(&approach, {left, right}, {}, {}, nullptr, 0.08f);
   Pose touch = base;
   std::vector<ContactResult> c;
-  // The forearms are part of the effector: they rest on each other as the hands hold the arms.
   const std::vector<std::string> forLeft = {"torso",         "neck",          "head",
                                             "rightUpperArm", "rightLowerArm", "rightHand"};
   const std::vector<std::string> forRight = {"torso",        "neck",         "head",
                                              "leftUpperArm", "leftLowerArm", "leftHand"};
   if (!a->status.ok()) return;
   for (int it = 0; it < 3; ++it) {
-    // Gauss-Seidel passes: each hand's target moves with the other arm. A failed intermediate
-    // pass keeps the previous pose; only the final pass must succeed.
+    // Gauss-Seidel passes: each hand's target moves with the other arm. A failed pass keeps the
+    // previous pose; Add() then checks both contacts on the final pose.
     a->Contact(&touch, {right}, {"rightHand", "rightLowerArm", "rightUpperArm"}, forRight, nullptr);
     a->status = Status::Ok();
     a->Contact(&touch, {left}, {"leftHand", "leftLowerArm", "leftUpperArm"}, forLeft, nullptr);
