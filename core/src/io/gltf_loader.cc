@@ -1278,8 +1278,14 @@ Status ReadAnimations(Doc& d, Asset* asset) {
       uint64_t keys = 0, outCount = 0;
       AccessorRequest ireq{tw + " input", 1, maxKeys, true, false};
       EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, input, ireq, &track.times, &keys));
+      bool warnedRepeat = false;
       for (size_t k = 0; k < track.times.size(); ++k) {
         if (track.times[k] < 0.0f) return d.Error(tw + ": key " + S(k) + " has a negative time");
+        if (k > 0 && track.times[k] == track.times[k - 1] && !warnedRepeat) {
+          // Accepted (a jump); WriteGlb refuses it, as the spec wants strictly increasing times.
+          d.Warn(tw + ": key time " + std::to_string(track.times[k]) + " repeats at key " + S(k));
+          warnedRepeat = true;
+        }
         if (k > 0 && track.times[k] < track.times[k - 1])
           return d.Error(tw + ": key times are not increasing at key " + S(k) + " (" +
                          std::to_string(track.times[k]) + " after " +
