@@ -38,3 +38,8 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/io/tinygltf_impl.cc 
 
 install(TARGETS egomap EXPORT egomapTargets ARCHIVE DESTINATION lib)
 install(DIRECTORY include/egomap DESTINATION include)
+# The CMake package (egomapConfig.cmake, version file, exported target egomap::egomap). Not for
+# the wasm build, whose include folder of links lives in the build tree.
+if(NOT EGOMAP_WASM)
+  include(${PROJECT_SOURCE_DIR}/cmake/egomapPackage.cmake)
+endif()

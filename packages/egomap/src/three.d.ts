@@ -1,0 +1,91 @@
+// Types of the egomap three.js adapter (src/three.js). `three` is a peer dependency;
+// @pixiv/three-vrm is not needed (a VRM is recognised by its shape, VrmLike).
+import type { AnimationClip, Object3D, SkinnedMesh } from 'three';
+import type {
+  Asset, Character, ContactMetrics, Egomap, RetargetMode, Retargeter,
+} from './index.js';
+
+/** The part of a @pixiv/three-vrm `VRM` the adapter uses. */
+export interface VrmLike {
+  scene: Object3D;
+  humanoid: {
+    getRawBoneNode?(name: string): Object3D | null | undefined;
+    humanBones?: Record<string, { node: Object3D } | undefined>;
+  };
+}
+
+/** A three.js rig: a root as GLTFLoader gives it (gltf.scene), one SkinnedMesh, or a VRM. */
+export type ThreeRig = Object3D | SkinnedMesh | VrmLike;
+
+export interface ThreeCharacterOptions {
+  name?: string;
+  /** Canonical (VRM 1.0) bone name -> three.js object name, e.g. {hips: 'mixamorigHips'}. */
+  mapping?: Record<string, string>;
+  /** Appendix Table 1 measurements in metres, for rigs without skinned geometry. */
+  measurements?: Record<string, number>;
+}
+
+export function isVrm(object: unknown): object is VrmLike;
+/** A VRM's humanoid bone map as an egomap mapping (VRM bone name -> node name). */
+export function vrmHumanoidMapping(vrm: VrmLike,
+                                   nameOf?: (node: Object3D) => string): Record<string, string>;
+/** The .glb the adapter builds from a rig (joints + skinned meshes in the current pose). */
+export function rigToGlbBytes(rig: ThreeRig): Uint8Array;
+
+/** An egomap character built from a three.js rig. Call dispose() when done. */
+export class ThreeCharacter {
+  constructor(egomap: Egomap, rig: ThreeRig, options?: ThreeCharacterOptions);
+  readonly object: Object3D;
+  readonly vrm: VrmLike | null;
+  readonly asset: Asset;
+  readonly character: Character;
+  /** Joint index -> three.js object (null for the adapter's own mesh nodes). */
+  readonly objects: (Object3D | null)[];
+  /** Joints written on a target: bones and humanoid-mapped joints. */
+  readonly driven: number[];
+  /** Joint index of the hips, -1 if none. */
+  readonly rootJoint: number;
+  readonly restRotations: Float32Array;
+  readonly restTranslations: Float32Array;
+  /** The object of a canonical bone (e.g. 'leftHand'), or null. */
+  boneObject(bone: string): Object3D | null;
+  dispose(): void;
+}
+
+export interface ThreeRetargeterOptions {
+  mode?: RetargetMode;
+  sourceMapping?: Record<string, string>;
+  targetMapping?: Record<string, string>;
+  sourceMeasurements?: Record<string, number>;
+  targetMeasurements?: Record<string, number>;
+  /** Fill the retargeter's debug() each frame (default false). */
+  debug?: boolean;
+  /** Write the target hips' translation (default true). */
+  writeRootTranslation?: boolean;
+}
+
+export interface RetargetClipOptions {
+  /** Sampling rate of the new clip (default 30). */
+  fps?: number;
+  /** Name of the new clip (default `${clip.name}_retargeted`). */
+  name?: string;
+}
+
+/** Source rig -> target rig, frame by frame. Call dispose() when done. */
+export class ThreeRetargeter {
+  constructor(egomap: Egomap, source: ThreeRig | ThreeCharacter, target: ThreeRig | ThreeCharacter,
+              options?: ThreeRetargeterOptions);
+  readonly egomap: Egomap;
+  readonly source: ThreeCharacter;
+  readonly target: ThreeCharacter;
+  /** The underlying WebAssembly retargeter (debug(), views). */
+  readonly retargeter: Retargeter;
+  mode: RetargetMode;
+  writeRootTranslation: boolean;
+  /** Reads the source bones' local transforms, retargets, writes the target bones. */
+  update(): void;
+  contactMetrics(): ContactMetrics;
+  /** A new clip on the target's bone names (quaternion tracks + the hips' position). */
+  retargetClip(clip: AnimationClip, options?: RetargetClipOptions): AnimationClip;
+  dispose(): void;
+}

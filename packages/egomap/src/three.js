@@ -1,0 +1,598 @@
+// egomap for three.js: builds egomap characters from three.js objects (as GLTFLoader loads them,
+// Mixamo, Ready Player Me or VRM rigs) and writes the retargeted pose into the target's bones.
+// Types in three.d.ts; guide in ../README.md and docs/api-js.md.
+//
+// How a three.js rig becomes an egomap character (docs/packaging.md): the bones, the objects
+// between the given root and the bones (e.g. Mixamo's scaled "Armature") and every SkinnedMesh
+// are written into a small in-memory .glb, expressed in the root's own frame, with the meshes
+// skinned into the current pose (that pose becomes the bind pose). Egomap.loadAsset() reads it
+// like any file, so the character gets exactly the skin-based calibration a .glb would.
+import {
+  AnimationClip,
+  Matrix4,
+  PropertyBinding,
+  Quaternion,
+  QuaternionKeyframeTrack,
+  Vector3,
+  VectorKeyframeTrack,
+} from 'three';
+
+/** True for a @pixiv/three-vrm VRM (duck-typed: no dependency on the package). */
+export function isVrm(object) {
+  return !!(object && object.humanoid && object.scene &&
+    (typeof object.humanoid.getRawBoneNode === 'function' || object.humanoid.humanBones));
+}
+
+/**
+ * The humanoid bone map of a VRM as an egomap user mapping (VRM 1.0 bone name -> node name).
+ * `nameOf` turns a node into the joint name used for it (default: its name).
+ */
+export function vrmHumanoidMapping(vrm, nameOf = (node) => node.name) {
+  const mapping = {};
+  for (const [bone, node] of vrmBoneNodes(vrm)) mapping[bone] = nameOf(node);
+  return mapping;
+}
+
+// [VRM bone name, raw bone node] of every bone the VRM has (getRawBoneNode, else humanBones).
+function vrmBoneNodes(vrm) {
+  const humanoid = vrm.humanoid;
+  const bones = humanoid.humanBones || {};
+  const names = new Set([...VRM_BONE_NAMES, ...Object.keys(bones)]);
+  const list = [];
+  for (const name of names) {
+    let node = null;
+    if (typeof humanoid.getRawBoneNode === 'function') node = humanoid.getRawBoneNode(name);
+    if (!node && bones[name]) node = bones[name].node || null;
+    if (node && node.isObject3D) list.push([name, node]);
+  }
+  return list;
+}
+
+// VRM 1.0 humanoid bone names (the VRMC_vrm specification), for VRMs whose humanoid does not
+// list humanBones.
+const VRM_BONE_NAMES = [
+  'hips', 'spine', 'chest', 'upperChest', 'neck', 'head', 'leftEye', 'rightEye', 'jaw',
+  'leftUpperLeg', 'leftLowerLeg', 'leftFoot', 'leftToes', 'rightUpperLeg', 'rightLowerLeg',
+  'rightFoot', 'rightToes', 'leftShoulder', 'leftUpperArm', 'leftLowerArm', 'leftHand',
+  'rightShoulder', 'rightUpperArm', 'rightLowerArm', 'rightHand',
+];
+
+// ---------------------------------------------------------------------------------------------
+// Rig capture: which objects are joints, in which frame.
+
+function skinnedMeshesOf(object) {
+  const meshes = [];
+  if (object.isSkinnedMesh) {
+    meshes.push(object);
+  } else {
+    object.traverse((o) => { if (o.isSkinnedMesh && o.skeleton) meshes.push(o); });
+  }
+  return meshes;
+}
+
+function ancestors(object) {
+  const list = [];
+  for (let o = object; o; o = o.parent) list.push(o);
+  return list;
+}
+
+function lowestCommonAncestor(objects) {
+  let common = ancestors(objects[0]);
+  for (let i = 1; i < objects.length; i++) {
+    const set = new Set(ancestors(objects[i]));
+    common = common.filter((o) => set.has(o));
+  }
+  return common.length ? common[0] : null;
+}
+
+/**
+ * Collects the rig under `input` (an Object3D root, a SkinnedMesh or a VRM): the frame object
+ * (joints are expressed in its space), the joint objects in parent-first order with their parent
+ * index, and the skinned meshes.
+ */
+function captureRig(input) {
+  const vrm = isVrm(input) ? input : null;
+  const object = vrm ? vrm.scene : input;
+  if (!object || !object.isObject3D) {
+    throw new TypeError('egomap/three: expected a THREE.Object3D, THREE.SkinnedMesh or VRM');
+  }
+  const meshes = skinnedMeshesOf(object);
+  const bones = new Set();
+  for (const mesh of meshes) for (const bone of mesh.skeleton.bones) if (bone) bones.add(bone);
+  if (!bones.size) object.traverse((o) => { if (o.isBone) bones.add(o); });
+  if (vrm) {
+    for (const [, node] of vrmBoneNodes(vrm)) bones.add(node);
+  }
+  if (!bones.size) {
+    throw new Error(`egomap/three: '${object.name || object.type}' has no bones ` +
+      '(no SkinnedMesh with a skeleton and no THREE.Bone below it)');
+  }
+  // The frame: the given root, or for a SkinnedMesh given alone the object above both the mesh
+  // and its bones (so a scaled Mixamo "Armature" between them stays part of the rig).
+  let frame = object;
+  if (object.isSkinnedMesh) {
+    const common = lowestCommonAncestor([object, ...bones]);
+    frame = common ? (common.parent || common) : object;
+  }
+  // Needed objects: the bones and everything between them and the frame.
+  const needed = new Set();
+  for (const bone of bones) {
+    for (let o = bone; o && o !== frame && !needed.has(o); o = o.parent) needed.add(o);
+  }
+  // Parent-first order with an explicit stack (no recursion on the input's depth).
+  const joints = [];
+  const parents = [];
+  const indexOf = new Map();
+  const roots = [...needed].filter((o) => !o.parent || o.parent === frame || !needed.has(o.parent));
+  const stack = roots.reverse().map((o) => [o, -1]);
+  while (stack.length) {
+    const [o, parent] = stack.pop();
+    const index = joints.length;
+    indexOf.set(o, index);
+    joints.push(o);
+    parents.push(parent);
+    for (let c = o.children.length - 1; c >= 0; c--) {
+      if (needed.has(o.children[c]) && !indexOf.has(o.children[c])) {
+        stack.push([o.children[c], index]);
+      }
+    }
+  }
+  // Unique, non-empty joint names (three.js allows repeats; egomap maps by name).
+  const names = [];
+  const used = new Set();
+  joints.forEach((o, i) => {
+    let name = o.name || `joint_${i}`;
+    if (used.has(name)) {
+      let k = 1;
+      while (used.has(`${name}_${k}`)) k++;
+      name = `${name}_${k}`;
+    }
+    used.add(name);
+    names.push(name);
+  });
+  // Scales are folded into the translations below them (the core reads bone lengths from local
+  // translations, so a Mixamo "Armature" scaled by 0.01 must not leave them in centimetres):
+  // parentScale[j] = product of the (mean absolute) scales of j's ancestors in the rig.
+  const meanScale = (o) => (Math.abs(o.scale.x) + Math.abs(o.scale.y) + Math.abs(o.scale.z)) / 3;
+  const parentScale = new Float64Array(joints.length);
+  const ownScale = new Float64Array(joints.length);
+  joints.forEach((o, i) => {
+    parentScale[i] = parents[i] < 0 ? 1 : ownScale[parents[i]];
+    ownScale[i] = parentScale[i] * meanScale(o);
+  });
+  return { vrm, object, frame, joints, parents, names, indexOf, meshes, parentScale };
+}
+
+// ---------------------------------------------------------------------------------------------
+// The in-memory .glb.
+
+class GlbBuilder {
+  constructor() {
+    this.chunks = [];
+    this.byteLength = 0;
+    this.bufferViews = [];
+    this.accessors = [];
+  }
+
+  // One accessor over a new buffer view (4-byte aligned).
+  accessor(array, componentType, type, count, extra = {}) {
+    const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
+    const padding = (4 - (this.byteLength % 4)) % 4;
+    if (padding) this.chunks.push(new Uint8Array(padding));
+    this.byteLength += padding;
+    this.bufferViews.push({ buffer: 0, byteOffset: this.byteLength, byteLength: bytes.byteLength });
+    this.chunks.push(bytes);
+    this.byteLength += bytes.byteLength;
+    this.accessors.push({ bufferView: this.bufferViews.length - 1, componentType, type, count,
+      ...extra });
+    return this.accessors.length - 1;
+  }
+
+  finish(json) {
+    json.buffers = [{ byteLength: this.byteLength }];
+    json.bufferViews = this.bufferViews;
+    json.accessors = this.accessors;
+    let text = new TextEncoder().encode(JSON.stringify(json));
+    const jsonLength = Math.ceil(text.byteLength / 4) * 4;
+    const binLength = Math.ceil(this.byteLength / 4) * 4;
+    const total = 12 + 8 + jsonLength + 8 + binLength;
+    const out = new Uint8Array(total);
+    const view = new DataView(out.buffer);
+    view.setUint32(0, 0x46546c67, true);  // 'glTF'
+    view.setUint32(4, 2, true);
+    view.setUint32(8, total, true);
+    view.setUint32(12, jsonLength, true);
+    view.setUint32(16, 0x4e4f534a, true);  // 'JSON'
+    out.set(text, 20);
+    out.fill(0x20, 20 + text.byteLength, 20 + jsonLength);
+    let offset = 20 + jsonLength;
+    view.setUint32(offset, binLength, true);
+    view.setUint32(offset + 4, 0x004e4942, true);  // 'BIN\0'
+    offset += 8;
+    for (const chunk of this.chunks) {
+      out.set(chunk, offset);
+      offset += chunk.byteLength;
+    }
+    text = null;
+    return out;
+  }
+}
+
+const FLOAT = 5126;
+const UNSIGNED_SHORT = 5123;
+const UNSIGNED_INT = 5125;
+
+/**
+ * Writes a rig (see captureRig) as a .glb: the joints with their local TRS, a top node per
+ * skinned mesh with the mesh skinned into the current pose, in the frame's space.
+ */
+function rigToGlb(rig) {
+  const { frame, joints, parents, names, indexOf, meshes, parentScale } = rig;
+  frame.updateWorldMatrix(true, true);
+  const frameInverse = new Matrix4().copy(frame.matrixWorld).invert();
+  const glb = new GlbBuilder();
+  // Joint matrices of the .glb (scales folded into translations), relative to the frame: the
+  // rig's rest (current) pose.
+  const jointFrame = [];
+  const unitScale = new Vector3(1, 1, 1);
+  const nodes = joints.map((o, i) => {
+    const node = { name: names[i] };
+    const p = o.position.clone().multiplyScalar(parentScale[i]);
+    const q = o.quaternion;
+    if (p.x || p.y || p.z) node.translation = [p.x, p.y, p.z];
+    if (q.x || q.y || q.z || q.w !== 1) node.rotation = [q.x, q.y, q.z, q.w];
+    const local = new Matrix4().compose(p, q, unitScale);
+    jointFrame.push(parents[i] < 0 ? local : local.premultiply(jointFrame[parents[i]]));
+    return node;
+  });
+  joints.forEach((o, i) => {
+    if (parents[i] >= 0) (nodes[parents[i]].children ||= []).push(i);
+  });
+  const sceneNodes = joints.map((_, i) => i).filter((i) => parents[i] < 0);
+  const gltfMeshes = [];
+  const skins = [];
+  const boneMatrix = new Matrix4();
+  const vertex = new Vector3();
+  const skinned = new Vector3();
+  const accumulated = new Vector3();
+  meshes.forEach((mesh, m) => {
+    const geometry = mesh.geometry;
+    const position = geometry.getAttribute('position');
+    const skinIndex = geometry.getAttribute('skinIndex');
+    const skinWeight = geometry.getAttribute('skinWeight');
+    if (!position || !skinIndex || !skinWeight) return;
+    const bones = mesh.skeleton.bones;
+    // Skin joints: the skeleton's bones that are part of the rig.
+    const skinJoints = [];
+    const slotOfBone = new Int32Array(bones.length).fill(-1);
+    bones.forEach((bone, b) => {
+      if (bone && indexOf.has(bone)) {
+        slotOfBone[b] = skinJoints.length;
+        skinJoints.push(indexOf.get(bone));
+      }
+    });
+    if (!skinJoints.length) return;
+    // Vertex in the frame at the current pose (three.js skinning: bone * boneInverse * bind).
+    mesh.updateWorldMatrix(true, false);
+    const boneFrame = bones.map((bone, b) => {
+      const matrix = new Matrix4();
+      if (!bone) return matrix;
+      matrix.multiplyMatrices(frameInverse, bone.matrixWorld)
+        .multiply(mesh.skeleton.boneInverses[b]).multiply(mesh.bindMatrix);
+      return matrix;
+    });
+    const count = position.count;
+    const positions = new Float32Array(3 * count);
+    const jointIndices = new Uint16Array(4 * count);
+    const weights = new Float32Array(4 * count);
+    const min = [Infinity, Infinity, Infinity];
+    const max = [-Infinity, -Infinity, -Infinity];
+    for (let v = 0; v < count; v++) {
+      vertex.fromBufferAttribute(position, v);
+      accumulated.set(0, 0, 0);
+      let total = 0;
+      for (let k = 0; k < 4; k++) {
+        const b = skinIndex.getComponent(v, k);
+        const w = skinWeight.getComponent(v, k);
+        if (!(w > 0) || b >= bones.length || slotOfBone[b] < 0) continue;
+        boneMatrix.copy(boneFrame[b]);
+        skinned.copy(vertex).applyMatrix4(boneMatrix);
+        accumulated.addScaledVector(skinned, w);
+        jointIndices[4 * v + k] = slotOfBone[b];
+        weights[4 * v + k] = w;
+        total += w;
+      }
+      if (total > 0) {
+        accumulated.multiplyScalar(1 / total);
+        for (let k = 0; k < 4; k++) weights[4 * v + k] /= total;
+      } else {
+        // Not bound to any rig bone: keep it rigid with the first skin joint.
+        accumulated.copy(vertex).applyMatrix4(mesh.bindMatrix).applyMatrix4(frameInverse);
+        weights[4 * v] = 1;
+      }
+      positions.set([accumulated.x, accumulated.y, accumulated.z], 3 * v);
+      for (let a = 0; a < 3; a++) {
+        min[a] = Math.min(min[a], positions[3 * v + a]);
+        max[a] = Math.max(max[a], positions[3 * v + a]);
+      }
+    }
+    // Inverse bind matrices: the current pose is the bind pose.
+    const inverseBind = new Float32Array(16 * skinJoints.length);
+    skinJoints.forEach((joint, k) => {
+      inverseBind.set(new Matrix4().copy(jointFrame[joint]).invert().elements, 16 * k);
+    });
+    const attributes = {
+      POSITION: glb.accessor(positions, FLOAT, 'VEC3', count, { min, max }),
+      JOINTS_0: glb.accessor(jointIndices, UNSIGNED_SHORT, 'VEC4', count),
+      WEIGHTS_0: glb.accessor(weights, FLOAT, 'VEC4', count),
+    };
+    const primitive = { attributes, mode: 4 };
+    const index = geometry.getIndex();
+    if (index) {
+      primitive.indices = glb.accessor(Uint32Array.from(index.array), UNSIGNED_INT, 'SCALAR',
+        index.count);
+    }
+    gltfMeshes.push({ name: mesh.name || `mesh_${m}`, primitives: [primitive] });
+    skins.push({ joints: skinJoints,
+      inverseBindMatrices: glb.accessor(inverseBind, FLOAT, 'MAT4', skinJoints.length) });
+    nodes.push({ name: `egomap_mesh_${m}`, mesh: gltfMeshes.length - 1, skin: skins.length - 1 });
+    sceneNodes.push(nodes.length - 1);
+  });
+  const json = {
+    asset: { version: '2.0', generator: 'egomap/three' },
+    scene: 0,
+    scenes: [{ nodes: sceneNodes }],
+    nodes,
+  };
+  if (gltfMeshes.length) {
+    json.meshes = gltfMeshes;
+    json.skins = skins;
+  }
+  return glb.finish(json);
+}
+
+/**
+ * A .glb (Uint8Array) of a three.js rig: its joints and its skinned meshes in the current pose.
+ * What ThreeCharacter loads; exposed for inspection (write it to a file and run `egomap info`).
+ */
+export function rigToGlbBytes(input) {
+  return rigToGlb(captureRig(input));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Characters and the retargeter.
+
+/** An egomap character built from a three.js rig, with the rig's objects per joint. */
+export class ThreeCharacter {
+  /**
+   * egomap: the object from createEgomap(); input: Object3D root, SkinnedMesh or VRM.
+   * options: {name, mapping, measurements} as Egomap.buildCharacter (mapping: canonical bone ->
+   * three.js object name; a VRM's humanoid bone map is used when none is given).
+   */
+  constructor(egomap, input, options = {}) {
+    const rig = captureRig(input);
+    this.rig = rig;
+    this.object = rig.object;
+    this.vrm = rig.vrm;
+    let mapping = options.mapping;
+    if (!mapping && rig.vrm) {
+      mapping = vrmHumanoidMapping(rig.vrm, (node) => rig.names[rig.indexOf.get(node)] ?? node.name);
+    }
+    const bytes = rigToGlb(rig);
+    const name = options.name || rig.object.name || 'three';
+    this.asset = egomap.loadAsset(bytes, 'glb', `${name} (three.js)`);
+    try {
+      this.character = egomap.buildCharacter(this.asset, { name, mapping,
+        measurements: options.measurements });
+    } catch (error) {
+      this.asset.delete();
+      throw error;
+    }
+    // Joint j of the character -> the three.js object (null for the adapter's mesh nodes).
+    const n = this.character.jointCount;
+    this.objects = new Array(n).fill(null);
+    for (let j = 0; j < n; j++) {
+      const node = this.asset.sourceIndices[j];
+      if (node >= 0 && node < rig.joints.length && this.character.jointNames[j] === rig.names[node]) {
+        this.objects[j] = rig.joints[node];
+      }
+    }
+    // Joints the adapter writes on a target: bones and humanoid-mapped joints (never the meshes
+    // or the plain groups above the skeleton).
+    const mapped = new Set(Object.values(this.character.resolvedJoints));
+    this.driven = [];
+    for (let j = 0; j < n; j++) {
+      const o = this.objects[j];
+      if (o && (o.isBone || mapped.has(j))) this.driven.push(j);
+    }
+    this.rootJoint = this.character.resolvedJoints.hips ?? -1;
+    // Factor from the object's local translation to the character's (see parentScale).
+    this.translationScale = new Float32Array(n).fill(1);
+    for (let j = 0; j < n; j++) {
+      const node = this.asset.sourceIndices[j];
+      if (this.objects[j]) this.translationScale[j] = rig.parentScale[node];
+    }
+    // The rest pose, for clip sampling (tracks override it).
+    this.restRotations = new Float32Array(4 * n);
+    this.restTranslations = new Float32Array(3 * n);
+    for (let j = 0; j < n; j++) {
+      const o = this.objects[j];
+      if (!o) continue;
+      o.quaternion.toArray(this.restRotations, 4 * j);
+      for (let a = 0; a < 3; a++) {
+        this.restTranslations[3 * j + a] = o.position.getComponent(a) * this.translationScale[j];
+      }
+    }
+  }
+
+  /** The three.js object of humanoid bone `bone` (VRM 1.0 name), or null. */
+  boneObject(bone) {
+    const j = this.character.resolvedJoints[bone];
+    return j === undefined ? null : this.objects[j];
+  }
+
+  dispose() {
+    this.character?.delete();
+    this.asset?.delete();
+    this.character = null;
+    this.asset = null;
+  }
+}
+
+/**
+ * Retargets a three.js source rig onto a three.js target rig every frame.
+ *
+ *   const retargeter = new ThreeRetargeter(egomap, sourceGltf.scene, targetGltf.scene);
+ *   // each frame, after the source was animated (mixer.update / vrm.update):
+ *   retargeter.update();
+ */
+export class ThreeRetargeter {
+  /**
+   * source, target: Object3D roots, SkinnedMeshes, VRMs, or ThreeCharacter objects.
+   * options: {mode, sourceMapping, targetMapping, sourceMeasurements, targetMeasurements,
+   *           debug (default false), writeRootTranslation (default true)}.
+   */
+  constructor(egomap, source, target, options = {}) {
+    this.egomap = egomap;
+    this._ownsSource = !(source instanceof ThreeCharacter);
+    this._ownsTarget = !(target instanceof ThreeCharacter);
+    this.source = this._ownsSource ? new ThreeCharacter(egomap, source,
+      { name: 'source', mapping: options.sourceMapping, measurements: options.sourceMeasurements })
+      : source;
+    try {
+      this.target = this._ownsTarget ? new ThreeCharacter(egomap, target,
+        { name: 'target', mapping: options.targetMapping, measurements: options.targetMeasurements })
+        : target;
+    } catch (error) {
+      if (this._ownsSource) this.source.dispose();
+      throw error;
+    }
+    try {
+      this.retargeter = egomap.createRetargeter(this.source.character, this.target.character,
+        { mode: options.mode || 'egocentric', debug: !!options.debug });
+    } catch (error) {
+      this.dispose();
+      throw error;
+    }
+    this.writeRootTranslation = options.writeRootTranslation !== false;
+  }
+
+  get mode() { return this.retargeter.mode; }
+  set mode(value) { this.retargeter.mode = value; }
+
+  // Copies the source objects' local transforms into the retargeter's input views.
+  _readSource() {
+    const rotations = this.retargeter.sourceLocalRotations;
+    const translations = this.retargeter.sourceLocalTranslations;
+    const objects = this.source.objects;
+    const scale = this.source.translationScale;
+    for (let j = 0; j < objects.length; j++) {
+      const o = objects[j];
+      if (!o) continue;
+      o.quaternion.toArray(rotations, 4 * j);
+      translations[3 * j] = o.position.x * scale[j];
+      translations[3 * j + 1] = o.position.y * scale[j];
+      translations[3 * j + 2] = o.position.z * scale[j];
+    }
+  }
+
+  // Writes the output views into the target objects.
+  _writeTarget() {
+    const rotations = this.retargeter.targetLocalRotations;
+    const objects = this.target.objects;
+    for (const j of this.target.driven) objects[j].quaternion.fromArray(rotations, 4 * j);
+    const root = this.target.rootJoint;
+    if (this.writeRootTranslation && root >= 0 && objects[root]) {
+      objects[root].position.fromArray(this.retargeter.targetLocalTranslations, 3 * root)
+        .divideScalar(this.target.translationScale[root]);
+    }
+  }
+
+  /** Reads the source bones, retargets one frame and writes the target bones. No allocation. */
+  update() {
+    this._readSource();
+    this.retargeter.retarget();
+    this._writeTarget();
+  }
+
+  /** Contact metrics of the last update() (see Retargeter.contactMetrics). */
+  contactMetrics() { return this.retargeter.contactMetrics(); }
+
+  /**
+   * A new THREE.AnimationClip on the target's bone names from a clip on the source's bone names.
+   * options: {fps (default 30), name (default `${clip.name}_retargeted`)}. The target's bones
+   * are left untouched.
+   */
+  retargetClip(clip, options = {}) {
+    const fps = options.fps || 30;
+    if (!(fps > 0) || !(clip.duration >= 0)) throw new Error('retargetClip: bad fps or duration');
+    const frameCount = Math.max(1, Math.round(clip.duration * fps) + 1);
+    const times = new Float32Array(frameCount);
+    for (let f = 0; f < frameCount; f++) times[f] = Math.min(clip.duration, f / fps);
+    // Source tracks bound by node name to the source joints.
+    const jointOfName = new Map();
+    this.source.objects.forEach((o, j) => {
+      if (o) {
+        jointOfName.set(o.name, j);
+        jointOfName.set(this.source.character.jointNames[j], j);
+      }
+    });
+    const bound = [];
+    for (const track of clip.tracks) {
+      const parsed = PropertyBinding.parseTrackName(track.name);
+      const j = jointOfName.get(parsed.nodeName);
+      if (j === undefined) continue;
+      if (parsed.propertyName === 'quaternion' || parsed.propertyName === 'position') {
+        bound.push({ j, rotation: parsed.propertyName === 'quaternion',
+          interpolant: track.createInterpolant() });
+      }
+    }
+    if (!bound.length) {
+      throw new Error(`retargetClip: no track of '${clip.name}' animates a source bone`);
+    }
+    const driven = this.target.driven;
+    const root = this.target.rootJoint;
+    const rotationValues = driven.map(() => new Float32Array(4 * frameCount));
+    const rootValues = new Float32Array(3 * frameCount);
+    const rotations = this.retargeter.sourceLocalRotations;
+    const translations = this.retargeter.sourceLocalTranslations;
+    const q = new Quaternion();
+    for (let f = 0; f < frameCount; f++) {
+      rotations.set(this.source.restRotations);
+      translations.set(this.source.restTranslations);
+      for (const b of bound) {
+        const value = b.interpolant.evaluate(times[f]);
+        if (b.rotation) {
+          q.fromArray(value).normalize().toArray(rotations, 4 * b.j);
+        } else {
+          const scale = this.source.translationScale[b.j];
+          for (let a = 0; a < 3; a++) translations[3 * b.j + a] = value[a] * scale;
+        }
+      }
+      this.retargeter.retarget();
+      const out = this.retargeter.targetLocalRotations;
+      driven.forEach((j, k) => rotationValues[k].set(out.subarray(4 * j, 4 * j + 4), 4 * f));
+      if (root >= 0) {
+        const scale = this.target.translationScale[root];
+        for (let a = 0; a < 3; a++) {
+          rootValues[3 * f + a] = this.retargeter.targetLocalTranslations[3 * root + a] / scale;
+        }
+      }
+    }
+    const tracks = driven.map((j, k) => new QuaternionKeyframeTrack(
+      `${this.target.objects[j].name}.quaternion`, times, rotationValues[k]));
+    if (root >= 0 && this.writeRootTranslation && this.target.objects[root]) {
+      tracks.push(new VectorKeyframeTrack(`${this.target.objects[root].name}.position`, times,
+        rootValues));
+    }
+    return new AnimationClip(options.name || `${clip.name}_retargeted`, clip.duration, tracks);
+  }
+
+  /** Frees the C++ memory (and the characters this retargeter built). */
+  dispose() {
+    this.retargeter?.delete();
+    this.retargeter = null;
+    if (this._ownsSource) this.source?.dispose();
+    if (this._ownsTarget) this.target?.dispose();
+  }
+}

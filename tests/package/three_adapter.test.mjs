@@ -1,0 +1,263 @@
+// The three.js adapter of the npm package (packages/egomap/dist, built by scripts/build-npm) with
+// three.js objects built in Node by GLTFLoader.parse (no WebGL). Checks that the adapter retargets
+// like the file path of the WebAssembly API (same characters, same pose -> same target
+// rotations), that Mixamo-style names under a scaled Armature, a SkinnedMesh given alone and a
+// duck-typed VRM give the same result, and that retargetClip() makes a clip that replays update().
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+
+const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
+const dist = resolve(repoRoot, process.env.EGOMAP_NPM_DIST || 'packages/egomap/dist');
+const { createEgomap, version } = await import(join(dist, 'index.js'));
+const { ThreeRetargeter, ThreeCharacter, isVrm, vrmHumanoidMapping } =
+  await import(join(dist, 'three.js'));
+const egomap = await createEgomap();
+
+const SOURCE = join(repoRoot, 'assets/characters/performer.glb');
+const TARGET = join(repoRoot, 'assets/characters/child.glb');
+const MOTION = join(repoRoot, 'assets/motions/clapping.glb');
+
+function bytes(path) {
+  const b = readFileSync(path);
+  return new Uint8Array(b.buffer, b.byteOffset, b.byteLength);
+}
+
+function parseGltf(path) {
+  const b = readFileSync(path);
+  const buffer = b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength);
+  return new Promise((ok, fail) => new GLTFLoader().parse(buffer, '', ok, fail));
+}
+
+// Poses a scene with clip at time t through three's own AnimationMixer.
+function poseWith(scene, clip, t) {
+  const mixer = new THREE.AnimationMixer(scene);
+  mixer.clipAction(clip).play();
+  mixer.setTime(t);
+  scene.updateMatrixWorld(true);
+  return mixer;
+}
+
+function boneByName(scene, name) {
+  let found = null;
+  scene.traverse((o) => { if (o.name === name) found = o; });
+  assert.ok(found, `no object '${name}'`);
+  return found;
+}
+
+// Rotation difference in radians.
+function angle(a, b) {
+  const d = Math.abs(a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w);
+  return 2 * Math.acos(Math.min(1, d));
+}
+
+// The reference: the same frame through the file path (loadAsset of the .glb files).
+function fileRetarget(motionGltf, t) {
+  const sourceAsset = egomap.loadAsset(bytes(SOURCE), '', 'performer.glb');
+  const targetAsset = egomap.loadAsset(bytes(TARGET), '', 'child.glb');
+  const motion = egomap.loadAsset(bytes(MOTION), '', 'clapping.glb');
+  const source = egomap.buildCharacter(sourceAsset, { name: 'source' });
+  const target = egomap.buildCharacter(targetAsset, { name: 'target' });
+  const clip = egomap.remapClip(motion, 0, source);
+  const retargeter = egomap.createRetargeter(source, target, { debug: false });
+  retargeter.sampleClip(clip, t);
+  retargeter.retarget();
+  const result = {};
+  target.jointNames.forEach((name, j) => {
+    result[name] = new THREE.Quaternion().fromArray(retargeter.targetLocalRotations, 4 * j);
+  });
+  result.__hips = Array.from(retargeter.targetRootTranslation);
+  result.__height = target.height;
+  for (const o of [retargeter, clip, source, target, sourceAsset, targetAsset, motion]) o.delete();
+  return result;
+}
+
+const HUMAN = ['hips', 'spine', 'chest', 'neck', 'head', 'leftUpperArm', 'leftLowerArm',
+  'leftHand', 'rightUpperArm', 'rightLowerArm', 'rightHand', 'leftUpperLeg', 'leftLowerLeg',
+  'rightUpperLeg', 'rightLowerLeg'];
+const T = 1.3;  // a time where the hands are together in clapping
+
+// Compares the adapter's target bones (found through `boneOf(canonical name)`) with the file path.
+function assertMatches(reference, boneOf, hipsScale = 1) {
+  for (const bone of HUMAN) {
+    const o = boneOf(bone);
+    const d = angle(o.quaternion, reference[bone]);
+    assert.ok(d < 2e-3, `${bone}: adapter and file path differ by ${d} rad`);
+  }
+  const hips = boneOf('hips').position;
+  for (let a = 0; a < 3; a++) {
+    assert.ok(Math.abs(hips.getComponent(a) * hipsScale - reference.__hips[a]) < 1e-3,
+      `hips translation ${hips.toArray()} vs ${reference.__hips}`);
+  }
+}
+
+test('package version is the CMake project version', () => {
+  const cmake = readFileSync(join(repoRoot, 'CMakeLists.txt'), 'utf8');
+  const match = /project\(egomap VERSION ([0-9.]+)/.exec(cmake);
+  assert.equal(version, match[1]);
+  const pkg = JSON.parse(readFileSync(join(repoRoot, 'packages/egomap/package.json'), 'utf8'));
+  assert.equal(pkg.version, match[1]);
+});
+
+test('three.js scenes retarget like the files', async () => {
+  const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
+    parseGltf(MOTION)]);
+  const reference = fileRetarget(motion, T);
+  const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene);
+  try {
+    assert.equal(retargeter.target.character.surfaceSource, 'skin');
+    assert.ok(Math.abs(retargeter.target.character.height - reference.__height) < 1e-3,
+      `height ${retargeter.target.character.height} vs ${reference.__height}`);
+    poseWith(source.scene, motion.animations[0], T);
+    retargeter.update();
+    assertMatches(reference, (bone) => boneByName(target.scene, bone));
+    // The hands touch in the source at this time: the metrics see a contact.
+    assert.ok(retargeter.contactMetrics().contactCount > 0);
+  } finally {
+    retargeter.dispose();
+  }
+});
+
+// Mixamo layout: Armature (scale 0.01, rotated) > mixamorigHips..., positions in centimetres.
+function mixamoize(scene) {
+  const armature = new THREE.Group();
+  armature.name = 'Armature';
+  armature.scale.setScalar(0.01);
+  const hips = boneByName(scene, 'hips');
+  const parent = hips.parent;
+  parent.remove(hips);
+  armature.add(hips);
+  parent.add(armature);
+  hips.traverse((o) => {
+    if (!o.isBone) return;
+    o.position.multiplyScalar(100);
+    o.name = `mixamorig${o.name[0].toUpperCase()}${o.name.slice(1)}`;
+  });
+  // The skinned meshes keep their bind: their bindMatrix and boneInverses are in world space,
+  // recomputed for the moved bones.
+  scene.updateMatrixWorld(true);
+  scene.traverse((o) => { if (o.isSkinnedMesh) o.skeleton.calculateInverses(); });
+  return scene;
+}
+
+test('Mixamo names under a scaled Armature, and a SkinnedMesh given alone', async () => {
+  const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
+    parseGltf(MOTION)]);
+  const reference = fileRetarget(motion, T);
+  mixamoize(target.scene);
+  let skinned = null;
+  target.scene.traverse((o) => { if (o.isSkinnedMesh && !skinned) skinned = o; });
+  const mixamoName = (bone) => `mixamorig${bone[0].toUpperCase()}${bone.slice(1)}`;
+  const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene);
+  try {
+    const hipsJoint = retargeter.target.rootJoint;
+    assert.equal(retargeter.target.character.jointNames[hipsJoint], 'mixamorigHips');
+    poseWith(source.scene, motion.animations[0], T);
+    retargeter.update();
+    // The Armature's 0.01 scale: the hips translation is in centimetres.
+    assertMatches(reference, (bone) => boneByName(target.scene, mixamoName(bone)), 0.01);
+  } finally {
+    retargeter.dispose();
+  }
+  // One SkinnedMesh given alone: its bones and the Armature above them make the rig; only that
+  // mesh's skin calibrates (a part of the body), so the pose is close to, not equal to, the above.
+  const alone = new ThreeRetargeter(egomap, source.scene, skinned);
+  try {
+    assert.equal(alone.target.character.surfaceSource, 'skin');
+    assert.ok(alone.target.character.jointNames.includes('Armature'));
+    alone.update();
+    const hips = boneByName(target.scene, 'mixamorigHips').position;
+    assert.ok(Math.abs(hips.y * 0.01 - reference.__hips[1]) < 0.05, `hips ${hips.toArray()}`);
+  } finally {
+    alone.dispose();
+  }
+});
+
+test('a duck-typed VRM target uses its humanoid bone map', async () => {
+  const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
+    parseGltf(MOTION)]);
+  const reference = fileRetarget(motion, T);
+  // Names no name search can map: only the VRM humanoid says which bone is which.
+  const rawBones = {};
+  let k = 0;
+  target.scene.traverse((o) => {
+    if (o.isBone) {
+      rawBones[o.name] = o;
+      o.name = `J_${String(k++).padStart(2, '0')}`;
+    }
+  });
+  const vrm = {
+    scene: target.scene,
+    humanoid: { getRawBoneNode: (name) => rawBones[name] || null },
+  };
+  assert.ok(isVrm(vrm));
+  assert.equal(vrmHumanoidMapping(vrm).leftHand, rawBones.leftHand.name);
+  assert.throws(() => new ThreeCharacter(egomap, target.scene), /humanoid|missing|map/i);
+  const retargeter = new ThreeRetargeter(egomap, source.scene, vrm);
+  try {
+    assert.equal(retargeter.target.boneObject('leftHand'), rawBones.leftHand);
+    poseWith(source.scene, motion.animations[0], T);
+    retargeter.update();
+    assertMatches(reference, (bone) => rawBones[bone]);
+  } finally {
+    retargeter.dispose();
+  }
+  // humanBones form (three-vrm's VRMHumanoid.humanBones) as the source.
+  const vrmSource = { scene: target.scene, humanoid: { humanBones: Object.fromEntries(
+    Object.entries(rawBones).map(([name, node]) => [name, { node }])) } };
+  const back = new ThreeRetargeter(egomap, vrmSource, source.scene);
+  try {
+    assert.equal(back.source.boneObject('hips'), rawBones.hips);
+    back.update();
+  } finally {
+    back.dispose();
+  }
+});
+
+test('retargetClip makes a clip on the target bones that replays update()', async () => {
+  const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
+    parseGltf(MOTION)]);
+  const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene);
+  try {
+    const clip = retargeter.retargetClip(motion.animations[0], { fps: 30 });
+    assert.ok(clip instanceof THREE.AnimationClip);
+    assert.ok(Math.abs(clip.duration - motion.animations[0].duration) < 1e-6);
+    const names = new Set(clip.tracks.map((t) => t.name));
+    assert.ok(names.has('leftLowerArm.quaternion') && names.has('hips.position'), [...names]);
+    // At a key time the clip equals update() on the source posed at that time. The core keeps
+    // some state from frame to frame (plane relaxation), so the reference retargeter sees the
+    // same frames in the same order.
+    const reference = new ThreeRetargeter(egomap, source.scene, target.scene);
+    const frame = 40;
+    const mixer = poseWith(source.scene, motion.animations[0], 0);
+    for (let f = 0; f <= frame; f++) {
+      mixer.setTime(f / 30);
+      reference.update();
+    }
+    reference.dispose();
+    const expected = {};
+    for (const bone of HUMAN) expected[bone] = boneByName(target.scene, bone).quaternion.clone();
+    const copy = target.scene.clone(true);
+    poseWith(copy, clip, frame / 30);
+    for (const bone of HUMAN) {
+      const d = angle(boneByName(copy, bone).quaternion, expected[bone]);
+      assert.ok(d < 2e-3, `${bone}: clip and update() differ by ${d} rad`);
+    }
+    assert.throws(() => retargeter.retargetClip(new THREE.AnimationClip('none', 1, [])),
+      /no track/);
+  } finally {
+    retargeter.dispose();
+  }
+});
+
+test('a rig without bones is refused with a clear message', () => {
+  const group = new THREE.Group();
+  group.name = 'empty';
+  group.add(new THREE.Mesh());
+  assert.throws(() => new ThreeCharacter(egomap, group), /'empty' has no bones/);
+  assert.throws(() => new ThreeCharacter(egomap, {}), /expected a THREE.Object3D/);
+});
