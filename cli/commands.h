@@ -8,5 +8,6 @@ int RunRetarget(int argc, char** argv);
 int RunCharacter(int argc, char** argv);
 int RunAssets(int argc, char** argv);
 int RunCalibrate(int argc, char** argv);
+int RunEval(int argc, char** argv);
 
 }  // namespace egomap::cli

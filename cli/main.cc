@@ -20,7 +20,10 @@ void PrintUsage() {
                "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
                "  assets --out DIR      regenerate every shipped character and motion\n"
                "  calibrate FILE [--measurements J] [--calibration C] [--mapping M] [--out C.json]\n"
-               "                        write the body surface calibration JSON\n");
+               "                        write the body surface calibration JSON\n"
+               "  eval [--source S] --motion M [--motion M2 ...] --target T [--target T2 ...]\n"
+               "       [--json OUT.json] [--csv-dir D] [--svg-dir D] [--max-frames N] [--no-threejs]\n"
+               "                        contact metrics: egocentric vs baseline vs three.js\n");
 }
 
 }  // namespace
@@ -36,6 +39,7 @@ int main(int argc, char** argv) {
   if (command == "character") return egomap::cli::RunCharacter(argc - 2, argv + 2);
   if (command == "assets") return egomap::cli::RunAssets(argc - 2, argv + 2);
   if (command == "calibrate") return egomap::cli::RunCalibrate(argc - 2, argv + 2);
+  if (command == "eval") return egomap::cli::RunEval(argc - 2, argv + 2);
   if (command == "--help" || command == "-h" || command == "help") {
     PrintUsage();
     return 0;

@@ -1,0 +1,551 @@
+// egomap eval: retargets motions onto targets with the egocentric mode, the baseline mode and
+// three.js SkeletonUtils.retargetClip (run in Node by tools/threejs_retarget.mjs), measures all
+// three with the same FrameEvaluator and ClipMetricsAccumulator, prints a table and writes JSON,
+// per-frame CSV and SVG plots (docs/RESULTS.md).
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "egomap/clip_metrics.h"
+#include "egomap/clip_util.h"
+#include "egomap/io.h"
+#include "egomap/metrics.h"
+#include "egomap/retargeter.h"
+
+namespace egomap::cli {
+namespace {
+
+struct EvalArgs {
+  std::string source, json, csvDir, svgDir, node = "node", threejsScript;
+  std::vector<std::string> motions, targets;
+  int maxFrames = 0;  // 0 = every frame
+  bool threejs = true;
+};
+
+Expected<EvalArgs> ParseEvalArgs(int argc, char** argv) {
+  EvalArgs a;
+  for (int i = 0; i < argc; ++i) {
+    const std::string key = argv[i];
+    if (key == "--no-threejs") {
+      a.threejs = false;
+      continue;
+    }
+    if (key.rfind("--", 0) != 0) return Status::Error("unexpected argument '" + key + "'");
+    if (i + 1 >= argc) return Status::Error(key + " needs a value");
+    const std::string value = argv[++i];
+    if (key == "--source") a.source = value;
+    else if (key == "--motion") a.motions.push_back(value);
+    else if (key == "--target") a.targets.push_back(value);
+    else if (key == "--json") a.json = value;
+    else if (key == "--csv-dir") a.csvDir = value;
+    else if (key == "--svg-dir") a.svgDir = value;
+    else if (key == "--node") a.node = value;
+    else if (key == "--threejs-script") a.threejsScript = value;
+    else if (key == "--max-frames") {
+      char* end = nullptr;
+      const long n = std::strtol(value.c_str(), &end, 10);
+      if (!end || *end != '\0' || n < 2 || n > 1000000)
+        return Status::Error("--max-frames must be an integer >= 2, not '" + value + "'");
+      a.maxFrames = static_cast<int>(n);
+    } else {
+      return Status::Error("unknown option " + key);
+    }
+  }
+  if (a.motions.empty()) return Status::Error("missing --motion");
+  if (a.targets.empty()) return Status::Error("missing --target");
+  return a;
+}
+
+bool FileExists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+// tools/threejs_retarget.mjs of the source tree holding this binary (build/<x>/bin/egomap), else
+// of the working directory.
+std::string FindThreejsScript() {
+  const std::string relative = "tools/threejs_retarget.mjs";
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<size_t>(n));
+    for (int up = 0; up < 6; ++up) {
+      const size_t slash = dir.rfind('/');
+      if (slash == std::string::npos || slash == 0) break;
+      dir.resize(slash);
+      if (FileExists(dir + "/" + relative)) return dir + "/" + relative;
+    }
+  }
+  return relative;
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string Stem(const std::string& path) {
+  size_t slash = path.rfind('/');
+  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  size_t dot = name.rfind('.');
+  return dot == std::string::npos ? name : name.substr(0, dot);
+}
+
+double CpuMilliseconds() { return 1000.0 * static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+// One method's target local transforms for every evaluated frame.
+struct MethodResult {
+  std::string name;
+  std::vector<std::vector<Transform>> frames;
+  double cpuMsPerFrame = 0.0;
+};
+
+Expected<MethodResult> RunEgomap(const Character& source, const Character& target,
+                                 const AnimationClip& clip, RetargetMode mode, int frames) {
+  RetargetOptions options;
+  options.mode = mode;
+  auto retargeter = Retargeter::Create(source, target, options);
+  if (!retargeter.ok()) return retargeter.status();
+  MethodResult out;
+  out.name = RetargetModeName(mode);
+  std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+  std::vector<Transform> targetLocal(target.skeleton.jointCount());
+  // Frame by frame (the same as RetargetClip), timing the retargeting alone in CPU time.
+  double cpu = 0.0;
+  for (int f = 0; f < frames; ++f) {
+    EGOMAP_RETURN_IF_ERROR(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
+    const double start = CpuMilliseconds();
+    EGOMAP_RETURN_IF_ERROR((*retargeter)->Retarget(sourceLocal, targetLocal));
+    cpu += CpuMilliseconds() - start;
+    out.frames.push_back(targetLocal);
+  }
+  out.cpuMsPerFrame = cpu / std::max(1, frames);
+  return out;
+}
+
+nlohmann::json BoneNames(const Character& c) {
+  nlohmann::json names = nlohmann::json::object();
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const int joint = c.humanoid.joint[b];
+    if (joint >= 0) names[HumanBoneName(static_cast<HumanBone>(b))] = c.skeleton.names[joint];
+  }
+  return names;
+}
+
+// three.js PropertyBinding.sanitizeNodeName: whitespace to '_', drops [ ] . : /.
+std::string SanitizeNodeName(const std::string& name) {
+  std::string out;
+  for (char c : name) {
+    if (c == '[' || c == ']' || c == '.' || c == ':' || c == '/') continue;
+    out += (c == ' ' || c == '\t' || c == '\n' || c == '\r') ? '_' : c;
+  }
+  return out;
+}
+
+Expected<MethodResult> RunThreejs(const EvalArgs& args, const std::string& sourcePath,
+                                  const std::string& motionPath, const std::string& targetPath,
+                                  const Character& source, const Character& target,
+                                  const AnimationClip& clip, int frames,
+                                  const std::string& workDir) {
+  nlohmann::json request;
+  request["source"] = sourcePath;
+  request["motion"] = motionPath;
+  request["target"] = targetPath;
+  request["frames"] = frames;
+  request["duration"] = (frames - 1) / clip.frameRate;
+  request["sourceBones"] = BoneNames(source);
+  request["targetBones"] = BoneNames(target);
+  const std::string requestPath = workDir + "/threejs_request.json";
+  const std::string outPath = workDir + "/threejs_out.json";
+  const std::string text = request.dump();
+  EGOMAP_RETURN_IF_ERROR(WriteFileAtomic(requestPath, text.data(), text.size()));
+  const std::string script = args.threejsScript.empty() ? FindThreejsScript() : args.threejsScript;
+  const std::string command = ShellQuote(args.node) + " " + ShellQuote(script) + " " +
+                              ShellQuote(requestPath) + " " + ShellQuote(outPath);
+  const int status = std::system(command.c_str());
+  if (status != 0)
+    return Status::Error("three.js: '" + command + "' failed (see its message above); " +
+                         "--no-threejs skips this method");
+  auto outText = ReadTextFile(outPath);
+  if (!outText.ok()) return outText.status();
+  std::remove(requestPath.c_str());
+  std::remove(outPath.c_str());
+  nlohmann::json out = nlohmann::json::parse(*outText, nullptr, false);
+  if (out.is_discarded() || !out.is_object() || !out.contains("bones") ||
+      !out["bones"].is_object() || !out.contains("frames") || !out["frames"].is_number_integer())
+    return Status::Error("three.js: " + outPath + " is not the expected JSON");
+  const int threeFrames = out["frames"].get<int>();
+  if (threeFrames < frames)
+    return Status::Error("three.js: retargetClip produced " + std::to_string(threeFrames) +
+                         " frames, expected " + std::to_string(frames));
+  MethodResult result;
+  result.name = "threejs";
+  if (out.contains("cpuMilliseconds") && out["cpuMilliseconds"].is_number())
+    result.cpuMsPerFrame = out["cpuMilliseconds"].get<double>() / std::max(1, frames);
+  const Skeleton& skel = target.skeleton;
+  result.frames.assign(frames, target.restLocal);
+  const nlohmann::json& bones = out["bones"];
+  for (int j = 0; j < skel.jointCount(); ++j) {
+    const std::string key = SanitizeNodeName(skel.names[j]);
+    if (!bones.contains(key) || !bones[key].is_object()) continue;
+    const nlohmann::json& bone = bones[key];
+    for (const char* field : {"rotation", "translation"}) {
+      if (!bone.contains(field)) continue;
+      const nlohmann::json& values = bone[field];
+      const size_t width = std::string(field) == "rotation" ? 4 : 3;
+      if (!values.is_array() || values.size() < width * static_cast<size_t>(frames))
+        return Status::Error("three.js: bone '" + key + "' " + field + " has too few values");
+      for (int f = 0; f < frames; ++f) {
+        float v[4] = {0, 0, 0, 1};
+        for (size_t k = 0; k < width; ++k) {
+          const nlohmann::json& x = values[f * width + k];
+          if (!x.is_number()) return Status::Error("three.js: non-number in bone '" + key + "'");
+          v[k] = x.get<float>();
+        }
+        Transform& t = result.frames[f][j];
+        if (width == 4) {
+          t.rotation = glm::normalize(QuatFromXyzw(v));
+        } else {
+          t.translation = glm::vec3(v[0], v[1], v[2]);
+        }
+      }
+    }
+  }
+  return result;
+}
+
+struct FrameRow {
+  FrameContactMetrics contacts;
+  ClipFrameMetrics clip;
+};
+
+nlohmann::json SummaryJson(const ClipMetrics& m, double cpuMsPerFrame) {
+  nlohmann::json j;
+  j["frames"] = m.frameCount;
+  j["contactFrames"] = m.contactFrames;
+  j["contactSamples"] = m.contactSamples;
+  j["meanContactError"] = m.meanContactError;
+  j["maxContactError"] = m.maxContactError;
+  j["meanTrunkPenetration"] = m.meanTrunkPenetration;
+  j["maxTrunkPenetration"] = m.maxTrunkPenetration;
+  j["meanCapsulePenetration"] = m.meanCapsulePenetration;
+  j["maxCapsulePenetration"] = m.maxCapsulePenetration;
+  j["meanOrderViolations"] = m.meanOrderViolations;
+  j["noContactFrames"] = m.noContactFrames;
+  j["fidelityMeanDegrees"] = m.fidelityMeanDegrees;
+  j["fidelityMaxDegrees"] = m.fidelityMaxDegrees;
+  j["maxJump"] = m.maxJump;
+  j["sourceMaxJump"] = m.sourceMaxJump;
+  j["plantedSamples"] = m.plantedSamples;
+  j["meanFootHeight"] = m.meanFootHeight;
+  j["maxFootHeight"] = m.maxFootHeight;
+  j["meanFootSlide"] = m.meanFootSlide;
+  j["sourceMeanFootSlide"] = m.sourceMeanFootSlide;
+  j["cpuMsPerFrame"] = cpuMsPerFrame;
+  return j;
+}
+
+std::string Num(float v) {
+  if (v < 0.0f) return "";  // not applicable to this frame
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.6g", v);
+  return b;
+}
+
+std::string Csv(const std::vector<std::string>& methods,
+                const std::vector<std::vector<FrameRow>>& rows, float frameRate) {
+  std::string s = "frame,time";
+  for (const std::string& m : methods)
+    for (const char* c : {"contact_error_mean", "contact_error_max", "contacts",
+                          "trunk_penetration_m", "capsule_penetration_m", "order_violations",
+                          "fidelity_mean_deg", "fidelity_max_deg", "jump", "foot_height_left",
+                          "foot_height_right", "foot_slide_left", "foot_slide_right"})
+      s += "," + m + "_" + c;
+  s += "\n";
+  const size_t frames = rows.empty() ? 0 : rows[0].size();
+  for (size_t f = 0; f < frames; ++f) {
+    s += std::to_string(f) + "," + Num(f / frameRate);
+    for (size_t m = 0; m < methods.size(); ++m) {
+      const FrameRow& r = rows[m][f];
+      s += "," + Num(r.clip.meanContactError) + "," +
+           (r.contacts.contactCount ? Num(r.clip.maxContactError) : std::string()) + "," +
+           std::to_string(r.contacts.contactCount) + "," + Num(r.contacts.trunkPenetration) +
+           "," + Num(r.contacts.capsulePenetration) + "," +
+           std::to_string(r.contacts.orderViolations) + "," + Num(r.clip.fidelityMeanDegrees) +
+           "," + Num(r.clip.fidelityMaxDegrees) + "," + Num(r.clip.jump) + "," +
+           Num(r.clip.footHeight[0]) + "," + Num(r.clip.footHeight[1]) + "," +
+           Num(r.clip.footSlide[0]) + "," + Num(r.clip.footSlide[1]);
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+// Contact error (max over joints in contact, % of target height) over time, one polyline per
+// method, broken where the source has no contact. Hand-written SVG.
+std::string Svg(const std::string& title, const std::vector<std::string>& methods,
+                const std::vector<std::vector<FrameRow>>& rows, float frameRate) {
+  const char* colors[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a"};
+  const double width = 720, height = 300, left = 60, right = 150, top = 30, bottom = 45;
+  const double plotW = width - left - right, plotH = height - top - bottom;
+  const size_t frames = rows.empty() ? 0 : rows[0].size();
+  double yMax = 0.0;
+  for (const auto& method : rows)
+    for (const FrameRow& r : method)
+      if (r.contacts.contactCount) yMax = std::max(yMax, 100.0 * r.clip.maxContactError);
+  // A round axis maximum: 1, 2 or 5 times a power of ten.
+  double step = 1.0;
+  if (yMax > 0) {
+    const double raw = yMax / 4.0, p = std::pow(10.0, std::floor(std::log10(raw)));
+    step = raw <= p ? p : raw <= 2 * p ? 2 * p : raw <= 5 * p ? 5 * p : 10 * p;
+  }
+  const double axisMax = std::max(step, std::ceil(yMax / step) * step);
+  const double duration = frames > 1 ? (frames - 1) / frameRate : 1.0;
+  auto X = [&](double t) { return left + plotW * t / duration; };
+  auto Y = [&](double v) { return top + plotH * (1.0 - v / axisMax); };
+  char b[512];
+  std::string s;
+  std::snprintf(b, sizeof(b),
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
+                "viewBox=\"0 0 %.0f %.0f\" font-family=\"sans-serif\" font-size=\"12\">\n"
+                "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n",
+                width, height, width, height);
+  s += b;
+  std::string escaped;
+  for (char c : title) escaped += c == '<' ? "&lt;" : c == '&' ? "&amp;" : std::string(1, c);
+  std::snprintf(b, sizeof(b), "<text x=\"%.0f\" y=\"18\" font-size=\"14\">%s</text>\n", left,
+                escaped.c_str());
+  s += b;
+  for (double v = 0; v <= axisMax + 1e-9; v += step) {
+    std::snprintf(b, sizeof(b),
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>"
+                  "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n",
+                  left, Y(v), left + plotW, Y(v), left - 6, Y(v) + 4, v);
+    s += b;
+  }
+  const double tStep = duration > 20 ? 5 : duration > 8 ? 2 : duration > 3 ? 1 : 0.5;
+  for (double t = 0; t <= duration + 1e-9; t += tStep) {
+    std::snprintf(b, sizeof(b), "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%g</text>\n",
+                  X(t), top + plotH + 16, t);
+    s += b;
+  }
+  std::snprintf(b, sizeof(b),
+                "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" "
+                "stroke=\"#333\"/>\n<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s)"
+                "</text>\n<text x=\"14\" y=\"%.1f\" transform=\"rotate(-90 14 %.1f)\" "
+                "text-anchor=\"middle\">contact error (%% of height)</text>\n",
+                left, top, plotW, plotH, left + plotW / 2, height - 8, top + plotH / 2,
+                top + plotH / 2);
+  s += b;
+  for (size_t m = 0; m < methods.size(); ++m) {
+    const char* color = colors[m % 4];
+    std::string points;
+    auto flush = [&]() {
+      if (!points.empty())
+        s += std::string("<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"") + color +
+             "\" points=\"" + points + "\"/>\n";
+      points.clear();
+    };
+    for (size_t f = 0; f < frames; ++f) {
+      const FrameRow& r = rows[m][f];
+      if (!r.contacts.contactCount) {
+        flush();
+        continue;
+      }
+      std::snprintf(b, sizeof(b), "%.1f,%.1f ", X(f / frameRate),
+                    Y(100.0 * r.clip.maxContactError));
+      points += b;
+    }
+    flush();
+    std::snprintf(b, sizeof(b),
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
+                  "stroke-width=\"3\"/><text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
+                  left + plotW + 12, top + 12 + 18.0 * m, left + plotW + 32, top + 12 + 18.0 * m,
+                  color, left + plotW + 38, top + 16 + 18.0 * m, methods[m].c_str());
+    s += b;
+  }
+  s += "</svg>\n";
+  return s;
+}
+
+struct LoadedCharacter {
+  std::string path;
+  Asset asset;
+  Character character;
+};
+
+Expected<LoadedCharacter> LoadOne(const std::string& path) {
+  LoadedCharacter out;
+  out.path = path;
+  auto asset = LoadAssetFile(path);
+  if (!asset.ok()) return asset.status();
+  out.asset = std::move(*asset);
+  auto character = LoadCharacterFile(path, out.asset, "", "", "");
+  if (!character.ok()) return Status::Error(path + ": " + character.message());
+  out.character = std::move(*character);
+  return out;
+}
+
+void PrintRow(const std::string& method, const ClipMetrics& m, double ms) {
+  std::printf("  %-11s %8.4f %8.4f %8.4f %8.4f %6.2f %7.2f %7.2f %8.4f %8.4f %8.4f %8.3f\n",
+              method.c_str(), m.meanContactError, m.maxContactError, m.maxTrunkPenetration,
+              m.maxCapsulePenetration, m.meanOrderViolations, m.fidelityMeanDegrees,
+              m.fidelityMaxDegrees, m.maxJump, m.meanFootHeight, m.meanFootSlide, ms);
+}
+
+}  // namespace
+
+int RunEval(int argc, char** argv) {
+  auto args = ParseEvalArgs(argc, argv);
+  if (!args.ok()) return Fail("eval: " + args.message());
+  std::vector<LoadedCharacter> targets;
+  for (const std::string& path : args->targets) {
+    auto t = LoadOne(path);
+    if (!t.ok()) return Fail("eval: " + t.message());
+    targets.push_back(std::move(*t));
+  }
+  LoadedCharacter sharedSource;
+  if (!args->source.empty()) {
+    auto s = LoadOne(args->source);
+    if (!s.ok()) return Fail("eval: " + s.message());
+    sharedSource = std::move(*s);
+  }
+  std::string workDir = "/tmp/egomap_eval_XXXXXX";
+  if (!mkdtemp(&workDir[0])) return Fail("eval: cannot create a temporary directory");
+
+  nlohmann::json runs = nlohmann::json::array();
+  std::printf("lengths in heights (H), angles in degrees, cost in CPU ms per frame\n");
+  for (const std::string& motionPath : args->motions) {
+    // The motion: its own character when no --source (BVH mocap, our motion glbs).
+    LoadedCharacter ownSource;
+    const LoadedCharacter* source = &sharedSource;
+    AnimationClip clip;
+    if (args->source.empty()) {
+      auto s = LoadOne(motionPath);
+      if (!s.ok()) return Fail("eval: " + s.message());
+      ownSource = std::move(*s);
+      source = &ownSource;
+      auto found = FindClip(ownSource.asset.clips, "");
+      if (!found.ok()) return Fail("eval: " + motionPath + ": " + found.message());
+      clip = **found;
+    } else {
+      auto motionAsset = LoadAssetFile(motionPath);
+      if (!motionAsset.ok()) return Fail("eval: " + motionAsset.message());
+      auto found = FindClip(motionAsset->clips, "");
+      if (!found.ok()) return Fail("eval: " + motionPath + ": " + found.message());
+      auto remapped =
+          RemapClipByName(motionAsset->skeleton, **found, sharedSource.character.skeleton);
+      if (!remapped.ok()) return Fail("eval: " + motionPath + ": " + remapped.message());
+      clip = std::move(*remapped);
+    }
+    // Long clips: sample every stride-th frame (a lower frame rate over the same duration).
+    const int fullFrames = clip.frameCount();
+    int stride = 1;
+    if (args->maxFrames > 0 && fullFrames > args->maxFrames)
+      stride = (fullFrames + args->maxFrames - 1) / args->maxFrames;
+    clip.frameRate /= static_cast<float>(stride);
+    const int frames = clip.frameCount();
+    const Character& src = source->character;
+
+    for (const LoadedCharacter& target : targets) {
+      const Character& tgt = target.character;
+      std::vector<MethodResult> methods;
+      for (RetargetMode mode : {RetargetMode::kEgocentric, RetargetMode::kBaseline}) {
+        auto r = RunEgomap(src, tgt, clip, mode, frames);
+        if (!r.ok()) return Fail("eval: " + motionPath + " -> " + target.path + ": " + r.message());
+        methods.push_back(std::move(*r));
+      }
+      if (args->threejs) {
+        auto r = RunThreejs(*args, source->path, motionPath, target.path, src, tgt, clip, frames,
+                            workDir);
+        if (!r.ok()) return Fail("eval: " + motionPath + " -> " + target.path + ": " + r.message());
+        methods.push_back(std::move(*r));
+      }
+      std::vector<std::string> names;
+      for (const MethodResult& m : methods) names.push_back(m.name);
+      // Fidelity is measured against the baseline (methods[1]).
+      const MethodResult& baselineResult = methods[1];
+      std::vector<std::vector<FrameRow>> rows(methods.size(), std::vector<FrameRow>(frames));
+      std::vector<Transform> sourceLocal(src.skeleton.jointCount());
+      nlohmann::json methodJson = nlohmann::json::object();
+      std::printf("\n%s -> %s (%d frames%s)\n", Stem(motionPath).c_str(),
+                  Stem(target.path).c_str(), frames,
+                  stride > 1 ? (", one in " + std::to_string(stride)).c_str() : "");
+      std::printf("  %-11s %8s %8s %8s %8s %6s %7s %7s %8s %8s %8s %8s\n", "method", "contErr",
+                  "maxErr", "trunkPen", "capsPen", "order", "fidMean", "fidMax", "maxJump",
+                  "footH", "slide", "cpu ms");
+      for (size_t m = 0; m < methods.size(); ++m) {
+        FrameEvaluator evaluator(src, tgt);
+        ClipMetricsOptions clipOptions;
+        clipOptions.frameRate = clip.frameRate;
+        ClipMetricsAccumulator accumulator(src, tgt, clipOptions);
+        for (int f = 0; f < frames; ++f) {
+          Status st = SampleClip(src.skeleton, clip, f / clip.frameRate, sourceLocal);
+          if (st.ok()) st = evaluator.Measure(sourceLocal, methods[m].frames[f], &rows[m][f].contacts);
+          if (!st.ok()) return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " +
+                                    st.message());
+          accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(),
+                               methods[m].frames[f], baselineResult.frames[f], rows[m][f].contacts,
+                               &rows[m][f].clip);
+        }
+        const ClipMetrics summary = accumulator.Summary();
+        PrintRow(methods[m].name, summary, methods[m].cpuMsPerFrame);
+        methodJson[methods[m].name] = SummaryJson(summary, methods[m].cpuMsPerFrame);
+      }
+      nlohmann::json run;
+      run["motion"] = motionPath;
+      run["source"] = source->path;
+      run["target"] = target.path;
+      run["sourceHeight"] = src.height;
+      run["targetHeight"] = tgt.height;
+      run["frames"] = frames;
+      run["sourceFrames"] = fullFrames;
+      run["stride"] = stride;
+      run["frameRate"] = clip.frameRate;
+      run["methods"] = methodJson;
+      const std::string base = Stem(motionPath) + "__" + Stem(target.path);
+      if (!args->csvDir.empty()) {
+        const std::string path = args->csvDir + "/" + base + ".csv";
+        const std::string text = Csv(names, rows, clip.frameRate);
+        Status st = WriteFileAtomic(path, text.data(), text.size());
+        if (!st.ok()) return Fail("eval: " + st.message());
+        run["csv"] = path;
+      }
+      if (!args->svgDir.empty()) {
+        const std::string path = args->svgDir + "/" + base + ".svg";
+        const std::string text =
+            Svg(Stem(motionPath) + " -> " + Stem(target.path), names, rows, clip.frameRate);
+        Status st = WriteFileAtomic(path, text.data(), text.size());
+        if (!st.ok()) return Fail("eval: " + st.message());
+        run["svg"] = path;
+      }
+      runs.push_back(run);
+      std::fflush(stdout);
+    }
+  }
+  rmdir(workDir.c_str());
+  if (!args->json.empty()) {
+    nlohmann::json doc;
+    doc["units"] = "lengths in target heights unless named _m; angles in degrees";
+    doc["contactThreshold"] = ContactMetricsOptions().contactThreshold;
+    doc["runs"] = runs;
+    const std::string text = doc.dump(1);
+    Status st = WriteFileAtomic(args->json, text.data(), text.size());
+    if (!st.ok()) return Fail("eval: " + st.message());
+  }
+  return 0;
+}
+
+}  // namespace egomap::cli
