@@ -437,6 +437,12 @@ TEST(GltfLoaderErrors, KeyTimesMustIncrease) {
   const float back = 0.01f;
   std::memcpy(&g.bin[offset], &back, 4);
   ExpectError(LoadBytes(g.Glb()), "key times are not increasing at key 2");
+  const float same = 1.0f / 30;  // equal to key 1: accepted with a warning
+  std::memcpy(&g.bin[offset], &same, 4);
+  Expected<Asset> repeated = LoadBytes(g.Glb());
+  ASSERT_OK(repeated);
+  EXPECT_TRUE(HasWarning(*repeated, "repeats at key 2"));
+  EXPECT_FALSE(WriteGlb(*repeated, repeated->clips).ok());
 }
 
 TEST(GltfLoaderErrors, CyclicNodesAndTwoParents) {
