@@ -71,8 +71,11 @@ for (const count of [1, 10, 50]) {
     }
   }
   const ms = Number(process.hrtime.bigint() - start) / 1e6;
+  // Memory after the run: the wasm heap and Node's JS heap (docs/RESULTS.md).
   results.push({ characters: count, msPerFrame: ms / frames,
-    msPerCharacterFrame: ms / frames / count });
+    msPerCharacterFrame: ms / frames / count,
+    wasmMemoryMiB: egomap.module.HEAPF32.buffer.byteLength / (1024 * 1024),
+    jsHeapMiB: process.memoryUsage().heapUsed / (1024 * 1024) });
   for (const r of retargeters) r.delete();
 }
 console.log(`egomap wasm bench: ${sourcePath.replace(root + '/', '')} -> ` +

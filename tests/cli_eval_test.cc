@@ -1,0 +1,143 @@
+// `egomap eval` end to end: runs the built binary (cli/eval.cc) with the three methods (egocentric,
+// baseline, three.js retargetClip in Node) on a shipped contact motion and reads its JSON back.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+std::string Binary() { return std::string(EGOMAP_BINARY_DIR) + "/bin/egomap"; }
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+bool Exists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+struct Run {
+  int exitCode = -1;
+  std::string out, err;
+};
+
+Run RunEval(const std::string& args) {
+  Run r;
+  const std::string errPath = ::testing::TempDir() + "egomap_eval_stderr.txt";
+  const std::string command = Quote(Binary()) + " eval " + args + " 2>" + Quote(errPath);
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
+  const int status = pclose(pipe);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = test::ReadText(errPath);
+  std::remove(errPath.c_str());
+  return r;
+}
+
+class CliEval : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(Exists(Binary())) << Binary() << " is missing: build the egomap_cli target first";
+    motion_ = test::SourcePath("assets/motions/hands_on_belly.glb");
+    target_ = test::SourcePath("assets/characters/child.glb");
+    if (!Exists(motion_) || !Exists(target_)) GTEST_SKIP() << "shipped assets not generated";
+  }
+  std::string motion_, target_;
+};
+
+TEST_F(CliEval, ThreeMethodsOnAContactMotion) {
+  if (!Exists(test::SourcePath("node_modules/three/package.json")))
+    GTEST_SKIP() << "npm three is not installed (scripts/bootstrap runs npm ci)";
+  const std::string dir = ::testing::TempDir() + "egomap_eval_test";
+  ASSERT_EQ(std::system(("mkdir -p " + Quote(dir)).c_str()), 0);
+  const std::string json = dir + "/eval.json";
+  const Run r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
+                        " --json " + Quote(json) + " --csv-dir " + Quote(dir) + " --svg-dir " +
+                        Quote(dir));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("egocentric"), std::string::npos) << r.out;  // the printed table
+  EXPECT_NE(r.out.find("threejs"), std::string::npos) << r.out;
+
+  const nlohmann::json doc = nlohmann::json::parse(test::ReadText(json), nullptr, false);
+  ASSERT_FALSE(doc.is_discarded());
+  ASSERT_TRUE(doc.contains("runs") && doc["runs"].is_array() && doc["runs"].size() == 1);
+  const nlohmann::json& run = doc["runs"][0];
+  ASSERT_TRUE(run.contains("methods") && run["methods"].is_object());
+  ASSERT_TRUE(run.contains("frames") && run["frames"].is_number_integer());
+  const int frames = run["frames"].get<int>();
+  EXPECT_GT(frames, 10);
+  for (const char* method : {"egocentric", "baseline", "threejs"}) {
+    ASSERT_TRUE(run["methods"].contains(method)) << method;
+    const nlohmann::json& m = run["methods"][method];
+    for (const char* key :
+         {"meanContactError", "maxContactError", "maxTrunkPenetration", "maxCapsulePenetration",
+          "meanOrderViolations", "fidelityMeanDegrees", "fidelityMaxDegrees", "maxJump",
+          "meanFootHeight", "meanFootSlide", "cpuMsPerFrame", "contactSamples"}) {
+      ASSERT_TRUE(m.contains(key) && m[key].is_number()) << method << "." << key;
+      EXPECT_GE(m[key].get<double>(), 0.0) << method << "." << key;
+    }
+    EXPECT_EQ(m["frames"].get<int>(), frames) << method;
+  }
+  const nlohmann::json& ego = run["methods"]["egocentric"];
+  const nlohmann::json& base = run["methods"]["baseline"];
+  // Hands on the belly is a contact motion: the source has contacts, and the egocentric mode keeps
+  // them better than the baseline on the smaller child.
+  EXPECT_GT(ego["contactSamples"].get<int>(), frames / 2);
+  EXPECT_LT(ego["meanContactError"].get<double>(), base["meanContactError"].get<double>());
+  // The baseline is its own fidelity reference.
+  EXPECT_NEAR(base["fidelityMaxDegrees"].get<double>(), 0.0, 0.5);
+
+  // Per-frame CSV (header + one row per frame) and the SVG plot.
+  const std::string csv = test::ReadText(dir + "/hands_on_belly__child.csv");
+  size_t lines = 0;
+  for (char c : csv) lines += c == '\n';
+  EXPECT_EQ(lines, static_cast<size_t>(frames) + 1);
+  EXPECT_NE(csv.find("threejs_contact_error_mean"), std::string::npos);
+  const std::string svg = test::ReadText(dir + "/hands_on_belly__child.svg");
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.find("<polyline"), std::string::npos);
+}
+
+TEST_F(CliEval, RejectsBadArguments) {
+  Run r = RunEval("--target " + Quote(target_));
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("missing --motion"), std::string::npos) << r.err;
+  r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) + " --max-frames x");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("--max-frames"), std::string::npos) << r.err;
+  r = RunEval("--motion /nonexistent.glb --target " + Quote(target_) + " --no-threejs");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("/nonexistent.glb"), std::string::npos) << r.err;
+}
+
+TEST_F(CliEval, SubsamplesLongClipsWithoutThreejs) {
+  const std::string json = ::testing::TempDir() + "egomap_eval_sub.json";
+  const Run r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
+                        " --no-threejs --max-frames 20 --json " + Quote(json));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json doc = nlohmann::json::parse(test::ReadText(json), nullptr, false);
+  ASSERT_FALSE(doc.is_discarded());
+  const nlohmann::json& run = doc["runs"][0];
+  EXPECT_LE(run["frames"].get<int>(), 20);
+  EXPECT_GT(run["stride"].get<int>(), 1);
+  EXPECT_FALSE(run["methods"].contains("threejs"));
+  EXPECT_TRUE(run["methods"].contains("egocentric"));
+}
+
+}  // namespace
+}  // namespace egomap
