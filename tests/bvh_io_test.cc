@@ -1081,3 +1081,67 @@ TEST(BvhIoParser, ZeroFramesAndSeveralRoots) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// A steady spin about Z and a tumble through X = 90 degrees: the written angles follow the
+// motion without 360-degree jumps, and still read back as the same rotations.
+TEST(BvhIoWriter, EulerCurvesStayContinuous) {
+  Skeleton s;
+  s.names = {"Hips", "Hips_end"};
+  s.parents = {-1, 0};
+  s.restLocal.resize(2);
+  s.restLocal[1].translation = glm::vec3(0, -1.0f, 0);
+  s.sourceIndex = {0, 1};
+  AnimationClip clip;
+  clip.frameRate = 10.0f;
+  Track root;
+  root.joint = 0;
+  root.path = TrackPath::kRotation;
+  const int keys = 40;
+  for (int k = 0; k < keys; ++k) {
+    glm::quat q = glm::angleAxis(glm::radians(20.0f * k), glm::vec3(0, 0, 1)) *
+                  glm::angleAxis(glm::radians(5.0f * k), glm::vec3(1, 0, 0));
+    root.times.push_back(k / 10.0f);
+    root.values.push_back(glm::vec4(q.x, q.y, q.z, q.w));
+  }
+  clip.tracks = {root};
+  clip.duration = (keys - 1) / 10.0f;
+  Expected<std::string> text = WriteBvh(s, clip, 0.01f);
+  ASSERT_OK(text);
+  std::vector<std::string> rows;
+  size_t at = text->find("Frame Time:");
+  at = text->find('\n', at) + 1;
+  while (at < text->size()) {
+    size_t end = text->find('\n', at);
+    rows.push_back(text->substr(at, end - at));
+    at = end + 1;
+  }
+  ASSERT_EQ(static_cast<int>(rows.size()), keys);
+  double previous[3] = {0, 0, 0};
+  for (int r = 0; r < keys; ++r) {
+    double v[6];
+    ASSERT_EQ(std::sscanf(rows[r].c_str(), "%lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3],
+                          &v[4], &v[5]),
+              6);
+    for (int k = 0; k < 3; ++k) {
+      if (r > 0) {
+        EXPECT_LT(std::fabs(v[3 + k] - previous[k]), 30.0) << "row " << r;
+      }
+      previous[k] = v[3 + k];
+    }
+  }
+  EXPECT_GT(previous[0], 500.0);  // Z went on turning past 180 degrees instead of wrapping
+  Expected<Asset> back = LoadText(*text, ReadBackOptions(0.01f));
+  ASSERT_OK(back);
+  const Track* t = FindTrack(back->clips[0], 0, TrackPath::kRotation);
+  ASSERT_NE(t, nullptr);
+  for (int k = 0; k < keys; ++k) {
+    const glm::vec4& v = root.values[k];
+    EXPECT_LT(RotationDistance(TrackQuat(*t, k), QuatFromXyzw(v.x, v.y, v.z, v.w)), 1e-4f);
+  }
+}
+
+}  // namespace
+}  // namespace egomap

@@ -79,6 +79,22 @@ glm::dvec3 EulerZxyDegrees(const glm::quat& qFloat) {
   return glm::dvec3(x, y, z) * kRadToDeg;
 }
 
+// Of the two Euler triples of the same rotation, (x, y, z) and (180 - x, y + 180, z + 180), and
+// their 360-degree turns, the one nearest the previous frame: curves stay continuous for tools
+// that interpolate the angles themselves.
+glm::dvec3 NearestEuler(const glm::dvec3& euler, const glm::dvec3& previous) {
+  auto unwrap = [&](glm::dvec3 v) {
+    for (int k = 0; k < 3; ++k) v[k] += 360.0 * std::round((previous[k] - v[k]) / 360.0);
+    return v;
+  };
+  const glm::dvec3 a = unwrap(euler);
+  const glm::dvec3 b = unwrap(glm::dvec3(180.0 - euler.x, euler.y + 180.0, euler.z + 180.0));
+  auto distance = [&](const glm::dvec3& v) {
+    return std::fabs(v.x - previous.x) + std::fabs(v.y - previous.y) + std::fabs(v.z - previous.z);
+  };
+  return distance(b) < distance(a) ? b : a;
+}
+
 std::string SafeName(const std::string& name, int index) {
   std::string s;
   for (char c : name) {
@@ -215,6 +231,7 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
   out.append("MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ");
   AppendNumber(1.0 / static_cast<double>(clip.frameRate), "%.9g", &out);
   out.push_back('\n');
+  std::vector<glm::dvec3> previousEuler(n, glm::dvec3(0.0));
   for (int f = 0; f < frames; ++f) {
     const Transform* local = &sampled[static_cast<size_t>(f) * n];
     bool first = true;
@@ -226,7 +243,9 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
           AppendPosition(local[joint].translation[k], unitScale, &out);
         }
       }
-      const glm::dvec3 euler = EulerZxyDegrees(local[joint].rotation);
+      glm::dvec3 euler = EulerZxyDegrees(local[joint].rotation);
+      if (f > 0) euler = NearestEuler(euler, previousEuler[joint]);
+      previousEuler[joint] = euler;
       const double zxy[3] = {euler.z, euler.x, euler.y};
       for (double angle : zxy) {
         if (!first) out.push_back(' ');
