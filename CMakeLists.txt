@@ -15,6 +15,7 @@ option(EGOMAP_BUILD_CLI "Build the egomap command-line program" ON)
 option(EGOMAP_WERROR "Treat warnings as errors" OFF)
 option(EGOMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(EGOMAP_WASM "Build the WebAssembly module (Emscripten toolchain)" OFF)
+option(EGOMAP_FUZZ "Build the libFuzzer targets in fuzz/ (clang; docs/hardening.md)" OFF)
 set(EGOMAP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Third-party test data (../shared); tests skip what needs it when absent")
 
@@ -24,6 +25,9 @@ if(EGOMAP_SANITIZE)
 endif()
 
 add_subdirectory(core)
+if(EGOMAP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(EGOMAP_WASM)
   add_subdirectory(wasm)
 else()

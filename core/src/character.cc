@@ -134,6 +134,24 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
                              : glm::length(c.restPose.positionWorld[b] -
                                            c.restPose.positionWorld[Index(parent)]);
   }
+  // Zero-length limb bones (e.g. the elbow on the shoulder): the analytic limb IK needs both
+  // bones, so say so here instead of failing every frame (issue 7, docs/hardening.md).
+  const HumanBone kLimbs[4][3] = {
+      {HumanBone::kLeftUpperArm, HumanBone::kLeftLowerArm, HumanBone::kLeftHand},
+      {HumanBone::kRightUpperArm, HumanBone::kRightLowerArm, HumanBone::kRightHand},
+      {HumanBone::kLeftUpperLeg, HumanBone::kLeftLowerLeg, HumanBone::kLeftFoot},
+      {HumanBone::kRightUpperLeg, HumanBone::kRightLowerLeg, HumanBone::kRightFoot}};
+  for (const auto& limb : kLimbs) {
+    const float reach = c.segmentLength[Index(limb[1])] + c.segmentLength[Index(limb[2])];
+    for (int k = 1; k < 3; ++k) {
+      if (!(c.segmentLength[Index(limb[k])] > 1e-3f * reach))
+        return Status::Error(std::string("zero-length bone: ") + HumanBoneName(limb[k - 1]) +
+                             " -> " + HumanBoneName(limb[k]) + " is " +
+                             std::to_string(c.segmentLength[Index(limb[k])]) +
+                             " m long in the rest pose (the joints coincide); the limb IK needs "
+                             "both bones of every limb");
+    }
+  }
 
   // Floor and height: from the skin when there is one, else from the joints.
   float minY = 1e30f, maxY = -1e30f;

@@ -1,0 +1,13 @@
+// libFuzzer target: ParseUserMapping (docs/hardening.md).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "egomap/humanoid.h"
+#include "fuzz_common.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  egomap::fuzz::CheckStatus(egomap::ParseUserMapping(text).status());
+  return 0;
+}
