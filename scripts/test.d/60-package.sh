@@ -17,6 +17,12 @@ done
 cmake -S tests/consumer -B "$prefix/consumer" -DCMAKE_PREFIX_PATH="$prefix/install" > /dev/null
 cmake --build "$prefix/consumer" -j "$jobs"
 "$prefix/consumer/egomap_consumer" assets/characters/performer.glb assets/characters/child.glb
+# The version file: 0.1.0 does not satisfy a request for 0.2 (SameMinorVersion).
+if cmake -S tests/consumer -B "$prefix/consumer-0.2" -DCMAKE_PREFIX_PATH="$prefix/install" \
+     -DEGOMAP_WANTED_VERSION=0.2 > "$prefix/consumer-0.2.log" 2>&1; then
+  echo "60-package: find_package(egomap 0.2) accepted version 0.1.0" >&2
+  exit 1
+fi
 
 scripts/build-npm
 node --test --test-concurrency=1 tests/package/

@@ -1,5 +1,7 @@
 // A tiny application built against an installed egomap (find_package(egomap)): loads two
-// characters, retargets the source's rest pose onto the target and checks the result is finite.
+// characters and retargets the source's rest pose onto the target, which must then stand in its
+// own rest: hips at the target's rest hips height above its floor (the root mapping scales the
+// source's hips height by the hips ratio, METHOD.md section 6).
 // Usage: egomap_consumer source.glb target.glb. Exit 0 and one line on stdout on success.
 #include <cmath>
 #include <cstdio>
@@ -8,6 +10,7 @@
 #include "egomap/character.h"
 #include "egomap/io.h"
 #include "egomap/retargeter.h"
+#include "egomap/skeleton.h"
 
 namespace {
 
@@ -45,13 +48,20 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", status.message().c_str());
     return 1;
   }
-  for (const egomap::Transform& t : targetLocal) {
-    if (!std::isfinite(t.rotation.w) || !std::isfinite(t.translation.y)) {
-      std::fprintf(stderr, "non-finite retargeted pose\n");
-      return 1;
-    }
+  std::vector<glm::mat4> targetGlobal(targetLocal.size());
+  status = egomap::ComputeGlobalMatrices(target->skeleton, targetLocal, targetGlobal);
+  if (!status.ok()) {
+    std::fprintf(stderr, "%s\n", status.message().c_str());
+    return 1;
   }
-  std::printf("egomap consumer: retargeted %zu source joints onto %zu target joints\n",
-              static_cast<size_t>(source->skeleton.jointCount()), targetLocal.size());
+  const int hips = target->resolvedJoint[egomap::Index(egomap::HumanBone::kHips)];
+  const float hipsHeight = egomap::PositionOf(targetGlobal[hips]).y - target->floorY;
+  if (!std::isfinite(hipsHeight) || std::fabs(hipsHeight - target->hipsHeight) > 0.01f) {
+    std::fprintf(stderr, "retargeted rest hips at %f m, expected the target's rest %f m\n",
+                 hipsHeight, target->hipsHeight);
+    return 1;
+  }
+  std::printf("egomap consumer: %d source joints onto %zu target joints, hips at %.3f m\n",
+              source->skeleton.jointCount(), targetLocal.size(), hipsHeight);
   return 0;
 }
