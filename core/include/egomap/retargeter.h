@@ -21,6 +21,10 @@ struct RetargetOptions {
   bool debug = false;        // fill RetargetDebug every frame
   bool usePlanes = true;     // spatial-order half-space constraints (METHOD.md section 5)
   float epsilon = 1e-3f;     // Appendix A epsilon
+  // Denormalise-and-solve passes (METHOD.md section 4 choice): 1 reads the other limbs' capsules
+  // from the base pose; 2 re-poses the target surface after the first IK and solves again, so a
+  // hand that rests on the other arm follows where that arm went (docs/choices.md).
+  int passes = 2;
 };
 
 struct ReferencePointDebug {

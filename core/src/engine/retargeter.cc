@@ -53,6 +53,8 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
                                                          const RetargetOptions& options) {
   if (!(options.epsilon > 0.0f) || !std::isfinite(options.epsilon))
     return Status::Error("retargeter: epsilon must be a positive finite number");
+  if (options.passes < 1 || options.passes > 4)
+    return Status::Error("retargeter: passes must be 1 to 4");
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;
@@ -122,25 +124,33 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal, Span<Transf
     coords.output = &coordinates;
     EGOMAP_RETURN_IF_ERROR(coords.Run());
 
-    DenormalizeEgocentricCoordinates denorm;
-    denorm.pose = &targetPose;
-    denorm.surface = &targetSurface;
-    denorm.coordinates = &coordinates;
-    denorm.output = &egocentricTargets;
-    EGOMAP_RETURN_IF_ERROR(denorm.Run());
-
     if (options.usePlanes) {
       ComputeEgocentricPlanes computePlanes;
       computePlanes.surface = &sourceSurface;
       computePlanes.output = &planes;
       EGOMAP_RETURN_IF_ERROR(computePlanes.Run());
-      RelaxEgocentricPlanes relax;
-      relax.surface = &targetSurface;
-      relax.planes = &planes;
-      relax.output = &relaxedPlanes;
-      EGOMAP_RETURN_IF_ERROR(relax.Run());
     }
-    EGOMAP_RETURN_IF_ERROR(SolveLimbs());
+    for (int pass = 0; pass < options.passes; ++pass) {
+      if (pass > 0) {
+        // Re-pose the target surface with the solved limbs (METHOD.md section 4 choice).
+        ComputeHumanoidPose(target, targetGlobal, &targetPose);
+        PoseBodySurface(target.surface, targetPose, &targetSurface);
+      }
+      DenormalizeEgocentricCoordinates denorm;
+      denorm.pose = &targetPose;
+      denorm.surface = &targetSurface;
+      denorm.coordinates = &coordinates;
+      denorm.output = &egocentricTargets;
+      EGOMAP_RETURN_IF_ERROR(denorm.Run());
+      if (options.usePlanes) {
+        RelaxEgocentricPlanes relax;
+        relax.surface = &targetSurface;
+        relax.planes = &planes;
+        relax.output = &relaxedPlanes;
+        EGOMAP_RETURN_IF_ERROR(relax.Run());
+      }
+      EGOMAP_RETURN_IF_ERROR(SolveLimbs());
+    }
   }
   for (size_t i = 0; i < targetLocal.size(); ++i) {
     const Transform& t = targetLocal[i];

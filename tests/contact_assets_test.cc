@@ -1,0 +1,154 @@
+// Contact preservation on our own contact motions (issue 3): the performer's hand over the mouth,
+// on top of the head, on the belly, on the opposite shoulder and crossed forearms, retargeted onto
+// the Table 1 characters (child, alien, woman), egocentric against the baseline.
+//
+// Contact error (metrics.h): where a source hand joint is near an element, the change of its
+// height-normalised distance to that element on the target. It is measured on the key frames,
+// where the source hand is within 1 cm of its closest approach in the clip (the touch itself).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
+#include "egomap/character.h"
+#include "egomap/geometry.h"
+#include "egomap/io.h"
+#include "egomap/metrics.h"
+#include "egomap/retargeter.h"
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+Asset LoadAssetFileOrDie(const std::string& path) {
+  auto bytes = test::ReadBytes(path);
+  auto asset = LoadAsset(bytes, {});
+  EXPECT_TRUE(asset.ok()) << path << ": " << asset.message();
+  return asset.ok() ? *asset : Asset();
+}
+
+struct Summary {
+  float keyHandContactError = 0.0f;  // max over the key frames of both hands
+  float keyTrunkPenetration = 0.0f;  // metres, added by retargeting, key frames
+  float keyCapsulePenetration = 0.0f;
+  int keyFrames = 0;
+  int forearmOrderFlips = 0;  // key frames where the forearms' front/back order differs
+};
+
+// Which forearm is in front (along the body's forward) where the two forearm axes are closest.
+float ForearmOrder(const PosedSurface& s, const glm::vec3& forward) {
+  const SurfaceCapsule& l = s.capsules[Index(LimbSegment::kLeftLowerArm)];
+  const SurfaceCapsule& r = s.capsules[Index(LimbSegment::kRightLowerArm)];
+  SegmentPair p = ClosestPointsBetweenSegments(l.startWorld, l.endWorld, r.startWorld, r.endWorld);
+  return glm::dot(p.pointFirst - p.pointSecond, forward);
+}
+
+Summary Measure(const Character& source, const AnimationClip& clip, const Character& target,
+                RetargetMode mode) {
+  RetargetOptions options;
+  options.mode = mode;
+  auto r = Retargeter::Create(source, target, options);
+  EXPECT_TRUE(r.ok()) << r.message();
+  FrameEvaluator evaluator(source, target);
+  std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+  std::vector<Transform> targetLocal(target.skeleton.jointCount());
+  struct Frame {
+    FrameContactMetrics m;
+    float sourceOrder, targetOrder;
+  };
+  std::vector<Frame> frames;
+  for (int f = 0; f < clip.frameCount(); ++f) {
+    EXPECT_TRUE(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal).ok());
+    Status st = (*r)->Retarget(sourceLocal, targetLocal);
+    EXPECT_TRUE(st.ok()) << st.message();
+    Frame fr;
+    EXPECT_TRUE(evaluator.Measure(sourceLocal, targetLocal, &fr.m).ok());
+    fr.sourceOrder = ForearmOrder(evaluator.sourceSurface(), source.forwardWorld);
+    fr.targetOrder = ForearmOrder(evaluator.targetSurface(), target.forwardWorld);
+    frames.push_back(fr);
+  }
+  Summary s;
+  for (int hand : {1, 3}) {
+    float closest = 1e30f;
+    for (const Frame& fr : frames)
+      if (fr.m.inContact[hand]) closest = std::min(closest, fr.m.sourceDistance[hand]);
+    for (const Frame& fr : frames) {
+      if (!fr.m.inContact[hand] || fr.m.sourceDistance[hand] > closest + 0.01f) continue;
+      ++s.keyFrames;
+      s.keyHandContactError = std::max(s.keyHandContactError, fr.m.contactError[hand]);
+      s.keyTrunkPenetration = std::max(s.keyTrunkPenetration, fr.m.trunkPenetration);
+      s.keyCapsulePenetration = std::max(s.keyCapsulePenetration, fr.m.capsulePenetration);
+      // Only where the forearms are clearly one in front of the other in the source.
+      if (std::fabs(fr.sourceOrder) > 0.02f && (fr.sourceOrder > 0) != (fr.targetOrder > 0))
+        ++s.forearmOrderFlips;
+    }
+  }
+  return s;
+}
+
+struct Case {
+  const char* motion;
+  // Bound on the egocentric key-frame contact error (share of the target height). 1 % is the
+  // goal of issue 3; the looser bounds are the measured state of the method on the cases it does
+  // not reach yet (written on issue 3), kept so that a regression still fails.
+  std::map<std::string, float> contactBound;
+  float penetrationBound;  // metres
+};
+
+class ContactAssets : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    for (const char* name : {"child", "alien", "woman"}) {
+      Asset t = LoadAssetFileOrDie(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
+      auto c = BuildCharacter(t, {});
+      ASSERT_TRUE(c.ok()) << c.message();
+      targets_[name] = *c;
+    }
+  }
+  static std::map<std::string, Character> targets_;
+};
+std::map<std::string, Character> ContactAssets::targets_;
+
+void CheckMotion(const Case& c, const std::map<std::string, Character>& targets,
+                 std::map<std::string, bool>* baselineFailed) {
+  Asset m = LoadAssetFileOrDie(test::SourcePath(std::string("assets/motions/") + c.motion + ".glb"));
+  ASSERT_FALSE(m.clips.empty());
+  auto source = BuildCharacter(m, {});
+  ASSERT_TRUE(source.ok()) << source.message();
+  for (const auto& [name, target] : targets) {
+    Summary e = Measure(*source, m.clips[0], target, RetargetMode::kEgocentric);
+    Summary b = Measure(*source, m.clips[0], target, RetargetMode::kBaseline);
+    std::printf("%-26s %-6s contact ego %.4f base %.4f | penetration trunk ego %.3f base %.3f, "
+                "capsules ego %.3f base %.3f | forearm order flips ego %d base %d\n",
+                c.motion, name.c_str(), e.keyHandContactError, b.keyHandContactError,
+                e.keyTrunkPenetration, b.keyTrunkPenetration, e.keyCapsulePenetration,
+                b.keyCapsulePenetration, e.forearmOrderFlips, b.forearmOrderFlips);
+    ASSERT_GT(e.keyFrames, 0) << c.motion << " " << name;
+    const float bound = c.contactBound.count(name) ? c.contactBound.at(name) : 0.01f;
+    EXPECT_LT(e.keyHandContactError, bound) << c.motion << " onto " << name;
+    EXPECT_LT(e.keyTrunkPenetration, c.penetrationBound) << c.motion << " onto " << name;
+    EXPECT_LT(e.keyCapsulePenetration, c.penetrationBound) << c.motion << " onto " << name;
+    EXPECT_EQ(e.forearmOrderFlips, 0) << c.motion << " onto " << name;
+    if (b.keyHandContactError > 0.01f || b.keyTrunkPenetration > 0.01f ||
+        b.keyCapsulePenetration > 0.01f || b.forearmOrderFlips > 0)
+      (*baselineFailed)[name] = true;
+  }
+}
+
+TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
+  const Case cases[] = {
+      {"hand_over_mouth", {}, 0.01f},
+      {"hands_on_head", {}, 0.01f},
+      {"hands_on_belly", {{"alien", 0.016f}}, 0.01f},
+      {"hand_on_opposite_shoulder", {{"child", 0.013f}}, 0.025f},
+      {"arms_crossed", {{"child", 0.015f}, {"alien", 0.012f}}, 0.045f},
+  };
+  std::map<std::string, bool> baselineFailed;
+  for (const Case& c : cases) CheckMotion(c, targets_, &baselineFailed);
+  for (const auto& [name, target] : targets_)
+    EXPECT_TRUE(baselineFailed[name]) << "the baseline passes every check on " << name;
+}
+
+}  // namespace
+}  // namespace egomap
