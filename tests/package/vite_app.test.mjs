@@ -49,8 +49,30 @@ test('packed tarball in a Vite app retargets in Chromium', { timeout: 600_000 },
       private: true, type: 'module' }, null, 2));
     const three = JSON.parse(readFileSync(join(repoRoot, 'node_modules/three/package.json'),
       'utf8')).version;
+    const threeMinor = three.split('.').slice(0, 2).join('.');
     execFileSync('npm', ['install', '--no-audit', '--no-fund', '--loglevel=error',
-      `vite@${viteVersion}`, `three@${three}`, tarball], { cwd: app, stdio: 'inherit' });
+      `vite@${viteVersion}`, `three@${three}`, 'typescript@5', `@types/three@~${threeMinor}`,
+      tarball], { cwd: app, stdio: 'inherit' });
+    // The shipped .d.ts files: a typed use of both entries compiles with strict TypeScript.
+    writeFileSync(join(app, 'check.ts'), `import * as THREE from 'three';
+import { createEgomap, version, type Egomap, type Retargeter } from 'egomap';
+import { ThreeRetargeter, vrmHumanoidMapping, type VrmLike } from 'egomap/three';
+export async function check(source: THREE.Object3D, vrm: VrmLike, clip: THREE.AnimationClip) {
+  const egomap: Egomap = await createEgomap({ wasmUrl: '/egomap.wasm' });
+  const retargeter = new ThreeRetargeter(egomap, source, vrm, { mode: 'baseline' });
+  retargeter.update();
+  const out: THREE.AnimationClip = retargeter.retargetClip(clip, { fps: 60 });
+  const raw: Retargeter = retargeter.retargeter;
+  const rotations: Float32Array = raw.targetLocalRotations;
+  const mapping: Record<string, string> = vrmHumanoidMapping(vrm);
+  const error: number | null = retargeter.contactMetrics().meanContactError;
+  retargeter.dispose();
+  return [version, out.name, rotations.length, mapping.hips, error];
+}
+`);
+    execFileSync(join(app, 'node_modules/.bin/tsc'), ['--noEmit', '--strict', '--target',
+      'es2022', '--module', 'esnext', '--moduleResolution', 'bundler', '--skipLibCheck', 'false',
+      'check.ts'], { cwd: app, stdio: 'inherit' });
     // The example app as a Vite project: its main.js, an index.html, the assets it loads.
     copyFileSync(join(repoRoot, 'web/example/main.js'), join(app, 'main.js'));
     writeFileSync(join(app, 'index.html'), `<!doctype html><html><head><meta charset="utf-8">
