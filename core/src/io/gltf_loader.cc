@@ -463,11 +463,23 @@ Status ResolveView(Doc& d, int viewIndex, const std::string& user, Span<const ui
 }
 
 struct AccessorRequest {
+  AccessorRequest(std::string useText, int componentCount, uint64_t limit, bool floats, bool ints,
+                  uint64_t limitWithoutView = 0)
+      : use(std::move(useText)),
+        components(componentCount),
+        maxCount(limit),
+        allowFloat(floats),
+        allowInteger(ints),
+        maxCountWithoutView(limitWithoutView) {}
   std::string use;           // for messages, e.g. "POSITION of mesh 0 primitive 1"
   int components = 1;        // required number of components
   uint64_t maxCount = 0;     // limit on the element count
   bool allowFloat = true;    // FLOAT component type accepted
   bool allowInteger = true;  // integer component types accepted
+  // Limit when the accessor has no bufferView (zeros, maybe sparse), whose count no byte range
+  // bounds; 0 = maxCount.
+  uint64_t maxCountWithoutView = 0;
+  std::string limitNote;  // appended to the over-the-limit message
 };
 
 // Reads an accessor into count * components values (sparse applied, normalized converted).
@@ -503,7 +515,8 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
                    " components, expected " + std::to_string(req.components));
   if (count == 0) return d.Error(where + ": count is 0");
   if (count > req.maxCount)
-    return d.Error(where + ": count " + S(count) + " is over the limit of " + S(req.maxCount));
+    return d.Error(where + ": count " + S(count) + " is over the limit of " + S(req.maxCount) +
+                   req.limitNote);
   // Matrix columns start on 4-byte boundaries (glTF 2.0 3.6.2.4).
   const uint64_t columnStride =
       matrixN ? (static_cast<uint64_t>(matrixN * compSize) + 3) / 4 * 4 : 0;
@@ -527,6 +540,9 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
   int viewIndex = -1;
   EGOMAP_RETURN_IF_ERROR(
       GetIndex(d, a, "bufferView", where, d.viewCount, "bufferViews", &viewIndex, false));
+  if (viewIndex < 0 && req.maxCountWithoutView != 0 && count > req.maxCountWithoutView)
+    return d.Error(where + ": count " + S(count) + " without a bufferView is over the limit of " +
+                   S(req.maxCountWithoutView));
   if (viewIndex >= 0) {
     Span<const uint8_t> view;
     uint64_t stride = 0;
@@ -1039,6 +1055,9 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
   std::vector<float> values;
   uint64_t count = 0;
   AccessorRequest req{"POSITION of " + where, 3, *vertexBudget, true, true};
+  if (*vertexBudget < d.options->limits.maxVertices)
+    req.limitNote = " (vertices left of LoadLimits::maxVertices = " +
+                    S(d.options->limits.maxVertices) + ", shared by all primitives)";
   EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, position, req, &values, &count));
   const uint64_t vertexCount = count;
   *vertexBudget -= vertexCount;
@@ -1116,8 +1135,10 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
     }
   }
   if (indices >= 0) {
-    AccessorRequest ireq{"indices of " + where, 1, 3 * d.options->limits.maxVertices + 3, false,
-                         true};
+    // Index counts are bounded by their bufferView's bytes (<= maxBytes), not by maxVertices: a
+    // mesh may reuse its vertices many times.
+    AccessorRequest ireq{"indices of " + where, 1, 0xFFFFFFFFull, false, true,
+                         3 * d.options->limits.maxVertices + 3};
     EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, indices, ireq, &out->indices, &count));
     if (count % 3 != 0)
       return d.Error("accessor " + S(indices) + " (indices of " + where + "): " + S(count) +
