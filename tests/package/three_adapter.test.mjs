@@ -1,8 +1,9 @@
 // The three.js adapter of the npm package (packages/egomap/dist, built by scripts/build-npm) with
 // three.js objects built in Node by GLTFLoader.parse (no WebGL). Checks that the adapter retargets
 // like the file path of the WebAssembly API (same characters, same pose -> same target
-// rotations), that Mixamo-style names under a scaled Armature, a SkinnedMesh given alone and a
-// duck-typed VRM give the same result, and that retargetClip() makes a clip that replays update().
+// rotations), that Mixamo and Ready Player Me names under an Armature (Mixamo's scaled by 0.01),
+// a SkinnedMesh given alone and a duck-typed VRM give the same result, and that retargetClip()
+// makes a clip that replays update().
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -122,11 +123,25 @@ test('three.js scenes retarget like the files', async () => {
   }
 });
 
-// Mixamo layout: Armature (scale 0.01, rotated) > mixamorigHips..., positions in centimetres.
-function mixamoize(scene) {
+// Mixamo and Ready Player Me bone names (RPM uses Mixamo's without the prefix) of the canonical
+// bones of the shipped characters.
+const MIXAMO_NAMES = {
+  hips: 'Hips', spine: 'Spine', chest: 'Spine1', upperChest: 'Spine2', neck: 'Neck', head: 'Head',
+  leftShoulder: 'LeftShoulder', leftUpperArm: 'LeftArm', leftLowerArm: 'LeftForeArm',
+  leftHand: 'LeftHand', rightShoulder: 'RightShoulder', rightUpperArm: 'RightArm',
+  rightLowerArm: 'RightForeArm', rightHand: 'RightHand', leftUpperLeg: 'LeftUpLeg',
+  leftLowerLeg: 'LeftLeg', leftFoot: 'LeftFoot', leftToes: 'LeftToeBase',
+  rightUpperLeg: 'RightUpLeg', rightLowerLeg: 'RightLeg', rightFoot: 'RightFoot',
+  rightToes: 'RightToeBase',
+};
+
+// Puts the bones under an "Armature" group scaled by `scale` (positions divided by it, so the
+// world pose is unchanged) and renames them prefix + Mixamo name, as a Mixamo (prefix
+// 'mixamorig', scale 0.01, centimetres) or Ready Player Me (no prefix, scale 1) export loads.
+function mixamoize(scene, prefix, scale) {
   const armature = new THREE.Group();
   armature.name = 'Armature';
-  armature.scale.setScalar(0.01);
+  armature.scale.setScalar(scale);
   const hips = boneByName(scene, 'hips');
   const parent = hips.parent;
   parent.remove(hips);
@@ -134,48 +149,54 @@ function mixamoize(scene) {
   parent.add(armature);
   hips.traverse((o) => {
     if (!o.isBone) return;
-    o.position.multiplyScalar(100);
-    o.name = `mixamorig${o.name[0].toUpperCase()}${o.name.slice(1)}`;
+    o.position.divideScalar(scale);
+    assert.ok(MIXAMO_NAMES[o.name], `no Mixamo name for ${o.name}`);
+    o.name = prefix + MIXAMO_NAMES[o.name];
   });
-  // The skinned meshes keep their bind: their bindMatrix and boneInverses are in world space,
-  // recomputed for the moved bones.
+  // The skinned meshes keep their bind: boneInverses are world-space, recomputed for the moved
+  // bones (same world matrices, so the same values up to rounding).
   scene.updateMatrixWorld(true);
   scene.traverse((o) => { if (o.isSkinnedMesh) o.skeleton.calculateInverses(); });
   return scene;
 }
 
-test('Mixamo names under a scaled Armature, and a SkinnedMesh given alone', async () => {
-  const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
-    parseGltf(MOTION)]);
-  const reference = fileRetarget(motion, T);
-  mixamoize(target.scene);
-  let skinned = null;
-  target.scene.traverse((o) => { if (o.isSkinnedMesh && !skinned) skinned = o; });
-  const mixamoName = (bone) => `mixamorig${bone[0].toUpperCase()}${bone.slice(1)}`;
-  const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene);
-  try {
-    const hipsJoint = retargeter.target.rootJoint;
-    assert.equal(retargeter.target.character.jointNames[hipsJoint], 'mixamorigHips');
-    poseWith(source.scene, motion.animations[0], T);
-    retargeter.update();
-    // The Armature's 0.01 scale: the hips translation is in centimetres.
-    assertMatches(reference, (bone) => boneByName(target.scene, mixamoName(bone)), 0.01);
-  } finally {
-    retargeter.dispose();
-  }
-  // One SkinnedMesh given alone: its bones and the Armature above them make the rig; only that
-  // mesh's skin calibrates (a part of the body), so the pose is close to, not equal to, the above.
-  const alone = new ThreeRetargeter(egomap, source.scene, skinned);
-  try {
-    assert.equal(alone.target.character.surfaceSource, 'skin');
-    assert.ok(alone.target.character.jointNames.includes('Armature'));
-    alone.update();
-    const hips = boneByName(target.scene, 'mixamorigHips').position;
-    assert.ok(Math.abs(hips.y * 0.01 - reference.__hips[1]) < 0.05, `hips ${hips.toArray()}`);
-  } finally {
-    alone.dispose();
-  }
-});
+for (const [rig, prefix, scale] of [['Mixamo', 'mixamorig', 0.01], ['Ready Player Me', '', 1]]) {
+  test(`${rig} names under an Armature (scale ${scale}), and a SkinnedMesh given alone`,
+    async () => {
+      const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
+        parseGltf(MOTION)]);
+      const reference = fileRetarget(motion, T);
+      mixamoize(target.scene, prefix, scale);
+      const nameOf = (bone) => prefix + MIXAMO_NAMES[bone];
+      const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene);
+      try {
+        const humanoid = retargeter.target.character.humanoid;
+        for (const bone of HUMAN) {
+          assert.equal(retargeter.target.character.jointNames[humanoid[bone]], nameOf(bone));
+        }
+        poseWith(source.scene, motion.animations[0], T);
+        retargeter.update();
+        // With the Armature's 0.01 scale the hips translation is in centimetres.
+        assertMatches(reference, (bone) => boneByName(target.scene, nameOf(bone)), scale);
+      } finally {
+        retargeter.dispose();
+      }
+      // One SkinnedMesh given alone: its bones and the Armature above them make the rig; only
+      // that mesh's skin calibrates (a part of the body), so the pose is close to the above.
+      let skinned = null;
+      target.scene.traverse((o) => { if (o.isSkinnedMesh && !skinned) skinned = o; });
+      const alone = new ThreeRetargeter(egomap, source.scene, skinned);
+      try {
+        assert.equal(alone.target.character.surfaceSource, 'skin');
+        assert.ok(alone.target.character.jointNames.includes('Armature'));
+        alone.update();
+        const hips = boneByName(target.scene, nameOf('hips')).position;
+        assert.ok(Math.abs(hips.y * scale - reference.__hips[1]) < 0.05, `hips ${hips.toArray()}`);
+      } finally {
+        alone.dispose();
+      }
+    });
+}
 
 test('a duck-typed VRM target uses its humanoid bone map', async () => {
   const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
