@@ -282,3 +282,33 @@ test('a rig without bones is refused with a clear message', () => {
   assert.throws(() => new ThreeCharacter(egomap, group), /'empty' has no bones/);
   assert.throws(() => new ThreeCharacter(egomap, {}), /expected a THREE.Object3D/);
 });
+
+test('rigToGlbBytes: repeated and empty names are made unique, meshes become skins', async () => {
+  const { rigToGlbBytes } = await import(join(dist, 'three.js'));
+  const target = await parseGltf(TARGET);
+  boneByName(target.scene, 'leftToes').name = 'toe';
+  boneByName(target.scene, 'rightToes').name = 'toe';
+  boneByName(target.scene, 'upperChest').name = '';
+  let meshCount = 0;
+  let boneCount = 0;
+  target.scene.traverse((o) => {
+    meshCount += o.isSkinnedMesh ? 1 : 0;
+    boneCount += o.isBone ? 1 : 0;
+  });
+  const asset = egomap.loadAsset(rigToGlbBytes(target.scene), 'glb', 'rig');
+  try {
+    assert.equal(asset.skinCount, meshCount);
+    assert.equal(asset.meshCount, meshCount);
+    assert.equal(asset.jointCount, boneCount + meshCount);
+    const names = asset.jointNames;
+    assert.equal(new Set(names).size, names.length);
+    assert.ok(names.includes('toe') && names.includes('toe_1'), names.join(' '));
+    assert.ok(names.some((n) => /^joint_\d+$/.test(n)), names.join(' '));
+    // The rig is in metres in the root's frame: the child stands 1.2 m tall.
+    const character = egomap.buildCharacter(asset, { name: 'rig' });
+    assert.ok(Math.abs(character.height - 1.2) < 0.01, `height ${character.height}`);
+    character.delete();
+  } finally {
+    asset.delete();
+  }
+});
