@@ -50,6 +50,16 @@ if (motionPath) {
   clip = sourceAsset.clip(0);
 }
 
+// Global warm-up so V8 tiers the wasm up (Liftoff -> TurboFan) before anything is measured.
+{
+  const r = egomap.createRetargeter(source, target, { mode, debug });
+  for (let f = 0; f < 400; f++) {
+    r.sampleClip(clip, (f % clip.frameCount) / clip.frameRate);
+    r.retarget();
+  }
+  r.delete();
+}
+
 const results = [];
 for (const count of [1, 10, 50]) {
   const retargeters = Array.from({ length: count },
