@@ -1056,8 +1056,9 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
   uint64_t count = 0;
   AccessorRequest req{"POSITION of " + where, 3, *vertexBudget, true, true};
   if (*vertexBudget < d.options->limits.maxVertices)
-    req.limitNote = " (vertices left of LoadLimits::maxVertices = " +
-                    S(d.options->limits.maxVertices) + ", shared by all primitives)";
+    req.limitNote =
+        " (vertices left of LoadLimits::maxVertices = " + S(d.options->limits.maxVertices) +
+        ", shared by all primitives)";
   EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, position, req, &values, &count));
   const uint64_t vertexCount = count;
   *vertexBudget -= vertexCount;
@@ -1137,7 +1138,11 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
   if (indices >= 0) {
     // Index counts are bounded by their bufferView's bytes (<= maxBytes), not by maxVertices: a
     // mesh may reuse its vertices many times.
-    AccessorRequest ireq{"indices of " + where, 1, 0xFFFFFFFFull, false, true,
+    AccessorRequest ireq{"indices of " + where,
+                         1,
+                         0xFFFFFFFFull,
+                         false,
+                         true,
                          3 * d.options->limits.maxVertices + 3};
     EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, indices, ireq, &out->indices, &count));
     if (count % 3 != 0)
