@@ -17,7 +17,7 @@ const MIME = { '.html': 'text/html; charset=utf-8', '.js': 'text/javascript; cha
 export function startExampleServer(port = 0, host = '127.0.0.1') {
   const server = createServer(async (request, response) => {
     let path = decodeURIComponent(new URL(request.url, 'http://x').pathname).replace(/^\/+/, '');
-    if (path === '' ) path = 'web/example/';
+    if (path === '') path = 'web/example/';
     if (path.endsWith('/')) path += 'index.html';
     const file = normalize(join(root, path));
     if (!file.startsWith(root + sep) || !ALLOWED.some((a) => path.startsWith(a))) {
@@ -26,7 +26,8 @@ export function startExampleServer(port = 0, host = '127.0.0.1') {
     }
     try {
       const body = await readFile(file);
-      response.writeHead(200, { 'content-type': MIME[extname(file)] || 'application/octet-stream' });
+      const type = MIME[extname(file)] || 'application/octet-stream';
+      response.writeHead(200, { 'content-type': type });
       response.end(body);
     } catch {
       response.writeHead(404).end('not found');

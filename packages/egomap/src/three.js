@@ -376,7 +376,8 @@ export class ThreeCharacter {
     this.vrm = rig.vrm;
     let mapping = options.mapping;
     if (!mapping && rig.vrm) {
-      mapping = vrmHumanoidMapping(rig.vrm, (node) => rig.names[rig.indexOf.get(node)] ?? node.name);
+      const nameOf = (node) => rig.names[rig.indexOf.get(node)] ?? node.name;
+      mapping = vrmHumanoidMapping(rig.vrm, nameOf);
     }
     const bytes = rigToGlb(rig);
     const name = options.name || rig.object.name || 'three';
@@ -393,7 +394,8 @@ export class ThreeCharacter {
     this.objects = new Array(n).fill(null);
     for (let j = 0; j < n; j++) {
       const node = this.asset.sourceIndices[j];
-      if (node >= 0 && node < rig.joints.length && this.character.jointNames[j] === rig.names[node]) {
+      const named = this.character.jointNames[j] === rig.names[node];
+      if (node >= 0 && node < rig.joints.length && named) {
         this.objects[j] = rig.joints[node];
       }
     }
@@ -456,13 +458,11 @@ export class ThreeRetargeter {
     this.egomap = egomap;
     this._ownsSource = !(source instanceof ThreeCharacter);
     this._ownsTarget = !(target instanceof ThreeCharacter);
-    this.source = this._ownsSource ? new ThreeCharacter(egomap, source,
-      { name: 'source', mapping: options.sourceMapping, measurements: options.sourceMeasurements })
-      : source;
+    this.source = this._ownsSource ? new ThreeCharacter(egomap, source, { name: 'source',
+      mapping: options.sourceMapping, measurements: options.sourceMeasurements }) : source;
     try {
-      this.target = this._ownsTarget ? new ThreeCharacter(egomap, target,
-        { name: 'target', mapping: options.targetMapping, measurements: options.targetMeasurements })
-        : target;
+      this.target = this._ownsTarget ? new ThreeCharacter(egomap, target, { name: 'target',
+        mapping: options.targetMapping, measurements: options.targetMeasurements }) : target;
     } catch (error) {
       if (this._ownsSource) this.source.dispose();
       throw error;
