@@ -28,13 +28,13 @@ bool Exists(const std::string& path) {
   return stat(path.c_str(), &st) == 0;
 }
 
-struct Run {
+struct EvalRun {
   int exitCode = -1;
   std::string out, err;
 };
 
-Run RunEval(const std::string& args) {
-  Run r;
+EvalRun RunEval(const std::string& args) {
+  EvalRun r;
   const std::string errPath = ::testing::TempDir() + "egomap_eval_stderr.txt";
   const std::string command = Quote(Binary()) + " eval " + args + " 2>" + Quote(errPath);
   FILE* pipe = popen(command.c_str(), "r");
@@ -66,7 +66,7 @@ TEST_F(CliEval, ThreeMethodsOnAContactMotion) {
   const std::string dir = ::testing::TempDir() + "egomap_eval_test";
   ASSERT_EQ(std::system(("mkdir -p " + Quote(dir)).c_str()), 0);
   const std::string json = dir + "/eval.json";
-  const Run r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
+  const EvalRun r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
                         " --json " + Quote(json) + " --csv-dir " + Quote(dir) + " --svg-dir " +
                         Quote(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -114,7 +114,7 @@ TEST_F(CliEval, ThreeMethodsOnAContactMotion) {
 }
 
 TEST_F(CliEval, RejectsBadArguments) {
-  Run r = RunEval("--target " + Quote(target_));
+  EvalRun r = RunEval("--target " + Quote(target_));
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("missing --motion"), std::string::npos) << r.err;
   r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) + " --max-frames x");
@@ -127,7 +127,7 @@ TEST_F(CliEval, RejectsBadArguments) {
 
 TEST_F(CliEval, SubsamplesLongClipsWithoutThreejs) {
   const std::string json = ::testing::TempDir() + "egomap_eval_sub.json";
-  const Run r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
+  const EvalRun r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
                         " --no-threejs --max-frames 20 --json " + Quote(json));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const nlohmann::json doc = nlohmann::json::parse(test::ReadText(json), nullptr, false);
