@@ -16,12 +16,12 @@ const EXCLUDED = [
   // They load every file of ../shared, including the two EXT_meshopt_compression ones, which need
   // Debian's native meshoptimizer (load.test.mjs checks the wasm build's clear error instead).
   'HumanoidSharedData.*',
-  // Byte-exact regeneration and the 1 cm contact-gap checks of the generated motions depend on
-  // glibc's libm: with musl's, arms_crossed's final key pose has a 1.18 cm gap (reported).
-  'AssetsTest.*',
-  // Counts operator new per frame: libc++'s short-string buffer on wasm32 (10 chars, against 15
-  // in libstdc++) exposes the std::string names built per triangle by the per-frame validation
-  // in egocentric_coordinates.cc (48 allocations a frame; reported, not ours to change).
+  // Byte-exact regeneration of the assets: the generator's floats depend on the libm (glibc
+  // natively, musl in wasm), so the wasm bytes differ from the committed ones.
+  'AssetsTest.RegeneratedFilesEqualTheCommittedOnes',
+  // Counts operator new per frame: limb_ik.cc's per-frame validation builds a std::string
+  // `where` for every plane it checks; libstdc++'s 15-char short-string buffer hides that
+  // natively, libc++'s 10-char one on wasm32 does not (480 allocations over 10 frames; reported).
   'Retargeter.NoHeapAllocationPerFrame',
 ];
 
