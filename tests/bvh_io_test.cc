@@ -721,10 +721,10 @@ void ExpectSameMotion(const Asset& original, const Asset& back) {
   EXPECT_LT(worstWorld, 1e-5f);
 }
 
-LoadOptions ReadBackOptions(float unitScale) {
+LoadOptions ReadBackOptions(float unitScale, BvhRestPose rest = BvhRestPose::kFirstFrame) {
   LoadOptions o;
   o.bvhUnitScale = unitScale;
-  o.bvhRestPose = BvhRestPose::kFirstFrame;
+  o.bvhRestPose = rest;
   return o;
 }
 
@@ -783,10 +783,12 @@ TEST(BvhIoWriter, RoundTripOfTheSharedFiles) {
     SCOPED_TRACE(path);
     Expected<Asset> original = LoadBvh(test::ReadBytes(test::SharedData(path)));
     ASSERT_OK(original);
-    for (float unitScale : {0.01f, 1.0f}) {
+    // The tracks hold absolute local rotations, so any rest option gives the same motion.
+    for (BvhRestPose rest : {BvhRestPose::kFirstFrame, BvhRestPose::kZeroRotation}) {
+      const float unitScale = rest == BvhRestPose::kFirstFrame ? 0.01f : 1.0f;
       Expected<std::string> text = WriteBvh(original->skeleton, original->clips[0], unitScale);
       ASSERT_OK(text);
-      Expected<Asset> back = LoadText(*text, ReadBackOptions(unitScale));
+      Expected<Asset> back = LoadText(*text, ReadBackOptions(unitScale, rest));
       ASSERT_OK(back);
       ExpectSameMotion(*original, *back);
     }
