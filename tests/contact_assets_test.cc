@@ -142,12 +142,44 @@ TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
       {"hands_on_head", {}, 0.01f},
       {"hands_on_belly", {{"alien", 0.016f}}, 0.01f},
       {"hand_on_opposite_shoulder", {{"child", 0.013f}}, 0.025f},
-      {"arms_crossed", {{"child", 0.015f}, {"alien", 0.012f}}, 0.045f},
+      {"arms_crossed", {{"child", 0.017f}, {"alien", 0.012f}, {"woman", 0.012f}}, 0.045f},
   };
   std::map<std::string, bool> baselineFailed;
   for (const Case& c : cases) CheckMotion(c, targets_, &baselineFailed);
   for (const auto& [name, target] : targets_)
     EXPECT_TRUE(baselineFailed[name]) << "the baseline passes every check on " << name;
+}
+
+}  // namespace
+}  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// METHOD.md section 8 identity on whole clips: source = target gives the source motion back.
+TEST(ContactAssetsIdentity, PerformerOntoItselfGivesEveryClipBack) {
+  for (const char* motion : {"hands_on_belly", "arms_crossed", "sitting_hands_on_knees"}) {
+    Asset m = LoadAssetFileOrDie(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
+    ASSERT_FALSE(m.clips.empty());
+    auto c = BuildCharacter(m, {});
+    ASSERT_TRUE(c.ok()) << c.message();
+    auto r = Retargeter::Create(*c, *c, {});
+    ASSERT_TRUE(r.ok()) << r.message();
+    std::vector<Transform> in(c->skeleton.jointCount()), out(c->skeleton.jointCount());
+    std::vector<glm::mat4> gIn(in.size()), gOut(in.size());
+    float worst = 0.0f;
+    for (int f = 0; f < m.clips[0].frameCount(); ++f) {
+      ASSERT_OK(SampleClip(c->skeleton, m.clips[0], f / m.clips[0].frameRate, in));
+      ASSERT_OK((*r)->Retarget(in, out));
+      ASSERT_OK(ComputeGlobalMatrices(c->skeleton, in, gIn));
+      ASSERT_OK(ComputeGlobalMatrices(c->skeleton, out, gOut));
+      for (int b = 0; b < kHumanBoneCount; ++b) {
+        int j = c->resolvedJoint[b];
+        worst = std::max(worst, AngleOf(glm::inverse(RotationOf(gIn[j])) * RotationOf(gOut[j])));
+      }
+    }
+    EXPECT_LT(worst, 1e-4f) << motion;
+  }
 }
 
 }  // namespace

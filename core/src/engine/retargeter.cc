@@ -190,10 +190,20 @@ Status Retargeter::Impl::SolveLimbs() {
     problem.upperPlaneCount = 0;
     problem.lowerPlaneCount = 0;
     if (options.usePlanes) {
-      PlanesConstrainingSegment(relaxedPlanes, upper, problem.upperPlanes);
-      PlanesConstrainingSegment(relaxedPlanes, lower, problem.lowerPlanes);
-      problem.upperPlaneCount = kPlanesPerSegment;
-      problem.lowerPlaneCount = kPlanesPerSegment;
+      const RelaxedPlane* candidates[kPlanesPerSegment];
+      // A plane between capsules that already overlap on the source (hands pressed together)
+      // does not separate them: enforcing it would pull the limbs apart (docs/choices.md).
+      auto collect = [&](LimbSegment segment, const RelaxedPlane** out, int* count) {
+        PlanesConstrainingSegment(relaxedPlanes, segment, candidates);
+        *count = 0;
+        for (const RelaxedPlane* plane : candidates) {
+          const int index = EgocentricPlaneIndex(static_cast<LimbSegment>(plane->constrained),
+                                                 static_cast<LimbSegment>(plane->reference));
+          if (index >= 0 && planes.planes[index].halfGapPerLength > 0.0f) out[(*count)++] = plane;
+        }
+      };
+      collect(upper, problem.upperPlanes, &problem.upperPlaneCount);
+      collect(lower, problem.lowerPlanes, &problem.lowerPlaneCount);
     }
     LimbIkSolution solution;
     SolveLimbIk solve;
