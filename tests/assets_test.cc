@@ -136,34 +136,34 @@ Joined JoinedAtRest(const Asset& asset) {
   return joined;
 }
 
+// Generated lazily, once per process (ctest runs each test in its own process).
 class AssetsTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    files_ = new Expected<std::vector<GeneratedFile>>(GenerateAllAssets());
-    for (const ShippedCharacter& c : ShippedCharacters())
-      if (c.name == "performer")
-        performer_ =
-            new Expected<Asset>(GenerateCharacter(c.measurements, GeneratorOptions{c.name}));
-    if (performer_ != nullptr && performer_->ok())
-      motions_ = new Expected<std::vector<GeneratedMotion>>(GenerateMotions(**performer_));
+  static const Expected<std::vector<GeneratedFile>>& Files() {
+    static const Expected<std::vector<GeneratedFile>> files = GenerateAllAssets();
+    return files;
   }
-  static void TearDownTestSuite() {
-    delete files_;
-    delete performer_;
-    delete motions_;
+  static const Expected<Asset>& Performer() {
+    static const Expected<Asset> performer = [] {
+      for (const ShippedCharacter& c : ShippedCharacters())
+        if (c.name == "performer")
+          return GenerateCharacter(c.measurements, GeneratorOptions{c.name});
+      return Expected<Asset>(Status::Error("no performer"));
+    }();
+    return performer;
   }
-  static Expected<std::vector<GeneratedFile>>* files_;
-  static Expected<Asset>* performer_;
-  static Expected<std::vector<GeneratedMotion>>* motions_;
+  static const Expected<std::vector<GeneratedMotion>>& Motions() {
+    static const Expected<std::vector<GeneratedMotion>> motions =
+        Performer().ok() ? GenerateMotions(*Performer())
+                         : Expected<std::vector<GeneratedMotion>>(Performer().status());
+    return motions;
+  }
 };
-Expected<std::vector<GeneratedFile>>* AssetsTest::files_ = nullptr;
-Expected<Asset>* AssetsTest::performer_ = nullptr;
-Expected<std::vector<GeneratedMotion>>* AssetsTest::motions_ = nullptr;
 
 TEST_F(AssetsTest, RegeneratedFilesEqualTheCommittedOnes) {
-  ASSERT_OK(*files_);
+  ASSERT_OK(Files());
   std::set<std::string> paths;
-  for (const GeneratedFile& f : **files_) {
+  for (const GeneratedFile& f : *Files()) {
     paths.insert(f.path);
     const std::vector<uint8_t> committed = test::ReadBytes(test::SourcePath("assets/" + f.path));
     EXPECT_FALSE(committed.empty())
@@ -207,11 +207,10 @@ TEST_F(AssetsTest, MotionLibraryHasTheTenMotions) {
 }
 
 TEST_F(AssetsTest, MotionsAre30FpsThreeToSixSecondsFromRest) {
-  ASSERT_NE(motions_, nullptr);
-  ASSERT_OK(*motions_);
-  const Asset& performer = **performer_;
+  ASSERT_OK(Motions());
+  const Asset& performer = *Performer();
   std::vector<Transform> local(performer.skeleton.jointCount());
-  for (const GeneratedMotion& m : **motions_) {
+  for (const GeneratedMotion& m : *Motions()) {
     SCOPED_TRACE(m.name);
     EXPECT_FLOAT_EQ(m.clip.frameRate, 30.0f);
     EXPECT_GE(m.clip.duration, 3.0f);
@@ -241,9 +240,8 @@ TEST_F(AssetsTest, MotionsAre30FpsThreeToSixSecondsFromRest) {
 }
 
 TEST_F(AssetsTest, ContactsTouchTheSkinWithoutPassingThrough) {
-  ASSERT_NE(motions_, nullptr);
-  ASSERT_OK(*motions_);
-  const Asset& performer = **performer_;
+  ASSERT_OK(Motions());
+  const Asset& performer = *Performer();
   std::vector<Transform> local(performer.skeleton.jointCount());
   std::vector<glm::mat4> global(performer.skeleton.jointCount());
   const Joined joined = JoinedAtRest(performer);
@@ -253,7 +251,7 @@ TEST_F(AssetsTest, ContactsTouchTheSkinWithoutPassingThrough) {
   EXPECT_EQ(joined.count({"leftFoot", "rightLowerLeg"}), 0u);
   EXPECT_EQ(joined.count({"leftUpperArm", "torso"}), 1u);
   int checked = 0;
-  for (const GeneratedMotion& m : **motions_) {
+  for (const GeneratedMotion& m : *Motions()) {
     for (const AuthoredContact& c : m.contacts) {
       SCOPED_TRACE(m.name + " frame " + std::to_string(c.frame) + " " + c.effectorParts[0]);
       ASSERT_OK(SampleClip(performer.skeleton, m.clip, static_cast<float>(c.frame) / 30.0f, local));
@@ -271,9 +269,8 @@ TEST_F(AssetsTest, ContactsTouchTheSkinWithoutPassingThrough) {
 
 TEST_F(AssetsTest, ContactsAreNotThereAtRest) {
   // The criterion can fail: at rest (T-pose) no hand is within 1 cm of the head or trunk.
-  ASSERT_NE(performer_, nullptr);
-  ASSERT_OK(*performer_);
-  const Asset& performer = **performer_;
+  ASSERT_OK(Performer());
+  const Asset& performer = *Performer();
   std::vector<glm::mat4> global(performer.skeleton.jointCount());
   ASSERT_OK(ComputeGlobalMatrices(performer.skeleton, performer.skeleton.restLocal, global));
   const Posed posed = SkinAll(performer, global);
@@ -283,9 +280,8 @@ TEST_F(AssetsTest, ContactsAreNotThereAtRest) {
 }
 
 TEST_F(AssetsTest, CommittedMotionFilesLoadBack) {
-  ASSERT_NE(motions_, nullptr);
-  ASSERT_OK(*motions_);
-  for (const GeneratedMotion& m : **motions_) {
+  ASSERT_OK(Motions());
+  for (const GeneratedMotion& m : *Motions()) {
     SCOPED_TRACE(m.name);
     const std::vector<uint8_t> glb =
         test::ReadBytes(test::SourcePath("assets/motions/" + m.name + ".glb"));
