@@ -10,10 +10,9 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "cli_util.h"
 #include "commands.h"
@@ -44,14 +43,22 @@ Expected<EvalArgs> ParseEvalArgs(int argc, char** argv) {
     if (key.rfind("--", 0) != 0) return Status::Error("unexpected argument '" + key + "'");
     if (i + 1 >= argc) return Status::Error(key + " needs a value");
     const std::string value = argv[++i];
-    if (key == "--source") a.source = value;
-    else if (key == "--motion") a.motions.push_back(value);
-    else if (key == "--target") a.targets.push_back(value);
-    else if (key == "--json") a.json = value;
-    else if (key == "--csv-dir") a.csvDir = value;
-    else if (key == "--svg-dir") a.svgDir = value;
-    else if (key == "--node") a.node = value;
-    else if (key == "--threejs-script") a.threejsScript = value;
+    if (key == "--source")
+      a.source = value;
+    else if (key == "--motion")
+      a.motions.push_back(value);
+    else if (key == "--target")
+      a.targets.push_back(value);
+    else if (key == "--json")
+      a.json = value;
+    else if (key == "--csv-dir")
+      a.csvDir = value;
+    else if (key == "--svg-dir")
+      a.svgDir = value;
+    else if (key == "--node")
+      a.node = value;
+    else if (key == "--threejs-script")
+      a.threejsScript = value;
     else if (key == "--max-frames") {
       char* end = nullptr;
       const long n = std::strtol(value.c_str(), &end, 10);
@@ -268,10 +275,10 @@ std::string Csv(const std::vector<std::string>& methods,
                 const std::vector<std::vector<FrameRow>>& rows, float frameRate) {
   std::string s = "frame,time";
   for (const std::string& m : methods)
-    for (const char* c : {"contact_error_mean", "contact_error_max", "contacts",
-                          "trunk_penetration_m", "capsule_penetration_m", "order_violations",
-                          "fidelity_mean_deg", "fidelity_max_deg", "jump", "foot_height_left",
-                          "foot_height_right", "foot_slide_left", "foot_slide_right"})
+    for (const char* c :
+         {"contact_error_mean", "contact_error_max", "contacts", "trunk_penetration_m",
+          "capsule_penetration_m", "order_violations", "fidelity_mean_deg", "fidelity_max_deg",
+          "jump", "foot_height_left", "foot_height_right", "foot_slide_left", "foot_slide_right"})
       s += "," + m + "_" + c;
   s += "\n";
   const size_t frames = rows.empty() ? 0 : rows[0].size();
@@ -281,12 +288,11 @@ std::string Csv(const std::vector<std::string>& methods,
       const FrameRow& r = rows[m][f];
       s += "," + Num(r.clip.meanContactError) + "," +
            (r.contacts.contactCount ? Num(r.clip.maxContactError) : std::string()) + "," +
-           std::to_string(r.contacts.contactCount) + "," + Num(r.contacts.trunkPenetration) +
-           "," + Num(r.contacts.capsulePenetration) + "," +
-           std::to_string(r.contacts.orderViolations) + "," + Num(r.clip.fidelityMeanDegrees) +
-           "," + Num(r.clip.fidelityMaxDegrees) + "," + Num(r.clip.jump) + "," +
-           Num(r.clip.footHeight[0]) + "," + Num(r.clip.footHeight[1]) + "," +
-           Num(r.clip.footSlide[0]) + "," + Num(r.clip.footSlide[1]);
+           std::to_string(r.contacts.contactCount) + "," + Num(r.contacts.trunkPenetration) + "," +
+           Num(r.contacts.capsulePenetration) + "," + std::to_string(r.contacts.orderViolations) +
+           "," + Num(r.clip.fidelityMeanDegrees) + "," + Num(r.clip.fidelityMaxDegrees) + "," +
+           Num(r.clip.jump) + "," + Num(r.clip.footHeight[0]) + "," + Num(r.clip.footHeight[1]) +
+           "," + Num(r.clip.footSlide[0]) + "," + Num(r.clip.footSlide[1]);
     }
     s += "\n";
   }
@@ -480,12 +486,11 @@ int RunEval(int argc, char** argv) {
       std::vector<std::vector<FrameRow>> rows(methods.size(), std::vector<FrameRow>(frames));
       std::vector<Transform> sourceLocal(src.skeleton.jointCount());
       nlohmann::json methodJson = nlohmann::json::object();
-      std::printf("\n%s -> %s (%d frames%s)\n", Stem(motionPath).c_str(),
-                  Stem(target.path).c_str(), frames,
-                  stride > 1 ? (", one in " + std::to_string(stride)).c_str() : "");
+      std::printf("\n%s -> %s (%d frames%s)\n", Stem(motionPath).c_str(), Stem(target.path).c_str(),
+                  frames, stride > 1 ? (", one in " + std::to_string(stride)).c_str() : "");
       std::printf("  %-11s %8s %8s %8s %8s %6s %7s %7s %8s %8s %8s %8s\n", "method", "contErr",
-                  "maxErr", "trunkPen", "capsPen", "order", "fidMean", "fidMax", "maxJump",
-                  "footH", "slide", "cpu ms");
+                  "maxErr", "trunkPen", "capsPen", "order", "fidMean", "fidMax", "maxJump", "footH",
+                  "slide", "cpu ms");
       for (size_t m = 0; m < methods.size(); ++m) {
         FrameEvaluator evaluator(src, tgt);
         ClipMetricsOptions clipOptions;
@@ -493,12 +498,13 @@ int RunEval(int argc, char** argv) {
         ClipMetricsAccumulator accumulator(src, tgt, clipOptions);
         for (int f = 0; f < frames; ++f) {
           Status st = SampleClip(src.skeleton, clip, f / clip.frameRate, sourceLocal);
-          if (st.ok()) st = evaluator.Measure(sourceLocal, methods[m].frames[f], &rows[m][f].contacts);
-          if (!st.ok()) return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " +
-                                    st.message());
-          accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(),
-                               methods[m].frames[f], baselineResult.frames[f], rows[m][f].contacts,
-                               &rows[m][f].clip);
+          if (st.ok())
+            st = evaluator.Measure(sourceLocal, methods[m].frames[f], &rows[m][f].contacts);
+          if (!st.ok())
+            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " +
+                        st.message());
+          accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(), methods[m].frames[f],
+                               baselineResult.frames[f], rows[m][f].contacts, &rows[m][f].clip);
         }
         const ClipMetrics summary = accumulator.Summary();
         PrintRow(methods[m].name, summary, methods[m].cpuMsPerFrame);

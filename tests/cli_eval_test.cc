@@ -6,9 +6,8 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "test_util.h"
 
@@ -66,9 +65,9 @@ TEST_F(CliEval, ThreeMethodsOnAContactMotion) {
   const std::string dir = ::testing::TempDir() + "egomap_eval_test";
   ASSERT_EQ(std::system(("mkdir -p " + Quote(dir)).c_str()), 0);
   const std::string json = dir + "/eval.json";
-  const EvalRun r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
-                        " --json " + Quote(json) + " --csv-dir " + Quote(dir) + " --svg-dir " +
-                        Quote(dir));
+  const EvalRun r =
+      RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) + " --json " +
+              Quote(json) + " --csv-dir " + Quote(dir) + " --svg-dir " + Quote(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("egocentric"), std::string::npos) << r.out;  // the printed table
   EXPECT_NE(r.out.find("threejs"), std::string::npos) << r.out;
@@ -128,7 +127,7 @@ TEST_F(CliEval, RejectsBadArguments) {
 TEST_F(CliEval, SubsamplesLongClipsWithoutThreejs) {
   const std::string json = ::testing::TempDir() + "egomap_eval_sub.json";
   const EvalRun r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
-                        " --no-threejs --max-frames 20 --json " + Quote(json));
+                            " --no-threejs --max-frames 20 --json " + Quote(json));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const nlohmann::json doc = nlohmann::json::parse(test::ReadText(json), nullptr, false);
   ASSERT_FALSE(doc.is_discarded());

@@ -50,8 +50,8 @@ struct ClipFrameMetrics {
 
 struct ClipMetrics {
   int frameCount = 0;
-  int contactFrames = 0;      // frames with at least one joint in contact on the source
-  int contactSamples = 0;     // joint-frames in contact
+  int contactFrames = 0;          // frames with at least one joint in contact on the source
+  int contactSamples = 0;         // joint-frames in contact
   float meanContactError = 0.0f;  // over contactSamples, in heights
   float maxContactError = 0.0f;
   float meanTrunkPenetration = 0.0f;  // per frame, in target heights
@@ -62,9 +62,9 @@ struct ClipMetrics {
   int noContactFrames = 0;
   float fidelityMeanDegrees = 0.0f;  // mean over no-contact frames of the per-frame mean angle
   float fidelityMaxDegrees = 0.0f;
-  float maxJump = 0.0f;        // target, heights per frame
-  float sourceMaxJump = 0.0f;  // the source's own, for reference
-  int plantedSamples = 0;      // foot-frames where the source foot is planted
+  float maxJump = 0.0f;         // target, heights per frame
+  float sourceMaxJump = 0.0f;   // the source's own, for reference
+  int plantedSamples = 0;       // foot-frames where the source foot is planted
   float meanFootHeight = 0.0f;  // heights
   float maxFootHeight = 0.0f;
   float meanFootSlide = 0.0f;        // heights per planted frame pair

@@ -116,7 +116,8 @@ void ClipMetricsAccumulator::AddFrame(const HumanoidPose& sourcePose,
     planted[side] = height < options_.footPlantedHeight * sourceHeight &&
                     speed < options_.footPlantedSpeed * sourceHeight;
     if (!planted[side]) continue;
-    const float targetFoot = std::fabs(FootHeightAboveRest(target_, targetPose, side)) / targetHeight;
+    const float targetFoot =
+        std::fabs(FootHeightAboveRest(target_, targetPose, side)) / targetHeight;
     frame.footHeight[side] = targetFoot;
     ++sums_.plantedSamples;
     footHeightSum_ += targetFoot;
