@@ -74,8 +74,8 @@ Transform ReadTransform(int joint, const float* rotationXyzw, const float* trans
                         const float* scale) {
   Transform t;
   t.rotation = QuatFromXyzw(rotationXyzw + 4 * joint);
-  t.translation = glm::vec3(translation[3 * joint], translation[3 * joint + 1],
-                            translation[3 * joint + 2]);
+  t.translation =
+      glm::vec3(translation[3 * joint], translation[3 * joint + 1], translation[3 * joint + 2]);
   t.scale = glm::vec3(scale[3 * joint], scale[3 * joint + 1], scale[3 * joint + 2]);
   return t;
 }
@@ -99,8 +99,8 @@ struct PoseBuffers {
   }
   void Load(Span<Transform> localOut) const {
     for (size_t i = 0; i < localOut.size(); ++i) {
-      localOut[i] = ReadTransform(static_cast<int>(i), rotationXyzw.data(), translation.data(),
-                                  scale.data());
+      localOut[i] =
+          ReadTransform(static_cast<int>(i), rotationXyzw.data(), translation.data(), scale.data());
     }
   }
 };
@@ -210,8 +210,7 @@ class AssetHandle {
   std::vector<Transform> local_;
 };
 
-AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint,
-                         const std::string& name) {
+AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const std::string& name) {
   std::vector<uint8_t> data = BytesFromJs(bytes);
   LoadOptions options;
   options.formatHint = formatHint;
@@ -237,7 +236,9 @@ class CharacterHandle {
   std::string jointName(int i) const {
     return i >= 0 && i < jointCount() ? character_->skeleton.names[i] : "";
   }
-  int parent(int i) const { return i >= 0 && i < jointCount() ? character_->skeleton.parents[i] : -1; }
+  int parent(int i) const {
+    return i >= 0 && i < jointCount() ? character_->skeleton.parents[i] : -1;
+  }
   // Joint of canonical bone `bone` (HumanBone order), -1 when not present.
   int humanoidJoint(int bone) const {
     return bone >= 0 && bone < kHumanBoneCount ? character_->humanoid.joint[bone] : -1;
@@ -294,7 +295,8 @@ CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& n
 
 // Clip `clipIndex` of `motion` moved onto the same-named joints of `character` (the CLI's
 // --motion path), null + LastError when no animated joint matches.
-ClipHandle* RemapClipJs(const AssetHandle& motion, int clipIndex, const CharacterHandle& character) {
+ClipHandle* RemapClipJs(const AssetHandle& motion, int clipIndex,
+                        const CharacterHandle& character) {
   const Asset& a = *motion.shared();
   if (clipIndex < 0 || clipIndex >= static_cast<int>(a.clips.size())) {
     SetLastError(motion.Prefixed("clip index " + std::to_string(clipIndex) +
@@ -417,9 +419,8 @@ struct DebugBuffers {
 
 class RetargeterHandle {
  public:
-  RetargeterHandle(std::unique_ptr<Retargeter> retargeter,
-                   std::shared_ptr<const Character> source, std::shared_ptr<const Character> target,
-                   bool debugEnabled)
+  RetargeterHandle(std::unique_ptr<Retargeter> retargeter, std::shared_ptr<const Character> source,
+                   std::shared_ptr<const Character> target, bool debugEnabled)
       : retargeter_(std::move(retargeter)),
         source_(std::move(source)),
         target_(std::move(target)),
