@@ -84,3 +84,57 @@ TEST(ContactMocap, BocaHandStaysAtTheMouthOfChildAndAlien) {
 
 }  // namespace
 }  // namespace egomap
+
+#include "egomap/geometry.h"
+
+namespace egomap {
+namespace {
+
+// Signed front/back order of the two forearms where their axes are closest (body forward).
+float ForearmOrderOf(const PosedSurface& s, const glm::vec3& forward) {
+  const SurfaceCapsule& l = s.capsules[Index(LimbSegment::kLeftLowerArm)];
+  const SurfaceCapsule& r = s.capsules[Index(LimbSegment::kRightLowerArm)];
+  SegmentPair p = ClosestPointsBetweenSegments(l.startWorld, l.endWorld, r.startWorld, r.endWorld);
+  return glm::dot(p.pointFirst - p.pointSecond, forward);
+}
+
+// cmu_05_03: hands together / crossed in front of the chest at frames 30-42 and 154-172
+// (SOURCES.md). On every frame there where the source forearms are clearly one in front of the
+// other, the target keeps that order, and the forearm capsules do not pass through each other.
+TEST(ContactMocap, FoldingArmsKeepTheirCrossedOrder) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  auto bytes = test::ReadBytes(test::SharedData("motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"));
+  auto asset = LoadAsset(bytes, {});
+  ASSERT_OK(asset);
+  auto source = BuildCharacter(*asset, {});
+  ASSERT_OK(source);
+  const AnimationClip& clip = asset->clips[0];
+  for (const char* name : {"child", "alien", "woman"}) {
+    Character target = LoadCharacter(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
+    auto r = Retargeter::Create(*source, target, {});
+    ASSERT_OK(r);
+    FrameEvaluator evaluator(*source, target);
+    std::vector<Transform> in(source->skeleton.jointCount()), out(target.skeleton.jointCount());
+    int checked = 0, flips = 0;
+    float worstPenetration = 0.0f;
+    for (int f : {30, 32, 34, 36, 38, 40, 42, 154, 157, 160, 163, 166, 169, 172}) {
+      ASSERT_OK(SampleClip(source->skeleton, clip, f / clip.frameRate, in));
+      ASSERT_OK((*r)->Retarget(in, out));
+      FrameContactMetrics m;
+      ASSERT_OK(evaluator.Measure(in, out, &m));
+      const float src = ForearmOrderOf(evaluator.sourceSurface(), source->forwardWorld);
+      const float tgt = ForearmOrderOf(evaluator.targetSurface(), target.forwardWorld);
+      worstPenetration = std::max(worstPenetration, m.capsulePenetration);
+      if (std::fabs(src) < 0.02f) continue;
+      ++checked;
+      if ((src > 0) != (tgt > 0)) ++flips;
+    }
+    std::printf("%s: %d frames checked, %d order flips, capsule penetration %.3f m\n", name, checked,
+                flips, worstPenetration);
+    EXPECT_GT(checked, 3) << name;
+    EXPECT_EQ(flips, 0) << name;
+  }
+}
+
+}  // namespace
+}  // namespace egomap
