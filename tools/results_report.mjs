@@ -55,12 +55,15 @@ function summary(doc) {
       + `${fix(mean(ms.map((x) => x.cpuMsPerFrame)), 3)} |`);
   }
   const compared = runs.filter((r) => r.methods.egocentric.contactSamples > 0);
-  const wins = compared.filter(
-    (r) => r.methods.egocentric.meanContactError < r.methods.baseline.meanContactError).length;
+  const diff = (r) => r.methods.egocentric.meanContactError - r.methods.baseline.meanContactError;
+  const wins = compared.filter((r) => diff(r) < -1e-5).length;
+  const losses = compared.filter((r) => diff(r) > 1e-5).length;
   rows.push('');
   rows.push(`Means over the ${runs.length} motion × character runs (maxima for the max columns); `
     + `contact error over the ${compared.length} runs with source contact. The egocentric mode has `
-    + `a lower mean contact error than the baseline in **${wins} of ${compared.length}** runs.`);
+    + `a lower mean contact error than the baseline in **${wins} of ${compared.length}** runs, a `
+    + `higher one in ${losses}, equal (within 0.001 % H, e.g. a character onto itself) in `
+    + `${compared.length - wins - losses}.`);
   return rows.join('\n');
 }
 

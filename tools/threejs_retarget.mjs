@@ -45,11 +45,16 @@ async function loadCharacter(file) {
 const sanitize = (name) => THREE.PropertyBinding.sanitizeNodeName(name);
 const boneName = (character, name) => (character.bvh ? name : sanitize(name));
 
+// Rest height of the hips above the lowest joint (the feet): the hip-translation scale must not
+// depend on where the file puts its origin (CMU cgspeed BVH has its hips at y = 0 at rest).
 function restHipHeight(skeleton, hipName) {
   const bone = skeleton.bones.find((b) => b.name === hipName);
   if (!bone) return 0;
-  bone.updateWorldMatrix(true, false);
-  return new THREE.Vector3().setFromMatrixPosition(bone.matrixWorld).y;
+  for (const b of skeleton.bones) if (!b.parent || !b.parent.isBone) b.updateWorldMatrix(true, true);
+  const position = new THREE.Vector3();
+  let lowest = Infinity;
+  for (const b of skeleton.bones) lowest = Math.min(lowest, position.setFromMatrixPosition(b.matrixWorld).y);
+  return position.setFromMatrixPosition(bone.matrixWorld).y - lowest;
 }
 
 async function main() {
@@ -80,7 +85,7 @@ async function main() {
     names,
     hip,
     fps: clip.duration > 0 ? frames / clip.duration : 1,
-    // The usual three.js practice: scale the hip translation by the ratio of hip heights.
+    // The usual three.js practice: scale the hip translation by the ratio of rest hip heights.
     scale: sourceHip > 0 ? targetHip / sourceHip : 1,
   };
   const cpuStart = process.cpuUsage();
