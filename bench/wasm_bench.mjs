@@ -64,8 +64,9 @@ const results = [];
 for (const count of [1, 10, 50]) {
   const retargeters = Array.from({ length: count },
     () => egomap.createRetargeter(source, target, { mode, debug }));
-  // Warm-up: one pass over a few frames.
-  for (let f = 0; f < 5; f++) {
+  // Warm-up: about 500 retargets whatever the count, so the engine has tiered the wasm code up
+  // before timing (with 5 frames, 1 character was timed mostly in the baseline compiler).
+  for (let f = 0; f < Math.max(5, Math.ceil(500 / count)); f++) {
     for (const r of retargeters) {
       r.sampleClip(clip, f / clip.frameRate);
       r.retarget();

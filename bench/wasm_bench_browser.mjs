@@ -65,7 +65,8 @@ try {
     for (const count of [1, 10, 50]) {
       const retargeters = Array.from({ length: count },
         () => egomap.createRetargeter(source, target, { mode }));
-      for (let f = 0; f < 5; f++) {
+      // Warm-up: about 500 retargets whatever the count, so the wasm code is tiered up.
+      for (let f = 0; f < Math.max(5, Math.ceil(500 / count)); f++) {
         for (const r of retargeters) {
           r.sampleClip(clip, f / clip.frameRate);
           r.retarget();

@@ -138,6 +138,9 @@ function benchSection() {
 
 function wasmSection() {
   const rows = [];
+  const native = bench && bench.benchmarks.find((b) => b.name === 'BM_RetargetEgocentric');
+  const nativeMs = native ? native.cpu_time * { ns: 1e-6, us: 1e-3, ms: 1, s: 1e3 }[native.time_unit || 'ns']
+    : 0;
   for (const [label, doc] of [['Node', wasmNode], ['Chromium (headless)', wasmBrowser]]) {
     if (!doc) { rows.push(`- ${label}: not run (no WASM build or no browser).`); continue; }
     rows.push(`${label}, mode ${doc.mode}, ${doc.frames} frames:`, '',
@@ -147,6 +150,11 @@ function wasmSection() {
       rows.push(`| ${r.characters} | ${r.msPerFrame.toFixed(3)} | ${r.msPerCharacterFrame.toFixed(4)} `
         + `| ${r.wasmMemoryMiB !== undefined ? r.wasmMemoryMiB.toFixed(1) : '–'} `
         + `| ${r.jsHeapMiB !== undefined ? r.jsHeapMiB.toFixed(1) : '–'} |`);
+    const last = doc.results[doc.results.length - 1];
+    if (nativeMs > 0 && last)
+      rows.push('', `At ${last.characters} characters one retarget costs `
+        + `${last.msPerCharacterFrame.toFixed(3)} ms: ${(last.msPerCharacterFrame / nativeMs).toFixed(1)}× `
+        + `the native BM_RetargetEgocentric (${nativeMs.toFixed(3)} ms, same script run).`);
     rows.push('');
   }
   return rows.join('\n');
