@@ -167,7 +167,7 @@ TEST(BadCorpus, TruncationsNeverCrash) {
 // docs/hardening.md). The target name says which API reads them.
 TEST(RegressionCorpus, ReplaysWithoutCrash) {
   const std::string root = test::SourcePath("tests/corpus/regression");
-  if (!fs::exists(root)) GTEST_SKIP() << "no regression corpus yet";
+  ASSERT_TRUE(fs::exists(root)) << root;
   int replayed = 0;
   for (const fs::directory_entry& dir : fs::directory_iterator(root)) {
     if (!dir.is_directory()) continue;
