@@ -26,9 +26,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   egomap::fuzz::CheckStatus(retargeter.status());
   if (!retargeter.ok()) return 0;
   std::vector<egomap::Transform> out(character->skeleton.restLocal.size());
-  const egomap::Status s = (*retargeter)->Retarget(
-      egomap::Span<const egomap::Transform>(character->restLocal),
-      egomap::Span<egomap::Transform>(out));
+  const egomap::Status s =
+      (*retargeter)
+          ->Retarget(egomap::Span<const egomap::Transform>(character->restLocal),
+                     egomap::Span<egomap::Transform>(out));
   egomap::fuzz::CheckStatus(s);
   if (!s.ok()) return 0;
   // "Retargeting never emits NaN or Inf for any input that loaded" (issue 7).

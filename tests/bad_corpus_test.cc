@@ -86,7 +86,7 @@ void ExpectFiniteRetarget(const Asset& sourceAsset, const Character& source,
 // The error message of running `api` on `bytes`, or "" on success (and then checks the result
 // is usable: characters retarget to finite values).
 std::string RunApi(const std::string& api, const std::string& name,
-                const std::vector<uint8_t>& bytes) {
+                   const std::vector<uint8_t>& bytes) {
   const std::string text(bytes.begin(), bytes.end());
   if (api == "measurements") return ParseMeasurementsJson(text).message();
   if (api == "calibration") return ParseCalibrationJson(text).message();
@@ -185,8 +185,8 @@ TEST(RegressionCorpus, ReplaysWithoutCrash) {
         LoadOptions options;
         options.name = f.path().filename().string();
         const Span<const uint8_t> span(bytes.data(), bytes.size());
-        for (const Expected<Asset>& a : {LoadAsset(span, options), LoadGltf(span, options),
-                                         LoadBvh(span, options)}) {
+        for (const Expected<Asset>& a :
+             {LoadAsset(span, options), LoadGltf(span, options), LoadBvh(span, options)}) {
           if (!a.ok()) {
             EXPECT_FALSE(a.message().empty());
           }

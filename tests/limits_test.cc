@@ -87,8 +87,7 @@ TEST(LoadLimits, FrameCountFromTheHeaderIsNotTrusted) {
       test::ReadBytes(test::SourcePath("tests/corpus/bad/bvh_million_frames_no_data.bvh"));
   Expected<Asset> a = LoadBvh(Span<const uint8_t>(bytes.data(), bytes.size()));
   ASSERT_FALSE(a.ok());
-  EXPECT_NE(a.message().find("the file ends after 1 of the 1000000 frame rows"),
-            std::string::npos)
+  EXPECT_NE(a.message().find("the file ends after 1 of the 1000000 frame rows"), std::string::npos)
       << a.message();
 }
 

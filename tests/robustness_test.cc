@@ -49,11 +49,9 @@ std::vector<std::string> Files(const std::string& dir, const std::vector<std::st
 const std::vector<Loaded>& Characters() {
   static const std::vector<Loaded>* all = [] {
     auto* v = new std::vector<Loaded>();
-    std::vector<std::string> paths =
-        Files(test::SourcePath("assets/characters"), {".glb", ".vrm"});
+    std::vector<std::string> paths = Files(test::SourcePath("assets/characters"), {".glb", ".vrm"});
     if (test::HaveSharedData()) {
-      for (const std::string& p :
-           Files(test::SharedData("characters"), {".glb", ".vrm", ".bvh"}))
+      for (const std::string& p : Files(test::SharedData("characters"), {".glb", ".vrm", ".bvh"}))
         paths.push_back(p);
     }
     for (const std::string& p : paths) {
@@ -205,7 +203,8 @@ TEST(Robustness, HundredThousandFramesKeepTheHeap) {
   const std::vector<std::vector<Transform>> poses = ExtremePoses(source, 8);
   std::vector<Transform> out(target.skeleton.restLocal.size());
   // Warm-up frames (lazy first-use buffers are allowed), then the measured run.
-  for (const auto& p : poses) ASSERT_OK((*r)->Retarget(Span<const Transform>(p), Span<Transform>(out)));
+  for (const auto& p : poses)
+    ASSERT_OK((*r)->Retarget(Span<const Transform>(p), Span<Transform>(out)));
 #if defined(__GLIBC__)
   const size_t before = mallinfo2().uordblks;
 #endif
