@@ -3,7 +3,7 @@
 //
 // usage: node tools/threejs_retarget.mjs REQUEST.json OUT.json
 // REQUEST.json: {"source": path (.glb/.gltf/.bvh), "motion": path (clip file; = source if absent),
-//                "target": path (.glb), "frames": N, "fps": F,
+//                "target": path (.glb), "frames": N, "duration": seconds spanned by the N frames,
 //                "sourceBones": {canonical: jointName}, "targetBones": {canonical: jointName}}
 // OUT.json: {"frames": N, "bones": {targetJointName: {"rotation": [x,y,z,w,...],
 //            "translation": [x,y,z,...] (hips only)}}}, local transforms of the target joints.
@@ -78,9 +78,12 @@ async function main() {
   const hip = boneName(source, request.sourceBones.hips);
   const sourceHip = restHipHeight(source.skeleton, hip);
   const targetHip = restHipHeight(target.skeleton, sanitize(request.targetBones.hips));
-  // retargetClip samples numFrames = round(duration * fps) frames over [0, duration]: asking for
-  // frames / duration gives egomap's frames at 1 / fps apart.
+  // retargetClip samples numFrames = round(duration * fps) frames evenly over [0, duration]. With
+  // egomap's sampled span ((frames - 1) / its frame rate, which may pass the last key when eval
+  // subsamples; keys hold their last value there, as egomap's SampleClip clamps) as the duration
+  // and frames / duration as fps, it samples exactly egomap's frame times.
   const frames = request.frames;
+  if (request.duration > 0) clip.duration = request.duration;
   const options = {
     names,
     hip,
