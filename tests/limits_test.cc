@@ -26,7 +26,7 @@ void ExpectError(const std::string& file, const LoadLimits& limits, const std::s
   EXPECT_EQ(a.message().rfind("limited", 0), 0u) << "the message names the file: " << a.message();
 }
 
-const char* kGlb = "assets/motions/clapping.glb";  // 23 nodes, 22 skin joints, 886 vertices
+const char* kGlb = "assets/motions/clapping.glb";  // 23 nodes, 22 skin joints, 1200 vertices
 const char* kBvh = "assets/motions/clapping.bvh";  // 21 joints, 154 frames
 
 TEST(LoadLimits, DefaultsLoadTheShippedFiles) {
@@ -74,10 +74,10 @@ TEST(LoadLimits, MaxVertices) {
   LoadLimits l;
   l.maxVertices = 10;
   ExpectError(kGlb, l, "(POSITION of mesh 0 primitive 0): count 702 is over the limit of 10");
-  // The budget is shared by all primitives: 702 + 184 vertices.
-  l.maxVertices = 885;
-  ExpectError(kGlb, l, "(POSITION of mesh 0 primitive 1): count 184 is over the limit of 183");
-  l.maxVertices = 886;
+  // The budget is shared by all primitives: 702 + 184 + 314 vertices.
+  l.maxVertices = 1199;
+  ExpectError(kGlb, l, "(POSITION of mesh 0 primitive 2): count 314 is over the limit of 313");
+  l.maxVertices = 1200;
   EXPECT_OK(Load(kGlb, l));
 }
 
