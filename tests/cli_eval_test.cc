@@ -112,6 +112,33 @@ TEST_F(CliEval, ThreeMethodsOnAContactMotion) {
   EXPECT_NE(svg.find("<polyline"), std::string::npos);
 }
 
+// With --source the motion file's clip moves onto the source by joint name, in egomap and in the
+// three.js script alike. Our generated rigs share rest orientations, so three.js's world-rotation
+// copy must then equal the baseline frame for frame, also when subsampled (same frame times).
+TEST_F(CliEval, ThreejsMatchesBaselineOnRigsWithTheSameRest) {
+  if (!Exists(test::SourcePath("node_modules/three/package.json")))
+    GTEST_SKIP() << "npm three is not installed (scripts/bootstrap runs npm ci)";
+  const std::string performer = test::SourcePath("assets/characters/performer.glb");
+  const std::string clapping = test::SourcePath("assets/motions/clapping.glb");
+  const std::string woman = test::SourcePath("assets/characters/woman.glb");
+  if (!Exists(performer) || !Exists(clapping) || !Exists(woman)) GTEST_SKIP() << "assets missing";
+  const std::string json = ::testing::TempDir() + "egomap_eval_source.json";
+  const EvalRun r = RunEval("--source " + Quote(performer) + " --motion " + Quote(clapping) +
+                            " --target " + Quote(woman) + " --max-frames 30 --json " + Quote(json));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json doc = nlohmann::json::parse(test::ReadText(json), nullptr, false);
+  ASSERT_FALSE(doc.is_discarded());
+  const nlohmann::json& run = doc["runs"][0];
+  EXPECT_GT(run["stride"].get<int>(), 1);
+  const nlohmann::json& base = run["methods"]["baseline"];
+  const nlohmann::json& three = run["methods"]["threejs"];
+  ASSERT_GT(base["contactSamples"].get<int>(), 0);
+  EXPECT_EQ(three["contactSamples"].get<int>(), base["contactSamples"].get<int>());
+  EXPECT_NEAR(three["meanContactError"].get<double>(), base["meanContactError"].get<double>(),
+              5e-4);
+  EXPECT_NEAR(three["maxJump"].get<double>(), base["maxJump"].get<double>(), 2e-3);
+}
+
 TEST_F(CliEval, RejectsBadArguments) {
   EvalRun r = RunEval("--target " + Quote(target_));
   EXPECT_EQ(r.exitCode, 1);
