@@ -26,7 +26,8 @@ void ExpectError(const std::string& file, const LoadLimits& limits, const std::s
   EXPECT_EQ(a.message().rfind("limited", 0), 0u) << "the message names the file: " << a.message();
 }
 
-const char* kGlb = "assets/motions/clapping.glb";  // 23 nodes, 22 skin joints, 1200 vertices
+const char* kGlb = "assets/motions/clapping.glb";  // 23 nodes, 22 skin joints, 702 vertices in the
+                                                   // first of several primitives
 const char* kBvh = "assets/motions/clapping.bvh";  // 21 joints, 154 frames
 
 TEST(LoadLimits, DefaultsLoadTheShippedFiles) {
@@ -74,10 +75,19 @@ TEST(LoadLimits, MaxVertices) {
   LoadLimits l;
   l.maxVertices = 10;
   ExpectError(kGlb, l, "(POSITION of mesh 0 primitive 0): count 702 is over the limit of 10");
-  // The budget is shared by all primitives: 702 + 184 + 314 vertices.
-  l.maxVertices = 1199;
-  ExpectError(kGlb, l, "(POSITION of mesh 0 primitive 2): count 314 is over the limit of 313");
-  l.maxVertices = 1200;
+  // The budget is shared by all primitives: one vertex fewer than their sum fails on the last.
+  Expected<Asset> full = Load(kGlb, LoadLimits{});
+  ASSERT_OK(full);
+  uint64_t total = 0;
+  for (const MeshPrimitive& p : full->meshes) total += p.positions.size();
+  ASSERT_GT(full->meshes.size(), 1u);
+  const uint64_t last = full->meshes.back().positions.size();
+  l.maxVertices = total - 1;
+  ExpectError(kGlb, l,
+              "count " + std::to_string(last) + " is over the limit of " +
+                  std::to_string(last - 1) + " (vertices left of LoadLimits::maxVertices = " +
+                  std::to_string(total - 1) + ", shared by all primitives)");
+  l.maxVertices = total;
   EXPECT_OK(Load(kGlb, l));
 }
 
