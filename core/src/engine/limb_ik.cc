@@ -100,7 +100,10 @@ float ChooseSwivel(const SwivelArc* arcs, int count, float tolerance) {
     const float rho = std::hypot(arcs[k].a, arcs[k].b);
     if (!(rho > tolerance) || std::fabs(arcs[k].e) > rho) continue;
     const float phi = std::atan2(arcs[k].b, arcs[k].a);
-    const float half = std::acos(std::clamp(arcs[k].e / rho, -1.0f, 1.0f));
+    // atan2 form of acos(e / rho): well conditioned where the arc is nearly a point or the whole
+    // circle, where acos magnifies one-ulp libm differences (native vs WebAssembly).
+    const float half =
+        std::atan2(std::sqrt(std::max(0.0f, (rho - arcs[k].e) * (rho + arcs[k].e))), arcs[k].e);
     for (int side = -1; side <= 1; side += 2) {
       const float theta = WrapAngle(phi + side * half);
       if (MinSlack(arcs, count, theta) < -tolerance) continue;
@@ -129,7 +132,7 @@ float ChooseSwivel(const SwivelArc* arcs, int count, float tolerance) {
       const float rho = std::hypot(da, db);
       if (!(rho > tolerance) || std::fabs(de) > rho) continue;
       const float phi = std::atan2(db, da);
-      const float half = std::acos(std::clamp(de / rho, -1.0f, 1.0f));
+      const float half = std::atan2(std::sqrt(std::max(0.0f, (rho - de) * (rho + de))), de);
       consider(phi + half);
       consider(phi - half);
     }
@@ -236,14 +239,16 @@ Status SolveLimbIk::Validate() const {
         continue;
       }
       for (int k = 0; k < counts[s]; ++k) {
-        const std::string where = std::string(names[s]) + "[" + std::to_string(k) + "]";
+        // Built only on failure: Validate runs every frame and must not allocate (short strings
+        // fit the small-string buffer in libstdc++ but not in Emscripten's libc++).
+        auto where = [&] { return std::string(names[s]) + "[" + std::to_string(k) + "]"; };
         const RelaxedPlane* plane = lists[s][k];
         if (plane == nullptr) {
-          AppendError(&errors, where + " is null");
+          AppendError(&errors, where() + " is null");
         } else if (!IsFinite(plane->pointWorld) || !IsFinite(plane->normalWorld)) {
-          AppendError(&errors, where + " is not finite");
+          AppendError(&errors, where() + " is not finite");
         } else if (std::fabs(glm::length(plane->normalWorld) - 1.0f) > 1e-3f) {
-          AppendError(&errors, where + " has a non-unit normal");
+          AppendError(&errors, where() + " has a non-unit normal");
         }
       }
     }
@@ -287,7 +292,7 @@ Status SolveLimbIk::Run() const {
   const glm::vec3 endStandard = root + axis * reached;
   // Mid circle: centre on the root-end axis, radius from the law of cosines.
   const float along = (l1 * l1 - l2 * l2 + reached * reached) / (2.0f * reached);
-  const float circleRadius = std::sqrt(std::max(0.0f, l1 * l1 - along * along));
+  const float circleRadius = std::sqrt(std::max(0.0f, (l1 - along) * (l1 + along)));
   const glm::vec3 centre = root + axis * along;
   // Preferred swivel: mid target projected on the circle plane, else the current mid's swivel.
   glm::vec3 u;
