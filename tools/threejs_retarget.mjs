@@ -45,9 +45,10 @@ async function loadCharacter(file) {
 const sanitize = (name) => THREE.PropertyBinding.sanitizeNodeName(name);
 const boneName = (character, name) => (character.bvh ? name : sanitize(name));
 
-// Rest height of the hips above the lowest joint (the feet): the hip-translation scale must not
-// depend on where the file puts its origin (CMU cgspeed BVH has its hips at y = 0 at rest).
-function restHipHeight(skeleton, hipName) {
+// Height of the hips above the lowest joint (the feet) in the skeleton's current pose: the
+// hip-translation scale must not depend on where a file puts its origin (CMU cgspeed BVH has its
+// hips at y = 0 at rest) nor on a degenerate rest (iClone BVH: near-zero offsets below the root).
+function hipHeight(skeleton, hipName) {
   const bone = skeleton.bones.find((b) => b.name === hipName);
   if (!bone) return 0;
   for (const b of skeleton.bones) if (!b.parent || !b.parent.isBone) b.updateWorldMatrix(true, true);
@@ -55,6 +56,19 @@ function restHipHeight(skeleton, hipName) {
   let lowest = Infinity;
   for (const b of skeleton.bones) lowest = Math.min(lowest, position.setFromMatrixPosition(b.matrixWorld).y);
   return position.setFromMatrixPosition(bone.matrixWorld).y - lowest;
+}
+
+// The source's hip height on the first frame of the clip (mocap starts standing).
+function firstFrameHipHeight(skeleton, clip, hipName) {
+  const helper = new THREE.SkeletonHelper(skeleton.bones[0]);
+  helper.skeleton = skeleton;
+  const mixer = new THREE.AnimationMixer(helper);
+  mixer.clipAction(clip).play();
+  mixer.update(0);
+  const height = hipHeight(skeleton, hipName);
+  mixer.stopAllAction();
+  mixer.uncacheRoot(helper);
+  return height;
 }
 
 async function main() {
@@ -76,8 +90,8 @@ async function main() {
     if (sourceName) names[sanitize(targetName)] = boneName(source, sourceName);
   }
   const hip = boneName(source, request.sourceBones.hips);
-  const sourceHip = restHipHeight(source.skeleton, hip);
-  const targetHip = restHipHeight(target.skeleton, sanitize(request.targetBones.hips));
+  const sourceHip = firstFrameHipHeight(source.skeleton, clip, hip);
+  const targetHip = hipHeight(target.skeleton, sanitize(request.targetBones.hips));
   // retargetClip samples numFrames = round(duration * fps) frames evenly over [0, duration]. With
   // egomap's sampled span ((frames - 1) / its frame rate, which may pass the last key when eval
   // subsamples; keys hold their last value there, as egomap's SampleClip clamps) as the duration
@@ -88,7 +102,7 @@ async function main() {
     names,
     hip,
     fps: clip.duration > 0 ? frames / clip.duration : 1,
-    // The usual three.js practice: scale the hip translation by the ratio of rest hip heights.
+    // The usual three.js practice: scale the hip translation by the ratio of hip heights.
     scale: sourceHip > 0 ? targetHip / sourceHip : 1,
   };
   const cpuStart = process.cpuUsage();
