@@ -202,10 +202,12 @@ core/include/egomap/metrics.h and \`ClipMetricsAccumulator\` in core/include/ego
 - **baseline**: egomap's baseline mode (canonical rotation transfer, hips scaled by height);
 - **threejs**: three.js 0.170.0 \`SkeletonUtils.retargetClip\` run in Node by
   \`tools/threejs_retarget.mjs\`, with the bone-name map from egomap's humanoid mapping of both
-  characters, \`hip\` = the source hips and \`scale\` = target / source rest hip height (the usual
-  setup); no per-bone \`localOffsets\`: retargetClip copies world rotations, so it is exact only
-  when both rigs have the same rest orientations (our generated glbs do: there it equals the
-  baseline), and off by the rest-pose difference otherwise (the BVH mocap).
+  characters, \`hip\` = the source hips and \`scale\` = the ratio of hip heights above the lowest
+  joint (target at rest, source on the clip's first frame; the usual setup); no per-bone
+  \`localOffsets\`: retargetClip copies world rotations, so it is exact only when both rigs have
+  the same rest orientations (our generated glbs do: there it equals the baseline), and off by the
+  rest-pose difference otherwise (the BVH mocap; worst on the iClone CMU files, whose rest pose is
+  degenerate).
 
 Metrics (METHOD.md section 8), lengths in heights (% H) of the character they are measured on:
 
