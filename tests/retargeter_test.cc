@@ -11,7 +11,11 @@
 #include "egomap/character.h"
 #include "test_util.h"
 
-// Counts heap allocations so a test can assert that Retarget() makes none.
+// Counts heap allocations so a test can assert that Retarget() makes none. The replacements pair
+// malloc with free on purpose; GCC's -Wmismatched-new-delete cannot see that both sides are ours.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 namespace {
 std::atomic<long> gAllocations{0};
 }
