@@ -27,7 +27,7 @@ struct CalibrateRun {
 
 CalibrateRun RunCalibrate(const std::string& args) {
   CalibrateRun r;
-  const std::string errPath = ::testing::TempDir() + "egomap_calibrate_stderr.txt";
+  const std::string errPath = test::UniqueTempPath("egomap_calibrate_stderr.txt");
   const std::string command =
       ShellQuote(CalibrateBinary()) + " calibrate " + args + " 2>" + ShellQuote(errPath);
   FILE* pipe = popen(command.c_str(), "r");
@@ -66,7 +66,7 @@ TEST_F(CliCalibrate, WritesTheSkinCalibrationOfACharacter) {
 }
 
 TEST_F(CliCalibrate, OutFileAndCalibrationOverride) {
-  const std::string outPath = ::testing::TempDir() + "egomap_calibrate_out.json";
+  const std::string outPath = test::UniqueTempPath("egomap_calibrate_out.json");
   CalibrateRun r = RunCalibrate(ShellQuote(child_) + " --out " + ShellQuote(outPath));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(r.out, "");
@@ -86,7 +86,7 @@ TEST_F(CliCalibrate, OutFileAndCalibrationOverride) {
 }
 
 TEST_F(CliCalibrate, BadInputsFailWithAMessage) {
-  const std::string badPath = ::testing::TempDir() + "egomap_calibrate_bad.json";
+  const std::string badPath = test::UniqueTempPath("egomap_calibrate_bad.json");
   FILE* f = std::fopen(badPath.c_str(), "w");
   ASSERT_NE(f, nullptr);
   std::fputs("{\"capsuleRadius\": {}}", f);

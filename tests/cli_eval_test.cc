@@ -34,7 +34,7 @@ struct EvalRun {
 
 EvalRun RunEval(const std::string& args) {
   EvalRun r;
-  const std::string errPath = ::testing::TempDir() + "egomap_eval_stderr.txt";
+  const std::string errPath = test::UniqueTempPath("egomap_eval_stderr.txt");
   const std::string command = Quote(Binary()) + " eval " + args + " 2>" + Quote(errPath);
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -62,7 +62,7 @@ class CliEval : public ::testing::Test {
 TEST_F(CliEval, ThreeMethodsOnAContactMotion) {
   if (!Exists(test::SourcePath("node_modules/three/package.json")))
     GTEST_SKIP() << "npm three is not installed (scripts/bootstrap runs npm ci)";
-  const std::string dir = ::testing::TempDir() + "egomap_eval_test";
+  const std::string dir = test::UniqueTempPath("egomap_eval_test");
   ASSERT_EQ(std::system(("mkdir -p " + Quote(dir)).c_str()), 0);
   const std::string json = dir + "/eval.json";
   const EvalRun r =
@@ -122,7 +122,7 @@ TEST_F(CliEval, ThreejsMatchesBaselineOnRigsWithTheSameRest) {
   const std::string clapping = test::SourcePath("assets/motions/clapping.glb");
   const std::string woman = test::SourcePath("assets/characters/woman.glb");
   if (!Exists(performer) || !Exists(clapping) || !Exists(woman)) GTEST_SKIP() << "assets missing";
-  const std::string json = ::testing::TempDir() + "egomap_eval_source.json";
+  const std::string json = test::UniqueTempPath("egomap_eval_source.json");
   const EvalRun r = RunEval("--source " + Quote(performer) + " --motion " + Quote(clapping) +
                             " --target " + Quote(woman) + " --max-frames 30 --json " + Quote(json));
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -152,7 +152,7 @@ TEST_F(CliEval, RejectsBadArguments) {
 }
 
 TEST_F(CliEval, SubsamplesLongClipsWithoutThreejs) {
-  const std::string json = ::testing::TempDir() + "egomap_eval_sub.json";
+  const std::string json = test::UniqueTempPath("egomap_eval_sub.json");
   const EvalRun r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
                             " --no-threejs --max-frames 20 --json " + Quote(json));
   ASSERT_EQ(r.exitCode, 0) << r.err;

@@ -31,7 +31,7 @@ std::string Quote(const std::string& s) {
 // Runs `egomap <args>`, capturing stdout through popen and stderr through a temporary file.
 RunResult RunEgomap(const std::string& args) {
   RunResult r;
-  const std::string errPath = ::testing::TempDir() + "egomap_info_stderr.txt";
+  const std::string errPath = test::UniqueTempPath("egomap_info_stderr.txt");
   const std::string command = Quote(Binary()) + " " + args + " 2>" + Quote(errPath);
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -133,7 +133,7 @@ TEST_F(CliInfo, NonHumanoidIsReportedNotFailed) {
 
 TEST_F(CliInfo, UserMappingFile) {
   EGOMAP_REQUIRE_SHARED_DATA();
-  const std::string mapping = ::testing::TempDir() + "egomap_info_mapping.json";
+  const std::string mapping = test::UniqueTempPath("egomap_info_mapping.json");
   {
     std::ofstream f(mapping);
     f << R"({"leftUpperArm": "b_LeftUpperArm_09", "leftLowerArm": "b_LeftForeArm_010",
@@ -186,7 +186,7 @@ TEST_F(CliInfo, GltfWithExternalBuffer) {
       nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + jsonLength, nullptr, false);
   ASSERT_TRUE(doc.is_object() && doc["buffers"].is_array() && doc["buffers"].size() == 1u);
   doc["buffers"][0]["uri"] = "rigged figure.bin";
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = test::UniqueTempPath("");
   const std::string gltf = dir + "egomap_info_rigged.gltf", bin = dir + "rigged figure.bin";
   {
     std::ofstream f(gltf, std::ios::binary);
@@ -210,7 +210,7 @@ TEST_F(CliInfo, GltfWithExternalBuffer) {
 }
 
 TEST_F(CliInfo, BadInputOneLineOnStderr) {
-  const std::string bad = ::testing::TempDir() + "egomap_info_bad.glb";
+  const std::string bad = test::UniqueTempPath("egomap_info_bad.glb");
   {
     std::ofstream f(bad, std::ios::binary);
     f << "this is not a model";
@@ -223,7 +223,7 @@ TEST_F(CliInfo, BadInputOneLineOnStderr) {
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
   std::remove(bad.c_str());
 
-  const std::string missing = ::testing::TempDir() + "egomap_info_does_not_exist.bvh";
+  const std::string missing = test::UniqueTempPath("egomap_info_does_not_exist.bvh");
   r = RunEgomap("info " + Quote(missing));
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_EQ(r.out, "");
@@ -240,7 +240,7 @@ TEST_F(CliInfo, BadInputOneLineOnStderr) {
 TEST_F(CliInfo, TruncatedBvh) {
   EGOMAP_REQUIRE_SHARED_DATA();
   std::string text = test::ReadText(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
-  const std::string cut = ::testing::TempDir() + "egomap_info_cut.bvh";
+  const std::string cut = test::UniqueTempPath("egomap_info_cut.bvh");
   {
     std::ofstream f(cut, std::ios::binary);
     f << text.substr(0, text.size() / 2);  // the motion block ends mid-frame

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace egomap::test {
 
@@ -17,6 +18,15 @@ bool HaveSharedData() {
 
 std::string SourcePath(const std::string& relative) {
   return std::string(EGOMAP_SOURCE_DIR) + "/" + relative;
+}
+
+std::string UniqueTempPath(const std::string& name) {
+  static const std::string dir = [] {
+    std::string d = ::testing::TempDir() + "egomap_test_" + std::to_string(getpid());
+    mkdir(d.c_str(), 0700);
+    return d + "/";
+  }();
+  return dir + name;
 }
 
 std::vector<uint8_t> ReadBytes(const std::string& path) {

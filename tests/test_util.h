@@ -17,6 +17,9 @@ bool HaveSharedData();
 std::string SourcePath(const std::string& relative);  // inside the repository
 std::vector<uint8_t> ReadBytes(const std::string& path);
 std::string ReadText(const std::string& path);
+// A path in a temporary folder private to this test process (ctest -j runs tests of one binary
+// in parallel processes: fixed names would collide).
+std::string UniqueTempPath(const std::string& name);
 
 }  // namespace egomap::test
 
