@@ -58,9 +58,9 @@ for (const mode of ['egocentric', 'baseline']) {
       try {
         const { clip, retargeter: r, target } = c;
         assert.equal(clip.frameCount, report.frames);
-        // End joints, head: 1e-5. Mid joints (elbow, knee) come from the swivel angle, whose
-        // acos() near the tangent of a feasible arc amplifies 1-ulp libm differences (glibc
-        // natively, musl in wasm) to a few 1e-5 m: 1e-4 for them (wasm/README.md).
+        // Every joint within 1e-5 m. Mid joints (elbow, knee) come from the swivel angle; the
+        // limb IK computes arc half-angles with atan2 (well conditioned), so the 1-ulp libm
+        // differences between glibc (native) and musl (wasm) stay far below 1e-5 (measured ~1e-7).
         const MID = new Set(['leftLowerArm', 'rightLowerArm', 'leftLowerLeg', 'rightLowerLeg']);
         let worst = 0;
         let worstMid = 0;
@@ -83,7 +83,7 @@ for (const mode of ['egocentric', 'baseline']) {
         }
         assert.ok(compared > 0);
         assert.ok(worst <= TOLERANCE, `largest difference ${worst} m over ${compared} values`);
-        assert.ok(worstMid <= 10 * TOLERANCE, `largest mid-joint difference ${worstMid} m`);
+        assert.ok(worstMid <= TOLERANCE, `largest mid-joint difference ${worstMid} m`);
       } finally {
         c.cleanup();
         c.targetAsset.delete();
