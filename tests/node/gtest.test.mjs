@@ -19,10 +19,6 @@ const EXCLUDED = [
   // Byte-exact regeneration of the assets: the generator's floats depend on the libm (glibc
   // natively, musl in wasm), so the wasm bytes differ from the committed ones.
   'AssetsTest.RegeneratedFilesEqualTheCommittedOnes',
-  // Counts operator new per frame: limb_ik.cc's per-frame validation builds a std::string
-  // `where` for every plane it checks; libstdc++'s 15-char short-string buffer hides that
-  // natively, libc++'s 10-char one on wasm32 does not (480 allocations over 10 frames; reported).
-  'Retargeter.NoHeapAllocationPerFrame',
 ];
 
 test('the GoogleTest suite passes under Node', { skip: !existsSync(suite) && `missing ${suite}` },
