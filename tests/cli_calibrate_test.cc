@@ -12,35 +12,11 @@
 namespace egomap {
 namespace {
 
-std::string CalibrateBinary() { return std::string(EGOMAP_BINARY_DIR) + "/bin/egomap"; }
+std::string CalibrateBinary() { return test::CliBinary(); }
 
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct CalibrateRun {
-  int exitCode = -1;
-  std::string out, err;
-};
-
-CalibrateRun RunCalibrate(const std::string& args) {
-  CalibrateRun r;
-  const std::string errPath = test::UniqueTempPath("egomap_calibrate_stderr.txt");
-  const std::string command =
-      ShellQuote(CalibrateBinary()) + " calibrate " + args + " 2>" + ShellQuote(errPath);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
-  const int status = pclose(pipe);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = test::ReadText(errPath);
-  std::remove(errPath.c_str());
-  return r;
-}
+using CalibrateRun = test::CliRun;
+using test::ShellQuote;
+CalibrateRun RunCalibrate(const std::string& args) { return test::RunCli("calibrate " + args); }
 
 class CliCalibrate : public ::testing::Test {
  protected:

@@ -14,39 +14,16 @@
 namespace egomap {
 namespace {
 
-std::string Binary() { return std::string(EGOMAP_BINARY_DIR) + "/bin/egomap"; }
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+std::string Binary() { return test::CliBinary(); }
 
 bool Exists(const std::string& path) {
   struct stat st;
   return stat(path.c_str(), &st) == 0;
 }
 
-struct EvalRun {
-  int exitCode = -1;
-  std::string out, err;
-};
-
-EvalRun RunEval(const std::string& args) {
-  EvalRun r;
-  const std::string errPath = test::UniqueTempPath("egomap_eval_stderr.txt");
-  const std::string command = Quote(Binary()) + " eval " + args + " 2>" + Quote(errPath);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
-  const int status = pclose(pipe);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = test::ReadText(errPath);
-  std::remove(errPath.c_str());
-  return r;
-}
+using EvalRun = test::CliRun;
+std::string Quote(const std::string& s) { return test::ShellQuote(s); }
+EvalRun RunEval(const std::string& args) { return test::RunCli("eval " + args); }
 
 class CliEval : public ::testing::Test {
  protected:

@@ -14,36 +14,12 @@
 namespace egomap {
 namespace {
 
-struct RunResult {
-  int exitCode = -1;
-  std::string out;
-  std::string err;
-};
+using RunResult = test::CliRun;
 
-std::string Binary() { return std::string(EGOMAP_BINARY_DIR) + "/bin/egomap"; }
+std::string Binary() { return test::CliBinary(); }
 
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs `egomap <args>`, capturing stdout through popen and stderr through a temporary file.
-RunResult RunEgomap(const std::string& args) {
-  RunResult r;
-  const std::string errPath = test::UniqueTempPath("egomap_info_stderr.txt");
-  const std::string command = Quote(Binary()) + " " + args + " 2>" + Quote(errPath);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
-  int status = pclose(pipe);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = test::ReadText(errPath);
-  std::remove(errPath.c_str());
-  return r;
-}
+std::string Quote(const std::string& s) { return test::ShellQuote(s); }
+RunResult RunEgomap(const std::string& args) { return test::RunCli(args); }
 
 class CliInfo : public ::testing::Test {
  protected:

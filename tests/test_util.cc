@@ -3,7 +3,10 @@
 #include <fstream>
 #include <sstream>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdio>
 
 namespace egomap::test {
 
@@ -27,6 +30,31 @@ std::string UniqueTempPath(const std::string& name) {
     return d + "/";
   }();
   return dir + name;
+}
+
+std::string CliBinary() { return std::string(EGOMAP_BINARY_DIR) + "/bin/egomap"; }
+
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+CliRun RunCli(const std::string& args) {
+  CliRun r;
+  static int counter = 0;
+  const std::string errPath = UniqueTempPath("cli_stderr_" + std::to_string(counter++) + ".txt");
+  const std::string command = ShellQuote(CliBinary()) + " " + args + " 2>" + ShellQuote(errPath);
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
+  const int status = pclose(pipe);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = ReadText(errPath);
+  std::remove(errPath.c_str());
+  return r;
 }
 
 std::vector<uint8_t> ReadBytes(const std::string& path) {

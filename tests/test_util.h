@@ -21,6 +21,17 @@ std::string ReadText(const std::string& path);
 // in parallel processes: fixed names would collide).
 std::string UniqueTempPath(const std::string& name);
 
+// The egomap program of this build, a shell-quoted string, and one run of the program with its
+// exit code, stdout and stderr (for the CLI tests).
+std::string CliBinary();
+std::string ShellQuote(const std::string& s);
+struct CliRun {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+};
+CliRun RunCli(const std::string& args);
+
 }  // namespace egomap::test
 
 // Skips the current test with a message when ../shared is absent.
