@@ -539,3 +539,148 @@ TEST(DenormalizationValidate, BadImportanceSum) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+std::array<float, kLimbSegmentCount> Radii(float upperArm, float lowerArm, float upperLeg,
+                                            float lowerLeg) {
+  std::array<float, kLimbSegmentCount> r{};
+  for (int l = 0; l < kLimbCount; ++l) {
+    const bool arm = l < 2;
+    r[Index(UpperSegment(static_cast<Limb>(l)))] = arm ? upperArm : upperLeg;
+    r[Index(LowerSegment(static_cast<Limb>(l)))] = arm ? lowerArm : lowerLeg;
+  }
+  return r;
+}
+
+// docs/choices.md "Surface gap": a wrist is closed by the forearm capsule, an elbow by the larger
+// of the two capsules meeting there.
+TEST(SurfaceGap, JointRadiusOfEachJoint) {
+  const auto radii = Radii(0.05f, 0.04f, 0.06f, 0.07f);
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    const bool arm = j < 4, end = IsEndJoint(j);
+    const float expected = arm ? (end ? 0.04f : 0.05f) : (end ? 0.07f : 0.07f);
+    EXPECT_FLOAT_EQ(EgocentricJointRadius(radii, j), expected) << "joint " << j;
+  }
+  EXPECT_FLOAT_EQ(EgocentricJointRadius(radii, -1), 0.0f);
+  EXPECT_FLOAT_EQ(EgocentricJointRadius(radii, kEgocentricJointCount), 0.0f);
+}
+
+std::unique_ptr<EgocentricTargets> DenormalizeWithGap(const EgocentricCoordinates& coordinates,
+                                                      const Character& source,
+                                                      const Character& target, float sourceRadius,
+                                                      float targetRadius) {
+  std::array<float, kEgocentricJointCount> rs, rt;
+  rs.fill(sourceRadius);
+  rt.fill(targetRadius);
+  const std::array<float, kHumanBoneCount> lengths = BoneLengths(source.pose);
+  auto out = std::make_unique<EgocentricTargets>();
+  DenormalizeEgocentricCoordinates stage;
+  stage.pose = &target.pose;
+  stage.surface = &target.surface;
+  stage.coordinates = &coordinates;
+  stage.output = out.get();
+  stage.sourceJointRadius = &rs;
+  stage.targetJointRadius = &rt;
+  stage.sourceBoneLength = &lengths;
+  Status s = stage.Run();
+  EXPECT_TRUE(s.ok()) << s.message();
+  return out;
+}
+
+// Same setting as KinematicPathScaleUsesTargetSegmentLengths: |v| = 0.1 off the belly, tau = 0.22,
+// tau' = 0.34. With radii r = 0.03, r' = 0.02 the gap 0.07 scales: d' = 0.02 + 0.07 * 0.34 / 0.22.
+TEST(SurfaceGap, TheGapScalesWithThePathAndTheRadiusIsTheTargets) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  const int belly = TestTriangleElement(test::kBelly);
+  HumanoidPose targetPose = source.pose;
+  const glm::vec3 elbow = test::PositionOf(targetPose, HumanBone::kLeftLowerArm);
+  const glm::vec3 hand = test::PositionOf(targetPose, HumanBone::kLeftHand);
+  test::SetPosition(&targetPose, HumanBone::kLeftHand, elbow + 2.0f * (hand - elbow));
+  const Character target = MakeCharacter(targetPose);
+  auto targets = DenormalizeWithGap(*coordinates, source, target, 0.03f, 0.02f);
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly],
+                {0.02f, 1.1f, 0.12f + 0.02f + 0.07f * 0.34f / 0.22f}, 1e-5f, "p'_e");
+}
+
+// Equal radii and equal paths: the plain formula's answer (the gap mapping changes nothing).
+TEST(SurfaceGap, EqualRadiiOnTheSameBodyGiveEveryJointBack) {
+  for (int i = 0; i < 3; ++i) {
+    const Character c = MakeCharacter(PosesToTest(i));
+    auto coordinates = Coordinates(c);
+    auto plain = Denormalize(*coordinates, c);
+    auto gap = DenormalizeWithGap(*coordinates, c, c, 0.035f, 0.035f);
+    for (int j = 0; j < kEgocentricJointCount; ++j)
+      ExpectNearVec(gap->positionWorld[j], plain->positionWorld[j], 1e-5f,
+                    "pose " + std::to_string(i) + " joint " + std::to_string(j));
+  }
+}
+
+// A uniformly scaled target with scaled radii gives the scaled joints (d' = s r + s (d - r)).
+TEST(SurfaceGap, UniformlyScaledTargetScalesPositions) {
+  const float scale = 0.6f;
+  const Character source = MakeCharacter(PosesToTest(2));
+  HumanoidPose scaled = source.pose;
+  for (auto& p : scaled.positionWorld) p *= scale;
+  const Character target = MakeCharacter(scaled, scale);
+  auto coordinates = Coordinates(source);
+  auto targets = DenormalizeWithGap(*coordinates, source, target, 0.04f, scale * 0.04f);
+  auto plain = Denormalize(*coordinates, source);
+  for (int j = 0; j < kEgocentricJointCount; ++j)
+    ExpectNearVec(targets->positionWorld[j], scale * plain->positionWorld[j], 1e-5f,
+                  "joint " + std::to_string(j));
+}
+
+// A thicker target limb on the same skeleton: the wrist moves out by the radius difference, so
+// the limb's surface stays where the source's was (0.1 off the belly: 0.1 - 0.03 + 0.05).
+TEST(SurfaceGap, ThickerTargetLimbStaysOnTheSurface) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  const int belly = TestTriangleElement(test::kBelly);
+  auto targets = DenormalizeWithGap(*coordinates, source, source, 0.03f, 0.05f);
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly], {0.02f, 1.1f, 0.12f + 0.12f},
+                1e-5f, "p'_e");
+}
+
+// JointOnSurface-like: the source limb sinks into the element deeper than the target's radius
+// (gap -0.08 with r = 0.1, r' = 0.01): the candidate stays on the element, never behind it.
+TEST(SurfaceGap, DeepSourceContactNeverCrossesTheElement) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  const int belly = TestTriangleElement(test::kBelly);
+  HumanoidPose targetPose = source.pose;
+  const Character target = MakeCharacter(targetPose);
+  auto targets = DenormalizeWithGap(*coordinates, source, target, 0.1f + 0.08f, 0.01f);
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly], {0.02f, 1.1f, 0.12f}, 1e-5f,
+                "p'_e");
+}
+
+// Appendix A eq. (1) on the gap: lambda_p = 1 / (|v| - r), 1 / epsilon once the limb touches.
+TEST(SurfaceGap, ProximityImportanceTakesTheGap) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  const int belly = TestTriangleElement(test::kBelly);
+  auto plain = Coordinates(source);
+  for (float radius : {0.03f, 0.0995f, 0.2f}) {
+    std::array<float, kEgocentricJointCount> r;
+    r.fill(radius);
+    EgocentricCoordinates out;
+    ComputeEgocentricCoordinates stage;
+    stage.pose = &source.pose;
+    stage.surface = &source.surface;
+    stage.output = &out;
+    stage.jointRadius = &r;
+    ASSERT_OK(stage.Run());
+    const float gap = 0.1f - radius;
+    const float proximity = gap > stage.epsilon ? 1.0f / gap : 1.0f / stage.epsilon;
+    // The plain entry is 1/|v| times the same orthogonality.
+    const float orthogonality = plain->entries[kLeftHand][belly].importance * 0.1f;
+    EXPECT_NEAR(out.entries[kLeftHand][belly].importance, proximity * orthogonality,
+                1e-3f * proximity)
+        << "radius " << radius;
+  }
+}
+
+}  // namespace
+}  // namespace egomap

@@ -212,8 +212,10 @@ core/include/egomap/metrics.h and \`ClipMetricsAccumulator\` in core/include/ego
 Metrics (METHOD.md section 8), lengths in heights (% H) of the character they are measured on:
 
 - **contact error**: for each egocentric joint (elbows, hands, knees, feet) whose source distance to
-  its nearest body-surface element is under 9 % of the source height, |target distance to the same
-  element / target height − source distance / source height|; mean over joint-frames in contact;
+  its nearest body-surface element is under 9 % of the source height, |target gap to the same
+  element / target height − source gap / source height|, the gap being the joint's distance minus
+  its limb radius (the limb's surface, docs/choices.md "Contact error"); mean over joint-frames in
+  contact;
 - **penetration**: depth of forearm/shank capsules (and the outer half of upper arms/thighs) into
   the trunk/head mesh and between capsules of different limbs, minus the source's scaled depth;
 - **order violations**: source spatial-order planes (48) denormalised on the target with the

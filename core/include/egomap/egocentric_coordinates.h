@@ -117,6 +117,10 @@ struct ComputeEgocentricCoordinates {
   const PosedSurface* surface = nullptr;
   float epsilon = 1e-3f;  // Appendix A epsilon, metres (and cosine floor)
   EgocentricCoordinates* output = nullptr;
+  // Optional limb radius at each joint (EgocentricJointRadius): the proximity of Appendix A eq. (1)
+  // then takes the gap |v| - r_J between the limb's surface and the element, so the element the
+  // hand touches dominates (docs/choices.md "Surface gap"). Null: |v| of the joint centre.
+  const std::array<float, kEgocentricJointCount>* jointRadius = nullptr;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure
@@ -146,6 +150,13 @@ glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
 // tau' = sum |s'_k| C_k on `pose` (and `surface` for a capsule's partial axis segment).
 float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint,
                          int element, const EgocentricCoordinate& coordinate);
+// Radius of the limb at egocentric joint j, from the capsule radii (LimbSegment order): an end
+// joint (wrist, ankle) is the end of the lower capsule; a mid joint (elbow, knee) is where both
+// capsules meet, the larger one encloses it.
+float EgocentricJointRadius(const std::array<float, kLimbSegmentCount>& capsuleRadius, int joint);
+// Bone lengths of a pose, per bone: the distance to its RequiredParent (0 for the hips).
+std::array<float, kHumanBoneCount> BoneLengths(const HumanoidPose& pose);
+
 // Weighted average of rotations (Markley: principal eigenvector of sum w q q^T, found by power
 // iteration from the hemisphere-aligned weighted sum). Zero weights are ignored; returns identity
 // when every weight is 0.
@@ -160,6 +171,14 @@ struct DenormalizeEgocentricCoordinates {
   const PosedSurface* surface = nullptr;
   const EgocentricCoordinates* coordinates = nullptr;
   EgocentricTargets* output = nullptr;
+  // Optional surface-gap mapping (docs/choices.md "Surface gap"): with all three set, the part of
+  // |v| outside the joint's own limb (the gap between the two surfaces) is what tau'/tau scales,
+  // and the limb radius is the target's: p'_e = x' + (r'_J + (|v| - r_J) tau'/tau) v'/|v'|.
+  // Null: the plain METHOD.md section 4 formula v' = tau' R'_e v-hat.
+  const std::array<float, kEgocentricJointCount>* sourceJointRadius = nullptr;
+  const std::array<float, kEgocentricJointCount>* targetJointRadius = nullptr;
+  // Source bone lengths (segment from RequiredParent), for tau of the source.
+  const std::array<float, kHumanBoneCount>* sourceBoneLength = nullptr;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure

@@ -27,8 +27,18 @@ struct FrameContactMetrics {
   std::array<float, kEgocentricJointCount> sourceDistance{};  // to it, metres
   std::array<float, kEgocentricJointCount> targetDistance{};  // target joint to the same element
   std::array<bool, kEgocentricJointCount> inContact{};
-  // |targetDistance / targetHeight - sourceDistance / sourceHeight| (0 when not in contact).
+  // Gap between the joint's own limb surface and the element: the distance minus the limb radius
+  // at the joint (EgocentricJointRadius; the hand is the sphere closing the forearm capsule), on
+  // the source and the target. Negative when the limb sinks into the element.
+  std::array<float, kEgocentricJointCount> sourceGap{};
+  std::array<float, kEgocentricJointCount> targetGap{};
+  // The contact error: |targetGap / targetHeight - sourceGap / sourceHeight| (0 when not in
+  // contact): how far the limb's surface moved off (or into) the element, as a share of height.
   std::array<float, kEgocentricJointCount> contactError{};
+  // The same with the joint centres: |targetDistance / targetHeight - sourceDistance /
+  // sourceHeight|. It ignores limb thickness (a thick-armed child's wrist must stay further from
+  // the body than the height ratio says); reported for comparison.
+  std::array<float, kEgocentricJointCount> centreContactError{};
   float maxContactError = 0.0f;
   int contactCount = 0;
   // Depth of the forearm and shank capsules (and the outer half of upper arms and thighs) into the

@@ -18,18 +18,22 @@ const char* RetargetModeName(RetargetMode mode);  // "egocentric", "baseline"
 
 struct RetargetOptions {
   RetargetMode mode = RetargetMode::kEgocentric;
-  bool debug = false;        // fill RetargetDebug every frame
-  bool usePlanes = true;     // spatial-order half-space constraints (METHOD.md section 5)
-  float epsilon = 1e-3f;     // Appendix A epsilon
+  bool debug = false;     // fill RetargetDebug every frame
+  bool usePlanes = true;  // spatial-order half-space constraints (METHOD.md section 5)
+  float epsilon = 1e-3f;  // Appendix A epsilon
   // Denormalise-and-solve passes (METHOD.md section 4 choice): 1 reads the other limbs' capsules
   // from the base pose; 2 re-poses the target surface after the first IK and solves again, so a
   // hand that rests on the other arm follows where that arm went (docs/choices.md).
   int passes = 2;
+  // Surface-gap denormalisation (docs/choices.md "Surface gap"): the kinematic path scales the gap
+  // between the joint's own limb surface and the element, not the distance of the joint centre,
+  // so a thick-limbed target does not sink into the body and a thin-limbed one does not float.
+  bool surfaceGap = true;
 };
 
 struct ReferencePointDebug {
-  glm::vec3 sourceWorld;   // reference point on the source surface
-  glm::vec3 targetWorld;   // denormalised reference point on the target surface
+  glm::vec3 sourceWorld;     // reference point on the source surface
+  glm::vec3 targetWorld;     // denormalised reference point on the target surface
   glm::vec3 candidateWorld;  // the candidate joint position it proposes on the target
   float importance = 0.0f;   // normalised importance
   int joint = 0;             // egocentric joint 0..7

@@ -1,4 +1,5 @@
 // Denormalisation of egocentric coordinates on the target (METHOD.md section 4).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -68,7 +69,43 @@ float PathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint
   return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
 }
 
+// tau of the source from its constant bone lengths: a capsule's partial axis segment is t times
+// the capsule's bone (the capsule runs from its start bone to its end bone).
+float SourcePathScale(int joint, int element, const EgocentricCoordinate& coordinate,
+                      const std::array<float, kHumanBoneCount>& boneLength) {
+  const KinematicPath& path = GetKinematicPath(joint, element);
+  float tau = 0.0f;
+  int k = 0;
+  if (path.startsOnCapsuleAxis) {
+    const LimbSegment segment = static_cast<LimbSegment>(element - kTrunkTriangleCount);
+    tau += std::fabs(coordinate.referenceNormalized.x) *
+           boneLength[Index(SegmentEndBone(segment))] * coordinate.pathCosine[k++];
+  }
+  for (int i = 0; i + 1 < path.boneCount && k < kMaxKinematicPath; ++i)
+    tau += boneLength[Index(path.segmentChild[i])] * coordinate.pathCosine[k++];
+  return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
+}
+
 }  // namespace
+
+float EgocentricJointRadius(const std::array<float, kLimbSegmentCount>& capsuleRadius, int joint) {
+  if (joint < 0 || joint >= kEgocentricJointCount) return 0.0f;
+  const Limb limb = EgocentricJointLimb(joint);
+  const float lower = capsuleRadius[Index(LowerSegment(limb))];
+  if (IsEndJoint(joint)) return lower;
+  return std::max(lower, capsuleRadius[Index(UpperSegment(limb))]);
+}
+
+std::array<float, kHumanBoneCount> BoneLengths(const HumanoidPose& pose) {
+  std::array<float, kHumanBoneCount> length{};
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
+    length[b] = parent == HumanBone::kCount
+                    ? 0.0f
+                    : glm::length(pose.positionWorld[b] - pose.positionWorld[Index(parent)]);
+  }
+  return length;
+}
 
 float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint,
                          int element, const EgocentricCoordinate& coordinate) {
@@ -155,13 +192,9 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
 Status DenormalizeEgocentricCoordinates::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
   EgocentricTargets& out = *output;
-  std::array<float, kHumanBoneCount> boneLength;
-  for (int b = 0; b < kHumanBoneCount; ++b) {
-    const HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
-    boneLength[b] = parent == HumanBone::kCount
-                        ? 0.0f
-                        : glm::length(pose->positionWorld[b] - pose->positionWorld[Index(parent)]);
-  }
+  const std::array<float, kHumanBoneCount> boneLength = BoneLengths(*pose);
+  const bool surfaceGap =
+      sourceJointRadius != nullptr && targetJointRadius != nullptr && sourceBoneLength != nullptr;
   // Target element frames R'_e, once per pose; triangles degenerate on the target are unusable.
   std::array<glm::quat, kSurfaceElementCount> frames;
   std::array<bool, kSurfaceElementCount> usable;
@@ -188,7 +221,17 @@ Status DenormalizeEgocentricCoordinates::Run() const {
       const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
       const float tau = PathScale(*pose, *surface, j, e, c, &boneLength);
       out.referencePointWorld[j][e] = x;
-      out.candidatePositionWorld[j][e] = x + tau * (frame * c.displacementNormalized);
+      float scale = tau;
+      const float lengthNormalized = glm::length(c.displacementNormalized);
+      if (surfaceGap && lengthNormalized > egocentric_internal::kTinyLength) {
+        // |v| = tau |v-hat|; the gap |v| - r_J scales with the path, the limb radius is the
+        // target's; never through the element (docs/choices.md "Surface gap").
+        const float tauSource = SourcePathScale(j, e, c, *sourceBoneLength);
+        const float gap = tauSource * lengthNormalized - (*sourceJointRadius)[j];
+        const float distance = std::max(0.0f, (*targetJointRadius)[j] + gap * tau / tauSource);
+        scale = distance / lengthNormalized;
+      }
+      out.candidatePositionWorld[j][e] = x + scale * (frame * c.displacementNormalized);
       out.candidateRotationWorld[j][e] = glm::normalize(frame * c.orientationDeviation);
       weights[e] = c.importance;
       importanceSum += c.importance;

@@ -306,7 +306,9 @@ Status ComputeEgocentricCoordinates::Run() const {
       const bool onSurface = !(vLength > kOnSurfaceFraction * epsilon);
       const float cosAlpha = onSurface ? 1.0f : glm::dot(normal, v) / vLength;
       const float orthogonality = onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, epsilon);
-      c.importance = ProximityImportance(vLength, epsilon) * orthogonality;
+      const float proximityLength =
+          jointRadius != nullptr ? std::max(0.0f, vLength - (*jointRadius)[j]) : vLength;
+      c.importance = ProximityImportance(proximityLength, epsilon) * orthogonality;
 
       // 3.5 Kinematic path: C_k = |cos alpha_k| and tau = sum |s_k| C_k.
       c.pathLength = static_cast<uint8_t>(path.length);

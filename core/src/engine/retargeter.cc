@@ -39,6 +39,10 @@ struct Retargeter::Impl {
   EgocentricPlanes planes;
   RelaxedPlanes relaxedPlanes;
   RetargetDebug debug;
+  // Constants of the surface-gap denormalisation (per character, computed once).
+  std::array<float, kEgocentricJointCount> sourceJointRadius{};
+  std::array<float, kEgocentricJointCount> targetJointRadius{};
+  std::array<float, kHumanBoneCount> sourceBoneLength{};
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
@@ -70,6 +74,19 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
   impl->targetGlobal.resize(nt);
   impl->targetRotationWorld.assign(nt, glm::quat(1, 0, 0, 0));
   impl->hasTargetRotation.assign(nt, 0);
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    impl->sourceJointRadius[j] = EgocentricJointRadius(source.surface.capsuleRadius, j);
+    impl->targetJointRadius[j] = EgocentricJointRadius(target.surface.capsuleRadius, j);
+  }
+  {
+    // The source's bones are rigid: their lengths from the rest pose.
+    std::vector<glm::mat4> restGlobal(ns);
+    EGOMAP_RETURN_IF_ERROR(
+        ComputeGlobalMatrices(source.skeleton, source.skeleton.restLocal, restGlobal));
+    HumanoidPose restPose;
+    ComputeHumanoidPose(source, restGlobal, &restPose);
+    impl->sourceBoneLength = BoneLengths(restPose);
+  }
   impl->debug.referencePoints.reserve(kEgocentricJointCount * kSurfaceElementCount);
   impl->debug.planes.reserve(kEgocentricPlaneCount);
   return std::unique_ptr<Retargeter>(new Retargeter(std::move(impl)));
@@ -85,12 +102,14 @@ const Character& Retargeter::target() const { return impl_->target; }
 const RetargetOptions& Retargeter::options() const { return impl_->options; }
 void Retargeter::SetMode(RetargetMode mode) { impl_->options.mode = mode; }
 
-Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut) {
+Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
+                                  Span<Transform> targetLocalOut) {
   if (sourceLocal.size() != sourceGlobal.size())
     return Status::Error("retarget: the source pose has " + std::to_string(sourceLocal.size()) +
                          " joints, the source character " + std::to_string(sourceGlobal.size()));
   if (targetLocalOut.size() != targetLocal.size())
-    return Status::Error("retarget: the output has room for " + std::to_string(targetLocalOut.size()) +
+    return Status::Error("retarget: the output has room for " +
+                         std::to_string(targetLocalOut.size()) +
                          " joints, the target character has " + std::to_string(targetLocal.size()));
   for (size_t i = 0; i < sourceLocal.size(); ++i) {
     const Transform& t = sourceLocal[i];
@@ -122,6 +141,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal, Span<Transf
     coords.surface = &sourceSurface;
     coords.epsilon = options.epsilon;
     coords.output = &coordinates;
+    if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
     EGOMAP_RETURN_IF_ERROR(coords.Run());
 
     if (options.usePlanes) {
@@ -141,6 +161,11 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal, Span<Transf
       denorm.surface = &targetSurface;
       denorm.coordinates = &coordinates;
       denorm.output = &egocentricTargets;
+      if (options.surfaceGap) {
+        denorm.sourceJointRadius = &sourceJointRadius;
+        denorm.targetJointRadius = &targetJointRadius;
+        denorm.sourceBoneLength = &sourceBoneLength;
+      }
       EGOMAP_RETURN_IF_ERROR(denorm.Run());
       if (options.usePlanes) {
         RelaxEgocentricPlanes relax;
@@ -169,8 +194,10 @@ Status Retargeter::Impl::SolveLimbs() {
   for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
   for (int l = 0; l < kLimbCount; ++l) {
     const Limb limb = static_cast<Limb>(l);
-    const HumanBone rootBone = LimbRootBone(limb), midBone = LimbMidBone(limb), endBone = LimbEndBone(limb);
-    const int midJoint = 2 * l, endJoint = 2 * l + 1;  // egocentric joint order (per limb: mid, end)
+    const HumanBone rootBone = LimbRootBone(limb), midBone = LimbMidBone(limb),
+                    endBone = LimbEndBone(limb);
+    const int midJoint = 2 * l,
+              endJoint = 2 * l + 1;  // egocentric joint order (per limb: mid, end)
     LimbIkProblem problem;
     problem.rootWorld = targetPose.positionWorld[Index(rootBone)];
     problem.midWorld = targetPose.positionWorld[Index(midBone)];

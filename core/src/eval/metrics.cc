@@ -46,7 +46,8 @@ float MaxCapsuleDepth(const PosedSurface& surface) {
 float DistanceToElement(const glm::vec3& pointWorld, const PosedSurface& surface, int element) {
   if (element < kTrunkTriangleCount) {
     const SurfaceTriangle& t = surface.triangles[element];
-    return glm::length(pointWorld - ClosestPointOnTriangle(pointWorld, t.aWorld, t.bWorld, t.cWorld).point);
+    return glm::length(pointWorld -
+                       ClosestPointOnTriangle(pointWorld, t.aWorld, t.bWorld, t.cWorld).point);
   }
   const SurfaceCapsule& c = surface.capsules[element - kTrunkTriangleCount];
   return SignedDistanceToCapsule(pointWorld, c.startWorld, c.endWorld, c.radius);
@@ -78,15 +79,25 @@ void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& so
     out->targetDistance[j] =
         DistanceToElement(targetPose.positionWorld[bone], targetSurface, bestElement);
     out->inContact[j] = best < options.contactThreshold * sourceHeight;
+    std::array<float, kLimbSegmentCount> sourceRadius, targetRadius;
+    for (int s = 0; s < kLimbSegmentCount; ++s) {
+      sourceRadius[s] = sourceSurface.capsules[s].radius;
+      targetRadius[s] = targetSurface.capsules[s].radius;
+    }
+    out->sourceGap[j] = best - EgocentricJointRadius(sourceRadius, j);
+    out->targetGap[j] = out->targetDistance[j] - EgocentricJointRadius(targetRadius, j);
     if (out->inContact[j]) {
       out->contactError[j] =
+          std::fabs(out->targetGap[j] / targetHeight - out->sourceGap[j] / sourceHeight);
+      out->centreContactError[j] =
           std::fabs(out->targetDistance[j] / targetHeight - out->sourceDistance[j] / sourceHeight);
       out->maxContactError = std::max(out->maxContactError, out->contactError[j]);
       ++out->contactCount;
     }
   }
   const float ratio = targetHeight / sourceHeight;
-  out->trunkPenetration = std::max(0.0f, MaxTrunkDepth(targetSurface) - ratio * MaxTrunkDepth(sourceSurface));
+  out->trunkPenetration =
+      std::max(0.0f, MaxTrunkDepth(targetSurface) - ratio * MaxTrunkDepth(sourceSurface));
   out->capsulePenetration =
       std::max(0.0f, MaxCapsuleDepth(targetSurface) - ratio * MaxCapsuleDepth(sourceSurface));
   if (sourcePlanes) {
