@@ -8,10 +8,12 @@
 // direction) is interpenetration. Contact = no such vertex and a gap below 1 cm.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
 #include "egomap/generator.h"
+#include "egomap/geometry.h"
 #include "egomap/io.h"
 #include "egomap/skeleton.h"
 #include "test_util.h"
@@ -265,6 +267,69 @@ TEST_F(AssetsTest, ContactsTouchTheSkinWithoutPassingThrough) {
     }
   }
   EXPECT_GE(checked, 20);
+}
+
+// arms_crossed (issue 4 "arms crossed over the chest"): at every contact key frame both forearms
+// lie across the front of the chest, the right one in front of the left, each hand rests on the
+// opposite upper arm (gap < 1 cm), and no two parts of the arms and trunk pass into each other.
+TEST_F(AssetsTest, ArmsCrossedHasBothHandsOnTheOppositeUpperArms) {
+  ASSERT_OK(Motions());
+  const Asset& performer = *Performer();
+  const Skeleton& sk = performer.skeleton;
+  std::vector<Transform> local(sk.jointCount());
+  std::vector<glm::mat4> global(sk.jointCount());
+  const Joined joined = JoinedAtRest(performer);
+  const GeneratedMotion* m = nullptr;
+  for (const GeneratedMotion& g : *Motions())
+    if (g.name == "arms_crossed") m = &g;
+  ASSERT_NE(m, nullptr);
+  std::set<int> frames;
+  for (const AuthoredContact& c : m->contacts) frames.insert(c.frame);
+  ASSERT_FALSE(frames.empty());
+  EXPECT_GE(*frames.rbegin() - *frames.begin(), 30);  // held at least 1 s
+  const std::vector<std::string> parts = {"leftHand",  "leftLowerArm",  "leftUpperArm", "rightHand",
+                                          "rightLowerArm", "rightUpperArm", "torso", "neck",
+                                          "head"};
+  auto at = [&](const char* joint) { return PositionOf(global[sk.FindJoint(joint)]); };
+  for (int frame : frames) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    ASSERT_OK(SampleClip(sk, m->clip, static_cast<float>(frame) / 30.0f, local));
+    ASSERT_OK(ComputeGlobalMatrices(sk, local, global));
+    const Posed posed = SkinAll(performer, global);
+    const Gap left = Measure(posed, {"leftHand"}, {"rightUpperArm"}, &joined);
+    const Gap right = Measure(posed, {"rightHand"}, {"leftUpperArm"}, &joined);
+    EXPECT_EQ(left.inside, 0);
+    EXPECT_LT(left.distance, 0.01f);
+    EXPECT_EQ(right.inside, 0);
+    EXPECT_LT(right.distance, 0.01f);
+    for (size_t i = 0; i < parts.size(); ++i)
+      for (size_t j = i + 1; j < parts.size(); ++j)
+        EXPECT_EQ(Measure(posed, {parts[i]}, {parts[j]}, &joined).inside, 0)
+            << parts[i] << " passes into " << parts[j];
+    // Each wrist is past the midline (x = 0; the character's left is +X) and in front of it.
+    const glm::vec3 leftWrist = at("leftHand"), rightWrist = at("rightHand");
+    EXPECT_LT(leftWrist.x, 0.0f);
+    EXPECT_GT(rightWrist.x, 0.0f);
+    // Front/back order where the forearm axes are closest (as in contact_assets_test.cc): the right
+    // forearm clearly in front (+Z) of the left one.
+    const glm::vec3 l0 = at("leftLowerArm"), r0 = at("rightLowerArm");
+    const SegmentPair p = ClosestPointsBetweenSegments(l0, leftWrist, r0, rightWrist);
+    const float order = p.pointSecond.z - p.pointFirst.z;
+    EXPECT_GT(order, 0.03f);
+    // Elbows folded (angle between upper arm and forearm directions).
+    const float leftFlexion = std::acos(glm::dot(glm::normalize(l0 - at("leftUpperArm")),
+                                                 glm::normalize(leftWrist - l0)));
+    const float rightFlexion = std::acos(glm::dot(glm::normalize(r0 - at("rightUpperArm")),
+                                                  glm::normalize(rightWrist - r0)));
+    for (float f : {leftFlexion, rightFlexion}) {
+      EXPECT_GT(glm::degrees(f), 90.0f);
+      EXPECT_LT(glm::degrees(f), 150.0f);
+    }
+    std::printf("arms_crossed frame %d: hand gaps left %.4f right %.4f, forearm order %.3f m, "
+                "elbow flexion %.0f / %.0f deg\n",
+                frame, left.distance, right.distance, order, glm::degrees(leftFlexion),
+                glm::degrees(rightFlexion));
+  }
 }
 
 TEST_F(AssetsTest, ContactsAreNotThereAtRest) {

@@ -528,48 +528,86 @@ void HandsOnHips(Author* a) {
   a->Add(4.2f, a->Neutral());
 }
 
+// Folded arms: both forearms across the front of the chest, the right one in front of (and
+// below) the left one, each palm on the opposite upper arm (the right hand on the left biceps near
+// the elbow, the left hand higher on the right upper arm, fingers wrapping outwards). Each hand's
+// target is a ray exit on the other upper arm, which that arm's own IK moves: alternating
+// (Gauss-Seidel) placements converge to a few tenths of a millimetre. The IK alone cannot close
+// the last centimetre here (SolveContact's 1-D search stops at the first touch of any arm part),
+// so the palm is put at a clearance off the arm skin and the whole pose is then checked: both
+// hands within 1 cm of the arm they rest on, no two parts of the arms and trunk interpenetrating.
 void ArmsCrossed(Author* a) {
   const Body& b = a->b;
   Start(a);
   const glm::vec3 lua = b.restWorld[b.J("leftUpperArm")];
   const glm::vec3 rua = b.restWorld[b.J("rightUpperArm")];
   const float l1 = glm::length(b.restWorld[b.J("leftLowerArm")] - lua);
-  // Targets on the other upper arm (world directions: the other arm's own IK twists its frame).
-  // The whole arm is the effector and the trunk + other arm the body, so nothing interpenetrates;
-  // the result is only half crossed (docs/generator.md, known limitation).
-  Author::Touch left{
-      LimbKind::kLeftArm,
-      {"rightUpperArm", rua + glm::vec3(-0.3f * l1, 0, 0), {-0.5f, 0, 1}, {"rightUpperArm"}, true},
-      {-1, 0.6f, 0},
-      {0.3f, -0.6f, 1}};
+  // Front face of the left biceps at 0.8 of the upper arm, fingers outwards and back around it;
+  // the elbow pole forward-out-down keeps the right forearm in front of the left one.
   Author::Touch right{
       LimbKind::kRightArm,
-      {"leftUpperArm", lua + glm::vec3(0.6f * l1, 0, 0), {0.7f, 0, 1}, {"leftUpperArm"}, true},
-      {0.3f, 1, 0},
-      {-0.2f, -1, 0.3f}};
+      {"leftUpperArm", lua + glm::vec3(0.8f * l1, 0, 0), {0.3f, 0.2f, 1}, {"leftUpperArm"}, true},
+      {1, 0, -0.5f},
+      {-1, -0.88f, 0.6f}};
+  // Front face of the right upper arm at half its length, fingers outwards; the elbow pole stays
+  // closer to the body so the left forearm lies behind the right one, just off the chest.
+  Author::Touch left{
+      LimbKind::kLeftArm,
+      {"rightUpperArm", rua + glm::vec3(-0.5f * l1, 0, 0), {0, 0.5f, 0.85f}, {"rightUpperArm"},
+       true},
+      {-1, 0, 0},
+      {0.79f, -1, 0.25f}};
+  // Seed: each palm at a point in front of the opposite arm (relative to the shoulders), so the
+  // upper arms are already forward when the targets are first cast on them.
   Pose base = a->Neutral();
-  a->Rot(&base, "leftUpperArm", 0, -35, -80);
-  a->Rot(&base, "rightUpperArm", 0, 35, 80);
-  Pose approach = base;
-  a->Contact(&approach, {left, right}, {}, {}, nullptr, 0.08f);
-  Pose touch = base;
-  std::vector<ContactResult> c;
-  const std::vector<std::string> forLeft = {"torso",         "neck",          "head",
-                                            "rightUpperArm", "rightLowerArm", "rightHand"};
-  const std::vector<std::string> forRight = {"torso",        "neck",         "head",
-                                             "leftUpperArm", "leftLowerArm", "leftHand"};
   if (!a->status.ok()) return;
-  for (int it = 0; it < 3; ++it) {
-    // Gauss-Seidel passes: each hand's target moves with the other arm. A failed pass keeps the
-    // previous pose; Add() then checks both contacts on the final pose.
-    a->Contact(&touch, {right}, {"rightHand", "rightLowerArm", "rightUpperArm"}, forRight, nullptr);
-    a->status = Status::Ok();
-    a->Contact(&touch, {left}, {"leftHand", "leftLowerArm", "leftUpperArm"}, forLeft, nullptr);
-    a->status = Status::Ok();
+  const Placement seedRight{LimbKind::kRightArm, lua + glm::vec3(0.006f, -0.195f, 0.17f),
+                            glm::normalize(right.anchor.directionRest), right.alongHint,
+                            right.pole};
+  const Placement seedLeft{LimbKind::kLeftArm, rua + glm::vec3(0.024f, -0.125f, 0.14f),
+                           glm::normalize(left.anchor.directionRest), left.alongHint, left.pole};
+  a->status = PlaceLimb(b, seedRight, 0.0f, &base);
+  if (a->status.ok()) a->status = PlaceLimb(b, seedLeft, 0.0f, &base);
+  auto alternate = [&](Pose* p, float clearance, int passes) {
+    for (int it = 0; it < passes; ++it) {
+      a->Contact(p, {right}, {}, {}, nullptr, clearance);
+      a->Contact(p, {left}, {}, {}, nullptr, clearance);
+    }
+  };
+  Pose approach = base;
+  alternate(&approach, 0.08f, 3);
+  const std::vector<std::string> rightHand = {"rightHand"}, leftUpper = {"leftUpperArm"};
+  const std::vector<std::string> leftHand = {"leftHand"}, rightUpper = {"rightUpperArm"};
+  const std::vector<int> every =
+      PartIds(b, Concat(kTrunk, {"leftHand", "leftLowerArm", "leftUpperArm", "rightHand",
+                                 "rightLowerArm", "rightUpperArm"}));
+  // The smallest clearance (2, 4, 6, 8 mm) at which the pose is free of interpenetration.
+  Pose touch = base;
+  bool found = false;
+  for (int step = 1; step <= 4 && !found && a->status.ok(); ++step) {
+    touch = base;
+    alternate(&touch, 0.002f * static_cast<float>(step), 6);
+    Evaluated ev;
+    if (a->status.ok()) a->status = Evaluate(b, touch, &ev);
+    if (!a->status.ok()) return;
+    int inside = 0;
+    for (size_t i = 0; i < every.size(); ++i)
+      for (size_t j = i + 1; j < every.size(); ++j)
+        inside += MeasurePairs(b, ev.parts, {every[i]}, {every[j]}, 0.01f).insideCount;
+    const SkinGap r =
+        MeasurePairs(b, ev.parts, PartIds(b, rightHand), PartIds(b, leftUpper), 0.05f);
+    const SkinGap l =
+        MeasurePairs(b, ev.parts, PartIds(b, leftHand), PartIds(b, rightUpper), 0.05f);
+    found = inside == 0 && r.distance < kMaxGap && l.distance < kMaxGap;
   }
-  // Add() measures both contacts again on the final pose.
-  c.push_back(ContactResult{{"rightHand", "rightLowerArm", "rightUpperArm"}, forRight, 0.0f});
-  c.push_back(ContactResult{{"leftHand", "leftLowerArm", "leftUpperArm"}, forLeft, 0.0f});
+  if (!a->status.ok()) return;
+  if (!found) {
+    a->status = Status::Error(a->motion + ": no crossed-arms pose with both hands on the arms");
+    return;
+  }
+  // Add() measures both hand contacts again on the final pose.
+  const std::vector<ContactResult> c = {ContactResult{rightHand, leftUpper, 0.0f},
+                                        ContactResult{leftHand, rightUpper, 0.0f}};
   a->Add(1.3f, approach);
   a->Add(1.9f, touch, c);
   a->Add(3.1f, touch, c);
@@ -745,7 +783,7 @@ const MotionDef kMotions[] = {
     {"hands_on_head", "both palms on top of the head", HandsOnHead},
     {"hands_on_belly", "both palms on the belly", HandsOnBelly},
     {"hands_on_hips", "both hands on the hips, elbows out", HandsOnHips},
-    {"arms_crossed", "left forearm across the chest onto the right arm, the arms touching",
+    {"arms_crossed", "arms folded: forearms across the chest, each hand on the other upper arm",
      ArmsCrossed},
     {"clapping", "three claps in front of the chest", Clapping},
     {"hand_on_opposite_shoulder", "the right hand on the left shoulder", HandOnOppositeShoulder},
