@@ -4,8 +4,9 @@
 //
 // Contact error (metrics.h): where a source hand joint is near an element, the change of the
 // height-normalised gap between the hand (the sphere closing the forearm capsule) and that element
-// on the target (docs/choices.md "Contact error"); the joint-centre version is printed beside it. It is measured on the key frames,
-// where the source hand is within 1 cm of its closest approach in the clip (the touch itself).
+// on the target (docs/choices.md "Contact error"); the joint-centre version is printed beside it.
+// It is measured on the key frames, where the source hand is within 1 cm of its closest approach
+// in the clip (the touch itself).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -97,9 +98,6 @@ struct Case {
   // not reach yet (written on issue 3), kept so that a regression still fails.
   std::map<std::string, float> contactBound;
   float penetrationBound;  // metres
-  // Key frames where the forearms swap their front/back order: 0 is the goal; more is the
-  // measured state where it is not reached (issue 3).
-  std::map<std::string, int> flipBound = {};
 };
 
 class ContactAssets : public ::testing::Test {
@@ -137,8 +135,7 @@ void CheckMotion(const Case& c, const std::map<std::string, Character>& targets,
     EXPECT_LT(e.keyHandContactError, bound) << c.motion << " onto " << name;
     EXPECT_LT(e.keyTrunkPenetration, c.penetrationBound) << c.motion << " onto " << name;
     EXPECT_LT(e.keyCapsulePenetration, c.penetrationBound) << c.motion << " onto " << name;
-    EXPECT_LE(e.forearmOrderFlips, c.flipBound.count(name) ? c.flipBound.at(name) : 0)
-        << c.motion << " onto " << name;
+    EXPECT_EQ(e.forearmOrderFlips, 0) << c.motion << " onto " << name;
     if (b.keyHandContactError > 0.01f || b.keyTrunkPenetration > 0.01f ||
         b.keyCapsulePenetration > 0.01f || b.forearmOrderFlips > 0)
       (*baselineFailed)[name] = true;
@@ -151,7 +148,7 @@ TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
       {"hands_on_head", {}, 0.01f},
       {"hands_on_belly", {}, 0.01f},
       {"hand_on_opposite_shoulder", {{"child", 0.019f}}, 0.025f},
-      {"arms_crossed", {{"child", 0.026f}, {"woman", 0.013f}}, 0.045f, {{"child", 6}}},
+      {"arms_crossed", {{"child", 0.018f}}, 0.03f},
   };
   std::map<std::string, bool> baselineFailed;
   for (const Case& c : cases) CheckMotion(c, targets_, &baselineFailed);
