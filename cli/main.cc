@@ -16,7 +16,7 @@ void PrintUsage() {
                "           [--mode egocentric|baseline] [--source-measurements J]\n"
                "           [--target-measurements J] [--source-calibration C]\n"
                "           [--target-calibration C] [--source-mapping M] [--target-mapping M]\n"
-               "           [--report R.json] [--no-planes]\n"
+               "           [--report R.json] [--no-planes] [--no-surface-gap] [--trunk-clearance]\n"
                "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
                "  assets --out DIR      regenerate every shipped character and motion\n"
                "  calibrate FILE [--measurements J] [--calibration C] [--mapping M] [--out C.json]\n"

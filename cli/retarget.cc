@@ -2,7 +2,6 @@
 // of the target with the retargeted clip, and optionally a JSON report.
 #include <chrono>
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"
@@ -18,7 +17,7 @@ int RunRetarget(int argc, char** argv) {
                         {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
                          "target-measurements", "source-calibration", "target-calibration",
                          "source-mapping", "target-mapping", "report"},
-                        {"no-planes"});
+                        {"no-planes", "no-surface-gap", "trunk-clearance"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
@@ -30,11 +29,13 @@ int RunRetarget(int argc, char** argv) {
   if (!sourceAsset.ok()) return Fail(sourceAsset.message());
   auto targetAsset = LoadAssetFile(args->Get("target"));
   if (!targetAsset.ok()) return Fail(targetAsset.message());
-  auto source = LoadCharacterFile(args->Get("source"), *sourceAsset, args->Get("source-measurements"),
-                                  args->Get("source-calibration"), args->Get("source-mapping"));
+  auto source =
+      LoadCharacterFile(args->Get("source"), *sourceAsset, args->Get("source-measurements"),
+                        args->Get("source-calibration"), args->Get("source-mapping"));
   if (!source.ok()) return Fail(source.message());
-  auto target = LoadCharacterFile(args->Get("target"), *targetAsset, args->Get("target-measurements"),
-                                  args->Get("target-calibration"), args->Get("target-mapping"));
+  auto target =
+      LoadCharacterFile(args->Get("target"), *targetAsset, args->Get("target-measurements"),
+                        args->Get("target-calibration"), args->Get("target-mapping"));
   if (!target.ok()) return Fail(target.message());
 
   // The motion: the source's own clip, or a clip of another file on the same joint names.
@@ -56,6 +57,8 @@ int RunRetarget(int argc, char** argv) {
   RetargetOptions options;
   options.mode = mode == "baseline" ? RetargetMode::kBaseline : RetargetMode::kEgocentric;
   options.usePlanes = !args->Has("no-planes");
+  options.surfaceGap = !args->Has("no-surface-gap");
+  options.trunkClearance = args->Has("trunk-clearance");
   auto retargeter = Retargeter::Create(*source, *target, options);
   if (!retargeter.ok()) return Fail(retargeter.message());
   const auto start = std::chrono::steady_clock::now();
@@ -81,10 +84,10 @@ int RunRetarget(int argc, char** argv) {
     report["source"] = source->name;
     report["target"] = target->name;
     report["targetHeight"] = target->height;
-    const HumanBone tracked[9] = {HumanBone::kLeftLowerArm, HumanBone::kLeftHand,
-                                  HumanBone::kRightLowerArm, HumanBone::kRightHand,
-                                  HumanBone::kLeftLowerLeg, HumanBone::kLeftFoot,
-                                  HumanBone::kRightLowerLeg, HumanBone::kRightFoot, HumanBone::kHead};
+    const HumanBone tracked[9] = {
+        HumanBone::kLeftLowerArm,  HumanBone::kLeftHand,     HumanBone::kRightLowerArm,
+        HumanBone::kRightHand,     HumanBone::kLeftLowerLeg, HumanBone::kLeftFoot,
+        HumanBone::kRightLowerLeg, HumanBone::kRightFoot,    HumanBone::kHead};
     nlohmann::json joints = nlohmann::json::object();
     const Skeleton& skel = target->skeleton;
     std::vector<Transform> local(skel.jointCount());

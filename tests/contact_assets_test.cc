@@ -48,8 +48,7 @@ float ForearmOrder(const PosedSurface& s, const glm::vec3& forward) {
 }
 
 Summary Measure(const Character& source, const AnimationClip& clip, const Character& target,
-                RetargetMode mode) {
-  RetargetOptions options;
+                RetargetMode mode, RetargetOptions options = {}) {
   options.mode = mode;
   auto r = Retargeter::Create(source, target, options);
   EXPECT_TRUE(r.ok()) << r.message();
@@ -154,6 +153,31 @@ TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
   for (const Case& c : cases) CheckMotion(c, targets_, &baselineFailed);
   for (const auto& [name, target] : targets_)
     EXPECT_TRUE(baselineFailed[name]) << "the baseline passes every check on " << name;
+}
+
+// docs/choices.md "Trunk clearance": the child's thick upper arm folded across its narrow chest
+// sinks into it by default; with the clearance on it stays out, and the hand keeps its contact
+// better than the baseline's.
+TEST_F(ContactAssets, TrunkClearanceKeepsTheChildsArmOutOfItsChest) {
+  Asset m = LoadAssetFileOrDie(test::SourcePath("assets/motions/hand_on_opposite_shoulder.glb"));
+  ASSERT_FALSE(m.clips.empty());
+  auto source = BuildCharacter(m, {});
+  ASSERT_TRUE(source.ok()) << source.message();
+  const Character& child = targets_.at("child");
+  RetargetOptions clearance;
+  clearance.trunkClearance = true;
+  const Summary on = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric, clearance);
+  const Summary off = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric);
+  const Summary base = Measure(*source, m.clips[0], child, RetargetMode::kBaseline);
+  std::printf("trunk clearance on the child: penetration %.4f (off %.4f), contact %.4f (off %.4f, "
+              "baseline %.4f)\n",
+              on.keyTrunkPenetration, off.keyTrunkPenetration, on.keyHandContactError,
+              off.keyHandContactError, base.keyHandContactError);
+  EXPECT_GT(off.keyTrunkPenetration, 0.01f);
+  EXPECT_LT(on.keyTrunkPenetration, 0.005f);
+  EXPECT_LT(on.keyCapsulePenetration, 0.01f);
+  EXPECT_LT(on.keyHandContactError, off.keyHandContactError);
+  EXPECT_LT(on.keyHandContactError, base.keyHandContactError);
 }
 
 }  // namespace

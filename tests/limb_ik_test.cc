@@ -735,3 +735,70 @@ TEST(LimbIkValidateTest, BadPlane) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// The trunk clearance's half-space on the mid joint (limb_ik.h midHalfSpace*): where the root
+// satisfies it, it acts like the same upper plane (UpperPlaneMovesTheSwivelToTheArcEnd).
+TEST(LimbIkTest, MidHalfSpaceMovesTheSwivelLikeAnUpperPlane) {
+  LimbIkProblem p = BaseProblem();
+  p.midHalfSpaceNormal[0] = glm::normalize(glm::vec3(0, 0.6f, -0.8f));
+  p.midHalfSpaceBound[0] = -0.1f;
+  p.midHalfSpaceCount = 1;
+  const LimbIkSolution s = Solve(p);
+  EXPECT_NEAR(s.swivel, ExpectedConstrainedSwivel(), 1e-4f);
+  EXPECT_NEAR(glm::dot(p.midHalfSpaceNormal[0], s.midWorld), -0.1f, 1e-5f);
+  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+  EXPECT_TRUE(s.constraintsSatisfied);
+  EXPECT_EQ(s.loosenedPlaneCount, 0);
+}
+
+// Unlike a plane, it is not loosened when the root violates it (the shoulder is inside the trunk
+// by construction): n . mid >= 0.05 with n . root = 0. On the circle n . mid =
+// -R (0.6 sin(theta) + 0.8 cos(theta)), so the nearest feasible swivel to 0 solves
+// 0.6 sin + 0.8 cos = -0.05 / R.
+TEST(LimbIkTest, MidHalfSpaceViolatedByTheRootIsNotLoosened) {
+  LimbIkProblem p = BaseProblem();
+  const glm::vec3 n = glm::normalize(glm::vec3(0, 0.6f, -0.8f));
+  p.midHalfSpaceNormal[0] = n;
+  p.midHalfSpaceBound[0] = 0.05f;
+  p.midHalfSpaceCount = 1;
+  const LimbIkSolution s = Solve(p);
+  EXPECT_NEAR(glm::dot(n, s.midWorld), 0.05f, 1e-5f);
+  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+  // sin(theta + phi) = -0.05 / R with phi = atan2(0.8, 0.6); the root of smaller |theta|.
+  const float phi = std::atan2(0.8f, 0.6f);
+  const float a = std::asin(-0.05f / kCircleRadius);
+  const float candidates[2] = {a - phi, 3.14159265f - a - phi};
+  float expected = candidates[0];
+  for (float c : candidates) {
+    float w = std::remainder(c, 2.0f * 3.14159265f);
+    if (std::fabs(w) < std::fabs(expected)) expected = w;
+  }
+  EXPECT_NEAR(s.swivel, expected, 1e-4f);
+  EXPECT_TRUE(s.constraintsSatisfied);
+  // The same as an upper plane would be loosened to the root (n . mid >= 0 only).
+  LimbIkProblem q = BaseProblem();
+  const RelaxedPlane plane = MakePlane(n, 0.05f, q.upperRadius);
+  q.upperPlanes[0] = &plane;
+  q.upperPlaneCount = 1;
+  const LimbIkSolution t = Solve(q);
+  EXPECT_EQ(t.loosenedPlaneCount, 1);
+  EXPECT_LT(glm::dot(n, t.midWorld), 0.05f - 1e-3f);
+}
+
+TEST(LimbIkValidateTest, BadMidHalfSpaces) {
+  LimbIkProblem p = BaseProblem();
+  p.midHalfSpaceCount = 3;
+  ExpectInvalid(p, "midHalfSpaceCount 3 is outside [0, 2]");
+  p.midHalfSpaceCount = 1;
+  p.midHalfSpaceNormal[0] = {0, 2, 0};
+  ExpectInvalid(p, "midHalfSpace[0] is not finite or has a non-unit normal");
+  p.midHalfSpaceNormal[0] = {0, 1, 0};
+  p.midHalfSpaceBound[0] = std::nanf("");
+  ExpectInvalid(p, "midHalfSpace[0] is not finite or has a non-unit normal");
+}
+
+}  // namespace
+}  // namespace egomap

@@ -33,6 +33,12 @@ struct LimbIkProblem {
   int lowerPlaneCount = 0;
   float upperRadius = 0.0f;  // capsule radii of the two segments
   float lowerRadius = 0.0f;
+  // Extra half-spaces on the mid joint, n . mid >= bound, never loosened: the trunk clearance of
+  // the upper segment (trunk_clearance.h, docs/choices.md "Trunk clearance"). Normals are unit.
+  static constexpr int kMaxMidHalfSpaces = 2;
+  glm::vec3 midHalfSpaceNormal[kMaxMidHalfSpaces] = {};
+  float midHalfSpaceBound[kMaxMidHalfSpaces] = {};
+  int midHalfSpaceCount = 0;
 };
 
 struct LimbIkSolution {

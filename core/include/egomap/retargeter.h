@@ -29,6 +29,11 @@ struct RetargetOptions {
   // between the joint's own limb surface and the element, not the distance of the joint centre,
   // so a thick-limbed target does not sink into the body and a thin-limbed one does not float.
   bool surfaceGap = true;
+  // Trunk clearance of the upper arms (trunk_clearance.h, docs/choices.md "Trunk clearance"): the
+  // elbow is kept where the upper arm's outer half does not sink into the trunk. Off by default:
+  // it removes the trunk penetration of thick-armed targets but costs contact accuracy where a
+  // hand rests on the other arm (measured in docs/choices.md).
+  bool trunkClearance = false;
 };
 
 struct ReferencePointDebug {

@@ -229,6 +229,18 @@ Status SolveLimbIk::Validate() const {
       AppendError(&errors, "upperRadius must be finite and >= 0");
     if (!(std::isfinite(p.lowerRadius) && p.lowerRadius >= 0.0f))
       AppendError(&errors, "lowerRadius must be finite and >= 0");
+    if (p.midHalfSpaceCount < 0 || p.midHalfSpaceCount > LimbIkProblem::kMaxMidHalfSpaces) {
+      AppendError(&errors, "midHalfSpaceCount " + std::to_string(p.midHalfSpaceCount) +
+                               " is outside [0, " +
+                               std::to_string(LimbIkProblem::kMaxMidHalfSpaces) + "]");
+    } else {
+      for (int k = 0; k < p.midHalfSpaceCount; ++k) {
+        if (!IsFinite(p.midHalfSpaceNormal[k]) || !std::isfinite(p.midHalfSpaceBound[k]) ||
+            std::fabs(glm::length(p.midHalfSpaceNormal[k]) - 1.0f) > 1e-3f)
+          AppendError(&errors, "midHalfSpace[" + std::to_string(k) +
+                                   "] is not finite or has a non-unit normal");
+      }
+    }
     const int counts[2] = {p.upperPlaneCount, p.lowerPlaneCount};
     const RelaxedPlane* const* lists[2] = {p.upperPlanes, p.lowerPlanes};
     const char* names[2] = {"upperPlanes", "lowerPlanes"};
@@ -305,7 +317,7 @@ Status SolveLimbIk::Run() const {
 
   // Half-spaces as arcs of the swivel, loosened to the fixed root (upper) or end (lower); those
   // whose value does not depend on the swivel are left out (the swivel cannot change them).
-  SwivelArc arcs[kMaxConstraints];
+  SwivelArc arcs[kMaxConstraints + LimbIkProblem::kMaxMidHalfSpaces];
   int arcCount = 0;
   auto addArc = [&](const HalfSpace& h) {
     const SwivelArc arc{circleRadius * glm::dot(h.normal, u), circleRadius * glm::dot(h.normal, v),
@@ -315,6 +327,11 @@ Status SolveLimbIk::Run() const {
   };
   for (int k = 0; k < p.upperPlaneCount; ++k) addArc(LoosenedTo(upperSpaces[k], root));
   for (int k = 0; k < p.lowerPlaneCount; ++k) addArc(LoosenedTo(lowerSpaces[k], endStandard));
+  HalfSpace midSpaces[LimbIkProblem::kMaxMidHalfSpaces];
+  for (int k = 0; k < p.midHalfSpaceCount; ++k) {
+    midSpaces[k] = HalfSpace{p.midHalfSpaceNormal[k], p.midHalfSpaceBound[k]};
+    addArc(midSpaces[k]);
+  }
   const float swivel = ChooseSwivel(arcs, arcCount, tolerance);
   const glm::vec3 midStandard =
       centre + circleRadius * (std::cos(swivel) * u + std::sin(swivel) * v);
@@ -324,9 +341,11 @@ Status SolveLimbIk::Run() const {
   // sphere around the new mid takes the lower planes (loosened to the mid).
   glm::vec3 upperDirReversed = DirectionOr(p.midTargetWorld - root, tiny, upperDir0);
   {
-    HalfSpace spaces[kPlanesPerSegment];
+    HalfSpace spaces[kPlanesPerSegment + LimbIkProblem::kMaxMidHalfSpaces];
     for (int k = 0; k < p.upperPlaneCount; ++k) spaces[k] = LoosenedTo(upperSpaces[k], root);
-    upperDirReversed = ConstrainedDirection(upperDirReversed, root, l1, spaces, p.upperPlaneCount);
+    for (int k = 0; k < p.midHalfSpaceCount; ++k) spaces[p.upperPlaneCount + k] = midSpaces[k];
+    upperDirReversed = ConstrainedDirection(upperDirReversed, root, l1, spaces,
+                                            p.upperPlaneCount + p.midHalfSpaceCount);
   }
   const glm::vec3 midReversed = root + l1 * upperDirReversed;
   glm::vec3 lowerDirReversed = DirectionOr(p.endTargetWorld - midReversed, tiny, lowerDir0);
@@ -371,6 +390,8 @@ Status SolveLimbIk::Run() const {
     if (l.bound < h.bound - tolerance) ++loosened;
     if (glm::dot(h.normal, mid) < l.bound - check) satisfied = false;
   }
+  for (int k = 0; k < p.midHalfSpaceCount; ++k)
+    if (glm::dot(midSpaces[k].normal, mid) < midSpaces[k].bound - check) satisfied = false;
 
   LimbIkSolution& out = *output;
   out.midWorld = mid;

@@ -11,6 +11,7 @@
 #include "egomap/egocentric_coordinates.h"
 #include "egomap/egocentric_planes.h"
 #include "egomap/limb_ik.h"
+#include "egomap/trunk_clearance.h"
 
 namespace egomap {
 
@@ -38,6 +39,7 @@ struct Retargeter::Impl {
   EgocentricTargets egocentricTargets;
   EgocentricPlanes planes;
   RelaxedPlanes relaxedPlanes;
+  TrunkClearances trunkClearances;
   RetargetDebug debug;
   // Constants of the surface-gap denormalisation (per character, computed once).
   std::array<float, kEgocentricJointCount> sourceJointRadius{};
@@ -150,6 +152,16 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       computePlanes.output = &planes;
       EGOMAP_RETURN_IF_ERROR(computePlanes.Run());
     }
+    if (options.trunkClearance) {
+      // The trunk and the shoulders do not move in the IK: once per frame.
+      ComputeTrunkClearance clearance;
+      clearance.sourceSurface = &sourceSurface;
+      clearance.targetSurface = &targetSurface;
+      clearance.sourceHeight = source.height;
+      clearance.targetHeight = target.height;
+      clearance.output = &trunkClearances;
+      EGOMAP_RETURN_IF_ERROR(clearance.Run());
+    }
     for (int pass = 0; pass < options.passes; ++pass) {
       if (pass > 0) {
         // Re-pose the target surface with the solved limbs (METHOD.md section 4 choice).
@@ -231,6 +243,12 @@ Status Retargeter::Impl::SolveLimbs() {
       };
       collect(upper, problem.upperPlanes, &problem.upperPlaneCount);
       collect(lower, problem.lowerPlanes, &problem.lowerPlaneCount);
+    }
+    problem.midHalfSpaceCount = 0;
+    if (options.trunkClearance && l < 2 && trunkClearances.arms[l].active) {
+      problem.midHalfSpaceNormal[0] = trunkClearances.arms[l].normalWorld;
+      problem.midHalfSpaceBound[0] = trunkClearances.arms[l].elbowBound;
+      problem.midHalfSpaceCount = 1;
     }
     LimbIkSolution solution;
     SolveLimbIk solve;

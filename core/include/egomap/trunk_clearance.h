@@ -1,0 +1,44 @@
+// Trunk clearance of the upper arms (our extension of the method, docs/choices.md "Trunk
+// clearance"). The paper's egocentric planes keep limb segments in order with each other; nothing
+// keeps a limb out of the trunk. On a character whose arms are thick for its chest (the appendix
+// child) the outer half of an upper arm folded across the chest then sinks into it. For each arm,
+// the trunk triangle nearest the source upper arm's midpoint gives a plane; on the target the
+// midpoint's sphere must stay outside that plane where the source's was outside, and sink no
+// deeper than the source's depth scaled by the height ratio where it was not. The midpoint is
+// halfway to the elbow, so this is a half-space on the elbow (LimbIkProblem::midHalfSpace*). No
+// allocation.
+#pragma once
+#include <array>
+
+#include "egomap/body_surface.h"
+#include "egomap/status.h"
+
+namespace egomap {
+
+struct TrunkClearance {
+  bool active = false;     // false: the source arm is far from the trunk, or no triangle
+  int triangle = -1;       // trunk triangle nearest the source upper arm's midpoint
+  float sourceGap = 0.0f;  // midpoint's distance to the triangle (negative behind it) minus radius
+  glm::vec3 normalWorld{0.0f, 1.0f, 0.0f};  // the target triangle's outward normal
+  float elbowBound = 0.0f;                  // on the target: normalWorld . elbowWorld >= elbowBound
+};
+
+struct TrunkClearances {
+  std::array<TrunkClearance, 2> arms;  // Limb::kLeftArm, Limb::kRightArm
+};
+
+struct ComputeTrunkClearance {
+  const PosedSurface* sourceSurface = nullptr;
+  const PosedSurface* targetSurface = nullptr;  // posed with the base-retargeted target
+  float sourceHeight = 0.0f;
+  float targetHeight = 0.0f;
+  // Active only where the source midpoint's gap is within +- this share of the source height:
+  // far from the body (or far behind the plane) a triangle's plane says nothing about the trunk.
+  float activationGap = 0.05f;
+  TrunkClearances* output = nullptr;
+
+  Status Validate() const;  // lists every failure
+  Status Run() const;       // writes nothing on failure
+};
+
+}  // namespace egomap

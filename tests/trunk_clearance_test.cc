@@ -1,0 +1,166 @@
+// Trunk clearance of the upper arms (trunk_clearance.h, docs/choices.md "Trunk clearance"),
+// against hand-computed planes and bounds.
+#include "egomap/trunk_clearance.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "egomap/limb_ik.h"
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+SurfaceTriangle Triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  SurfaceTriangle t;
+  t.aWorld = a;
+  t.bWorld = b;
+  t.cWorld = c;
+  const glm::vec3 cross = glm::cross(b - a, c - a);
+  t.area = 0.5f * glm::length(cross);
+  t.normalWorld = t.area > 0.0f ? glm::normalize(cross) : glm::vec3(0.0f);
+  t.frameWorld = glm::quat(1, 0, 0, 0);
+  return t;
+}
+
+// Every triangle degenerate far away except one chest plane z = 0.1 facing +Z (element 5); the
+// left upper arm from the shoulder (0.2, 1.4, 0) to the elbow (0, 1.3, 0.3): midpoint
+// (0.1, 1.35, 0.15), 0.05 in front of the plane. The right arm hangs far to the side.
+PosedSurface ChestSurface(float leftArmRadius) {
+  PosedSurface s{};
+  const glm::vec3 far(0, -10, 0);
+  for (auto& t : s.triangles) t = Triangle(far, far, far);
+  s.triangles[5] = Triangle({-1, 0, 0.1f}, {1, 0, 0.1f}, {0, 2, 0.1f});
+  for (auto& v : s.verticesWorld) v = far;
+  for (int i = 0; i < kLimbSegmentCount; ++i) {
+    SurfaceCapsule& c = s.capsules[i];
+    c.startWorld = {-2.0f, 1.4f, 0};
+    c.endWorld = {-2.0f, 1.0f, 0};
+    c.radius = 0.04f;
+    c.frameWorld = glm::quat(1, 0, 0, 0);
+    c.length = glm::length(c.endWorld - c.startWorld);
+  }
+  SurfaceCapsule& left = s.capsules[Index(LimbSegment::kLeftUpperArm)];
+  left.startWorld = {0.2f, 1.4f, 0};
+  left.endWorld = {0, 1.3f, 0.3f};
+  left.radius = leftArmRadius;
+  left.length = glm::length(left.endWorld - left.startWorld);
+  return s;
+}
+
+Status RunClearance(const PosedSurface& source, const PosedSurface& target, float hs, float ht,
+                    TrunkClearances* out) {
+  ComputeTrunkClearance stage;
+  stage.sourceSurface = &source;
+  stage.targetSurface = &target;
+  stage.sourceHeight = hs;
+  stage.targetHeight = ht;
+  stage.output = out;
+  return stage.Run();
+}
+
+// Source gap 0.05 - 0.04 = 0.01 (active below 0.05 * 1.75). Target radius 0.06: the midpoint's
+// sphere must clear the plane, n . m >= 0.1 + 0.06, i.e. n . elbow >= 2 * 0.16 - n . shoulder =
+// 0.32.
+TEST(TrunkClearance, ElbowBoundKeepsTheMidpointSphereOutside) {
+  TrunkClearances out;
+  ASSERT_OK(RunClearance(ChestSurface(0.04f), ChestSurface(0.06f), 1.75f, 1.2f, &out));
+  const TrunkClearance& left = out.arms[0];
+  EXPECT_TRUE(left.active);
+  EXPECT_EQ(left.triangle, 5);
+  EXPECT_NEAR(left.sourceGap, 0.01f, 1e-6f);
+  EXPECT_NEAR(left.normalWorld.z, 1.0f, 1e-6f);
+  EXPECT_NEAR(left.elbowBound, 0.32f, 1e-6f);
+  EXPECT_FALSE(out.arms[1].active);  // the right arm is far beside (and behind) the chest plane
+  EXPECT_LT(out.arms[1].sourceGap, -1.0f);
+}
+
+// A source arm already 0.02 inside (radius 0.07): the target may sink as deep, scaled by the
+// height ratio: n . m >= 0.1 + 0.06 - 0.02 * 1.2 / 1.75.
+TEST(TrunkClearance, SourceDepthIsAllowedScaled) {
+  TrunkClearances out;
+  ASSERT_OK(RunClearance(ChestSurface(0.07f), ChestSurface(0.06f), 1.75f, 1.2f, &out));
+  EXPECT_NEAR(out.arms[0].sourceGap, -0.02f, 1e-6f);
+  EXPECT_NEAR(out.arms[0].elbowBound, 2.0f * (0.16f - 0.02f * 1.2f / 1.75f), 1e-6f);
+}
+
+// Far from the trunk (gap above 5 % of the source height) nothing is constrained.
+TEST(TrunkClearance, FarArmIsInactive) {
+  PosedSurface source = ChestSurface(0.04f);
+  SurfaceCapsule& left = source.capsules[Index(LimbSegment::kLeftUpperArm)];
+  left.startWorld += glm::vec3(0, 0, 0.2f);
+  left.endWorld += glm::vec3(0, 0, 0.2f);
+  TrunkClearances out;
+  ASSERT_OK(RunClearance(source, ChestSurface(0.04f), 1.75f, 1.75f, &out));
+  EXPECT_FALSE(out.arms[0].active);
+  EXPECT_NEAR(out.arms[0].sourceGap, 0.21f, 1e-6f);
+}
+
+// The bound is a half-space the IK respects: the elbow ends on it, the hand on its target.
+// Target radius 0.02: n . elbow >= 2 (0.1 + 0.02) - 0 = 0.24.
+TEST(TrunkClearance, TheIkKeepsTheElbowOnTheBound) {
+  TrunkClearances out;
+  ASSERT_OK(RunClearance(ChestSurface(0.04f), ChestSurface(0.02f), 1.75f, 1.2f, &out));
+  ASSERT_NEAR(out.arms[0].elbowBound, 0.24f, 1e-6f);
+  LimbIkProblem p;
+  p.rootWorld = {0.2f, 1.4f, 0};
+  p.midWorld = {0.2f, 1.1f, 0};
+  p.endWorld = {0.2f, 0.85f, 0};
+  p.upperRotationWorld = FrameFromAxes(p.midWorld - p.rootWorld, {0, 0, 1});
+  p.lowerRotationWorld = FrameFromAxes(p.endWorld - p.midWorld, {0, 0, 1});
+  p.endRotationWorld = p.lowerRotationWorld;
+  p.endTargetWorld = {-0.1f, 1.2f, 0.2f};  // across the chest
+  p.midTargetWorld = {0.1f, 1.2f, 0.12f};  // an elbow that would sink the upper arm
+  p.midHalfSpaceNormal[0] = out.arms[0].normalWorld;
+  p.midHalfSpaceBound[0] = out.arms[0].elbowBound;
+  p.midHalfSpaceCount = 1;
+  LimbIkSolution s;
+  ASSERT_OK((SolveLimbIk{&p, &s}.Run()));
+  EXPECT_NEAR(s.midWorld.z, 0.24f, 1e-5f);
+  EXPECT_NEAR(glm::length(s.endWorld - p.endTargetWorld), 0.0f, 1e-5f);
+  EXPECT_TRUE(s.constraintsSatisfied);
+}
+
+TEST(TrunkClearanceValidate, EachBadField) {
+  const PosedSurface surface = ChestSurface(0.04f);
+  TrunkClearances out;
+  auto expect = [](const ComputeTrunkClearance& stage, const char* fragment) {
+    const Status s = stage.Validate();
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.message().find(fragment), std::string::npos) << s.message();
+  };
+  ComputeTrunkClearance ok{&surface, &surface, 1.75f, 1.2f, 0.05f, &out};
+  EXPECT_TRUE(ok.Validate().ok());
+  ComputeTrunkClearance bad = ok;
+  bad.sourceSurface = nullptr;
+  expect(bad, "sourceSurface is null");
+  bad = ok;
+  bad.targetSurface = nullptr;
+  expect(bad, "targetSurface is null");
+  bad = ok;
+  bad.output = nullptr;
+  expect(bad, "output is null");
+  bad = ok;
+  bad.sourceHeight = 0.0f;
+  expect(bad, "sourceHeight must be positive");
+  bad = ok;
+  bad.targetHeight = std::nanf("");
+  expect(bad, "targetHeight must be positive");
+  bad = ok;
+  bad.activationGap = -1.0f;
+  expect(bad, "activationGap must be finite");
+  PosedSurface broken = surface;
+  broken.capsules[0].radius = std::nanf("");
+  bad = ok;
+  bad.targetSurface = &broken;
+  expect(bad, "targetSurface");
+  // Nothing written on failure.
+  out.arms[0].elbowBound = 123.0f;
+  bad.output = &out;
+  EXPECT_FALSE(bad.Run().ok());
+  EXPECT_EQ(out.arms[0].elbowBound, 123.0f);
+}
+
+}  // namespace
+}  // namespace egomap
