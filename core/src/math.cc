@@ -32,7 +32,10 @@ glm::quat RotationOf(const glm::mat4& m) { return FromMatrix(m).rotation; }
 
 glm::quat RotationBetween(const glm::vec3& from, const glm::vec3& to) {
   float d = glm::dot(from, to);
-  if (d > 1.0f - 1e-7f) return glm::quat(1, 0, 0, 0);
+  // No shortcut for (nearly) equal vectors: (1 + d, from x to) is well conditioned there and
+  // gives the identity for equal ones, while snapping d > 1 - 1e-7 to the identity dropped every
+  // rotation below ~5e-4 rad (the IK's second pass, a few mm-rad from its first, then jumped by
+  // that much between left and right or between source = target and the source).
   if (d < -1.0f + 1e-7f) {
     glm::vec3 axis = glm::cross(glm::vec3(1, 0, 0), from);
     if (glm::dot(axis, axis) < 1e-8f) axis = glm::cross(glm::vec3(0, 1, 0), from);

@@ -64,6 +64,11 @@ glm::quat Slerp(const glm::quat& a, const glm::quat& b, float t) {
 // clamp.
 float SoftReach(float distance, float reachMin, float reachMax, float band, float current,
                 float tiny) {
+  // Dead band of `tiny` around the current extension, shifted outside so it stays continuous:
+  // target noise far below the solver's tolerance (float rounding of the denormalised targets,
+  // ~1e-7 m) must not bend a straight limb, whose mid joint leaves the axis by sqrt(2 l change).
+  const float change = distance - current;
+  distance = std::fabs(change) <= tiny ? current : distance - std::copysign(tiny, change);
   const float hi = std::max(reachMax - band, current);
   const float lo = std::min(reachMin + band, current);
   if (distance > hi) {
