@@ -163,11 +163,9 @@ TEST(RetargeterInvariants, SourceEqualsTargetGivesEveryShippedClipBack) {
   }
 }
 
-// Measured state (docs/evaluation.md), not yet the 1e-4 rad of issue 3: with the surface gap off
-// 2.5e-4 rad / 0.11 mm; with it on (the default) 7.4e-3 rad / 2.1 mm on the right arm near frame
-// 764: the source path scale is rebuilt from constant bone lengths (SourcePathScale,
-// denormalization.cc) while this skeleton's chest -> upperArm distance spans its animated
-// shoulder joint and changes by up to 3.3 cm. The bounds keep both from getting worse.
+// Real mocap onto itself, with the surface gap off and on (the default): the source path scale
+// is taken from the frame's own source pose (this skeleton's chest -> upperArm distance spans its
+// animated shoulder joint), and the IK keeps straight limbs a fixed point (kIkFixedPointFraction).
 TEST(RetargeterInvariants, SourceEqualsTargetGivesAMocapClipBack) {
   EGOMAP_REQUIRE_SHARED_DATA();
   Asset m = LoadFile(test::SharedData(kMocapMotion));
@@ -181,8 +179,8 @@ TEST(RetargeterInvariants, SourceEqualsTargetGivesAMocapClipBack) {
     Deviation d = CompareWorld(sourceWorld, got, 1.0f);
     Print(surfaceGap ? "identity (surface gap)" : "identity (no surface gap)", "boca", got.size(),
           c, d);
-    EXPECT_LT(d.rotation, surfaceGap ? 1e-2f : 5e-4f) << "surface gap " << surfaceGap;
-    EXPECT_LT(d.position, surfaceGap ? 3e-3f : 2e-4f) << "surface gap " << surfaceGap;
+    EXPECT_LT(d.rotation, kIdentityRotationTolerance) << "surface gap " << surfaceGap;
+    EXPECT_LT(d.position, kIdentityPositionTolerance) << "surface gap " << surfaceGap;
   }
 }
 

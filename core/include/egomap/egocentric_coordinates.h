@@ -177,7 +177,8 @@ struct DenormalizeEgocentricCoordinates {
   // Null: the plain METHOD.md section 4 formula v' = tau' R'_e v-hat.
   const std::array<float, kEgocentricJointCount>* sourceJointRadius = nullptr;
   const std::array<float, kEgocentricJointCount>* targetJointRadius = nullptr;
-  // Source bone lengths (segment from RequiredParent), for tau of the source.
+  // Source bone lengths (segment from RequiredParent) in the frame's source pose, for tau of the
+  // source (BoneLengths; they vary where a segment spans a non-canonical joint).
   const std::array<float, kHumanBoneCount>* sourceBoneLength = nullptr;
 
   Status Validate() const;  // lists every failure

@@ -15,6 +15,10 @@ float IkBlendGamma(float maxImportanceEnd, float maxImportanceMid);
 // Fraction of the full reach (l1 + l2) over which the reach is softly clamped at each end of the
 // reachable shell, so the limb never snaps straight (or fully folded) and does not pop.
 constexpr float kIkSoftReachFraction = 0.01f;
+// Targets this close (fraction of the reach) to the current joints keep the current limb, with a
+// smooth blend to the analytic solution over the next band of the same width: source = target
+// stays a fixed point where a straight limb would magnify float noise.
+constexpr float kIkFixedPointFraction = 1e-5f;
 
 struct LimbIkProblem {
   // Current (base) joint positions; the bone lengths are taken from them.

@@ -374,10 +374,23 @@ Status SolveLimbIk::Run() const {
       glm::normalize(RotationBetween(lowerDir0, lowerDirReversed) * lower0);
 
   const float gamma = p.gamma;
-  const glm::quat upperBlend = Slerp(upperStandard, upperReversed, gamma);
+  glm::quat upperBlend = Slerp(upperStandard, upperReversed, gamma);
   const glm::quat lowerLocalBlend = Slerp(glm::conjugate(upperStandard) * lowerStandard,
                                           glm::conjugate(upperReversed) * lowerReversed, gamma);
-  const glm::quat lowerBlend = glm::normalize(upperBlend * lowerLocalBlend);
+  glm::quat lowerBlend = glm::normalize(upperBlend * lowerLocalBlend);
+  // Fixed-point zone (docs/planes-and-ik.md): targets within kIkFixedPointFraction of the reach
+  // of the current joints are float noise of the current pose (source = target); near full
+  // extension the analytic solution magnifies that noise, so keep the current limb, blending
+  // smoothly (C1) to the solution over the next band of the same width.
+  const float fixedPoint = kIkFixedPointFraction * reach;
+  const float deviation = std::max(glm::length(p.endTargetWorld - p.endWorld),
+                                   glm::length(p.midTargetWorld - p.midWorld));
+  if (deviation < 2.0f * fixedPoint) {
+    const float x = std::clamp(deviation / fixedPoint - 1.0f, 0.0f, 1.0f);
+    const float w = x * x * (3.0f - 2.0f * x);
+    upperBlend = Slerp(upper0, upperBlend, w);
+    lowerBlend = Slerp(lower0, lowerBlend, w);
+  }
   const glm::vec3 upperDirLocal = glm::conjugate(upper0) * upperDir0;
   const glm::vec3 lowerDirLocal = glm::conjugate(lower0) * lowerDir0;
   const glm::vec3 mid = root + l1 * glm::normalize(upperBlend * upperDirLocal);

@@ -41,7 +41,8 @@ struct Retargeter::Impl {
   RelaxedPlanes relaxedPlanes;
   TrunkClearances trunkClearances;
   RetargetDebug debug;
-  // Constants of the surface-gap denormalisation (per character, computed once).
+  // The surface-gap denormalisation: limb radii (per character) and source bone lengths (per
+  // frame).
   std::array<float, kEgocentricJointCount> sourceJointRadius{};
   std::array<float, kEgocentricJointCount> targetJointRadius{};
   std::array<float, kHumanBoneCount> sourceBoneLength{};
@@ -79,15 +80,6 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     impl->sourceJointRadius[j] = EgocentricJointRadius(source.surface.capsuleRadius, j);
     impl->targetJointRadius[j] = EgocentricJointRadius(target.surface.capsuleRadius, j);
-  }
-  {
-    // The source's bones are rigid: their lengths from the rest pose.
-    std::vector<glm::mat4> restGlobal(ns);
-    EGOMAP_RETURN_IF_ERROR(
-        ComputeGlobalMatrices(source.skeleton, source.skeleton.restLocal, restGlobal));
-    HumanoidPose restPose;
-    ComputeHumanoidPose(source, restGlobal, &restPose);
-    impl->sourceBoneLength = BoneLengths(restPose);
   }
   impl->debug.referencePoints.reserve(kEgocentricJointCount * kSurfaceElementCount);
   impl->debug.planes.reserve(kEgocentricPlaneCount);
@@ -134,6 +126,9 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
   if (egocentric || options.debug) {
     ComputeHumanoidPose(source, sourceGlobal, &sourcePose);
     PoseBodySurface(source.surface, sourcePose, &sourceSurface);
+    // Per frame: canonical segments may span joints outside the canonical set (a shoulder between
+    // chest and upperArm), so their lengths change with the pose; tau on the source uses these.
+    sourceBoneLength = BoneLengths(sourcePose);
     ComputeHumanoidPose(target, targetGlobal, &targetPose);
     PoseBodySurface(target.surface, targetPose, &targetSurface);
   }
