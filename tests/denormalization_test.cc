@@ -38,14 +38,26 @@ std::unique_ptr<EgocentricCoordinates> Coordinates(const Character& source) {
   return out;
 }
 
+// With `gap`, the surface-gap inputs (docs/choices.md "Surface gap") are set too.
+struct GapInputs {
+  std::array<float, kEgocentricJointCount> sourceRadius, targetRadius;
+  std::array<float, kHumanBoneCount> sourceBoneLength;
+};
+
 std::unique_ptr<EgocentricTargets> Denormalize(const EgocentricCoordinates& coordinates,
-                                               const Character& target) {
+                                               const Character& target,
+                                               const GapInputs* gap = nullptr) {
   auto out = std::make_unique<EgocentricTargets>();
   DenormalizeEgocentricCoordinates stage;
   stage.pose = &target.pose;
   stage.surface = &target.surface;
   stage.coordinates = &coordinates;
   stage.output = out.get();
+  if (gap != nullptr) {
+    stage.sourceJointRadius = &gap->sourceRadius;
+    stage.targetJointRadius = &gap->targetRadius;
+    stage.sourceBoneLength = &gap->sourceBoneLength;
+  }
   Status s = stage.Run();
   EXPECT_TRUE(s.ok()) << s.message();
   return out;
@@ -544,7 +556,7 @@ namespace egomap {
 namespace {
 
 std::array<float, kLimbSegmentCount> Radii(float upperArm, float lowerArm, float upperLeg,
-                                            float lowerLeg) {
+                                           float lowerLeg) {
   std::array<float, kLimbSegmentCount> r{};
   for (int l = 0; l < kLimbCount; ++l) {
     const bool arm = l < 2;
@@ -571,22 +583,11 @@ std::unique_ptr<EgocentricTargets> DenormalizeWithGap(const EgocentricCoordinate
                                                       const Character& source,
                                                       const Character& target, float sourceRadius,
                                                       float targetRadius) {
-  std::array<float, kEgocentricJointCount> rs, rt;
-  rs.fill(sourceRadius);
-  rt.fill(targetRadius);
-  const std::array<float, kHumanBoneCount> lengths = BoneLengths(source.pose);
-  auto out = std::make_unique<EgocentricTargets>();
-  DenormalizeEgocentricCoordinates stage;
-  stage.pose = &target.pose;
-  stage.surface = &target.surface;
-  stage.coordinates = &coordinates;
-  stage.output = out.get();
-  stage.sourceJointRadius = &rs;
-  stage.targetJointRadius = &rt;
-  stage.sourceBoneLength = &lengths;
-  Status s = stage.Run();
-  EXPECT_TRUE(s.ok()) << s.message();
-  return out;
+  GapInputs gap;
+  gap.sourceRadius.fill(sourceRadius);
+  gap.targetRadius.fill(targetRadius);
+  gap.sourceBoneLength = BoneLengths(source.pose);
+  return Denormalize(coordinates, target, &gap);
 }
 
 // Same setting as KinematicPathScaleUsesTargetSegmentLengths: |v| = 0.1 off the belly, tau = 0.22,

@@ -6,23 +6,12 @@
 
 #include <cmath>
 
+#include "egocentric_test_pose.h"
 #include "egomap/limb_ik.h"
 #include "test_util.h"
 
 namespace egomap {
 namespace {
-
-SurfaceTriangle Triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-  SurfaceTriangle t;
-  t.aWorld = a;
-  t.bWorld = b;
-  t.cWorld = c;
-  const glm::vec3 cross = glm::cross(b - a, c - a);
-  t.area = 0.5f * glm::length(cross);
-  t.normalWorld = t.area > 0.0f ? glm::normalize(cross) : glm::vec3(0.0f);
-  t.frameWorld = glm::quat(1, 0, 0, 0);
-  return t;
-}
 
 // Every triangle degenerate far away except one chest plane z = 0.1 facing +Z (element 5); the
 // left upper arm from the shoulder (0.2, 1.4, 0) to the elbow (0, 1.3, 0.3): midpoint
@@ -30,8 +19,8 @@ SurfaceTriangle Triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3
 PosedSurface ChestSurface(float leftArmRadius) {
   PosedSurface s{};
   const glm::vec3 far(0, -10, 0);
-  for (auto& t : s.triangles) t = Triangle(far, far, far);
-  s.triangles[5] = Triangle({-1, 0, 0.1f}, {1, 0, 0.1f}, {0, 2, 0.1f});
+  for (auto& t : s.triangles) t = test::MakeSurfaceTriangle(far, far, far);
+  s.triangles[5] = test::MakeSurfaceTriangle({-1, 0, 0.1f}, {1, 0, 0.1f}, {0, 2, 0.1f});
   for (auto& v : s.verticesWorld) v = far;
   for (int i = 0; i < kLimbSegmentCount; ++i) {
     SurfaceCapsule& c = s.capsules[i];

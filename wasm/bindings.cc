@@ -597,10 +597,13 @@ class RetargeterHandle {
 };
 
 RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
-                                     const std::string& mode, bool debug) {
+                                     const std::string& mode, bool debug, bool surfaceGap,
+                                     bool trunkClearance) {
   RetargetOptions options;
   if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
   options.debug = debug;
+  options.surfaceGap = surfaceGap;
+  options.trunkClearance = trunkClearance;
   Expected<std::unique_ptr<Retargeter>> retargeter =
       Retargeter::Create(*source.shared(), *target.shared(), options);
   if (!retargeter.ok()) {

@@ -33,6 +33,12 @@ export interface CreateRetargeterOptions {
   mode?: RetargetMode;
   /** Fill debug() every frame (default true). */
   debug?: boolean;
+  /** Scale the gap between the limb's surface and the body, not the joint centre (default true;
+   * docs/choices.md "Surface gap"). */
+  surfaceGap?: boolean;
+  /** Keep the upper arms' outer half out of the trunk (default false; docs/choices.md
+   * "Trunk clearance"). */
+  trunkClearance?: boolean;
 }
 
 export interface WriteGlbOptions {

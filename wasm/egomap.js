@@ -99,12 +99,17 @@ export class Egomap {
     return new Clip(native);
   }
 
-  /** mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame. */
+  /**
+   * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
+   * surfaceGap (default true) and trunkClearance (default false): RetargetOptions of the core
+   * (docs/choices.md "Surface gap", "Trunk clearance").
+   */
   createRetargeter(source, target, options = {}) {
     checkAlive(source, 'source character');
     checkAlive(target, 'target character');
     const native = this.module.createRetargeter(source._native, target._native,
-      String(options.mode || 'egocentric'), options.debug !== false);
+      String(options.mode || 'egocentric'), options.debug !== false, options.surfaceGap !== false,
+      options.trunkClearance === true);
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
   }

@@ -37,6 +37,8 @@ const params = {
   time: 0,
   speed: 1,
   mode: 'both',
+  surfaceGap: true,
+  trunkClearance: false,
   dropAs: 'auto',
   download: () => downloadRetargeted(),
   openFile: () => fileInput.click(),
@@ -197,7 +199,8 @@ class TargetRig {
   rebuildRetargeters() {
     this.deleteRetargeters();
     this.retargeters.egocentric = egomap.createRetargeter(source.character, this.character,
-      { mode: 'egocentric', debug: true });
+      { mode: 'egocentric', debug: true, surfaceGap: params.surfaceGap,
+        trunkClearance: params.trunkClearance });
     this.retargeters.baseline = egomap.createRetargeter(source.character, this.character,
       { mode: 'baseline', debug: true });
   }
@@ -502,6 +505,11 @@ function setupGui() {
     .onChange(() => { demo.scrubbed = true; });
   playback.add(params, 'speed', 0, 2, 0.05);
   playback.add(params, 'mode', MODES).onChange(applyVisibility);
+  // docs/choices.md "Surface gap" and "Trunk clearance": our extensions of the paper's method.
+  const method = gui.addFolder('Method');
+  const rebuild = () => { for (const t of targets) t.rebuildRetargeters(); };
+  method.add(params, 'surfaceGap').name('surface gap').onChange(rebuild);
+  method.add(params, 'trunkClearance').name('trunk clearance').onChange(rebuild);
   const files = gui.addFolder('Files');
   files.add(params, 'dropAs', ['auto', 'target', 'source', 'motion']).name('drop as');
   files.add(params, 'openFile').name('open file…');

@@ -12,7 +12,7 @@ import { loadEgomap, readBytes, runCli, nativeCli, retargetCase, forwardKinemati
 const which = retargetCase();
 const TOLERANCE = 1e-5;
 
-async function setup(mode, debug) {
+async function setup(mode, debug, methodOptions = {}) {
   const egomap = await loadEgomap();
   const sourceAsset = egomap.loadAsset(readBytes(which.source), '', which.source);
   const targetAsset = egomap.loadAsset(readBytes(which.target), '', which.target);
@@ -26,7 +26,7 @@ async function setup(mode, debug) {
   } else {
     clip = sourceAsset.clip(0);
   }
-  const retargeter = egomap.createRetargeter(source, target, { mode, debug });
+  const retargeter = egomap.createRetargeter(source, target, { mode, debug, ...methodOptions });
   const cleanup = () => {
     retargeter.delete();
     clip.delete();
@@ -37,10 +37,10 @@ async function setup(mode, debug) {
   return { egomap, sourceAsset, targetAsset, source, target, clip, retargeter, cleanup };
 }
 
-function nativeReport(mode) {
+function nativeReport(mode, flags = []) {
   const dir = mkdtempSync(join(tmpdir(), 'egomap-agree-'));
   const args = ['retarget', '--source', which.source, '--target', which.target, '--mode', mode,
-    '--out', join(dir, 'out.glb'), '--report', join(dir, 'report.json')];
+    '--out', join(dir, 'out.glb'), '--report', join(dir, 'report.json'), ...flags];
   if (which.motion) args.push('--motion', which.motion);
   const r = runCli(args);
   assert.equal(r.status, 0, r.stderr);
@@ -48,13 +48,22 @@ function nativeReport(mode) {
     glb: join(dir, 'out.glb') };
 }
 
-for (const mode of ['egocentric', 'baseline']) {
-  test(`native and WASM ${mode} retargeting agree within 1e-5`,
+// The method options reach the core the same way natively (CLI flags) and in WASM (options).
+const AGREEMENT_CASES = [
+  { mode: 'egocentric', name: 'egocentric', flags: [], options: {} },
+  { mode: 'baseline', name: 'baseline', flags: [], options: {} },
+  { mode: 'egocentric', name: 'egocentric without the surface gap', flags: ['--no-surface-gap'],
+    options: { surfaceGap: false } },
+  { mode: 'egocentric', name: 'egocentric with trunk clearance', flags: ['--trunk-clearance'],
+    options: { trunkClearance: true } },
+];
+for (const { mode, name, flags, options } of AGREEMENT_CASES) {
+  test(`native and WASM ${name} retargeting agree within 1e-5`,
     { skip: !which ? 'no character/motion available' : !existsSync(nativeCli) ?
       `native CLI missing at ${nativeCli} (run scripts/test.d/10-native.sh)` : false },
     async () => {
-      const { report } = nativeReport(mode);
-      const c = await setup(mode, false);
+      const { report } = nativeReport(mode, flags);
+      const c = await setup(mode, false, options);
       try {
         const { clip, retargeter: r, target } = c;
         assert.equal(clip.frameCount, report.frames);

@@ -60,6 +60,10 @@ export interface ThreeRetargeterOptions {
   targetMeasurements?: Record<string, number>;
   /** Fill the retargeter's debug() each frame (default false). */
   debug?: boolean;
+  /** CreateRetargeterOptions.surfaceGap (default true). */
+  surfaceGap?: boolean;
+  /** CreateRetargeterOptions.trunkClearance (default false). */
+  trunkClearance?: boolean;
   /** Write the target hips' translation (default true). */
   writeRootTranslation?: boolean;
 }

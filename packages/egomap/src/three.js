@@ -452,7 +452,8 @@ export class ThreeRetargeter {
   /**
    * source, target: Object3D roots, SkinnedMeshes, VRMs, or ThreeCharacter objects.
    * options: {mode, sourceMapping, targetMapping, sourceMeasurements, targetMeasurements,
-   *           debug (default false), writeRootTranslation (default true)}.
+   *           debug (default false), writeRootTranslation (default true), surfaceGap (default
+   *           true), trunkClearance (default false)}.
    */
   constructor(egomap, source, target, options = {}) {
     this.egomap = egomap;
@@ -469,7 +470,8 @@ export class ThreeRetargeter {
     }
     try {
       this.retargeter = egomap.createRetargeter(this.source.character, this.target.character,
-        { mode: options.mode || 'egocentric', debug: !!options.debug });
+        { mode: options.mode || 'egocentric', debug: !!options.debug,
+          surfaceGap: options.surfaceGap !== false, trunkClearance: options.trunkClearance === true });
     } catch (error) {
       this.dispose();
       throw error;
