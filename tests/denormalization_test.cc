@@ -645,15 +645,38 @@ TEST(SurfaceGap, ThickerTargetLimbStaysOnTheSurface) {
                 1e-5f, "p'_e");
 }
 
-// JointOnSurface-like: the source limb sinks into the element deeper than the target's radius
-// (gap -0.08 with r = 0.1, r' = 0.01): the candidate stays on the element, never behind it.
-TEST(SurfaceGap, DeepSourceContactNeverCrossesTheElement) {
+// The source limb's sphere inside the element (|v| = 0.1 < r = 0.18, same body so tau'/tau = 1):
+// the radius term r' - r fades with smoothstep(|v| / r), so d' goes to 0 with |v| like the plain
+// formula and a vanishing v's direction never matters: d' = 0.1 + (0.01 - 0.18) s(0.1 / 0.18).
+TEST(SurfaceGap, SourceLimbInsideTheElementFadesToThePlainFormula) {
   const Character source = MakeCharacter(MakeReachingPose());
   auto coordinates = Coordinates(source);
   const int belly = TestTriangleElement(test::kBelly);
-  HumanoidPose targetPose = source.pose;
-  const Character target = MakeCharacter(targetPose);
-  auto targets = DenormalizeWithGap(*coordinates, source, target, 0.1f + 0.08f, 0.01f);
+  auto targets = DenormalizeWithGap(*coordinates, source, source, 0.18f, 0.01f);
+  const float x = 0.1f / 0.18f;
+  const float d = 0.1f + (0.01f - 0.18f) * x * x * (3.0f - 2.0f * x);
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly], {0.02f, 1.1f, 0.12f + d}, 1e-5f,
+                "p'_e");
+}
+
+// Never through the element: a target radius far below the source's (r = 0.1 at |v| = 0.1, r'=0).
+TEST(SurfaceGap, ThinnerTargetLimbNeverCrossesTheElement) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  const int belly = TestTriangleElement(test::kBelly);
+  auto targets = DenormalizeWithGap(*coordinates, source, source, 0.1f, 0.0f);
+  ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly], {0.02f, 1.1f, 0.12f}, 1e-5f,
+                "p'_e");
+}
+
+// JointOnSurface: the joint centre on the element; its candidate stays there whatever the radii.
+TEST(SurfaceGap, JointOnSurface) {
+  HumanoidPose pose = MakeReachingPose();
+  test::SetPosition(&pose, HumanBone::kLeftHand, {0.02f, 1.1f, 0.12f});
+  const Character source = MakeCharacter(pose);
+  auto coordinates = Coordinates(source);
+  const int belly = TestTriangleElement(test::kBelly);
+  auto targets = DenormalizeWithGap(*coordinates, source, source, 0.04f, 0.07f);
   ExpectNearVec(targets->candidatePositionWorld[kLeftHand][belly], {0.02f, 1.1f, 0.12f}, 1e-5f,
                 "p'_e");
 }

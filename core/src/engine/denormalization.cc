@@ -224,11 +224,22 @@ Status DenormalizeEgocentricCoordinates::Run() const {
       float scale = tau;
       const float lengthNormalized = glm::length(c.displacementNormalized);
       if (surfaceGap && lengthNormalized > egocentric_internal::kTinyLength) {
-        // |v| = tau |v-hat|; the gap |v| - r_J scales with the path, the limb radius is the
-        // target's; never through the element (docs/choices.md "Surface gap").
+        // |v| = tau |v-hat|; the gap |v| - r_J scales with the path and the limb radius is the
+        // target's: d' = |v| tau'/tau + (r'_J - r_J tau'/tau). Where the source limb is inside
+        // the element (|v| < r_J) the radius term fades out (smoothstep), so d' -> 0 with |v| and
+        // the direction of a vanishing v never matters; never through the element
+        // (docs/choices.md "Surface gap").
         const float tauSource = SourcePathScale(j, e, c, *sourceBoneLength);
-        const float gap = tauSource * lengthNormalized - (*sourceJointRadius)[j];
-        const float distance = std::max(0.0f, (*targetJointRadius)[j] + gap * tau / tauSource);
+        const float distanceSource = tauSource * lengthNormalized;
+        const float ratio = tau / tauSource;
+        const float radiusSource = (*sourceJointRadius)[j];
+        float fade = 1.0f;
+        if (distanceSource < radiusSource) {
+          const float x = distanceSource / radiusSource;
+          fade = x * x * (3.0f - 2.0f * x);
+        }
+        const float offset = (*targetJointRadius)[j] - radiusSource * ratio;
+        const float distance = std::max(0.0f, distanceSource * ratio + fade * offset);
         scale = distance / lengthNormalized;
       }
       out.candidatePositionWorld[j][e] = x + scale * (frame * c.displacementNormalized);
