@@ -11,17 +11,36 @@ namespace egomap {
 namespace {
 
 // The limb a segment belongs to. body_surface.h orders segments limb by limb (upper, lower).
-inline int LimbIndexOf(int segment) { return Index(LimbOf(static_cast<LimbSegment>(segment))); }
+constexpr int LimbIndexOf(int segment) { return segment / 2; }
+
+// The plane index tables, built at compile time: they are read per plane per frame (relaxation,
+// IK plane selection), where the loops they replace showed up in the profile (issue 3).
+struct PlaneTables {
+  int reference[kLimbSegmentCount][kPlanesPerSegment];  // k-th segment of the other limbs
+  int index[kLimbSegmentCount][kLimbSegmentCount];      // EgocentricPlaneIndex, -1 on one limb
+};
+
+constexpr PlaneTables BuildPlaneTables() {
+  PlaneTables t{};
+  for (int i = 0; i < kLimbSegmentCount; ++i) {
+    for (int j = 0; j < kLimbSegmentCount; ++j) t.index[i][j] = -1;
+    int seen = 0;
+    for (int j = 0; j < kLimbSegmentCount; ++j) {
+      if (LimbIndexOf(j) == LimbIndexOf(i)) continue;
+      t.reference[i][seen] = j;
+      t.index[i][j] = i * kPlanesPerSegment + seen;
+      ++seen;
+    }
+  }
+  return t;
+}
+constexpr PlaneTables kPlaneTables = BuildPlaneTables();
 
 // The k-th segment (k in 0..5) of the limbs other than `constrained`'s, in increasing order.
 int ReferenceOf(int constrained, int k) {
-  int seen = 0;
-  for (int j = 0; j < kLimbSegmentCount; ++j) {
-    if (LimbIndexOf(j) == LimbIndexOf(constrained)) continue;
-    if (seen == k) return j;
-    ++seen;
-  }
-  return -1;
+  if (constrained < 0 || constrained >= kLimbSegmentCount || k < 0 || k >= kPlanesPerSegment)
+    return -1;
+  return kPlaneTables.reference[constrained][k];
 }
 
 WorldPlane DenormaliseOnFrame(const EgocentricPlane& plane, const SurfaceCapsule& reference,
@@ -87,10 +106,7 @@ int EgocentricPlaneIndex(LimbSegment constrained, LimbSegment reference) {
   const int i = Index(constrained);
   const int j = Index(reference);
   if (i < 0 || i >= kLimbSegmentCount || j < 0 || j >= kLimbSegmentCount) return -1;
-  for (int k = 0; k < kPlanesPerSegment; ++k) {
-    if (ReferenceOf(i, k) == j) return i * kPlanesPerSegment + k;
-  }
-  return -1;
+  return kPlaneTables.index[i][j];
 }
 
 LimbSegment EgocentricPlaneConstrained(int index) {
