@@ -47,10 +47,9 @@ glm::vec3 DenormalizeReferencePoint(const PosedSurface& surface, int element,
 namespace {
 
 // tau' with the target's bone lengths, precomputed per pose when `boneLength` is given.
-float PathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint, int element,
-                const EgocentricCoordinate& coordinate,
+float PathScale(const HumanoidPose& pose, const PosedSurface& surface, const KinematicPath& path,
+                int element, const EgocentricCoordinate& coordinate,
                 const std::array<float, kHumanBoneCount>* boneLength) {
-  const KinematicPath& path = GetKinematicPath(joint, element);
   float tau = 0.0f;
   int k = 0;
   if (path.startsOnCapsuleAxis) {
@@ -109,7 +108,7 @@ std::array<float, kHumanBoneCount> BoneLengths(const HumanoidPose& pose) {
 
 float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, int joint,
                          int element, const EgocentricCoordinate& coordinate) {
-  return PathScale(pose, surface, joint, element, coordinate, nullptr);
+  return PathScale(pose, surface, GetKinematicPath(joint, element), element, coordinate, nullptr);
 }
 
 glm::quat WeightedQuaternionAverage(const glm::quat* rotations, const float* weights, int count) {
@@ -144,6 +143,49 @@ glm::quat WeightedQuaternionAverage(const glm::quat* rotations, const float* wei
   }
   return SameHemisphere(q, reference);
 }
+
+namespace {
+
+// WeightedQuaternionAverage over the listed entries of unit quaternions (the normalised candidates
+// q'_e beta): |q|^2 is 1 up to rounding, so the 1/|q|^2 factors are left out (a change of ~1e-7
+// in the result), and entries of zero weight are not visited at all.
+glm::quat AverageUnitQuaternions(const glm::quat* rotations, const float* weights,
+                                 const int* entries, int count) {
+  // The heaviest entry (the first of equals), its weight kept in a register.
+  int best = -1;
+  float bestWeight = 0.0f;
+  for (int n = 0; n < count; ++n) {
+    const int i = entries[n];
+    if (weights[i] > bestWeight) {
+      best = i;
+      bestWeight = weights[i];
+    }
+  }
+  if (best < 0) return glm::quat(1, 0, 0, 0);
+  const glm::quat reference = glm::normalize(rotations[best]);
+  glm::quat sum(0, 0, 0, 0);
+  for (int n = 0; n < count; ++n) {
+    const int i = entries[n];
+    const glm::quat& qi = rotations[i];
+    sum += (glm::dot(qi, reference) < 0.0f ? -weights[i] : weights[i]) * qi;
+  }
+  const float sumLength = glm::length(sum);
+  glm::quat q = sumLength > 1e-6f ? sum / sumLength : reference;
+  for (int iteration = 0; iteration < 2; ++iteration) {
+    glm::quat next(0, 0, 0, 0);
+    for (int n = 0; n < count; ++n) {
+      const int i = entries[n];
+      const glm::quat& qi = rotations[i];
+      next += (weights[i] * glm::dot(qi, q)) * qi;
+    }
+    const float nextLength = glm::length(next);
+    if (!(nextLength > 1e-6f)) break;
+    q = next / nextLength;
+  }
+  return SameHemisphere(q, reference);
+}
+
+}  // namespace
 
 Status DenormalizeEgocentricCoordinates::Validate() const {
   std::string errors;
@@ -205,22 +247,28 @@ Status DenormalizeEgocentricCoordinates::Run() const {
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     auto& weights = out.normalizedImportance[j];
+    auto& referencePoint = out.referencePointWorld[j];
+    auto& candidatePosition = out.candidatePositionWorld[j];
+    auto& candidateRotation = out.candidateRotationWorld[j];
     // Usable entries: valid on the source and non-degenerate on the target.
+    std::array<int, kSurfaceElementCount> usedElements;
     float importanceSum = 0.0f;
     int used = 0;
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       const EgocentricCoordinate& c = coordinates->entries[j][e];
-      out.referencePointWorld[j][e] = glm::vec3(0.0f);
-      out.candidatePositionWorld[j][e] = glm::vec3(0.0f);
-      out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
-      weights[e] = 0.0f;
-      if (!c.valid || GetKinematicPath(j, e).length != c.pathLength) continue;
-      if (!usable[e]) continue;
+      const KinematicPath& path = GetKinematicPath(j, e);
+      if (!c.valid || path.length != c.pathLength || !usable[e]) {
+        referencePoint[e] = glm::vec3(0.0f);
+        candidatePosition[e] = glm::vec3(0.0f);
+        candidateRotation[e] = glm::quat(1, 0, 0, 0);
+        weights[e] = 0.0f;
+        continue;
+      }
       // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
       const glm::quat& frame = frames[e];
       const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
-      const float tau = PathScale(*pose, *surface, j, e, c, &boneLength);
-      out.referencePointWorld[j][e] = x;
+      const float tau = PathScale(*pose, *surface, path, e, c, &boneLength);
+      referencePoint[e] = x;
       float scale = tau;
       const float lengthNormalized = glm::length(c.displacementNormalized);
       if (surfaceGap && lengthNormalized > egocentric_internal::kTinyLength) {
@@ -242,11 +290,11 @@ Status DenormalizeEgocentricCoordinates::Run() const {
         const float distance = std::max(0.0f, distanceSource * ratio + fade * offset);
         scale = distance / lengthNormalized;
       }
-      out.candidatePositionWorld[j][e] = x + scale * (frame * c.displacementNormalized);
-      out.candidateRotationWorld[j][e] = glm::normalize(frame * c.orientationDeviation);
+      candidatePosition[e] = x + scale * (frame * c.displacementNormalized);
+      candidateRotation[e] = glm::normalize(frame * c.orientationDeviation);
       weights[e] = c.importance;
       importanceSum += c.importance;
-      ++used;
+      usedElements[used++] = e;
     }
     out.usedCount[j] = used;
     out.maxImportance[j] = coordinates->maxImportance[j];
@@ -260,13 +308,14 @@ Status DenormalizeEgocentricCoordinates::Run() const {
     }
     // lambda-hat over the usable entries; p'_J = sum lambda-hat p'_e.
     glm::vec3 position(0.0f);
-    for (int e = 0; e < kSurfaceElementCount; ++e) {
+    for (int n = 0; n < used; ++n) {
+      const int e = usedElements[n];
       weights[e] /= importanceSum;
-      position += weights[e] * out.candidatePositionWorld[j][e];
+      position += weights[e] * candidatePosition[e];
     }
     out.positionWorld[j] = position;
-    out.rotationWorld[j] = WeightedQuaternionAverage(out.candidateRotationWorld[j].data(),
-                                                     weights.data(), kSurfaceElementCount);
+    out.rotationWorld[j] =
+        AverageUnitQuaternions(candidateRotation.data(), weights.data(), usedElements.data(), used);
   }
   return Status::Ok();
 }
