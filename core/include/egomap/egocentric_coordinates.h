@@ -124,6 +124,9 @@ struct ComputeEgocentricCoordinates {
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure
+  // Run() without Validate(), for a caller that built and checked the inputs itself (the
+  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
+  Status RunPrevalidated() const;
 };
 
 // Target positions and orientations of the 8 joints (METHOD.md section 4).
@@ -183,6 +186,9 @@ struct DenormalizeEgocentricCoordinates {
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure
+  // Run() without Validate(), for a caller that built and checked the inputs itself (the
+  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
+  Status RunPrevalidated() const;
 };
 
 // Internal bits shared by the two stages (not a user API).

@@ -67,6 +67,9 @@ struct ComputeEgocentricPlanes {
   EgocentricPlanes* output = nullptr;
   Status Validate() const;
   Status Run() const;
+  // Run() without Validate(), for a caller that built and checked the inputs itself (the
+  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
+  Status RunPrevalidated() const;
 };
 
 // Appendix B, Fig. 3: k = 1 / (1 + 2^-d).
@@ -99,6 +102,9 @@ struct RelaxEgocentricPlanes {
   RelaxedPlanes* output = nullptr;
   Status Validate() const;
   Status Run() const;
+  // Run() without Validate(), for a caller that built and checked the inputs itself (the
+  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
+  Status RunPrevalidated() const;
 };
 
 // The six relaxed planes constraining `segment` (ep_{segment|j} for the six j of the other limbs).

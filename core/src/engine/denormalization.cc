@@ -233,6 +233,10 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
 
 Status DenormalizeEgocentricCoordinates::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
   EgocentricTargets& out = *output;
   const std::array<float, kHumanBoneCount> boneLength = BoneLengths(*pose);
   const bool surfaceGap =

@@ -237,6 +237,10 @@ Status ComputeEgocentricCoordinates::Validate() const {
 
 Status ComputeEgocentricCoordinates::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   using egocentric_internal::kMinPathScale;
   using egocentric_internal::kOnSurfaceFraction;
   using egocentric_internal::kTinyLength;

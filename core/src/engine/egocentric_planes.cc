@@ -173,6 +173,10 @@ Status ComputeEgocentricPlanes::Validate() const {
 
 Status ComputeEgocentricPlanes::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status ComputeEgocentricPlanes::RunPrevalidated() const {
   std::array<glm::quat, kLimbSegmentCount> frames;
   for (int s = 0; s < kLimbSegmentCount; ++s) frames[s] = SegmentFrameWorld(surface->capsules[s]);
   for (int i = 0; i < kLimbSegmentCount; ++i) {
@@ -235,6 +239,10 @@ Status RelaxEgocentricPlanes::Validate() const {
 
 Status RelaxEgocentricPlanes::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status RelaxEgocentricPlanes::RunPrevalidated() const {
   std::array<glm::quat, kLimbSegmentCount> frames;
   for (int s = 0; s < kLimbSegmentCount; ++s) frames[s] = SegmentFrameWorld(surface->capsules[s]);
   for (int p = 0; p < kEgocentricPlaneCount; ++p) {

@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "egomap/base_retarget.h"
@@ -14,6 +16,37 @@
 #include "egomap/trunk_clearance.h"
 
 namespace egomap {
+
+namespace {
+
+// True when every float of `value`, a struct made of floats only, is finite: one vectorisable pass
+// over the exponent bits, in place of the stages' field-by-field Validate() (issue 3).
+template <typename T>
+bool AllFloatsFinite(const T& value) {
+  static_assert(sizeof(T) % sizeof(uint32_t) == 0, "a struct of floats");
+  const unsigned char* bytes = reinterpret_cast<const unsigned char*>(&value);
+  uint32_t bad = 0;
+  for (size_t i = 0; i < sizeof(T); i += sizeof(uint32_t)) {
+    uint32_t word;
+    std::memcpy(&word, bytes + i, sizeof(word));
+    bad |= static_cast<uint32_t>((word & 0x7f800000u) == 0x7f800000u);
+  }
+  return bad == 0;
+}
+// AllFloatsFinite must see every field: no padding, nothing but floats.
+static_assert(sizeof(HumanoidPose) == sizeof(float) * kHumanBoneCount * (3 + 4), "floats only");
+static_assert(sizeof(PosedSurface) == sizeof(float) * (kTrunkVertexCount * 3 +
+                                                       kTrunkTriangleCount * (4 * 3 + 4 + 1) +
+                                                       kLimbSegmentCount * (2 * 3 + 1 + 4 + 1)),
+              "floats only");
+
+bool RadiiPositive(const Character& c) {
+  for (float r : c.surface.capsuleRadius)
+    if (!(std::isfinite(r) && r > 0.0f)) return false;
+  return true;
+}
+
+}  // namespace
 
 const char* RetargetModeName(RetargetMode mode) {
   return mode == RetargetMode::kBaseline ? "baseline" : "egocentric";
@@ -46,6 +79,9 @@ struct Retargeter::Impl {
   std::array<float, kEgocentricJointCount> sourceJointRadius{};
   std::array<float, kEgocentricJointCount> targetJointRadius{};
   std::array<float, kHumanBoneCount> sourceBoneLength{};
+  // Both characters' capsule radii are positive and finite: with finite poses and surfaces (one
+  // cheap check per frame) every input of the egocentric stages passes their Validate().
+  bool radiiPositive = false;
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
@@ -81,6 +117,7 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
     impl->sourceJointRadius[j] = EgocentricJointRadius(source.surface.capsuleRadius, j);
     impl->targetJointRadius[j] = EgocentricJointRadius(target.surface.capsuleRadius, j);
   }
+  impl->radiiPositive = RadiiPositive(impl->source) && RadiiPositive(impl->target);
   impl->debug.referencePoints.reserve(kEgocentricJointCount * kSurfaceElementCount);
   impl->debug.planes.reserve(kEgocentricPlaneCount);
   return std::unique_ptr<Retargeter>(new Retargeter(std::move(impl)));
@@ -133,19 +170,24 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     PoseBodySurface(target.surface, targetPose, &targetSurface);
   }
   if (egocentric) {
+    // The stages' inputs are built here from finite joints; once they are known to be finite the
+    // stages' full Validate() is skipped (anything else falls back to it and to its messages).
+    bool checked = radiiPositive && AllFloatsFinite(sourcePose) &&
+                   AllFloatsFinite(sourceSurface) && AllFloatsFinite(targetPose) &&
+                   AllFloatsFinite(targetSurface);
     ComputeEgocentricCoordinates coords;
     coords.pose = &sourcePose;
     coords.surface = &sourceSurface;
     coords.epsilon = options.epsilon;
     coords.output = &coordinates;
     if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
-    EGOMAP_RETURN_IF_ERROR(coords.Run());
+    EGOMAP_RETURN_IF_ERROR(checked ? coords.RunPrevalidated() : coords.Run());
 
     if (options.usePlanes) {
       ComputeEgocentricPlanes computePlanes;
       computePlanes.surface = &sourceSurface;
       computePlanes.output = &planes;
-      EGOMAP_RETURN_IF_ERROR(computePlanes.Run());
+      EGOMAP_RETURN_IF_ERROR(checked ? computePlanes.RunPrevalidated() : computePlanes.Run());
     }
     if (options.trunkClearance) {
       // The trunk and the shoulders do not move in the IK: once per frame.
@@ -162,6 +204,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         // Re-pose the target surface with the solved limbs (METHOD.md section 4 choice).
         ComputeHumanoidPose(target, targetGlobal, &targetPose);
         PoseBodySurface(target.surface, targetPose, &targetSurface);
+        checked = checked && AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
       }
       DenormalizeEgocentricCoordinates denorm;
       denorm.pose = &targetPose;
@@ -173,13 +216,13 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         denorm.targetJointRadius = &targetJointRadius;
         denorm.sourceBoneLength = &sourceBoneLength;
       }
-      EGOMAP_RETURN_IF_ERROR(denorm.Run());
+      EGOMAP_RETURN_IF_ERROR(checked ? denorm.RunPrevalidated() : denorm.Run());
       if (options.usePlanes) {
         RelaxEgocentricPlanes relax;
         relax.surface = &targetSurface;
         relax.planes = &planes;
         relax.output = &relaxedPlanes;
-        EGOMAP_RETURN_IF_ERROR(relax.Run());
+        EGOMAP_RETURN_IF_ERROR(checked ? relax.RunPrevalidated() : relax.Run());
       }
       EGOMAP_RETURN_IF_ERROR(SolveLimbs());
     }
