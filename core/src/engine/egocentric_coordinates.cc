@@ -258,9 +258,12 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   // Element frames R_e, once per pose (degenerate triangles are skipped below).
   std::array<glm::quat, kSurfaceElementCount> frames;
   std::array<bool, kSurfaceElementCount> degenerate;
+  std::array<glm::vec3, kTrunkTriangleCount> triangleNormal;  // n, the same for every joint
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     degenerate[e] = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
     frames[e] = degenerate[e] ? glm::quat(1, 0, 0, 0) : ElementFrameWorld(*surface, e);
+    if (e < kTrunkTriangleCount && !degenerate[e])
+      triangleNormal[e] = glm::normalize(surface->triangles[e].normalWorld);
   }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
@@ -271,8 +274,20 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       EgocentricCoordinate& c = out.entries[j][e];
       EgocentricCoordinateDebug& debug = out.debug[j][e];
-      c = EgocentricCoordinate();
-      debug = EgocentricCoordinateDebug();
+      // Field by field: assigning a default-constructed temporary went through the stack and
+      // cost a fifth of the stage (perf, issue 3).
+      c.importance = 0.0f;
+      c.referenceNormalized = glm::vec3(0.0f);
+      c.displacementNormalized = glm::vec3(0.0f);
+      c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+      c.pathCosine.fill(0.0f);
+      c.pathLength = 0;
+      c.valid = false;
+      debug.referencePointWorld = glm::vec3(0.0f);
+      debug.displacementWorld = glm::vec3(0.0f);
+      debug.normalWorld = glm::vec3(0.0f);
+      debug.cosAlpha = 0.0f;
+      debug.kinematicPathScale = 0.0f;
       c.element = static_cast<int16_t>(e);
       c.joint = static_cast<int16_t>(j);
       const KinematicPath& path = GetKinematicPath(j, e);
@@ -287,7 +302,7 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
         if (degenerate[e]) continue;
         const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
         x = closest.point;
-        normal = glm::normalize(tri.normalWorld);
+        normal = triangleNormal[e];
         frame = frames[e];
         c.referenceNormalized = closest.barycentric;
       } else {
