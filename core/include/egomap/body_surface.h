@@ -106,6 +106,10 @@ struct PosedSurface {
 // Poses the surface. No allocation.
 void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPose& pose,
                      PosedSurface* out);
+// The capsule part of PoseBodySurface alone, for a pose whose trunk/head anchor bones have not
+// moved since `out` was posed (the Retargeter's second pass re-poses only the solved limbs).
+void PoseSurfaceCapsules(const BodySurfaceCalibration& calibration, const HumanoidPose& pose,
+                         PosedSurface* out);
 
 // Calibration JSON (written by `egomap calibrate`, read by --*-calibration).
 Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& json);

@@ -327,6 +327,12 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
     tri.area = 0.5f * crossLength;
     tri.frameWorld = glm::normalize(glm::quat_cast(glm::mat3(x, y, z)));
   }
+  PoseSurfaceCapsules(calibration, pose, out);
+}
+
+void PoseSurfaceCapsules(const BodySurfaceCalibration& calibration, const HumanoidPose& pose,
+                         PosedSurface* out) {
+  if (out == nullptr) return;
   for (int s = 0; s < kLimbSegmentCount; ++s) {
     const LimbSegment segment = static_cast<LimbSegment>(s);
     const int start = Index(SegmentStartBone(segment));

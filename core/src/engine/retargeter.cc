@@ -82,6 +82,11 @@ struct Retargeter::Impl {
   // Both characters' capsule radii are positive and finite: with finite poses and surfaces (one
   // cheap check per frame) every input of the egocentric stages passes their Validate().
   bool radiiPositive = false;
+  // The bones the trunk/head vertices ride on, and their target pose before the last IK pass.
+  std::array<HumanBone, kHumanBoneCount> trunkAnchors;
+  int trunkAnchorCount = 0;
+  std::array<glm::vec3, kHumanBoneCount> trunkAnchorPosition;
+  std::array<glm::quat, kHumanBoneCount> trunkAnchorRotation;
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
@@ -118,6 +123,10 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
     impl->targetJointRadius[j] = EgocentricJointRadius(target.surface.capsuleRadius, j);
   }
   impl->radiiPositive = RadiiPositive(impl->source) && RadiiPositive(impl->target);
+  std::array<bool, kHumanBoneCount> isAnchor{};
+  for (HumanBone anchor : GetTrunkTopology().vertexAnchor) isAnchor[Index(anchor)] = true;
+  for (int b = 0; b < kHumanBoneCount; ++b)
+    if (isAnchor[b]) impl->trunkAnchors[impl->trunkAnchorCount++] = static_cast<HumanBone>(b);
   impl->debug.referencePoints.reserve(kEgocentricJointCount * kSurfaceElementCount);
   impl->debug.planes.reserve(kEgocentricPlaneCount);
   return std::unique_ptr<Retargeter>(new Retargeter(std::move(impl)));
@@ -201,9 +210,24 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     }
     for (int pass = 0; pass < options.passes; ++pass) {
       if (pass > 0) {
-        // Re-pose the target surface with the solved limbs (METHOD.md section 4 choice).
+        // Re-pose the target surface with the solved limbs (METHOD.md section 4 choice). The IK
+        // turns limb bones only, so the trunk/head is normally where it was: then only the
+        // capsules are re-posed (the same numbers as a full re-pose, at a fraction of the cost).
+        for (int a = 0; a < trunkAnchorCount; ++a) {
+          trunkAnchorPosition[a] = targetPose.positionWorld[Index(trunkAnchors[a])];
+          trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
+        }
         ComputeHumanoidPose(target, targetGlobal, &targetPose);
-        PoseBodySurface(target.surface, targetPose, &targetSurface);
+        bool trunkMoved = false;
+        for (int a = 0; a < trunkAnchorCount; ++a) {
+          const int b = Index(trunkAnchors[a]);
+          trunkMoved = trunkMoved || targetPose.positionWorld[b] != trunkAnchorPosition[a] ||
+                       targetPose.rotationWorld[b] != trunkAnchorRotation[a];
+        }
+        if (trunkMoved)
+          PoseBodySurface(target.surface, targetPose, &targetSurface);
+        else
+          PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
         checked = checked && AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
       }
       DenormalizeEgocentricCoordinates denorm;
