@@ -144,6 +144,9 @@ struct EgocentricTargets {
   std::array<std::array<glm::quat, kSurfaceElementCount>, kEgocentricJointCount>
       candidateRotationWorld;
   std::array<std::array<float, kSurfaceElementCount>, kEgocentricJointCount> normalizedImportance;
+  // R'_e v-hat = v' / tau' per entry, kept for DenormalizeEgocentricCoordinates::reuseTrunkEntries.
+  std::array<std::array<glm::vec3, kSurfaceElementCount>, kEgocentricJointCount>
+      displacementPerScaleWorld;
 };
 
 // x' = e'(x-hat) on a posed surface: barycentric on a triangle; on a capsule t along the axis,
@@ -183,6 +186,11 @@ struct DenormalizeEgocentricCoordinates {
   // Source bone lengths (segment from RequiredParent) in the frame's source pose, for tau of the
   // source (BoneLengths; they vary where a segment spans a non-canonical joint).
   const std::array<float, kHumanBoneCount>* sourceBoneLength = nullptr;
+  // For a caller that runs the stage again into the same `output` with the same `coordinates` on
+  // a surface whose trunk triangles are bit for bit unchanged (the Retargeter's second pass, which
+  // moves limbs only): the trunk entries' x', R'_e v-hat and q'_e beta are taken from `output`
+  // and only the scale (tau') is recomputed. Same results as a full run under that condition.
+  bool reuseTrunkEntries = false;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure

@@ -246,7 +246,9 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
   std::array<bool, kSurfaceElementCount> usable;
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     usable[e] = e >= kTrunkTriangleCount || !IsDegenerateTriangle(surface->triangles[e]);
-    frames[e] = usable[e] ? ElementFrameWorld(*surface, e) : glm::quat(1, 0, 0, 0);
+    // Reused trunk entries do not need their frame.
+    const bool needed = usable[e] && !(reuseTrunkEntries && e < kTrunkTriangleCount);
+    frames[e] = needed ? ElementFrameWorld(*surface, e) : glm::quat(1, 0, 0, 0);
   }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
@@ -254,6 +256,7 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
     auto& referencePoint = out.referencePointWorld[j];
     auto& candidatePosition = out.candidatePositionWorld[j];
     auto& candidateRotation = out.candidateRotationWorld[j];
+    auto& displacementPerScale = out.displacementPerScaleWorld[j];
     // Usable entries: valid on the source and non-degenerate on the target.
     std::array<int, kSurfaceElementCount> usedElements;
     float importanceSum = 0.0f;
@@ -265,14 +268,12 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         referencePoint[e] = glm::vec3(0.0f);
         candidatePosition[e] = glm::vec3(0.0f);
         candidateRotation[e] = glm::quat(1, 0, 0, 0);
+        displacementPerScale[e] = glm::vec3(0.0f);
         weights[e] = 0.0f;
         continue;
       }
       // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
-      const glm::quat& frame = frames[e];
-      const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
       const float tau = PathScale(*pose, *surface, path, e, c, &boneLength);
-      referencePoint[e] = x;
       float scale = tau;
       const float lengthNormalized = glm::length(c.displacementNormalized);
       if (surfaceGap && lengthNormalized > egocentric_internal::kTinyLength) {
@@ -294,8 +295,18 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         const float distance = std::max(0.0f, distanceSource * ratio + fade * offset);
         scale = distance / lengthNormalized;
       }
-      candidatePosition[e] = x + scale * (frame * c.displacementNormalized);
-      candidateRotation[e] = glm::normalize(frame * c.orientationDeviation);
+      if (reuseTrunkEntries && e < kTrunkTriangleCount) {
+        // Same triangle, same coordinates: x', R'_e v-hat and q'_e beta are in `output` already.
+        candidatePosition[e] = referencePoint[e] + scale * displacementPerScale[e];
+      } else {
+        const glm::quat& frame = frames[e];
+        const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
+        const glm::vec3 direction = frame * c.displacementNormalized;
+        referencePoint[e] = x;
+        displacementPerScale[e] = direction;
+        candidatePosition[e] = x + scale * direction;
+        candidateRotation[e] = glm::normalize(frame * c.orientationDeviation);
+      }
       weights[e] = c.importance;
       importanceSum += c.importance;
       usedElements[used++] = e;

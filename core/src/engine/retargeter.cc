@@ -208,6 +208,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       clearance.output = &trunkClearances;
       EGOMAP_RETURN_IF_ERROR(clearance.Run());
     }
+    bool trunkMoved = true;  // since the previous denormalisation into egocentricTargets
     for (int pass = 0; pass < options.passes; ++pass) {
       if (pass > 0) {
         // Re-pose the target surface with the solved limbs (METHOD.md section 4 choice). The IK
@@ -218,7 +219,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
         }
         ComputeHumanoidPose(target, targetGlobal, &targetPose);
-        bool trunkMoved = false;
+        trunkMoved = false;
         for (int a = 0; a < trunkAnchorCount; ++a) {
           const int b = Index(trunkAnchors[a]);
           trunkMoved = trunkMoved || targetPose.positionWorld[b] != trunkAnchorPosition[a] ||
@@ -240,6 +241,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         denorm.targetJointRadius = &targetJointRadius;
         denorm.sourceBoneLength = &sourceBoneLength;
       }
+      denorm.reuseTrunkEntries = !trunkMoved;
       EGOMAP_RETURN_IF_ERROR(checked ? denorm.RunPrevalidated() : denorm.Run());
       if (options.usePlanes) {
         RelaxEgocentricPlanes relax;
