@@ -267,6 +267,46 @@ TEST(Denormalization, KinematicPathScaleUsesTargetSegmentLengths) {
                 {0.02f, 1.1f, 0.12f + 0.1f * 0.34f / 0.22f}, 1e-5f, "p'_e");
 }
 
+// The Retargeter's second pass: same coordinates, limbs moved, trunk unchanged. Reusing the
+// trunk entries from the first run gives exactly what a full run gives.
+TEST(Denormalization, ReuseTrunkEntriesMatchesAFullRun) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  HumanoidPose movedPose = source.pose;
+  const glm::vec3 elbow = test::PositionOf(movedPose, HumanBone::kLeftLowerArm);
+  const glm::vec3 hand = test::PositionOf(movedPose, HumanBone::kLeftHand);
+  test::SetPosition(&movedPose, HumanBone::kLeftHand, elbow + 1.5f * (hand - elbow));
+  const Character moved = MakeCharacter(movedPose);
+  for (int t = 0; t < kTrunkTriangleCount; ++t) {
+    ASSERT_EQ(moved.surface.triangles[t].aWorld, source.surface.triangles[t].aWorld);
+    ASSERT_EQ(moved.surface.triangles[t].normalWorld, source.surface.triangles[t].normalWorld);
+  }
+  auto full = Denormalize(*coordinates, moved);
+  // First run on the source, then the reusing run on the moved pose into the same output.
+  auto reused = Denormalize(*coordinates, source);
+  DenormalizeEgocentricCoordinates stage;
+  stage.pose = &moved.pose;
+  stage.surface = &moved.surface;
+  stage.coordinates = coordinates.get();
+  stage.output = reused.get();
+  stage.reuseTrunkEntries = true;
+  ASSERT_TRUE(stage.Run().ok());
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    EXPECT_EQ(reused->positionWorld[j], full->positionWorld[j]) << j;
+    EXPECT_EQ(reused->rotationWorld[j], full->rotationWorld[j]) << j;
+    EXPECT_EQ(reused->usedCount[j], full->usedCount[j]) << j;
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      EXPECT_EQ(reused->candidatePositionWorld[j][e], full->candidatePositionWorld[j][e]) << j;
+      EXPECT_EQ(reused->referencePointWorld[j][e], full->referencePointWorld[j][e]) << j;
+      EXPECT_EQ(reused->candidateRotationWorld[j][e], full->candidateRotationWorld[j][e]) << j;
+      EXPECT_EQ(reused->normalizedImportance[j][e], full->normalizedImportance[j][e]) << j;
+    }
+  }
+  // The moved forearm changes tau' of the left hand's trunk entries: the reuse is not a no-op.
+  auto first = Denormalize(*coordinates, source);
+  EXPECT_GT(glm::length(first->positionWorld[kLeftHand] - full->positionWorld[kLeftHand]), 1e-3f);
+}
+
 // Capsule partial segment: |s'_0| = t L' on the target.
 TEST(Denormalization, CapsulePartialSegmentScalesWithTargetCapsule) {
   HumanoidPose pose = MakeTPose();
