@@ -1,6 +1,7 @@
 // Denormalisation of egocentric coordinates on the target (METHOD.md section 4).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "egomap/egocentric_coordinates.h"
@@ -82,6 +83,54 @@ float SourcePathScale(int joint, int element, const EgocentricCoordinate& coordi
   }
   for (int i = 0; i + 1 < path.boneCount && k < kMaxKinematicPath; ++i)
     tau += boneLength[Index(path.segmentChild[i])] * coordinate.pathCosine[k++];
+  return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
+}
+
+// The kinematic paths as the denormalisation reads them, 11 bytes per (joint, element) instead of
+// the 80 of KinematicPath: the whole table stays in L1 next to the coordinates (issue 3).
+struct CompactPath {
+  uint8_t length = 0;        // n, as KinematicPath::length
+  bool capsuleAxis = false;  // segment 0 is the partial capsule axis segment
+  uint8_t boneSegments = 0;  // bone segments read after it (at most kMaxKinematicPath in all)
+  std::array<uint8_t, kMaxKinematicPath> segmentBone{};  // Index(segmentChild[i])
+};
+static_assert(kHumanBoneCount < 256, "bone indices fit a byte");
+
+using CompactPathTable =
+    std::array<std::array<CompactPath, kSurfaceElementCount>, kEgocentricJointCount>;
+
+const CompactPathTable& GetCompactPaths() {
+  static const CompactPathTable table = [] {
+    CompactPathTable t;
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      for (int e = 0; e < kSurfaceElementCount; ++e) {
+        const KinematicPath& path = GetKinematicPath(j, e);
+        CompactPath& c = t[j][e];
+        c.length = static_cast<uint8_t>(path.length);
+        c.capsuleAxis = path.startsOnCapsuleAxis;
+        int k = path.startsOnCapsuleAxis ? 1 : 0;
+        for (int i = 0; i + 1 < path.boneCount && k < kMaxKinematicPath; ++i, ++k)
+          c.segmentBone[c.boneSegments++] = static_cast<uint8_t>(Index(path.segmentChild[i]));
+      }
+    }
+    return t;
+  }();
+  return table;
+}
+
+// PathScale over a CompactPath with the per-pose bone lengths: the same sum in the same order.
+float CompactPathScale(const PosedSurface& surface, const CompactPath& path, int element,
+                       const EgocentricCoordinate& coordinate,
+                       const std::array<float, kHumanBoneCount>& boneLength) {
+  float tau = 0.0f;
+  int k = 0;
+  if (path.capsuleAxis) {
+    const SurfaceCapsule& cap = surface.capsules[element - kTrunkTriangleCount];
+    tau += std::fabs(coordinate.referenceNormalized.x) *
+           glm::length(cap.endWorld - cap.startWorld) * coordinate.pathCosine[k++];
+  }
+  for (int i = 0; i < path.boneSegments; ++i)
+    tau += boneLength[path.segmentBone[i]] * coordinate.pathCosine[k++];
   return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
 }
 
@@ -238,6 +287,7 @@ Status DenormalizeEgocentricCoordinates::Run() const {
 
 Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
   EgocentricTargets& out = *output;
+  const CompactPathTable& paths = GetCompactPaths();
   const std::array<float, kHumanBoneCount> boneLength = BoneLengths(*pose);
   const bool surfaceGap =
       sourceJointRadius != nullptr && targetJointRadius != nullptr && sourceBoneLength != nullptr;
@@ -263,7 +313,7 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
     int used = 0;
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       const EgocentricCoordinate& c = coordinates->entries[j][e];
-      const KinematicPath& path = GetKinematicPath(j, e);
+      const CompactPath& path = paths[j][e];
       if (!c.valid || path.length != c.pathLength || !usable[e]) {
         referencePoint[e] = glm::vec3(0.0f);
         candidatePosition[e] = glm::vec3(0.0f);
@@ -273,7 +323,7 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         continue;
       }
       // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
-      const float tau = PathScale(*pose, *surface, path, e, c, &boneLength);
+      const float tau = CompactPathScale(*surface, path, e, c, boneLength);
       float scale = tau;
       const float lengthNormalized = glm::length(c.displacementNormalized);
       if (surfaceGap && lengthNormalized > egocentric_internal::kTinyLength) {
