@@ -245,19 +245,25 @@ Status RelaxEgocentricPlanes::Run() const {
 Status RelaxEgocentricPlanes::RunPrevalidated() const {
   std::array<glm::quat, kLimbSegmentCount> frames;
   for (int s = 0; s < kLimbSegmentCount; ++s) frames[s] = SegmentFrameWorld(surface->capsules[s]);
+  // ep'_{i|j} for every plane first: each is also the ep'_{j|i} that the transposed plane needs.
+  for (int p = 0; p < kEgocentricPlaneCount; ++p) {
+    const EgocentricPlane& plane = planes->planes[p];
+    output->denormalised[p] =
+        DenormaliseOnFrame(plane, surface->capsules[plane.reference], frames[plane.reference]);
+  }
   for (int p = 0; p < kEgocentricPlaneCount; ++p) {
     const EgocentricPlane& plane = planes->planes[p];
     const int i = plane.constrained;
     const int j = plane.reference;
     const SurfaceCapsule& ci = surface->capsules[i];
     const SurfaceCapsule& cj = surface->capsules[j];
-    const WorldPlane prime = DenormaliseOnFrame(plane, cj, frames[j]);
+    const WorldPlane prime = output->denormalised[p];
 
     // ep+: ep'_{j|i} (denormalised on i') moved to the tangent of ls'_j, pointing the other way
     // (Appendix B). Its point is ep''s point projected on it, so it varies continuously.
     const int transposed =
         EgocentricPlaneIndex(static_cast<LimbSegment>(j), static_cast<LimbSegment>(i));
-    const WorldPlane other = DenormaliseOnFrame(planes->planes[transposed], ci, frames[i]);
+    const WorldPlane& other = output->denormalised[transposed];
     WorldPlane plus;
     plus.normalWorld = -other.normalWorld;
     const float tangentOffset = std::max(glm::dot(plus.normalWorld, cj.startWorld),
@@ -299,7 +305,6 @@ Status RelaxEgocentricPlanes::RunPrevalidated() const {
     out.dPlus = dPlus;
     out.constrained = i;
     out.reference = j;
-    output->denormalised[p] = prime;
     output->safe[p] = plus;
   }
   return Status::Ok();
