@@ -69,6 +69,23 @@ TEST(GeometryTriangle, DegenerateTriangleUsesItsEdges) {
   EXPECT_NEAR(r.barycentric.x + r.barycentric.y + r.barycentric.z, 1.0f, kTol);
 }
 
+// The split used by the egocentric coordinates (one triangle, many joints) is the same function.
+TEST(GeometryTriangle, SplitClosestPointMatchesClosestPointOnTriangle) {
+  EXPECT_FALSE(IsZeroAreaTriangle(kA, kB, kC));
+  EXPECT_TRUE(IsZeroAreaTriangle({0, 0, 0}, {2, 0, 0}, {3, 0, 0}));
+  EXPECT_TRUE(IsZeroAreaTriangle({1, 1, 1}, {1, 1, 1}, {1, 1, 1}));
+  for (int i = 0; i < 200; ++i) {
+    // Points all around the triangle, every Voronoi region included.
+    const glm::vec3 p(std::sin(0.37f * i) * 3.0f, std::cos(0.71f * i) * 3.0f,
+                      std::sin(1.3f * i) * 2.0f);
+    const TrianglePoint whole = ClosestPointOnTriangle(p, kA, kB, kC);
+    const TrianglePoint split = ClosestPointOnProperTriangle(p, kA, kB, kC);
+    EXPECT_EQ(whole.point, split.point) << i;
+    EXPECT_EQ(whole.barycentric, split.barycentric) << i;
+    EXPECT_EQ(whole.region, split.region) << i;
+  }
+}
+
 TEST(GeometrySegment, ClosestPointOnSegmentClampsAndHandlesZeroLength) {
   SegmentPoint s = ClosestPointOnSegment({1, 5, 0}, {0, 0, 0}, {4, 0, 0});
   EXPECT_NEAR(s.t, 0.25f, kTol);

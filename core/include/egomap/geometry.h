@@ -34,6 +34,13 @@ struct TrianglePoint {
 // (zero-area) triangle is treated as its three edges.
 TrianglePoint ClosestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
                                      const glm::vec3& c);
+// The two halves of ClosestPointOnTriangle, for one triangle tested against many points (the 8
+// egocentric joints): whether it takes the degenerate (three edges) branch, and the closest point
+// when it does not. ClosestPointOnTriangle(p, a, b, c) is exactly
+// IsZeroAreaTriangle(a, b, c) ? <three edges> : ClosestPointOnProperTriangle(p, a, b, c).
+bool IsZeroAreaTriangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
+TrianglePoint ClosestPointOnProperTriangle(const glm::vec3& p, const glm::vec3& a,
+                                           const glm::vec3& b, const glm::vec3& c);
 
 struct SegmentPoint {
   glm::vec3 point{0.0f};

@@ -259,11 +259,15 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   std::array<glm::quat, kSurfaceElementCount> frames;
   std::array<bool, kSurfaceElementCount> degenerate;
   std::array<glm::vec3, kTrunkTriangleCount> triangleNormal;  // n, the same for every joint
+  std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     degenerate[e] = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
     frames[e] = degenerate[e] ? glm::quat(1, 0, 0, 0) : ElementFrameWorld(*surface, e);
-    if (e < kTrunkTriangleCount && !degenerate[e])
-      triangleNormal[e] = glm::normalize(surface->triangles[e].normalWorld);
+    if (e < kTrunkTriangleCount && !degenerate[e]) {
+      const SurfaceTriangle& tri = surface->triangles[e];
+      triangleNormal[e] = glm::normalize(tri.normalWorld);
+      zeroArea[e] = IsZeroAreaTriangle(tri.aWorld, tri.bWorld, tri.cWorld);
+    }
   }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
@@ -300,7 +304,9 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
       if (e < kTrunkTriangleCount) {
         const SurfaceTriangle& tri = surface->triangles[e];
         if (degenerate[e]) continue;
-        const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
+        const TrianglePoint closest =
+            zeroArea[e] ? ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld)
+                        : ClosestPointOnProperTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
         x = closest.point;
         normal = triangleNormal[e];
         frame = frames[e];

@@ -94,6 +94,15 @@ const char* TriangleRegionName(TriangleRegion r) {
 TrianglePoint ClosestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
                                      const glm::vec3& c) {
   if (IsDegenerate(a, b, c)) return ClosestPointOnDegenerateTriangle(p, a, b, c);
+  return ClosestPointOnProperTriangle(p, a, b, c);
+}
+
+bool IsZeroAreaTriangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  return IsDegenerate(a, b, c);
+}
+
+TrianglePoint ClosestPointOnProperTriangle(const glm::vec3& p, const glm::vec3& a,
+                                           const glm::vec3& b, const glm::vec3& c) {
   TrianglePoint out;
   const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
   const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
