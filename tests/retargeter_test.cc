@@ -147,6 +147,21 @@ TEST(Retargeter, RejectsWrongPoseSizeAndNaN) {
   EXPECT_NE(st.message().find("non-finite"), std::string::npos) << st.message();
 }
 
+// Finite joints whose world positions overflow: the per-frame finite check fails, so the stages
+// run their full Validate() and the frame is refused with its message (not a non-finite output).
+TEST(Retargeter, OverflowingFiniteSourceIsRefusedByTheStagesValidate) {
+  Character c = Build({});
+  auto r = Retargeter::Create(c, c, {});
+  ASSERT_OK(r);
+  std::vector<Transform> pose = c.restLocal, out(c.skeleton.jointCount());
+  pose[c.humanoid[HumanBone::kSpine]].scale = glm::vec3(1e20f);
+  pose[c.humanoid[HumanBone::kChest]].scale = glm::vec3(1e20f);
+  const Status st = (*r)->Retarget(pose, out);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("ComputeEgocentricCoordinates: pose."), std::string::npos)
+      << st.message();
+}
+
 TEST(Retargeter, BaselineModeEqualsTheBaseRetarget) {
   Character source = Build({});
   SyntheticHumanoidOptions other;
