@@ -35,9 +35,9 @@ bool AllFloatsFinite(const T& value) {
 }
 // AllFloatsFinite must see every field: no padding, nothing but floats.
 static_assert(sizeof(HumanoidPose) == sizeof(float) * kHumanBoneCount * (3 + 4), "floats only");
-static_assert(sizeof(PosedSurface) == sizeof(float) * (kTrunkVertexCount * 3 +
-                                                       kTrunkTriangleCount * (4 * 3 + 4 + 1) +
-                                                       kLimbSegmentCount * (2 * 3 + 1 + 4 + 1)),
+static_assert(sizeof(PosedSurface) ==
+                  sizeof(float) * (kTrunkVertexCount * 3 + kTrunkTriangleCount * (4 * 3 + 4 + 1) +
+                                   kLimbSegmentCount * (2 * 3 + 1 + 4 + 1)),
               "floats only");
 
 bool RadiiPositive(const Character& c) {
@@ -181,9 +181,8 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
   if (egocentric) {
     // The stages' inputs are built here from finite joints; once they are known to be finite the
     // stages' full Validate() is skipped (anything else falls back to it and to its messages).
-    bool checked = radiiPositive && AllFloatsFinite(sourcePose) &&
-                   AllFloatsFinite(sourceSurface) && AllFloatsFinite(targetPose) &&
-                   AllFloatsFinite(targetSurface);
+    bool checked = radiiPositive && AllFloatsFinite(sourcePose) && AllFloatsFinite(sourceSurface) &&
+                   AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
     ComputeEgocentricCoordinates coords;
     coords.pose = &sourcePose;
     coords.surface = &sourceSurface;
