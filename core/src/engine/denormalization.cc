@@ -69,23 +69,6 @@ float PathScale(const HumanoidPose& pose, const PosedSurface& surface, const Kin
   return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
 }
 
-// tau of the source from its constant bone lengths: a capsule's partial axis segment is t times
-// the capsule's bone (the capsule runs from its start bone to its end bone).
-float SourcePathScale(int joint, int element, const EgocentricCoordinate& coordinate,
-                      const std::array<float, kHumanBoneCount>& boneLength) {
-  const KinematicPath& path = GetKinematicPath(joint, element);
-  float tau = 0.0f;
-  int k = 0;
-  if (path.startsOnCapsuleAxis) {
-    const LimbSegment segment = static_cast<LimbSegment>(element - kTrunkTriangleCount);
-    tau += std::fabs(coordinate.referenceNormalized.x) *
-           boneLength[Index(SegmentEndBone(segment))] * coordinate.pathCosine[k++];
-  }
-  for (int i = 0; i + 1 < path.boneCount && k < kMaxKinematicPath; ++i)
-    tau += boneLength[Index(path.segmentChild[i])] * coordinate.pathCosine[k++];
-  return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
-}
-
 // The kinematic paths as the denormalisation reads them, 11 bytes per (joint, element) instead of
 // the 80 of KinematicPath: the whole table stays in L1 next to the coordinates (issue 3).
 struct CompactPath {
@@ -128,6 +111,22 @@ float CompactPathScale(const PosedSurface& surface, const CompactPath& path, int
     const SurfaceCapsule& cap = surface.capsules[element - kTrunkTriangleCount];
     tau += std::fabs(coordinate.referenceNormalized.x) *
            glm::length(cap.endWorld - cap.startWorld) * coordinate.pathCosine[k++];
+  }
+  for (int i = 0; i < path.boneSegments; ++i)
+    tau += boneLength[path.segmentBone[i]] * coordinate.pathCosine[k++];
+  return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
+}
+
+// tau of the source from its constant bone lengths: a capsule's partial axis segment is t times
+// the capsule's bone (the capsule runs from its start bone to its end bone).
+float SourcePathScale(const CompactPath& path, int element, const EgocentricCoordinate& coordinate,
+                      const std::array<float, kHumanBoneCount>& boneLength) {
+  float tau = 0.0f;
+  int k = 0;
+  if (path.capsuleAxis) {
+    const LimbSegment segment = static_cast<LimbSegment>(element - kTrunkTriangleCount);
+    tau += std::fabs(coordinate.referenceNormalized.x) *
+           boneLength[Index(SegmentEndBone(segment))] * coordinate.pathCosine[k++];
   }
   for (int i = 0; i < path.boneSegments; ++i)
     tau += boneLength[path.segmentBone[i]] * coordinate.pathCosine[k++];
@@ -332,7 +331,7 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         // the element (|v| < r_J) the radius term fades out (smoothstep), so d' -> 0 with |v| and
         // the direction of a vanishing v never matters; never through the element
         // (docs/choices.md "Surface gap").
-        const float tauSource = SourcePathScale(j, e, c, *sourceBoneLength);
+        const float tauSource = SourcePathScale(path, e, c, *sourceBoneLength);
         const float distanceSource = tauSource * lengthNormalized;
         const float ratio = tau / tauSource;
         const float radiusSource = (*sourceJointRadius)[j];
