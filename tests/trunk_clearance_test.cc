@@ -153,3 +153,34 @@ TEST(TrunkClearanceValidate, EachBadField) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// The right hand (end of the right forearm) resting 1 cm off the left upper arm (radius 0.04):
+// that arm carries the other hand and is left alone, though it is close to the chest.
+TEST(TrunkClearance, ArmTheOtherHandRestsOnIsLeftAlone) {
+  PosedSurface source = ChestSurface(0.04f);
+  SurfaceCapsule& rightForearm = source.capsules[Index(LimbSegment::kRightLowerArm)];
+  rightForearm.radius = 0.03f;
+  // Midpoint of the left upper arm (0.1, 1.35, 0.15); the hand 0.04 + 0.03 + 0.01 above it, off
+  // the axis direction (-0.2, -0.1, 0.3) (y is perpendicular enough to it for this distance).
+  const glm::vec3 axis = glm::normalize(glm::vec3(-0.2f, -0.1f, 0.3f));
+  const glm::vec3 side = glm::normalize(glm::cross(axis, glm::vec3(1, 0, 0)));
+  rightForearm.endWorld = glm::vec3(0.1f, 1.35f, 0.15f) + 0.08f * side;
+  rightForearm.startWorld = rightForearm.endWorld + glm::vec3(-0.25f, 0, 0.1f);
+  TrunkClearances out;
+  ASSERT_OK(RunClearance(source, ChestSurface(0.06f), 1.75f, 1.2f, &out));
+  EXPECT_TRUE(out.arms[0].carriesOtherHand);
+  EXPECT_FALSE(out.arms[0].active);
+  EXPECT_NEAR(out.arms[0].sourceGap, 0.01f, 1e-6f);  // still measured
+  // Moved 0.2 away, the hand no longer rests on it: the clearance is back.
+  rightForearm.endWorld += 0.2f * side;
+  rightForearm.startWorld += 0.2f * side;
+  ASSERT_OK(RunClearance(source, ChestSurface(0.06f), 1.75f, 1.2f, &out));
+  EXPECT_FALSE(out.arms[0].carriesOtherHand);
+  EXPECT_TRUE(out.arms[0].active);
+}
+
+}  // namespace
+}  // namespace egomap

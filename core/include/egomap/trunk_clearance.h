@@ -21,6 +21,9 @@ struct TrunkClearance {
   float sourceGap = 0.0f;  // midpoint's distance to the triangle (negative behind it) minus radius
   glm::vec3 normalWorld{0.0f, 1.0f, 0.0f};  // the target triangle's outward normal
   float elbowBound = 0.0f;                  // on the target: normalWorld . elbowWorld >= elbowBound
+  // The other hand rests on this upper arm in the source (its gap below activationGap): the arm
+  // is left where the egocentric mapping puts it, so that contact is kept (not active).
+  bool carriesOtherHand = false;
 };
 
 struct TrunkClearances {

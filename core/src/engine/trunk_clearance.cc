@@ -62,6 +62,14 @@ Status ComputeTrunkClearance::Run() const {
         bestPoint = x;
       }
     }
+    // An upper arm the other hand rests on keeps its egocentric placement: moving it out of the
+    // chest would take the contact away from under that hand (arms folded across the chest).
+    const SurfaceCapsule& otherForearm =
+        sourceSurface->capsules[Index(LowerSegment(static_cast<Limb>(1 - arm)))];
+    const float otherHandGap = SignedDistanceToCapsule(otherForearm.endWorld, capSource.startWorld,
+                                                       capSource.endWorld, capSource.radius) -
+                               otherForearm.radius;
+    out.carriesOtherHand = otherHandGap < activationGap * sourceHeight;
     if (best < 0) continue;
     const SurfaceTriangle& triSource = sourceSurface->triangles[best];
     // Signed by the side of the triangle's plane the midpoint is on.
@@ -71,7 +79,7 @@ Status ComputeTrunkClearance::Run() const {
     out.triangle = best;
     out.sourceGap = sourceGap;
     // Far in front, or far behind (beside the mesh, or deep inside it), the plane says nothing.
-    if (!(std::fabs(sourceGap) < activationGap * sourceHeight)) continue;
+    if (!(std::fabs(sourceGap) < activationGap * sourceHeight) || out.carriesOtherHand) continue;
     // Target: the midpoint's sphere outside the plane, or no deeper than the source's depth
     // scaled; midpoint = (shoulder + elbow) / 2 gives the elbow's bound.
     const SurfaceTriangle& triTarget = targetSurface->triangles[best];
