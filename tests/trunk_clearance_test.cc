@@ -62,7 +62,7 @@ TEST(TrunkClearance, ElbowBoundKeepsTheMidpointSphereOutside) {
   EXPECT_NEAR(left.normalWorld.z, 1.0f, 1e-6f);
   EXPECT_NEAR(left.elbowBound, 0.32f, 1e-6f);
   EXPECT_FALSE(out.arms[1].active);  // the right arm is far beside (and behind) the chest plane
-  EXPECT_LT(out.arms[1].sourceGap, -1.0f);
+  EXPECT_NEAR(out.arms[1].sourceGap, -0.1f - 0.04f, 1e-6f);  // (-2, 1.2, 0): 0.1 behind z = 0.1
 }
 
 // A source arm already 0.02 inside (radius 0.07): the target may sink as deep, scaled by the
@@ -180,6 +180,83 @@ TEST(TrunkClearance, ArmTheOtherHandRestsOnIsLeftAlone) {
   ASSERT_OK(RunClearance(source, ChestSurface(0.06f), 1.75f, 1.2f, &out));
   EXPECT_FALSE(out.arms[0].carriesOtherHand);
   EXPECT_TRUE(out.arms[0].active);
+}
+
+}  // namespace
+}  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// Slack of the elbow half-space at a fixed elbow point: what the IK sees.
+// A slack above the upper arm's length can never bind: it is clipped there (and an inactive
+// clearance is that), so the measure is continuous exactly where the IK's feasible set is.
+float SlackAt(const TrunkClearance& c, const glm::vec3& elbow) {
+  constexpr float kNeverBinding = 0.3f;
+  return c.active ? std::min(kNeverBinding, glm::dot(c.normalWorld, elbow) - c.elbowBound)
+                  : kNeverBinding;
+}
+
+// Moves the left upper arm so that its midpoint is at `mid` (same direction and length).
+void PlaceLeftUpperArm(PosedSurface* s, const glm::vec3& mid) {
+  SurfaceCapsule& c = s->capsules[Index(LimbSegment::kLeftUpperArm)];
+  const glm::vec3 half = 0.5f * (c.endWorld - c.startWorld);
+  c.startWorld = mid - half;
+  c.endWorld = mid + half;
+}
+
+// A convex corner: the chest front (z = 0.1, x <= 0.2) and a side (x = 0.2, z <= 0.1). The arm
+// goes around it; the nearest triangle changes at the edge, the blended plane must not jump. A
+// hard switch between the two planes would jump by several centimetres at a fixed elbow.
+TEST(TrunkClearance, ContinuousWhereTheNearestTriangleChanges) {
+  PosedSurface s = ChestSurface(0.04f);
+  s.triangles[5] = test::MakeSurfaceTriangle({-1, 0, 0.1f}, {0.2f, 0, 0.1f}, {0.2f, 2, 0.1f});
+  s.triangles[6] = test::MakeSurfaceTriangle({0.2f, 0, 0.1f}, {0.2f, 0, -1}, {0.2f, 2, 0.1f});
+  const glm::vec3 elbow(0.3f, 1.3f, 0.3f);
+  float previous = 0.0f, largestStep = 0.0f;
+  int changes = 0, lastTriangle = -1;
+  const int steps = 400;
+  for (int i = 0; i <= steps; ++i) {
+    // 6 cm in front of the front face, sideways past the edge (x = 0.1 -> 0.26), then down
+    // beside the side face (z = 0.16 -> 0): the nearest face changes where z crosses 0.1.
+    const float t = 2.0f * static_cast<float>(i) / steps;
+    const glm::vec3 mid = t < 1.0f ? glm::vec3(0.1f + 0.16f * t, 1.35f, 0.16f)
+                                   : glm::vec3(0.26f, 1.35f, 0.16f - 0.16f * (t - 1.0f));
+    PlaceLeftUpperArm(&s, mid);
+    TrunkClearances out;
+    ASSERT_OK(RunClearance(s, s, 1.75f, 1.75f, &out));
+    ASSERT_TRUE(out.arms[0].active) << i;
+    EXPECT_NEAR(out.arms[0].weight, 1.0f, 1e-6f);
+    if (out.arms[0].triangle != lastTriangle) ++changes;
+    lastTriangle = out.arms[0].triangle;
+    const float slack = SlackAt(out.arms[0], elbow);
+    if (i > 0) largestStep = std::max(largestStep, std::fabs(slack - previous));
+    previous = slack;
+  }
+  EXPECT_EQ(changes, 2);  // front, then side: the nearest triangle did change
+  // Steps of 0.8 mm along the path: the slack moves by about as much, never a jump.
+  EXPECT_LT(largestStep, 3e-3f);
+}
+
+// The arm leaving the chest (gap 0 to 10 cm): the bound fades from full to none continuously.
+TEST(TrunkClearance, ContinuousAsTheArmLeavesTheChest) {
+  PosedSurface s = ChestSurface(0.04f);
+  const glm::vec3 elbow(0.0f, 1.3f, 0.12f);
+  float previous = 0.0f, largestStep = 0.0f;
+  bool sawPartial = false;
+  for (int i = 0; i <= 500; ++i) {
+    const float gap = 0.1f * static_cast<float>(i) / 500.0f;
+    PlaceLeftUpperArm(&s, {0.1f, 1.35f, 0.1f + 0.04f + gap});
+    TrunkClearances out;
+    ASSERT_OK(RunClearance(s, s, 1.75f, 1.75f, &out));
+    EXPECT_NEAR(out.arms[0].sourceGap, gap, 1e-5f);
+    sawPartial = sawPartial || (out.arms[0].weight > 0.1f && out.arms[0].weight < 0.9f);
+    const float slack = SlackAt(out.arms[0], elbow);
+    if (i > 0) largestStep = std::max(largestStep, std::fabs(slack - previous));
+    previous = slack;
+  }
+  EXPECT_TRUE(sawPartial);
+  EXPECT_LT(largestStep, 0.02f);  // 0.2 mm steps; the relaxed bound moves at most ~1 cm a step
 }
 
 }  // namespace

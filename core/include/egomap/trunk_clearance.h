@@ -2,11 +2,11 @@
 // clearance"). The paper's egocentric planes keep limb segments in order with each other; nothing
 // keeps a limb out of the trunk. On a character whose arms are thick for its chest (the appendix
 // child) the outer half of an upper arm folded across the chest then sinks into it. For each arm,
-// the trunk triangle nearest the source upper arm's midpoint gives a plane; on the target the
-// midpoint's sphere must stay outside that plane where the source's was outside, and sink no
-// deeper than the source's depth scaled by the height ratio where it was not. The midpoint is
-// halfway to the elbow, so this is a half-space on the elbow (LimbIkProblem::midHalfSpace*). No
-// allocation.
+// the planes of the trunk triangles nearest the source upper arm's midpoint (a soft-min blend, so
+// it is continuous) give a plane; on the target the midpoint's sphere must stay outside that plane
+// where the source's was outside, and sink no deeper than the source's depth scaled by the height
+// ratio where it was not. The midpoint is halfway to the elbow, so this is a half-space on the
+// elbow (LimbIkProblem::midHalfSpace*). No allocation.
 #pragma once
 #include <array>
 
@@ -15,15 +15,21 @@
 
 namespace egomap {
 
+// Width of the soft-min blend of the nearest triangles' planes, as a share of the source height.
+constexpr float kTrunkPlaneBlend = 0.01f;
+
 struct TrunkClearance {
   bool active = false;     // false: the source arm is far from the trunk, or no triangle
   int triangle = -1;       // trunk triangle nearest the source upper arm's midpoint
-  float sourceGap = 0.0f;  // midpoint's distance to the triangle (negative behind it) minus radius
-  glm::vec3 normalWorld{0.0f, 1.0f, 0.0f};  // the target triangle's outward normal
+  float sourceGap = 0.0f;  // midpoint's signed distance to the blended plane minus the arm radius
+  glm::vec3 normalWorld{0.0f, 1.0f, 0.0f};  // the blended plane's outward normal on the target
   float elbowBound = 0.0f;                  // on the target: normalWorld . elbowWorld >= elbowBound
-  // The other hand rests on this upper arm in the source (its gap below activationGap): the arm
-  // is left where the egocentric mapping puts it, so that contact is kept (not active).
+  // The other hand rests on this upper arm in the source (its gap below half the activation
+  // gap): the arm is left where the egocentric mapping puts it, so that contact is kept.
   bool carriesOtherHand = false;
+  // 1: the full bound; 0: none (inactive); in between the bound relaxes continuously toward one
+  // no elbow can violate, so nothing jumps as the arm or the other hand comes and goes.
+  float weight = 0.0f;
 };
 
 struct TrunkClearances {

@@ -37,9 +37,24 @@ Status ComputeTrunkClearance::Validate() const {
   return Status::Error("ComputeTrunkClearance: " + errors);
 }
 
+namespace {
+
+// 0 below lo, 1 above hi, C1 in between.
+float Smoothstep(float lo, float hi, float x) {
+  if (!(hi > lo)) return x >= hi ? 1.0f : 0.0f;
+  const float t = std::clamp((x - lo) / (hi - lo), 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
+}  // namespace
+
 Status ComputeTrunkClearance::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
   const float heightRatio = targetHeight / sourceHeight;
+  const float activation = activationGap * sourceHeight;
+  const float sigma = kTrunkPlaneBlend * sourceHeight;
+  constexpr float kCutoff = 6.0f;  // weights end at exp(-6), shifted to reach 0 continuously
+  const float floorWeight = std::exp(-kCutoff);
   for (int arm = 0; arm < 2; ++arm) {
     TrunkClearance& out = output->arms[arm];
     out = TrunkClearance();
@@ -47,47 +62,66 @@ Status ComputeTrunkClearance::Run() const {
     const SurfaceCapsule& capSource = sourceSurface->capsules[Index(upper)];
     const SurfaceCapsule& capTarget = targetSurface->capsules[Index(upper)];
     const glm::vec3 midSource = 0.5f * (capSource.startWorld + capSource.endWorld);
-    // The nearest non-degenerate trunk triangle of the source midpoint.
-    float bestDistance = 3.4e38f;
-    int best = -1;
-    glm::vec3 bestPoint(0.0f);
+    // Distances of the source midpoint to every usable triangle, and the nearest.
+    std::array<float, kTrunkTriangleCount> distance;
+    float nearest = 3.4e38f;
     for (int e = 0; e < kTrunkTriangleCount; ++e) {
       const SurfaceTriangle& t = sourceSurface->triangles[e];
+      distance[e] = -1.0f;
       if (IsDegenerateTriangle(t) || IsDegenerateTriangle(targetSurface->triangles[e])) continue;
       const glm::vec3 x = ClosestPointOnTriangle(midSource, t.aWorld, t.bWorld, t.cWorld).point;
-      const float d = glm::length(midSource - x);
-      if (d < bestDistance) {
-        bestDistance = d;
-        best = e;
-        bestPoint = x;
+      distance[e] = glm::length(midSource - x);
+      if (distance[e] < nearest) {
+        nearest = distance[e];
+        out.triangle = e;
       }
     }
-    // An upper arm the other hand rests on keeps its egocentric placement: moving it out of the
-    // chest would take the contact away from under that hand (arms folded across the chest).
+    if (out.triangle < 0) continue;
+    // Soft-min blend of the planes of the nearest triangles (weights continuous in the pose, so
+    // the plane does not jump where the nearest triangle changes): the source signed distance and
+    // the target half-space sum (n_e . m - n_e . a_e) with the same weights.
+    float weightSum = 0.0f, sourcePlaneDistance = 0.0f, targetOffset = 0.0f;
+    glm::vec3 targetNormalSum(0.0f);
+    for (int e = 0; e < kTrunkTriangleCount; ++e) {
+      if (distance[e] < 0.0f) continue;
+      const float u = (distance[e] - nearest) / sigma;
+      if (!(u < kCutoff)) continue;
+      const float w = std::exp(-u) - floorWeight;
+      const SurfaceTriangle& ts = sourceSurface->triangles[e];
+      const SurfaceTriangle& tt = targetSurface->triangles[e];
+      weightSum += w;
+      sourcePlaneDistance += w * glm::dot(ts.normalWorld, midSource - ts.aWorld);
+      targetNormalSum += w * tt.normalWorld;
+      targetOffset += w * glm::dot(tt.normalWorld, tt.aWorld);
+    }
+    const float normalLength = glm::length(targetNormalSum);
+    if (!(weightSum > 0.0f) || !(normalLength > 1e-3f * weightSum)) continue;
+    out.sourceGap = sourcePlaneDistance / weightSum - capSource.radius;
+    // The other hand's gap to this upper arm: an arm it rests on keeps its egocentric placement,
+    // since moving it out of the chest takes the contact away from under that hand.
     const SurfaceCapsule& otherForearm =
         sourceSurface->capsules[Index(LowerSegment(static_cast<Limb>(1 - arm)))];
     const float otherHandGap = SignedDistanceToCapsule(otherForearm.endWorld, capSource.startWorld,
                                                        capSource.endWorld, capSource.radius) -
                                otherForearm.radius;
-    out.carriesOtherHand = otherHandGap < activationGap * sourceHeight;
-    if (best < 0) continue;
-    const SurfaceTriangle& triSource = sourceSurface->triangles[best];
-    // Signed by the side of the triangle's plane the midpoint is on.
-    const float side =
-        glm::dot(triSource.normalWorld, midSource - bestPoint) >= 0.0f ? 1.0f : -1.0f;
-    const float sourceGap = side * bestDistance - capSource.radius;
-    out.triangle = best;
-    out.sourceGap = sourceGap;
-    // Far in front, or far behind (beside the mesh, or deep inside it), the plane says nothing.
-    if (!(std::fabs(sourceGap) < activationGap * sourceHeight) || out.carriesOtherHand) continue;
-    // Target: the midpoint's sphere outside the plane, or no deeper than the source's depth
-    // scaled; midpoint = (shoulder + elbow) / 2 gives the elbow's bound.
-    const SurfaceTriangle& triTarget = targetSurface->triangles[best];
-    const glm::vec3 n = triTarget.normalWorld;
-    const float clearance = capTarget.radius + std::min(0.0f, sourceGap * heightRatio);
+    out.carriesOtherHand = otherHandGap < 0.5f * activation;
+    // Full weight within half the activation gap, none beyond it (C1 in between), for both the
+    // midpoint's own gap and the other hand's.
+    out.weight = (1.0f - Smoothstep(0.5f * activation, activation, std::fabs(out.sourceGap))) *
+                 Smoothstep(0.5f * activation, activation, otherHandGap);
+    if (!(out.weight > 0.0f)) continue;
+    // Target: N . m >= offset + clearance with N the blended normal (divided by the weight sum);
+    // the midpoint's sphere outside, or no deeper than the source's depth scaled. The midpoint is
+    // (shoulder + elbow) / 2, and the bound relaxes with the weight to one no elbow can violate
+    // (n . shoulder - |upper arm|: the elbow is |upper arm| from the shoulder).
+    const glm::vec3 n = targetNormalSum / normalLength;
+    const float clearance = capTarget.radius + std::min(0.0f, out.sourceGap * heightRatio);
+    const float midpointBound = (targetOffset / weightSum + clearance) * (weightSum / normalLength);
+    const float shoulder = glm::dot(n, capTarget.startWorld);
+    const float bound = 2.0f * midpointBound - shoulder;
+    const float free = shoulder - capTarget.length;
     out.normalWorld = n;
-    out.elbowBound =
-        2.0f * (glm::dot(n, triTarget.aWorld) + clearance) - glm::dot(n, capTarget.startWorld);
+    out.elbowBound = out.weight * bound + (1.0f - out.weight) * free;
     out.active = true;
   }
   return Status::Ok();
