@@ -15,7 +15,8 @@ namespace {
 
 // Every triangle degenerate far away except one chest plane z = 0.1 facing +Z (element 5); the
 // left upper arm from the shoulder (0.2, 1.4, 0) to the elbow (0, 1.3, 0.3): midpoint
-// (0.1, 1.35, 0.15), 0.05 in front of the plane. The right arm hangs far to the side.
+// (0.1, 1.35, 0.15), 0.05 in front of the plane, its forearm hanging from the elbow. The right
+// arm hangs far to the side.
 PosedSurface ChestSurface(float leftArmRadius) {
   PosedSurface s{};
   const glm::vec3 far(0, -10, 0);
@@ -35,6 +36,11 @@ PosedSurface ChestSurface(float leftArmRadius) {
   left.endWorld = {0, 1.3f, 0.3f};
   left.radius = leftArmRadius;
   left.length = glm::length(left.endWorld - left.startWorld);
+  // Its forearm hangs from the elbow, far from the right forearm (which would count as crossing).
+  SurfaceCapsule& leftLower = s.capsules[Index(LimbSegment::kLeftLowerArm)];
+  leftLower.startWorld = left.endWorld;
+  leftLower.endWorld = left.endWorld + glm::vec3(0, -0.25f, 0.05f);
+  leftLower.length = glm::length(leftLower.endWorld - leftLower.startWorld);
   return s;
 }
 
@@ -177,6 +183,26 @@ TEST(TrunkClearance, ArmTheOtherHandRestsOnIsLeftAlone) {
   // Moved 0.2 away, the hand no longer rests on it: the clearance is back.
   rightForearm.endWorld += 0.2f * side;
   rightForearm.startWorld += 0.2f * side;
+  ASSERT_OK(RunClearance(source, ChestSurface(0.06f), 1.75f, 1.2f, &out));
+  EXPECT_FALSE(out.arms[0].carriesOtherHand);
+  EXPECT_TRUE(out.arms[0].active);
+}
+
+// Folded arms (CMU 05_03 onto the child): the right forearm crosses 4 cm in front of the left
+// forearm, its hand far from the left upper arm. Pushing the left elbow out of the chest would
+// swap the crossed forearms' order, so that arm is left alone too; 20 cm further, it is not.
+TEST(TrunkClearance, ArmTheOtherForearmCrossesIsLeftAlone) {
+  PosedSurface source = ChestSurface(0.04f);
+  SurfaceCapsule& rightForearm = source.capsules[Index(LimbSegment::kRightLowerArm)];
+  // The left forearm (radius 0.04) is at z = 0.33 where y = 1.15: gap 0.45 - 0.33 - 0.08 = 0.04.
+  rightForearm.startWorld = {-0.3f, 1.15f, 0.45f};
+  rightForearm.endWorld = {0.2f, 1.15f, 0.45f};
+  TrunkClearances out;
+  ASSERT_OK(RunClearance(source, ChestSurface(0.06f), 1.75f, 1.2f, &out));
+  EXPECT_TRUE(out.arms[0].carriesOtherHand);
+  EXPECT_FALSE(out.arms[0].active);
+  rightForearm.startWorld.z += 0.2f;
+  rightForearm.endWorld.z += 0.2f;
   ASSERT_OK(RunClearance(source, ChestSurface(0.06f), 1.75f, 1.2f, &out));
   EXPECT_FALSE(out.arms[0].carriesOtherHand);
   EXPECT_TRUE(out.arms[0].active);

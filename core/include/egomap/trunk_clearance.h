@@ -24,8 +24,9 @@ struct TrunkClearance {
   float sourceGap = 0.0f;  // midpoint's signed distance to the blended plane minus the arm radius
   glm::vec3 normalWorld{0.0f, 1.0f, 0.0f};  // the blended plane's outward normal on the target
   float elbowBound = 0.0f;                  // on the target: normalWorld . elbowWorld >= elbowBound
-  // The other hand rests on this upper arm in the source (its gap below half the activation
-  // gap): the arm is left where the egocentric mapping puts it, so that contact is kept.
+  // The other forearm (or hand) rests on or crosses this arm, upper or lower segment, in the
+  // source (its gap below half the activation gap): the arm is left where the egocentric mapping
+  // puts it, so that the contact and the crossed forearms' order are kept.
   bool carriesOtherHand = false;
   // 1: the full bound; 0: none (inactive); in between the bound relaxes continuously toward one
   // no elbow can violate, so nothing jumps as the arm or the other hand comes and goes.

@@ -97,18 +97,26 @@ Status ComputeTrunkClearance::Run() const {
     const float normalLength = glm::length(targetNormalSum);
     if (!(weightSum > 0.0f) || !(normalLength > 1e-3f * weightSum)) continue;
     out.sourceGap = sourcePlaneDistance / weightSum - capSource.radius;
-    // The other hand's gap to this upper arm: an arm it rests on keeps its egocentric placement,
-    // since moving it out of the chest takes the contact away from under that hand.
+    // The other forearm's (and hand's) gap to this arm, upper or lower segment: an arm the other
+    // hand rests on, or whose forearm the other crosses, keeps its egocentric placement, since
+    // moving it takes the contact away from under that hand or swaps the crossed forearms' order.
     const SurfaceCapsule& otherForearm =
         sourceSurface->capsules[Index(LowerSegment(static_cast<Limb>(1 - arm)))];
-    const float otherHandGap = SignedDistanceToCapsule(otherForearm.endWorld, capSource.startWorld,
-                                                       capSource.endWorld, capSource.radius) -
-                               otherForearm.radius;
-    out.carriesOtherHand = otherHandGap < 0.5f * activation;
+    const SurfaceCapsule& lowerSource =
+        sourceSurface->capsules[Index(LowerSegment(static_cast<Limb>(arm)))];
+    const SegmentPair toUpper = ClosestPointsBetweenSegments(
+        otherForearm.startWorld, otherForearm.endWorld, capSource.startWorld, capSource.endWorld);
+    const SegmentPair toLower = ClosestPointsBetweenSegments(
+        otherForearm.startWorld, otherForearm.endWorld, lowerSource.startWorld, lowerSource.endWorld);
+    const float otherArmGap =
+        std::min(glm::length(toUpper.pointFirst - toUpper.pointSecond) - capSource.radius,
+                 glm::length(toLower.pointFirst - toLower.pointSecond) - lowerSource.radius) -
+        otherForearm.radius;
+    out.carriesOtherHand = otherArmGap < 0.5f * activation;
     // Full weight within half the activation gap, none beyond it (C1 in between), for both the
-    // midpoint's own gap and the other hand's.
+    // midpoint's own gap and the other forearm's.
     out.weight = (1.0f - Smoothstep(0.5f * activation, activation, std::fabs(out.sourceGap))) *
-                 Smoothstep(0.5f * activation, activation, otherHandGap);
+                 Smoothstep(0.5f * activation, activation, otherArmGap);
     if (!(out.weight > 0.0f)) continue;
     // Target: N . m >= offset + clearance with N the blended normal (divided by the weight sum);
     // the midpoint's sphere outside, or no deeper than the source's depth scaled. The midpoint is
