@@ -106,8 +106,9 @@ Status ComputeTrunkClearance::Run() const {
         sourceSurface->capsules[Index(LowerSegment(static_cast<Limb>(arm)))];
     const SegmentPair toUpper = ClosestPointsBetweenSegments(
         otherForearm.startWorld, otherForearm.endWorld, capSource.startWorld, capSource.endWorld);
-    const SegmentPair toLower = ClosestPointsBetweenSegments(
-        otherForearm.startWorld, otherForearm.endWorld, lowerSource.startWorld, lowerSource.endWorld);
+    const SegmentPair toLower =
+        ClosestPointsBetweenSegments(otherForearm.startWorld, otherForearm.endWorld,
+                                     lowerSource.startWorld, lowerSource.endWorld);
     const float otherArmGap =
         std::min(glm::length(toUpper.pointFirst - toUpper.pointSecond) - capSource.radius,
                  glm::length(toLower.pointFirst - toLower.pointSecond) - lowerSource.radius) -
