@@ -17,7 +17,7 @@ int RunRetarget(int argc, char** argv) {
                         {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
                          "target-measurements", "source-calibration", "target-calibration",
                          "source-mapping", "target-mapping", "report"},
-                        {"no-planes", "no-surface-gap", "trunk-clearance"});
+                        {"no-planes", "no-surface-gap", "no-trunk-clearance"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
@@ -58,7 +58,7 @@ int RunRetarget(int argc, char** argv) {
   options.mode = mode == "baseline" ? RetargetMode::kBaseline : RetargetMode::kEgocentric;
   options.usePlanes = !args->Has("no-planes");
   options.surfaceGap = !args->Has("no-surface-gap");
-  options.trunkClearance = args->Has("trunk-clearance");
+  options.trunkClearance = !args->Has("no-trunk-clearance");
   auto retargeter = Retargeter::Create(*source, *target, options);
   if (!retargeter.ok()) return Fail(retargeter.message());
   const auto start = std::chrono::steady_clock::now();

@@ -146,7 +146,7 @@ TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
       {"hand_over_mouth", {}, 0.01f},
       {"hands_on_head", {}, 0.01f},
       {"hands_on_belly", {}, 0.01f},
-      {"hand_on_opposite_shoulder", {{"child", 0.019f}}, 0.025f},
+      {"hand_on_opposite_shoulder", {{"child", 0.015f}}, 0.01f},
       {"arms_crossed", {{"child", 0.018f}}, 0.03f},
   };
   std::map<std::string, bool> baselineFailed;
@@ -156,25 +156,25 @@ TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
 }
 
 // docs/choices.md "Trunk clearance": the child's thick upper arm folded across its narrow chest
-// sinks into it by default; with the clearance on it stays out, and the hand keeps its contact
-// better than the baseline's.
+// sinks into it without the clearance (1.5 cm); with it (the default) it sinks under 1 cm, and
+// the hand keeps its contact better than without and than the baseline.
 TEST_F(ContactAssets, TrunkClearanceKeepsTheChildsArmOutOfItsChest) {
   Asset m = LoadAssetFileOrDie(test::SourcePath("assets/motions/hand_on_opposite_shoulder.glb"));
   ASSERT_FALSE(m.clips.empty());
   auto source = BuildCharacter(m, {});
   ASSERT_TRUE(source.ok()) << source.message();
   const Character& child = targets_.at("child");
-  RetargetOptions clearance;
-  clearance.trunkClearance = true;
-  const Summary on = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric, clearance);
-  const Summary off = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric);
+  RetargetOptions noClearance;
+  noClearance.trunkClearance = false;
+  const Summary on = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric);
+  const Summary off = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric, noClearance);
   const Summary base = Measure(*source, m.clips[0], child, RetargetMode::kBaseline);
   std::printf("trunk clearance on the child: penetration %.4f (off %.4f), contact %.4f (off %.4f, "
               "baseline %.4f)\n",
               on.keyTrunkPenetration, off.keyTrunkPenetration, on.keyHandContactError,
               off.keyHandContactError, base.keyHandContactError);
   EXPECT_GT(off.keyTrunkPenetration, 0.01f);
-  EXPECT_LT(on.keyTrunkPenetration, 0.005f);
+  EXPECT_LT(on.keyTrunkPenetration, 0.01f);
   EXPECT_LT(on.keyCapsulePenetration, 0.01f);
   EXPECT_LT(on.keyHandContactError, off.keyHandContactError);
   EXPECT_LT(on.keyHandContactError, base.keyHandContactError);

@@ -36,7 +36,7 @@ export interface CreateRetargeterOptions {
   /** Scale the gap between the limb's surface and the body, not the joint centre (default true;
    * docs/choices.md "Surface gap"). */
   surfaceGap?: boolean;
-  /** Keep the upper arms' outer half out of the trunk (default false; docs/choices.md
+  /** Keep the upper arms' outer half out of the trunk (default true; docs/choices.md
    * "Trunk clearance"). */
   trunkClearance?: boolean;
 }

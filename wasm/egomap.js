@@ -101,7 +101,7 @@ export class Egomap {
 
   /**
    * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
-   * surfaceGap (default true) and trunkClearance (default false): RetargetOptions of the core
+   * surfaceGap (default true) and trunkClearance (default true): RetargetOptions of the core
    * (docs/choices.md "Surface gap", "Trunk clearance").
    */
   createRetargeter(source, target, options = {}) {
@@ -109,7 +109,7 @@ export class Egomap {
     checkAlive(target, 'target character');
     const native = this.module.createRetargeter(source._native, target._native,
       String(options.mode || 'egocentric'), options.debug !== false, options.surfaceGap !== false,
-      options.trunkClearance === true);
+      options.trunkClearance !== false);
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
   }

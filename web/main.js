@@ -38,7 +38,7 @@ const params = {
   speed: 1,
   mode: 'both',
   surfaceGap: true,
-  trunkClearance: false,
+  trunkClearance: true,
   dropAs: 'auto',
   download: () => downloadRetargeted(),
   openFile: () => fileInput.click(),

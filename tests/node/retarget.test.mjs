@@ -54,8 +54,8 @@ const AGREEMENT_CASES = [
   { mode: 'baseline', name: 'baseline', flags: [], options: {} },
   { mode: 'egocentric', name: 'egocentric without the surface gap', flags: ['--no-surface-gap'],
     options: { surfaceGap: false } },
-  { mode: 'egocentric', name: 'egocentric with trunk clearance', flags: ['--trunk-clearance'],
-    options: { trunkClearance: true } },
+  { mode: 'egocentric', name: 'egocentric without trunk clearance',
+    flags: ['--no-trunk-clearance'], options: { trunkClearance: false } },
 ];
 for (const { mode, name, flags, options } of AGREEMENT_CASES) {
   test(`native and WASM ${name} retargeting agree within 1e-5`,

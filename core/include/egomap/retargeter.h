@@ -30,10 +30,10 @@ struct RetargetOptions {
   // so a thick-limbed target does not sink into the body and a thin-limbed one does not float.
   bool surfaceGap = true;
   // Trunk clearance of the upper arms (trunk_clearance.h, docs/choices.md "Trunk clearance"): the
-  // elbow is kept where the upper arm's outer half does not sink into the trunk. Off by default:
-  // it removes the trunk penetration of thick-armed targets but costs contact accuracy where a
-  // hand rests on the other arm (measured in docs/choices.md).
-  bool trunkClearance = false;
+  // elbow target is moved where the upper arm's outer half does not sink into the trunk. It
+  // removes most of the trunk penetration of thick-armed targets (measured in docs/choices.md);
+  // false gives the paper's method alone.
+  bool trunkClearance = true;
 };
 
 struct ReferencePointDebug {

@@ -6,7 +6,8 @@
 // it is continuous) give a plane; on the target the midpoint's sphere must stay outside that plane
 // where the source's was outside, and sink no deeper than the source's depth scaled by the height
 // ratio where it was not. The midpoint is halfway to the elbow, so this is a half-space on the
-// elbow (LimbIkProblem::midHalfSpace*). No allocation.
+// elbow; the retargeter moves the egocentric elbow target onto it before the limb IK. No
+// allocation.
 #pragma once
 #include <array>
 

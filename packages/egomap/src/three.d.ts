@@ -62,7 +62,7 @@ export interface ThreeRetargeterOptions {
   debug?: boolean;
   /** CreateRetargeterOptions.surfaceGap (default true). */
   surfaceGap?: boolean;
-  /** CreateRetargeterOptions.trunkClearance (default false). */
+  /** CreateRetargeterOptions.trunkClearance (default true). */
   trunkClearance?: boolean;
   /** Write the target hips' translation (default true). */
   writeRootTranslation?: boolean;

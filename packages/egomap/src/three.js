@@ -453,7 +453,7 @@ export class ThreeRetargeter {
    * source, target: Object3D roots, SkinnedMeshes, VRMs, or ThreeCharacter objects.
    * options: {mode, sourceMapping, targetMapping, sourceMeasurements, targetMeasurements,
    *           debug (default false), writeRootTranslation (default true), surfaceGap (default
-   *           true), trunkClearance (default false)}.
+   *           true), trunkClearance (default true)}.
    */
   constructor(egomap, source, target, options = {}) {
     this.egomap = egomap;
@@ -471,7 +471,7 @@ export class ThreeRetargeter {
     try {
       this.retargeter = egomap.createRetargeter(this.source.character, this.target.character,
         { mode: options.mode || 'egocentric', debug: !!options.debug,
-          surfaceGap: options.surfaceGap !== false, trunkClearance: options.trunkClearance === true });
+          surfaceGap: options.surfaceGap !== false, trunkClearance: options.trunkClearance !== false });
     } catch (error) {
       this.dispose();
       throw error;
