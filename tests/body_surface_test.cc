@@ -248,11 +248,13 @@ TEST(BodySurfacePose, VerticesRideOnTheirAnchors) {
 TEST(BodySurfacePose, TriangleFramesNormalsAndAreas) {
   const PosedSurface posed = PoseAdult();
   for (int i = 0; i < kTrunkTriangleCount; ++i) {
-    // Frame: x along ab, z the normal, right-handed; area and normal from the cross product.
+    // Frame: y along the median from a to mid(b, c), z the normal, right-handed; area and normal
+    // from the cross product.
     const SurfaceTriangle& tri = posed.triangles[i];
     const glm::mat3 frame = glm::mat3_cast(tri.frameWorld);
     const glm::vec3 cross = glm::cross(tri.bWorld - tri.aWorld, tri.cWorld - tri.aWorld);
-    ExpectVec(frame[0], glm::normalize(tri.bWorld - tri.aWorld), 1e-5f);
+    const glm::vec3 median = 0.5f * (tri.bWorld + tri.cWorld) - tri.aWorld;
+    ExpectVec(frame[1], glm::normalize(median), 1e-5f);
     ExpectVec(frame[2], tri.normalWorld, 1e-5f);
     ExpectVec(tri.normalWorld, glm::normalize(cross), 1e-5f);
     EXPECT_NEAR(tri.area, 0.5f * glm::length(cross), 1e-7f);

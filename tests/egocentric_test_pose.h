@@ -169,9 +169,8 @@ inline SurfaceTriangle MakeSurfaceTriangle(const glm::vec3& a, const glm::vec3& 
   t.area = 0.5f * twiceArea;
   if (twiceArea > 0.0f && glm::length(b - a) > 0.0f) {
     t.normalWorld = cross / twiceArea;
-    const glm::vec3 x = glm::normalize(b - a);
-    t.frameWorld =
-        glm::normalize(glm::quat_cast(glm::mat3(x, glm::cross(t.normalWorld, x), t.normalWorld)));
+    // As PoseBodySurface: +Y along the median from a, +Z the normal.
+    t.frameWorld = FrameFromAxes(0.5f * (b + c) - a, t.normalWorld);
   } else {
     t.normalWorld = glm::vec3(0.0f);
     t.frameWorld = glm::quat(1, 0, 0, 0);

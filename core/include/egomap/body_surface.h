@@ -86,7 +86,9 @@ struct BodySurfaceCalibration {
 struct SurfaceTriangle {
   glm::vec3 aWorld, bWorld, cWorld;
   glm::vec3 normalWorld;    // outward unit normal (zero for a degenerate triangle)
-  glm::quat frameWorld;     // element frame R_e: x along ab, z the normal
+  // Element frame R_e: +Y along the median from a to mid(b, c), +Z the normal (identity when
+  // degenerate). Mirror-covariant, unlike an edge-based frame (docs/egocentric-coordinates.md).
+  glm::quat frameWorld;
   float area = 0.0f;
 };
 

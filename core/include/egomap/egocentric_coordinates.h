@@ -105,8 +105,8 @@ float OrthogonalityImportance(float cosAlpha, float epsilon);
 
 // A triangle element is degenerate (skipped) when its area or normal vanish.
 bool IsDegenerateTriangle(const SurfaceTriangle& triangle);
-// The rotation R_e of element e in a posed surface. Triangle: +Y along the median from a to the
-// middle of bc, +Z the normal (mirror-covariant, unlike the edge-based frameWorld); capsule:
+// The rotation R_e of element e in a posed surface. Triangle: its frameWorld (PoseBodySurface:
+// +Y along the median from a to the middle of bc, +Z the normal, mirror-covariant); capsule:
 // SegmentFrameWorld (egocentric_planes.h), its frameWorld with +Y exactly along start->end.
 glm::quat ElementFrameWorld(const PosedSurface& surface, int element);
 

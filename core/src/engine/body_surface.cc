@@ -309,23 +309,21 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
     tri.aWorld = out->verticesWorld[topology.triangles[t][0]];
     tri.bWorld = out->verticesWorld[topology.triangles[t][1]];
     tri.cWorld = out->verticesWorld[topology.triangles[t][2]];
-    const glm::vec3 ab = tri.bWorld - tri.aWorld;
-    const glm::vec3 cross = glm::cross(ab, tri.cWorld - tri.aWorld);
+    const glm::vec3 cross = glm::cross(tri.bWorld - tri.aWorld, tri.cWorld - tri.aWorld);
     const float crossLength = glm::length(cross);
-    const float abLength = glm::length(ab);
-    // Zero area (or a zero edge ab): normal zero, area 0, identity frame; users skip it.
-    if (!(crossLength > 1e-12f) || !(abLength > 0.0f) || !std::isfinite(crossLength)) {
+    // Zero area (a zero edge gives a zero cross product): normal zero, area 0, identity frame;
+    // users skip it.
+    if (!(crossLength > 1e-12f) || !std::isfinite(crossLength)) {
       tri.normalWorld = glm::vec3(0.0f);
       tri.area = 0.0f;
       tri.frameWorld = glm::quat(1, 0, 0, 0);
       continue;
     }
-    const glm::vec3 z = cross / crossLength;
-    const glm::vec3 x = ab / abLength;
-    const glm::vec3 y = glm::cross(z, x);
-    tri.normalWorld = z;
+    tri.normalWorld = cross / crossLength;
     tri.area = 0.5f * crossLength;
-    tri.frameWorld = glm::normalize(glm::quat_cast(glm::mat3(x, y, z)));
+    // R_e once per pose, read by both egocentric stages (issue 3): +Y along the median from a to
+    // mid(b, c), +Z the normal, mirror-covariant (docs/egocentric-coordinates.md "Element frames").
+    tri.frameWorld = FrameFromAxes(0.5f * (tri.bWorld + tri.cWorld) - tri.aWorld, tri.normalWorld);
   }
   PoseSurfaceCapsules(calibration, pose, out);
 }

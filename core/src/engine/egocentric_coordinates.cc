@@ -169,11 +169,11 @@ bool IsDegenerateTriangle(const SurfaceTriangle& triangle) {
 
 glm::quat ElementFrameWorld(const PosedSurface& surface, int element) {
   if (element >= 0 && element < kTrunkTriangleCount) {
-    // +Y along the median from a, +Z the normal: the mirror image of triangle (a, b, c) is
-    // (m(a), m(c), m(b)), whose median from m(a) is the mirrored median, so mirrored poses get
-    // mirrored frames exactly (an edge-based x axis would not; docs/egocentric-coordinates.md).
-    const SurfaceTriangle& tri = surface.triangles[element];
-    return FrameFromAxes(0.5f * (tri.bWorld + tri.cWorld) - tri.aWorld, tri.normalWorld);
+    // Posed once per pose by PoseBodySurface: +Y along the median from a, +Z the normal. The
+    // mirror image of triangle (a, b, c) is (m(a), m(c), m(b)), whose median from m(a) is the
+    // mirrored median, so mirrored poses get mirrored frames exactly (an edge-based x axis would
+    // not; docs/egocentric-coordinates.md).
+    return surface.triangles[element].frameWorld;
   }
   if (element >= kTrunkTriangleCount && element < kSurfaceElementCount)
     return SegmentFrameWorld(surface.capsules[element - kTrunkTriangleCount]);
