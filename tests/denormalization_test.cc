@@ -16,6 +16,7 @@ using test::MakeTestSurface;
 using test::MakeTPose;
 using test::TestTriangleElement;
 
+constexpr int kLeftElbow = 0;
 constexpr int kLeftHand = 1;
 
 struct Character {
@@ -305,6 +306,53 @@ TEST(Denormalization, ReuseTrunkEntriesMatchesAFullRun) {
   // The moved forearm changes tau' of the left hand's trunk entries: the reuse is not a no-op.
   auto first = Denormalize(*coordinates, source);
   EXPECT_GT(glm::length(first->positionWorld[kLeftHand] - full->positionWorld[kLeftHand]), 1e-3f);
+}
+
+// The Retargeter skips the mid joints' rotations (the IK reads the end joints' only): everything
+// else is bit for bit what a full run gives, and the mid joints keep the pose's rotation.
+TEST(Denormalization, WithoutMidJointRotationsOnlyTheMidJointRotationsChange) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  HumanoidPose targetPose = source.pose;
+  const glm::vec3 elbow = test::PositionOf(targetPose, HumanBone::kLeftLowerArm);
+  const glm::vec3 hand = test::PositionOf(targetPose, HumanBone::kLeftHand);
+  test::SetPosition(&targetPose, HumanBone::kLeftHand, elbow + 1.5f * (hand - elbow));
+  // The left elbow turned on the target: its blended rotation comes from the other elements.
+  glm::quat& elbowRotation = targetPose.rotationWorld[Index(HumanBone::kLeftLowerArm)];
+  elbowRotation = glm::angleAxis(0.5f, glm::vec3(0, 1, 0)) * elbowRotation;
+  const Character target = MakeCharacter(targetPose);
+  auto full = Denormalize(*coordinates, target);
+  auto partial = std::make_unique<EgocentricTargets>();
+  DenormalizeEgocentricCoordinates stage;
+  stage.pose = &target.pose;
+  stage.surface = &target.surface;
+  stage.coordinates = coordinates.get();
+  stage.output = partial.get();
+  stage.midJointRotations = false;
+  ASSERT_TRUE(stage.Run().ok());
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    EXPECT_EQ(partial->positionWorld[j], full->positionWorld[j]) << j;
+    EXPECT_EQ(partial->usedCount[j], full->usedCount[j]) << j;
+    const glm::quat poseRotation =
+        glm::normalize(target.pose.rotationWorld[Index(EgocentricJointBone(j))]);
+    if (IsEndJoint(j)) {
+      EXPECT_EQ(partial->rotationWorld[j], full->rotationWorld[j]) << j;
+    } else {
+      EXPECT_EQ(partial->rotationWorld[j], poseRotation) << j;
+      // The blended rotation differs from the pose's: skipping it is not a no-op.
+      if (j == kLeftElbow) {
+        EXPECT_NEAR(AngleOf(full->rotationWorld[j] * glm::conjugate(poseRotation)), 0.5f, 1e-3f);
+      }
+    }
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      EXPECT_EQ(partial->candidatePositionWorld[j][e], full->candidatePositionWorld[j][e]) << j;
+      EXPECT_EQ(partial->normalizedImportance[j][e], full->normalizedImportance[j][e]) << j;
+      if (IsEndJoint(j))
+        EXPECT_EQ(partial->candidateRotationWorld[j][e], full->candidateRotationWorld[j][e]) << j;
+      else
+        EXPECT_EQ(partial->candidateRotationWorld[j][e], glm::quat(1, 0, 0, 0)) << j;
+    }
+  }
 }
 
 // Capsule partial segment: |s'_0| = t L' on the target.

@@ -306,6 +306,7 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
     auto& candidatePosition = out.candidatePositionWorld[j];
     auto& candidateRotation = out.candidateRotationWorld[j];
     auto& displacementPerScale = out.displacementPerScaleWorld[j];
+    const bool rotations = midJointRotations || IsEndJoint(j);
     // Usable entries: valid on the source and non-degenerate on the target.
     std::array<int, kSurfaceElementCount> usedElements;
     float importanceSum = 0.0f;
@@ -354,7 +355,8 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         referencePoint[e] = x;
         displacementPerScale[e] = direction;
         candidatePosition[e] = x + scale * direction;
-        candidateRotation[e] = glm::normalize(frame * c.orientationDeviation);
+        candidateRotation[e] = rotations ? glm::normalize(frame * c.orientationDeviation)
+                                         : glm::quat(1, 0, 0, 0);
       }
       weights[e] = c.importance;
       importanceSum += c.importance;
@@ -379,7 +381,9 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
     }
     out.positionWorld[j] = position;
     out.rotationWorld[j] =
-        AverageUnitQuaternions(candidateRotation.data(), weights.data(), usedElements.data(), used);
+        rotations ? AverageUnitQuaternions(candidateRotation.data(), weights.data(),
+                                           usedElements.data(), used)
+                  : glm::normalize(pose->rotationWorld[Index(bone)]);
   }
   return Status::Ok();
 }

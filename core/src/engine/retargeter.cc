@@ -241,6 +241,8 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         denorm.sourceBoneLength = &sourceBoneLength;
       }
       denorm.reuseTrunkEntries = !trunkMoved;
+      // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
+      denorm.midJointRotations = false;
       EGOMAP_RETURN_IF_ERROR(checked ? denorm.RunPrevalidated() : denorm.Run());
       if (options.usePlanes) {
         RelaxEgocentricPlanes relax;
