@@ -114,8 +114,10 @@ test('the page loads, becomes ready without console errors, and animates', async
   const s = await demo(() => ({ frames: window.egomapDemo.frames, time: window.egomapDemo.time,
     ms: window.egomapDemo.msPerFrame, characters: window.egomapDemo.characters }));
   assert.ok(s.frames >= 10);
+  // The default scene plays the first shipped motion: time must advance.
   const motion = await demo(() => window.egomapDemo.motion);
-  if (motion !== null) assert.notEqual(s.time, t0, 'time does not advance');
+  assert.notEqual(motion, null, 'no default motion');
+  assert.notEqual(s.time, t0, 'time does not advance');
   assert.ok(s.ms > 0, 'no time spent in wasm');
   // Both modes of every target are drawn by default.
   assert.ok(s.characters.some((c) => c.mode === 'egocentric'));

@@ -1,0 +1,141 @@
+// Test-side linear blend skinning and the skin gap between mesh parts (tests/assets_test.cc,
+// tests/contact_skin_test.cc), written independently of the generator's own solver.
+//
+// Gap criterion (docs/generator.md): the gap is the smallest distance between an effector-part
+// vertex and a body-part triangle, or a body-part vertex and an effector-part triangle; a vertex
+// of one set inside a closed part of the other (odd ray-crossing parity along a fixed skewed
+// direction) is interpenetration.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "egomap/asset.h"
+#include "egomap/skeleton.h"
+#include "test_util.h"
+
+namespace egomap::test {
+
+struct Posed {
+  std::map<std::string, std::vector<glm::vec3>> positions;
+  std::map<std::string, const MeshPrimitive*> prims;
+};
+
+inline Posed SkinAll(const Asset& asset, const std::vector<glm::mat4>& global) {
+  Posed out;
+  const Skin& skin = asset.skins.at(0);
+  std::vector<glm::mat4> skinning(skin.joints.size());
+  for (size_t j = 0; j < skin.joints.size(); ++j)
+    skinning[j] = global[skin.joints[j]] * skin.inverseBindMatrices[j];
+  for (const MeshPrimitive& prim : asset.meshes) {
+    std::vector<glm::vec3>& p = out.positions[prim.name];
+    out.prims[prim.name] = &prim;
+    for (size_t i = 0; i < prim.positions.size(); ++i) {
+      glm::vec4 sum(0.0f);
+      for (int k = 0; k < 4; ++k)
+        sum += prim.weights[i][k] *
+               (skinning[prim.jointIndices[i][k]] * glm::vec4(prim.positions[i], 1));
+      p.push_back(glm::vec3(sum));
+    }
+  }
+  return out;
+}
+
+inline float PointTriangleDistance(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                   const glm::vec3& c) {
+  // Project onto the plane; inside the triangle: plane distance, else distance to the edges.
+  const glm::vec3 n = glm::cross(b - a, c - a);
+  const float nn = glm::dot(n, n);
+  if (nn > 0.0f) {
+    const glm::vec3 q = p - n * (glm::dot(p - a, n) / nn);
+    const float u = glm::dot(glm::cross(c - b, q - b), n),
+                v = glm::dot(glm::cross(a - c, q - c), n),
+                w = glm::dot(glm::cross(b - a, q - a), n);
+    if (u >= 0 && v >= 0 && w >= 0) return glm::length(p - q);
+  }
+  auto seg = [&p](const glm::vec3& s0, const glm::vec3& s1) {
+    const glm::vec3 d = s1 - s0;
+    const float t = std::clamp(glm::dot(p - s0, d) / std::max(glm::dot(d, d), 1e-20f), 0.0f, 1.0f);
+    return glm::length(p - (s0 + d * t));
+  };
+  return std::min(seg(a, b), std::min(seg(b, c), seg(c, a)));
+}
+
+inline bool Inside(const std::vector<glm::vec3>& pos, const std::vector<uint32_t>& idx,
+                   const glm::vec3& p) {
+  const glm::vec3 d = glm::normalize(glm::vec3(0.31f, 0.72f, 0.62f));
+  int crossings = 0;
+  for (size_t t = 0; t < idx.size(); t += 3) {
+    const glm::vec3 a = pos[idx[t]], b = pos[idx[t + 1]], c = pos[idx[t + 2]];
+    const glm::vec3 e1 = b - a, e2 = c - a, h = glm::cross(d, e2);
+    const float det = glm::dot(e1, h);
+    if (std::fabs(det) < 1e-14f) continue;
+    const glm::vec3 s = p - a;
+    const float u = glm::dot(s, h) / det;
+    if (u < 0 || u > 1) continue;
+    const glm::vec3 q = glm::cross(s, e1);
+    const float v = glm::dot(d, q) / det;
+    if (v < 0 || u + v > 1) continue;
+    if (glm::dot(e2, q) / det > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+struct Gap {
+  float distance = 1e9f;
+  int inside = 0;
+};
+
+// Pairs of parts that already overlap in the rest pose are joined by design (a limb root inside
+// the torso); their overlap is not interpenetration. `joined` may be null (nothing skipped).
+using Joined = std::set<std::pair<std::string, std::string>>;
+
+inline Gap Measure(const Posed& posed, const std::vector<std::string>& effector,
+                   const std::vector<std::string>& body, const Joined* joined = nullptr) {
+  Gap g;
+  auto oneWay = [&](const std::string& from, const std::string& to) {
+    const std::vector<glm::vec3>& pts = posed.positions.at(from);
+    const std::vector<glm::vec3>& pos = posed.positions.at(to);
+    const std::vector<uint32_t>& idx = posed.prims.at(to)->indices;
+    for (const glm::vec3& p : pts) {
+      if (Inside(pos, idx, p)) ++g.inside;
+      for (size_t t = 0; t < idx.size(); t += 3) {
+        const glm::vec3 a = pos[idx[t]], b = pos[idx[t + 1]], c = pos[idx[t + 2]];
+        // Cheap reject: the triangle's bounding sphere is farther than the best so far.
+        const glm::vec3 centre = (a + b + c) / 3.0f;
+        const float r = std::max(glm::length(a - centre),
+                                 std::max(glm::length(b - centre), glm::length(c - centre)));
+        if (glm::length(p - centre) - r > g.distance) continue;
+        g.distance = std::min(g.distance, PointTriangleDistance(p, a, b, c));
+      }
+    }
+  };
+  for (const std::string& e : effector)
+    for (const std::string& b : body) {
+      if (e == b || (joined != nullptr && joined->count({e, b}) != 0)) continue;
+      oneWay(e, b);
+      oneWay(b, e);
+    }
+  return g;
+}
+
+inline Joined JoinedAtRest(const Asset& asset) {
+  std::vector<glm::mat4> global(asset.skeleton.jointCount());
+  EXPECT_OK(ComputeGlobalMatrices(asset.skeleton, asset.skeleton.restLocal, global));
+  const Posed rest = SkinAll(asset, global);
+  Joined joined;
+  for (const MeshPrimitive& a : asset.meshes)
+    for (const MeshPrimitive& b : asset.meshes)
+      if (a.name < b.name && Measure(rest, {a.name}, {b.name}).inside > 0) {
+        joined.insert({a.name, b.name});
+        joined.insert({b.name, a.name});
+      }
+  return joined;
+}
+
+}  // namespace egomap::test
