@@ -87,6 +87,9 @@ struct Retargeter::Impl {
   int trunkAnchorCount = 0;
   std::array<glm::vec3, kHumanBoneCount> trunkAnchorPosition;
   std::array<glm::quat, kHumanBoneCount> trunkAnchorRotation;
+  // The global matrix each targetPose bone was read from (ComputeHumanoidPose): a later pass
+  // re-reads only the bones whose matrix the IK changed.
+  std::array<glm::mat4, kHumanBoneCount> targetPoseGlobal;
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
@@ -142,6 +145,24 @@ const Character& Retargeter::target() const { return impl_->target; }
 const RetargetOptions& Retargeter::options() const { return impl_->options; }
 void Retargeter::SetMode(RetargetMode mode) { impl_->options.mode = mode; }
 
+namespace {
+
+// ComputeHumanoidPose for the bones whose global matrix differs (bit for bit) from `read`, the one
+// each was last read from; the others keep their pose, which is what ComputeHumanoidPose would
+// give again (the IK turns limb bones only, so most of the pose is untouched between passes).
+void UpdateHumanoidPose(const Character& character, Span<const glm::mat4> globalWorld,
+                        std::array<glm::mat4, kHumanBoneCount>* read, HumanoidPose* pose) {
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const glm::mat4& g = globalWorld[character.resolvedJoint[b]];
+    if (std::memcmp(&g, &(*read)[b], sizeof(glm::mat4)) == 0) continue;
+    (*read)[b] = g;
+    pose->positionWorld[b] = PositionOf(g);
+    pose->rotationWorld[b] = glm::normalize(RotationOf(g) * character.jointToCanonical[b]);
+  }
+}
+
+}  // namespace
+
 Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
                                   Span<Transform> targetLocalOut) {
   if (sourceLocal.size() != sourceGlobal.size())
@@ -176,6 +197,8 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     // chest and upperArm), so their lengths change with the pose; tau on the source uses these.
     sourceBoneLength = BoneLengths(sourcePose);
     ComputeHumanoidPose(target, targetGlobal, &targetPose);
+    for (int b = 0; b < kHumanBoneCount; ++b)
+      targetPoseGlobal[b] = targetGlobal[target.resolvedJoint[b]];
     PoseBodySurface(target.surface, targetPose, &targetSurface);
   }
   if (egocentric) {
@@ -217,7 +240,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           trunkAnchorPosition[a] = targetPose.positionWorld[Index(trunkAnchors[a])];
           trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
         }
-        ComputeHumanoidPose(target, targetGlobal, &targetPose);
+        UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
         trunkMoved = false;
         for (int a = 0; a < trunkAnchorCount; ++a) {
           const int b = Index(trunkAnchors[a]);

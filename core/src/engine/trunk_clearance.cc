@@ -2,6 +2,7 @@
 #include "egomap/trunk_clearance.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -55,6 +56,14 @@ Status ComputeTrunkClearance::Run() const {
   const float sigma = kTrunkPlaneBlend * sourceHeight;
   constexpr float kCutoff = 6.0f;  // weights end at exp(-6), shifted to reach 0 continuously
   const float floorWeight = std::exp(-kCutoff);
+  // Which triangles are usable on both surfaces, and the source's zero-area test of
+  // ClosestPointOnTriangle: the same for both arms, so once per call (issue 3).
+  std::array<bool, kTrunkTriangleCount> usable, zeroArea;
+  for (int e = 0; e < kTrunkTriangleCount; ++e) {
+    const SurfaceTriangle& t = sourceSurface->triangles[e];
+    usable[e] = !IsDegenerateTriangle(t) && !IsDegenerateTriangle(targetSurface->triangles[e]);
+    zeroArea[e] = usable[e] && IsZeroAreaTriangle(t.aWorld, t.bWorld, t.cWorld);
+  }
   for (int arm = 0; arm < 2; ++arm) {
     TrunkClearance& out = output->arms[arm];
     out = TrunkClearance();
@@ -68,8 +77,10 @@ Status ComputeTrunkClearance::Run() const {
     for (int e = 0; e < kTrunkTriangleCount; ++e) {
       const SurfaceTriangle& t = sourceSurface->triangles[e];
       distance[e] = -1.0f;
-      if (IsDegenerateTriangle(t) || IsDegenerateTriangle(targetSurface->triangles[e])) continue;
-      const glm::vec3 x = ClosestPointOnTriangle(midSource, t.aWorld, t.bWorld, t.cWorld).point;
+      if (!usable[e]) continue;
+      const glm::vec3 x =
+          zeroArea[e] ? ClosestPointOnTriangle(midSource, t.aWorld, t.bWorld, t.cWorld).point
+                      : ClosestPointOnProperTriangle(midSource, t.aWorld, t.bWorld, t.cWorld).point;
       distance[e] = glm::length(midSource - x);
       if (distance[e] < nearest) {
         nearest = distance[e];
