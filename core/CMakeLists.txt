@@ -32,6 +32,13 @@ else()
 endif()
 set(EGOMAP_WARNINGS ${EGOMAP_WARNINGS} PARENT_SCOPE)
 target_compile_options(egomap PRIVATE ${EGOMAP_WARNINGS})
+# sqrt without the errno write for a negative argument (nothing reads errno): the only thing it
+# changes is that GCC and Clang can then vectorise square roots (sqrtps, WASM f32x4.sqrt). Not
+# -ffast-math: every result stays the correctly rounded IEEE one (docs/egocentric-coordinates.md
+# "Cost", issue 3).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(egomap PRIVATE -fno-math-errno)
+endif()
 # tinygltf is compiled in one file of ours with its warnings silenced (third-party header).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/io/tinygltf_impl.cc PROPERTIES
   COMPILE_OPTIONS "-w")

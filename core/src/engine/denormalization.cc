@@ -6,6 +6,7 @@
 
 #include "egomap/egocentric_coordinates.h"
 #include "egomap/egocentric_planes.h"
+#include "engine/lanes.h"
 
 namespace egomap {
 
@@ -307,8 +308,12 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
     auto& candidateRotation = out.candidateRotationWorld[j];
     auto& displacementPerScale = out.displacementPerScaleWorld[j];
     const bool rotations = midJointRotations || IsEndJoint(j);
-    // Usable entries: valid on the source and non-degenerate on the target.
+    // The usable entries (valid on the source, non-degenerate on the target) in structure-of-arrays
+    // form: the square roots and divisions, which bound this stage, then run four entries to an
+    // SSE2 (or WASM) instruction in the plain loops below; the same IEEE operations in the same
+    // order per entry, so the results are bit for bit those of one entry at a time (issue 3).
     std::array<int, kSurfaceElementCount> usedElements;
+    std::array<float, kSurfaceElementCount> importance, tau, tauSource, lengthSquared, scale;
     float importanceSum = 0.0f;
     int used = 0;
     for (int e = 0; e < kSurfaceElementCount; ++e) {
@@ -322,45 +327,84 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         weights[e] = 0.0f;
         continue;
       }
-      // 4: x' = e'(x-hat), tau' = sum |s'_k| C_k, v' = tau' R'_e v-hat, p'_e = x' + v'.
-      const float tau = CompactPathScale(*surface, path, e, c, boneLength);
-      float scale = tau;
-      const float lengthNormalized = glm::length(c.displacementNormalized);
-      if (surfaceGap && lengthNormalized > egocentric_internal::kTinyLength) {
-        // |v| = tau |v-hat|; the gap |v| - r_J scales with the path and the limb radius is the
-        // target's: d' = |v| tau'/tau + (r'_J - r_J tau'/tau). Where the source limb is inside
-        // the element (|v| < r_J) the radius term fades out (smoothstep), so d' -> 0 with |v| and
-        // the direction of a vanishing v never matters; never through the element
-        // (docs/choices.md "Surface gap").
-        const float tauSource = SourcePathScale(path, e, c, *sourceBoneLength);
-        const float distanceSource = tauSource * lengthNormalized;
-        const float ratio = tau / tauSource;
-        const float radiusSource = (*sourceJointRadius)[j];
-        float fade = 1.0f;
-        if (distanceSource < radiusSource) {
-          const float x = distanceSource / radiusSource;
-          fade = x * x * (3.0f - 2.0f * x);
-        }
-        const float offset = (*targetJointRadius)[j] - radiusSource * ratio;
-        const float distance = std::max(0.0f, distanceSource * ratio + fade * offset);
-        scale = distance / lengthNormalized;
-      }
-      if (reuseTrunkEntries && e < kTrunkTriangleCount) {
-        // Same triangle, same coordinates: x', R'_e v-hat and q'_e beta are in `output` already.
-        candidatePosition[e] = referencePoint[e] + scale * displacementPerScale[e];
-      } else {
-        const glm::quat& frame = frames[e];
-        const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
-        const glm::vec3 direction = frame * c.displacementNormalized;
-        referencePoint[e] = x;
-        displacementPerScale[e] = direction;
-        candidatePosition[e] = x + scale * direction;
-        candidateRotation[e] = rotations ? glm::normalize(frame * c.orientationDeviation)
-                                         : glm::quat(1, 0, 0, 0);
-      }
+      // 4: tau' = sum |s'_k| C_k (and tau of the source for the surface gap).
+      tau[used] = CompactPathScale(*surface, path, e, c, boneLength);
+      tauSource[used] = surfaceGap ? SourcePathScale(path, e, c, *sourceBoneLength) : 1.0f;
+      lengthSquared[used] = glm::dot(c.displacementNormalized, c.displacementNormalized);
       weights[e] = c.importance;
+      importance[used] = c.importance;
       importanceSum += c.importance;
       usedElements[used++] = e;
+    }
+    if (surfaceGap) {
+      // |v| = tau |v-hat|; the gap |v| - r_J scales with the path and the limb radius is the
+      // target's: d' = |v| tau'/tau + (r'_J - r_J tau'/tau). Where the source limb is inside the
+      // element (|v| < r_J) the radius term fades out (smoothstep), so d' -> 0 with |v| and the
+      // direction of a vanishing v never matters; never through the element (docs/choices.md
+      // "Surface gap"). Both sides of every branch are computed and selected: the loop vectorises.
+      const float radiusSource = (*sourceJointRadius)[j];
+      const float radiusTarget = (*targetJointRadius)[j];
+      for (int n = 0; n < used; ++n) {
+        const float lengthNormalized = std::sqrt(lengthSquared[n]);
+        const float distanceSource = tauSource[n] * lengthNormalized;
+        const float ratio = tau[n] / tauSource[n];
+        const float x = distanceSource / radiusSource;
+        const float smooth = x * x * (3.0f - 2.0f * x);
+        const float fade = lanes::Select(distanceSource < radiusSource, smooth, 1.0f);
+        const float offset = radiusTarget - radiusSource * ratio;
+        const float gap = distanceSource * ratio + fade * offset;
+        const float distance = lanes::Select(0.0f < gap, gap, 0.0f);  // std::max(0, gap)
+        const float gapScale = distance / lengthNormalized;
+        scale[n] =
+            lanes::Select(lengthNormalized > egocentric_internal::kTinyLength, gapScale, tau[n]);
+      }
+    } else {
+      for (int n = 0; n < used; ++n) scale[n] = tau[n];
+    }
+    // x' = e'(x-hat), v' = scale R'_e v-hat, p'_e = x' + v'; q'_e beta, normalised below.
+    std::array<glm::quat, kSurfaceElementCount> rotation;
+    std::array<float, kSurfaceElementCount> rotationLengthSquared;
+    int rotationCount = 0;
+    for (int n = 0; n < used; ++n) {
+      const int e = usedElements[n];
+      if (reuseTrunkEntries && e < kTrunkTriangleCount) {
+        // Same triangle, same coordinates: x', R'_e v-hat and q'_e beta are in `output` already.
+        candidatePosition[e] = referencePoint[e] + scale[n] * displacementPerScale[e];
+        continue;
+      }
+      const EgocentricCoordinate& c = coordinates->entries[j][e];
+      const glm::quat& frame = frames[e];
+      const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
+      const glm::vec3 direction = frame * c.displacementNormalized;
+      referencePoint[e] = x;
+      displacementPerScale[e] = direction;
+      candidatePosition[e] = x + scale[n] * direction;
+      if (rotations) {
+        const glm::quat q = frame * c.orientationDeviation;
+        rotation[rotationCount] = q;
+        rotationLengthSquared[rotationCount++] = glm::dot(q, q);
+      } else {
+        candidateRotation[e] = glm::quat(1, 0, 0, 0);
+      }
+    }
+    if (rotationCount > 0) {
+      // glm::normalize(q) = q / |q| as q * (1 / |q|), the identity for |q| <= 0.
+      std::array<float, kSurfaceElementCount> length, inverseLength;
+      for (int n = 0; n < rotationCount; ++n) {
+        length[n] = std::sqrt(rotationLengthSquared[n]);
+        inverseLength[n] = 1.0f / length[n];
+      }
+      int r = 0;
+      for (int n = 0; n < used; ++n) {
+        const int e = usedElements[n];
+        if (reuseTrunkEntries && e < kTrunkTriangleCount) continue;
+        const glm::quat& q = rotation[r];
+        candidateRotation[e] = length[r] <= 0.0f
+                                   ? glm::quat(1, 0, 0, 0)
+                                   : glm::quat(q.w * inverseLength[r], q.x * inverseLength[r],
+                                               q.y * inverseLength[r], q.z * inverseLength[r]);
+        ++r;
+      }
     }
     out.usedCount[j] = used;
     out.maxImportance[j] = coordinates->maxImportance[j];
@@ -373,11 +417,13 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
       continue;
     }
     // lambda-hat over the usable entries; p'_J = sum lambda-hat p'_e.
+    std::array<float, kSurfaceElementCount> normalized;
+    for (int n = 0; n < used; ++n) normalized[n] = importance[n] / importanceSum;
     glm::vec3 position(0.0f);
     for (int n = 0; n < used; ++n) {
       const int e = usedElements[n];
-      weights[e] /= importanceSum;
-      position += weights[e] * candidatePosition[e];
+      weights[e] = normalized[n];
+      position += normalized[n] * candidatePosition[e];
     }
     out.positionWorld[j] = position;
     out.rotationWorld[j] =
