@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <glm/gtc/constants.hpp>
+#include <vector>
 
 #include "test_util.h"
 
@@ -118,6 +122,44 @@ TEST(Math, FrameFromAxes) {
   glm::vec3 z = q * glm::vec3(0, 0, 1);
   EXPECT_NEAR(y.x, 1.0f, 1e-6f);
   EXPECT_NEAR(z.z, 1.0f, 1e-6f);
+}
+
+// The vectorised batch must give FrameFromAxes bit for bit: random axes (every quat_cast branch
+// occurs among them), parallel pairs (the helper-axis fallback, both helpers), zero vectors, and a
+// count that is not a multiple of the lane or chunk width.
+TEST(Math, FramesFromAxesIsFrameFromAxesBitForBit) {
+  std::vector<glm::vec3> primary, secondary;
+  uint32_t state = 12345u;
+  auto next = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / static_cast<float>(1u << 24) * 2.0f - 1.0f;
+  };
+  for (int i = 0; i < 997; ++i) {
+    primary.emplace_back(next(), next(), next());
+    secondary.emplace_back(next(), next(), next());
+  }
+  primary.emplace_back(0, 0, 1);  // parallel, |y.z| >= 0.9: helper +X
+  secondary.emplace_back(0, 0, 2);
+  primary.emplace_back(0, 1, 0);  // parallel, |y.z| < 0.9: helper +Z
+  secondary.emplace_back(0, -3, 0);
+  primary.emplace_back(1, 0, 0);  // zero secondary
+  secondary.emplace_back(0, 0, 0);
+  primary.emplace_back(0, 0, 0);  // zero primary (NaN, bit for bit the same NaN)
+  secondary.emplace_back(0, 0, 1);
+  const int n = static_cast<int>(primary.size());
+  std::vector<glm::quat> batch(n);
+  FramesFromAxes(primary.data(), secondary.data(), n, batch.data());
+  int quatCastCases[4] = {0, 0, 0, 0};
+  for (int i = 0; i < n; ++i) {
+    const glm::quat one = FrameFromAxes(primary[i], secondary[i]);
+    EXPECT_EQ(0, std::memcmp(&one, &batch[i], sizeof(glm::quat)))
+        << i << ": " << one.w << " " << one.x << " " << one.y << " " << one.z << " vs " << batch[i].w
+        << " " << batch[i].x << " " << batch[i].y << " " << batch[i].z;
+    // Which component quat_cast took as the largest (the one that is not from a product).
+    const float c[4] = {std::fabs(one.w), std::fabs(one.x), std::fabs(one.y), std::fabs(one.z)};
+    quatCastCases[std::max_element(c, c + 4) - c]++;
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(quatCastCases[k], 10) << k;
 }
 
 }  // namespace

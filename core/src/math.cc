@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/lanes.h"
+
 namespace egomap {
 
 glm::mat4 ToMatrix(const Transform& t) {
@@ -56,6 +58,78 @@ glm::quat FrameFromAxes(const glm::vec3& primary, const glm::vec3& secondary) {
   z = glm::normalize(z);
   glm::vec3 x = glm::cross(y, z);
   return glm::normalize(glm::quat_cast(glm::mat3(x, y, z)));
+}
+
+void FramesFromAxes(const glm::vec3* primary, const glm::vec3* secondary, int count,
+                    glm::quat* out) {
+  // FrameFromAxes, glm's normalize and quat_cast written out lane by lane: every operation of the
+  // scalar version in its order, both sides of each branch computed and selected (lanes::Select).
+  using lanes::Select;
+  constexpr int kChunk = 16;
+  for (int first = 0; first < count; first += kChunk) {
+    const int n = count - first < kChunk ? count - first : kChunk;
+    // Structure of arrays: four lanes of one component per SSE2 / WASM register.
+    float px[kChunk], py[kChunk], pz[kChunk], sx0[kChunk], sy0[kChunk], sz0[kChunk];
+    for (int i = 0; i < n; ++i) {
+      px[i] = primary[first + i].x;
+      py[i] = primary[first + i].y;
+      pz[i] = primary[first + i].z;
+      sx0[i] = secondary[first + i].x;
+      sy0[i] = secondary[first + i].y;
+      sz0[i] = secondary[first + i].z;
+    }
+    float qw[kChunk], qx[kChunk], qy[kChunk], qz[kChunk];
+    for (int i = 0; i < n; ++i) {
+      const glm::vec3 p(px[i], py[i], pz[i]);
+      const glm::vec3 s(sx0[i], sy0[i], sz0[i]);
+      // y = normalize(primary) = primary * (1 / sqrt(dot)).
+      const float inverseY = 1.0f / std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+      const float yx = p.x * inverseY, yy = p.y * inverseY, yz = p.z * inverseY;
+      // z = secondary - y dot(secondary, y), or the helper axis made orthogonal when parallel.
+      const float ds = s.x * yx + s.y * yy + s.z * yz;
+      const float sx = s.x - yx * ds, sy = s.y - yy * ds, sz = s.z - yz * ds;
+      const bool useZ = std::fabs(yz) < 0.9f;  // helper (0, 0, 1), else (1, 0, 0)
+      const float hx = Select(useZ, 0.0f, 1.0f), hz = Select(useZ, 1.0f, 0.0f), hy = 0.0f;
+      const float dh = hx * yx + hy * yy + hz * yz;
+      const float helperX = hx - yx * dh, helperY = hy - yy * dh, helperZ = hz - yz * dh;
+      const bool parallel = sx * sx + sy * sy + sz * sz < 1e-10f;
+      const float zx0 = Select(parallel, helperX, sx), zy0 = Select(parallel, helperY, sy),
+                  zz0 = Select(parallel, helperZ, sz);
+      const float inverseZ = 1.0f / std::sqrt(zx0 * zx0 + zy0 * zy0 + zz0 * zz0);
+      const float zx = zx0 * inverseZ, zy = zy0 * inverseZ, zz = zz0 * inverseZ;
+      // x = cross(y, z); the matrix columns are x, y, z.
+      const float xx = yy * zz - zy * yz, xy = yz * zx - zz * yx, xz = yx * zy - zx * yy;
+      // quat_cast: the largest of 4w^2 - 1, 4x^2 - 1, 4y^2 - 1, 4z^2 - 1 (first of equals).
+      const float fourX = xx - yy - zz, fourY = yy - xx - zz, fourZ = zz - xx - yy;
+      const float fourW = xx + yy + zz;
+      const bool big1 = fourX > fourW;
+      const float best1 = Select(big1, fourX, fourW);
+      const bool big2 = fourY > best1;
+      const float best2 = Select(big2, fourY, best1);
+      const bool big3 = fourZ > best2;
+      const float best = Select(big3, fourZ, best2);
+      const float biggest = std::sqrt(best + 1.0f) * 0.5f;
+      const float mult = 0.25f / biggest;
+      const float a = (yz - zy) * mult, b = (zx - xz) * mult, c = (xy - yx) * mult;
+      const float d = (xy + yx) * mult, e = (zx + xz) * mult, f = (yz + zy) * mult;
+      const bool is3 = big3, is2 = big2 & !big3, is1 = big1 & !big2 & !big3;  // no branches
+      // Index 0: (biggest, a, b, c); 1: (a, biggest, d, e); 2: (b, d, biggest, f); 3: (c, e, f,
+      // biggest), as (w, x, y, z).
+      const float w = Select(is3, c, Select(is2, b, Select(is1, a, biggest)));
+      const float x = Select(is3, e, Select(is2, d, Select(is1, biggest, a)));
+      const float y = Select(is3, f, Select(is2, biggest, Select(is1, d, b)));
+      const float z = Select(is3, biggest, Select(is2, f, Select(is1, e, c)));
+      // glm::normalize(q): q * (1 / |q|), the identity for |q| <= 0.
+      const float length = std::sqrt((w * w + x * x) + (y * y + z * z));
+      const float inverse = 1.0f / length;
+      const bool zero = length <= 0.0f;
+      qw[i] = Select(zero, 1.0f, w * inverse);
+      qx[i] = Select(zero, 0.0f, x * inverse);
+      qy[i] = Select(zero, 0.0f, y * inverse);
+      qz[i] = Select(zero, 0.0f, z * inverse);
+    }
+    for (int i = 0; i < n; ++i) out[first + i] = glm::quat(qw[i], qx[i], qy[i], qz[i]);
+  }
 }
 
 float AngleOf(const glm::quat& q) {

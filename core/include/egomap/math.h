@@ -41,6 +41,11 @@ glm::quat RotationBetween(const glm::vec3& from, const glm::vec3& to);
 // Rotation whose +Y axis is `primary` and whose +Z axis is `secondary` made orthogonal to it.
 // Falls back to a stable perpendicular when they are parallel.
 glm::quat FrameFromAxes(const glm::vec3& primary, const glm::vec3& secondary);
+// FrameFromAxes of `count` axis pairs, out[i] bit for bit FrameFromAxes(primary[i], secondary[i]),
+// computed several at a time in vectorisable loops (the trunk frames of every posed surface;
+// issue 3).
+void FramesFromAxes(const glm::vec3* primary, const glm::vec3* secondary, int count,
+                    glm::quat* out);
 // Quaternion in the same hemisphere as `reference` (q and -q are the same rotation).
 inline glm::quat SameHemisphere(const glm::quat& q, const glm::quat& reference) {
   return glm::dot(q, reference) < 0.0f ? -q : q;

@@ -2,6 +2,7 @@
 // mesh topology, posing, and the calibration JSON.
 #include "egomap/body_surface.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -304,6 +305,11 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
     out->verticesWorld[v] = pose.positionWorld[anchor] +
                             pose.rotationWorld[anchor] * calibration.vertexOffsetCanonical[v];
   }
+  // R_e of every triangle at once (FramesFromAxes, bit for bit FrameFromAxes; issue 3): +Y along
+  // the median from a to mid(b, c), +Z the normal, mirror-covariant (docs/egocentric-coordinates.md
+  // "Element frames"). Zero-area triangles get the identity below.
+  std::array<glm::vec3, kTrunkTriangleCount> median, normal;
+  std::array<bool, kTrunkTriangleCount> zeroArea;
   for (int t = 0; t < kTrunkTriangleCount; ++t) {
     SurfaceTriangle& tri = out->triangles[t];
     tri.aWorld = out->verticesWorld[topology.triangles[t][0]];
@@ -313,18 +319,23 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
     const float crossLength = glm::length(cross);
     // Zero area (a zero edge gives a zero cross product): normal zero, area 0, identity frame;
     // users skip it.
-    if (!(crossLength > 1e-12f) || !std::isfinite(crossLength)) {
+    zeroArea[t] = !(crossLength > 1e-12f) || !std::isfinite(crossLength);
+    if (zeroArea[t]) {
       tri.normalWorld = glm::vec3(0.0f);
       tri.area = 0.0f;
-      tri.frameWorld = glm::quat(1, 0, 0, 0);
+      median[t] = glm::vec3(0.0f, 1.0f, 0.0f);  // any axes: the frame is replaced
+      normal[t] = glm::vec3(0.0f, 0.0f, 1.0f);
       continue;
     }
     tri.normalWorld = cross / crossLength;
     tri.area = 0.5f * crossLength;
-    // R_e once per pose, read by both egocentric stages (issue 3): +Y along the median from a to
-    // mid(b, c), +Z the normal, mirror-covariant (docs/egocentric-coordinates.md "Element frames").
-    tri.frameWorld = FrameFromAxes(0.5f * (tri.bWorld + tri.cWorld) - tri.aWorld, tri.normalWorld);
+    median[t] = 0.5f * (tri.bWorld + tri.cWorld) - tri.aWorld;
+    normal[t] = tri.normalWorld;
   }
+  std::array<glm::quat, kTrunkTriangleCount> frames;
+  FramesFromAxes(median.data(), normal.data(), kTrunkTriangleCount, frames.data());
+  for (int t = 0; t < kTrunkTriangleCount; ++t)
+    out->triangles[t].frameWorld = zeroArea[t] ? glm::quat(1, 0, 0, 0) : frames[t];
   PoseSurfaceCapsules(calibration, pose, out);
 }
 
