@@ -52,6 +52,9 @@ struct EgocentricPlanes {
 // The frame a capsule's plane data is expressed in: +Y exactly along the capsule axis, +Z from the
 // capsule's frameWorld (the start bone's canonical frame) made orthogonal to it.
 glm::quat SegmentFrameWorld(const SurfaceCapsule& capsule);
+// SegmentFrameWorld of the 8 capsules of a posed surface, bit for bit, computed together
+// (FramesFromAxes; issue 3).
+std::array<glm::quat, kLimbSegmentCount> SegmentFramesWorld(const PosedSurface& surface);
 
 // Denormalises ep_{i|j} on the capsule j' of another character (METHOD.md section 5).
 WorldPlane DenormaliseEgocentricPlane(const EgocentricPlane& plane,

@@ -294,11 +294,15 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
   // Target element frames R'_e, once per pose; triangles degenerate on the target are unusable.
   std::array<glm::quat, kSurfaceElementCount> frames;
   std::array<bool, kSurfaceElementCount> usable;
+  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (all 8 at once).
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     usable[e] = e >= kTrunkTriangleCount || !IsDegenerateTriangle(surface->triangles[e]);
     // Reused trunk entries do not need their frame.
     const bool needed = usable[e] && !(reuseTrunkEntries && e < kTrunkTriangleCount);
-    frames[e] = needed ? ElementFrameWorld(*surface, e) : glm::quat(1, 0, 0, 0);
+    frames[e] = !needed                   ? glm::quat(1, 0, 0, 0)
+                : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
+                                          : capsuleFrames[e - kTrunkTriangleCount];
   }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);

@@ -6,6 +6,7 @@
 
 #include "egomap/egocentric_planes.h"
 #include "egomap/geometry.h"
+#include "engine/triangle_lanes.h"
 
 namespace egomap {
 
@@ -260,19 +261,28 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   std::array<bool, kSurfaceElementCount> degenerate;
   std::array<glm::vec3, kTrunkTriangleCount> triangleNormal;  // n, the same for every joint
   std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
+  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (all 8 at once).
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     degenerate[e] = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
-    frames[e] = degenerate[e] ? glm::quat(1, 0, 0, 0) : ElementFrameWorld(*surface, e);
+    frames[e] = degenerate[e]              ? glm::quat(1, 0, 0, 0)
+                : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
+                                          : capsuleFrames[e - kTrunkTriangleCount];
     if (e < kTrunkTriangleCount && !degenerate[e]) {
       const SurfaceTriangle& tri = surface->triangles[e];
       triangleNormal[e] = glm::normalize(tri.normalWorld);
       zeroArea[e] = IsZeroAreaTriangle(tri.aWorld, tri.bWorld, tri.cWorld);
     }
   }
+  lanes::TriangleLanes triangles;
+  lanes::LoadTriangleLanes(*surface, &triangles);
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     const glm::vec3 p = pose->positionWorld[Index(bone)];
     const glm::quat rotationJoint = glm::normalize(pose->rotationWorld[Index(bone)]);
+    // 3.1 x on every triangle at once (zero-area ones are redone one by one below).
+    lanes::TrianglePointLanes closestLanes;
+    lanes::ClosestPointsOnProperTriangles(p, triangles, &closestLanes);
     float importanceSum = 0.0f, maxImportance = 0.0f;
     int validCount = 0;
     for (int e = 0; e < kSurfaceElementCount; ++e) {
@@ -304,13 +314,16 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
       if (e < kTrunkTriangleCount) {
         const SurfaceTriangle& tri = surface->triangles[e];
         if (degenerate[e]) continue;
-        const TrianglePoint closest =
-            zeroArea[e] ? ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld)
-                        : ClosestPointOnProperTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
-        x = closest.point;
+        if (zeroArea[e]) {
+          const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
+          x = closest.point;
+          c.referenceNormalized = closest.barycentric;
+        } else {
+          x = glm::vec3(closestLanes.x[e], closestLanes.y[e], closestLanes.z[e]);
+          c.referenceNormalized = glm::vec3(closestLanes.u[e], closestLanes.v[e], closestLanes.w[e]);
+        }
         normal = triangleNormal[e];
         frame = frames[e];
-        c.referenceNormalized = closest.barycentric;
       } else {
         const SurfaceCapsule& cap = surface->capsules[e - kTrunkTriangleCount];
         frame = frames[e];

@@ -126,6 +126,24 @@ glm::quat SegmentFrameWorld(const SurfaceCapsule& capsule) {
   return FrameFromAxes(axis, capsule.frameWorld * glm::vec3(0, 0, 1));
 }
 
+std::array<glm::quat, kLimbSegmentCount> SegmentFramesWorld(const PosedSurface& surface) {
+  std::array<glm::vec3, kLimbSegmentCount> axis, front;
+  std::array<bool, kLimbSegmentCount> tooShort;
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    const SurfaceCapsule& capsule = surface.capsules[s];
+    axis[s] = capsule.endWorld - capsule.startWorld;
+    front[s] = capsule.frameWorld * glm::vec3(0, 0, 1);
+    const float len2 = glm::dot(axis[s], axis[s]);
+    const float scale = capsule.radius + capsule.length;
+    tooShort[s] = !(len2 > 1e-12f * scale * scale) || len2 <= 0.0f;
+  }
+  std::array<glm::quat, kLimbSegmentCount> frames;
+  FramesFromAxes(axis.data(), front.data(), kLimbSegmentCount, frames.data());
+  for (int s = 0; s < kLimbSegmentCount; ++s)
+    if (tooShort[s]) frames[s] = glm::normalize(surface.capsules[s].frameWorld);
+  return frames;
+}
+
 WorldPlane DenormaliseEgocentricPlane(const EgocentricPlane& plane,
                                       const SurfaceCapsule& reference) {
   return DenormaliseOnFrame(plane, reference, SegmentFrameWorld(reference));
@@ -177,8 +195,7 @@ Status ComputeEgocentricPlanes::Run() const {
 }
 
 Status ComputeEgocentricPlanes::RunPrevalidated() const {
-  std::array<glm::quat, kLimbSegmentCount> frames;
-  for (int s = 0; s < kLimbSegmentCount; ++s) frames[s] = SegmentFrameWorld(surface->capsules[s]);
+  const std::array<glm::quat, kLimbSegmentCount> frames = SegmentFramesWorld(*surface);
   for (int i = 0; i < kLimbSegmentCount; ++i) {
     for (int k = 0; k < kPlanesPerSegment; ++k) {
       const int j = ReferenceOf(i, k);
@@ -243,8 +260,7 @@ Status RelaxEgocentricPlanes::Run() const {
 }
 
 Status RelaxEgocentricPlanes::RunPrevalidated() const {
-  std::array<glm::quat, kLimbSegmentCount> frames;
-  for (int s = 0; s < kLimbSegmentCount; ++s) frames[s] = SegmentFrameWorld(surface->capsules[s]);
+  const std::array<glm::quat, kLimbSegmentCount> frames = SegmentFramesWorld(*surface);
   // ep'_{i|j} for every plane first: each is also the ep'_{j|i} that the transposed plane needs.
   for (int p = 0; p < kEgocentricPlaneCount; ++p) {
     const EgocentricPlane& plane = planes->planes[p];
