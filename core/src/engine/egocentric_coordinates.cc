@@ -289,23 +289,29 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
       EgocentricCoordinate& c = out.entries[j][e];
       EgocentricCoordinateDebug& debug = out.debug[j][e];
       // Field by field: assigning a default-constructed temporary went through the stack and
-      // cost a fifth of the stage (perf, issue 3).
-      c.importance = 0.0f;
-      c.referenceNormalized = glm::vec3(0.0f);
-      c.displacementNormalized = glm::vec3(0.0f);
-      c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+      // cost a fifth of the stage (perf, issue 3). A valid entry sets every field below, so only
+      // an invalid one is reset (and a valid one's C past its path).
+      const auto reset = [&c, &debug] {
+        c.importance = 0.0f;
+        c.referenceNormalized = glm::vec3(0.0f);
+        c.displacementNormalized = glm::vec3(0.0f);
+        c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+        c.pathLength = 0;
+        c.valid = false;
+        debug.referencePointWorld = glm::vec3(0.0f);
+        debug.displacementWorld = glm::vec3(0.0f);
+        debug.normalWorld = glm::vec3(0.0f);
+        debug.cosAlpha = 0.0f;
+        debug.kinematicPathScale = 0.0f;
+      };
       c.pathCosine.fill(0.0f);
-      c.pathLength = 0;
-      c.valid = false;
-      debug.referencePointWorld = glm::vec3(0.0f);
-      debug.displacementWorld = glm::vec3(0.0f);
-      debug.normalWorld = glm::vec3(0.0f);
-      debug.cosAlpha = 0.0f;
-      debug.kinematicPathScale = 0.0f;
       c.element = static_cast<int16_t>(e);
       c.joint = static_cast<int16_t>(j);
       const KinematicPath& path = GetKinematicPath(j, e);
-      if (path.length == 0) continue;  // the joint's own limb (or no path)
+      if (path.length == 0) {  // the joint's own limb (or no path)
+        reset();
+        continue;
+      }
 
       // 3.1 Reference point x, normal n and x-hat.
       glm::vec3 x, normal;
@@ -313,7 +319,10 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
       glm::vec3 axisPoint(0.0f);  // capsules: closest axis point c
       if (e < kTrunkTriangleCount) {
         const SurfaceTriangle& tri = surface->triangles[e];
-        if (degenerate[e]) continue;
+        if (degenerate[e]) {
+          reset();
+          continue;
+        }
         if (zeroArea[e]) {
           const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
           x = closest.point;
