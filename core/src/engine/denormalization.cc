@@ -118,20 +118,31 @@ float CompactPathScale(const PosedSurface& surface, const CompactPath& path, int
   return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
 }
 
-// tau of the source from its constant bone lengths: a capsule's partial axis segment is t times
-// the capsule's bone (the capsule runs from its start bone to its end bone).
-float SourcePathScale(const CompactPath& path, int element, const EgocentricCoordinate& coordinate,
-                      const std::array<float, kHumanBoneCount>& boneLength) {
-  float tau = 0.0f;
+// CompactPathScale (with the capsule's axis length `axisLength`) and tau of the source from its
+// bone lengths in one walk of the path: the same two sums in the same order, sharing the loop and
+// the loads of C_k (issue 3). A capsule's partial axis segment on the source is t times the
+// capsule's bone (the capsule runs from its start bone to its end bone).
+void PathScales(const CompactPath& path, const EgocentricCoordinate& coordinate,
+                const std::array<float, kHumanBoneCount>& targetLength,
+                const std::array<float, kHumanBoneCount>& sourceLength, float axisLength,
+                float sourceAxisLength, float* tauOut, float* tauSourceOut) {
+  float tau = 0.0f, tauSource = 0.0f;
   int k = 0;
   if (path.capsuleAxis) {
-    const LimbSegment segment = static_cast<LimbSegment>(element - kTrunkTriangleCount);
-    tau += std::fabs(coordinate.referenceNormalized.x) *
-           boneLength[Index(SegmentEndBone(segment))] * coordinate.pathCosine[k++];
+    const float partial = std::fabs(coordinate.referenceNormalized.x);
+    tau += partial * axisLength * coordinate.pathCosine[0];
+    tauSource += partial * sourceAxisLength * coordinate.pathCosine[0];
+    k = 1;
   }
-  for (int i = 0; i < path.boneSegments; ++i)
-    tau += boneLength[path.segmentBone[i]] * coordinate.pathCosine[k++];
-  return tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
+  for (int i = 0; i < path.boneSegments; ++i, ++k) {
+    const int bone = path.segmentBone[i];
+    const float cosine = coordinate.pathCosine[k];
+    tau += targetLength[bone] * cosine;
+    tauSource += sourceLength[bone] * cosine;
+  }
+  *tauOut = tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
+  *tauSourceOut =
+      tauSource > egocentric_internal::kMinPathScale ? tauSource : egocentric_internal::kMinPathScale;
 }
 
 }  // namespace
@@ -304,6 +315,15 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
                 : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
                                           : capsuleFrames[e - kTrunkTriangleCount];
   }
+  // Capsule axis lengths |s'_0| / t (target) and the source's capsule bones, per pose.
+  std::array<float, kLimbSegmentCount> axisLength{}, sourceAxisLength{};
+  if (surfaceGap) {
+    for (int s = 0; s < kLimbSegmentCount; ++s) {
+      const SurfaceCapsule& cap = surface->capsules[s];
+      axisLength[s] = glm::length(cap.endWorld - cap.startWorld);
+      sourceAxisLength[s] = (*sourceBoneLength)[Index(SegmentEndBone(static_cast<LimbSegment>(s)))];
+    }
+  }
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     auto& weights = out.normalizedImportance[j];
@@ -332,8 +352,14 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         continue;
       }
       // 4: tau' = sum |s'_k| C_k (and tau of the source for the surface gap).
-      tau[used] = CompactPathScale(*surface, path, e, c, boneLength);
-      tauSource[used] = surfaceGap ? SourcePathScale(path, e, c, *sourceBoneLength) : 1.0f;
+      if (surfaceGap) {
+        const int capsule = e < kTrunkTriangleCount ? 0 : e - kTrunkTriangleCount;
+        PathScales(path, c, boneLength, *sourceBoneLength, axisLength[capsule],
+                   sourceAxisLength[capsule], &tau[used], &tauSource[used]);
+      } else {
+        tau[used] = CompactPathScale(*surface, path, e, c, boneLength);
+        tauSource[used] = 1.0f;
+      }
       lengthSquared[used] = glm::dot(c.displacementNormalized, c.displacementNormalized);
       weights[e] = c.importance;
       importance[used] = c.importance;
