@@ -3,6 +3,7 @@
 #ifndef GLM_FORCE_XYZW_ONLY
 #define GLM_FORCE_XYZW_ONLY
 #endif
+#include <cmath>
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
@@ -53,8 +54,13 @@ inline glm::quat SameHemisphere(const glm::quat& q, const glm::quat& reference) 
 // Angle of the rotation q in radians, in [0, pi].
 float AngleOf(const glm::quat& q);
 // True when every component is finite.
-bool IsFinite(const glm::vec3& v);
-bool IsFinite(const glm::quat& q);
+// (Inline: the retargeter checks every joint of every frame with these; issue 3.)
+inline bool IsFinite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+inline bool IsFinite(const glm::quat& q) {
+  return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
+}
 bool IsFinite(const glm::mat4& m);
 
 }  // namespace egomap

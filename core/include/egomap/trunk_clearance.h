@@ -12,6 +12,7 @@
 #include <array>
 
 #include "egomap/body_surface.h"
+#include "egomap/egocentric_coordinates.h"
 #include "egomap/status.h"
 
 namespace egomap {
@@ -47,9 +48,15 @@ struct ComputeTrunkClearance {
   // far from the body (or far behind the plane) a triangle's plane says nothing about the trunk.
   float activationGap = 0.05f;
   TrunkClearances* output = nullptr;
+  // Optional: TestTriangles of each surface, when the caller has them already; null: tested here.
+  const TriangleTests* sourceTriangleTests = nullptr;
+  const TriangleTests* targetTriangleTests = nullptr;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure
+  // Run() without Validate(), for a caller that built and checked the inputs itself (the
+  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
+  Status RunPrevalidated() const;
 };
 
 }  // namespace egomap

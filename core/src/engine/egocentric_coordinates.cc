@@ -168,6 +168,17 @@ bool IsDegenerateTriangle(const SurfaceTriangle& triangle) {
   return !(twiceArea > 1e-6f * edges) || !(twiceArea > 1e-12f) || !(normal2 > 0.25f);
 }
 
+TriangleTests TestTriangles(const PosedSurface& surface) {
+  TriangleTests tests;
+  for (int t = 0; t < kTrunkTriangleCount; ++t) {
+    const SurfaceTriangle& tri = surface.triangles[t];
+    tests.degenerate[t] = IsDegenerateTriangle(tri);
+    tests.zeroArea[t] =
+        !tests.degenerate[t] && IsZeroAreaTriangle(tri.aWorld, tri.bWorld, tri.cWorld);
+  }
+  return tests;
+}
+
 glm::quat ElementFrameWorld(const PosedSurface& surface, int element) {
   if (element >= 0 && element < kTrunkTriangleCount) {
     // Posed once per pose by PoseBodySurface: +Y along the median from a, +Z the normal. The
@@ -263,15 +274,16 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
   // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (all 8 at once).
   const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
+  const TriangleTests tests = triangleTests != nullptr ? *triangleTests : TestTriangles(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
-    degenerate[e] = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
+    degenerate[e] = e < kTrunkTriangleCount && tests.degenerate[e];
     frames[e] = degenerate[e]              ? glm::quat(1, 0, 0, 0)
                 : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
                                           : capsuleFrames[e - kTrunkTriangleCount];
     if (e < kTrunkTriangleCount && !degenerate[e]) {
       const SurfaceTriangle& tri = surface->triangles[e];
       triangleNormal[e] = glm::normalize(tri.normalWorld);
-      zeroArea[e] = IsZeroAreaTriangle(tri.aWorld, tri.bWorld, tri.cWorld);
+      zeroArea[e] = tests.zeroArea[e];
     }
   }
   lanes::TriangleLanes triangles;

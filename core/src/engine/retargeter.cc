@@ -68,6 +68,9 @@ struct Retargeter::Impl {
   HumanoidPose targetPose;
   PosedSurface sourceSurface;
   PosedSurface targetSurface;
+  // TestTriangles of both surfaces, once per pose (the trunk/head does not move in a later pass).
+  TriangleTests sourceTriangles;
+  TriangleTests targetTriangles;
   EgocentricCoordinates coordinates;
   EgocentricTargets egocentricTargets;
   EgocentricPlanes planes;
@@ -206,11 +209,14 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     // stages' full Validate() is skipped (anything else falls back to it and to its messages).
     bool checked = radiiPositive && AllFloatsFinite(sourcePose) && AllFloatsFinite(sourceSurface) &&
                    AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
+    sourceTriangles = TestTriangles(sourceSurface);
+    targetTriangles = TestTriangles(targetSurface);
     ComputeEgocentricCoordinates coords;
     coords.pose = &sourcePose;
     coords.surface = &sourceSurface;
     coords.epsilon = options.epsilon;
     coords.output = &coordinates;
+    coords.triangleTests = &sourceTriangles;
     if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
     EGOMAP_RETURN_IF_ERROR(checked ? coords.RunPrevalidated() : coords.Run());
 
@@ -228,7 +234,12 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       clearance.sourceHeight = source.height;
       clearance.targetHeight = target.height;
       clearance.output = &trunkClearances;
-      EGOMAP_RETURN_IF_ERROR(clearance.Run());
+      clearance.sourceTriangleTests = &sourceTriangles;
+      clearance.targetTriangleTests = &targetTriangles;
+      // Its other inputs are the two heights and the default activation gap: checked here.
+      const bool heights = std::isfinite(source.height) && source.height > 0.0f &&
+                           std::isfinite(target.height) && target.height > 0.0f;
+      EGOMAP_RETURN_IF_ERROR(checked && heights ? clearance.RunPrevalidated() : clearance.Run());
     }
     bool trunkMoved = true;  // since the previous denormalisation into egocentricTargets
     for (int pass = 0; pass < options.passes; ++pass) {
@@ -247,10 +258,12 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           trunkMoved = trunkMoved || targetPose.positionWorld[b] != trunkAnchorPosition[a] ||
                        targetPose.rotationWorld[b] != trunkAnchorRotation[a];
         }
-        if (trunkMoved)
+        if (trunkMoved) {
           PoseBodySurface(target.surface, targetPose, &targetSurface);
-        else
+          targetTriangles = TestTriangles(targetSurface);
+        } else {
           PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
+        }
         checked = checked && AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
       }
       DenormalizeEgocentricCoordinates denorm;
@@ -258,6 +271,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       denorm.surface = &targetSurface;
       denorm.coordinates = &coordinates;
       denorm.output = &egocentricTargets;
+      denorm.triangleTests = &targetTriangles;
       if (options.surfaceGap) {
         denorm.sourceJointRadius = &sourceJointRadius;
         denorm.targetJointRadius = &targetJointRadius;

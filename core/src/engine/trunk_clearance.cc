@@ -51,6 +51,10 @@ float Smoothstep(float lo, float hi, float x) {
 
 Status ComputeTrunkClearance::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status ComputeTrunkClearance::RunPrevalidated() const {
   const float heightRatio = targetHeight / sourceHeight;
   const float activation = activationGap * sourceHeight;
   const float sigma = kTrunkPlaneBlend * sourceHeight;
@@ -58,11 +62,14 @@ Status ComputeTrunkClearance::Run() const {
   const float floorWeight = std::exp(-kCutoff);
   // Which triangles are usable on both surfaces, and the source's zero-area test of
   // ClosestPointOnTriangle: the same for both arms, so once per call (issue 3).
+  const TriangleTests source =
+      sourceTriangleTests != nullptr ? *sourceTriangleTests : TestTriangles(*sourceSurface);
+  const TriangleTests target =
+      targetTriangleTests != nullptr ? *targetTriangleTests : TestTriangles(*targetSurface);
   std::array<bool, kTrunkTriangleCount> usable, zeroArea;
   for (int e = 0; e < kTrunkTriangleCount; ++e) {
-    const SurfaceTriangle& t = sourceSurface->triangles[e];
-    usable[e] = !IsDegenerateTriangle(t) && !IsDegenerateTriangle(targetSurface->triangles[e]);
-    zeroArea[e] = usable[e] && IsZeroAreaTriangle(t.aWorld, t.bWorld, t.cWorld);
+    usable[e] = !source.degenerate[e] && !target.degenerate[e];
+    zeroArea[e] = usable[e] && source.zeroArea[e];
   }
   for (int arm = 0; arm < 2; ++arm) {
     TrunkClearance& out = output->arms[arm];
