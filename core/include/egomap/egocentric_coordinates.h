@@ -106,13 +106,13 @@ float OrthogonalityImportance(float cosAlpha, float epsilon);
 // A triangle element is degenerate (skipped) when its area or normal vanish.
 bool IsDegenerateTriangle(const SurfaceTriangle& triangle);
 // The per-pose triangle tests of the egocentric stages, for a caller that runs several stages on
-// one posed surface (the Retargeter, issue 3): computed once by TestTriangles and handed to each.
+// one posed surface (the Retargeter, issue 3): computed once by ComputeTriangleTests and handed to each.
 struct TriangleTests {
   std::array<bool, kTrunkTriangleCount> degenerate{};  // IsDegenerateTriangle
   // IsZeroAreaTriangle of the vertices, where not degenerate (false where degenerate).
   std::array<bool, kTrunkTriangleCount> zeroArea{};
 };
-TriangleTests TestTriangles(const PosedSurface& surface);
+TriangleTests ComputeTriangleTests(const PosedSurface& surface);
 // The rotation R_e of element e in a posed surface. Triangle: its frameWorld (PoseBodySurface:
 // +Y along the median from a to the middle of bc, +Z the normal, mirror-covariant); capsule:
 // SegmentFrameWorld (egocentric_planes.h), its frameWorld with +Y exactly along start->end.
@@ -129,7 +129,7 @@ struct ComputeEgocentricCoordinates {
   // then takes the gap |v| - r_J between the limb's surface and the element, so the element the
   // hand touches dominates (docs/choices.md "Surface gap"). Null: |v| of the joint centre.
   const std::array<float, kEgocentricJointCount>* jointRadius = nullptr;
-  // Optional: TestTriangles(*surface), when the caller has it already; null: tested here.
+  // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;
 
   Status Validate() const;  // lists every failure
@@ -206,7 +206,7 @@ struct DenormalizeEgocentricCoordinates {
   // rotationWorld is the pose's and their candidateRotationWorld the identity. For a caller that
   // only reads the end joints' rotations (the Retargeter's IK, METHOD.md section 6; issue 3).
   bool midJointRotations = true;
-  // Optional: TestTriangles(*surface), when the caller has it already; null: tested here.
+  // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;
 
   Status Validate() const;  // lists every failure

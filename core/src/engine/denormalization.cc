@@ -307,7 +307,7 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
   std::array<bool, kSurfaceElementCount> usable;
   // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (all 8 at once).
   const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
-  const TriangleTests tests = triangleTests != nullptr ? *triangleTests : TestTriangles(*surface);
+  const TriangleTests tests = triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     usable[e] = e >= kTrunkTriangleCount || !tests.degenerate[e];
     // Reused trunk entries do not need their frame.

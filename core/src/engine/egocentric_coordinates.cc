@@ -168,7 +168,7 @@ bool IsDegenerateTriangle(const SurfaceTriangle& triangle) {
   return !(twiceArea > 1e-6f * edges) || !(twiceArea > 1e-12f) || !(normal2 > 0.25f);
 }
 
-TriangleTests TestTriangles(const PosedSurface& surface) {
+TriangleTests ComputeTriangleTests(const PosedSurface& surface) {
   TriangleTests tests;
   for (int t = 0; t < kTrunkTriangleCount; ++t) {
     const SurfaceTriangle& tri = surface.triangles[t];
@@ -274,7 +274,7 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
   // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (all 8 at once).
   const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
-  const TriangleTests tests = triangleTests != nullptr ? *triangleTests : TestTriangles(*surface);
+  const TriangleTests tests = triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     degenerate[e] = e < kTrunkTriangleCount && tests.degenerate[e];
     frames[e] = degenerate[e]              ? glm::quat(1, 0, 0, 0)

@@ -68,7 +68,7 @@ struct Retargeter::Impl {
   HumanoidPose targetPose;
   PosedSurface sourceSurface;
   PosedSurface targetSurface;
-  // TestTriangles of both surfaces, once per pose (the trunk/head does not move in a later pass).
+  // ComputeTriangleTests of both surfaces, once per pose (the trunk/head does not move in a later pass).
   TriangleTests sourceTriangles;
   TriangleTests targetTriangles;
   EgocentricCoordinates coordinates;
@@ -209,8 +209,8 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     // stages' full Validate() is skipped (anything else falls back to it and to its messages).
     bool checked = radiiPositive && AllFloatsFinite(sourcePose) && AllFloatsFinite(sourceSurface) &&
                    AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
-    sourceTriangles = TestTriangles(sourceSurface);
-    targetTriangles = TestTriangles(targetSurface);
+    sourceTriangles = ComputeTriangleTests(sourceSurface);
+    targetTriangles = ComputeTriangleTests(targetSurface);
     ComputeEgocentricCoordinates coords;
     coords.pose = &sourcePose;
     coords.surface = &sourceSurface;
@@ -260,7 +260,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         }
         if (trunkMoved) {
           PoseBodySurface(target.surface, targetPose, &targetSurface);
-          targetTriangles = TestTriangles(targetSurface);
+          targetTriangles = ComputeTriangleTests(targetSurface);
         } else {
           PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
         }

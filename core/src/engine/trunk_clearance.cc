@@ -63,9 +63,9 @@ Status ComputeTrunkClearance::RunPrevalidated() const {
   // Which triangles are usable on both surfaces, and the source's zero-area test of
   // ClosestPointOnTriangle: the same for both arms, so once per call (issue 3).
   const TriangleTests source =
-      sourceTriangleTests != nullptr ? *sourceTriangleTests : TestTriangles(*sourceSurface);
+      sourceTriangleTests != nullptr ? *sourceTriangleTests : ComputeTriangleTests(*sourceSurface);
   const TriangleTests target =
-      targetTriangleTests != nullptr ? *targetTriangleTests : TestTriangles(*targetSurface);
+      targetTriangleTests != nullptr ? *targetTriangleTests : ComputeTriangleTests(*targetSurface);
   std::array<bool, kTrunkTriangleCount> usable, zeroArea;
   for (int e = 0; e < kTrunkTriangleCount; ++e) {
     usable[e] = !source.degenerate[e] && !target.degenerate[e];
