@@ -69,12 +69,12 @@ TEST(SharedStageInputs, GivenTriangleTestsGiveTheSameCoordinatesAndTargets) {
     }
   }
   // On a target 1.2 times the size.
-  const HumanoidPose targetPose = test::TransformPose(scene.pose, glm::quat(1, 0, 0, 0), 1.2f,
-                                                      glm::vec3(0.1f, 0, 0));
+  const HumanoidPose targetPose =
+      test::TransformPose(scene.pose, glm::quat(1, 0, 0, 0), 1.2f, glm::vec3(0.1f, 0, 0));
   PosedSurface targetSurface = test::MakeTestSurface(targetPose, 1.2f);
-  targetSurface.triangles[0] = test::MakeSurfaceTriangle(
-      targetSurface.triangles[0].aWorld, targetSurface.triangles[0].aWorld,
-      targetSurface.triangles[0].cWorld);
+  targetSurface.triangles[0] = test::MakeSurfaceTriangle(targetSurface.triangles[0].aWorld,
+                                                         targetSurface.triangles[0].aWorld,
+                                                         targetSurface.triangles[0].cWorld);
   const TriangleTests targetTests = ComputeTriangleTests(targetSurface);
   EgocentricTargets ownTargets, sharedTargets;
   DenormalizeEgocentricCoordinates denorm;

@@ -153,8 +153,8 @@ TEST(Math, FramesFromAxesIsFrameFromAxesBitForBit) {
   for (int i = 0; i < n; ++i) {
     const glm::quat one = FrameFromAxes(primary[i], secondary[i]);
     EXPECT_EQ(0, std::memcmp(&one, &batch[i], sizeof(glm::quat)))
-        << i << ": " << one.w << " " << one.x << " " << one.y << " " << one.z << " vs " << batch[i].w
-        << " " << batch[i].x << " " << batch[i].y << " " << batch[i].z;
+        << i << ": " << one.w << " " << one.x << " " << one.y << " " << one.z << " vs "
+        << batch[i].w << " " << batch[i].x << " " << batch[i].y << " " << batch[i].z;
     // Which component quat_cast took as the largest (the one that is not from a product).
     const float c[4] = {std::fabs(one.w), std::fabs(one.x), std::fabs(one.y), std::fabs(one.z)};
     quatCastCases[std::max_element(c, c + 4) - c]++;

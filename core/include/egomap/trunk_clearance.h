@@ -48,7 +48,7 @@ struct ComputeTrunkClearance {
   // far from the body (or far behind the plane) a triangle's plane says nothing about the trunk.
   float activationGap = 0.05f;
   TrunkClearances* output = nullptr;
-  // Optional: ComputeTriangleTests of each surface, when the caller has them already; null: tested here.
+  // Optional: ComputeTriangleTests of each surface, when the caller has them; null: tested here.
   const TriangleTests* sourceTriangleTests = nullptr;
   const TriangleTests* targetTriangleTests = nullptr;
 

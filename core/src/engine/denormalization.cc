@@ -141,8 +141,9 @@ void PathScales(const CompactPath& path, const EgocentricCoordinate& coordinate,
     tauSource += sourceLength[bone] * cosine;
   }
   *tauOut = tau > egocentric_internal::kMinPathScale ? tau : egocentric_internal::kMinPathScale;
-  *tauSourceOut =
-      tauSource > egocentric_internal::kMinPathScale ? tauSource : egocentric_internal::kMinPathScale;
+  *tauSourceOut = tauSource > egocentric_internal::kMinPathScale
+                      ? tauSource
+                      : egocentric_internal::kMinPathScale;
 }
 
 }  // namespace
@@ -305,9 +306,10 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
   // Target element frames R'_e, once per pose; triangles degenerate on the target are unusable.
   std::array<glm::quat, kSurfaceElementCount> frames;
   std::array<bool, kSurfaceElementCount> usable;
-  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (all 8 at once).
+  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (8 at once).
   const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
-  const TriangleTests tests = triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
+  const TriangleTests tests =
+      triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     usable[e] = e >= kTrunkTriangleCount || !tests.degenerate[e];
     // Reused trunk entries do not need their frame.

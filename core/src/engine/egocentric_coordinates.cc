@@ -272,12 +272,13 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   std::array<bool, kSurfaceElementCount> degenerate;
   std::array<glm::vec3, kTrunkTriangleCount> triangleNormal;  // n, the same for every joint
   std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
-  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (all 8 at once).
+  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (8 at once).
   const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
-  const TriangleTests tests = triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
+  const TriangleTests tests =
+      triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
     degenerate[e] = e < kTrunkTriangleCount && tests.degenerate[e];
-    frames[e] = degenerate[e]              ? glm::quat(1, 0, 0, 0)
+    frames[e] = degenerate[e]             ? glm::quat(1, 0, 0, 0)
                 : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
                                           : capsuleFrames[e - kTrunkTriangleCount];
     if (e < kTrunkTriangleCount && !degenerate[e]) {
@@ -336,12 +337,14 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
           continue;
         }
         if (zeroArea[e]) {
-          const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
+          const TrianglePoint closest =
+              ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
           x = closest.point;
           c.referenceNormalized = closest.barycentric;
         } else {
           x = glm::vec3(closestLanes.x[e], closestLanes.y[e], closestLanes.z[e]);
-          c.referenceNormalized = glm::vec3(closestLanes.u[e], closestLanes.v[e], closestLanes.w[e]);
+          c.referenceNormalized =
+              glm::vec3(closestLanes.u[e], closestLanes.v[e], closestLanes.w[e]);
         }
         normal = triangleNormal[e];
         frame = frames[e];

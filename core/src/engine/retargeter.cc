@@ -68,7 +68,8 @@ struct Retargeter::Impl {
   HumanoidPose targetPose;
   PosedSurface sourceSurface;
   PosedSurface targetSurface;
-  // ComputeTriangleTests of both surfaces, once per pose (the trunk/head does not move in a later pass).
+  // ComputeTriangleTests of both surfaces, once per pose (the trunk/head does not move in a later
+  // pass).
   TriangleTests sourceTriangles;
   TriangleTests targetTriangles;
   EgocentricCoordinates coordinates;
