@@ -17,7 +17,7 @@ void PrintUsage() {
                "           [--target-measurements J] [--source-calibration C]\n"
                "           [--target-calibration C] [--source-mapping M] [--target-mapping M]\n"
                "           [--report R.json] [--no-planes] [--no-surface-gap]\n"
-               "           [--no-trunk-clearance]\n"
+               "           [--no-trunk-clearance] [--no-contact-anchor] [--pass-step F]\n"
                "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
                "  assets --out DIR      regenerate every shipped character and motion\n"
                "  calibrate FILE [--measurements J] [--calibration C] [--mapping M] [--out C.json]\n"

@@ -2,6 +2,7 @@
 // of the target with the retargeted clip, and optionally a JSON report.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 #include "cli_util.h"
@@ -16,14 +17,24 @@ int RunRetarget(int argc, char** argv) {
   auto args = ParseArgs(argc, argv,
                         {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
                          "target-measurements", "source-calibration", "target-calibration",
-                         "source-mapping", "target-mapping", "report"},
-                        {"no-planes", "no-surface-gap", "no-trunk-clearance"});
+                         "source-mapping", "target-mapping", "report", "pass-step"},
+                        {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
   const std::string mode = args->Get("mode", "egocentric");
   if (mode != "egocentric" && mode != "baseline")
     return Fail("retarget: --mode must be egocentric or baseline, not '" + mode + "'");
+  // Option values are checked before any file is read.
+  float passStep = RetargetOptions().passStep;
+  if (args->Has("pass-step")) {
+    const std::string text = args->Get("pass-step");
+    char* end = nullptr;
+    const float step = std::strtof(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !(step > 0.0f && step <= 1.0f))
+      return Fail("retarget: --pass-step must be a number in (0, 1], not '" + text + "'");
+    passStep = step;
+  }
 
   auto sourceAsset = LoadAssetFile(args->Get("source"));
   if (!sourceAsset.ok()) return Fail(sourceAsset.message());
@@ -59,6 +70,8 @@ int RunRetarget(int argc, char** argv) {
   options.usePlanes = !args->Has("no-planes");
   options.surfaceGap = !args->Has("no-surface-gap");
   options.trunkClearance = !args->Has("no-trunk-clearance");
+  options.contactAnchor = !args->Has("no-contact-anchor");
+  options.passStep = passStep;
   auto retargeter = Retargeter::Create(*source, *target, options);
   if (!retargeter.ok()) return Fail(retargeter.message());
   const auto start = std::chrono::steady_clock::now();

@@ -96,7 +96,8 @@ struct Case {
   // goal of issue 3; the looser bounds are the measured state of the method on the cases it does
   // not reach yet (written on issue 3), kept so that a regression still fails.
   std::map<std::string, float> contactBound;
-  float penetrationBound;  // metres
+  // Bound on the penetrations added by retargeting (metres); 1 cm (issue 3) unless listed.
+  std::map<std::string, float> penetrationBound;
 };
 
 class ContactAssets : public ::testing::Test {
@@ -131,9 +132,11 @@ void CheckMotion(const Case& c, const std::map<std::string, Character>& targets,
                 b.keyCapsulePenetration, e.forearmOrderFlips, b.forearmOrderFlips);
     ASSERT_GT(e.keyFrames, 0) << c.motion << " " << name;
     const float bound = c.contactBound.count(name) ? c.contactBound.at(name) : 0.01f;
+    const float penetration =
+        c.penetrationBound.count(name) ? c.penetrationBound.at(name) : 0.01f;
     EXPECT_LT(e.keyHandContactError, bound) << c.motion << " onto " << name;
-    EXPECT_LT(e.keyTrunkPenetration, c.penetrationBound) << c.motion << " onto " << name;
-    EXPECT_LT(e.keyCapsulePenetration, c.penetrationBound) << c.motion << " onto " << name;
+    EXPECT_LT(e.keyTrunkPenetration, penetration) << c.motion << " onto " << name;
+    EXPECT_LT(e.keyCapsulePenetration, penetration) << c.motion << " onto " << name;
     EXPECT_EQ(e.forearmOrderFlips, 0) << c.motion << " onto " << name;
     if (b.keyHandContactError > 0.01f || b.keyTrunkPenetration > 0.01f ||
         b.keyCapsulePenetration > 0.01f || b.forearmOrderFlips > 0)
@@ -143,11 +146,13 @@ void CheckMotion(const Case& c, const std::map<std::string, Character>& targets,
 
 TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
   const Case cases[] = {
-      {"hand_over_mouth", {}, 0.01f},
-      {"hands_on_head", {}, 0.01f},
-      {"hands_on_belly", {}, 0.01f},
-      {"hand_on_opposite_shoulder", {{"child", 0.015f}}, 0.01f},
-      {"arms_crossed", {{"child", 0.018f}}, 0.03f},
+      {"hand_over_mouth", {}, {}},
+      {"hands_on_head", {}, {}},
+      {"hands_on_belly", {}, {}},
+      {"hand_on_opposite_shoulder", {}, {}},
+      // The appendix child's folded arms (5 cm upper arms on a 1.2 m body): measured 1.50 %,
+      // trunk 1.8 cm, capsules 1.5 cm (issue 3).
+      {"arms_crossed", {{"child", 0.016f}}, {{"child", 0.02f}}},
   };
   std::map<std::string, bool> baselineFailed;
   for (const Case& c : cases) CheckMotion(c, targets_, &baselineFailed);
@@ -178,6 +183,65 @@ TEST_F(ContactAssets, TrunkClearanceKeepsTheChildsArmOutOfItsChest) {
   EXPECT_LT(on.keyCapsulePenetration, 0.01f);
   EXPECT_LT(on.keyHandContactError, off.keyHandContactError);
   EXPECT_LT(on.keyHandContactError, base.keyHandContactError);
+}
+
+// docs/choices.md "Contact anchoring": the child's hand on its opposite shoulder, blended from ~60
+// candidates, sinks 1.5 % of its height off its contact without the anchor; with it (the
+// default) the touched element's own candidate gives the distance and the contact holds to 1 %.
+TEST_F(ContactAssets, ContactAnchorKeepsTheChildsHandOnItsShoulder) {
+  Asset m = LoadAssetFileOrDie(test::SourcePath("assets/motions/hand_on_opposite_shoulder.glb"));
+  ASSERT_FALSE(m.clips.empty());
+  auto source = BuildCharacter(m, {});
+  ASSERT_TRUE(source.ok()) << source.message();
+  const Character& child = targets_.at("child");
+  RetargetOptions noAnchor;
+  noAnchor.contactAnchor = false;
+  const Summary on = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric);
+  const Summary off = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric, noAnchor);
+  std::printf("contact anchor on the child: contact %.4f (off %.4f)\n", on.keyHandContactError,
+              off.keyHandContactError);
+  EXPECT_LT(on.keyHandContactError, 0.01f);
+  EXPECT_GT(off.keyHandContactError, 0.012f);
+}
+
+// docs/choices.md "Passes": the alien's knees reference each other's thighs. Re-posed fully, each
+// pass moves both knees to where the other one was, overshooting by the same amount, so odd pass
+// counts leave the thighs 1.3-1.4 cm inside each other and even ones do not. Half steps (the
+// default passStep) converge: no pass count penetrates.
+TEST_F(ContactAssets, PassesDoNotAlternate) {
+  Asset m = LoadAssetFileOrDie(test::SourcePath("assets/motions/hand_over_mouth.glb"));
+  ASSERT_FALSE(m.clips.empty());
+  auto source = BuildCharacter(m, {});
+  ASSERT_TRUE(source.ok()) << source.message();
+  const Character& alien = targets_.at("alien");
+  auto maxCapsulePenetration = [&](int passes, float passStep) {
+    RetargetOptions options;
+    options.passes = passes;
+    options.passStep = passStep;
+    auto r = Retargeter::Create(*source, alien, options);
+    EXPECT_TRUE(r.ok()) << r.message();
+    FrameEvaluator evaluator(*source, alien);
+    std::vector<Transform> sourceLocal(source->skeleton.jointCount());
+    std::vector<Transform> targetLocal(alien.skeleton.jointCount());
+    float worst = 0.0f;
+    for (int f = 0; f < m.clips[0].frameCount(); f += 2) {
+      EXPECT_OK(SampleClip(source->skeleton, m.clips[0], f / m.clips[0].frameRate, sourceLocal));
+      EXPECT_OK((*r)->Retarget(sourceLocal, targetLocal));
+      FrameContactMetrics metrics;
+      EXPECT_OK(evaluator.Measure(sourceLocal, targetLocal, &metrics));
+      worst = std::max(worst, metrics.capsulePenetration);
+    }
+    return worst;
+  };
+  const float fullThree = maxCapsulePenetration(3, 1.0f);
+  std::printf("alien capsule penetration: passes 3 full steps %.4f", fullThree);
+  EXPECT_GT(fullThree, 0.01f);  // the alternation the default avoids
+  for (int passes = 2; passes <= 4; ++passes) {
+    const float halfSteps = maxCapsulePenetration(passes, 0.5f);
+    std::printf(", %d passes %.4f", passes, halfSteps);
+    EXPECT_LT(halfSteps, 0.002f) << passes << " passes";
+  }
+  std::printf("\n");
 }
 
 }  // namespace

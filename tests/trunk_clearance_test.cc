@@ -188,6 +188,34 @@ TEST(TrunkClearance, ArmTheOtherHandRestsOnIsLeftAlone) {
   EXPECT_TRUE(out.arms[0].active);
 }
 
+// With exemptArmsTheOtherForearmTouches off (the Retargeter's setting when contact anchoring
+// keeps the resting hand on the arm), the same arm gets its full clearance: the hand is still
+// reported, the weight is the midpoint's own (gap 0.01 is within half the activation gap: 1).
+TEST(TrunkClearance, ArmTheOtherHandRestsOnIsClearedWithoutTheExemption) {
+  PosedSurface source = ChestSurface(0.04f);
+  SurfaceCapsule& rightForearm = source.capsules[Index(LimbSegment::kRightLowerArm)];
+  rightForearm.radius = 0.03f;
+  const glm::vec3 axis = glm::normalize(glm::vec3(-0.2f, -0.1f, 0.3f));
+  const glm::vec3 side = glm::normalize(glm::cross(axis, glm::vec3(1, 0, 0)));
+  rightForearm.endWorld = glm::vec3(0.1f, 1.35f, 0.15f) + 0.08f * side;
+  rightForearm.startWorld = rightForearm.endWorld + glm::vec3(-0.25f, 0, 0.1f);
+  const PosedSurface target = ChestSurface(0.06f);
+  ComputeTrunkClearance stage;
+  stage.sourceSurface = &source;
+  stage.targetSurface = &target;
+  stage.sourceHeight = 1.75f;
+  stage.targetHeight = 1.2f;
+  stage.exemptArmsTheOtherForearmTouches = false;
+  TrunkClearances out;
+  stage.output = &out;
+  ASSERT_OK(stage.Run());
+  EXPECT_TRUE(out.arms[0].carriesOtherHand);
+  EXPECT_TRUE(out.arms[0].active);
+  EXPECT_FLOAT_EQ(out.arms[0].weight, 1.0f);
+  // The bound of the lone arm (ElbowBoundKeepsTheMidpointSphereOutside): 2 * 0.16 - n . shoulder.
+  EXPECT_NEAR(out.arms[0].elbowBound, 0.32f, 1e-5f);
+}
+
 // Folded arms (CMU 05_03 onto the child): the right forearm crosses 4 cm in front of the left
 // forearm, its hand far from the left upper arm. Pushing the left elbow out of the chest would
 // swap the crossed forearms' order, so that arm is left alone too; 20 cm further, it is not.

@@ -598,12 +598,14 @@ class RetargeterHandle {
 
 RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
                                      const std::string& mode, bool debug, bool surfaceGap,
-                                     bool trunkClearance) {
+                                     bool trunkClearance, bool contactAnchor, float passStep) {
   RetargetOptions options;
   if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
   options.debug = debug;
   options.surfaceGap = surfaceGap;
   options.trunkClearance = trunkClearance;
+  options.contactAnchor = contactAnchor;
+  options.passStep = passStep;
   Expected<std::unique_ptr<Retargeter>> retargeter =
       Retargeter::Create(*source.shared(), *target.shared(), options);
   if (!retargeter.ok()) {

@@ -39,6 +39,12 @@ export interface CreateRetargeterOptions {
   /** Keep the upper arms' outer half out of the trunk (default true; docs/choices.md
    * "Trunk clearance"). */
   trunkClearance?: boolean;
+  /** Take a touching hand's or foot's distance to the element it touches from that element's own
+   * candidate (default true; docs/choices.md "Contact anchoring"). */
+  contactAnchor?: boolean;
+  /** Fraction of the way the capsules move between passes, in (0, 1] (default 0.5;
+   * docs/choices.md "Passes"). */
+  passStep?: number;
 }
 
 export interface WriteGlbOptions {

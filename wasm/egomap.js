@@ -101,15 +101,17 @@ export class Egomap {
 
   /**
    * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
-   * surfaceGap (default true) and trunkClearance (default true): RetargetOptions of the core
-   * (docs/choices.md "Surface gap", "Trunk clearance").
+   * surfaceGap, trunkClearance and contactAnchor (default true), passStep (default 0.5):
+   * RetargetOptions of the core (docs/choices.md "Surface gap", "Trunk clearance", "Contact
+   * anchoring", "Passes").
    */
   createRetargeter(source, target, options = {}) {
     checkAlive(source, 'source character');
     checkAlive(target, 'target character');
     const native = this.module.createRetargeter(source._native, target._native,
       String(options.mode || 'egocentric'), options.debug !== false, options.surfaceGap !== false,
-      options.trunkClearance !== false);
+      options.trunkClearance !== false, options.contactAnchor !== false,
+      options.passStep === undefined ? 0.5 : Number(options.passStep));
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
   }

@@ -56,6 +56,10 @@ const AGREEMENT_CASES = [
     options: { surfaceGap: false } },
   { mode: 'egocentric', name: 'egocentric without trunk clearance',
     flags: ['--no-trunk-clearance'], options: { trunkClearance: false } },
+  { mode: 'egocentric', name: 'egocentric without contact anchoring',
+    flags: ['--no-contact-anchor'], options: { contactAnchor: false } },
+  { mode: 'egocentric', name: 'egocentric with full pass steps', flags: ['--pass-step', '1'],
+    options: { passStep: 1 } },
 ];
 for (const { mode, name, flags, options } of AGREEMENT_CASES) {
   test(`native and WASM ${name} retargeting agree within 1e-5`,
@@ -99,6 +103,19 @@ for (const { mode, name, flags, options } of AGREEMENT_CASES) {
       }
     });
 }
+
+test('the CLI rejects a pass step outside (0, 1] and names it',
+  { skip: !which ? 'no character/motion available' : !existsSync(nativeCli) ?
+    `native CLI missing at ${nativeCli}` : false }, () => {
+    const dir = mkdtempSync(join(tmpdir(), 'egomap-step-'));
+    for (const step of ['0', '1.5', 'half']) {
+      const r = runCli(['retarget', '--source', which.source, '--target', which.target,
+        '--out', join(dir, 'out.glb'), '--pass-step', step]);
+      assert.equal(r.status, 1, `--pass-step '${step}'`);
+      assert.match(r.stderr, /--pass-step must be a number in \(0, 1\]/);
+      assert.ok(!existsSync(join(dir, 'out.glb')), 'no partial output');
+    }
+  });
 
 test('whole-clip retargeting in WASM equals the per-frame path and survives a glb round trip',
   { skip: !which }, async () => {
@@ -170,6 +187,10 @@ test('per-frame views are preallocated and the root translation is the hips', { 
       }
       assert.throws(() => r.retarget(new Float32Array(3)), /expected/);
       assert.throws(() => { r.mode = 'sideways'; }, /unknown retarget mode 'sideways'/);
+      // The core's option check reaches JS as an Error with its message.
+      for (const passStep of [0, 1.5, 'half'])
+        assert.throws(() => c.egomap.createRetargeter(c.source, target, { passStep }),
+          /passStep must be in \(0, 1\]/);
     } finally {
       c.cleanup();
       c.targetAsset.delete();

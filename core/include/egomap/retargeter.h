@@ -34,6 +34,16 @@ struct RetargetOptions {
   // removes most of the trunk penetration of thick-armed targets (measured in docs/choices.md);
   // false gives the paper's method alone.
   bool trunkClearance = true;
+  // Contact anchoring of the hands and feet (contact_anchor.h, docs/choices.md "Contact
+  // anchoring"): where a source end joint is near an element, its blended target takes its
+  // distance to that element from the element's own candidate. With it the trunk clearance also
+  // moves an arm the other hand rests on (the hand follows the arm). false: the blend alone.
+  bool contactAnchor = true;
+  // Passes after the first re-pose the target's capsules only this fraction of the way from where
+  // the previous pass read them to where its IK put them (docs/choices.md "Passes"): two limbs
+  // that reference each other (folded arms, knees together) otherwise each chase the other's old
+  // position and overshoot by the same amount, so odd and even passes alternate. 1 re-poses fully.
+  float passStep = 0.5f;
 };
 
 struct ReferencePointDebug {

@@ -47,6 +47,11 @@ struct ComputeTrunkClearance {
   // far from the body (or far behind the plane) a triangle's plane says nothing about the trunk.
   float activationGap = 0.05f;
   TrunkClearances* output = nullptr;
+  // An arm the other forearm (or hand) rests on or crosses in the source is left where the
+  // egocentric mapping puts it (weight 0): moving it takes the contact away from under that hand.
+  // The Retargeter turns this off when contact anchoring keeps the hand on the arm wherever the
+  // arm goes (docs/choices.md "Contact anchoring"). carriesOtherHand is reported either way.
+  bool exemptArmsTheOtherForearmTouches = true;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure

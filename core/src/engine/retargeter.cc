@@ -10,6 +10,7 @@
 #include <string>
 
 #include "egomap/base_retarget.h"
+#include "egomap/contact_anchor.h"
 #include "egomap/egocentric_coordinates.h"
 #include "egomap/egocentric_planes.h"
 #include "egomap/limb_ik.h"
@@ -73,6 +74,10 @@ struct Retargeter::Impl {
   EgocentricPlanes planes;
   RelaxedPlanes relaxedPlanes;
   TrunkClearances trunkClearances;
+  // Copies of the planes between capsules that overlap on the source, moved back by that overlap
+  // (SolveLimbs), and the capsules the previous pass read (passStep).
+  std::array<RelaxedPlane, kEgocentricPlaneCount> overlapPlanes;
+  std::array<SurfaceCapsule, kLimbSegmentCount> previousCapsules;
   RetargetDebug debug;
   // The surface-gap denormalisation: limb radii (per character) and source bone lengths (per
   // frame).
@@ -90,6 +95,7 @@ struct Retargeter::Impl {
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
+  void StepCapsules();
   void FillDebug();
 };
 
@@ -103,6 +109,8 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
     return Status::Error("retargeter: epsilon must be a positive finite number");
   if (options.passes < 1 || options.passes > 4)
     return Status::Error("retargeter: passes must be 1 to 4");
+  if (!(options.passStep > 0.0f && options.passStep <= 1.0f))
+    return Status::Error("retargeter: passStep must be in (0, 1]");
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;
@@ -204,6 +212,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       clearance.targetSurface = &targetSurface;
       clearance.sourceHeight = source.height;
       clearance.targetHeight = target.height;
+      clearance.exemptArmsTheOtherForearmTouches = !options.contactAnchor;
       clearance.output = &trunkClearances;
       EGOMAP_RETURN_IF_ERROR(clearance.Run());
     }
@@ -218,6 +227,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
         }
         ComputeHumanoidPose(target, targetGlobal, &targetPose);
+        previousCapsules = targetSurface.capsules;
         trunkMoved = false;
         for (int a = 0; a < trunkAnchorCount; ++a) {
           const int b = Index(trunkAnchors[a]);
@@ -228,6 +238,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           PoseBodySurface(target.surface, targetPose, &targetSurface);
         else
           PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
+        if (options.passStep < 1.0f) StepCapsules();
         checked = checked && AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
       }
       DenormalizeEgocentricCoordinates denorm;
@@ -244,6 +255,15 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
       denorm.midJointRotations = false;
       EGOMAP_RETURN_IF_ERROR(checked ? denorm.RunPrevalidated() : denorm.Run());
+      if (options.contactAnchor) {
+        AnchorContacts anchor;
+        anchor.coordinates = &coordinates;
+        anchor.targetSurface = &targetSurface;
+        anchor.targets = &egocentricTargets;
+        if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
+        anchor.sourceHeight = source.height;
+        EGOMAP_RETURN_IF_ERROR(checked ? anchor.RunPrevalidated() : anchor.Run());
+      }
       if (options.usePlanes) {
         RelaxEgocentricPlanes relax;
         relax.surface = &targetSurface;
@@ -303,7 +323,23 @@ Status Retargeter::Impl::SolveLimbs() {
         for (const RelaxedPlane* plane : candidates) {
           const int index = EgocentricPlaneIndex(static_cast<LimbSegment>(plane->constrained),
                                                  static_cast<LimbSegment>(plane->reference));
-          if (index >= 0 && planes.planes[index].halfGapPerLength > 0.0f) out[(*count)++] = plane;
+          if (index < 0) continue;
+          const float halfGap = planes.planes[index].halfGapPerLength;
+          if (halfGap > 0.0f) {
+            out[(*count)++] = plane;
+            continue;
+          }
+          // Capsules that overlap on the source (hands pressed together, forearms resting on
+          // each other): the plane goes back by the whole overlap, scaled like the gap of any
+          // plane by the reference segment's length, so the target may overlap as much as the
+          // source but not more (docs/choices.md "Planes between capsules that overlap").
+          const SurfaceCapsule& reference = targetSurface.capsules[plane->reference];
+          const float overlap =
+              -2.0f * halfGap * glm::length(reference.endWorld - reference.startWorld);
+          RelaxedPlane& moved = overlapPlanes[index];
+          moved = *plane;
+          moved.pointWorld -= overlap * moved.normalWorld;
+          out[(*count)++] = &moved;
         }
       };
       collect(upper, problem.upperPlanes, &problem.upperPlaneCount);
@@ -343,6 +379,23 @@ Status Retargeter::Impl::SolveLimbs() {
                                        targetRotationWorld, hasTargetRotation,
                                        Span<glm::mat4>(targetGlobal));
   return Status::Ok();
+}
+
+// passStep: the capsules the next pass reads move this fraction of the way from those the
+// previous pass read to those of its IK result (docs/choices.md "Passes"). The segment frame
+// follows by normalised interpolation; the radius is the character's.
+void Retargeter::Impl::StepCapsules() {
+  const float step = options.passStep;
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    SurfaceCapsule& now = targetSurface.capsules[s];
+    const SurfaceCapsule& before = previousCapsules[s];
+    now.startWorld = before.startWorld + step * (now.startWorld - before.startWorld);
+    now.endWorld = before.endWorld + step * (now.endWorld - before.endWorld);
+    const glm::quat frame =
+        glm::dot(now.frameWorld, before.frameWorld) < 0.0f ? -now.frameWorld : now.frameWorld;
+    now.frameWorld = glm::normalize(before.frameWorld + step * (frame - before.frameWorld));
+    now.length = glm::length(now.endWorld - now.startWorld);
+  }
 }
 
 void Retargeter::Impl::FillDebug() {

@@ -116,8 +116,9 @@ Status ComputeTrunkClearance::Run() const {
     out.carriesOtherHand = otherArmGap < 0.5f * activation;
     // Full weight within half the activation gap, none beyond it (C1 in between), for both the
     // midpoint's own gap and the other forearm's.
-    out.weight = (1.0f - Smoothstep(0.5f * activation, activation, std::fabs(out.sourceGap))) *
-                 Smoothstep(0.5f * activation, activation, otherArmGap);
+    out.weight = 1.0f - Smoothstep(0.5f * activation, activation, std::fabs(out.sourceGap));
+    if (exemptArmsTheOtherForearmTouches)
+      out.weight *= Smoothstep(0.5f * activation, activation, otherArmGap);
     if (!(out.weight > 0.0f)) continue;
     // Target: N . m >= offset + clearance with N the blended normal (divided by the weight sum);
     // the midpoint's sphere outside, or no deeper than the source's depth scaled. The midpoint is

@@ -64,6 +64,10 @@ export interface ThreeRetargeterOptions {
   surfaceGap?: boolean;
   /** CreateRetargeterOptions.trunkClearance (default true). */
   trunkClearance?: boolean;
+  /** CreateRetargeterOptions.contactAnchor (default true). */
+  contactAnchor?: boolean;
+  /** CreateRetargeterOptions.passStep (default 0.5). */
+  passStep?: number;
   /** Write the target hips' translation (default true). */
   writeRootTranslation?: boolean;
 }
