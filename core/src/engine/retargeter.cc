@@ -76,7 +76,7 @@ struct Retargeter::Impl {
   TrunkClearances trunkClearances;
   // Copies of the planes between capsules that overlap on the source, moved back by that overlap
   // (SolveLimbs), and the capsules the previous pass read (passStep).
-  std::array<RelaxedPlane, kEgocentricPlaneCount> overlapPlanes;
+  std::array<RelaxedPlane, kEgocentricPlaneCount> ikPlanes;
   std::array<SurfaceCapsule, kLimbSegmentCount> previousCapsules;
   RetargetDebug debug;
   // The surface-gap denormalisation: limb radii (per character) and source bone lengths (per
@@ -95,6 +95,7 @@ struct Retargeter::Impl {
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
+  void BuildIkPlanes();
   void StepCapsules();
   void FillDebug();
 };
@@ -289,6 +290,7 @@ Status Retargeter::Impl::SolveLimbs() {
   // One pass on the base pose (docs/choices.md "Which target pose"): the capsules and trunk used
   // for denormalisation and planes are those of the base-retargeted target.
   for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
+  if (options.usePlanes) BuildIkPlanes();
   for (int l = 0; l < kLimbCount; ++l) {
     const Limb limb = static_cast<Limb>(l);
     const HumanBone rootBone = LimbRootBone(limb), midBone = LimbMidBone(limb),
@@ -314,33 +316,10 @@ Status Retargeter::Impl::SolveLimbs() {
     problem.upperPlaneCount = 0;
     problem.lowerPlaneCount = 0;
     if (options.usePlanes) {
-      const RelaxedPlane* candidates[kPlanesPerSegment];
-      // A plane between capsules that already overlap on the source (hands pressed together)
-      // does not separate them: enforcing it would pull the limbs apart (docs/choices.md).
       auto collect = [&](LimbSegment segment, const RelaxedPlane** out, int* count) {
-        PlanesConstrainingSegment(relaxedPlanes, segment, candidates);
         *count = 0;
-        for (const RelaxedPlane* plane : candidates) {
-          const int index = EgocentricPlaneIndex(static_cast<LimbSegment>(plane->constrained),
-                                                 static_cast<LimbSegment>(plane->reference));
-          if (index < 0) continue;
-          const float halfGap = planes.planes[index].halfGapPerLength;
-          if (halfGap > 0.0f) {
-            out[(*count)++] = plane;
-            continue;
-          }
-          // Capsules that overlap on the source (hands pressed together, forearms resting on
-          // each other): the plane goes back by the whole overlap, scaled like the gap of any
-          // plane by the reference segment's length, so the target may overlap as much as the
-          // source but not more (docs/choices.md "Planes between capsules that overlap").
-          const SurfaceCapsule& reference = targetSurface.capsules[plane->reference];
-          const float overlap =
-              -2.0f * halfGap * glm::length(reference.endWorld - reference.startWorld);
-          RelaxedPlane& moved = overlapPlanes[index];
-          moved = *plane;
-          moved.pointWorld -= overlap * moved.normalWorld;
-          out[(*count)++] = &moved;
-        }
+        for (int k = 0; k < kPlanesPerSegment; ++k)
+          out[(*count)++] = &ikPlanes[Index(segment) * kPlanesPerSegment + k];
       };
       collect(upper, problem.upperPlanes, &problem.upperPlaneCount);
       collect(lower, problem.lowerPlanes, &problem.lowerPlaneCount);
@@ -379,6 +358,22 @@ Status Retargeter::Impl::SolveLimbs() {
                                        targetRotationWorld, hasTargetRotation,
                                        Span<glm::mat4>(targetGlobal));
   return Status::Ok();
+}
+
+// The half-spaces handed to the limb IK: the relaxed planes (Appendix B), those between capsules
+// that overlap on the source moved back by the whole overlap, scaled like the gap of any plane by
+// the reference segment's length, so the target may overlap as much as the source but not more
+// (docs/choices.md "Planes between capsules that overlap on the source").
+void Retargeter::Impl::BuildIkPlanes() {
+  for (int p = 0; p < kEgocentricPlaneCount; ++p) {
+    RelaxedPlane& plane = ikPlanes[p];
+    plane = relaxedPlanes.relaxed[p];
+    const float halfGap = planes.planes[p].halfGapPerLength;
+    if (halfGap > 0.0f) continue;
+    const SurfaceCapsule& reference = targetSurface.capsules[plane.reference];
+    const float overlap = -2.0f * halfGap * glm::length(reference.endWorld - reference.startWorld);
+    plane.pointWorld -= overlap * plane.normalWorld;
+  }
 }
 
 // passStep: the capsules the next pass reads move this fraction of the way from those the
