@@ -87,13 +87,14 @@ constexpr float kIdentityRotationTolerance = 1e-4f;  // radians (issue 3); measu
 constexpr float kIdentityPositionTolerance = 1e-5f;  // metres; measured 3.7e-6
 constexpr float kScaleRotationTolerance = 1e-4f;     // measured 4.5e-5 (s = 0.6)
 constexpr float kScalePositionTolerance = 2e-5f;     // measured 1.2e-5 (s = 1.7)
-// Mirror, characters with the calibration symmetrized: measured 6.0e-5 m, 3.4e-4 rad (the second
-// pass's IK near full extension; one pass gives at most 5e-6 m). Shipped calibration: 7.7e-4
-// m, 1.9e-3 rad (woman), its ~0.1 mm asymmetry amplified by the surface-gap denormalisation.
+// Mirror, characters with the calibration symmetrized: measured 6.7e-5 m, 3.9e-4 rad (the second
+// pass's IK near full extension; one pass gives at most 5e-6 m). Shipped calibration: 3.3e-4
+// m, 8.3e-4 rad (boca onto the woman), its ~0.1 mm asymmetry amplified by the surface-gap
+// denormalisation (1.03 mm, 2.6e-3 rad before contact anchoring and half-step passes).
 constexpr float kMirrorPositionTolerance = 1e-4f;
 constexpr float kMirrorRotationTolerance = 5e-4f;
-constexpr float kShippedMirrorPositionTolerance = 1.5e-3f;
-constexpr float kShippedMirrorRotationTolerance = 4e-3f;
+constexpr float kShippedMirrorPositionTolerance = 6e-4f;
+constexpr float kShippedMirrorRotationTolerance = 1.5e-3f;
 
 // ---------------------------------------------------------------------------------------------
 // Identity: source = target (METHOD.md section 8).
