@@ -10,6 +10,7 @@
 #include <string>
 
 #include "egomap/base_retarget.h"
+#include "egomap/contact_anchor.h"
 #include "egomap/egocentric_coordinates.h"
 #include "egomap/egocentric_planes.h"
 #include "egomap/limb_ik.h"
@@ -77,6 +78,10 @@ struct Retargeter::Impl {
   EgocentricPlanes planes;
   RelaxedPlanes relaxedPlanes;
   TrunkClearances trunkClearances;
+  // Copies of the planes between capsules that overlap on the source, moved back by that overlap
+  // (SolveLimbs), and the capsules the previous pass read (passStep).
+  std::array<RelaxedPlane, kEgocentricPlaneCount> ikPlanes;
+  std::array<SurfaceCapsule, kLimbSegmentCount> previousCapsules;
   RetargetDebug debug;
   // The surface-gap denormalisation: limb radii (per character) and source bone lengths (per
   // frame).
@@ -97,6 +102,8 @@ struct Retargeter::Impl {
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
+  void BuildIkPlanes();
+  void StepCapsules();
   void FillDebug();
 };
 
@@ -110,6 +117,8 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
     return Status::Error("retargeter: epsilon must be a positive finite number");
   if (options.passes < 1 || options.passes > 4)
     return Status::Error("retargeter: passes must be 1 to 4");
+  if (!(options.passStep > 0.0f && options.passStep <= 1.0f))
+    return Status::Error("retargeter: passStep must be in (0, 1]");
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;
@@ -234,6 +243,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       clearance.targetSurface = &targetSurface;
       clearance.sourceHeight = source.height;
       clearance.targetHeight = target.height;
+      clearance.exemptArmsTheOtherForearmTouches = !options.contactAnchor;
       clearance.output = &trunkClearances;
       clearance.sourceTriangleTests = &sourceTriangles;
       clearance.targetTriangleTests = &targetTriangles;
@@ -253,6 +263,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
         }
         UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
+        previousCapsules = targetSurface.capsules;
         trunkMoved = false;
         for (int a = 0; a < trunkAnchorCount; ++a) {
           const int b = Index(trunkAnchors[a]);
@@ -265,6 +276,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         } else {
           PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
         }
+        if (options.passStep < 1.0f) StepCapsules();
         checked = checked && AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
       }
       DenormalizeEgocentricCoordinates denorm;
@@ -282,6 +294,15 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
       denorm.midJointRotations = false;
       EGOMAP_RETURN_IF_ERROR(checked ? denorm.RunPrevalidated() : denorm.Run());
+      if (options.contactAnchor) {
+        AnchorContacts anchor;
+        anchor.coordinates = &coordinates;
+        anchor.targetSurface = &targetSurface;
+        anchor.targets = &egocentricTargets;
+        if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
+        anchor.sourceHeight = source.height;
+        EGOMAP_RETURN_IF_ERROR(checked ? anchor.RunPrevalidated() : anchor.Run());
+      }
       if (options.usePlanes) {
         RelaxEgocentricPlanes relax;
         relax.surface = &targetSurface;
@@ -307,6 +328,7 @@ Status Retargeter::Impl::SolveLimbs() {
   // One pass on the base pose (docs/choices.md "Which target pose"): the capsules and trunk used
   // for denormalisation and planes are those of the base-retargeted target.
   for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
+  if (options.usePlanes) BuildIkPlanes();
   for (int l = 0; l < kLimbCount; ++l) {
     const Limb limb = static_cast<Limb>(l);
     const HumanBone rootBone = LimbRootBone(limb), midBone = LimbMidBone(limb),
@@ -332,17 +354,10 @@ Status Retargeter::Impl::SolveLimbs() {
     problem.upperPlaneCount = 0;
     problem.lowerPlaneCount = 0;
     if (options.usePlanes) {
-      const RelaxedPlane* candidates[kPlanesPerSegment];
-      // A plane between capsules that already overlap on the source (hands pressed together)
-      // does not separate them: enforcing it would pull the limbs apart (docs/choices.md).
       auto collect = [&](LimbSegment segment, const RelaxedPlane** out, int* count) {
-        PlanesConstrainingSegment(relaxedPlanes, segment, candidates);
         *count = 0;
-        for (const RelaxedPlane* plane : candidates) {
-          const int index = EgocentricPlaneIndex(static_cast<LimbSegment>(plane->constrained),
-                                                 static_cast<LimbSegment>(plane->reference));
-          if (index >= 0 && planes.planes[index].halfGapPerLength > 0.0f) out[(*count)++] = plane;
-        }
+        for (int k = 0; k < kPlanesPerSegment; ++k)
+          out[(*count)++] = &ikPlanes[Index(segment) * kPlanesPerSegment + k];
       };
       collect(upper, problem.upperPlanes, &problem.upperPlaneCount);
       collect(lower, problem.lowerPlanes, &problem.lowerPlaneCount);
@@ -381,6 +396,39 @@ Status Retargeter::Impl::SolveLimbs() {
                                        targetRotationWorld, hasTargetRotation,
                                        Span<glm::mat4>(targetGlobal));
   return Status::Ok();
+}
+
+// The half-spaces handed to the limb IK: the relaxed planes (Appendix B), those between capsules
+// that overlap on the source moved back by the whole overlap, scaled like the gap of any plane by
+// the reference segment's length, so the target may overlap as much as the source but not more
+// (docs/choices.md "Planes between capsules that overlap on the source").
+void Retargeter::Impl::BuildIkPlanes() {
+  for (int p = 0; p < kEgocentricPlaneCount; ++p) {
+    RelaxedPlane& plane = ikPlanes[p];
+    plane = relaxedPlanes.relaxed[p];
+    const float halfGap = planes.planes[p].halfGapPerLength;
+    if (halfGap > 0.0f) continue;
+    const SurfaceCapsule& reference = targetSurface.capsules[plane.reference];
+    const float overlap = -2.0f * halfGap * glm::length(reference.endWorld - reference.startWorld);
+    plane.pointWorld -= overlap * plane.normalWorld;
+  }
+}
+
+// passStep: the capsules the next pass reads move this fraction of the way from those the
+// previous pass read to those of its IK result (docs/choices.md "Passes"). The segment frame
+// follows by normalised interpolation; the radius is the character's.
+void Retargeter::Impl::StepCapsules() {
+  const float step = options.passStep;
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    SurfaceCapsule& now = targetSurface.capsules[s];
+    const SurfaceCapsule& before = previousCapsules[s];
+    now.startWorld = before.startWorld + step * (now.startWorld - before.startWorld);
+    now.endWorld = before.endWorld + step * (now.endWorld - before.endWorld);
+    const glm::quat frame =
+        glm::dot(now.frameWorld, before.frameWorld) < 0.0f ? -now.frameWorld : now.frameWorld;
+    now.frameWorld = glm::normalize(before.frameWorld + step * (frame - before.frameWorld));
+    now.length = glm::length(now.endWorld - now.startWorld);
+  }
 }
 
 void Retargeter::Impl::FillDebug() {
