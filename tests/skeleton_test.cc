@@ -162,5 +162,42 @@ TEST(Math, FramesFromAxesIsFrameFromAxesBitForBit) {
   for (int k = 0; k < 4; ++k) EXPECT_GT(quatCastCases[k], 10) << k;
 }
 
+// The vectorised batch must give RotationOf bit for bit: random matrices with scales (every
+// quat_cast branch among them), a mirrored one and one with a zero column.
+TEST(Math, RotationsOfIsRotationOfBitForBit) {
+  std::vector<glm::mat4> matrices;
+  uint32_t state = 777u;
+  auto next = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / static_cast<float>(1u << 24) * 2.0f - 1.0f;
+  };
+  for (int i = 0; i < 501; ++i) {
+    Transform t;
+    t.rotation = glm::normalize(glm::quat(next(), next(), next(), next()));
+    t.translation = glm::vec3(next(), next(), next());
+    t.scale = glm::vec3(1.0f + 0.5f * next(), 1.0f + 0.5f * next(), 1.0f + 0.5f * next());
+    matrices.push_back(ToMatrix(t));
+  }
+  glm::mat4 mirrored = matrices[0];
+  mirrored[0] = -mirrored[0];
+  matrices.push_back(mirrored);
+  glm::mat4 flat = matrices[1];
+  flat[1] = glm::vec4(0.0f);
+  matrices.push_back(flat);
+  const int n = static_cast<int>(matrices.size());
+  std::vector<const glm::mat4*> pointers;
+  for (const glm::mat4& m : matrices) pointers.push_back(&m);
+  std::vector<glm::quat> batch(n);
+  RotationsOf(pointers.data(), n, batch.data());
+  int quatCastCases[4] = {0, 0, 0, 0};
+  for (int i = 0; i < n; ++i) {
+    const glm::quat one = RotationOf(matrices[i]);
+    EXPECT_EQ(0, std::memcmp(&one, &batch[i], sizeof(glm::quat))) << i;
+    const float c[4] = {std::fabs(one.w), std::fabs(one.x), std::fabs(one.y), std::fabs(one.z)};
+    quatCastCases[std::max_element(c, c + 4) - c]++;
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(quatCastCases[k], 10) << k;
+}
+
 }  // namespace
 }  // namespace egomap

@@ -2,6 +2,7 @@
 #include "egomap/character.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "egomap/calibration.h"
@@ -54,10 +55,14 @@ constexpr float kHeadJointHeightRatio = 0.93f;
 
 void ComputeHumanoidPose(const Character& character, Span<const glm::mat4> globalWorld,
                          HumanoidPose* out) {
+  // The bones' matrix rotations all at once (RotationsOf, bit for bit RotationOf; issue 3).
+  std::array<const glm::mat4*, kHumanBoneCount> matrices;
+  for (int b = 0; b < kHumanBoneCount; ++b) matrices[b] = &globalWorld[character.resolvedJoint[b]];
+  std::array<glm::quat, kHumanBoneCount> rotations;
+  RotationsOf(matrices.data(), kHumanBoneCount, rotations.data());
   for (int b = 0; b < kHumanBoneCount; ++b) {
-    const glm::mat4& g = globalWorld[character.resolvedJoint[b]];
-    out->positionWorld[b] = PositionOf(g);
-    out->rotationWorld[b] = glm::normalize(RotationOf(g) * character.jointToCanonical[b]);
+    out->positionWorld[b] = PositionOf(*matrices[b]);
+    out->rotationWorld[b] = glm::normalize(rotations[b] * character.jointToCanonical[b]);
   }
 }
 

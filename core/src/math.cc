@@ -99,34 +99,47 @@ void FramesFromAxes(const glm::vec3* primary, const glm::vec3* secondary, int co
       const float zx = zx0 * inverseZ, zy = zy0 * inverseZ, zz = zz0 * inverseZ;
       // x = cross(y, z); the matrix columns are x, y, z.
       const float xx = yy * zz - zy * yz, xy = yz * zx - zz * yx, xz = yx * zy - zx * yy;
-      // quat_cast: the largest of 4w^2 - 1, 4x^2 - 1, 4y^2 - 1, 4z^2 - 1 (first of equals).
-      const float fourX = xx - yy - zz, fourY = yy - xx - zz, fourZ = zz - xx - yy;
-      const float fourW = xx + yy + zz;
-      const bool big1 = fourX > fourW;
-      const float best1 = Select(big1, fourX, fourW);
-      const bool big2 = fourY > best1;
-      const float best2 = Select(big2, fourY, best1);
-      const bool big3 = fourZ > best2;
-      const float best = Select(big3, fourZ, best2);
-      const float biggest = std::sqrt(best + 1.0f) * 0.5f;
-      const float mult = 0.25f / biggest;
-      const float a = (yz - zy) * mult, b = (zx - xz) * mult, c = (xy - yx) * mult;
-      const float d = (xy + yx) * mult, e = (zx + xz) * mult, f = (yz + zy) * mult;
-      const bool is3 = big3, is2 = big2 & !big3, is1 = big1 & !big2 & !big3;  // no branches
-      // Index 0: (biggest, a, b, c); 1: (a, biggest, d, e); 2: (b, d, biggest, f); 3: (c, e, f,
-      // biggest), as (w, x, y, z).
-      const float w = Select(is3, c, Select(is2, b, Select(is1, a, biggest)));
-      const float x = Select(is3, e, Select(is2, d, Select(is1, biggest, a)));
-      const float y = Select(is3, f, Select(is2, biggest, Select(is1, d, b)));
-      const float z = Select(is3, biggest, Select(is2, f, Select(is1, e, c)));
-      // glm::normalize(q): q * (1 / |q|), the identity for |q| <= 0.
-      const float length = std::sqrt((w * w + x * x) + (y * y + z * z));
-      const float inverse = 1.0f / length;
-      const bool zero = length <= 0.0f;
-      qw[i] = Select(zero, 1.0f, w * inverse);
-      qx[i] = Select(zero, 0.0f, x * inverse);
-      qy[i] = Select(zero, 0.0f, y * inverse);
-      qz[i] = Select(zero, 0.0f, z * inverse);
+      lanes::NormalizedQuatCast(xx, xy, xz, yx, yy, yz, zx, zy, zz, &qw[i], &qx[i], &qy[i], &qz[i]);
+    }
+    for (int i = 0; i < n; ++i) out[first + i] = glm::quat(qw[i], qx[i], qy[i], qz[i]);
+  }
+}
+
+void RotationsOf(const glm::mat4* const* matrices, int count, glm::quat* out) {
+  // FromMatrix(m).rotation lane by lane: the column lengths, the mirror sign on x, the columns
+  // divided by their lengths (a unit axis for a zero column), glm's quat_cast and normalize.
+  using lanes::Select;
+  constexpr int kChunk = 16;
+  for (int first = 0; first < count; first += kChunk) {
+    const int n = count - first < kChunk ? count - first : kChunk;
+    float m[9][kChunk];
+    for (int i = 0; i < n; ++i) {
+      const glm::mat4& g = *matrices[first + i];
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) m[3 * c + r][i] = g[c][r];
+    }
+    float qw[kChunk], qx[kChunk], qy[kChunk], qz[kChunk];
+    for (int i = 0; i < n; ++i) {
+      const float ax = m[0][i], ay = m[1][i], az = m[2][i];  // columns c0, c1, c2
+      const float bx = m[3][i], by = m[4][i], bz = m[5][i];
+      const float cx = m[6][i], cy = m[7][i], cz = m[8][i];
+      float sx = std::sqrt(ax * ax + ay * ay + az * az);
+      const float sy = std::sqrt(bx * bx + by * by + bz * bz);
+      const float sz = std::sqrt(cx * cx + cy * cy + cz * cz);
+      // dot(cross(c0, c1), c2) < 0: a mirror, its sign put on x.
+      const float crossX = ay * bz - by * az, crossY = az * bx - bz * ax,
+                  crossZ = ax * by - bx * ay;
+      const bool mirrored = crossX * cx + crossY * cy + crossZ * cz < 0.0f;
+      sx = Select(mirrored, -sx, sx);
+      const bool zeroX = sx == 0.0f, zeroY = sy == 0.0f, zeroZ = sz == 0.0f;
+      const float m00 = Select(zeroX, 1.0f, ax / sx), m01 = Select(zeroX, 0.0f, ay / sx),
+                  m02 = Select(zeroX, 0.0f, az / sx);
+      const float m10 = Select(zeroY, 0.0f, bx / sy), m11 = Select(zeroY, 1.0f, by / sy),
+                  m12 = Select(zeroY, 0.0f, bz / sy);
+      const float m20 = Select(zeroZ, 0.0f, cx / sz), m21 = Select(zeroZ, 0.0f, cy / sz),
+                  m22 = Select(zeroZ, 1.0f, cz / sz);
+      lanes::NormalizedQuatCast(m00, m01, m02, m10, m11, m12, m20, m21, m22, &qw[i], &qx[i],
+                                &qy[i], &qz[i]);
     }
     for (int i = 0; i < n; ++i) out[first + i] = glm::quat(qw[i], qx[i], qy[i], qz[i]);
   }

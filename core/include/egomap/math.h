@@ -35,6 +35,9 @@ glm::mat4 ToMatrix(const Transform& t);
 Transform FromMatrix(const glm::mat4& m);
 // Rotation part of an affine matrix, with the column scales removed.
 glm::quat RotationOf(const glm::mat4& m);
+// RotationOf(*matrices[i]) for i < count, bit for bit, several at a time in vectorisable loops
+// (the humanoid poses of every frame; issue 3).
+void RotationsOf(const glm::mat4* const* matrices, int count, glm::quat* out);
 inline glm::vec3 PositionOf(const glm::mat4& m) { return glm::vec3(m[3]); }
 
 // Shortest rotation taking unit vector `from` to unit vector `to` (handles opposite vectors).
