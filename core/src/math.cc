@@ -138,8 +138,8 @@ void RotationsOf(const glm::mat4* const* matrices, int count, glm::quat* out) {
                   m12 = Select(zeroY, 0.0f, bz / sy);
       const float m20 = Select(zeroZ, 0.0f, cx / sz), m21 = Select(zeroZ, 0.0f, cy / sz),
                   m22 = Select(zeroZ, 1.0f, cz / sz);
-      lanes::NormalizedQuatCast(m00, m01, m02, m10, m11, m12, m20, m21, m22, &qw[i], &qx[i],
-                                &qy[i], &qz[i]);
+      lanes::NormalizedQuatCast(m00, m01, m02, m10, m11, m12, m20, m21, m22, &qw[i], &qx[i], &qy[i],
+                                &qz[i]);
     }
     for (int i = 0; i < n; ++i) out[first + i] = glm::quat(qw[i], qx[i], qy[i], qz[i]);
   }
