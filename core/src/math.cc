@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/lanes.h"
+
 namespace egomap {
 
 glm::mat4 ToMatrix(const Transform& t) {
@@ -58,18 +60,97 @@ glm::quat FrameFromAxes(const glm::vec3& primary, const glm::vec3& secondary) {
   return glm::normalize(glm::quat_cast(glm::mat3(x, y, z)));
 }
 
+void FramesFromAxes(const glm::vec3* primary, const glm::vec3* secondary, int count,
+                    glm::quat* out) {
+  // FrameFromAxes, glm's normalize and quat_cast written out lane by lane: every operation of the
+  // scalar version in its order, both sides of each branch computed and selected (lanes::Select).
+  using lanes::Select;
+  constexpr int kChunk = 16;
+  for (int first = 0; first < count; first += kChunk) {
+    const int n = count - first < kChunk ? count - first : kChunk;
+    // Structure of arrays: four lanes of one component per SSE2 / WASM register.
+    float px[kChunk], py[kChunk], pz[kChunk], sx0[kChunk], sy0[kChunk], sz0[kChunk];
+    for (int i = 0; i < n; ++i) {
+      px[i] = primary[first + i].x;
+      py[i] = primary[first + i].y;
+      pz[i] = primary[first + i].z;
+      sx0[i] = secondary[first + i].x;
+      sy0[i] = secondary[first + i].y;
+      sz0[i] = secondary[first + i].z;
+    }
+    float qw[kChunk], qx[kChunk], qy[kChunk], qz[kChunk];
+    for (int i = 0; i < n; ++i) {
+      const glm::vec3 p(px[i], py[i], pz[i]);
+      const glm::vec3 s(sx0[i], sy0[i], sz0[i]);
+      // y = normalize(primary) = primary * (1 / sqrt(dot)).
+      const float inverseY = 1.0f / std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+      const float yx = p.x * inverseY, yy = p.y * inverseY, yz = p.z * inverseY;
+      // z = secondary - y dot(secondary, y), or the helper axis made orthogonal when parallel.
+      const float ds = s.x * yx + s.y * yy + s.z * yz;
+      const float sx = s.x - yx * ds, sy = s.y - yy * ds, sz = s.z - yz * ds;
+      const bool useZ = std::fabs(yz) < 0.9f;  // helper (0, 0, 1), else (1, 0, 0)
+      const float hx = Select(useZ, 0.0f, 1.0f), hz = Select(useZ, 1.0f, 0.0f), hy = 0.0f;
+      const float dh = hx * yx + hy * yy + hz * yz;
+      const float helperX = hx - yx * dh, helperY = hy - yy * dh, helperZ = hz - yz * dh;
+      const bool parallel = sx * sx + sy * sy + sz * sz < 1e-10f;
+      const float zx0 = Select(parallel, helperX, sx), zy0 = Select(parallel, helperY, sy),
+                  zz0 = Select(parallel, helperZ, sz);
+      const float inverseZ = 1.0f / std::sqrt(zx0 * zx0 + zy0 * zy0 + zz0 * zz0);
+      const float zx = zx0 * inverseZ, zy = zy0 * inverseZ, zz = zz0 * inverseZ;
+      // x = cross(y, z); the matrix columns are x, y, z.
+      const float xx = yy * zz - zy * yz, xy = yz * zx - zz * yx, xz = yx * zy - zx * yy;
+      lanes::NormalizedQuatCast(xx, xy, xz, yx, yy, yz, zx, zy, zz, &qw[i], &qx[i], &qy[i], &qz[i]);
+    }
+    for (int i = 0; i < n; ++i) out[first + i] = glm::quat(qw[i], qx[i], qy[i], qz[i]);
+  }
+}
+
+void RotationsOf(const glm::mat4* const* matrices, int count, glm::quat* out) {
+  // FromMatrix(m).rotation lane by lane: the column lengths, the mirror sign on x, the columns
+  // divided by their lengths (a unit axis for a zero column), glm's quat_cast and normalize.
+  using lanes::Select;
+  constexpr int kChunk = 16;
+  for (int first = 0; first < count; first += kChunk) {
+    const int n = count - first < kChunk ? count - first : kChunk;
+    float m[9][kChunk];
+    for (int i = 0; i < n; ++i) {
+      const glm::mat4& g = *matrices[first + i];
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) m[3 * c + r][i] = g[c][r];
+    }
+    float qw[kChunk], qx[kChunk], qy[kChunk], qz[kChunk];
+    for (int i = 0; i < n; ++i) {
+      const float ax = m[0][i], ay = m[1][i], az = m[2][i];  // columns c0, c1, c2
+      const float bx = m[3][i], by = m[4][i], bz = m[5][i];
+      const float cx = m[6][i], cy = m[7][i], cz = m[8][i];
+      float sx = std::sqrt(ax * ax + ay * ay + az * az);
+      const float sy = std::sqrt(bx * bx + by * by + bz * bz);
+      const float sz = std::sqrt(cx * cx + cy * cy + cz * cz);
+      // dot(cross(c0, c1), c2) < 0: a mirror, its sign put on x.
+      const float crossX = ay * bz - by * az, crossY = az * bx - bz * ax,
+                  crossZ = ax * by - bx * ay;
+      const bool mirrored = crossX * cx + crossY * cy + crossZ * cz < 0.0f;
+      sx = Select(mirrored, -sx, sx);
+      const bool zeroX = sx == 0.0f, zeroY = sy == 0.0f, zeroZ = sz == 0.0f;
+      const float m00 = Select(zeroX, 1.0f, ax / sx), m01 = Select(zeroX, 0.0f, ay / sx),
+                  m02 = Select(zeroX, 0.0f, az / sx);
+      const float m10 = Select(zeroY, 0.0f, bx / sy), m11 = Select(zeroY, 1.0f, by / sy),
+                  m12 = Select(zeroY, 0.0f, bz / sy);
+      const float m20 = Select(zeroZ, 0.0f, cx / sz), m21 = Select(zeroZ, 0.0f, cy / sz),
+                  m22 = Select(zeroZ, 1.0f, cz / sz);
+      lanes::NormalizedQuatCast(m00, m01, m02, m10, m11, m12, m20, m21, m22, &qw[i], &qx[i], &qy[i],
+                                &qz[i]);
+    }
+    for (int i = 0; i < n; ++i) out[first + i] = glm::quat(qw[i], qx[i], qy[i], qz[i]);
+  }
+}
+
 float AngleOf(const glm::quat& q) {
   // atan2 keeps full precision near the identity, where acos(w) loses it (w = 1 - 1e-8).
   float s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
   return 2.0f * std::atan2(s, std::fabs(q.w));
 }
 
-bool IsFinite(const glm::vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-bool IsFinite(const glm::quat& q) {
-  return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
-}
 bool IsFinite(const glm::mat4& m) {
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r)

@@ -3,6 +3,7 @@
 #ifndef GLM_FORCE_XYZW_ONLY
 #define GLM_FORCE_XYZW_ONLY
 #endif
+#include <cmath>
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
@@ -34,6 +35,9 @@ glm::mat4 ToMatrix(const Transform& t);
 Transform FromMatrix(const glm::mat4& m);
 // Rotation part of an affine matrix, with the column scales removed.
 glm::quat RotationOf(const glm::mat4& m);
+// RotationOf(*matrices[i]) for i < count, bit for bit, several at a time in vectorisable loops
+// (the humanoid poses of every frame; issue 3).
+void RotationsOf(const glm::mat4* const* matrices, int count, glm::quat* out);
 inline glm::vec3 PositionOf(const glm::mat4& m) { return glm::vec3(m[3]); }
 
 // Shortest rotation taking unit vector `from` to unit vector `to` (handles opposite vectors).
@@ -41,6 +45,11 @@ glm::quat RotationBetween(const glm::vec3& from, const glm::vec3& to);
 // Rotation whose +Y axis is `primary` and whose +Z axis is `secondary` made orthogonal to it.
 // Falls back to a stable perpendicular when they are parallel.
 glm::quat FrameFromAxes(const glm::vec3& primary, const glm::vec3& secondary);
+// FrameFromAxes of `count` axis pairs, out[i] bit for bit FrameFromAxes(primary[i], secondary[i]),
+// computed several at a time in vectorisable loops (the trunk frames of every posed surface;
+// issue 3).
+void FramesFromAxes(const glm::vec3* primary, const glm::vec3* secondary, int count,
+                    glm::quat* out);
 // Quaternion in the same hemisphere as `reference` (q and -q are the same rotation).
 inline glm::quat SameHemisphere(const glm::quat& q, const glm::quat& reference) {
   return glm::dot(q, reference) < 0.0f ? -q : q;
@@ -48,8 +57,13 @@ inline glm::quat SameHemisphere(const glm::quat& q, const glm::quat& reference) 
 // Angle of the rotation q in radians, in [0, pi].
 float AngleOf(const glm::quat& q);
 // True when every component is finite.
-bool IsFinite(const glm::vec3& v);
-bool IsFinite(const glm::quat& q);
+// (Inline: the retargeter checks every joint of every frame with these; issue 3.)
+inline bool IsFinite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+inline bool IsFinite(const glm::quat& q) {
+  return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
+}
 bool IsFinite(const glm::mat4& m);
 
 }  // namespace egomap

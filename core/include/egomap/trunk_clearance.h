@@ -12,6 +12,7 @@
 #include <array>
 
 #include "egomap/body_surface.h"
+#include "egomap/egocentric_coordinates.h"
 #include "egomap/status.h"
 
 namespace egomap {
@@ -52,9 +53,15 @@ struct ComputeTrunkClearance {
   // The Retargeter turns this off when contact anchoring keeps the hand on the arm wherever the
   // arm goes (docs/choices.md "Contact anchoring"). carriesOtherHand is reported either way.
   bool exemptArmsTheOtherForearmTouches = true;
+  // Optional: ComputeTriangleTests of each surface, when the caller has them; null: tested here.
+  const TriangleTests* sourceTriangleTests = nullptr;
+  const TriangleTests* targetTriangleTests = nullptr;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure
+  // Run() without Validate(), for a caller that built and checked the inputs itself (the
+  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
+  Status RunPrevalidated() const;
 };
 
 }  // namespace egomap

@@ -6,6 +6,7 @@
 
 #include "egomap/egocentric_planes.h"
 #include "egomap/geometry.h"
+#include "engine/triangle_lanes.h"
 
 namespace egomap {
 
@@ -167,6 +168,17 @@ bool IsDegenerateTriangle(const SurfaceTriangle& triangle) {
   return !(twiceArea > 1e-6f * edges) || !(twiceArea > 1e-12f) || !(normal2 > 0.25f);
 }
 
+TriangleTests ComputeTriangleTests(const PosedSurface& surface) {
+  TriangleTests tests;
+  for (int t = 0; t < kTrunkTriangleCount; ++t) {
+    const SurfaceTriangle& tri = surface.triangles[t];
+    tests.degenerate[t] = IsDegenerateTriangle(tri);
+    tests.zeroArea[t] =
+        !tests.degenerate[t] && IsZeroAreaTriangle(tri.aWorld, tri.bWorld, tri.cWorld);
+  }
+  return tests;
+}
+
 glm::quat ElementFrameWorld(const PosedSurface& surface, int element) {
   if (element >= 0 && element < kTrunkTriangleCount) {
     // Posed once per pose by PoseBodySurface: +Y along the median from a, +Z the normal. The
@@ -260,42 +272,59 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
   std::array<bool, kSurfaceElementCount> degenerate;
   std::array<glm::vec3, kTrunkTriangleCount> triangleNormal;  // n, the same for every joint
   std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
+  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (8 at once).
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
+  const TriangleTests tests =
+      triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
-    degenerate[e] = e < kTrunkTriangleCount && IsDegenerateTriangle(surface->triangles[e]);
-    frames[e] = degenerate[e] ? glm::quat(1, 0, 0, 0) : ElementFrameWorld(*surface, e);
+    degenerate[e] = e < kTrunkTriangleCount && tests.degenerate[e];
+    frames[e] = degenerate[e]             ? glm::quat(1, 0, 0, 0)
+                : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
+                                          : capsuleFrames[e - kTrunkTriangleCount];
     if (e < kTrunkTriangleCount && !degenerate[e]) {
       const SurfaceTriangle& tri = surface->triangles[e];
       triangleNormal[e] = glm::normalize(tri.normalWorld);
-      zeroArea[e] = IsZeroAreaTriangle(tri.aWorld, tri.bWorld, tri.cWorld);
+      zeroArea[e] = tests.zeroArea[e];
     }
   }
+  lanes::TriangleLanes triangles;
+  lanes::LoadTriangleLanes(*surface, &triangles);
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
     const glm::vec3 p = pose->positionWorld[Index(bone)];
     const glm::quat rotationJoint = glm::normalize(pose->rotationWorld[Index(bone)]);
+    // 3.1 x on every triangle at once (zero-area ones are redone one by one below).
+    lanes::TrianglePointLanes closestLanes;
+    lanes::ClosestPointsOnProperTriangles(p, triangles, &closestLanes);
     float importanceSum = 0.0f, maxImportance = 0.0f;
     int validCount = 0;
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       EgocentricCoordinate& c = out.entries[j][e];
       EgocentricCoordinateDebug& debug = out.debug[j][e];
       // Field by field: assigning a default-constructed temporary went through the stack and
-      // cost a fifth of the stage (perf, issue 3).
-      c.importance = 0.0f;
-      c.referenceNormalized = glm::vec3(0.0f);
-      c.displacementNormalized = glm::vec3(0.0f);
-      c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+      // cost a fifth of the stage (perf, issue 3). A valid entry sets every field below, so only
+      // an invalid one is reset (and a valid one's C past its path).
+      const auto reset = [&c, &debug] {
+        c.importance = 0.0f;
+        c.referenceNormalized = glm::vec3(0.0f);
+        c.displacementNormalized = glm::vec3(0.0f);
+        c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+        c.pathLength = 0;
+        c.valid = false;
+        debug.referencePointWorld = glm::vec3(0.0f);
+        debug.displacementWorld = glm::vec3(0.0f);
+        debug.normalWorld = glm::vec3(0.0f);
+        debug.cosAlpha = 0.0f;
+        debug.kinematicPathScale = 0.0f;
+      };
       c.pathCosine.fill(0.0f);
-      c.pathLength = 0;
-      c.valid = false;
-      debug.referencePointWorld = glm::vec3(0.0f);
-      debug.displacementWorld = glm::vec3(0.0f);
-      debug.normalWorld = glm::vec3(0.0f);
-      debug.cosAlpha = 0.0f;
-      debug.kinematicPathScale = 0.0f;
       c.element = static_cast<int16_t>(e);
       c.joint = static_cast<int16_t>(j);
       const KinematicPath& path = GetKinematicPath(j, e);
-      if (path.length == 0) continue;  // the joint's own limb (or no path)
+      if (path.length == 0) {  // the joint's own limb (or no path)
+        reset();
+        continue;
+      }
 
       // 3.1 Reference point x, normal n and x-hat.
       glm::vec3 x, normal;
@@ -303,14 +332,22 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
       glm::vec3 axisPoint(0.0f);  // capsules: closest axis point c
       if (e < kTrunkTriangleCount) {
         const SurfaceTriangle& tri = surface->triangles[e];
-        if (degenerate[e]) continue;
-        const TrianglePoint closest =
-            zeroArea[e] ? ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld)
-                        : ClosestPointOnProperTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
-        x = closest.point;
+        if (degenerate[e]) {
+          reset();
+          continue;
+        }
+        if (zeroArea[e]) {
+          const TrianglePoint closest =
+              ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
+          x = closest.point;
+          c.referenceNormalized = closest.barycentric;
+        } else {
+          x = glm::vec3(closestLanes.x[e], closestLanes.y[e], closestLanes.z[e]);
+          c.referenceNormalized =
+              glm::vec3(closestLanes.u[e], closestLanes.v[e], closestLanes.w[e]);
+        }
         normal = triangleNormal[e];
         frame = frames[e];
-        c.referenceNormalized = closest.barycentric;
       } else {
         const SurfaceCapsule& cap = surface->capsules[e - kTrunkTriangleCount];
         frame = frames[e];

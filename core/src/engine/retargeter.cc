@@ -69,6 +69,10 @@ struct Retargeter::Impl {
   HumanoidPose targetPose;
   PosedSurface sourceSurface;
   PosedSurface targetSurface;
+  // ComputeTriangleTests of both surfaces, once per pose (the trunk/head does not move in a later
+  // pass).
+  TriangleTests sourceTriangles;
+  TriangleTests targetTriangles;
   EgocentricCoordinates coordinates;
   EgocentricTargets egocentricTargets;
   EgocentricPlanes planes;
@@ -92,6 +96,9 @@ struct Retargeter::Impl {
   int trunkAnchorCount = 0;
   std::array<glm::vec3, kHumanBoneCount> trunkAnchorPosition;
   std::array<glm::quat, kHumanBoneCount> trunkAnchorRotation;
+  // The global matrix each targetPose bone was read from (ComputeHumanoidPose): a later pass
+  // re-reads only the bones whose matrix the IK changed.
+  std::array<glm::mat4, kHumanBoneCount> targetPoseGlobal;
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
@@ -151,6 +158,24 @@ const Character& Retargeter::target() const { return impl_->target; }
 const RetargetOptions& Retargeter::options() const { return impl_->options; }
 void Retargeter::SetMode(RetargetMode mode) { impl_->options.mode = mode; }
 
+namespace {
+
+// ComputeHumanoidPose for the bones whose global matrix differs (bit for bit) from `read`, the one
+// each was last read from; the others keep their pose, which is what ComputeHumanoidPose would
+// give again (the IK turns limb bones only, so most of the pose is untouched between passes).
+void UpdateHumanoidPose(const Character& character, Span<const glm::mat4> globalWorld,
+                        std::array<glm::mat4, kHumanBoneCount>* read, HumanoidPose* pose) {
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const glm::mat4& g = globalWorld[character.resolvedJoint[b]];
+    if (std::memcmp(&g, &(*read)[b], sizeof(glm::mat4)) == 0) continue;
+    (*read)[b] = g;
+    pose->positionWorld[b] = PositionOf(g);
+    pose->rotationWorld[b] = glm::normalize(RotationOf(g) * character.jointToCanonical[b]);
+  }
+}
+
+}  // namespace
+
 Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
                                   Span<Transform> targetLocalOut) {
   if (sourceLocal.size() != sourceGlobal.size())
@@ -185,6 +210,8 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     // chest and upperArm), so their lengths change with the pose; tau on the source uses these.
     sourceBoneLength = BoneLengths(sourcePose);
     ComputeHumanoidPose(target, targetGlobal, &targetPose);
+    for (int b = 0; b < kHumanBoneCount; ++b)
+      targetPoseGlobal[b] = targetGlobal[target.resolvedJoint[b]];
     PoseBodySurface(target.surface, targetPose, &targetSurface);
   }
   if (egocentric) {
@@ -192,11 +219,14 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     // stages' full Validate() is skipped (anything else falls back to it and to its messages).
     bool checked = radiiPositive && AllFloatsFinite(sourcePose) && AllFloatsFinite(sourceSurface) &&
                    AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
+    sourceTriangles = ComputeTriangleTests(sourceSurface);
+    targetTriangles = ComputeTriangleTests(targetSurface);
     ComputeEgocentricCoordinates coords;
     coords.pose = &sourcePose;
     coords.surface = &sourceSurface;
     coords.epsilon = options.epsilon;
     coords.output = &coordinates;
+    coords.triangleTests = &sourceTriangles;
     if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
     EGOMAP_RETURN_IF_ERROR(checked ? coords.RunPrevalidated() : coords.Run());
 
@@ -215,7 +245,12 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       clearance.targetHeight = target.height;
       clearance.exemptArmsTheOtherForearmTouches = !options.contactAnchor;
       clearance.output = &trunkClearances;
-      EGOMAP_RETURN_IF_ERROR(clearance.Run());
+      clearance.sourceTriangleTests = &sourceTriangles;
+      clearance.targetTriangleTests = &targetTriangles;
+      // Its other inputs are the two heights and the default activation gap: checked here.
+      const bool heights = std::isfinite(source.height) && source.height > 0.0f &&
+                           std::isfinite(target.height) && target.height > 0.0f;
+      EGOMAP_RETURN_IF_ERROR(checked && heights ? clearance.RunPrevalidated() : clearance.Run());
     }
     bool trunkMoved = true;  // since the previous denormalisation into egocentricTargets
     for (int pass = 0; pass < options.passes; ++pass) {
@@ -227,7 +262,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           trunkAnchorPosition[a] = targetPose.positionWorld[Index(trunkAnchors[a])];
           trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
         }
-        ComputeHumanoidPose(target, targetGlobal, &targetPose);
+        UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
         previousCapsules = targetSurface.capsules;
         trunkMoved = false;
         for (int a = 0; a < trunkAnchorCount; ++a) {
@@ -235,10 +270,12 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
           trunkMoved = trunkMoved || targetPose.positionWorld[b] != trunkAnchorPosition[a] ||
                        targetPose.rotationWorld[b] != trunkAnchorRotation[a];
         }
-        if (trunkMoved)
+        if (trunkMoved) {
           PoseBodySurface(target.surface, targetPose, &targetSurface);
-        else
+          targetTriangles = ComputeTriangleTests(targetSurface);
+        } else {
           PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
+        }
         if (options.passStep < 1.0f) StepCapsules();
         checked = checked && AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
       }
@@ -247,6 +284,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       denorm.surface = &targetSurface;
       denorm.coordinates = &coordinates;
       denorm.output = &egocentricTargets;
+      denorm.triangleTests = &targetTriangles;
       if (options.surfaceGap) {
         denorm.sourceJointRadius = &sourceJointRadius;
         denorm.targetJointRadius = &targetJointRadius;

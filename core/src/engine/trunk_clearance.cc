@@ -2,6 +2,7 @@
 #include "egomap/trunk_clearance.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -50,11 +51,26 @@ float Smoothstep(float lo, float hi, float x) {
 
 Status ComputeTrunkClearance::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status ComputeTrunkClearance::RunPrevalidated() const {
   const float heightRatio = targetHeight / sourceHeight;
   const float activation = activationGap * sourceHeight;
   const float sigma = kTrunkPlaneBlend * sourceHeight;
   constexpr float kCutoff = 6.0f;  // weights end at exp(-6), shifted to reach 0 continuously
   const float floorWeight = std::exp(-kCutoff);
+  // Which triangles are usable on both surfaces, and the source's zero-area test of
+  // ClosestPointOnTriangle: the same for both arms, so once per call (issue 3).
+  const TriangleTests source =
+      sourceTriangleTests != nullptr ? *sourceTriangleTests : ComputeTriangleTests(*sourceSurface);
+  const TriangleTests target =
+      targetTriangleTests != nullptr ? *targetTriangleTests : ComputeTriangleTests(*targetSurface);
+  std::array<bool, kTrunkTriangleCount> usable, zeroArea;
+  for (int e = 0; e < kTrunkTriangleCount; ++e) {
+    usable[e] = !source.degenerate[e] && !target.degenerate[e];
+    zeroArea[e] = usable[e] && source.zeroArea[e];
+  }
   for (int arm = 0; arm < 2; ++arm) {
     TrunkClearance& out = output->arms[arm];
     out = TrunkClearance();
@@ -68,8 +84,10 @@ Status ComputeTrunkClearance::Run() const {
     for (int e = 0; e < kTrunkTriangleCount; ++e) {
       const SurfaceTriangle& t = sourceSurface->triangles[e];
       distance[e] = -1.0f;
-      if (IsDegenerateTriangle(t) || IsDegenerateTriangle(targetSurface->triangles[e])) continue;
-      const glm::vec3 x = ClosestPointOnTriangle(midSource, t.aWorld, t.bWorld, t.cWorld).point;
+      if (!usable[e]) continue;
+      const glm::vec3 x =
+          zeroArea[e] ? ClosestPointOnTriangle(midSource, t.aWorld, t.bWorld, t.cWorld).point
+                      : ClosestPointOnProperTriangle(midSource, t.aWorld, t.bWorld, t.cWorld).point;
       distance[e] = glm::length(midSource - x);
       if (distance[e] < nearest) {
         nearest = distance[e];
