@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "egocentric_test_pose.h"
@@ -792,6 +793,137 @@ TEST(SurfaceGap, ProximityImportanceTakesTheGap) {
                 1e-3f * proximity)
         << "radius " << radius;
   }
+}
+
+}  // namespace
+}  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// docs/choices.md "Importance cutoff": entries below the cutoff share of a joint's importance sum
+// have no v-hat, beta and C and get no weight; the others keep their values bit for bit.
+std::unique_ptr<EgocentricCoordinates> CoordinatesWithCutoff(const HumanoidPose& pose,
+                                                             const PosedSurface& surface,
+                                                             float cutoff) {
+  auto out = std::make_unique<EgocentricCoordinates>();
+  ComputeEgocentricCoordinates stage;
+  stage.pose = &pose;
+  stage.surface = &surface;
+  stage.importanceCutoff = cutoff;
+  stage.output = out.get();
+  EXPECT_OK(stage.Run());
+  return out;
+}
+
+TEST(ImportanceCutoff, NegligibleEntriesAreLeftOutAndTheRestIsUnchanged) {
+  HumanoidPose pose = MakeReachingPose();
+  PosedSurface surface;
+  PoseBodySurface(MadeUpCalibration(1.0f), pose, &surface);
+  auto exact = CoordinatesWithCutoff(pose, surface, 0.0f);
+  const float cutoff = 1e-3f;
+  auto cut = CoordinatesWithCutoff(pose, surface, cutoff);
+  EXPECT_EQ(cut->importanceCutoff, cutoff);
+  EXPECT_EQ(exact->importanceCutoff, 0.0f);
+  int negligible = 0, kept = 0;
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    EXPECT_EQ(cut->importanceSum[j], exact->importanceSum[j]);
+    EXPECT_EQ(cut->maxImportance[j], exact->maxImportance[j]);
+    EXPECT_EQ(cut->validCount[j], exact->validCount[j]);
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      const EgocentricCoordinate& a = exact->entries[j][e];
+      const EgocentricCoordinate& b = cut->entries[j][e];
+      ASSERT_EQ(a.valid, b.valid);
+      if (!a.valid) continue;
+      EXPECT_EQ(a.importance, b.importance);
+      EXPECT_EQ(a.referenceNormalized, b.referenceNormalized);
+      if (b.importance < cutoff * cut->importanceSum[j]) {
+        ++negligible;
+        EXPECT_EQ(b.displacementNormalized, glm::vec3(0.0f));
+        EXPECT_EQ(b.orientationDeviation, glm::quat(1, 0, 0, 0));
+        for (float cosine : b.pathCosine) EXPECT_EQ(cosine, 0.0f);
+      } else {
+        ++kept;
+        EXPECT_EQ(a.displacementNormalized, b.displacementNormalized);
+        EXPECT_EQ(a.orientationDeviation, b.orientationDeviation);
+        EXPECT_EQ(a.pathCosine, b.pathCosine);
+      }
+    }
+  }
+  // Triangles facing away from a joint weigh epsilon times the others (Appendix A, eq. 2 floor).
+  EXPECT_GT(negligible, kept / 2);
+  EXPECT_GT(kept, 8 * 6);
+
+  // The denormalisation gives them no weight, fades those below twice the cutoff and
+  // renormalises the rest: lambda-hat_e = lambda_e f / sum(lambda f), f = smoothstep(1, 2, x / c).
+  auto targets = Denormalize(*cut, Character{pose, surface});
+  for (int j = 0; j < kEgocentricJointCount; ++j) {
+    const float c = cutoff * cut->importanceSum[j];
+    double sum = 0.0;
+    std::array<double, kSurfaceElementCount> faded{};
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      const EgocentricCoordinate& entry = cut->entries[j][e];
+      if (!entry.valid || entry.importance < c) continue;
+      double w = entry.importance;
+      if (w < 2.0 * c) {
+        const double t = (w - c) / c;
+        w *= t * t * (3.0 - 2.0 * t);
+      }
+      faded[e] = w;
+      sum += w;
+    }
+    for (int e = 0; e < kSurfaceElementCount; ++e)
+      EXPECT_NEAR(targets->normalizedImportance[j][e], faded[e] / sum, 1e-6) << j << " " << e;
+  }
+}
+
+// What leaving them out costs: the joint targets move by 3e-5 m at most on the real trunk/head
+// mesh, for targets of other proportions (the default cutoff, 1e-4).
+TEST(ImportanceCutoff, TargetsMoveByLessThanATenthOfAMillimetre) {
+  for (int i = 0; i < 3; ++i) {
+    const HumanoidPose pose = PosesToTest(i);
+    PosedSurface surface;
+    PoseBodySurface(MadeUpCalibration(1.0f), pose, &surface);
+    Character target{test::TransformPose(pose, glm::quat(1, 0, 0, 0), 0.7f, glm::vec3(0)), {}};
+    PoseBodySurface(MadeUpCalibration(0.9f), target.pose, &target.surface);
+    auto exact = Denormalize(*CoordinatesWithCutoff(pose, surface, 0.0f), target);
+    auto cut = Denormalize(*CoordinatesWithCutoff(pose, surface, 1e-4f), target);
+    float worst = 0.0f;
+    for (int j = 0; j < kEgocentricJointCount; ++j)
+      worst = std::max(worst, glm::length(cut->positionWorld[j] - exact->positionWorld[j]));
+    std::printf("pose %d: importance cutoff 1e-4 moves the targets by at most %.2e m\n", i, worst);
+    EXPECT_LT(worst, 1e-4f) << i;
+  }
+}
+
+// Source = target still gives every joint back: every candidate is the joint itself.
+TEST(ImportanceCutoff, IdentityHolds) {
+  HumanoidPose pose = PosesToTest(2);
+  PosedSurface surface;
+  PoseBodySurface(MadeUpCalibration(1.0f), pose, &surface);
+  auto same = Denormalize(*CoordinatesWithCutoff(pose, surface, 1e-4f), Character{pose, surface});
+  for (int j = 0; j < kEgocentricJointCount; ++j)
+    ExpectNearVec(same->positionWorld[j], pose.positionWorld[Index(EgocentricJointBone(j))], 1e-5f,
+                  "identity " + std::to_string(j));
+}
+
+TEST(ImportanceCutoff, OutOfRangeIsRejected) {
+  HumanoidPose pose = MakeReachingPose();
+  const PosedSurface surface = MakeTestSurface(pose, 1.0f);
+  EgocentricCoordinates out;
+  ComputeEgocentricCoordinates stage;
+  stage.pose = &pose;
+  stage.surface = &surface;
+  stage.output = &out;
+  for (float bad : {-1e-4f, 0.5f, NAN}) {
+    stage.importanceCutoff = bad;
+    const Status s = stage.Validate();
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("importanceCutoff must be in [0, 0.5)"), std::string::npos);
+  }
+  DenormFixture f;
+  f.coordinates->importanceCutoff = 0.7f;
+  ExpectFailure(f.Stage(), "coordinates->importanceCutoff must be in [0, 0.5)");
 }
 
 }  // namespace

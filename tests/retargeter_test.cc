@@ -184,3 +184,38 @@ TEST(Retargeter, BaselineModeEqualsTheBaseRetarget) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// Every option out of its range is refused by Create with the option's name.
+TEST(Retargeter, CreateRejectsOptionsOutOfRange) {
+  Character c = Build({});
+  auto expectRefused = [&](const RetargetOptions& options, const char* fragment) {
+    auto r = Retargeter::Create(c, c, options);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.message().find(fragment), std::string::npos) << r.message();
+  };
+  RetargetOptions o;
+  o.epsilon = 0.0f;
+  expectRefused(o, "epsilon must be a positive finite number");
+  o = {};
+  o.passes = 5;
+  expectRefused(o, "passes must be 1 to 4");
+  for (float step : {0.0f, 1.5f, NAN}) {
+    o = {};
+    o.passStep = step;
+    expectRefused(o, "passStep must be in (0, 1]");
+  }
+  for (float cutoff : {-0.1f, 0.5f, NAN}) {
+    o = {};
+    o.importanceCutoff = cutoff;
+    expectRefused(o, "importanceCutoff must be in [0, 0.5)");
+  }
+  o = {};
+  o.importanceCutoff = 0.0f;  // the paper's blend of every entry
+  EXPECT_OK(Retargeter::Create(c, c, o));
+}
+
+}  // namespace
+}  // namespace egomap

@@ -88,6 +88,10 @@ struct EgocentricCoordinates {
   std::array<float, kEgocentricJointCount> importanceSum{};  // sum of lambda over valid entries
   std::array<float, kEgocentricJointCount> maxImportance{};  // max lambda (Appendix C's gamma)
   std::array<int, kEgocentricJointCount> validCount{};
+  // ComputeEgocentricCoordinates::importanceCutoff the entries were computed with: a valid entry
+  // whose importance is below it times the joint's importanceSum has no v-hat, beta and C (zero,
+  // identity, zero), and the denormalisation leaves it out; those below twice it fade in.
+  float importanceCutoff = 0.0f;
   std::array<std::array<EgocentricCoordinateDebug, kSurfaceElementCount>, kEgocentricJointCount>
       debug;
 };
@@ -131,6 +135,12 @@ struct ComputeEgocentricCoordinates {
   const std::array<float, kEgocentricJointCount>* jointRadius = nullptr;
   // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;
+  // Entries whose importance is below this share of the joint's importance sum are negligible
+  // in the blend (over half of a joint's entries are triangles facing away from it, 1e-5 of the
+  // weight each): their kinematic path is not walked and the denormalisation leaves them out,
+  // fading in those below twice the cutoff (docs/choices.md "Importance cutoff"). 0 (the
+  // default) keeps every entry, as METHOD.md sections 3 and 4 write it.
+  float importanceCutoff = 0.0f;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure

@@ -44,6 +44,10 @@ struct RetargetOptions {
   // that reference each other (folded arms, knees together) otherwise each chase the other's old
   // position and overshoot by the same amount, so odd and even passes alternate. 1 re-poses fully.
   float passStep = 0.5f;
+  // Entries whose normalised importance is below this are left out of the denormalisation, those
+  // below twice it fade in (docs/choices.md "Importance cutoff"): over half of a joint's ~60
+  // entries are triangles facing away from it, weighing 1e-5 each. 0 blends every entry.
+  float importanceCutoff = 1e-4f;
 };
 
 struct ReferencePointDebug {

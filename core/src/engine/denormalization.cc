@@ -257,6 +257,11 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
   if (pose != nullptr) egocentric_internal::ValidatePose(*pose, "pose", &errors);
   if (surface != nullptr) egocentric_internal::ValidateSurface(*surface, "surface", &errors);
   if (coordinates != nullptr) {
+    const float cutoff = coordinates->importanceCutoff;
+    if (!(cutoff >= 0.0f && cutoff < 0.5f))
+      AppendError(&errors, "coordinates->importanceCutoff must be in [0, 0.5)");
+  }
+  if (coordinates != nullptr) {
     // NaN and infinity propagate through a sum: one cheap pass, then locate the culprit.
     float total = 0.0f;
     for (const auto& joint : coordinates->entries) {
@@ -343,10 +348,13 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
     std::array<float, kSurfaceElementCount> importance, tau, tauSource, lengthSquared, scale;
     float importanceSum = 0.0f;
     int used = 0;
+    // Negligible entries (docs/choices.md "Importance cutoff"): below the coordinates' cutoff
+    // share of the joint's importance sum on the source; a cutoff of 0 keeps every entry.
+    const float cutoff = coordinates->importanceCutoff * coordinates->importanceSum[j];
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       const EgocentricCoordinate& c = coordinates->entries[j][e];
       const CompactPath& path = paths[j][e];
-      if (!c.valid || path.length != c.pathLength || !usable[e]) {
+      if (!c.valid || path.length != c.pathLength || !usable[e] || c.importance < cutoff) {
         referencePoint[e] = glm::vec3(0.0f);
         candidatePosition[e] = glm::vec3(0.0f);
         candidateRotation[e] = glm::quat(1, 0, 0, 0);
@@ -364,9 +372,15 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
         tauSource[used] = 1.0f;
       }
       lengthSquared[used] = glm::dot(c.displacementNormalized, c.displacementNormalized);
-      weights[e] = c.importance;
-      importance[used] = c.importance;
-      importanceSum += c.importance;
+      // Entries between the cutoff and twice it fade in (smoothstep), so none jumps in or out.
+      float weight = c.importance;
+      if (weight < 2.0f * cutoff) {
+        const float t = (weight - cutoff) / cutoff;
+        weight *= t * t * (3.0f - 2.0f * t);
+      }
+      weights[e] = weight;
+      importance[used] = weight;
+      importanceSum += weight;
       usedElements[used++] = e;
     }
     if (surfaceGap) {

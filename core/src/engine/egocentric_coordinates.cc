@@ -241,6 +241,8 @@ Status ComputeEgocentricCoordinates::Validate() const {
   if (output == nullptr) AppendError(&errors, "output is null");
   if (!std::isfinite(epsilon) || !(epsilon > 0.0f))
     AppendError(&errors, "epsilon must be finite and > 0 (got " + std::to_string(epsilon) + ")");
+  if (!(importanceCutoff >= 0.0f && importanceCutoff < 0.5f))
+    AppendError(&errors, "importanceCutoff must be in [0, 0.5)");
   if (pose != nullptr) egocentric_internal::ValidatePose(*pose, "pose", &errors);
   if (surface != nullptr) egocentric_internal::ValidateSurface(*surface, "surface", &errors);
   if (errors.empty()) return Status::Ok();
@@ -298,6 +300,7 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
     lanes::ClosestPointsOnProperTriangles(p, triangles, &closestLanes);
     float importanceSum = 0.0f, maxImportance = 0.0f;
     int validCount = 0;
+    std::array<glm::vec3, kLimbSegmentCount> capsuleAxisPoint;  // c of each capsule entry
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       EgocentricCoordinate& c = out.entries[j][e];
       EgocentricCoordinateDebug& debug = out.debug[j][e];
@@ -371,9 +374,39 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
       const float proximityLength =
           jointRadius != nullptr ? std::max(0.0f, vLength - (*jointRadius)[j]) : vLength;
       c.importance = ProximityImportance(proximityLength, epsilon) * orthogonality;
+      c.pathLength = static_cast<uint8_t>(path.length);
+      c.valid = true;
+      if (e >= kTrunkTriangleCount) capsuleAxisPoint[e - kTrunkTriangleCount] = axisPoint;
+
+      debug.referencePointWorld = x;
+      debug.displacementWorld = v;
+      debug.normalWorld = normal;
+      debug.cosAlpha = cosAlpha;
+
+      importanceSum += c.importance;
+      if (c.importance > maxImportance) maxImportance = c.importance;
+      ++validCount;
+    }
+    // The rest of each entry once the joint's importance sum is known: entries below the cutoff
+    // are left out of the denormalisation (importanceCutoff), so their path is not walked.
+    const float cutoff = importanceCutoff * importanceSum;
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      EgocentricCoordinate& c = out.entries[j][e];
+      EgocentricCoordinateDebug& debug = out.debug[j][e];
+      if (!c.valid) continue;
+      if (c.importance < cutoff) {
+        c.displacementNormalized = glm::vec3(0.0f);
+        c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+        debug.kinematicPathScale = 0.0f;
+        continue;
+      }
+      const KinematicPath& path = GetKinematicPath(j, e);
+      const glm::vec3 v = debug.displacementWorld;
+      const float vLength = glm::length(v);
+      const bool onSurface = !(vLength > kOnSurfaceFraction * epsilon);
+      const glm::quat& frame = frames[e];
 
       // 3.5 Kinematic path: C_k = |cos alpha_k| and tau = sum |s_k| C_k.
-      c.pathLength = static_cast<uint8_t>(path.length);
       float tau = 0.0f, pathTotal = 0.0f;
       int k = 0;
       auto addSegment = [&](const glm::vec3& s, float sLength) {
@@ -391,7 +424,8 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
         pathTotal += sLength;
       };
       if (path.startsOnCapsuleAxis) {
-        const glm::vec3 partial = surface->capsules[e - kTrunkTriangleCount].startWorld - axisPoint;
+        const glm::vec3 partial = surface->capsules[e - kTrunkTriangleCount].startWorld -
+                                  capsuleAxisPoint[e - kTrunkTriangleCount];
         addSegment(partial, glm::length(partial));
       }
       for (int i = 0; i + 1 < path.boneCount; ++i) {
@@ -412,22 +446,13 @@ Status ComputeEgocentricCoordinates::RunPrevalidated() const {
 
       c.displacementNormalized = (glm::conjugate(frame) * v) / tau;
       c.orientationDeviation = glm::conjugate(frame) * rotationJoint;  // 3.6 beta = q_e^-1 q_J
-      c.valid = true;
-
-      debug.referencePointWorld = x;
-      debug.displacementWorld = v;
-      debug.normalWorld = normal;
-      debug.cosAlpha = cosAlpha;
       debug.kinematicPathScale = tau;
-
-      importanceSum += c.importance;
-      if (c.importance > maxImportance) maxImportance = c.importance;
-      ++validCount;
     }
     out.importanceSum[j] = importanceSum;
     out.maxImportance[j] = maxImportance;
     out.validCount[j] = validCount;
   }
+  out.importanceCutoff = importanceCutoff;
   return Status::Ok();
 }
 

@@ -119,6 +119,8 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
     return Status::Error("retargeter: passes must be 1 to 4");
   if (!(options.passStep > 0.0f && options.passStep <= 1.0f))
     return Status::Error("retargeter: passStep must be in (0, 1]");
+  if (!(options.importanceCutoff >= 0.0f && options.importanceCutoff < 0.5f))
+    return Status::Error("retargeter: importanceCutoff must be in [0, 0.5)");
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;
@@ -225,6 +227,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     coords.pose = &sourcePose;
     coords.surface = &sourceSurface;
     coords.epsilon = options.epsilon;
+    coords.importanceCutoff = options.importanceCutoff;
     coords.output = &coordinates;
     coords.triangleTests = &sourceTriangles;
     if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
