@@ -19,6 +19,17 @@ bool SameBits(const T& a, const T& b) {
   return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 
+// Field by field: EgocentricCoordinate has tail padding, whose bytes are whatever the memory held
+// (under WebAssembly they differ between two stack objects).
+bool SameBits(const EgocentricCoordinate& a, const EgocentricCoordinate& b) {
+  return SameBits(a.importance, b.importance) &&
+         SameBits(a.referenceNormalized, b.referenceNormalized) &&
+         SameBits(a.displacementNormalized, b.displacementNormalized) &&
+         SameBits(a.orientationDeviation, b.orientationDeviation) &&
+         SameBits(a.pathCosine, b.pathCosine) && a.pathLength == b.pathLength &&
+         a.valid == b.valid && a.element == b.element && a.joint == b.joint;
+}
+
 // The reaching pose on the test surface (several of whose triangles are collapsed to a point),
 // with one more triangle made degenerate by a repeated vertex.
 struct Scene {
