@@ -49,7 +49,7 @@ const Fixture& GetFixture() {
   return fx;
 }
 
-void RunRetarget(benchmark::State& state, RetargetMode mode) {
+void RunRetarget(benchmark::State& state, RetargetMode mode, float importanceCutoff = 0.0f) {
   const Fixture& fx = GetFixture();
   if (!fx.ok) {
     state.SkipWithError("assets missing");
@@ -57,6 +57,7 @@ void RunRetarget(benchmark::State& state, RetargetMode mode) {
   }
   RetargetOptions options;
   options.mode = mode;
+  options.importanceCutoff = importanceCutoff;
   auto r = Retargeter::Create(fx.source, fx.target, options);
   std::vector<Transform> sourceLocal(fx.source.skeleton.jointCount());
   std::vector<Transform> targetLocal(fx.target.skeleton.jointCount());
@@ -74,8 +75,13 @@ void RunRetarget(benchmark::State& state, RetargetMode mode) {
 
 void BM_RetargetBaseline(benchmark::State& state) { RunRetarget(state, RetargetMode::kBaseline); }
 void BM_RetargetEgocentric(benchmark::State& state) { RunRetarget(state, RetargetMode::kEgocentric); }
+// docs/choices.md "Importance cutoff": entries below 1e-4 of a joint's importance sum left out.
+void BM_RetargetEgocentricCutoff(benchmark::State& state) {
+  RunRetarget(state, RetargetMode::kEgocentric, 1e-4f);
+}
 BENCHMARK(BM_RetargetBaseline);
 BENCHMARK(BM_RetargetEgocentric);
+BENCHMARK(BM_RetargetEgocentricCutoff);
 
 // Stages on the source rest pose.
 struct Stages {

@@ -17,7 +17,8 @@ int RunRetarget(int argc, char** argv) {
   auto args = ParseArgs(argc, argv,
                         {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
                          "target-measurements", "source-calibration", "target-calibration",
-                         "source-mapping", "target-mapping", "report", "pass-step"},
+                         "source-mapping", "target-mapping", "report", "pass-step",
+                         "importance-cutoff"},
                         {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
@@ -34,6 +35,15 @@ int RunRetarget(int argc, char** argv) {
     if (text.empty() || end != text.c_str() + text.size() || !(step > 0.0f && step <= 1.0f))
       return Fail("retarget: --pass-step must be a number in (0, 1], not '" + text + "'");
     passStep = step;
+  }
+  float importanceCutoff = RetargetOptions().importanceCutoff;
+  if (args->Has("importance-cutoff")) {
+    const std::string text = args->Get("importance-cutoff");
+    char* end = nullptr;
+    const float cutoff = std::strtof(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !(cutoff >= 0.0f && cutoff < 0.5f))
+      return Fail("retarget: --importance-cutoff must be a number in [0, 0.5), not '" + text + "'");
+    importanceCutoff = cutoff;
   }
 
   auto sourceAsset = LoadAssetFile(args->Get("source"));
@@ -72,6 +82,7 @@ int RunRetarget(int argc, char** argv) {
   options.trunkClearance = !args->Has("no-trunk-clearance");
   options.contactAnchor = !args->Has("no-contact-anchor");
   options.passStep = passStep;
+  options.importanceCutoff = importanceCutoff;
   auto retargeter = Retargeter::Create(*source, *target, options);
   if (!retargeter.ok()) return Fail(retargeter.message());
   const auto start = std::chrono::steady_clock::now();

@@ -598,7 +598,8 @@ class RetargeterHandle {
 
 RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
                                      const std::string& mode, bool debug, bool surfaceGap,
-                                     bool trunkClearance, bool contactAnchor, float passStep) {
+                                     bool trunkClearance, bool contactAnchor, float passStep,
+                                     float importanceCutoff) {
   RetargetOptions options;
   if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
   options.debug = debug;
@@ -606,6 +607,7 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
   options.trunkClearance = trunkClearance;
   options.contactAnchor = contactAnchor;
   options.passStep = passStep;
+  options.importanceCutoff = importanceCutoff;
   Expected<std::unique_ptr<Retargeter>> retargeter =
       Retargeter::Create(*source.shared(), *target.shared(), options);
   if (!retargeter.ok()) {

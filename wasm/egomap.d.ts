@@ -45,6 +45,10 @@ export interface CreateRetargeterOptions {
   /** Fraction of the way the capsules move between passes, in (0, 1] (default 0.5;
    * docs/choices.md "Passes"). */
   passStep?: number;
+  /** Entries below this share of a joint's importance sum are left out of the blend, in [0, 0.5)
+   * (default 0: every entry; 1e-4 takes a fifth off a frame; docs/choices.md "Importance
+   * cutoff"). */
+  importanceCutoff?: number;
 }
 
 export interface WriteGlbOptions {
