@@ -66,4 +66,13 @@ inline bool IsFinite(const glm::quat& q) {
 }
 bool IsFinite(const glm::mat4& m);
 
+// 0 at or below lo, 1 at or above hi, C1 in between (3t^2 - 2t^3); a step at hi when hi <= lo.
+// The fades of the method's extensions (trunk clearance, contact anchoring) use it.
+inline float Smoothstep(float lo, float hi, float x) {
+  if (!(hi > lo)) return x >= hi ? 1.0f : 0.0f;
+  float t = (x - lo) / (hi - lo);
+  t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+  return t * t * (3.0f - 2.0f * t);
+}
+
 }  // namespace egomap

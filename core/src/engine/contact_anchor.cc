@@ -13,12 +13,6 @@ void AppendError(std::string* errors, const std::string& message) {
   *errors += message;
 }
 
-// 0 below lo, 1 above hi, C1 in between.
-float Smoothstep(float lo, float hi, float x) {
-  const float t = std::clamp((x - lo) / (hi - lo), 0.0f, 1.0f);
-  return t * t * (3.0f - 2.0f * t);
-}
-
 // Closest point of a capsule's axis to x.
 glm::vec3 AxisPoint(const SurfaceCapsule& capsule, const glm::vec3& x) {
   const glm::vec3 axis = capsule.endWorld - capsule.startWorld;

@@ -38,17 +38,6 @@ Status ComputeTrunkClearance::Validate() const {
   return Status::Error("ComputeTrunkClearance: " + errors);
 }
 
-namespace {
-
-// 0 below lo, 1 above hi, C1 in between.
-float Smoothstep(float lo, float hi, float x) {
-  if (!(hi > lo)) return x >= hi ? 1.0f : 0.0f;
-  const float t = std::clamp((x - lo) / (hi - lo), 0.0f, 1.0f);
-  return t * t * (3.0f - 2.0f * t);
-}
-
-}  // namespace
-
 Status ComputeTrunkClearance::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
   return RunPrevalidated();
