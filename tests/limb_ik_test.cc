@@ -144,6 +144,31 @@ TEST(LimbIkTest, ContinuousAcrossFullExtension) {
   EXPECT_LT(maxMidStep, 0.005f);
 }
 
+// Deep in the outer soft-reach band the end stops short of full reach by width * exp(-x), below
+// one float ulp of the reach for x > 10, and the mid circle's radius, sqrt(2 l1 l2 (L - D) / L),
+// is still 1e-4 m there: it must come out of the band's shortfall, not of l1^2 - along^2, which
+// cancels to rounding noise (native and WebAssembly elbows differed by 2e-5 m on a straight arm).
+TEST(LimbIkTest, MidCircleRadiusIsAccurateDeepInTheReachBand) {
+  const double l1 = 0.3, l2 = 0.25, reach = l1 + l2;
+  const double width = 0.01 * reach;  // kIkSoftReachFraction * reach
+  const double hi = reach - width;    // the current extension, 0.39, is inside
+  const double tiny = 1e-6 * reach;   // dead band, subtracted from the target distance
+  for (double x = 9.0; x <= 15.0; x += 0.25) {
+    LimbIkProblem p = BaseProblem();
+    p.gamma = 0.0f;  // the standard solution alone
+    const float targetDistance = static_cast<float>(hi + tiny + x * width);
+    p.endTargetWorld = {targetDistance, 0, 0};
+    const double shortfall = width * std::exp(-(targetDistance - tiny - hi) / width);
+    const double distance = reach - shortfall;
+    const double along = (l1 * l1 - l2 * l2 + distance * distance) / (2.0 * distance);
+    const double radius = std::sqrt(l1 * l1 - along * along);
+    const LimbIkSolution s = Solve(p);
+    // Mid target toward +Z: the mid at (along, 0, radius), radius 4.3e-4 m (x = 9) to 2.1e-5 m.
+    EXPECT_NEAR(s.midWorld.z, radius, 1e-4 * radius) << "x = " << x;
+    EXPECT_NEAR(s.midWorld.y, 0.0f, 1e-7f) << "x = " << x;
+  }
+}
+
 // Targets at the current joints give the current pose back, also for a limb 99.7 % extended,
 // inside the soft-clamp band (source = target must return the source motion).
 TEST(LimbIkTest, CurrentPoseIsAFixedPointEvenNearFullExtension) {

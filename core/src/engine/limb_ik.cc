@@ -61,9 +61,11 @@ glm::quat Slerp(const glm::quat& a, const glm::quat& b, float t) {
 // fully straight or folded and the elbow's speed stays bounded near full extension. The bands
 // never start before the current extension, so the current pose is always a fixed point (source
 // = target gives the motion back even for straight legs); a band narrower than `tiny` is a hard
-// clamp.
+// clamp. `shortOfMax` and `beyondMin` get reachMax - result and result - reachMin without the
+// cancellation of those subtractions: deep in a band they are width * exp(-x), far below one ulp
+// of the reach.
 float SoftReach(float distance, float reachMin, float reachMax, float band, float current,
-                float tiny) {
+                float tiny, float* shortOfMax, float* beyondMin) {
   // Dead band of `tiny` around the current extension, shifted outside so it stays continuous:
   // target noise far below the solver's tolerance (float rounding of the denormalised targets,
   // ~1e-7 m) must not bend a straight limb, whose mid joint leaves the axis by sqrt(2 l change).
@@ -73,14 +75,34 @@ float SoftReach(float distance, float reachMin, float reachMax, float band, floa
   const float lo = std::min(reachMin + band, current);
   if (distance > hi) {
     const float width = reachMax - hi;
-    if (!(width > tiny)) return std::min(distance, reachMax);
-    return hi + width * (1.0f - std::exp(-(distance - hi) / width));
+    if (!(width > tiny)) {
+      const float reached = std::min(distance, reachMax);
+      *shortOfMax = reachMax - reached;
+      *beyondMin = reached - reachMin;
+      return reached;
+    }
+    const float remaining = std::exp(-(distance - hi) / width);
+    const float reached = hi + width * (1.0f - remaining);
+    *shortOfMax = width * remaining;
+    *beyondMin = reached - reachMin;
+    return reached;
   }
   if (distance < lo) {
     const float width = lo - reachMin;
-    if (!(width > tiny)) return std::max(distance, reachMin);
-    return lo - width * (1.0f - std::exp(-(lo - distance) / width));
+    if (!(width > tiny)) {
+      const float reached = std::max(distance, reachMin);
+      *shortOfMax = reachMax - reached;
+      *beyondMin = reached - reachMin;
+      return reached;
+    }
+    const float remaining = std::exp(-(lo - distance) / width);
+    const float reached = lo - width * (1.0f - remaining);
+    *shortOfMax = reachMax - reached;
+    *beyondMin = width * remaining;
+    return reached;
   }
+  *shortOfMax = reachMax - distance;
+  *beyondMin = distance - reachMin;
   return distance;
 }
 
@@ -305,11 +327,22 @@ Status SolveLimbIk::Run() const {
   const float band = std::min(kIkSoftReachFraction * reach, 0.5f * (reach - reachMin));
   const float current = std::clamp(glm::length(p.endWorld - root), reachMin, reach);
   // (Equal bones fully folded onto the root: keep a tiny reach so the circle is defined.)
-  const float reached = std::max(SoftReach(distance, reachMin, reach, band, current, tiny), tiny);
+  float shortOfReach = 0.0f;
+  float beyondReachMin = 0.0f;
+  const float softReached =
+      SoftReach(distance, reachMin, reach, band, current, tiny, &shortOfReach, &beyondReachMin);
+  const float reached = std::max(softReached, tiny);
+  if (reached != softReached) beyondReachMin = reached - reachMin;
   const glm::vec3 endStandard = root + axis * reached;
-  // Mid circle: centre on the root-end axis, radius from the law of cosines.
+  // Mid circle: centre on the root-end axis, radius from the law of cosines in Heron's product
+  // form, (L - D)(L + D)(D - |l1 - l2|)(D + |l1 - l2|) / (2D)^2 with L - D and D - |l1 - l2| from
+  // SoftReach. Near full extension (or fully folded) l1^2 - along^2 cancels to the last bits of
+  // D, and the radius, its square root, was rounding noise of up to 1e-4 m (native and
+  // WebAssembly elbows differed by 2e-5 m on a straight arm).
   const float along = (l1 * l1 - l2 * l2 + reached * reached) / (2.0f * reached);
-  const float circleRadius = std::sqrt(std::max(0.0f, (l1 - along) * (l1 + along)));
+  const float circleRadius = std::sqrt(std::max(0.0f, shortOfReach * (reach + reached)) *
+                                       std::max(0.0f, beyondReachMin * (reached + reachMin))) /
+                             (2.0f * reached);
   const glm::vec3 centre = root + axis * along;
   // Preferred swivel: mid target projected on the circle plane, else the current mid's swivel.
   glm::vec3 u;
