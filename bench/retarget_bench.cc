@@ -49,7 +49,8 @@ const Fixture& GetFixture() {
   return fx;
 }
 
-void RunRetarget(benchmark::State& state, RetargetMode mode, float importanceCutoff = 0.0f) {
+void RunRetarget(benchmark::State& state, RetargetMode mode,
+                 float importanceCutoff = RetargetOptions().importanceCutoff) {
   const Fixture& fx = GetFixture();
   if (!fx.ok) {
     state.SkipWithError("assets missing");
@@ -75,13 +76,14 @@ void RunRetarget(benchmark::State& state, RetargetMode mode, float importanceCut
 
 void BM_RetargetBaseline(benchmark::State& state) { RunRetarget(state, RetargetMode::kBaseline); }
 void BM_RetargetEgocentric(benchmark::State& state) { RunRetarget(state, RetargetMode::kEgocentric); }
-// docs/choices.md "Importance cutoff": entries below 1e-4 of a joint's importance sum left out.
-void BM_RetargetEgocentricCutoff(benchmark::State& state) {
-  RunRetarget(state, RetargetMode::kEgocentric, 1e-4f);
+// docs/choices.md "Importance cutoff": the default leaves entries below 1e-4 of a joint's
+// importance sum out; 0 is the paper's blend of every entry.
+void BM_RetargetEgocentricExact(benchmark::State& state) {
+  RunRetarget(state, RetargetMode::kEgocentric, 0.0f);
 }
 BENCHMARK(BM_RetargetBaseline);
 BENCHMARK(BM_RetargetEgocentric);
-BENCHMARK(BM_RetargetEgocentricCutoff);
+BENCHMARK(BM_RetargetEgocentricExact);
 
 // Stages on the source rest pose.
 struct Stages {

@@ -215,6 +215,8 @@ TEST(Retargeter, CreateRejectsOptionsOutOfRange) {
   o = {};
   o.importanceCutoff = 0.0f;  // the paper's blend of every entry
   EXPECT_OK(Retargeter::Create(c, c, o));
+  // docs/choices.md "Importance cutoff": on by default.
+  EXPECT_EQ(RetargetOptions().importanceCutoff, 1e-4f);
 }
 
 }  // namespace

@@ -46,8 +46,8 @@ export interface CreateRetargeterOptions {
    * docs/choices.md "Passes"). */
   passStep?: number;
   /** Entries below this share of a joint's importance sum are left out of the blend, in [0, 0.5)
-   * (default 0: every entry; 1e-4 takes a fifth off a frame; docs/choices.md "Importance
-   * cutoff"). */
+   * (default 1e-4, a fifth off a frame; 0 blends every entry, as the paper; docs/choices.md
+   * "Importance cutoff"). */
   importanceCutoff?: number;
 }
 

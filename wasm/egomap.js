@@ -102,7 +102,7 @@ export class Egomap {
   /**
    * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
    * surfaceGap, trunkClearance and contactAnchor (default true), passStep (default 0.5),
-   * importanceCutoff (default 0: every entry blended; 1e-4 is faster): RetargetOptions of the core
+   * importanceCutoff (default 1e-4; 0 blends every entry, as the paper): RetargetOptions of the core
    * (docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Passes",
    * "Importance cutoff").
    */
@@ -113,7 +113,7 @@ export class Egomap {
       String(options.mode || 'egocentric'), options.debug !== false, options.surfaceGap !== false,
       options.trunkClearance !== false, options.contactAnchor !== false,
       options.passStep === undefined ? 0.5 : Number(options.passStep),
-      options.importanceCutoff === undefined ? 0 : Number(options.importanceCutoff));
+      options.importanceCutoff === undefined ? 1e-4 : Number(options.importanceCutoff));
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
   }

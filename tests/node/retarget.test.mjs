@@ -60,6 +60,12 @@ const AGREEMENT_CASES = [
     flags: ['--no-contact-anchor'], options: { contactAnchor: false } },
   { mode: 'egocentric', name: 'egocentric with full pass steps', flags: ['--pass-step', '1'],
     options: { passStep: 1 } },
+  // The importance cutoff (docs/choices.md "Importance cutoff") is the default; both spelled out,
+  // so that this stays covered whatever the default.
+  { mode: 'egocentric', name: 'egocentric with the importance cutoff',
+    flags: ['--importance-cutoff', '1e-4'], options: { importanceCutoff: 1e-4 } },
+  { mode: 'egocentric', name: 'egocentric with the exact blend (no importance cutoff)',
+    flags: ['--importance-cutoff', '0'], options: { importanceCutoff: 0 } },
 ];
 for (const { mode, name, flags, options } of AGREEMENT_CASES) {
   test(`native and WASM ${name} retargeting agree within 1e-5`,
@@ -72,8 +78,10 @@ for (const { mode, name, flags, options } of AGREEMENT_CASES) {
         const { clip, retargeter: r, target } = c;
         assert.equal(clip.frameCount, report.frames);
         // Every joint within 1e-5 m. Mid joints (elbow, knee) come from the swivel angle; the
-        // limb IK computes arc half-angles with atan2 (well conditioned), so the 1-ulp libm
-        // differences between glibc (native) and musl (wasm) stay far below 1e-5 (measured ~1e-7).
+        // limb IK computes arc half-angles with atan2 (well conditioned) and the mid circle's
+        // radius from the soft reach's shortfall (not l1^2 - along^2, rounding noise near full
+        // extension), so the 1-ulp libm differences between glibc (native) and musl (wasm) stay
+        // far below 1e-5 (measured ~1e-7).
         const MID = new Set(['leftLowerArm', 'rightLowerArm', 'leftLowerLeg', 'rightLowerLeg']);
         let worst = 0;
         let worstMid = 0;

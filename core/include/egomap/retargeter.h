@@ -46,9 +46,10 @@ struct RetargetOptions {
   float passStep = 0.5f;
   // Entries whose normalised importance is below this are left out of the denormalisation, those
   // below twice it fade in (docs/choices.md "Importance cutoff"): over half of a joint's ~60
-  // entries are triangles facing away from it, weighing 1e-5 each; 1e-4 takes a fifth off the
-  // cost of a frame. 0 (the default) blends every entry, as the paper does.
-  float importanceCutoff = 0.0f;
+  // entries are triangles facing away from it, weighing 1e-5 each; the default 1e-4 takes a fifth
+  // off the cost of a frame and moves the targets by at most 3e-5 m. 0 blends every entry, as the
+  // paper does.
+  float importanceCutoff = 1e-4f;
 };
 
 struct ReferencePointDebug {
