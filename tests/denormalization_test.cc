@@ -29,11 +29,13 @@ Character MakeCharacter(const HumanoidPose& pose, float surfaceScale = 1.0f) {
   return {pose, MakeTestSurface(pose, surfaceScale)};
 }
 
-std::unique_ptr<EgocentricCoordinates> Coordinates(const Character& source) {
+std::unique_ptr<EgocentricCoordinates> Coordinates(const Character& source,
+                                                   float importanceCutoff = 0.0f) {
   auto out = std::make_unique<EgocentricCoordinates>();
   ComputeEgocentricCoordinates stage;
   stage.pose = &source.pose;
   stage.surface = &source.surface;
+  stage.importanceCutoff = importanceCutoff;
   stage.output = out.get();
   Status s = stage.Run();
   EXPECT_TRUE(s.ok()) << s.message();
@@ -270,43 +272,57 @@ TEST(Denormalization, KinematicPathScaleUsesTargetSegmentLengths) {
 }
 
 // The Retargeter's second pass: same coordinates, limbs moved, trunk unchanged. Reusing the
-// trunk entries from the first run gives exactly what a full run gives.
+// trunk entries from the first run gives exactly what a full run gives, also with the importance
+// cutoff (the entries it leaves out keep the first run's zeros).
 TEST(Denormalization, ReuseTrunkEntriesMatchesAFullRun) {
-  const Character source = MakeCharacter(MakeReachingPose());
-  auto coordinates = Coordinates(source);
-  HumanoidPose movedPose = source.pose;
-  const glm::vec3 elbow = test::PositionOf(movedPose, HumanBone::kLeftLowerArm);
-  const glm::vec3 hand = test::PositionOf(movedPose, HumanBone::kLeftHand);
-  test::SetPosition(&movedPose, HumanBone::kLeftHand, elbow + 1.5f * (hand - elbow));
-  const Character moved = MakeCharacter(movedPose);
-  for (int t = 0; t < kTrunkTriangleCount; ++t) {
-    ASSERT_EQ(moved.surface.triangles[t].aWorld, source.surface.triangles[t].aWorld);
-    ASSERT_EQ(moved.surface.triangles[t].normalWorld, source.surface.triangles[t].normalWorld);
-  }
-  auto full = Denormalize(*coordinates, moved);
-  // First run on the source, then the reusing run on the moved pose into the same output.
-  auto reused = Denormalize(*coordinates, source);
-  DenormalizeEgocentricCoordinates stage;
-  stage.pose = &moved.pose;
-  stage.surface = &moved.surface;
-  stage.coordinates = coordinates.get();
-  stage.output = reused.get();
-  stage.reuseTrunkEntries = true;
-  ASSERT_TRUE(stage.Run().ok());
-  for (int j = 0; j < kEgocentricJointCount; ++j) {
-    EXPECT_EQ(reused->positionWorld[j], full->positionWorld[j]) << j;
-    EXPECT_EQ(reused->rotationWorld[j], full->rotationWorld[j]) << j;
-    EXPECT_EQ(reused->usedCount[j], full->usedCount[j]) << j;
-    for (int e = 0; e < kSurfaceElementCount; ++e) {
-      EXPECT_EQ(reused->candidatePositionWorld[j][e], full->candidatePositionWorld[j][e]) << j;
-      EXPECT_EQ(reused->referencePointWorld[j][e], full->referencePointWorld[j][e]) << j;
-      EXPECT_EQ(reused->candidateRotationWorld[j][e], full->candidateRotationWorld[j][e]) << j;
-      EXPECT_EQ(reused->normalizedImportance[j][e], full->normalizedImportance[j][e]) << j;
+  for (float cutoff : {0.0f, 1e-4f, 1e-3f}) {
+    SCOPED_TRACE(cutoff);
+    const Character source = MakeCharacter(MakeReachingPose());
+    auto coordinates = Coordinates(source, cutoff);
+    HumanoidPose movedPose = source.pose;
+    const glm::vec3 elbow = test::PositionOf(movedPose, HumanBone::kLeftLowerArm);
+    const glm::vec3 hand = test::PositionOf(movedPose, HumanBone::kLeftHand);
+    test::SetPosition(&movedPose, HumanBone::kLeftHand, elbow + 1.5f * (hand - elbow));
+    const Character moved = MakeCharacter(movedPose);
+    for (int t = 0; t < kTrunkTriangleCount; ++t) {
+      ASSERT_EQ(moved.surface.triangles[t].aWorld, source.surface.triangles[t].aWorld);
+      ASSERT_EQ(moved.surface.triangles[t].normalWorld, source.surface.triangles[t].normalWorld);
+    }
+    auto full = Denormalize(*coordinates, moved);
+    // First run on the source, then the reusing run on the moved pose into the same output.
+    auto reused = Denormalize(*coordinates, source);
+    DenormalizeEgocentricCoordinates stage;
+    stage.pose = &moved.pose;
+    stage.surface = &moved.surface;
+    stage.coordinates = coordinates.get();
+    stage.output = reused.get();
+    stage.reuseTrunkEntries = true;
+    ASSERT_TRUE(stage.Run().ok());
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      EXPECT_EQ(reused->positionWorld[j], full->positionWorld[j]) << j;
+      EXPECT_EQ(reused->rotationWorld[j], full->rotationWorld[j]) << j;
+      EXPECT_EQ(reused->usedCount[j], full->usedCount[j]) << j;
+      for (int e = 0; e < kSurfaceElementCount; ++e) {
+        EXPECT_EQ(reused->candidatePositionWorld[j][e], full->candidatePositionWorld[j][e]) << j;
+        EXPECT_EQ(reused->referencePointWorld[j][e], full->referencePointWorld[j][e]) << j;
+        EXPECT_EQ(reused->candidateRotationWorld[j][e], full->candidateRotationWorld[j][e]) << j;
+        EXPECT_EQ(reused->normalizedImportance[j][e], full->normalizedImportance[j][e]) << j;
+      }
+    }
+    // The moved forearm changes tau' of the left hand's trunk entries: the reuse is not a no-op.
+    auto first = Denormalize(*coordinates, source);
+    EXPECT_GT(glm::length(first->positionWorld[kLeftHand] - full->positionWorld[kLeftHand]), 1e-3f);
+    // With the cutoff some valid entries are left out (14 with 1e-4, 22 with 1e-3 on this pose).
+    int leftOut = 0;
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
+      for (int e = 0; e < kSurfaceElementCount; ++e) {
+        if (coordinates->entries[j][e].valid && full->normalizedImportance[j][e] == 0.0f) ++leftOut;
+      }
+    }
+    if (cutoff > 0.0f) {
+      EXPECT_GT(leftOut, 10);
     }
   }
-  // The moved forearm changes tau' of the left hand's trunk entries: the reuse is not a no-op.
-  auto first = Denormalize(*coordinates, source);
-  EXPECT_GT(glm::length(first->positionWorld[kLeftHand] - full->positionWorld[kLeftHand]), 1e-3f);
 }
 
 // The Retargeter skips the mid joints' rotations (the IK reads the end joints' only): everything

@@ -209,8 +209,9 @@ struct DenormalizeEgocentricCoordinates {
   // For a caller that runs the stage again into the same `output` with the same `coordinates` on
   // a surface whose trunk triangles are bit for bit unchanged (the Retargeter's second pass, which
   // moves limbs only): the trunk entries' x', R'_e v-hat and q'_e beta are taken from `output`
-  // and only the scale (tau') is recomputed. Same results as a full run under that condition
-  // (and the same midJointRotations in both runs).
+  // and only the scale (tau') is recomputed, and the entries left out (the same as in the previous
+  // run) keep their zeros. Same results as a full run under that condition (and the same
+  // midJointRotations in both runs).
   bool reuseTrunkEntries = false;
   // False: the mid joints' (elbows, knees) rotations are not blended, only their positions; their
   // rotationWorld is the pose's and their candidateRotationWorld the identity. For a caller that

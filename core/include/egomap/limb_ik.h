@@ -66,6 +66,10 @@ struct SolveLimbIk {
   LimbIkSolution* output = nullptr;
   Status Validate() const;
   Status Run() const;
+  // Run() without Validate(), for a caller that has checked the problem (the Retargeter builds it
+  // from poses checked once per frame; Validate over 12 planes was 1.5 % of a frame, issue 3).
+  // Anything Validate() would refuse gives unspecified (possibly non-finite) results.
+  Status RunPrevalidated() const;
 };
 
 }  // namespace egomap

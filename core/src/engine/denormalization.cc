@@ -355,6 +355,9 @@ Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
       const EgocentricCoordinate& c = coordinates->entries[j][e];
       const CompactPath& path = paths[j][e];
       if (!c.valid || path.length != c.pathLength || !usable[e] || c.importance < cutoff) {
+        // Rerun on the same coordinates and trunk (reuseTrunkEntries): the same entries were
+        // left out by the previous run, whose zeros are in `output` already.
+        if (reuseTrunkEntries) continue;
         referencePoint[e] = glm::vec3(0.0f);
         candidatePosition[e] = glm::vec3(0.0f);
         candidateRotation[e] = glm::quat(1, 0, 0, 0);

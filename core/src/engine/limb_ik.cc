@@ -167,9 +167,9 @@ float ChooseSwivel(const SwivelArc* arcs, int count, float tolerance) {
   return best;
 }
 
-// Moves the unit direction w onto the cap n . w >= m by rotating it toward n (shortest move).
+// Moves the unit direction w, outside the cap n . w >= m, onto it by rotating it toward n
+// (shortest move).
 glm::vec3 ProjectOnCap(const glm::vec3& w, const glm::vec3& n, float m) {
-  if (glm::dot(n, w) >= m) return w;
   glm::vec3 tangent;
   if (!PerpendicularDirection(w, n, 1e-6f, &tangent)) tangent = AnyPerpendicular(n);
   return m * n + std::sqrt(std::max(0.0f, 1.0f - m * m)) * tangent;
@@ -179,12 +179,20 @@ glm::vec3 ProjectOnCap(const glm::vec3& w, const glm::vec3& n, float m) {
 // fixed centre itself satisfies (reversed solution, docs/planes-and-ik.md).
 glm::vec3 ConstrainedDirection(glm::vec3 w, const glm::vec3& centre, float radius,
                                const HalfSpace* spaces, int count) {
+  float minCosine[kPlanesPerSegment + LimbIkProblem::kMaxMidHalfSpaces];
+  for (int k = 0; k < count; ++k)
+    minCosine[k] = (spaces[k].bound - glm::dot(spaces[k].normal, centre)) / radius;
   for (int pass = 0; pass < kProjectionPasses; ++pass) {
+    bool moved = false;
     for (int k = 0; k < count; ++k) {
-      const float m = (spaces[k].bound - glm::dot(spaces[k].normal, centre)) / radius;
+      const float m = minCosine[k];
       if (m > 1.0f) continue;  // out of reach on this sphere: nothing to gain
+      if (glm::dot(spaces[k].normal, w) >= m) continue;
       w = ProjectOnCap(w, spaces[k].normal, m);
+      moved = true;
     }
+    // A pass that moved nothing leaves the same w to the next one, which would move nothing.
+    if (!moved) break;
   }
   return w;
 }
@@ -298,6 +306,10 @@ Status SolveLimbIk::Validate() const {
 
 Status SolveLimbIk::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status SolveLimbIk::RunPrevalidated() const {
   const LimbIkProblem& p = *problem;
   const glm::vec3 root = p.rootWorld;
   const float l1 = glm::length(p.midWorld - root);

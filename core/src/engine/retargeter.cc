@@ -101,7 +101,7 @@ struct Retargeter::Impl {
   std::array<glm::mat4, kHumanBoneCount> targetPoseGlobal;
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
-  Status SolveLimbs();
+  Status SolveLimbs(bool prevalidated);
   void BuildIkPlanes();
   void StepCapsules();
   void FillDebug();
@@ -313,7 +313,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         relax.output = &relaxedPlanes;
         EGOMAP_RETURN_IF_ERROR(checked ? relax.RunPrevalidated() : relax.Run());
       }
-      EGOMAP_RETURN_IF_ERROR(SolveLimbs());
+      EGOMAP_RETURN_IF_ERROR(SolveLimbs(checked));
     }
   }
   for (size_t i = 0; i < targetLocal.size(); ++i) {
@@ -327,7 +327,8 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
   return Status::Ok();
 }
 
-Status Retargeter::Impl::SolveLimbs() {
+// prevalidated: the poses and surfaces the problems are built from were checked (RunFrame).
+Status Retargeter::Impl::SolveLimbs(bool prevalidated) {
   // One pass on the base pose (docs/choices.md "Which target pose"): the capsules and trunk used
   // for denormalisation and planes are those of the base-retargeted target.
   for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
@@ -380,7 +381,15 @@ Status Retargeter::Impl::SolveLimbs() {
     SolveLimbIk solve;
     solve.problem = &problem;
     solve.output = &solution;
-    EGOMAP_RETURN_IF_ERROR(solve.Run());
+    // What the checked poses do not cover: the denormalised targets and the bone lengths (a
+    // zero-length bone gets Validate()'s message).
+    const float l1 = glm::length(problem.midWorld - problem.rootWorld);
+    const float l2 = glm::length(problem.endWorld - problem.midWorld);
+    const bool ready = prevalidated && IsFinite(problem.midTargetWorld) &&
+                       IsFinite(problem.endTargetWorld) &&
+                       IsFinite(problem.endTargetRotationWorld) && problem.gamma >= 0.0f &&
+                       problem.gamma <= 1.0f && l1 > 1e-6f * (l1 + l2) && l2 > 1e-6f * (l1 + l2);
+    EGOMAP_RETURN_IF_ERROR(ready ? solve.RunPrevalidated() : solve.Run());
     debug.solvedPositionWorld[midJoint] = solution.midWorld;
     debug.solvedPositionWorld[endJoint] = solution.endWorld;
     // Canonical world rotations back to the target's joints.
