@@ -311,26 +311,38 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
   std::array<glm::vec3, kTrunkTriangleCount> median, normal;
   std::array<bool, kTrunkTriangleCount> zeroArea;
   for (int t = 0; t < kTrunkTriangleCount; ++t) {
-    SurfaceTriangle& tri = out->triangles[t];
-    tri.aWorld = out->verticesWorld[topology.triangles[t][0]];
-    tri.bWorld = out->verticesWorld[topology.triangles[t][1]];
-    tri.cWorld = out->verticesWorld[topology.triangles[t][2]];
-    const glm::vec3 cross = glm::cross(tri.bWorld - tri.aWorld, tri.cWorld - tri.aWorld);
+    // The vertices read float by float and the triangle stored last: GCC copied each vec3 through
+    // the stack as 8 + 4 bytes and read it back as overlapping 8-byte loads, which miss store
+    // forwarding (three stalls per triangle, the hottest instructions of the loop; perf, issue 3).
+    const auto vertex = [&](int k) {
+      const glm::vec3& v = out->verticesWorld[topology.triangles[t][k]];
+      return glm::vec3(v.x, v.y, v.z);
+    };
+    const glm::vec3 a = vertex(0);
+    const glm::vec3 b = vertex(1);
+    const glm::vec3 c = vertex(2);
+    const glm::vec3 cross = glm::cross(b - a, c - a);
     const float crossLength = glm::length(cross);
     // Zero area (a zero edge gives a zero cross product): normal zero, area 0, identity frame;
     // users skip it.
     zeroArea[t] = !(crossLength > 1e-12f) || !std::isfinite(crossLength);
+    glm::vec3 triangleNormal(0.0f);
+    float area = 0.0f;
     if (zeroArea[t]) {
-      tri.normalWorld = glm::vec3(0.0f);
-      tri.area = 0.0f;
       median[t] = glm::vec3(0.0f, 1.0f, 0.0f);  // any axes: the frame is replaced
       normal[t] = glm::vec3(0.0f, 0.0f, 1.0f);
-      continue;
+    } else {
+      triangleNormal = cross / crossLength;
+      area = 0.5f * crossLength;
+      median[t] = 0.5f * (b + c) - a;
+      normal[t] = triangleNormal;
     }
-    tri.normalWorld = cross / crossLength;
-    tri.area = 0.5f * crossLength;
-    median[t] = 0.5f * (tri.bWorld + tri.cWorld) - tri.aWorld;
-    normal[t] = tri.normalWorld;
+    SurfaceTriangle& tri = out->triangles[t];
+    tri.aWorld = a;
+    tri.bWorld = b;
+    tri.cWorld = c;
+    tri.normalWorld = triangleNormal;
+    tri.area = area;
   }
   std::array<glm::quat, kTrunkTriangleCount> frames;
   FramesFromAxes(median.data(), normal.data(), kTrunkTriangleCount, frames.data());
