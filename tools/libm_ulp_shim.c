@@ -7,7 +7,8 @@
 //   ULP_FUNCTIONS=all LD_PRELOAD=/tmp/ulp.so build/bin/egomap retarget ... --report p.json
 //   ULP_FUNCTIONS=sinf,expf ...     only these functions (exact names, comma separated)
 //   ULP_LOG_SITES=1 ...             print every call site (offset in the executable) and its count
-//   ULP_SITE=95a35 ...              only the calls from this site (see the addresses with addr2line)
+//   ULP_SITE=95a35 ...              only the calls from this site (see the addresses with
+//   addr2line)
 // Then compare the report's positionsWorld with an unperturbed run. Each result moves up or down
 // by a hash of its argument, so a run is deterministic.
 #define _GNU_SOURCE
@@ -90,19 +91,19 @@ static float MoveOneUlp(float result, float argument) {
   return (bits & 1u) ? nextafterf(result, INFINITY) : nextafterf(result, -INFINITY);
 }
 
-#define UNARY(name)                                                                    \
-  float name(float x) {                                                                \
-    static float (*real)(float) = NULL;                                                \
-    if (real == NULL) real = (float (*)(float))dlsym(RTLD_NEXT, #name);                \
-    const float r = real(x);                                                           \
-    return Selected(#name, __builtin_return_address(0)) ? MoveOneUlp(r, x) : r;        \
+#define UNARY(name)                                                             \
+  float name(float x) {                                                         \
+    static float (*real)(float) = NULL;                                         \
+    if (real == NULL) real = (float (*)(float))dlsym(RTLD_NEXT, #name);         \
+    const float r = real(x);                                                    \
+    return Selected(#name, __builtin_return_address(0)) ? MoveOneUlp(r, x) : r; \
   }
-#define BINARY(name)                                                                   \
-  float name(float x, float y) {                                                       \
-    static float (*real)(float, float) = NULL;                                         \
-    if (real == NULL) real = (float (*)(float, float))dlsym(RTLD_NEXT, #name);         \
-    const float r = real(x, y);                                                        \
-    return Selected(#name, __builtin_return_address(0)) ? MoveOneUlp(r, x + y) : r;    \
+#define BINARY(name)                                                                \
+  float name(float x, float y) {                                                    \
+    static float (*real)(float, float) = NULL;                                      \
+    if (real == NULL) real = (float (*)(float, float))dlsym(RTLD_NEXT, #name);      \
+    const float r = real(x, y);                                                     \
+    return Selected(#name, __builtin_return_address(0)) ? MoveOneUlp(r, x + y) : r; \
   }
 
 UNARY(sinf)
