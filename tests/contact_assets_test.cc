@@ -161,7 +161,7 @@ TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
 }
 
 // docs/choices.md "Trunk clearance": the child's thick upper arm folded across its narrow chest
-// sinks into it without the clearance (1.5 cm); with it (the default) it sinks under 1 cm, and
+// sinks into it without the clearance (1.5 cm); with it (the default) it sinks under 0.5 cm, and
 // the hand keeps its contact better than without and than the baseline.
 TEST_F(ContactAssets, TrunkClearanceKeepsTheChildsArmOutOfItsChest) {
   Asset m = LoadAssetFileOrDie(test::SourcePath("assets/motions/hand_on_opposite_shoulder.glb"));
@@ -179,7 +179,7 @@ TEST_F(ContactAssets, TrunkClearanceKeepsTheChildsArmOutOfItsChest) {
               on.keyTrunkPenetration, off.keyTrunkPenetration, on.keyHandContactError,
               off.keyHandContactError, base.keyHandContactError);
   EXPECT_GT(off.keyTrunkPenetration, 0.01f);
-  EXPECT_LT(on.keyTrunkPenetration, 0.01f);
+  EXPECT_LT(on.keyTrunkPenetration, 0.005f);
   EXPECT_LT(on.keyCapsulePenetration, 0.01f);
   EXPECT_LT(on.keyHandContactError, off.keyHandContactError);
   EXPECT_LT(on.keyHandContactError, base.keyHandContactError);

@@ -788,6 +788,72 @@ TEST(LimbIkTest, MidHalfSpaceViolatedByTheRootIsNotLoosened) {
   EXPECT_LT(glm::dot(n, t.midWorld), 0.05f - 1e-3f);
 }
 
+// The preference bound (limb_ik.h midPreferenceBound) on the base problem's circle: the mid at
+// swivel theta is (a, -R sin(theta), R cos(theta)), so with n = -Y, n . mid = R sin(theta); its
+// peak is at phi = pi / 2 (slack a cos + b sin - e with a = 0, b = R). For a bound B > 0 the
+// preference turns by phi * share, share = min(1, B / (R (1 - cos phi) + 0.1 R)) = B / (1.1 R).
+LimbIkProblem PreferenceProblem(float bound) {
+  LimbIkProblem p = BaseProblem();
+  p.hasMidPreferenceBound = true;
+  p.midPreferenceNormal = {0, -1, 0};
+  p.midPreferenceBound = bound;
+  return p;
+}
+
+TEST(LimbIkTest, MidPreferenceBoundTurnsThePreferredSwivel) {
+  const LimbIkSolution s = Solve(PreferenceProblem(0.05f));
+  const float turn = 0.5f * 3.14159265f * std::min(1.0f, 0.05f / (1.1f * kCircleRadius));
+  ExpectVecNear(s.midWorld, MidAtSwivel(turn), 1e-5f);
+  EXPECT_GE(-s.midWorld.y, 0.05f);     // over-met where |phi| <= pi / 2 (cos is concave there)
+  EXPECT_NEAR(s.swivel, 0.0f, 1e-6f);  // no plane: the turned preference itself
+  ExpectVecNear(s.endWorld, BaseProblem().endTargetWorld, 1e-5f);
+}
+
+TEST(LimbIkTest, MidPreferenceBoundAlreadyMetChangesNothing) {
+  const LimbIkSolution s = Solve(PreferenceProblem(-0.01f));
+  ExpectVecNear(s.midWorld, MidAtSwivel(0.0f), 1e-5f);
+}
+
+// TargetOutOfReach for the bound: beyond the circle (B > R) the preference goes to the peak.
+TEST(LimbIkTest, MidPreferenceBoundOutOfReachGoesToThePeak) {
+  const LimbIkSolution s = Solve(PreferenceProblem(0.3f));
+  ExpectVecNear(s.midWorld, MidAtSwivel(0.5f * 3.14159265f), 1e-5f);
+}
+
+// Lipschitz in the bound, also where the preferred swivel is near the peak (phi = 0.05 here),
+// where an exact arc end (or share without the 0.1 R) has a gain of ~2 / phi = 40.
+TEST(LimbIkTest, MidPreferenceBoundIsLipschitzInTheBound) {
+  for (const float phi : {0.05f, 0.5f, 1.5f}) {
+    // n at swivel phi from u = +Z toward v = -Y.
+    const glm::vec3 n(0, -std::sin(phi), std::cos(phi));
+    float worst = 0.0f;
+    glm::vec3 previous(0.0f);
+    const float step = 1e-4f;
+    for (int k = 0; k <= 4000; ++k) {
+      LimbIkProblem p = PreferenceProblem(0.0f);
+      p.midPreferenceNormal = n;
+      p.midPreferenceBound = -0.1f + k * step;
+      const glm::vec3 mid = Solve(p).midWorld;
+      if (k > 0) worst = std::max(worst, glm::length(mid - previous) / step);
+      previous = mid;
+    }
+    // 1 / sqrt(2 * 0.1) = 2.24 over R, times R on the circle, plus float noise.
+    EXPECT_LT(worst, 2.5f) << "phi " << phi;
+  }
+}
+
+TEST(LimbIkValidateTest, BadMidPreferenceBound) {
+  LimbIkProblem p = PreferenceProblem(0.05f);
+  p.midPreferenceNormal = {0, 2, 0};
+  ExpectInvalid(p, "midPreferenceBound is not finite or has a non-unit normal");
+  p.midPreferenceNormal = {0, 1, 0};
+  p.midPreferenceBound = std::nanf("");
+  ExpectInvalid(p, "midPreferenceBound is not finite or has a non-unit normal");
+  p.hasMidPreferenceBound = false;  // ignored when off
+  LimbIkSolution s;
+  EXPECT_TRUE((SolveLimbIk{&p, &s}.Run()).ok());
+}
+
 TEST(LimbIkValidateTest, BadMidHalfSpaces) {
   LimbIkProblem p = BaseProblem();
   p.midHalfSpaceCount = 3;

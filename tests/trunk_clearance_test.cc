@@ -67,6 +67,7 @@ TEST(TrunkClearance, ElbowBoundKeepsTheMidpointSphereOutside) {
   EXPECT_NEAR(left.sourceGap, 0.01f, 1e-6f);
   EXPECT_NEAR(left.normalWorld.z, 1.0f, 1e-6f);
   EXPECT_NEAR(left.elbowBound, 0.32f, 1e-6f);
+  EXPECT_NEAR(left.preferenceBound, 0.32f, 1e-6f);  // no other forearm near: the same bound
   EXPECT_FALSE(out.arms[1].active);  // the right arm is far beside (and behind) the chest plane
   EXPECT_NEAR(out.arms[1].sourceGap, -0.1f - 0.04f, 1e-6f);  // (-2, 1.2, 0): 0.1 behind z = 0.1
 }
@@ -78,6 +79,34 @@ TEST(TrunkClearance, SourceDepthIsAllowedScaled) {
   ASSERT_OK(RunClearance(ChestSurface(0.07f), ChestSurface(0.06f), 1.75f, 1.2f, &out));
   EXPECT_NEAR(out.arms[0].sourceGap, -0.02f, 1e-6f);
   EXPECT_NEAR(out.arms[0].elbowBound, 2.0f * (0.16f - 0.02f * 1.2f / 1.75f), 1e-6f);
+}
+
+// The elbow's own sphere is bounded by the same plane: a shoulder far in front (z 0.3) and the
+// elbow back on the plane (z 0.1). Source radius 0.09: midpoint gap 0.2 - 0.1 - 0.09 = 0.01
+// (full weight), elbow gap 0 - 0.09. Target radius 0.06: the midpoint asks n . elbow >=
+// 2 (0.1 + 0.06) - 0.3 = 0.02 only; the elbow sphere asks n . elbow >= 0.1 + 0.06 - 0.09 *
+// 1.2 / 1.75, which binds.
+TEST(TrunkClearance, ElbowSphereIsBoundedToo) {
+  auto reach = [](PosedSurface s) {
+    SurfaceCapsule& upper = s.capsules[Index(LimbSegment::kLeftUpperArm)];
+    upper.startWorld = {0.2f, 1.4f, 0.3f};
+    upper.endWorld = {0, 1.3f, 0.1f};
+    upper.length = glm::length(upper.endWorld - upper.startWorld);
+    SurfaceCapsule& lower = s.capsules[Index(LimbSegment::kLeftLowerArm)];
+    lower.startWorld = upper.endWorld;
+    lower.endWorld = upper.endWorld + glm::vec3(0, -0.25f, 0.05f);
+    lower.length = glm::length(lower.endWorld - lower.startWorld);
+    return s;
+  };
+  TrunkClearances out;
+  ASSERT_OK(
+      RunClearance(reach(ChestSurface(0.09f)), reach(ChestSurface(0.06f)), 1.75f, 1.2f, &out));
+  const TrunkClearance& left = out.arms[0];
+  ASSERT_TRUE(left.active);
+  EXPECT_NEAR(left.weight, 1.0f, 1e-6f);
+  EXPECT_NEAR(left.sourceGap, 0.01f, 1e-6f);
+  EXPECT_NEAR(left.sourceElbowGap, -0.09f, 1e-6f);
+  EXPECT_NEAR(left.elbowBound, 0.16f - 0.09f * 1.2f / 1.75f, 1e-6f);
 }
 
 // Far from the trunk (gap above 5 % of the source height) nothing is constrained.
@@ -214,6 +243,9 @@ TEST(TrunkClearance, ArmTheOtherHandRestsOnIsClearedWithoutTheExemption) {
   EXPECT_FLOAT_EQ(out.arms[0].weight, 1.0f);
   // The bound of the lone arm (ElbowBoundKeepsTheMidpointSphereOutside): 2 * 0.16 - n . shoulder.
   EXPECT_NEAR(out.arms[0].elbowBound, 0.32f, 1e-5f);
+  // The IK's preference bound keeps the exemption (the other hand is 0.01 off this arm, within
+  // half the activation gap): the bound no elbow can violate, n . shoulder - |upper arm|.
+  EXPECT_NEAR(out.arms[0].preferenceBound, -std::sqrt(0.14f), 1e-5f);
 }
 
 // Folded arms (CMU 05_03 onto the child): the right forearm crosses 4 cm in front of the left

@@ -44,6 +44,14 @@ struct LimbIkProblem {
   glm::vec3 midHalfSpaceNormal[kMaxMidHalfSpaces] = {};
   float midHalfSpaceBound[kMaxMidHalfSpaces] = {};
   int midHalfSpaceCount = 0;
+  // A bound on the preferred swivel, n . mid >= bound (normal unit): where the mid target's own
+  // swivel violates it, the preference turns to the nearest swivel meeting it (the circle's point
+  // furthest along n when none does); the planes still restrict the result as usual. The
+  // retargeter gives it the trunk clearance: moving the mid target alone left the elbow on its
+  // circle up to 3 cm short of the bound (docs/choices.md "Trunk clearance").
+  bool hasMidPreferenceBound = false;
+  glm::vec3 midPreferenceNormal{0.0f, 1.0f, 0.0f};
+  float midPreferenceBound = 0.0f;
 };
 
 struct LimbIkSolution {

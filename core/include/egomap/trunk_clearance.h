@@ -5,9 +5,9 @@
 // the planes of the trunk triangles nearest the source upper arm's midpoint (a soft-min blend, so
 // it is continuous) give a plane; on the target the midpoint's sphere must stay outside that plane
 // where the source's was outside, and sink no deeper than the source's depth scaled by the height
-// ratio where it was not. The midpoint is halfway to the elbow, so this is a half-space on the
-// elbow; the retargeter moves the egocentric elbow target onto it before the limb IK. No
-// allocation.
+// ratio where it was not; the elbow's sphere likewise. The midpoint is halfway to the elbow, so
+// both are half-spaces on the elbow with the same normal (their max is the bound); the retargeter
+// moves the egocentric elbow target onto it before the limb IK. No allocation.
 #pragma once
 #include <array>
 
@@ -24,8 +24,14 @@ struct TrunkClearance {
   bool active = false;     // false: the source arm is far from the trunk, or no triangle
   int triangle = -1;       // trunk triangle nearest the source upper arm's midpoint
   float sourceGap = 0.0f;  // midpoint's signed distance to the blended plane minus the arm radius
+  float sourceElbowGap = 0.0f;              // the same for the elbow (the upper arm's end cap)
   glm::vec3 normalWorld{0.0f, 1.0f, 0.0f};  // the blended plane's outward normal on the target
   float elbowBound = 0.0f;                  // on the target: normalWorld . elbowWorld >= elbowBound
+  // The bound handed to the limb IK's preferred swivel (LimbIkProblem::midPreferenceBound):
+  // elbowBound, relaxed toward one no elbow can violate as the other forearm comes within the
+  // activation gap of this arm, even without the exemption below (turning that elbow's swivel
+  // out of the chest swapped crossed forearms).
+  float preferenceBound = 0.0f;
   // The other forearm (or hand) rests on or crosses this arm, upper or lower segment, in the
   // source (its gap below half the activation gap): the arm is left where the egocentric mapping
   // puts it, so that the contact and the crossed forearms' order are kept.

@@ -84,6 +84,11 @@ float SoftReach(float distance, float reachMin, float reachMax, float band, floa
   return distance;
 }
 
+// Keeps the preference's turn toward a bound Lipschitz in the bound where the preferred swivel
+// is near the bound's peak (the share's denominator would vanish with phi): at most
+// 1 / sqrt(2 k) times the bound's change over the circle's radius.
+constexpr float kPreferenceStiffness = 0.1f;
+
 float Slack(const SwivelArc& c, float theta) {
   return c.a * std::cos(theta) + c.b * std::sin(theta) - c.e;
 }
@@ -246,6 +251,10 @@ Status SolveLimbIk::Validate() const {
                                    "] is not finite or has a non-unit normal");
       }
     }
+    if (p.hasMidPreferenceBound &&
+        (!IsFinite(p.midPreferenceNormal) || !std::isfinite(p.midPreferenceBound) ||
+         std::fabs(glm::length(p.midPreferenceNormal) - 1.0f) > 1e-3f))
+      AppendError(&errors, "midPreferenceBound is not finite or has a non-unit normal");
     const int counts[2] = {p.upperPlaneCount, p.lowerPlaneCount};
     const RelaxedPlane* const* lists[2] = {p.upperPlanes, p.lowerPlanes};
     const char* names[2] = {"upperPlanes", "lowerPlanes"};
@@ -318,7 +327,28 @@ Status SolveLimbIk::Run() const {
       !PerpendicularDirection(upper0 * glm::vec3(0, 0, 1), axis, 1e-3f, &u)) {
     u = AnyPerpendicular(axis);
   }
-  const glm::vec3 v = glm::cross(axis, u);
+  glm::vec3 v = glm::cross(axis, u);
+  if (p.hasMidPreferenceBound) {
+    // slack(theta) = a cos + b sin - e on the circle, as for the planes below: the preference
+    // turns to the arc end nearest it, or to the peak where the bound is out of the circle's
+    // reach (both continuous as the arc opens or vanishes).
+    const float a = circleRadius * glm::dot(p.midPreferenceNormal, u);
+    const float b = circleRadius * glm::dot(p.midPreferenceNormal, v);
+    const float e = p.midPreferenceBound - glm::dot(p.midPreferenceNormal, centre);
+    const float rho = std::hypot(a, b);
+    if (a - e < 0.0f && rho > tolerance) {
+      // Turn toward the peak phi by the violation's share of cos's rise from here to the peak:
+      // linear in the bound, so no square-root gain where the bound nears the circle's reach (an
+      // exact arc end there magnified the calibrations' 0.06 mm asymmetry to 1.4 mm); the bound
+      // holds where |phi| <= pi/2 (cos is concave there), and the peak is reached when it must.
+      const float phi = std::atan2(b, a);
+      const float rise = rho - a;  // rho (1 - cos phi) >= 0
+      const float share = std::min(1.0f, (e - a) / (rise + kPreferenceStiffness * rho));
+      const float turn = phi * share;
+      u = std::cos(turn) * u + std::sin(turn) * v;
+      v = glm::cross(axis, u);
+    }
+  }
 
   // Half-spaces as arcs of the swivel, loosened to the fixed root (upper) or end (lower); those
   // whose value does not depend on the swivel are left out (the swivel cannot change them).

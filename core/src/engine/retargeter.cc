@@ -375,6 +375,9 @@ Status Retargeter::Impl::SolveLimbs() {
       const TrunkClearance& c = trunkClearances.arms[l];
       const float depth = c.elbowBound - glm::dot(c.normalWorld, problem.midTargetWorld);
       if (depth > 0.0f) problem.midTargetWorld += depth * c.normalWorld;
+      problem.hasMidPreferenceBound = true;
+      problem.midPreferenceNormal = c.normalWorld;
+      problem.midPreferenceBound = c.preferenceBound;
     }
     LimbIkSolution solution;
     SolveLimbIk solve;

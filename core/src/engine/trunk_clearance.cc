@@ -87,7 +87,8 @@ Status ComputeTrunkClearance::RunPrevalidated() const {
     // Soft-min blend of the planes of the nearest triangles (weights continuous in the pose, so
     // the plane does not jump where the nearest triangle changes): the source signed distance and
     // the target half-space sum (n_e . m - n_e . a_e) with the same weights.
-    float weightSum = 0.0f, sourcePlaneDistance = 0.0f, targetOffset = 0.0f;
+    float weightSum = 0.0f, sourcePlaneDistance = 0.0f, sourceElbowPlaneDistance = 0.0f,
+          targetOffset = 0.0f;
     glm::vec3 targetNormalSum(0.0f);
     for (int e = 0; e < kTrunkTriangleCount; ++e) {
       if (distance[e] < 0.0f) continue;
@@ -98,12 +99,14 @@ Status ComputeTrunkClearance::RunPrevalidated() const {
       const SurfaceTriangle& tt = targetSurface->triangles[e];
       weightSum += w;
       sourcePlaneDistance += w * glm::dot(ts.normalWorld, midSource - ts.aWorld);
+      sourceElbowPlaneDistance += w * glm::dot(ts.normalWorld, capSource.endWorld - ts.aWorld);
       targetNormalSum += w * tt.normalWorld;
       targetOffset += w * glm::dot(tt.normalWorld, tt.aWorld);
     }
     const float normalLength = glm::length(targetNormalSum);
     if (!(weightSum > 0.0f) || !(normalLength > 1e-3f * weightSum)) continue;
     out.sourceGap = sourcePlaneDistance / weightSum - capSource.radius;
+    out.sourceElbowGap = sourceElbowPlaneDistance / weightSum - capSource.radius;
     // The other forearm's (and hand's) gap to this arm, upper or lower segment: an arm the other
     // hand rests on, or whose forearm the other crosses, keeps its egocentric placement, since
     // moving it takes the contact away from under that hand or swaps the crossed forearms' order.
@@ -124,21 +127,33 @@ Status ComputeTrunkClearance::RunPrevalidated() const {
     // Full weight within half the activation gap, none beyond it (C1 in between), for both the
     // midpoint's own gap and the other forearm's.
     out.weight = 1.0f - Smoothstep(0.5f * activation, activation, std::fabs(out.sourceGap));
-    if (exemptArmsTheOtherForearmTouches)
-      out.weight *= Smoothstep(0.5f * activation, activation, otherArmGap);
+    const float otherArmFade = Smoothstep(0.5f * activation, activation, otherArmGap);
+    if (exemptArmsTheOtherForearmTouches) out.weight *= otherArmFade;
     if (!(out.weight > 0.0f)) continue;
     // Target: N . m >= offset + clearance with N the blended normal (divided by the weight sum);
     // the midpoint's sphere outside, or no deeper than the source's depth scaled. The midpoint is
     // (shoulder + elbow) / 2, and the bound relaxes with the weight to one no elbow can violate
     // (n . shoulder - |upper arm|: the elbow is |upper arm| from the shoulder).
+    // The elbow's own sphere (the capsule's end cap) is bounded by the same plane the same way:
+    // the midpoint's bound alone let the outer half sink deeper than the source's (the child's
+    // upper arm across its chest, docs/choices.md "Trunk clearance").
     const glm::vec3 n = targetNormalSum / normalLength;
+    const float planeOffset = targetOffset / weightSum;
+    const float toNormal = weightSum / normalLength;
     const float clearance = capTarget.radius + std::min(0.0f, out.sourceGap * heightRatio);
-    const float midpointBound = (targetOffset / weightSum + clearance) * (weightSum / normalLength);
+    const float midpointBound = (planeOffset + clearance) * toNormal;
+    const float elbowClearance =
+        capTarget.radius + std::min(0.0f, out.sourceElbowGap * heightRatio);
+    const float elbowSphereBound = (planeOffset + elbowClearance) * toNormal;
     const float shoulder = glm::dot(n, capTarget.startWorld);
-    const float bound = 2.0f * midpointBound - shoulder;
+    const float bound = std::max(2.0f * midpointBound - shoulder, elbowSphereBound);
     const float free = shoulder - capTarget.length;
     out.normalWorld = n;
     out.elbowBound = out.weight * bound + (1.0f - out.weight) * free;
+    // The IK's preference bound is always exempt where the other forearm touches or crosses this
+    // arm: turning that elbow's swivel out of the chest swapped the CMU folding arms' order.
+    const float preferenceFade = exemptArmsTheOtherForearmTouches ? 1.0f : otherArmFade;
+    out.preferenceBound = preferenceFade * out.elbowBound + (1.0f - preferenceFade) * free;
     out.active = true;
   }
   return Status::Ok();
