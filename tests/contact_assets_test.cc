@@ -31,9 +31,9 @@ Asset LoadAssetFileOrDie(const std::string& path) {
 }
 
 struct Summary {
-  float keyHandContactError = 0.0f;  // max over the key frames of both hands (surface gap)
+  float keyHandContactError = 0.0f;    // max over the key frames of both hands (surface gap)
   float keyCentreContactError = 0.0f;  // the same with joint centres (metrics.h), for comparison
-  float keyTrunkPenetration = 0.0f;  // metres, added by retargeting, key frames
+  float keyTrunkPenetration = 0.0f;    // metres, added by retargeting, key frames
   float keyCapsulePenetration = 0.0f;
   int keyFrames = 0;
   int forearmOrderFlips = 0;  // key frames where the forearms' front/back order differs
@@ -90,21 +90,17 @@ Summary Measure(const Character& source, const AnimationClip& clip, const Charac
   return s;
 }
 
-struct Case {
-  const char* motion;
-  // Bound on the egocentric key-frame contact error (share of the target height). 1 % is the
-  // goal of issue 3; the looser bounds are the measured state of the method on the cases it does
-  // not reach yet (written on issue 3), kept so that a regression still fails.
-  std::map<std::string, float> contactBound;
-  // Bound on the penetrations added by retargeting (metres); 1 cm (issue 3) unless listed.
-  std::map<std::string, float> penetrationBound;
-};
+// The issue's bounds (issue 3) on every case: the egocentric key-frame contact error within 1 %
+// of the target height, the penetrations added by retargeting within 1 cm.
+constexpr float kContactBound = 0.01f;
+constexpr float kPenetrationBound = 0.01f;
 
 class ContactAssets : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     for (const char* name : {"child", "alien", "woman"}) {
-      Asset t = LoadAssetFileOrDie(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
+      Asset t =
+          LoadAssetFileOrDie(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
       auto c = BuildCharacter(t, {});
       ASSERT_TRUE(c.ok()) << c.message();
       targets_[name] = *c;
@@ -114,30 +110,27 @@ class ContactAssets : public ::testing::Test {
 };
 std::map<std::string, Character> ContactAssets::targets_;
 
-void CheckMotion(const Case& c, const std::map<std::string, Character>& targets,
+void CheckMotion(const char* motion, const std::map<std::string, Character>& targets,
                  std::map<std::string, bool>* baselineFailed) {
-  Asset m = LoadAssetFileOrDie(test::SourcePath(std::string("assets/motions/") + c.motion + ".glb"));
+  Asset m = LoadAssetFileOrDie(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
   ASSERT_FALSE(m.clips.empty());
   auto source = BuildCharacter(m, {});
   ASSERT_TRUE(source.ok()) << source.message();
   for (const auto& [name, target] : targets) {
     Summary e = Measure(*source, m.clips[0], target, RetargetMode::kEgocentric);
     Summary b = Measure(*source, m.clips[0], target, RetargetMode::kBaseline);
-    std::printf("%-26s %-6s contact ego %.4f base %.4f (centres ego %.4f base %.4f) | penetration "
-                "trunk ego %.3f base %.3f, capsules ego %.3f base %.3f | forearm order flips ego %d "
-                "base %d\n",
-                c.motion, name.c_str(), e.keyHandContactError, b.keyHandContactError,
-                e.keyCentreContactError, b.keyCentreContactError,
-                e.keyTrunkPenetration, b.keyTrunkPenetration, e.keyCapsulePenetration,
-                b.keyCapsulePenetration, e.forearmOrderFlips, b.forearmOrderFlips);
-    ASSERT_GT(e.keyFrames, 0) << c.motion << " " << name;
-    const float bound = c.contactBound.count(name) ? c.contactBound.at(name) : 0.01f;
-    const float penetration =
-        c.penetrationBound.count(name) ? c.penetrationBound.at(name) : 0.01f;
-    EXPECT_LT(e.keyHandContactError, bound) << c.motion << " onto " << name;
-    EXPECT_LT(e.keyTrunkPenetration, penetration) << c.motion << " onto " << name;
-    EXPECT_LT(e.keyCapsulePenetration, penetration) << c.motion << " onto " << name;
-    EXPECT_EQ(e.forearmOrderFlips, 0) << c.motion << " onto " << name;
+    std::printf(
+        "%-26s %-6s contact ego %.4f base %.4f (centres ego %.4f base %.4f) | penetration "
+        "trunk ego %.3f base %.3f, capsules ego %.3f base %.3f | forearm order flips ego %d "
+        "base %d\n",
+        motion, name.c_str(), e.keyHandContactError, b.keyHandContactError, e.keyCentreContactError,
+        b.keyCentreContactError, e.keyTrunkPenetration, b.keyTrunkPenetration,
+        e.keyCapsulePenetration, b.keyCapsulePenetration, e.forearmOrderFlips, b.forearmOrderFlips);
+    ASSERT_GT(e.keyFrames, 0) << motion << " " << name;
+    EXPECT_LT(e.keyHandContactError, kContactBound) << motion << " onto " << name;
+    EXPECT_LT(e.keyTrunkPenetration, kPenetrationBound) << motion << " onto " << name;
+    EXPECT_LT(e.keyCapsulePenetration, kPenetrationBound) << motion << " onto " << name;
+    EXPECT_EQ(e.forearmOrderFlips, 0) << motion << " onto " << name;
     if (b.keyHandContactError > 0.01f || b.keyTrunkPenetration > 0.01f ||
         b.keyCapsulePenetration > 0.01f || b.forearmOrderFlips > 0)
       (*baselineFailed)[name] = true;
@@ -145,17 +138,10 @@ void CheckMotion(const Case& c, const std::map<std::string, Character>& targets,
 }
 
 TEST_F(ContactAssets, HandsKeepTheirContactsAndTheBaselineDoesNot) {
-  const Case cases[] = {
-      {"hand_over_mouth", {}, {}},
-      {"hands_on_head", {}, {}},
-      {"hands_on_belly", {}, {}},
-      {"hand_on_opposite_shoulder", {}, {}},
-      // The appendix child's folded arms (5 cm upper arms on a 1.2 m body): measured 1.50 %,
-      // trunk 1.8 cm, capsules 1.5 cm (issue 3).
-      {"arms_crossed", {{"child", 0.016f}}, {{"child", 0.02f}}},
-  };
+  const char* motions[] = {"hand_over_mouth", "hands_on_head", "hands_on_belly",
+                           "hand_on_opposite_shoulder", "arms_crossed"};
   std::map<std::string, bool> baselineFailed;
-  for (const Case& c : cases) CheckMotion(c, targets_, &baselineFailed);
+  for (const char* motion : motions) CheckMotion(motion, targets_, &baselineFailed);
   for (const auto& [name, target] : targets_)
     EXPECT_TRUE(baselineFailed[name]) << "the baseline passes every check on " << name;
 }
@@ -174,15 +160,44 @@ TEST_F(ContactAssets, TrunkClearanceKeepsTheChildsArmOutOfItsChest) {
   const Summary on = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric);
   const Summary off = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric, noClearance);
   const Summary base = Measure(*source, m.clips[0], child, RetargetMode::kBaseline);
-  std::printf("trunk clearance on the child: penetration %.4f (off %.4f), contact %.4f (off %.4f, "
-              "baseline %.4f)\n",
-              on.keyTrunkPenetration, off.keyTrunkPenetration, on.keyHandContactError,
-              off.keyHandContactError, base.keyHandContactError);
+  std::printf(
+      "trunk clearance on the child: penetration %.4f (off %.4f), contact %.4f (off %.4f, "
+      "baseline %.4f)\n",
+      on.keyTrunkPenetration, off.keyTrunkPenetration, on.keyHandContactError,
+      off.keyHandContactError, base.keyHandContactError);
   EXPECT_GT(off.keyTrunkPenetration, 0.01f);
   EXPECT_LT(on.keyTrunkPenetration, 0.005f);
   EXPECT_LT(on.keyCapsulePenetration, 0.01f);
   EXPECT_LT(on.keyHandContactError, off.keyHandContactError);
   EXPECT_LT(on.keyHandContactError, base.keyHandContactError);
+}
+
+// docs/choices.md "Arm pair refinement": the appendix child's folded arms (5 cm upper arms on a
+// 1.2 m body, each hand on the other upper arm) miss the bounds when each arm is solved alone
+// (measured 1.50 % contact, 1.8 cm into the trunk, 1.5 cm forearm into forearm); refined
+// together they meet them.
+TEST_F(ContactAssets, ArmPairRefinementFoldsTheChildsArms) {
+  Asset m = LoadAssetFileOrDie(test::SourcePath("assets/motions/arms_crossed.glb"));
+  ASSERT_FALSE(m.clips.empty());
+  auto source = BuildCharacter(m, {});
+  ASSERT_TRUE(source.ok()) << source.message();
+  const Character& child = targets_.at("child");
+  RetargetOptions alone;
+  alone.armPair = false;
+  const Summary on = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric);
+  const Summary off = Measure(*source, m.clips[0], child, RetargetMode::kEgocentric, alone);
+  std::printf(
+      "arm pair on the child's folded arms: contact %.4f (off %.4f), trunk %.4f (off "
+      "%.4f), capsules %.4f (off %.4f)\n",
+      on.keyHandContactError, off.keyHandContactError, on.keyTrunkPenetration,
+      off.keyTrunkPenetration, on.keyCapsulePenetration, off.keyCapsulePenetration);
+  EXPECT_GT(off.keyHandContactError, kContactBound);
+  EXPECT_GT(off.keyTrunkPenetration, kPenetrationBound);
+  EXPECT_GT(off.keyCapsulePenetration, kPenetrationBound);
+  EXPECT_LT(on.keyHandContactError, kContactBound);
+  EXPECT_LT(on.keyTrunkPenetration, kPenetrationBound);
+  EXPECT_LT(on.keyCapsulePenetration, kPenetrationBound);
+  EXPECT_EQ(on.forearmOrderFlips, 0);
 }
 
 // docs/choices.md "Contact anchoring": the child's hand on its opposite shoulder, blended from ~60
@@ -253,7 +268,8 @@ namespace {
 // METHOD.md section 8 identity on whole clips: source = target gives the source motion back.
 TEST(ContactAssetsIdentity, PerformerOntoItselfGivesEveryClipBack) {
   for (const char* motion : {"hands_on_belly", "arms_crossed", "sitting_hands_on_knees"}) {
-    Asset m = LoadAssetFileOrDie(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
+    Asset m =
+        LoadAssetFileOrDie(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
     ASSERT_FALSE(m.clips.empty());
     auto c = BuildCharacter(m, {});
     ASSERT_TRUE(c.ok()) << c.message();

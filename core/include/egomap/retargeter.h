@@ -49,6 +49,11 @@ struct RetargetOptions {
   // entries are triangles facing away from it, weighing 1e-5 each; 1e-4 takes a fifth off the
   // cost of a frame. 0 (the default) blends every entry, as the paper does.
   float importanceCutoff = 0.0f;
+  // Arm pair refinement (our extension, docs/choices.md "Arm pair refinement"): after the limb IK,
+  // the two arms' elbows and hands are moved together onto the pair's constraints (capsules of
+  // different arms no deeper into each other than on the source, the crossed forearms' order, a
+  // hand's anchored distance to the other arm, the trunk clearance), then re-solved.
+  bool armPair = true;
 };
 
 struct ReferencePointDebug {

@@ -9,10 +9,12 @@
 #include <cstring>
 #include <string>
 
+#include "egomap/arm_pair.h"
 #include "egomap/base_retarget.h"
 #include "egomap/contact_anchor.h"
 #include "egomap/egocentric_coordinates.h"
 #include "egomap/egocentric_planes.h"
+#include "egomap/geometry.h"
 #include "egomap/limb_ik.h"
 #include "egomap/trunk_clearance.h"
 
@@ -78,6 +80,9 @@ struct Retargeter::Impl {
   EgocentricPlanes planes;
   RelaxedPlanes relaxedPlanes;
   TrunkClearances trunkClearances;
+  // The last pass's contact anchors, and the hands' anchors on the other arm (RefineArmPair).
+  ContactAnchors contactAnchors;
+  std::array<HandAnchorOnArm, 2> handAnchors;
   // Copies of the planes between capsules that overlap on the source, moved back by that overlap
   // (SolveLimbs), and the capsules the previous pass read (passStep).
   std::array<RelaxedPlane, kEgocentricPlaneCount> ikPlanes;
@@ -102,6 +107,8 @@ struct Retargeter::Impl {
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
+  Status RefineArms();
+  void RecordHandAnchors();
   void BuildIkPlanes();
   void StepCapsules();
   void FillDebug();
@@ -304,6 +311,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         anchor.targets = &egocentricTargets;
         if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
         anchor.sourceHeight = source.height;
+        anchor.output = &contactAnchors;
         EGOMAP_RETURN_IF_ERROR(checked ? anchor.RunPrevalidated() : anchor.Run());
       }
       if (options.usePlanes) {
@@ -313,8 +321,10 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         relax.output = &relaxedPlanes;
         EGOMAP_RETURN_IF_ERROR(checked ? relax.RunPrevalidated() : relax.Run());
       }
+      if (pass + 1 == options.passes) RecordHandAnchors();
       EGOMAP_RETURN_IF_ERROR(SolveLimbs());
     }
+    if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms());
   }
   for (size_t i = 0; i < targetLocal.size(); ++i) {
     const Transform& t = targetLocal[i];
@@ -398,6 +408,100 @@ Status Retargeter::Impl::SolveLimbs() {
       hasTargetRotation[joint] = 1;
     }
   }
+  ForwardKinematicsWithGlobalRotations(target.skeleton, Span<Transform>(targetLocal),
+                                       targetRotationWorld, hasTargetRotation,
+                                       Span<glm::mat4>(targetGlobal));
+  return Status::Ok();
+}
+
+// Each hand anchored to a capsule of the other arm keeps the distance from its axis that the
+// anchor gave its target on the capsules this pass read (RefineArmPair).
+void Retargeter::Impl::RecordHandAnchors() {
+  for (int a = 0; a < 2; ++a) {
+    HandAnchorOnArm& h = handAnchors[a];
+    h = HandAnchorOnArm();
+    h.segment = UpperSegment(static_cast<Limb>(1 - a));
+    if (!options.contactAnchor) continue;
+    const ContactAnchor& anchor = contactAnchors.joints[2 * a + 1];
+    const int segment = anchor.element - kTrunkTriangleCount;
+    if (anchor.element < kTrunkTriangleCount || !(anchor.weight > 0.0f)) continue;
+    if (LimbOf(static_cast<LimbSegment>(segment)) != static_cast<Limb>(1 - a)) continue;
+    const SurfaceCapsule& c = targetSurface.capsules[segment];
+    const glm::vec3 hand = egocentricTargets.positionWorld[2 * a + 1];
+    h.segment = static_cast<LimbSegment>(segment);
+    h.weight = anchor.weight;
+    h.axisDistance =
+        glm::length(hand - ClosestPointOnSegment(hand, c.startWorld, c.endWorld).point);
+  }
+}
+
+// RefineArmPair on the solved arms; an arm it moves is solved again by the limb IK toward the
+// refined elbow and hand, without planes (the refinement has taken the pair's own constraints
+// into account), keeping the hand's egocentric rotation target.
+Status Retargeter::Impl::RefineArms() {
+  if (!options.contactAnchor && !options.trunkClearance && !options.usePlanes) return Status::Ok();
+  UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
+  RefineArmPair refine;
+  for (int a = 0; a < 2; ++a) {
+    const Limb limb = static_cast<Limb>(a);
+    refine.arms[a].shoulderWorld = targetPose.positionWorld[Index(LimbRootBone(limb))];
+    refine.arms[a].elbowWorld = targetPose.positionWorld[Index(LimbMidBone(limb))];
+    refine.arms[a].handWorld = targetPose.positionWorld[Index(LimbEndBone(limb))];
+    refine.upperRadius[a] = target.surface.capsuleRadius[Index(UpperSegment(limb))];
+    refine.lowerRadius[a] = target.surface.capsuleRadius[Index(LowerSegment(limb))];
+  }
+  refine.sourceSurface = &sourceSurface;
+  refine.heightRatio = target.height / source.height;
+  refine.sourceHeight = source.height;
+  refine.sourceForwardWorld = source.forwardWorld;
+  refine.targetForwardWorld = target.forwardWorld;
+  refine.handAnchors = handAnchors;
+  if (options.trunkClearance) refine.clearances = &trunkClearances;
+  std::array<ArmChain, 2> refined;
+  refine.output = &refined;
+  EGOMAP_RETURN_IF_ERROR(refine.Run());
+  for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
+  bool moved = false;
+  for (int a = 0; a < 2; ++a) {
+    if (refined[a].elbowWorld == refine.arms[a].elbowWorld &&
+        refined[a].handWorld == refine.arms[a].handWorld)
+      continue;
+    const Limb limb = static_cast<Limb>(a);
+    const HumanBone rootBone = LimbRootBone(limb), midBone = LimbMidBone(limb),
+                    endBone = LimbEndBone(limb);
+    LimbIkProblem problem;
+    problem.rootWorld = refine.arms[a].shoulderWorld;
+    problem.midWorld = refine.arms[a].elbowWorld;
+    problem.endWorld = refine.arms[a].handWorld;
+    problem.upperRotationWorld = targetPose.rotationWorld[Index(rootBone)];
+    problem.lowerRotationWorld = targetPose.rotationWorld[Index(midBone)];
+    problem.endRotationWorld = targetPose.rotationWorld[Index(endBone)];
+    problem.midTargetWorld = refined[a].elbowWorld;
+    problem.endTargetWorld = refined[a].handWorld;
+    problem.endTargetRotationWorld = egocentricTargets.rotationWorld[2 * a + 1];
+    problem.hasEndTargetRotation = true;
+    problem.upperRadius = refine.upperRadius[a];
+    problem.lowerRadius = refine.lowerRadius[a];
+    LimbIkSolution solution;
+    SolveLimbIk solve;
+    solve.problem = &problem;
+    solve.output = &solution;
+    EGOMAP_RETURN_IF_ERROR(solve.Run());
+    debug.solvedPositionWorld[2 * a] = solution.midWorld;
+    debug.solvedPositionWorld[2 * a + 1] = solution.endWorld;
+    const HumanBone bones[3] = {rootBone, midBone, endBone};
+    const glm::quat canonical[3] = {solution.upperRotationWorld, solution.lowerRotationWorld,
+                                    solution.endRotationWorld};
+    for (int k = 0; k < 3; ++k) {
+      const int joint = target.humanoid[bones[k]];
+      if (joint < 0) continue;
+      targetRotationWorld[joint] =
+          glm::normalize(canonical[k] * glm::inverse(target.jointToCanonical[Index(bones[k])]));
+      hasTargetRotation[joint] = 1;
+    }
+    moved = true;
+  }
+  if (!moved) return Status::Ok();
   ForwardKinematicsWithGlobalRotations(target.skeleton, Span<Transform>(targetLocal),
                                        targetRotationWorld, hasTargetRotation,
                                        Span<glm::mat4>(targetGlobal));

@@ -1,0 +1,69 @@
+// Arm pair refinement (our extension of the method, docs/choices.md "Arm pair refinement"). The
+// limb IK solves each arm alone, against targets denormalised on the other arm's capsules as the
+// previous pass left them. Where the arms hold each other (folded arms: each hand on the other
+// upper arm, the forearms crossed) on a thick-armed target, the two solutions disagree: a hand
+// sinks into the upper arm that moved under it, the forearms sink into each other, the front
+// upper arm into the chest. This stage moves the two arms' elbows and hands onto the pair's
+// constraints together, a few rounds of projections (position-based, Jacobi: every correction of
+// a round is computed from the same positions, so the left and right arms are treated alike),
+// each round ending with the analytic two-bone placement that restores the bone lengths:
+// - capsules of different arms sink into each other no deeper than on the source, scaled by the
+//   height ratio;
+// - the crossed forearms keep the source's front/back order (half its scaled separation);
+// - a hand anchored to a capsule of the other arm (AnchorContacts) keeps the distance the anchor
+//   gave it from that capsule's axis;
+// - an elbow stays on its trunk clearance half-space (TrunkClearance::elbowBound).
+// Where nothing is violated nothing moves (each correction is a hinge, continuous in the pose).
+// No allocation.
+#pragma once
+#include <array>
+
+#include "egomap/body_surface.h"
+#include "egomap/status.h"
+#include "egomap/trunk_clearance.h"
+
+namespace egomap {
+
+constexpr int kMaxArmPairRounds = 16;
+
+struct ArmChain {
+  glm::vec3 shoulderWorld{0.0f};  // fixed
+  glm::vec3 elbowWorld{0.0f};
+  glm::vec3 handWorld{0.0f};
+};
+
+// A hand held at a distance from the axis of one capsule of the other arm.
+struct HandAnchorOnArm {
+  float weight = 0.0f;                               // 0: none; 1: the full correction each round
+  LimbSegment segment = LimbSegment::kLeftUpperArm;  // a segment of the other arm
+  float axisDistance = 0.0f;                         // wanted |hand - axis|, metres
+};
+
+struct RefineArmPair {
+  // The target's arms after the limb IK (Limb::kLeftArm, Limb::kRightArm); the bone lengths are
+  // taken from them.
+  std::array<ArmChain, 2> arms;
+  std::array<float, 2> upperRadius{};  // the target's capsule radii
+  std::array<float, 2> lowerRadius{};
+  // The source's posed surface: its arm capsules give the allowed depths and the forearm order.
+  const PosedSurface* sourceSurface = nullptr;
+  float heightRatio = 1.0f;  // target height / source height
+  glm::vec3 sourceForwardWorld{0.0f, 0.0f, 1.0f};
+  glm::vec3 targetForwardWorld{0.0f, 0.0f, 1.0f};
+  std::array<HandAnchorOnArm, 2> handAnchors;
+  const TrunkClearances* clearances = nullptr;  // optional
+  float sourceHeight = 0.0f;
+  // The forearm order counts fully where the source forearms' gap is at most orderFullGap of the
+  // source height, not from orderNoGap on (smoothstep between): apart, they have no order to
+  // keep.
+  float orderFullGap = 0.012f;
+  float orderNoGap = 0.035f;
+  int rounds = 2;  // 0 to kMaxArmPairRounds
+  std::array<ArmChain, 2>* output = nullptr;
+
+  Status Validate() const;  // lists every failure
+  Status Run() const;       // writes nothing on failure
+  Status RunPrevalidated() const;
+};
+
+}  // namespace egomap

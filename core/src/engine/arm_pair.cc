@@ -1,0 +1,239 @@
+// Arm pair refinement (docs/choices.md "Arm pair refinement").
+#include "egomap/arm_pair.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "egomap/geometry.h"
+#include "egomap/math.h"
+
+namespace egomap {
+namespace {
+
+void AppendError(std::string* errors, const std::string& message) {
+  if (!errors->empty()) *errors += "; ";
+  *errors += message;
+}
+
+bool IsArmSegment(LimbSegment s) {
+  return LimbOf(s) == Limb::kLeftArm || LimbOf(s) == Limb::kRightArm;
+}
+
+// Corrections of one round (Jacobi: summed, applied together).
+struct Corrections {
+  std::array<glm::vec3, 2> elbow{glm::vec3(0.0f), glm::vec3(0.0f)};
+  std::array<glm::vec3, 2> hand{glm::vec3(0.0f), glm::vec3(0.0f)};
+};
+
+// Moves the point at parameter t of an arm segment by delta, shared between the segment's moving
+// joints as position-based projections do (the shoulder is fixed): for the forearm the elbow takes
+// (1 - t) / ((1 - t)^2 + t^2) of it and the hand t / (...); for the upper arm the elbow takes
+// 1 / t, capped at 2 (a point near the shoulder cannot be moved by the elbow alone).
+void MoveSegmentPoint(int arm, bool lower, float t, const glm::vec3& delta, Corrections* c) {
+  if (lower) {
+    const float w = (1.0f - t) * (1.0f - t) + t * t;
+    c->elbow[arm] += ((1.0f - t) / w) * delta;
+    c->hand[arm] += (t / w) * delta;
+  } else {
+    c->elbow[arm] += (t / std::max(t * t, 0.25f)) * delta;
+  }
+}
+
+// The analytic two-bone placement: the hand clamped into the reachable shell along the shoulder's
+// direction to it, the elbow on its circle where the wanted elbow projects.
+void PlaceArm(float l1, float l2, const glm::vec3& handWanted, const glm::vec3& elbowWanted,
+              ArmChain* arm) {
+  const glm::vec3 s = arm->shoulderWorld;
+  const float reach = l1 + l2;
+  const float tiny = 1e-6f * reach;
+  glm::vec3 axis = handWanted - s;
+  float distance = glm::length(axis);
+  if (distance > tiny) {
+    axis /= distance;
+  } else {
+    axis = glm::normalize(arm->handWorld - s);
+  }
+  distance = std::clamp(distance, std::fabs(l1 - l2) + tiny, reach - tiny);
+  const float along = (l1 * l1 - l2 * l2 + distance * distance) / (2.0f * distance);
+  const float radius = std::sqrt(std::max(0.0f, (l1 - along) * (l1 + along)));
+  const glm::vec3 centre = s + along * axis;
+  glm::vec3 w = elbowWanted - centre;
+  w -= axis * glm::dot(w, axis);
+  float len = glm::length(w);
+  if (!(len > tiny)) {
+    w = arm->elbowWorld - centre;
+    w -= axis * glm::dot(w, axis);
+    len = glm::length(w);
+  }
+  arm->handWorld = s + distance * axis;
+  if (len > tiny) arm->elbowWorld = centre + (radius / len) * w;
+}
+
+}  // namespace
+
+Status RefineArmPair::Validate() const {
+  std::string errors;
+  if (sourceSurface == nullptr) AppendError(&errors, "sourceSurface is null");
+  if (output == nullptr) AppendError(&errors, "output is null");
+  if (!(std::isfinite(heightRatio) && heightRatio > 0.0f))
+    AppendError(&errors, "heightRatio must be positive and finite");
+  if (!(std::isfinite(sourceHeight) && sourceHeight > 0.0f))
+    AppendError(&errors, "sourceHeight must be positive and finite");
+  if (!(std::isfinite(orderFullGap) && std::isfinite(orderNoGap) && orderFullGap >= 0.0f &&
+        orderNoGap > orderFullGap))
+    AppendError(&errors, "orderFullGap and orderNoGap must be finite with 0 <= full < no");
+  if (rounds < 0 || rounds > kMaxArmPairRounds)
+    AppendError(&errors, "rounds " + std::to_string(rounds) + " is outside [0, " +
+                             std::to_string(kMaxArmPairRounds) + "]");
+  for (const glm::vec3& f : {sourceForwardWorld, targetForwardWorld})
+    if (!IsFinite(f) || std::fabs(glm::length(f) - 1.0f) > 1e-3f)
+      AppendError(&errors, "the forward directions must be finite unit vectors");
+  for (int k = 0; k < 2; ++k) {
+    const std::string name = k == 0 ? "left arm" : "right arm";
+    const ArmChain& a = arms[k];
+    if (!IsFinite(a.shoulderWorld) || !IsFinite(a.elbowWorld) || !IsFinite(a.handWorld)) {
+      AppendError(&errors, name + " is not finite");
+    } else if (!(glm::length(a.elbowWorld - a.shoulderWorld) > 0.0f) ||
+               !(glm::length(a.handWorld - a.elbowWorld) > 0.0f)) {
+      AppendError(&errors, "ZeroLengthBone: the " + name + " has a bone of length 0");
+    }
+    if (!(std::isfinite(upperRadius[k]) && upperRadius[k] >= 0.0f &&
+          std::isfinite(lowerRadius[k]) && lowerRadius[k] >= 0.0f))
+      AppendError(&errors, name + ": radii must be finite and >= 0");
+    const HandAnchorOnArm& h = handAnchors[k];
+    if (!(h.weight >= 0.0f && h.weight <= 1.0f))
+      AppendError(&errors, name + ": hand anchor weight must be in [0, 1]");
+    if (!(std::isfinite(h.axisDistance) && h.axisDistance >= 0.0f))
+      AppendError(&errors, name + ": hand anchor axisDistance must be finite and >= 0");
+    if (static_cast<int>(h.segment) < 0 || static_cast<int>(h.segment) >= kLimbSegmentCount ||
+        LimbOf(h.segment) != static_cast<Limb>(1 - k))
+      AppendError(&errors, name + ": hand anchor segment must be one of the other arm's");
+  }
+  if (sourceSurface != nullptr) {
+    for (int s = 0; s < kLimbSegmentCount; ++s) {
+      const SurfaceCapsule& c = sourceSurface->capsules[s];
+      if (!IsArmSegment(static_cast<LimbSegment>(s))) continue;
+      if (!IsFinite(c.startWorld) || !IsFinite(c.endWorld) || !std::isfinite(c.radius))
+        AppendError(&errors, "sourceSurface: arm capsule " + std::to_string(s) + " is not finite");
+    }
+  }
+  if (clearances != nullptr) {
+    for (const TrunkClearance& c : clearances->arms)
+      if (c.active && (!IsFinite(c.normalWorld) || !std::isfinite(c.elbowBound)))
+        AppendError(&errors, "clearances: an active clearance is not finite");
+  }
+  if (errors.empty()) return Status::Ok();
+  return Status::Error("RefineArmPair: " + errors);
+}
+
+Status RefineArmPair::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  return RunPrevalidated();
+}
+
+Status RefineArmPair::RunPrevalidated() const {
+  std::array<ArmChain, 2> now = arms;
+  std::array<float, 2> l1, l2;
+  for (int k = 0; k < 2; ++k) {
+    l1[k] = glm::length(arms[k].elbowWorld - arms[k].shoulderWorld);
+    l2[k] = glm::length(arms[k].handWorld - arms[k].elbowWorld);
+  }
+  // Source: the allowed depth of each cross-arm pair (upper/lower of the left x of the right),
+  // scaled; the forearms' order and how much it counts.
+  const auto& sc = sourceSurface->capsules;
+  const SurfaceCapsule* sourceLeft[2] = {&sc[Index(LimbSegment::kLeftUpperArm)],
+                                         &sc[Index(LimbSegment::kLeftLowerArm)]};
+  const SurfaceCapsule* sourceRight[2] = {&sc[Index(LimbSegment::kRightUpperArm)],
+                                          &sc[Index(LimbSegment::kRightLowerArm)]};
+  float allowed[2][2];
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      allowed[i][j] =
+          heightRatio * std::max(0.0f, CapsulePenetrationDepth(*sourceLeft[i], *sourceRight[j]));
+  const SegmentPair sourceForearms =
+      ClosestPointsBetweenSegments(sourceLeft[1]->startWorld, sourceLeft[1]->endWorld,
+                                   sourceRight[1]->startWorld, sourceRight[1]->endWorld);
+  const float sourceOrder =
+      glm::dot(sourceForearms.pointFirst - sourceForearms.pointSecond, sourceForwardWorld);
+  const float orderSign = sourceOrder >= 0.0f ? 1.0f : -1.0f;
+  const float sourceForearmGap =
+      sourceForearms.distance - sourceLeft[1]->radius - sourceRight[1]->radius;
+  const float orderWeight =
+      1.0f - Smoothstep(orderFullGap * sourceHeight, orderNoGap * sourceHeight, sourceForearmGap);
+  // Half the scaled source separation: enough to keep the order, not a new contact.
+  const float orderWanted = 0.5f * heightRatio * std::fabs(sourceOrder);
+  const float tiny = 1e-6f * (l1[0] + l2[0]);
+
+  for (int round = 0; round < rounds; ++round) {
+    Corrections c;
+    bool any = false;  // nothing violated: the arms are left exactly as they are
+    // Segment k of arm a: 0 upper (shoulder, elbow), 1 lower (elbow, hand).
+    auto start = [&](int a, int k) { return k == 0 ? now[a].shoulderWorld : now[a].elbowWorld; };
+    auto end = [&](int a, int k) { return k == 0 ? now[a].elbowWorld : now[a].handWorld; };
+    auto radius = [&](int a, int k) { return k == 0 ? upperRadius[a] : lowerRadius[a]; };
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        const SegmentPair p =
+            ClosestPointsBetweenSegments(start(0, i), end(0, i), start(1, j), end(1, j));
+        const float excess = radius(0, i) + radius(1, j) - p.distance - allowed[i][j];
+        if (!(excess > 0.0f)) continue;
+        // Apart along the line of the closest points (left minus right); through each other,
+        // along the source's order.
+        const glm::vec3 n = p.distance > tiny ? (p.pointFirst - p.pointSecond) / p.distance
+                                              : orderSign * targetForwardWorld;
+        MoveSegmentPoint(0, i == 1, p.s, 0.5f * excess * n, &c);
+        MoveSegmentPoint(1, j == 1, p.t, -0.5f * excess * n, &c);
+        any = true;
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      const HandAnchorOnArm& h = handAnchors[a];
+      if (h.weight > 0.0f) {
+        const int other = 1 - a;
+        const bool lower = LowerSegment(static_cast<Limb>(other)) == h.segment;
+        const SegmentPoint q = ClosestPointOnSegment(now[a].handWorld, start(other, lower ? 1 : 0),
+                                                     end(other, lower ? 1 : 0));
+        const glm::vec3 away = now[a].handWorld - q.point;
+        const float distance = glm::length(away);
+        if (distance > tiny && distance != h.axisDistance) {
+          c.hand[a] += (h.weight * (h.axisDistance - distance) / distance) * away;
+          any = true;
+        }
+      }
+      if (clearances != nullptr && clearances->arms[a].active) {
+        const TrunkClearance& t = clearances->arms[a];
+        const float depth = t.elbowBound - glm::dot(t.normalWorld, now[a].elbowWorld);
+        if (depth > 0.0f) {
+          c.elbow[a] += depth * t.normalWorld;
+          any = true;
+        }
+      }
+    }
+    for (int a = 0; a < 2 && any; ++a)
+      PlaceArm(l1[a], l2[a], now[a].handWorld + c.hand[a], now[a].elbowWorld + c.elbow[a], &now[a]);
+    // Then the crossed forearms' order, on the moved arms: it has the last word, since the
+    // clearance pushing both elbows out of the chest is what swaps crossed forearms (CMU 05_03).
+    if (orderWeight > 0.0f) {
+      const SegmentPair p = ClosestPointsBetweenSegments(now[0].elbowWorld, now[0].handWorld,
+                                                         now[1].elbowWorld, now[1].handWorld);
+      const float order = glm::dot(p.pointFirst - p.pointSecond, targetForwardWorld);
+      const float missing = orderWanted - orderSign * order;
+      if (missing > 0.0f) {
+        Corrections o;
+        const glm::vec3 delta = (0.5f * orderWeight * missing * orderSign) * targetForwardWorld;
+        MoveSegmentPoint(0, true, p.s, delta, &o);
+        MoveSegmentPoint(1, true, p.t, -delta, &o);
+        for (int a = 0; a < 2; ++a)
+          PlaceArm(l1[a], l2[a], now[a].handWorld + o.hand[a], now[a].elbowWorld + o.elbow[a],
+                   &now[a]);
+        any = true;
+      }
+    }
+    if (!any) break;
+  }
+  *output = now;
+  return Status::Ok();
+}
+
+}  // namespace egomap
