@@ -14,12 +14,12 @@
 namespace egomap::cli {
 
 int RunRetarget(int argc, char** argv) {
-  auto args = ParseArgs(argc, argv,
-                        {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
-                         "target-measurements", "source-calibration", "target-calibration",
-                         "source-mapping", "target-mapping", "report", "pass-step",
-                         "importance-cutoff"},
-                        {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor"});
+  auto args = ParseArgs(
+      argc, argv,
+      {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
+       "target-measurements", "source-calibration", "target-calibration", "source-mapping",
+       "target-mapping", "report", "pass-step", "importance-cutoff"},
+      {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor", "no-arm-pair"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
@@ -81,6 +81,7 @@ int RunRetarget(int argc, char** argv) {
   options.surfaceGap = !args->Has("no-surface-gap");
   options.trunkClearance = !args->Has("no-trunk-clearance");
   options.contactAnchor = !args->Has("no-contact-anchor");
+  options.armPair = !args->Has("no-arm-pair");
   options.passStep = passStep;
   options.importanceCutoff = importanceCutoff;
   auto retargeter = Retargeter::Create(*source, *target, options);

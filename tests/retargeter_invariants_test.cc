@@ -148,6 +148,9 @@ TEST(RetargeterInvariants, DefaultOptionsAreTheFullEgocentricRetargeter) {
   EXPECT_TRUE(options.usePlanes);
   EXPECT_EQ(options.passes, 2);
   EXPECT_TRUE(options.surfaceGap);
+  EXPECT_TRUE(options.trunkClearance);
+  EXPECT_TRUE(options.contactAnchor);
+  EXPECT_TRUE(options.armPair);
 }
 
 TEST(RetargeterInvariants, SourceEqualsTargetGivesEveryShippedClipBack) {

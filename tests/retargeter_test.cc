@@ -9,6 +9,7 @@
 #include <new>
 
 #include "egomap/character.h"
+#include "egomap/io.h"
 #include "test_util.h"
 
 // Counts heap allocations so a test can assert that Retarget() makes none. The replacements pair
@@ -127,6 +128,37 @@ TEST(Retargeter, NoHeapAllocationPerFrame) {
   ASSERT_OK(r);
   std::vector<Transform> pose = ContactPose(source), out(target.skeleton.jointCount());
   ASSERT_OK((*r)->Retarget(pose, out));  // first frame may size nothing; still measured below
+  long before = gAllocations.load();
+  for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
+  EXPECT_EQ(gAllocations.load() - before, 0);
+}
+
+// The same on the shipped folded arms onto the child, where the arm pair refinement and its
+// second limb IK run on every held frame (the output differs from the one without it).
+TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
+  auto bytes = test::ReadBytes(test::SourcePath("assets/motions/arms_crossed.glb"));
+  auto motion = LoadAsset(bytes, {});
+  ASSERT_OK(motion);
+  auto childBytes = test::ReadBytes(test::SourcePath("assets/characters/child.glb"));
+  auto childAsset = LoadAsset(childBytes, {});
+  ASSERT_OK(childAsset);
+  auto source = BuildCharacter(*motion, {});
+  auto target = BuildCharacter(*childAsset, {});
+  ASSERT_OK(source);
+  ASSERT_OK(target);
+  RetargetOptions alone;
+  alone.armPair = false;
+  auto r = Retargeter::Create(*source, *target, {});
+  auto s = Retargeter::Create(*source, *target, alone);
+  ASSERT_OK(r);
+  ASSERT_OK(s);
+  std::vector<Transform> pose(source->skeleton.jointCount());
+  std::vector<Transform> out(target->skeleton.jointCount()), outAlone(out.size());
+  ASSERT_OK(SampleClip(source->skeleton, motion->clips[0], 2.0f, pose));  // arms folded
+  ASSERT_OK((*r)->Retarget(pose, out));
+  ASSERT_OK((*s)->Retarget(pose, outAlone));
+  EXPECT_NE(out[target->humanoid[HumanBone::kLeftUpperArm]].rotation,
+            outAlone[target->humanoid[HumanBone::kLeftUpperArm]].rotation);
   long before = gAllocations.load();
   for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
   EXPECT_EQ(gAllocations.load() - before, 0);

@@ -599,7 +599,7 @@ class RetargeterHandle {
 RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
                                      const std::string& mode, bool debug, bool surfaceGap,
                                      bool trunkClearance, bool contactAnchor, float passStep,
-                                     float importanceCutoff) {
+                                     float importanceCutoff, bool armPair) {
   RetargetOptions options;
   if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
   options.debug = debug;
@@ -608,6 +608,7 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
   options.contactAnchor = contactAnchor;
   options.passStep = passStep;
   options.importanceCutoff = importanceCutoff;
+  options.armPair = armPair;
   Expected<std::unique_ptr<Retargeter>> retargeter =
       Retargeter::Create(*source.shared(), *target.shared(), options);
   if (!retargeter.ok()) {

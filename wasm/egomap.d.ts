@@ -42,6 +42,10 @@ export interface CreateRetargeterOptions {
   /** Take a touching hand's or foot's distance to the element it touches from that element's own
    * candidate (default true; docs/choices.md "Contact anchoring"). */
   contactAnchor?: boolean;
+  /** Refine the two arms together after the limb IK: capsules of different arms no deeper into
+   * each other than on the source, crossed forearms in order, a hand on the other arm at its
+   * anchored distance (default true; docs/choices.md "Arm pair refinement"). */
+  armPair?: boolean;
   /** Fraction of the way the capsules move between passes, in (0, 1] (default 0.5;
    * docs/choices.md "Passes"). */
   passStep?: number;

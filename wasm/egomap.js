@@ -101,10 +101,10 @@ export class Egomap {
 
   /**
    * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
-   * surfaceGap, trunkClearance and contactAnchor (default true), passStep (default 0.5),
+   * surfaceGap, trunkClearance, contactAnchor and armPair (default true), passStep (default 0.5),
    * importanceCutoff (default 0: every entry blended; 1e-4 is faster): RetargetOptions of the core
-   * (docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Passes",
-   * "Importance cutoff").
+   * (docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Arm pair
+   * refinement", "Passes", "Importance cutoff").
    */
   createRetargeter(source, target, options = {}) {
     checkAlive(source, 'source character');
@@ -113,7 +113,8 @@ export class Egomap {
       String(options.mode || 'egocentric'), options.debug !== false, options.surfaceGap !== false,
       options.trunkClearance !== false, options.contactAnchor !== false,
       options.passStep === undefined ? 0.5 : Number(options.passStep),
-      options.importanceCutoff === undefined ? 0 : Number(options.importanceCutoff));
+      options.importanceCutoff === undefined ? 0 : Number(options.importanceCutoff),
+      options.armPair !== false);
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
   }

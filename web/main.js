@@ -40,6 +40,7 @@ const params = {
   surfaceGap: true,
   trunkClearance: true,
   contactAnchor: true,
+  armPair: true,
   passStep: 0.5,
   dropAs: 'auto',
   download: () => downloadRetargeted(),
@@ -203,7 +204,7 @@ class TargetRig {
     this.retargeters.egocentric = egomap.createRetargeter(source.character, this.character,
       { mode: 'egocentric', debug: true, surfaceGap: params.surfaceGap,
         trunkClearance: params.trunkClearance, contactAnchor: params.contactAnchor,
-        passStep: params.passStep });
+        armPair: params.armPair, passStep: params.passStep });
     this.retargeters.baseline = egomap.createRetargeter(source.character, this.character,
       { mode: 'baseline', debug: true });
   }
@@ -508,13 +509,14 @@ function setupGui() {
     .onChange(() => { demo.scrubbed = true; });
   playback.add(params, 'speed', 0, 2, 0.05);
   playback.add(params, 'mode', MODES).onChange(applyVisibility);
-  // docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring" and "Passes": our
-  // extensions of the paper's method.
+  // docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Arm pair refinement"
+  // and "Passes": our extensions of the paper's method.
   const method = gui.addFolder('Method');
   const rebuild = () => { for (const t of targets) t.rebuildRetargeters(); };
   method.add(params, 'surfaceGap').name('surface gap').onChange(rebuild);
   method.add(params, 'trunkClearance').name('trunk clearance').onChange(rebuild);
   method.add(params, 'contactAnchor').name('contact anchor').onChange(rebuild);
+  method.add(params, 'armPair').name('arm pair').onChange(rebuild);
   method.add(params, 'passStep', 0.1, 1, 0.05).name('pass step').onFinishChange(rebuild);
   const files = gui.addFolder('Files');
   files.add(params, 'dropAs', ['auto', 'target', 'source', 'motion']).name('drop as');

@@ -58,6 +58,8 @@ const AGREEMENT_CASES = [
     flags: ['--no-trunk-clearance'], options: { trunkClearance: false } },
   { mode: 'egocentric', name: 'egocentric without contact anchoring',
     flags: ['--no-contact-anchor'], options: { contactAnchor: false } },
+  { mode: 'egocentric', name: 'egocentric without the arm pair refinement',
+    flags: ['--no-arm-pair'], options: { armPair: false } },
   { mode: 'egocentric', name: 'egocentric with full pass steps', flags: ['--pass-step', '1'],
     options: { passStep: 1 } },
 ];

@@ -35,7 +35,7 @@ struct ArmChain {
 // A hand held at a distance from the axis of one capsule of the other arm.
 struct HandAnchorOnArm {
   float weight = 0.0f;                               // 0: none; 1: the full correction each round
-  LimbSegment segment = LimbSegment::kLeftUpperArm;  // a segment of the other arm
+  LimbSegment segment = LimbSegment::kLeftUpperArm;  // a segment of the other arm (weight > 0)
   float axisDistance = 0.0f;                         // wanted |hand - axis|, metres
 };
 
@@ -58,11 +58,16 @@ struct RefineArmPair {
   // keep.
   float orderFullGap = 0.012f;
   float orderNoGap = 0.035f;
+  // ... and fully once the source forearms are this share of the source height apart along the
+  // forward direction, not at 0 (where the order's sign flips).
+  float orderFadeIn = 0.01f;
   int rounds = 2;  // 0 to kMaxArmPairRounds
   std::array<ArmChain, 2>* output = nullptr;
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // writes nothing on failure
+  // Run() without Validate(), for a caller that built and checked the inputs itself (the
+  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
   Status RunPrevalidated() const;
 };
 

@@ -83,6 +83,8 @@ Status RefineArmPair::Validate() const {
   if (!(std::isfinite(orderFullGap) && std::isfinite(orderNoGap) && orderFullGap >= 0.0f &&
         orderNoGap > orderFullGap))
     AppendError(&errors, "orderFullGap and orderNoGap must be finite with 0 <= full < no");
+  if (!(std::isfinite(orderFadeIn) && orderFadeIn > 0.0f))
+    AppendError(&errors, "orderFadeIn must be positive and finite");
   if (rounds < 0 || rounds > kMaxArmPairRounds)
     AppendError(&errors, "rounds " + std::to_string(rounds) + " is outside [0, " +
                              std::to_string(kMaxArmPairRounds) + "]");
@@ -90,25 +92,29 @@ Status RefineArmPair::Validate() const {
     if (!IsFinite(f) || std::fabs(glm::length(f) - 1.0f) > 1e-3f)
       AppendError(&errors, "the forward directions must be finite unit vectors");
   for (int k = 0; k < 2; ++k) {
-    const std::string name = k == 0 ? "left arm" : "right arm";
+    // A literal, not a std::string: Validate runs every frame and must not allocate.
+    const char* name = k == 0 ? "left arm" : "right arm";
     const ArmChain& a = arms[k];
     if (!IsFinite(a.shoulderWorld) || !IsFinite(a.elbowWorld) || !IsFinite(a.handWorld)) {
-      AppendError(&errors, name + " is not finite");
+      AppendError(&errors, std::string(name) + " is not finite");
     } else if (!(glm::length(a.elbowWorld - a.shoulderWorld) > 0.0f) ||
                !(glm::length(a.handWorld - a.elbowWorld) > 0.0f)) {
-      AppendError(&errors, "ZeroLengthBone: the " + name + " has a bone of length 0");
+      AppendError(&errors, std::string("ZeroLengthBone: the ") + name + " has a bone of length 0");
     }
     if (!(std::isfinite(upperRadius[k]) && upperRadius[k] >= 0.0f &&
           std::isfinite(lowerRadius[k]) && lowerRadius[k] >= 0.0f))
-      AppendError(&errors, name + ": radii must be finite and >= 0");
+      AppendError(&errors, std::string(name) + ": radii must be finite and >= 0");
     const HandAnchorOnArm& h = handAnchors[k];
     if (!(h.weight >= 0.0f && h.weight <= 1.0f))
-      AppendError(&errors, name + ": hand anchor weight must be in [0, 1]");
+      AppendError(&errors, std::string(name) + ": hand anchor weight must be in [0, 1]");
     if (!(std::isfinite(h.axisDistance) && h.axisDistance >= 0.0f))
-      AppendError(&errors, name + ": hand anchor axisDistance must be finite and >= 0");
-    if (static_cast<int>(h.segment) < 0 || static_cast<int>(h.segment) >= kLimbSegmentCount ||
-        LimbOf(h.segment) != static_cast<Limb>(1 - k))
-      AppendError(&errors, name + ": hand anchor segment must be one of the other arm's");
+      AppendError(&errors,
+                  std::string(name) + ": hand anchor axisDistance must be finite and >= 0");
+    if (h.weight > 0.0f &&
+        (static_cast<int>(h.segment) < 0 || static_cast<int>(h.segment) >= kLimbSegmentCount ||
+         LimbOf(h.segment) != static_cast<Limb>(1 - k)))
+      AppendError(&errors,
+                  std::string(name) + ": hand anchor segment must be one of the other arm's");
   }
   if (sourceSurface != nullptr) {
     for (int s = 0; s < kLimbSegmentCount; ++s) {
@@ -159,8 +165,11 @@ Status RefineArmPair::RunPrevalidated() const {
   const float orderSign = sourceOrder >= 0.0f ? 1.0f : -1.0f;
   const float sourceForearmGap =
       sourceForearms.distance - sourceLeft[1]->radius - sourceRight[1]->radius;
-  const float orderWeight =
-      1.0f - Smoothstep(orderFullGap * sourceHeight, orderNoGap * sourceHeight, sourceForearmGap);
+  // Where the source order is near 0 its sign says nothing (and flips): it fades in over
+  // orderFadeIn of the source height, so the correction is continuous as the source forearms pass.
+  const float orderWeight = (1.0f - Smoothstep(orderFullGap * sourceHeight,
+                                               orderNoGap * sourceHeight, sourceForearmGap)) *
+                            Smoothstep(0.0f, orderFadeIn * sourceHeight, std::fabs(sourceOrder));
   // Half the scaled source separation: enough to keep the order, not a new contact.
   const float orderWanted = 0.5f * heightRatio * std::fabs(sourceOrder);
   const float tiny = 1e-6f * (l1[0] + l2[0]);
@@ -210,8 +219,11 @@ Status RefineArmPair::RunPrevalidated() const {
         }
       }
     }
-    for (int a = 0; a < 2 && any; ++a)
-      PlaceArm(l1[a], l2[a], now[a].handWorld + c.hand[a], now[a].elbowWorld + c.elbow[a], &now[a]);
+    // An arm no correction acts on stays exactly where it is.
+    for (int a = 0; a < 2; ++a)
+      if (c.hand[a] != glm::vec3(0.0f) || c.elbow[a] != glm::vec3(0.0f))
+        PlaceArm(l1[a], l2[a], now[a].handWorld + c.hand[a], now[a].elbowWorld + c.elbow[a],
+                 &now[a]);
     // Then the crossed forearms' order, on the moved arms: it has the last word, since the
     // clearance pushing both elbows out of the chest is what swaps crossed forearms (CMU 05_03).
     if (orderWeight > 0.0f) {

@@ -107,7 +107,7 @@ struct Retargeter::Impl {
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs();
-  Status RefineArms();
+  Status RefineArms(bool checked);
   void RecordHandAnchors();
   void BuildIkPlanes();
   void StepCapsules();
@@ -324,7 +324,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       if (pass + 1 == options.passes) RecordHandAnchors();
       EGOMAP_RETURN_IF_ERROR(SolveLimbs());
     }
-    if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms());
+    if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms(checked));
   }
   for (size_t i = 0; i < targetLocal.size(); ++i) {
     const Transform& t = targetLocal[i];
@@ -438,7 +438,7 @@ void Retargeter::Impl::RecordHandAnchors() {
 // RefineArmPair on the solved arms; an arm it moves is solved again by the limb IK toward the
 // refined elbow and hand, without planes (the refinement has taken the pair's own constraints
 // into account), keeping the hand's egocentric rotation target.
-Status Retargeter::Impl::RefineArms() {
+Status Retargeter::Impl::RefineArms(bool checked) {
   if (!options.contactAnchor && !options.trunkClearance && !options.usePlanes) return Status::Ok();
   UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
   RefineArmPair refine;
@@ -459,7 +459,9 @@ Status Retargeter::Impl::RefineArms() {
   if (options.trunkClearance) refine.clearances = &trunkClearances;
   std::array<ArmChain, 2> refined;
   refine.output = &refined;
-  EGOMAP_RETURN_IF_ERROR(refine.Run());
+  // Finite poses and surfaces (checked) and the character's positive radii: its inputs are valid
+  // unless a bone has length 0, which Validate names.
+  EGOMAP_RETURN_IF_ERROR(checked ? refine.RunPrevalidated() : refine.Run());
   for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
   bool moved = false;
   for (int a = 0; a < 2; ++a) {

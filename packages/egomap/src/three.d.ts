@@ -66,6 +66,8 @@ export interface ThreeRetargeterOptions {
   trunkClearance?: boolean;
   /** CreateRetargeterOptions.contactAnchor (default true). */
   contactAnchor?: boolean;
+  /** CreateRetargeterOptions.armPair (default true). */
+  armPair?: boolean;
   /** CreateRetargeterOptions.passStep (default 0.5). */
   passStep?: number;
   /** Write the target hips' translation (default true). */

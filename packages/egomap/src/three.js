@@ -453,8 +453,8 @@ export class ThreeRetargeter {
    * source, target: Object3D roots, SkinnedMeshes, VRMs, or ThreeCharacter objects.
    * options: {mode, sourceMapping, targetMapping, sourceMeasurements, targetMeasurements,
    *           debug (default false), writeRootTranslation (default true), surfaceGap (default
-   *           true), trunkClearance (default true), contactAnchor (default true), passStep
-   *           (default 0.5)}.
+   *           true), trunkClearance (default true), contactAnchor (default true), armPair
+   *           (default true), passStep (default 0.5)}.
    */
   constructor(egomap, source, target, options = {}) {
     this.egomap = egomap;
@@ -473,7 +473,8 @@ export class ThreeRetargeter {
       this.retargeter = egomap.createRetargeter(this.source.character, this.target.character,
         { mode: options.mode || 'egocentric', debug: !!options.debug,
           surfaceGap: options.surfaceGap !== false, trunkClearance: options.trunkClearance !== false,
-          contactAnchor: options.contactAnchor !== false, passStep: options.passStep });
+          contactAnchor: options.contactAnchor !== false, armPair: options.armPair !== false,
+          passStep: options.passStep });
     } catch (error) {
       this.dispose();
       throw error;
