@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "egomap/geometry.h"
@@ -394,6 +395,138 @@ TEST(LimbIkTest, SwivelMovesContinuouslyWhileAPlaneIsActive) {
   EXPECT_GT(glm::length(previous - glm::vec3(kCentre, 0, kCircleRadius)), 0.1f);
 }
 
+// ---- Choosing the swivel (docs/planes-and-ik.md "Choosing the swivel"): J = deepest violation
+// + pull R (1 - cos swivel), pull = kIkSwivelPull, the best on each side of the preferred
+// swivel, blended where their costs are within kIkSwivelTieBand R.
+float SmoothstepOf(float lo, float hi, float x) {
+  const float t = std::clamp((x - lo) / (hi - lo), 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
+// An upper plane whose excluded arc is centred on the preferred swivel, turned by tau:
+// n = (0, -sin tau, -cos tau) gives n . mid = -R cos(theta + tau) (u = +Z, v = -Y), so
+// n . mid >= -0.1 excludes |theta + tau| < h = acos(0.1 / R) = 57.7 deg. Both ends -tau +- h are
+// feasible, at J = pull R (1 - cos end). The nearer end alone jumped 2 R sin h = 0.317 m at
+// tau = 0; the ends are now blended by a smoothstep of J- - J+ over [-band, band] along the
+// chord (the preferred swivel itself at the exact tie), the nearer end exact outside the band.
+float ExpectedTieSwivel(float tau) {
+  const float h = std::acos(0.1f / kCircleRadius);
+  const float plus = h - tau, minus = -h - tau;
+  const float pull = kIkSwivelPull * kCircleRadius, band = kIkSwivelTieBand * kCircleRadius;
+  const float w =
+      SmoothstepOf(-band, band, pull * (1.0f - std::cos(minus)) - pull * (1.0f - std::cos(plus)));
+  return std::atan2((1.0f - w) * std::sin(minus) + w * std::sin(plus),
+                    (1.0f - w) * std::cos(minus) + w * std::cos(plus));
+}
+
+TEST(LimbIkTest, SwivelTieBetweenTwoArcEndsIsContinuous) {
+  LimbIkProblem p = BaseProblem();
+  RelaxedPlane plane;
+  p.upperPlanes[0] = &plane;
+  p.upperPlaneCount = 1;
+  const float h = std::acos(0.1f / kCircleRadius);
+  EXPECT_NEAR(h, 57.7f * kDeg, 1e-3f);
+  glm::vec3 previous(0.0f);
+  float maxStep = 0.0f;
+  for (int k = -300; k <= 300; ++k) {
+    const float tau = 0.001f * k;
+    plane = MakePlane({0, -std::sin(tau), -std::cos(tau)}, -0.1f, p.upperRadius);
+    const LimbIkSolution s = Solve(p);
+    EXPECT_NEAR(s.swivel, ExpectedTieSwivel(tau), 1e-4f) << tau;
+    ExpectVecNear(s.midWorld, MidAtSwivel(s.swivel), 1e-5f);
+    if (k > -300) maxStep = std::max(maxStep, glm::length(s.midWorld - previous));
+    previous = s.midWorld;
+  }
+  // The blend sweeps 2 h over tau in about [-0.12, 0.12]: ~2.4 mm per 1e-3 rad step at most.
+  EXPECT_LT(maxStep, 0.005f);
+  // At the exact tie the preferred swivel; outside the band the nearer end, exactly feasible.
+  plane = MakePlane({0, 0, -1}, -0.1f, p.upperRadius);
+  EXPECT_NEAR(Solve(p).swivel, 0.0f, 1e-5f);
+  for (float tau : {-0.3f, 0.3f}) {
+    plane = MakePlane({0, -std::sin(tau), -std::cos(tau)}, -0.1f, p.upperRadius);
+    const LimbIkSolution s = Solve(p);
+    EXPECT_NEAR(s.swivel, tau > 0 ? h - tau : -h - tau, 1e-4f);
+    EXPECT_NEAR(glm::dot(plane.normalWorld, s.midWorld - plane.pointWorld), p.upperRadius, 1e-5f);
+    EXPECT_TRUE(s.constraintsSatisfied);
+  }
+}
+
+// A lower plane almost along the root-end axis, short by 1 cm all around the circle:
+// n = (nx, -k sin phi, k cos phi), k = 0.05, so slack(theta) = k R cos(theta - phi) - e with
+// e = k R + 0.01. The max-min-slack swivel was its peak phi: the mid followed phi around the
+// whole circle (2 R = 0.37 m at phi = pi) to gain at most 2 k R = 1.9 cm. Now
+// J = -k R cos(theta - phi) + e + pull R (1 - cos theta) is least at
+// theta = atan2(k sin phi, k cos phi + pull): within asin(k / pull) = 30 deg, continuous in phi.
+TEST(LimbIkTest, InfeasiblePlaneTheSwivelBarelyMovesIsTradedContinuously) {
+  LimbIkProblem p = BaseProblem();
+  RelaxedPlane plane;
+  p.lowerPlanes[0] = &plane;
+  p.lowerPlaneCount = 1;
+  const float k = 0.05f;
+  const float nx = std::sqrt(1.0f - k * k);
+  const float e = k * kCircleRadius + 0.01f;
+  glm::vec3 previous(0.0f);
+  float maxStep = 0.0f, maxSwivel = 0.0f;
+  for (int i = 0; i <= 360; ++i) {
+    const float phi = (i - 180) * kDeg;
+    const glm::vec3 n(nx, -k * std::sin(phi), k * std::cos(phi));
+    // n . mid >= e + n . centre; below n . end = 0.4 nx, so it is not loosened.
+    plane = MakePlane(n, e + nx * kCentre, p.lowerRadius);
+    const LimbIkSolution s = Solve(p);
+    EXPECT_NEAR(s.swivel, std::atan2(k * std::sin(phi), k * std::cos(phi) + kIkSwivelPull), 1e-4f)
+        << phi;
+    EXPECT_FALSE(s.constraintsSatisfied);
+    EXPECT_EQ(s.loosenedPlaneCount, 0);
+    maxSwivel = std::max(maxSwivel, std::fabs(s.swivel));
+    if (i > 0) maxStep = std::max(maxStep, glm::length(s.midWorld - previous));
+    previous = s.midWorld;
+  }
+  EXPECT_LT(maxSwivel, std::asin(k / kIkSwivelPull) + 1e-4f);
+  EXPECT_GT(maxSwivel, std::asin(k / kIkSwivelPull) - 1e-3f);
+  EXPECT_LT(maxStep, 0.005f);  // 1 degree of phi turns the swivel by at most ~1 degree here
+}
+
+// The swivel window: a mid half-space n . mid >= -R cos(110 deg) with n = (0, -sin tau,
+// -cos tau), tau = 0.2, excludes |theta + tau| < 110 deg; its nearer end, 98.5 deg, is beyond the
+// kIkSwivelWindow of 90 deg (the window arc: R cos theta >= 0), so the two are traded where
+// their slacks cross, -R cos(theta + tau) + R cos 110 = R cos theta:
+// theta = -tau / 2 + acos(cos 110 / (2 cos(tau / 2))) = 94.2 deg (the other side's crossing costs
+// more: -1.1 R cos theta + 0.1 R is 0.18 R here, 0.40 R there).
+TEST(LimbIkTest, SwivelWindowIsTradedAgainstAFarArcEnd) {
+  LimbIkProblem p = BaseProblem();
+  const float tau = 0.2f;
+  const float cos110 = std::cos(110.0f * kDeg);
+  p.midHalfSpaceNormal[0] = {0, -std::sin(tau), -std::cos(tau)};
+  p.midHalfSpaceBound[0] = -kCircleRadius * cos110;
+  p.midHalfSpaceCount = 1;
+  const LimbIkSolution s = Solve(p);
+  const float expected = -0.5f * tau + std::acos(cos110 / (2.0f * std::cos(0.5f * tau)));
+  EXPECT_NEAR(expected, 94.2f * kDeg, 1e-3f);
+  EXPECT_NEAR(s.swivel, expected, 1e-4f);
+  EXPECT_FALSE(s.constraintsSatisfied);
+  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+}
+
+// The bend hint: a mid target on the root-end axis gives no direction; the mid goes to the
+// hint's side, centre + R hint. Halfway to kIkBendHintRatio R the two are added with the hint at
+// weight 1 - smoothstep(1/2) = 1/2: target 0.125 R toward +Z, hint 0.5 R toward -Y. From
+// kIkBendHintRatio R on, the target alone (the preferred swivel of METHOD.md).
+TEST(LimbIkTest, BendHintSetsTheSideOfAMidTargetOnTheAxis) {
+  LimbIkProblem p = BaseProblem();
+  p.bendHintWorld = {0, -1, 0};
+  p.midTargetWorld = {0.2f, 0, 0};
+  ExpectVecNear(Solve(p).midWorld, {kCentre, -kCircleRadius, 0}, 1e-5f);
+  p.bendHintWorld = {0, 0, 0};  // no hint: the current mid's side (+Y), as before
+  ExpectVecNear(Solve(p).midWorld, {kCentre, kCircleRadius, 0}, 1e-5f);
+  p.bendHintWorld = {0, -1, 0};
+  const float q = 0.5f * kIkBendHintRatio * kCircleRadius;
+  p.midTargetWorld = {kCentre, 0, q};
+  const glm::vec3 half = glm::normalize(glm::vec3(0, -0.5f * kCircleRadius, q));
+  ExpectVecNear(Solve(p).midWorld, glm::vec3(kCentre, 0, 0) + kCircleRadius * half, 1e-5f);
+  p.midTargetWorld = {kCentre, 0, 1.01f * kIkBendHintRatio * kCircleRadius};
+  ExpectVecNear(Solve(p).midWorld, {kCentre, 0, kCircleRadius}, 1e-5f);
+}
+
 TEST(LimbIkTest, DegenerateTargetsKeepTheCurrentDirections) {
   LimbIkProblem p = BaseProblem();
   p.endTargetWorld = p.rootWorld;  // no direction: the current end direction (0.25, 0.3, 0)
@@ -648,6 +781,12 @@ TEST(LimbIkValidateTest, NonFiniteEndTarget) {
   LimbIkProblem p = BaseProblem();
   p.endTargetWorld.x = std::nanf("");
   ExpectInvalid(p, "endTargetWorld is not finite");
+}
+
+TEST(LimbIkValidateTest, NonFiniteBendHint) {
+  LimbIkProblem p = BaseProblem();
+  p.bendHintWorld.y = std::nanf("");
+  ExpectInvalid(p, "bendHintWorld is not finite");
 }
 
 TEST(LimbIkValidateTest, BadUpperRotation) {

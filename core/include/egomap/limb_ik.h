@@ -20,6 +20,20 @@ constexpr float kIkSoftReachFraction = 0.01f;
 // stays a fixed point where a straight limb would magnify float noise.
 constexpr float kIkFixedPointFraction = 1e-5f;
 
+// Swivel choice (docs/planes-and-ik.md "Choosing the swivel"):
+// - a mid target closer to the root-end axis than this fraction of the mid circle's radius has
+//   no reliable direction; the bend hint fades in below it (fully at the axis);
+constexpr float kIkBendHintRatio = 0.25f;
+// - the pull toward the preferred swivel, as a fraction of the mid circle's radius: the swivel
+//   minimises the deepest violation plus pull * R * (1 - cos swivel);
+constexpr float kIkSwivelPull = 0.1f;
+// - the mid joint stays within this angle (radians) of the preferred direction, a constraint
+//   traded against the half-spaces like any of them;
+constexpr float kIkSwivelWindow = 1.5707963f;
+// - the best swivels on either side of the preferred one are blended where their costs are
+//   within this fraction of the circle radius.
+constexpr float kIkSwivelTieBand = 0.02f;
+
 struct LimbIkProblem {
   // Current (base) joint positions; the bone lengths are taken from them.
   glm::vec3 rootWorld{0.0f}, midWorld{0.0f}, endWorld{0.0f};
@@ -28,6 +42,10 @@ struct LimbIkProblem {
       endRotationWorld{1, 0, 0, 0};
   glm::vec3 midTargetWorld{0.0f}, endTargetWorld{0.0f};
   float gamma = 0.0f;  // 0: standard solution, 1: reversed (IkBlendGamma)
+  // Side the mid joint bends toward where the mid target gives no direction (a target near the
+  // root-end axis): the retargeter passes knees forward, elbows back, in the upper bone's frame.
+  // Its component across the axis weighs; longer than 1 counts as unit length; zero: no hint.
+  glm::vec3 bendHintWorld{0.0f};
   glm::quat endTargetRotationWorld{1, 0, 0, 0};
   bool hasEndTargetRotation = false;
   // Half-space constraints (RelaxedPlane: n . (x - point) >= radius on the whole segment).

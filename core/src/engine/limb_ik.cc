@@ -12,6 +12,7 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 constexpr int kMaxConstraints = 2 * kPlanesPerSegment;
+const float kCosSwivelWindow = std::cos(kIkSwivelWindow);
 // Sequential projection passes on the reversed solution's spheres (fixed cost, no iteration to
 // convergence: docs/planes-and-ik.md).
 constexpr int kProjectionPasses = 4;
@@ -26,12 +27,6 @@ struct HalfSpace {
 struct SwivelArc {
   float a, b, e;
 };
-
-float WrapAngle(float theta) {
-  while (theta > kPi) theta -= 2.0f * kPi;
-  while (theta <= -kPi) theta += 2.0f * kPi;
-  return theta;
-}
 
 glm::vec3 AnyPerpendicular(const glm::vec3& axis) {
   const glm::vec3 helper = std::fabs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
@@ -94,55 +89,80 @@ float MinSlack(const SwivelArc* arcs, int count, float theta) {
   return m;
 }
 
-// Feasible swivel nearest 0 (the preferred swivel); when the arcs do not intersect, the swivel
-// maximising the minimum slack (METHOD.md section 7, closed form on the mid circle).
-float ChooseSwivel(const SwivelArc* arcs, int count, float tolerance) {
+// Cost of the swivel (cos, sin) = (c, s) (docs/planes-and-ik.md "Choosing the swivel"), in
+// metres: the deepest violation of the half-spaces plus a pull toward the preferred swivel,
+// J = max(0, -min_k slack_k) + pull (1 - c). Both terms are continuous, so J is.
+float SwivelCost(const SwivelArc* arcs, int count, float pull, float c, float s) {
+  float deepest = 0.0f;
+  for (int k = 0; k < count; ++k)
+    deepest = std::min(deepest, arcs[k].a * c + arcs[k].b * s - arcs[k].e);
+  return pull * (1.0f - c) - deepest;
+}
+
+// The two points where a cos + b sin = e (a sinusoid meets a level, or two cross), without trig
+// beyond the square root: the angle of (a, b) plus or minus the atan2 form of acos(e / rho),
+// well conditioned where the arc is nearly a point or the whole circle (native vs WebAssembly).
+// False when they do not meet.
+bool LevelPoints(float a, float b, float e, float tolerance, glm::vec2 out[2]) {
+  const float rho = std::hypot(a, b);
+  if (!(rho > tolerance) || std::fabs(e) > rho) return false;
+  const float cp = a / rho, sp = b / rho;
+  const float ch = e / rho, sh = std::sqrt(std::max(0.0f, (rho - e) * (rho + e))) / rho;
+  out[0] = glm::vec2(cp * ch - sp * sh, sp * ch + cp * sh);
+  out[1] = glm::vec2(cp * ch + sp * sh, sp * ch - cp * sh);
+  return true;
+}
+
+// The swivel minimising J. J is the negated minimum of the sinusoids slack_k - pull (1 - c) and
+// -pull (1 - c), so its minimum is at the peak of one of them or where two meet: the preferred
+// swivel, the modified peaks, the arc ends (slack_k = 0) and the pairwise crossings (closed form,
+// no iteration). The max(0, .) is an exact penalty: the minimum stays exactly on an arc end
+// unless the half-space gains less slack per radian there than the pull costs, so a half-space
+// the swivel barely moves is not chased around the circle. The best swivel is taken on each
+// side of the preferred one (0 <= theta <= pi and -pi <= theta <= 0); within `band` metres of a
+// tie between the sides they are blended by a smoothstep along the chord (the shorter way;
+// singular only where they tie exactly and are opposite).
+float ChooseSwivel(const SwivelArc* arcs, int count, float tolerance, float pull, float band) {
   if (count == 0 || MinSlack(arcs, count, 0.0f) >= -tolerance) return 0.0f;
-  // The feasible set is an intersection of arcs: its point nearest 0 is an arc end.
-  bool found = false;
-  float best = 0.0f;
-  for (int k = 0; k < count; ++k) {
-    const float rho = std::hypot(arcs[k].a, arcs[k].b);
-    if (!(rho > tolerance) || std::fabs(arcs[k].e) > rho) continue;
-    const float phi = std::atan2(arcs[k].b, arcs[k].a);
-    // atan2 form of acos(e / rho): well conditioned where the arc is nearly a point or the whole
-    // circle, where acos magnifies one-ulp libm differences (native vs WebAssembly).
-    const float half =
-        std::atan2(std::sqrt(std::max(0.0f, (rho - arcs[k].e) * (rho + arcs[k].e))), arcs[k].e);
-    for (int side = -1; side <= 1; side += 2) {
-      const float theta = WrapAngle(phi + side * half);
-      if (MinSlack(arcs, count, theta) < -tolerance) continue;
-      if (!found || std::fabs(theta) < std::fabs(best)) best = theta;
-      found = true;
+  float costPlus = SwivelCost(arcs, count, pull, 1.0f, 0.0f), costMinus = costPlus;
+  glm::vec2 plus(1.0f, 0.0f), minus(1.0f, 0.0f);
+  // Strictly cheaper only: a tolerance preferring the swivel nearer 0 would step between it and
+  // the minimum of a flat J (a millimetre at the elbow).
+  auto consider = [&](const glm::vec2& p) {
+    const float cost = SwivelCost(arcs, count, pull, p.x, p.y);
+    if (p.y >= 0.0f && cost < costPlus) {
+      costPlus = cost;
+      plus = p;
     }
-  }
-  if (found) return best;
-  // Empty: the max of a minimum of sinusoids is at one's peak or where two cross.
-  float bestSlack = MinSlack(arcs, count, 0.0f);
-  auto consider = [&](float theta) {
-    theta = WrapAngle(theta);
-    const float slack = MinSlack(arcs, count, theta);
-    if (slack > bestSlack + tolerance ||
-        (slack > bestSlack - tolerance && std::fabs(theta) < std::fabs(best))) {
-      bestSlack = std::max(slack, bestSlack);
-      best = theta;
+    if (p.y <= 0.0f && cost < costMinus) {
+      costMinus = cost;
+      minus = p;
     }
   };
+  glm::vec2 points[2];
   for (int k = 0; k < count; ++k) {
-    if (std::hypot(arcs[k].a, arcs[k].b) > tolerance) consider(std::atan2(arcs[k].b, arcs[k].a));
+    const SwivelArc& arc = arcs[k];
+    const float peakNorm = std::hypot(arc.a + pull, arc.b);
+    if (peakNorm > tolerance) consider(glm::vec2(arc.a + pull, arc.b) / peakNorm);
+    if (LevelPoints(arc.a, arc.b, arc.e, tolerance, points)) {
+      consider(points[0]);
+      consider(points[1]);
+    }
     for (int m = k + 1; m < count; ++m) {
-      const float da = arcs[k].a - arcs[m].a;
-      const float db = arcs[k].b - arcs[m].b;
-      const float de = arcs[k].e - arcs[m].e;
-      const float rho = std::hypot(da, db);
-      if (!(rho > tolerance) || std::fabs(de) > rho) continue;
-      const float phi = std::atan2(db, da);
-      const float half = std::atan2(std::sqrt(std::max(0.0f, (rho - de) * (rho + de))), de);
-      consider(phi + half);
-      consider(phi - half);
+      if (!LevelPoints(arc.a - arcs[m].a, arc.b - arcs[m].b, arc.e - arcs[m].e, tolerance, points))
+        continue;
+      consider(points[0]);
+      consider(points[1]);
     }
   }
-  return best;
+  // A side whose best is where the sides meet (0 or pi) has no minimum of its own: the other
+  // side's best is the cheaper one, taken as it is (an arc end stays exact).
+  if (plus.y == 0.0f) return std::atan2(minus.y, minus.x);
+  if (minus.y == 0.0f) return std::atan2(plus.y, plus.x);
+  // Weight of the positive side: 1 when it is cheaper by `band` or more, 1/2 at a tie.
+  const float w = Smoothstep(-band, band, costMinus - costPlus);
+  const glm::vec2 chosen = (1.0f - w) * minus + w * plus;
+  return std::atan2(chosen.y, chosen.x);
 }
 
 // Moves the unit direction w onto the cap n . w >= m by rotating it toward n (shortest move).
@@ -211,6 +231,7 @@ Status SolveLimbIk::Validate() const {
     if (!IsFinite(p.endWorld)) AppendError(&errors, "endWorld is not finite");
     if (!IsFinite(p.midTargetWorld)) AppendError(&errors, "midTargetWorld is not finite");
     if (!IsFinite(p.endTargetWorld)) AppendError(&errors, "endTargetWorld is not finite");
+    if (!IsFinite(p.bendHintWorld)) AppendError(&errors, "bendHintWorld is not finite");
     if (!IsUnitQuat(p.upperRotationWorld))
       AppendError(&errors, "upperRotationWorld is not a finite unit quaternion");
     if (!IsUnitQuat(p.lowerRotationWorld))
@@ -311,9 +332,20 @@ Status SolveLimbIk::Run() const {
   const float along = (l1 * l1 - l2 * l2 + reached * reached) / (2.0f * reached);
   const float circleRadius = std::sqrt(std::max(0.0f, (l1 - along) * (l1 + along)));
   const glm::vec3 centre = root + axis * along;
-  // Preferred swivel: mid target projected on the circle plane, else the current mid's swivel.
+  // Preferred swivel: toward the mid target projected on the circle plane. A mid target near the
+  // axis (within kIkBendHintRatio of the circle radius) has an ill-defined direction, which
+  // float noise turned by up to pi between frames (standing legs bent by the IK): there the bend
+  // hint (knees forward, elbows back) is added, fading in continuously as the target nears the
+  // axis (docs/planes-and-ik.md "Preferred swivel"). Else the current mid's swivel.
+  const glm::vec3 targetOffset = p.midTargetWorld - centre;
+  const glm::vec3 targetPerpendicular = targetOffset - axis * glm::dot(targetOffset, axis);
+  const float hintWeight =
+      1.0f - Smoothstep(0.0f, kIkBendHintRatio * circleRadius, glm::length(targetPerpendicular));
+  const glm::vec3 hint = p.bendHintWorld / std::max(1.0f, glm::length(p.bendHintWorld));
+  const glm::vec3 hintPerpendicular = hint - axis * glm::dot(hint, axis);
+  const glm::vec3 preferred = targetPerpendicular + (hintWeight * circleRadius) * hintPerpendicular;
   glm::vec3 u;
-  if (!PerpendicularDirection(p.midTargetWorld - centre, axis, tiny, &u) &&
+  if (!PerpendicularDirection(preferred, axis, tiny, &u) &&
       !PerpendicularDirection(p.midWorld - centre, axis, tiny, &u) &&
       !PerpendicularDirection(upper0 * glm::vec3(0, 0, 1), axis, 1e-3f, &u)) {
     u = AnyPerpendicular(axis);
@@ -322,7 +354,7 @@ Status SolveLimbIk::Run() const {
 
   // Half-spaces as arcs of the swivel, loosened to the fixed root (upper) or end (lower); those
   // whose value does not depend on the swivel are left out (the swivel cannot change them).
-  SwivelArc arcs[kMaxConstraints + LimbIkProblem::kMaxMidHalfSpaces];
+  SwivelArc arcs[kMaxConstraints + LimbIkProblem::kMaxMidHalfSpaces + 1];
   int arcCount = 0;
   auto addArc = [&](const HalfSpace& h) {
     const SwivelArc arc{circleRadius * glm::dot(h.normal, u), circleRadius * glm::dot(h.normal, v),
@@ -337,7 +369,14 @@ Status SolveLimbIk::Run() const {
     midSpaces[k] = HalfSpace{p.midHalfSpaceNormal[k], p.midHalfSpaceBound[k]};
     addArc(midSpaces[k]);
   }
-  const float swivel = ChooseSwivel(arcs, arcCount, tolerance);
+  // Swivel window (docs/planes-and-ik.md): the mid joint stays within kIkSwivelWindow of the
+  // preferred direction, an arc like the others (so it is traded against them when they
+  // conflict), never excluding the preferred swivel itself: the knee does not swing behind the
+  // leg to gain a few millimetres on a plane the swivel barely moves.
+  if (arcCount > 0)
+    arcs[arcCount++] = SwivelArc{circleRadius, 0.0f, circleRadius * kCosSwivelWindow};
+  const float swivel = ChooseSwivel(arcs, arcCount, tolerance, kIkSwivelPull * circleRadius,
+                                    kIkSwivelTieBand * circleRadius);
   const glm::vec3 midStandard =
       centre + circleRadius * (std::cos(swivel) * u + std::sin(swivel) * v);
 

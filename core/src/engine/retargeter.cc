@@ -349,6 +349,10 @@ Status Retargeter::Impl::SolveLimbs() {
     problem.endTargetWorld = egocentricTargets.positionWorld[endJoint];
     problem.gamma = IkBlendGamma(egocentricTargets.maxImportance[endJoint],
                                  egocentricTargets.maxImportance[midJoint]);
+    // Canonical frames have +Z forward on every bone (character.h): knees bend forward, elbows
+    // back, and the hint turns with the upper bone's twist (docs/planes-and-ik.md).
+    const bool arm = limb == Limb::kLeftArm || limb == Limb::kRightArm;
+    problem.bendHintWorld = problem.upperRotationWorld * glm::vec3(0, 0, arm ? -1.0f : 1.0f);
     problem.endTargetRotationWorld = egocentricTargets.rotationWorld[endJoint];
     problem.hasEndTargetRotation = true;
     const LimbSegment upper = UpperSegment(limb), lower = LowerSegment(limb);

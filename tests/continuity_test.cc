@@ -1,0 +1,172 @@
+// Frame-to-frame continuity of the egocentric retargeter on whole clips (issue 3, "reach clamping
+// without jitter"): the retargeter is stateless, so a pop in the output can only come from a
+// discontinuity of the per-frame map (the limb IK's swivel choice was one: docs/planes-and-ik.md
+// "Choosing the swivel"). Every shipped motion onto every shipped character; each target joint's
+// displacement between consecutive frames is compared with the baseline mode's displacement of
+// the same joint at the same frame, which has no such discontinuity (the baseline copies joint
+// rotations, a continuous map of the source pose).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "egomap/character.h"
+#include "egomap/io.h"
+#include "egomap/retargeter.h"
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+const char* const kMotions[] = {"arms_crossed",         "clapping",
+                                "foot_touching_knee",   "hand_on_opposite_shoulder",
+                                "hand_over_mouth",      "hands_on_belly",
+                                "hands_on_head",        "hands_on_hips",
+                                "scratch_back_of_head", "sitting_hands_on_knees"};
+const char* const kCharacters[] = {"performer", "child", "woman", "alien", "longarms", "bighead"};
+
+// The bound: egocentric jump <= kJumpMultiple * baseline jump + kJumpAllowance * H / 1.7 m per
+// frame at the clip's rate (H: target height; the shipped motions are 30 fps).
+// - The multiple: the egocentric mode legitimately moves a joint faster than the baseline where
+//   it carries a contact the baseline misses (a hand pulled onto a bigger body travels further
+//   than the baseline's hand between the same frames); 2x covers the contacts of these clips
+//   (measured below) and is far below a pop's ratio (a pop moves a joint that the baseline
+//   barely moves).
+// - The allowance: a joint the baseline holds still may still move on the egocentric mode while
+//   the constraints follow the other limbs (a knee the hand rests on moves the hand's target);
+//   1.5 cm a frame at 30 fps is 0.45 m/s, a slow deliberate adjustment, and under the smallest
+//   measured pop (3.7 cm on the woman's knees).
+constexpr float kJumpMultiple = 2.0f;
+constexpr float kJumpAllowance = 0.015f;  // metres per frame for a 1.7 m target at 30 fps
+constexpr float kReferenceHeight = 1.7f;
+// Measured cases above the bound whose jump is not a discontinuity of the retargeter (the
+// per-case allowance replaces kJumpAllowance, same units), kept so that a regression still
+// fails; issue 3:
+// - clapping onto longarms: the egocentric hand target itself moves 7.4 cm in the frame where
+//   the long arms close the clap (the baseline hand 2.4 cm); the IK follows it exactly;
+// - sitting_hands_on_knees onto alien: an elbow of an arm that straightens (mid circle radius
+//   4.8 -> 1.4 cm in one frame) while its hand target moves 1.8 cm: 2.1 cm, the baseline 0.2;
+// - sitting_hands_on_knees onto longarms: an elbow following the end of a plane's arc
+//   continuously while the plane moves 1.5 cm a frame: 3.2 cm, the baseline 0.3.
+struct NamedAllowance {
+  const char* motion;
+  const char* character;
+  float allowance;  // metres per frame for a 1.7 m target at 30 fps
+};
+constexpr NamedAllowance kNamedAllowances[] = {
+    {"clapping", "longarms", 0.027f},
+    {"sitting_hands_on_knees", "alien", 0.021f},
+    {"sitting_hands_on_knees", "longarms", 0.027f},
+};
+
+float AllowanceFor(const std::string& motion, const std::string& character) {
+  for (const NamedAllowance& a : kNamedAllowances)
+    if (motion == a.motion && character == a.character) return a.allowance;
+  return kJumpAllowance;
+}
+constexpr float kReferenceFrameRate = 30.0f;
+
+Asset LoadFile(const std::string& path) {
+  auto bytes = test::ReadBytes(path);
+  LoadOptions options;
+  options.name = path;
+  auto asset = LoadAsset(bytes, options);
+  EXPECT_TRUE(asset.ok()) << path << ": " << asset.message();
+  return asset.ok() ? *asset : Asset();
+}
+
+// World position of every target joint, frame by frame.
+std::vector<std::vector<glm::vec3>> RetargetPositions(const Character& source,
+                                                      const AnimationClip& clip,
+                                                      const Character& target, RetargetMode mode) {
+  RetargetOptions options;
+  options.mode = mode;
+  auto r = Retargeter::Create(source, target, options);
+  EXPECT_TRUE(r.ok()) << r.message();
+  std::vector<std::vector<glm::vec3>> out;
+  if (!r.ok()) return out;
+  std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+  std::vector<Transform> targetLocal(target.skeleton.jointCount());
+  std::vector<glm::mat4> targetGlobal(target.skeleton.jointCount());
+  for (int f = 0; f < clip.frameCount(); ++f) {
+    EXPECT_OK(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
+    Status st = (*r)->Retarget(sourceLocal, targetLocal);
+    EXPECT_TRUE(st.ok()) << "frame " << f << ": " << st.message();
+    EXPECT_OK(ComputeGlobalMatrices(target.skeleton, targetLocal, targetGlobal));
+    std::vector<glm::vec3> positions(targetGlobal.size());
+    for (size_t j = 0; j < targetGlobal.size(); ++j) positions[j] = glm::vec3(targetGlobal[j][3]);
+    out.push_back(positions);
+  }
+  return out;
+}
+
+struct Jumps {
+  float maxJump = 0.0f;          // metres, egocentric, any joint and frame
+  float baselineMaxJump = 0.0f;  // metres, baseline
+  float worstExcess = -1e30f;    // max of ego - multiple * baseline - allowance (> 0 fails)
+  float egoAtWorst = 0.0f, baselineAtWorst = 0.0f;
+  int joint = -1, frame = -1;
+};
+
+Jumps CompareJumps(const std::vector<std::vector<glm::vec3>>& ego,
+                   const std::vector<std::vector<glm::vec3>>& baseline, float allowance) {
+  Jumps out;
+  EXPECT_EQ(ego.size(), baseline.size());
+  for (size_t f = 1; f < std::min(ego.size(), baseline.size()); ++f) {
+    for (size_t j = 0; j < ego[f].size(); ++j) {
+      const float e = glm::length(ego[f][j] - ego[f - 1][j]);
+      const float b = glm::length(baseline[f][j] - baseline[f - 1][j]);
+      out.maxJump = std::max(out.maxJump, e);
+      out.baselineMaxJump = std::max(out.baselineMaxJump, b);
+      const float excess = e - kJumpMultiple * b - allowance;
+      if (excess > out.worstExcess) {
+        out.worstExcess = excess;
+        out.egoAtWorst = e;
+        out.baselineAtWorst = b;
+        out.joint = static_cast<int>(j);
+        out.frame = static_cast<int>(f);
+      }
+    }
+  }
+  return out;
+}
+
+TEST(Continuity, NoJointPopsAgainstTheBaselineOnTheShippedClips) {
+  std::map<std::string, Character> characters;
+  for (const char* name : kCharacters) {
+    auto c = BuildCharacter(
+        LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb")), {});
+    ASSERT_TRUE(c.ok()) << name << ": " << c.message();
+    characters[name] = *c;
+  }
+  for (const char* motion : kMotions) {
+    const Asset m = LoadFile(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
+    ASSERT_FALSE(m.clips.empty()) << motion;
+    auto source = BuildCharacter(m, {});
+    ASSERT_TRUE(source.ok()) << source.message();
+    const AnimationClip& clip = m.clips[0];
+    for (const char* name : kCharacters) {
+      const Character& target = characters.at(name);
+      const float allowance = AllowanceFor(motion, name) * (target.height / kReferenceHeight) *
+                              (kReferenceFrameRate / clip.frameRate);
+      const Jumps j = CompareJumps(
+          RetargetPositions(*source, clip, target, RetargetMode::kEgocentric),
+          RetargetPositions(*source, clip, target, RetargetMode::kBaseline), allowance);
+      const char* joint = j.joint < 0 ? "-" : target.skeleton.names[j.joint].c_str();
+      std::printf(
+          "%-26s onto %-9s max jump ego %.4f base %.4f m | worst %s frame %d: ego %.4f "
+          "base %.4f (excess %+.4f)\n",
+          motion, name, j.maxJump, j.baselineMaxJump, joint, j.frame, j.egoAtWorst,
+          j.baselineAtWorst, j.worstExcess);
+      EXPECT_LE(j.worstExcess, 0.0f)
+          << motion << " onto " << name << ": " << joint << " jumps " << j.egoAtWorst
+          << " m at frame " << j.frame << " where the baseline moves " << j.baselineAtWorst;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace egomap
