@@ -12,7 +12,6 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 constexpr int kMaxConstraints = 2 * kPlanesPerSegment;
-const float kCosSwivelWindow = std::cos(kIkSwivelWindow);
 // Sequential projection passes on the reversed solution's spheres (fixed cost, no iteration to
 // convergence: docs/planes-and-ik.md).
 constexpr int kProjectionPasses = 4;
@@ -374,7 +373,7 @@ Status SolveLimbIk::Run() const {
   // conflict), never excluding the preferred swivel itself: the knee does not swing behind the
   // leg to gain a few millimetres on a plane the swivel barely moves.
   if (arcCount > 0)
-    arcs[arcCount++] = SwivelArc{circleRadius, 0.0f, circleRadius * kCosSwivelWindow};
+    arcs[arcCount++] = SwivelArc{circleRadius, 0.0f, circleRadius * std::cos(kIkSwivelWindow)};
   const float swivel = ChooseSwivel(arcs, arcCount, tolerance, kIkSwivelPull * circleRadius,
                                     kIkSwivelTieBand * circleRadius);
   const glm::vec3 midStandard =
