@@ -60,6 +60,11 @@ constexpr NamedAllowance kNamedAllowances[] = {
     {"clapping", "longarms", 0.027f},
     {"sitting_hands_on_knees", "alien", 0.021f},
     {"sitting_hands_on_knees", "longarms", 0.027f},
+    // Real mocap at 120 fps, the same on main before the swivel change (not the swivel choice):
+    // a knee stepping 4.5-5.4 mm in a frame where the baseline's moves 0.1-0.2 mm.
+    {"rltonoli_source_animation-boca", "longarms", 0.02f},
+    {"rltonoli_source_animation-entender", "woman", 0.023f},
+    {"rltonoli_source_animation-entender", "bighead", 0.021f},
 };
 
 float AllowanceFor(const std::string& motion, const std::string& character) {
@@ -134,37 +139,65 @@ Jumps CompareJumps(const std::vector<std::vector<glm::vec3>>& ego,
   return out;
 }
 
-TEST(Continuity, NoJointPopsAgainstTheBaselineOnTheShippedClips) {
+std::map<std::string, Character> LoadCharacters() {
   std::map<std::string, Character> characters;
   for (const char* name : kCharacters) {
     auto c = BuildCharacter(
         LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb")), {});
-    ASSERT_TRUE(c.ok()) << name << ": " << c.message();
-    characters[name] = *c;
+    EXPECT_TRUE(c.ok()) << name << ": " << c.message();
+    if (c.ok()) characters[name] = *c;
   }
+  return characters;
+}
+
+void CheckClip(const std::string& motion, const Character& source, const AnimationClip& clip,
+               const std::map<std::string, Character>& characters) {
+  for (const char* name : kCharacters) {
+    if (!characters.count(name)) continue;
+    const Character& target = characters.at(name);
+    const float allowance = AllowanceFor(motion, name) * (target.height / kReferenceHeight) *
+                            (kReferenceFrameRate / clip.frameRate);
+    const Jumps j =
+        CompareJumps(RetargetPositions(source, clip, target, RetargetMode::kEgocentric),
+                     RetargetPositions(source, clip, target, RetargetMode::kBaseline), allowance);
+    const char* joint = j.joint < 0 ? "-" : target.skeleton.names[j.joint].c_str();
+    std::printf(
+        "%-26s onto %-9s max jump ego %.4f base %.4f m | worst %s frame %d: ego %.4f "
+        "base %.4f (excess %+.4f)\n",
+        motion.c_str(), name, j.maxJump, j.baselineMaxJump, joint, j.frame, j.egoAtWorst,
+        j.baselineAtWorst, j.worstExcess);
+    EXPECT_LE(j.worstExcess, 0.0f)
+        << motion << " onto " << name << ": " << joint << " jumps " << j.egoAtWorst
+        << " m at frame " << j.frame << " where the baseline moves " << j.baselineAtWorst;
+  }
+}
+
+TEST(Continuity, NoJointPopsAgainstTheBaselineOnTheShippedClips) {
+  const std::map<std::string, Character> characters = LoadCharacters();
   for (const char* motion : kMotions) {
     const Asset m = LoadFile(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
     ASSERT_FALSE(m.clips.empty()) << motion;
     auto source = BuildCharacter(m, {});
     ASSERT_TRUE(source.ok()) << source.message();
-    const AnimationClip& clip = m.clips[0];
-    for (const char* name : kCharacters) {
-      const Character& target = characters.at(name);
-      const float allowance = AllowanceFor(motion, name) * (target.height / kReferenceHeight) *
-                              (kReferenceFrameRate / clip.frameRate);
-      const Jumps j = CompareJumps(
-          RetargetPositions(*source, clip, target, RetargetMode::kEgocentric),
-          RetargetPositions(*source, clip, target, RetargetMode::kBaseline), allowance);
-      const char* joint = j.joint < 0 ? "-" : target.skeleton.names[j.joint].c_str();
-      std::printf(
-          "%-26s onto %-9s max jump ego %.4f base %.4f m | worst %s frame %d: ego %.4f "
-          "base %.4f (excess %+.4f)\n",
-          motion, name, j.maxJump, j.baselineMaxJump, joint, j.frame, j.egoAtWorst,
-          j.baselineAtWorst, j.worstExcess);
-      EXPECT_LE(j.worstExcess, 0.0f)
-          << motion << " onto " << name << ": " << joint << " jumps " << j.egoAtWorst
-          << " m at frame " << j.frame << " where the baseline moves " << j.baselineAtWorst;
-    }
+    CheckClip(motion, *source, m.clips[0], characters);
+  }
+}
+
+// Real mocap (SOURCES.md): boca (the right hand to the mouth, the left at the thigh), where an
+// earlier tie-break (knees forward, elbows back, taken only at a tie) moved the alien's tie, and
+// on main the alien's and bighead's knees popped 1.4 and 2.1 cm; and entender. Not the CMU
+// folding arms: the source forearms cross there and the egocentric targets jump (a hand 47 cm in
+// one frame onto longarms, the same on main), a separate issue.
+TEST(Continuity, NoJointPopsAgainstTheBaselineOnMocap) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const std::map<std::string, Character> characters = LoadCharacters();
+  for (const char* motion :
+       {"rltonoli_source_animation-boca", "rltonoli_source_animation-entender"}) {
+    const Asset m = LoadFile(test::SharedData(std::string("motions/") + motion + ".bvh"));
+    ASSERT_FALSE(m.clips.empty()) << motion;
+    auto source = BuildCharacter(m, {});
+    ASSERT_TRUE(source.ok()) << source.message();
+    CheckClip(motion, *source, m.clips[0], characters);
   }
 }
 

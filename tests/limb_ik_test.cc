@@ -509,8 +509,8 @@ TEST(LimbIkTest, SwivelWindowIsTradedAgainstAFarArcEnd) {
 
 // The bend hint: a mid target on the root-end axis gives no direction; the mid goes to the
 // hint's side, centre + R hint. Halfway to kIkBendHintRatio R the two are added with the hint at
-// weight 1 - smoothstep(1/2) = 1/2: target 0.125 R toward +Z, hint 0.5 R toward -Y. From
-// kIkBendHintRatio R on, the target alone (the preferred swivel of METHOD.md).
+// weight (1 - 1/2)^3 = 1/8: target q = 0.125 R toward +Z, hint R / 8 toward -Y, so 45 degrees
+// between them. From kIkBendHintRatio R on, the target alone (the preferred swivel of METHOD.md).
 TEST(LimbIkTest, BendHintSetsTheSideOfAMidTargetOnTheAxis) {
   LimbIkProblem p = BaseProblem();
   p.bendHintWorld = {0, -1, 0};
@@ -520,9 +520,10 @@ TEST(LimbIkTest, BendHintSetsTheSideOfAMidTargetOnTheAxis) {
   ExpectVecNear(Solve(p).midWorld, {kCentre, kCircleRadius, 0}, 1e-5f);
   p.bendHintWorld = {0, -1, 0};
   const float q = 0.5f * kIkBendHintRatio * kCircleRadius;
+  EXPECT_NEAR(q, 0.125f * kCircleRadius, 1e-7f);
   p.midTargetWorld = {kCentre, 0, q};
-  const glm::vec3 half = glm::normalize(glm::vec3(0, -0.5f * kCircleRadius, q));
-  ExpectVecNear(Solve(p).midWorld, glm::vec3(kCentre, 0, 0) + kCircleRadius * half, 1e-5f);
+  const float r = kCircleRadius * std::sqrt(0.5f);
+  ExpectVecNear(Solve(p).midWorld, {kCentre, -r, r}, 1e-5f);
   p.midTargetWorld = {kCentre, 0, 1.01f * kIkBendHintRatio * kCircleRadius};
   ExpectVecNear(Solve(p).midWorld, {kCentre, 0, kCircleRadius}, 1e-5f);
 }

@@ -22,7 +22,8 @@ constexpr float kIkFixedPointFraction = 1e-5f;
 
 // Swivel choice (docs/planes-and-ik.md "Choosing the swivel"):
 // - a mid target closer to the root-end axis than this fraction of the mid circle's radius has
-//   no reliable direction; the bend hint fades in below it (fully at the axis);
+//   no reliable direction; the bend hint fades in below it, (1 - distance / (ratio R))^3 (fully
+//   at the axis);
 constexpr float kIkBendHintRatio = 0.25f;
 // - the pull toward the preferred swivel, as a fraction of the mid circle's radius: the swivel
 //   minimises the deepest violation plus pull * R * (1 - cos swivel);

@@ -335,11 +335,15 @@ Status SolveLimbIk::Run() const {
   // axis (within kIkBendHintRatio of the circle radius) has an ill-defined direction, which
   // float noise turned by up to pi between frames (standing legs bent by the IK): there the bend
   // hint (knees forward, elbows back) is added, fading in continuously as the target nears the
-  // axis (docs/planes-and-ik.md "Preferred swivel"). Else the current mid's swivel.
+  // axis (docs/planes-and-ik.md "bend hint"). Else the current mid's swivel.
   const glm::vec3 targetOffset = p.midTargetWorld - centre;
   const glm::vec3 targetPerpendicular = targetOffset - axis * glm::dot(targetOffset, axis);
-  const float hintWeight =
-      1.0f - Smoothstep(0.0f, kIkBendHintRatio * circleRadius, glm::length(targetPerpendicular));
+  // (A circle of radius ~0 has no swivel to choose: no hint, and no 0 / 0.)
+  const float hintRadius = kIkBendHintRatio * circleRadius;
+  const float nearAxis = hintRadius > tiny
+                             ? std::max(0.0f, 1.0f - glm::length(targetPerpendicular) / hintRadius)
+                             : 0.0f;
+  const float hintWeight = nearAxis * nearAxis * nearAxis;
   const glm::vec3 hint = p.bendHintWorld / std::max(1.0f, glm::length(p.bendHintWorld));
   const glm::vec3 hintPerpendicular = hint - axis * glm::dot(hint, axis);
   const glm::vec3 preferred = targetPerpendicular + (hintWeight * circleRadius) * hintPerpendicular;
