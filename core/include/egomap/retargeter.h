@@ -50,6 +50,11 @@ struct RetargetOptions {
   // off the cost of a frame and moves the targets by at most 3e-5 m. 0 blends every entry, as the
   // paper does.
   float importanceCutoff = 1e-4f;
+  // Arm pair refinement (our extension, docs/choices.md "Arm pair refinement"): after the limb IK,
+  // the two arms' elbows and hands are moved together onto the pair's constraints (capsules of
+  // different arms no deeper into each other than on the source, the crossed forearms' order, a
+  // hand's anchored distance to the other arm, the trunk clearance), then re-solved.
+  bool armPair = true;
 };
 
 struct ReferencePointDebug {
