@@ -30,7 +30,17 @@ inline void QuatToXyzw(const glm::quat& q, float* xyzwOut) {
 }
 
 // T * R * S as a matrix.
-glm::mat4 ToMatrix(const Transform& t);
+// Inline: called out of line, its mat4 came back through memory in narrower stores than the
+// caller's 16-byte loads, which missed store forwarding in the forward kinematics (issue 3).
+inline glm::mat4 ToMatrix(const Transform& t) {
+  const glm::mat3 r = glm::mat3_cast(t.rotation);
+  glm::mat4 m(1.0f);
+  m[0] = glm::vec4(r[0] * t.scale.x, 0.0f);
+  m[1] = glm::vec4(r[1] * t.scale.y, 0.0f);
+  m[2] = glm::vec4(r[2] * t.scale.z, 0.0f);
+  m[3] = glm::vec4(t.translation, 1.0f);
+  return m;
+}
 // Inverse of ToMatrix for matrices without shear (scale may be non-uniform, not negative).
 Transform FromMatrix(const glm::mat4& m);
 // Rotation part of an affine matrix, with the column scales removed.
