@@ -453,7 +453,19 @@ void Retargeter::Impl::RecordHandAnchors() {
 // into account), keeping the hand's egocentric rotation target.
 Status Retargeter::Impl::RefineArms(bool checked) {
   if (!options.contactAnchor && !options.trunkClearance && !options.usePlanes) return Status::Ok();
-  UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
+  // Only the arms' bones are read (nothing reads the rest of targetPose after this): as
+  // UpdateHumanoidPose does, bit for bit, for the six bones.
+  for (int a = 0; a < 2; ++a) {
+    const Limb limb = static_cast<Limb>(a);
+    for (HumanBone bone : {LimbRootBone(limb), LimbMidBone(limb), LimbEndBone(limb)}) {
+      const int b = Index(bone);
+      const glm::mat4& g = targetGlobal[target.resolvedJoint[b]];
+      if (std::memcmp(&g, &targetPoseGlobal[b], sizeof(glm::mat4)) == 0) continue;
+      targetPoseGlobal[b] = g;
+      targetPose.positionWorld[b] = PositionOf(g);
+      targetPose.rotationWorld[b] = glm::normalize(RotationOf(g) * target.jointToCanonical[b]);
+    }
+  }
   RefineArmPair refine;
   for (int a = 0; a < 2; ++a) {
     const Limb limb = static_cast<Limb>(a);
@@ -502,7 +514,15 @@ Status Retargeter::Impl::RefineArms(bool checked) {
     SolveLimbIk solve;
     solve.problem = &problem;
     solve.output = &solution;
-    EGOMAP_RETURN_IF_ERROR(solve.Run());
+    // The refined joints are finite where the checked inputs were; the bone lengths are the
+    // current ones, checked as SolveLimbs does.
+    const float l1 = glm::length(problem.midWorld - problem.rootWorld);
+    const float l2 = glm::length(problem.endWorld - problem.midWorld);
+    const bool ready = checked && IsFinite(problem.midTargetWorld) &&
+                       IsFinite(problem.endTargetWorld) &&
+                       IsFinite(problem.endTargetRotationWorld) && l1 > 1e-6f * (l1 + l2) &&
+                       l2 > 1e-6f * (l1 + l2);
+    EGOMAP_RETURN_IF_ERROR(ready ? solve.RunPrevalidated() : solve.Run());
     debug.solvedPositionWorld[2 * a] = solution.midWorld;
     debug.solvedPositionWorld[2 * a + 1] = solution.endWorld;
     const HumanBone bones[3] = {rootBone, midBone, endBone};
