@@ -64,8 +64,8 @@ std::vector<Transform> ContactPose(const Character& c) {
   std::vector<Transform> local = c.restLocal;
   auto turn = [&](HumanBone b, float degrees, glm::vec3 axis) {
     int j = c.humanoid[b];
-    local[j].rotation =
-        glm::normalize(local[j].rotation * glm::angleAxis(glm::radians(degrees), glm::normalize(axis)));
+    local[j].rotation = glm::normalize(local[j].rotation *
+                                       glm::angleAxis(glm::radians(degrees), glm::normalize(axis)));
   };
   turn(HumanBone::kRightUpperArm, 70, {0, 0, 1});
   turn(HumanBone::kRightLowerArm, 100, {0, 1, 0});
@@ -164,6 +164,45 @@ TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
   EXPECT_EQ(gAllocations.load() - before, 0);
 }
 
+// Turning the whole source about the vertical turns the result with it (no stage may depend on a
+// fixed world direction): the folded arms onto the child, every stage active, turned by 90
+// degrees at three times of the clip.
+TEST(Retargeter, TurningTheSourceTurnsTheResult) {
+  auto bytes = test::ReadBytes(test::SourcePath("assets/motions/arms_crossed.glb"));
+  auto motion = LoadAsset(bytes, {});
+  ASSERT_OK(motion);
+  auto childBytes = test::ReadBytes(test::SourcePath("assets/characters/child.glb"));
+  auto childAsset = LoadAsset(childBytes, {});
+  ASSERT_OK(childAsset);
+  auto source = BuildCharacter(*motion, {});
+  auto target = BuildCharacter(*childAsset, {});
+  ASSERT_OK(source);
+  ASSERT_OK(target);
+  auto r = Retargeter::Create(*source, *target, {});
+  ASSERT_OK(r);
+  const glm::quat turn = glm::angleAxis(1.5707963f, glm::vec3(0, 1, 0));
+  std::vector<Transform> pose(source->skeleton.jointCount());
+  std::vector<Transform> out(target->skeleton.jointCount()), outTurned(out.size());
+  for (float time : {1.0f, 2.0f, 3.0f}) {
+    ASSERT_OK(SampleClip(source->skeleton, motion->clips[0], time, pose));
+    ASSERT_OK((*r)->Retarget(pose, out));
+    std::vector<Transform> turned = pose;
+    for (int j = 0; j < source->skeleton.jointCount(); ++j) {
+      if (source->skeleton.parents[j] >= 0) continue;  // the roots carry the turn
+      turned[j].rotation = turn * turned[j].rotation;
+      turned[j].translation = turn * turned[j].translation;
+    }
+    ASSERT_OK((*r)->Retarget(turned, outTurned));
+    std::vector<glm::mat4> g(out.size()), gTurned(out.size());
+    ASSERT_OK(ComputeGlobalMatrices(target->skeleton, out, g));
+    ASSERT_OK(ComputeGlobalMatrices(target->skeleton, outTurned, gTurned));
+    float worst = 0.0f;
+    for (size_t j = 0; j < g.size(); ++j)
+      worst = std::max(worst, glm::length(turn * glm::vec3(g[j][3]) - glm::vec3(gTurned[j][3])));
+    EXPECT_LT(worst, 1e-4f) << "at " << time << " s";
+  }
+}
+
 TEST(Retargeter, RejectsWrongPoseSizeAndNaN) {
   Character c = Build({});
   auto r = Retargeter::Create(c, c, {});
@@ -207,9 +246,12 @@ TEST(Retargeter, BaselineModeEqualsTheBaseRetarget) {
   ASSERT_OK((*r)->Retarget(pose, out));
   // Rotation transfer: the target's canonical rotations equal the source's.
   auto src = Globals(source, pose), got = Globals(target, out);
-  for (HumanBone b : {HumanBone::kLeftUpperArm, HumanBone::kRightLowerArm, HumanBone::kLeftLowerLeg}) {
-    glm::quat qs = RotationOf(src[source.resolvedJoint[Index(b)]]) * source.jointToCanonical[Index(b)];
-    glm::quat qt = RotationOf(got[target.resolvedJoint[Index(b)]]) * target.jointToCanonical[Index(b)];
+  for (HumanBone b :
+       {HumanBone::kLeftUpperArm, HumanBone::kRightLowerArm, HumanBone::kLeftLowerLeg}) {
+    glm::quat qs =
+        RotationOf(src[source.resolvedJoint[Index(b)]]) * source.jointToCanonical[Index(b)];
+    glm::quat qt =
+        RotationOf(got[target.resolvedJoint[Index(b)]]) * target.jointToCanonical[Index(b)];
     EXPECT_LT(AngleOf(glm::inverse(qs) * qt), 1e-4f) << HumanBoneName(b);
   }
 }

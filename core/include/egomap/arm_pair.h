@@ -48,6 +48,7 @@ struct RefineArmPair {
   // The source's posed surface: its arm capsules give the allowed depths and the forearm order.
   const PosedSurface* sourceSurface = nullptr;
   float heightRatio = 1.0f;  // target height / source height
+  // The bodies' forward directions now (the Retargeter: each chest's canonical +Z), unit.
   glm::vec3 sourceForwardWorld{0.0f, 0.0f, 1.0f};
   glm::vec3 targetForwardWorld{0.0f, 0.0f, 1.0f};
   std::array<HandAnchorOnArm, 2> handAnchors;

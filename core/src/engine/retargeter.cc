@@ -478,8 +478,12 @@ Status Retargeter::Impl::RefineArms(bool checked) {
   refine.sourceSurface = &sourceSurface;
   refine.heightRatio = target.height / source.height;
   refine.sourceHeight = source.height;
-  refine.sourceForwardWorld = source.forwardWorld;
-  refine.targetForwardWorld = target.forwardWorld;
+  // The body's forward as it faces now: the chest's canonical +Z (docs/choices.md "Canonical bone
+  // frame"), not the rest pose's, so the forearms' front/back order turns with the body.
+  refine.sourceForwardWorld =
+      glm::normalize(sourcePose.rotationWorld[Index(HumanBone::kChest)] * glm::vec3(0, 0, 1));
+  refine.targetForwardWorld =
+      glm::normalize(targetPose.rotationWorld[Index(HumanBone::kChest)] * glm::vec3(0, 0, 1));
   refine.handAnchors = handAnchors;
   if (options.trunkClearance) refine.clearances = &trunkClearances;
   std::array<ArmChain, 2> refined;
