@@ -133,17 +133,24 @@ TEST(Retargeter, NoHeapAllocationPerFrame) {
   EXPECT_EQ(gAllocations.load() - before, 0);
 }
 
+// The shipped folded arms (its performer as the source) and the child.
+void LoadFoldedArmsOntoTheChild(Expected<Asset>* motion, Expected<Character>* source,
+                                Expected<Character>* target) {
+  *motion = LoadAsset(test::ReadBytes(test::SourcePath("assets/motions/arms_crossed.glb")), {});
+  const Expected<Asset> child =
+      LoadAsset(test::ReadBytes(test::SourcePath("assets/characters/child.glb")), {});
+  if (!motion->ok() || !child.ok()) return;
+  *source = BuildCharacter(**motion, {});
+  *target = BuildCharacter(*child, {});
+}
+
 // The same on the shipped folded arms onto the child, where the arm pair refinement and its
 // second limb IK run on every held frame (the output differs from the one without it).
 TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
-  auto bytes = test::ReadBytes(test::SourcePath("assets/motions/arms_crossed.glb"));
-  auto motion = LoadAsset(bytes, {});
+  Expected<Asset> motion = Status::Error("not loaded");
+  Expected<Character> source = Status::Error("not loaded"), target = Status::Error("not loaded");
+  LoadFoldedArmsOntoTheChild(&motion, &source, &target);
   ASSERT_OK(motion);
-  auto childBytes = test::ReadBytes(test::SourcePath("assets/characters/child.glb"));
-  auto childAsset = LoadAsset(childBytes, {});
-  ASSERT_OK(childAsset);
-  auto source = BuildCharacter(*motion, {});
-  auto target = BuildCharacter(*childAsset, {});
   ASSERT_OK(source);
   ASSERT_OK(target);
   RetargetOptions alone;
@@ -168,14 +175,10 @@ TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
 // fixed world direction): the folded arms onto the child, every stage active, turned by 90
 // degrees at three times of the clip.
 TEST(Retargeter, TurningTheSourceTurnsTheResult) {
-  auto bytes = test::ReadBytes(test::SourcePath("assets/motions/arms_crossed.glb"));
-  auto motion = LoadAsset(bytes, {});
+  Expected<Asset> motion = Status::Error("not loaded");
+  Expected<Character> source = Status::Error("not loaded"), target = Status::Error("not loaded");
+  LoadFoldedArmsOntoTheChild(&motion, &source, &target);
   ASSERT_OK(motion);
-  auto childBytes = test::ReadBytes(test::SourcePath("assets/characters/child.glb"));
-  auto childAsset = LoadAsset(childBytes, {});
-  ASSERT_OK(childAsset);
-  auto source = BuildCharacter(*motion, {});
-  auto target = BuildCharacter(*childAsset, {});
   ASSERT_OK(source);
   ASSERT_OK(target);
   auto r = Retargeter::Create(*source, *target, {});

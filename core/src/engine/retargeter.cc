@@ -108,6 +108,7 @@ struct Retargeter::Impl {
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
   Status SolveLimbs(bool prevalidated);
   Status RefineArms(bool checked);
+  Status SolveLimb(Limb limb, const LimbIkProblem& problem, bool prevalidated);
   void RecordHandAnchors();
   void BuildIkPlanes();
   void StepCapsules();
@@ -338,6 +339,38 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
 }
 
 // prevalidated: the poses and surfaces the problems are built from were checked (RunFrame).
+// One limb's IK and its canonical world rotations written back to the target's joints (for
+// ForwardKinematicsWithGlobalRotations). `prevalidated`: the poses were checked this frame; what
+// that does not cover, the targets and the bone lengths (a zero-length bone gets Validate()'s
+// message), is checked here before SolveLimbIk::RunPrevalidated.
+Status Retargeter::Impl::SolveLimb(Limb limb, const LimbIkProblem& problem, bool prevalidated) {
+  LimbIkSolution solution;
+  SolveLimbIk solve;
+  solve.problem = &problem;
+  solve.output = &solution;
+  const float l1 = glm::length(problem.midWorld - problem.rootWorld);
+  const float l2 = glm::length(problem.endWorld - problem.midWorld);
+  const bool ready = prevalidated && IsFinite(problem.midTargetWorld) &&
+                     IsFinite(problem.endTargetWorld) && IsFinite(problem.endTargetRotationWorld) &&
+                     problem.gamma >= 0.0f && problem.gamma <= 1.0f && l1 > 1e-6f * (l1 + l2) &&
+                     l2 > 1e-6f * (l1 + l2);
+  EGOMAP_RETURN_IF_ERROR(ready ? solve.RunPrevalidated() : solve.Run());
+  const int l = static_cast<int>(limb);
+  debug.solvedPositionWorld[2 * l] = solution.midWorld;  // egocentric joint order: mid, end
+  debug.solvedPositionWorld[2 * l + 1] = solution.endWorld;
+  const HumanBone bones[3] = {LimbRootBone(limb), LimbMidBone(limb), LimbEndBone(limb)};
+  const glm::quat canonical[3] = {solution.upperRotationWorld, solution.lowerRotationWorld,
+                                  solution.endRotationWorld};
+  for (int k = 0; k < 3; ++k) {
+    const int joint = target.humanoid[bones[k]];
+    if (joint < 0) continue;
+    targetRotationWorld[joint] =
+        glm::normalize(canonical[k] * glm::inverse(target.jointToCanonical[Index(bones[k])]));
+    hasTargetRotation[joint] = 1;
+  }
+  return Status::Ok();
+}
+
 Status Retargeter::Impl::SolveLimbs(bool prevalidated) {
   // One pass on the base pose (docs/choices.md "Which target pose"): the capsules and trunk used
   // for denormalisation and planes are those of the base-retargeted target.
@@ -394,32 +427,7 @@ Status Retargeter::Impl::SolveLimbs(bool prevalidated) {
       problem.midPreferenceNormal = c.normalWorld;
       problem.midPreferenceBound = c.preferenceBound;
     }
-    LimbIkSolution solution;
-    SolveLimbIk solve;
-    solve.problem = &problem;
-    solve.output = &solution;
-    // What the checked poses do not cover: the denormalised targets and the bone lengths (a
-    // zero-length bone gets Validate()'s message).
-    const float l1 = glm::length(problem.midWorld - problem.rootWorld);
-    const float l2 = glm::length(problem.endWorld - problem.midWorld);
-    const bool ready = prevalidated && IsFinite(problem.midTargetWorld) &&
-                       IsFinite(problem.endTargetWorld) &&
-                       IsFinite(problem.endTargetRotationWorld) && problem.gamma >= 0.0f &&
-                       problem.gamma <= 1.0f && l1 > 1e-6f * (l1 + l2) && l2 > 1e-6f * (l1 + l2);
-    EGOMAP_RETURN_IF_ERROR(ready ? solve.RunPrevalidated() : solve.Run());
-    debug.solvedPositionWorld[midJoint] = solution.midWorld;
-    debug.solvedPositionWorld[endJoint] = solution.endWorld;
-    // Canonical world rotations back to the target's joints.
-    const HumanBone bones[3] = {rootBone, midBone, endBone};
-    const glm::quat canonical[3] = {solution.upperRotationWorld, solution.lowerRotationWorld,
-                                    solution.endRotationWorld};
-    for (int k = 0; k < 3; ++k) {
-      const int joint = target.humanoid[bones[k]];
-      if (joint < 0) continue;
-      targetRotationWorld[joint] =
-          glm::normalize(canonical[k] * glm::inverse(target.jointToCanonical[Index(bones[k])]));
-      hasTargetRotation[joint] = 1;
-    }
+    EGOMAP_RETURN_IF_ERROR(SolveLimb(limb, problem, prevalidated));
   }
   ForwardKinematicsWithGlobalRotations(target.skeleton, Span<Transform>(targetLocal),
                                        targetRotationWorld, hasTargetRotation,
@@ -514,31 +522,7 @@ Status Retargeter::Impl::RefineArms(bool checked) {
     problem.hasEndTargetRotation = true;
     problem.upperRadius = refine.upperRadius[a];
     problem.lowerRadius = refine.lowerRadius[a];
-    LimbIkSolution solution;
-    SolveLimbIk solve;
-    solve.problem = &problem;
-    solve.output = &solution;
-    // The refined joints are finite where the checked inputs were; the bone lengths are the
-    // current ones, checked as SolveLimbs does.
-    const float l1 = glm::length(problem.midWorld - problem.rootWorld);
-    const float l2 = glm::length(problem.endWorld - problem.midWorld);
-    const bool ready = checked && IsFinite(problem.midTargetWorld) &&
-                       IsFinite(problem.endTargetWorld) &&
-                       IsFinite(problem.endTargetRotationWorld) && l1 > 1e-6f * (l1 + l2) &&
-                       l2 > 1e-6f * (l1 + l2);
-    EGOMAP_RETURN_IF_ERROR(ready ? solve.RunPrevalidated() : solve.Run());
-    debug.solvedPositionWorld[2 * a] = solution.midWorld;
-    debug.solvedPositionWorld[2 * a + 1] = solution.endWorld;
-    const HumanBone bones[3] = {rootBone, midBone, endBone};
-    const glm::quat canonical[3] = {solution.upperRotationWorld, solution.lowerRotationWorld,
-                                    solution.endRotationWorld};
-    for (int k = 0; k < 3; ++k) {
-      const int joint = target.humanoid[bones[k]];
-      if (joint < 0) continue;
-      targetRotationWorld[joint] =
-          glm::normalize(canonical[k] * glm::inverse(target.jointToCanonical[Index(bones[k])]));
-      hasTargetRotation[joint] = 1;
-    }
+    EGOMAP_RETURN_IF_ERROR(SolveLimb(limb, problem, checked));
     moved = true;
   }
   if (!moved) return Status::Ok();
