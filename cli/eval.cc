@@ -16,6 +16,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "retarget_flags.h"
 #include "egomap/clip_metrics.h"
 #include "egomap/clip_util.h"
 #include "egomap/io.h"
@@ -30,20 +31,33 @@ struct EvalArgs {
   std::vector<std::string> motions, targets;
   int maxFrames = 0;  // 0 = every frame
   bool threejs = true;
+  RetargetOptions options;  // the method flags; the mode is set per run
 };
 
 Expected<EvalArgs> ParseEvalArgs(int argc, char** argv) {
   EvalArgs a;
+  std::vector<std::string> optionKeys, optionFlags;
+  AddRetargetOptionFlags(/*withMode=*/false, &optionKeys, &optionFlags);
+  const auto listed = [](const std::vector<std::string>& list, const std::string& key) {
+    return key.rfind("--", 0) == 0 && std::find(list.begin(), list.end(), key.substr(2)) != list.end();
+  };
+  Args optionArgs;
   for (int i = 0; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "--no-threejs") {
       a.threejs = false;
       continue;
     }
+    if (listed(optionFlags, key)) {
+      optionArgs.values[key.substr(2)] = "1";
+      continue;
+    }
     if (key.rfind("--", 0) != 0) return Status::Error("unexpected argument '" + key + "'");
     if (i + 1 >= argc) return Status::Error(key + " needs a value");
     const std::string value = argv[++i];
-    if (key == "--source")
+    if (listed(optionKeys, key))
+      optionArgs.values[key.substr(2)] = value;
+    else if (key == "--source")
       a.source = value;
     else if (key == "--motion")
       a.motions.push_back(value);
@@ -69,6 +83,7 @@ Expected<EvalArgs> ParseEvalArgs(int argc, char** argv) {
       return Status::Error("unknown option " + key);
     }
   }
+  EGOMAP_RETURN_IF_ERROR(ReadRetargetOptionFlags(optionArgs, /*withMode=*/false, &a.options));
   if (a.motions.empty()) return Status::Error("missing --motion");
   if (a.targets.empty()) return Status::Error("missing --target");
   return a;
@@ -120,8 +135,8 @@ struct MethodResult {
 };
 
 Expected<MethodResult> RunEgomap(const Character& source, const Character& target,
-                                 const AnimationClip& clip, RetargetMode mode, int frames) {
-  RetargetOptions options;
+                                 const AnimationClip& clip, RetargetOptions options,
+                                 RetargetMode mode, int frames) {
   options.mode = mode;
   auto retargeter = Retargeter::Create(source, target, options);
   if (!retargeter.ok()) return retargeter.status();
@@ -469,7 +484,7 @@ int RunEval(int argc, char** argv) {
       const Character& tgt = target.character;
       std::vector<MethodResult> methods;
       for (RetargetMode mode : {RetargetMode::kEgocentric, RetargetMode::kBaseline}) {
-        auto r = RunEgomap(src, tgt, clip, mode, frames);
+        auto r = RunEgomap(src, tgt, clip, args->options, mode, frames);
         if (!r.ok()) return Fail("eval: " + motionPath + " -> " + target.path + ": " + r.message());
         methods.push_back(std::move(*r));
       }

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.h"
+#include "retarget_flags.h"
 
 namespace {
 
@@ -16,16 +17,18 @@ void PrintUsage() {
                "           [--mode egocentric|baseline] [--source-measurements J]\n"
                "           [--target-measurements J] [--source-calibration C]\n"
                "           [--target-calibration C] [--source-mapping M] [--target-mapping M]\n"
-               "           [--report R.json] [--no-planes] [--no-surface-gap]\n"
-               "           [--no-trunk-clearance] [--no-contact-anchor] [--pass-step F]\n"
-               "           [--no-arm-pair] [--importance-cutoff C]\n"
+               "           [--report R.json] [method options]\n"
                "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
                "  assets --out DIR      regenerate every shipped character and motion\n"
                "  calibrate FILE [--measurements J] [--calibration C] [--mapping M] [--out C.json]\n"
                "                        write the body surface calibration JSON\n"
                "  eval [--source S] --motion M [--motion M2 ...] --target T [--target T2 ...]\n"
                "       [--json OUT.json] [--csv-dir D] [--svg-dir D] [--max-frames N] [--no-threejs]\n"
-               "                        contact metrics: egocentric vs baseline vs three.js\n");
+               "       [method options except --mode]\n"
+               "                        contact metrics: egocentric vs baseline vs three.js\n"
+               "method options (the library's RetargetOptions):\n"
+               "%s",
+               egomap::cli::RetargetOptionUsage(/*withMode=*/true).c_str());
 }
 
 }  // namespace

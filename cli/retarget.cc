@@ -7,6 +7,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "retarget_flags.h"
 #include "egomap/clip_util.h"
 #include "egomap/io.h"
 #include "egomap/retargeter.h"
@@ -14,37 +15,29 @@
 namespace egomap::cli {
 
 int RunRetarget(int argc, char** argv) {
-  auto args = ParseArgs(
-      argc, argv,
-      {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
-       "target-measurements", "source-calibration", "target-calibration", "source-mapping",
-       "target-mapping", "report", "pass-step", "importance-cutoff"},
-      {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor", "no-arm-pair"});
+  std::vector<std::string> keys = {"source",
+                                   "target",
+                                   "motion",
+                                   "clip",
+                                   "out",
+                                   "source-measurements",
+                                   "target-measurements",
+                                   "source-calibration",
+                                   "target-calibration",
+                                   "source-mapping",
+                                   "target-mapping",
+                                   "report"};
+  std::vector<std::string> flags;
+  AddRetargetOptionFlags(/*withMode=*/true, &keys, &flags);
+  auto args = ParseArgs(argc, argv, keys, flags);
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
-  const std::string mode = args->Get("mode", "egocentric");
-  if (mode != "egocentric" && mode != "baseline")
-    return Fail("retarget: --mode must be egocentric or baseline, not '" + mode + "'");
   // Option values are checked before any file is read.
-  float passStep = RetargetOptions().passStep;
-  if (args->Has("pass-step")) {
-    const std::string text = args->Get("pass-step");
-    char* end = nullptr;
-    const float step = std::strtof(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size() || !(step > 0.0f && step <= 1.0f))
-      return Fail("retarget: --pass-step must be a number in (0, 1], not '" + text + "'");
-    passStep = step;
-  }
-  float importanceCutoff = RetargetOptions().importanceCutoff;
-  if (args->Has("importance-cutoff")) {
-    const std::string text = args->Get("importance-cutoff");
-    char* end = nullptr;
-    const float cutoff = std::strtof(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size() || !(cutoff >= 0.0f && cutoff < 0.5f))
-      return Fail("retarget: --importance-cutoff must be a number in [0, 0.5), not '" + text + "'");
-    importanceCutoff = cutoff;
-  }
+  RetargetOptions options;
+  if (Status st = ReadRetargetOptionFlags(*args, /*withMode=*/true, &options); !st.ok())
+    return Fail("retarget: " + st.message());
+  const std::string mode = RetargetModeName(options.mode);
 
   auto sourceAsset = LoadAssetFile(args->Get("source"));
   if (!sourceAsset.ok()) return Fail(sourceAsset.message());
@@ -75,15 +68,6 @@ int RunRetarget(int argc, char** argv) {
     clip = **found;
   }
 
-  RetargetOptions options;
-  options.mode = mode == "baseline" ? RetargetMode::kBaseline : RetargetMode::kEgocentric;
-  options.usePlanes = !args->Has("no-planes");
-  options.surfaceGap = !args->Has("no-surface-gap");
-  options.trunkClearance = !args->Has("no-trunk-clearance");
-  options.contactAnchor = !args->Has("no-contact-anchor");
-  options.armPair = !args->Has("no-arm-pair");
-  options.passStep = passStep;
-  options.importanceCutoff = importanceCutoff;
   auto retargeter = Retargeter::Create(*source, *target, options);
   if (!retargeter.ok()) return Fail(retargeter.message());
   const auto start = std::chrono::steady_clock::now();

@@ -9,53 +9,10 @@
 #include "egomap/asset.h"
 #include "egomap/body_surface.h"
 #include "egomap/character.h"
+#include "egomap/retarget_options.h"
 #include "egomap/status.h"
 
 namespace egomap {
-
-enum class RetargetMode { kEgocentric, kBaseline };
-const char* RetargetModeName(RetargetMode mode);  // "egocentric", "baseline"
-
-struct RetargetOptions {
-  RetargetMode mode = RetargetMode::kEgocentric;
-  bool debug = false;     // fill RetargetDebug every frame
-  bool usePlanes = true;  // spatial-order half-space constraints (METHOD.md section 5)
-  float epsilon = 1e-3f;  // Appendix A epsilon
-  // Denormalise-and-solve passes (METHOD.md section 4 choice): 1 reads the other limbs' capsules
-  // from the base pose; 2 re-poses the target surface after the first IK and solves again, so a
-  // hand that rests on the other arm follows where that arm went (docs/choices.md).
-  int passes = 2;
-  // Surface-gap denormalisation (docs/choices.md "Surface gap"): the kinematic path scales the gap
-  // between the joint's own limb surface and the element, not the distance of the joint centre,
-  // so a thick-limbed target does not sink into the body and a thin-limbed one does not float.
-  bool surfaceGap = true;
-  // Trunk clearance of the upper arms (trunk_clearance.h, docs/choices.md "Trunk clearance"): the
-  // elbow target is moved where the upper arm's outer half does not sink into the trunk. It
-  // removes most of the trunk penetration of thick-armed targets (measured in docs/choices.md);
-  // false gives the paper's method alone.
-  bool trunkClearance = true;
-  // Contact anchoring of the hands and feet (contact_anchor.h, docs/choices.md "Contact
-  // anchoring"): where a source end joint is near an element, its blended target takes its
-  // distance to that element from the element's own candidate. With it the trunk clearance also
-  // moves an arm the other hand rests on (the hand follows the arm). false: the blend alone.
-  bool contactAnchor = true;
-  // Passes after the first re-pose the target's capsules only this fraction of the way from where
-  // the previous pass read them to where its IK put them (docs/choices.md "Passes"): two limbs
-  // that reference each other (folded arms, knees together) otherwise each chase the other's old
-  // position and overshoot by the same amount, so odd and even passes alternate. 1 re-poses fully.
-  float passStep = 0.5f;
-  // Entries whose normalised importance is below this are left out of the denormalisation, those
-  // below twice it fade in (docs/choices.md "Importance cutoff"): over half of a joint's ~60
-  // entries are triangles facing away from it, weighing 1e-5 each; the default 1e-4 takes a fifth
-  // off the cost of a frame and moves the targets by at most 3e-5 m. 0 blends every entry, as the
-  // paper does.
-  float importanceCutoff = 1e-4f;
-  // Arm pair refinement (our extension, docs/choices.md "Arm pair refinement"): after the limb IK,
-  // the two arms' elbows and hands are moved together onto the pair's constraints (capsules of
-  // different arms no deeper into each other than on the source, the crossed forearms' order, a
-  // hand's anchored distance to the other arm, the trunk clearance), then re-solved.
-  bool armPair = true;
-};
 
 struct ReferencePointDebug {
   glm::vec3 sourceWorld;     // reference point on the source surface

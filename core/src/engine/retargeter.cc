@@ -51,10 +51,6 @@ bool RadiiPositive(const Character& c) {
 
 }  // namespace
 
-const char* RetargetModeName(RetargetMode mode) {
-  return mode == RetargetMode::kBaseline ? "baseline" : "egocentric";
-}
-
 struct Retargeter::Impl {
   Character source;
   Character target;
@@ -121,14 +117,8 @@ Retargeter::~Retargeter() = default;
 Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source,
                                                          const Character& target,
                                                          const RetargetOptions& options) {
-  if (!(options.epsilon > 0.0f) || !std::isfinite(options.epsilon))
-    return Status::Error("retargeter: epsilon must be a positive finite number");
-  if (options.passes < 1 || options.passes > 4)
-    return Status::Error("retargeter: passes must be 1 to 4");
-  if (!(options.passStep > 0.0f && options.passStep <= 1.0f))
-    return Status::Error("retargeter: passStep must be in (0, 1]");
-  if (!(options.importanceCutoff >= 0.0f && options.importanceCutoff < 0.5f))
-    return Status::Error("retargeter: importanceCutoff must be in [0, 0.5)");
+  if (Status st = CheckRetargetOptions(options); !st.ok())
+    return Status::Error("retargeter: " + st.message());
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;

@@ -1,0 +1,156 @@
+// The rig entry point (rig.h): a Rig made from a loaded file builds the same Character as the file
+// does, bit for bit, on every shipped character and the third-party ones in ../shared; bad rigs
+// are refused with every problem named.
+#include "egomap/rig.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "egomap/io.h"
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+bool Exists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+template <class T>
+bool SameBits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+template <class T>
+bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), sizeof(T) * a.size()) == 0);
+}
+
+// Every field of the two characters, floats compared by their bits; sourceIndex is the file's
+// node numbering, which a rig does not have.
+void ExpectSameCharacter(const Character& file, const Character& rig, const std::string& what) {
+  EXPECT_EQ(file.name, rig.name) << what;
+  EXPECT_EQ(file.skeleton.names, rig.skeleton.names) << what;
+  EXPECT_EQ(file.skeleton.parents, rig.skeleton.parents) << what;
+  EXPECT_TRUE(SameBits(file.skeleton.restLocal, rig.skeleton.restLocal)) << what;
+  EXPECT_EQ(file.humanoid.joint, rig.humanoid.joint) << what;
+  EXPECT_EQ(file.resolvedJoint, rig.resolvedJoint) << what;
+  EXPECT_TRUE(SameBits(file.restLocal, rig.restLocal)) << what;
+  EXPECT_TRUE(SameBits(file.restGlobal, rig.restGlobal)) << what;
+  EXPECT_TRUE(SameBits(file.jointToCanonical, rig.jointToCanonical)) << what;
+  EXPECT_TRUE(SameBits(file.restPose, rig.restPose)) << what;
+  EXPECT_TRUE(SameBits(file.forwardWorld, rig.forwardWorld)) << what;
+  EXPECT_EQ(file.height, rig.height) << what;
+  EXPECT_EQ(file.hipsHeight, rig.hipsHeight) << what;
+  EXPECT_EQ(file.floorY, rig.floorY) << what;
+  EXPECT_TRUE(SameBits(file.segmentLength, rig.segmentLength)) << what;
+  EXPECT_EQ(file.surface.source, rig.surface.source) << what;
+  EXPECT_TRUE(SameBits(file.surface.capsuleRadius, rig.surface.capsuleRadius)) << what;
+  EXPECT_TRUE(SameBits(file.surface.vertexOffsetCanonical, rig.surface.vertexOffsetCanonical))
+      << what;
+  EXPECT_EQ(file.surface.warnings, rig.surface.warnings) << what;
+}
+
+std::vector<std::string> Characters() {
+  std::vector<std::string> paths;
+  for (const char* name : {"performer", "child", "alien", "woman", "bighead", "longarms"}) {
+    const std::string p = test::SourcePath(std::string("assets/characters/") + name + ".glb");
+    if (Exists(p)) paths.push_back(p);
+  }
+  if (test::HaveSharedData()) {
+    for (const char* name : {"characters/ipzaur_greenman.glb", "characters/khronos_CesiumMan.glb",
+                             "characters/khronos_RiggedFigure.glb", "characters/quaternius_Robot.glb",
+                             "characters/quaternius_Wizard.glb", "characters/stamenov_girl.glb",
+                             "characters/valid_White_F_2_Busi.glb",
+                             "characters/valid_White_M_2_Medi.glb",
+                             "characters/vrmc_isBinary_Overrides.vrm",
+                             "characters/rltonoli_target_skeleton.bvh"}) {
+      const std::string p = test::SharedData(name);
+      if (Exists(p)) paths.push_back(p);
+    }
+  }
+  return paths;
+}
+
+TEST(Rig, FromALoadedFileBuildsTheSameCharacterAsTheFile) {
+  const std::vector<std::string> paths = Characters();
+  if (paths.empty()) GTEST_SKIP() << "no characters (assets not generated, no ../shared)";
+  int skinned = 0, built = 0;
+  for (const std::string& path : paths) {
+    Expected<Asset> asset = LoadAsset(test::ReadBytes(path), {});
+    ASSERT_TRUE(asset.ok()) << path << ": " << asset.message();
+    CharacterOptions options;
+    options.name = "c";
+    Expected<Character> fromFile = BuildCharacter(*asset, options);
+    const Rig rig = RigFromAsset(*asset);
+    Expected<Character> fromRig = BuildCharacter(rig, options);
+    ASSERT_EQ(fromFile.ok(), fromRig.ok()) << path << ": " << fromFile.message() << " / "
+                                           << fromRig.message();
+    if (!fromFile.ok()) {
+      EXPECT_EQ(fromFile.message(), fromRig.message()) << path;
+      continue;
+    }
+    ++built;
+    skinned += rig.skinned() ? 1 : 0;
+    if (rig.skinned()) {
+      EXPECT_EQ(fromRig->surface.source, "skin") << path;
+    }
+    ExpectSameCharacter(*fromFile, *fromRig, path);
+    for (int j = 0; j < fromRig->skeleton.jointCount(); ++j)
+      ASSERT_EQ(fromRig->skeleton.sourceIndex[j], j) << path;
+  }
+  EXPECT_GE(built, 1);
+  EXPECT_GE(skinned, 1);
+}
+
+// A skeleton-only rig with measurements gets the measurement calibration, as a BVH does.
+TEST(Rig, WithoutASkinCalibratesFromMeasurementsOrBones) {
+  const std::string path = test::SourcePath("assets/characters/child.glb");
+  if (!Exists(path)) GTEST_SKIP() << "shipped assets not generated";
+  Expected<Asset> asset = LoadAsset(test::ReadBytes(path), {});
+  ASSERT_TRUE(asset.ok());
+  Rig rig = RigFromAsset(*asset);
+  rig.skinPositions.clear();
+  rig.skinJoints.clear();
+  rig.skinWeights.clear();
+  rig.skinTriangles.clear();
+  Expected<Character> bones = BuildCharacter(rig, {});
+  ASSERT_TRUE(bones.ok()) << bones.message();
+  EXPECT_EQ(bones->surface.source, "bones");
+}
+
+TEST(Rig, BadRigsAreRefusedWithEveryProblemNamed) {
+  Rig rig;
+  EXPECT_EQ(BuildCharacter(rig, {}).message(), "rig: the rig has no joints");
+  rig.names = {"root", "child"};
+  rig.parents = {-1, 1};
+  rig.restLocal.resize(1);
+  rig.skinPositions = {glm::vec3(0), glm::vec3(1)};
+  rig.skinJoints = {glm::ivec4(0, -1, -1, -1), glm::ivec4(2, -1, -1, -1)};
+  rig.skinWeights = {glm::vec4(1, 0, 0, 0)};
+  rig.skinTriangles = {0, 1, 5, 0};
+  rig.skinBoundJoints = {3};
+  const std::string message = BuildCharacter(rig, {}).message();
+  for (const char* part : {"1 rest transforms for 2 joints", "joint 1 'child': parent 1 does not come before it",
+                           "2 positions, 2 joint quadruples and 1 weight quadruples",
+                           "4 indices is not a multiple of 3", "skin triangle index 2 is 5",
+                           "skin vertex 1: joint index 2 is not a joint of the rig",
+                           "skin bound joint 3 is not a joint of the rig"}) {
+    EXPECT_NE(message.find(part), std::string::npos) << part << " not in: " << message;
+  }
+  rig = Rig();
+  rig.names = {"root"};
+  rig.parents = {-1};
+  rig.restLocal.resize(1);
+  rig.restLocal[0].translation.x = std::nanf("");
+  EXPECT_NE(BuildCharacter(rig, {}).message().find("rest transform of joint 0 is not finite"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace egomap
