@@ -27,7 +27,9 @@
 #include "egomap/math.h"
 #include "egomap/measurements.h"
 #include "egomap/metrics.h"
+#include "egomap/retarget_options.h"
 #include "egomap/retargeter.h"
+#include "egomap/rig.h"
 #include "egomap/skeleton.h"
 
 namespace egomap::wasm {
@@ -260,6 +262,31 @@ class CharacterHandle {
 };
 
 // mappingJson / measurementsJson: "" = none.
+// Parses the optional mapping / measurements JSON into `options` (false + LastError on bad JSON).
+bool ParseCharacterInputs(const std::string& mappingJson, const std::string& measurementsJson,
+                          UserMapping* mapping, BodyMeasurements* measurements,
+                          CharacterOptions* options) {
+  if (!mappingJson.empty()) {
+    Expected<UserMapping> parsed = ParseUserMapping(mappingJson);
+    if (!parsed.ok()) {
+      SetLastError(parsed.message());
+      return false;
+    }
+    *mapping = parsed.value();
+    options->mapping = mapping;
+  }
+  if (!measurementsJson.empty()) {
+    Expected<BodyMeasurements> parsed = ParseMeasurementsJson(measurementsJson);
+    if (!parsed.ok()) {
+      SetLastError(parsed.message());
+      return false;
+    }
+    *measurements = parsed.value();
+    options->measurements = measurements;
+  }
+  return true;
+}
+
 CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& name,
                                   const std::string& mappingJson,
                                   const std::string& measurementsJson) {
@@ -267,27 +294,97 @@ CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& n
   options.name = name;
   UserMapping mapping;
   BodyMeasurements measurements;
-  if (!mappingJson.empty()) {
-    Expected<UserMapping> parsed = ParseUserMapping(mappingJson);
-    if (!parsed.ok()) {
-      SetLastError(parsed.message());
-      return nullptr;
-    }
-    mapping = parsed.value();
-    options.mapping = &mapping;
-  }
-  if (!measurementsJson.empty()) {
-    Expected<BodyMeasurements> parsed = ParseMeasurementsJson(measurementsJson);
-    if (!parsed.ok()) {
-      SetLastError(parsed.message());
-      return nullptr;
-    }
-    measurements = parsed.value();
-    options.measurements = &measurements;
-  }
+  if (!ParseCharacterInputs(mappingJson, measurementsJson, &mapping, &measurements, &options))
+    return nullptr;
   Expected<Character> character = BuildCharacter(*asset.shared(), options);
   if (!character.ok()) {
     SetLastError(asset.Prefixed(character.message()));
+    return nullptr;
+  }
+  return new CharacterHandle(std::move(character.value()));
+}
+
+// A Character from a rig given as typed arrays (rig.h; the JS wrapper documents the fields):
+// names, parents, restTranslations / restRotations (xyzw) / restScales, optional bind* of the
+// same shapes, optional skinPositions (3 per vertex), skinJoints (4 per vertex, -1 = none),
+// skinWeights (4 per vertex), skinTriangles (3 per triangle), skinBoundJoints.
+CharacterHandle* BuildCharacterFromRigJs(const val& input, const std::string& name,
+                                         const std::string& mappingJson,
+                                         const std::string& measurementsJson) {
+  const auto has = [&](const char* key) {
+    const val v = input[key];
+    return !v.isUndefined() && !v.isNull();
+  };
+  const auto floats = [&](const char* key) {
+    return has(key) ? emscripten::convertJSArrayToNumberVector<float>(input[key])
+                    : std::vector<float>();
+  };
+  const auto ints = [&](const char* key) {
+    return has(key) ? emscripten::convertJSArrayToNumberVector<int>(input[key]) : std::vector<int>();
+  };
+  Rig rig;
+  if (has("names")) rig.names = emscripten::vecFromJSArray<std::string>(input["names"]);
+  rig.parents = ints("parents");
+  const size_t n = rig.names.size();
+  const auto transforms = [&](const char* t, const char* r, const char* sc,
+                              std::vector<Transform>* out, const char* what) -> bool {
+    const std::vector<float> translation = floats(t), rotation = floats(r), scale = floats(sc);
+    if (translation.empty() && rotation.empty() && scale.empty()) return true;
+    if (translation.size() != 3 * n || rotation.size() != 4 * n ||
+        (!scale.empty() && scale.size() != 3 * n)) {
+      SetLastError("rig: " + std::string(what) + " needs 3 translation, 4 rotation (and 3 scale) "
+                   "values per joint for " + std::to_string(n) + " joints, got " +
+                   std::to_string(translation.size()) + ", " + std::to_string(rotation.size()) +
+                   " and " + std::to_string(scale.size()));
+      return false;
+    }
+    out->resize(n);
+    for (size_t j = 0; j < n; ++j) {
+      Transform& x = (*out)[j];
+      x.translation = glm::vec3(translation[3 * j], translation[3 * j + 1], translation[3 * j + 2]);
+      x.rotation = QuatFromXyzw(&rotation[4 * j]);
+      if (!scale.empty()) x.scale = glm::vec3(scale[3 * j], scale[3 * j + 1], scale[3 * j + 2]);
+    }
+    return true;
+  };
+  if (!transforms("restTranslations", "restRotations", "restScales", &rig.restLocal, "rest"))
+    return nullptr;
+  if (!transforms("bindTranslations", "bindRotations", "bindScales", &rig.bindLocal, "bind"))
+    return nullptr;
+  const std::vector<float> positions = floats("skinPositions");
+  const std::vector<int> joints = ints("skinJoints");
+  const std::vector<float> weights = floats("skinWeights");
+  const size_t vertices = positions.size() / 3;
+  if (positions.size() % 3 != 0 || joints.size() != 4 * vertices ||
+      weights.size() != 4 * vertices) {
+    SetLastError("rig: the skin needs 3 position, 4 joint and 4 weight values per vertex, got " +
+                 std::to_string(positions.size()) + ", " + std::to_string(joints.size()) +
+                 " and " + std::to_string(weights.size()));
+    return nullptr;
+  }
+  rig.skinPositions.resize(vertices);
+  rig.skinJoints.resize(vertices);
+  rig.skinWeights.resize(vertices);
+  for (size_t v = 0; v < vertices; ++v) {
+    rig.skinPositions[v] = glm::vec3(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+    rig.skinJoints[v] = glm::ivec4(joints[4 * v], joints[4 * v + 1], joints[4 * v + 2],
+                                   joints[4 * v + 3]);
+    rig.skinWeights[v] = glm::vec4(weights[4 * v], weights[4 * v + 1], weights[4 * v + 2],
+                                   weights[4 * v + 3]);
+  }
+  if (has("skinTriangles"))
+    rig.skinTriangles = emscripten::convertJSArrayToNumberVector<uint32_t>(input["skinTriangles"]);
+  rig.skinBoundJoints = ints("skinBoundJoints");
+
+  CharacterOptions options;
+  options.name = name;
+  UserMapping mapping;
+  BodyMeasurements measurements;
+  if (!ParseCharacterInputs(mappingJson, measurementsJson, &mapping, &measurements, &options))
+    return nullptr;
+  Expected<Character> character = BuildCharacter(rig, options);
+  if (!character.ok()) {
+    SetLastError(name.empty() ? character.message() : name + ": " + character.message());
     return nullptr;
   }
   return new CharacterHandle(std::move(character.value()));
@@ -326,8 +423,8 @@ struct DebugBuffers {
   std::vector<float> referenceSourceWorld, referenceTargetWorld, referenceCandidateWorld;
   std::vector<float> referenceImportance;
   std::vector<int32_t> referenceJoint, referenceElement;
-  std::vector<float> targetPositionWorld = std::vector<float>(8 * 3, 0.0f);
-  std::vector<float> solvedPositionWorld = std::vector<float>(8 * 3, 0.0f);
+  std::vector<float> targetPositionWorld = std::vector<float>(kEgocentricJointCount * 3, 0.0f);
+  std::vector<float> solvedPositionWorld = std::vector<float>(kEgocentricJointCount * 3, 0.0f);
   int planeCount = 0;
   std::vector<float> planePointWorld, planeNormalWorld, planeSigma;
   std::vector<int32_t> planeConstrainedSegment, planeReferenceSegment;
@@ -386,7 +483,7 @@ struct DebugBuffers {
       referenceJoint[i] = r.joint;
       referenceElement[i] = r.element;
     }
-    for (int j = 0; j < 8; ++j) {
+    for (int j = 0; j < kEgocentricJointCount; ++j) {
       Put(targetPositionWorld, j, d.targetPositionWorld[j]);
       Put(solvedPositionWorld, j, d.solvedPositionWorld[j]);
     }
@@ -442,6 +539,7 @@ class RetargeterHandle {
   int sourceRootJoint() const { return source_->humanoid[HumanBone::kHips]; }
   int targetRootJoint() const { return target_->humanoid[HumanBone::kHips]; }
   std::string mode() const { return RetargetModeName(retargeter_->options().mode); }
+  RetargetOptions options() const { return retargeter_->options(); }
   bool setMode(const std::string& mode) {
     RetargetMode parsed;
     if (!ParseMode(mode, &parsed)) return false;
@@ -527,6 +625,14 @@ class RetargeterHandle {
     }
     return sum / static_cast<float>(metrics_.contactCount);
   }
+  // Per egocentric joint of the last measure: in contact on the source, the element it touches,
+  // and the gap of the limb's surface to that element on the source and the target (metres).
+  bool jointInContact(int j) const { return InJoints(j) && metrics_.inContact[j]; }
+  int jointElement(int j) const { return InJoints(j) ? metrics_.element[j] : -1; }
+  float jointSourceGap(int j) const { return InJoints(j) ? metrics_.sourceGap[j] : 0.0f; }
+  float jointTargetGap(int j) const { return InJoints(j) ? metrics_.targetGap[j] : 0.0f; }
+  float sourceHeight() const { return source_->height; }
+  float targetHeight() const { return target_->height; }
   float trunkPenetration() const { return metrics_.trunkPenetration; }
   float capsulePenetration() const { return metrics_.capsulePenetration; }
   int orderViolations() const { return metrics_.orderViolations; }
@@ -571,6 +677,8 @@ class RetargeterHandle {
     return layout;
   }
 
+  static bool InJoints(int j) { return j >= 0 && j < kEgocentricJointCount; }
+
   static bool ParseMode(const std::string& mode, RetargetMode* out) {
     if (mode == "egocentric" || mode.empty()) {
       *out = RetargetMode::kEgocentric;
@@ -596,19 +704,10 @@ class RetargeterHandle {
   DebugBuffers debug_;
 };
 
+// options: the RetargetOptions value object (every field; egomap.js merges the caller's options
+// over defaultOptions()).
 RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
-                                     const std::string& mode, bool debug, bool surfaceGap,
-                                     bool trunkClearance, bool contactAnchor, float passStep,
-                                     float importanceCutoff, bool armPair) {
-  RetargetOptions options;
-  if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
-  options.debug = debug;
-  options.surfaceGap = surfaceGap;
-  options.trunkClearance = trunkClearance;
-  options.contactAnchor = contactAnchor;
-  options.passStep = passStep;
-  options.importanceCutoff = importanceCutoff;
-  options.armPair = armPair;
+                                     const RetargetOptions& options) {
   Expected<std::unique_ptr<Retargeter>> retargeter =
       Retargeter::Create(*source.shared(), *target.shared(), options);
   if (!retargeter.ok()) {
@@ -616,7 +715,56 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
     return nullptr;
   }
   return new RetargeterHandle(std::move(retargeter.value()), source.shared(), target.shared(),
-                              debug);
+                              options.debug);
+}
+
+RetargetOptions DefaultOptions() { return RetargetOptions(); }
+
+// The option list (retarget_options.h) for the JS wrapper's checks and the page's Method folder.
+val OptionInfos() {
+  val list = val::array();
+  for (const RetargetOptionInfo& info : RetargetOptionInfos()) {
+    val entry = val::object();
+    entry.set("name", std::string(info.name));
+    entry.set("type", std::string(OptionTypeName(info.type)));
+    if (info.type == OptionType::kBool)
+      entry.set("default", info.defaultValue != 0.0);
+    else if (info.type == OptionType::kMode)
+      entry.set("default", std::string(RetargetModeName(
+                               static_cast<RetargetMode>(static_cast<int>(info.defaultValue)))));
+    else
+      entry.set("default", info.defaultValue);
+    entry.set("min", info.minimum);
+    entry.set("max", info.maximum);
+    entry.set("minExclusive", info.bounds == OptionBounds::kOpen ||
+                                  info.bounds == OptionBounds::kOpenMinimum);
+    entry.set("maxExclusive", info.bounds == OptionBounds::kOpen ||
+                                  info.bounds == OptionBounds::kOpenMaximum);
+    entry.set("range", RetargetOptionRange(info));
+    entry.set("flag", std::string(info.flag));
+    entry.set("help", std::string(info.help));
+    list.call<void>("push", entry);
+  }
+  return list;
+}
+
+std::string OptionsModeName(const RetargetOptions& options) {
+  return RetargetModeName(options.mode);
+}
+// An unknown name leaves a value CheckRetargetOptions refuses ("mode must be egocentric or
+// baseline"); the wrapper names the bad string before it gets here.
+void SetOptionsMode(RetargetOptions& options, std::string name) {
+  if (!ParseRetargetMode(name.c_str(), &options.mode)) options.mode = static_cast<RetargetMode>(-1);
+}
+
+template <class T>
+void AddOptionField(emscripten::value_object<RetargetOptions>& object, const char* name,
+                    T RetargetOptions::*field) {
+  object.field(name, field);
+}
+void AddOptionField(emscripten::value_object<RetargetOptions>& object, const char* name,
+                    RetargetMode RetargetOptions::*) {
+  object.field(name, &OptionsModeName, &SetOptionsMode);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -640,6 +788,12 @@ std::string HumanBoneNameJs(int bone) {
   return bone >= 0 && bone < kHumanBoneCount ? HumanBoneName(static_cast<HumanBone>(bone)) : "";
 }
 int TrunkVertexCount() { return kTrunkVertexCount; }
+int EgocentricJointCount() { return kEgocentricJointCount; }
+// The canonical bone of egocentric joint `joint` ("leftLowerArm", "leftHand", ...).
+std::string EgocentricJointBoneJs(int joint) {
+  return joint >= 0 && joint < kEgocentricJointCount ? HumanBoneName(EgocentricJointBone(joint))
+                                                     : "";
+}
 int TrunkTriangleCount() { return kTrunkTriangleCount; }
 int LimbSegmentCount() { return kLimbSegmentCount; }
 std::string LimbSegmentNameJs(int segment) {
@@ -663,6 +817,15 @@ val TrunkTriangles() {
 EMSCRIPTEN_BINDINGS(egomap) {
   using namespace emscripten;
   using namespace egomap::wasm;
+
+  {
+    using egomap::RetargetOptions;
+    value_object<RetargetOptions> options("RetargetOptions");
+#define EGOMAP_BIND_OPTION(Type, Field, value, minimum, maximum, bounds, flag, help) \
+  AddOptionField(options, #Field, &RetargetOptions::Field);
+    EGOMAP_RETARGET_OPTIONS(EGOMAP_BIND_OPTION)
+#undef EGOMAP_BIND_OPTION
+  }
 
   class_<ClipHandle>("Clip")
       .function("name", &ClipHandle::name)
@@ -715,6 +878,7 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("targetJointCount", &RetargeterHandle::targetJointCount)
       .function("sourceRootJoint", &RetargeterHandle::sourceRootJoint)
       .function("targetRootJoint", &RetargeterHandle::targetRootJoint)
+      .function("options", &RetargeterHandle::options)
       .function("mode", &RetargeterHandle::mode)
       .function("setMode", &RetargeterHandle::setMode)
       .function("retarget", &RetargeterHandle::retarget)
@@ -725,6 +889,12 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("contactCount", &RetargeterHandle::contactCount)
       .function("maxContactError", &RetargeterHandle::maxContactError)
       .function("meanContactError", &RetargeterHandle::meanContactError)
+      .function("jointInContact", &RetargeterHandle::jointInContact)
+      .function("jointElement", &RetargeterHandle::jointElement)
+      .function("jointSourceGap", &RetargeterHandle::jointSourceGap)
+      .function("jointTargetGap", &RetargeterHandle::jointTargetGap)
+      .function("sourceHeight", &RetargeterHandle::sourceHeight)
+      .function("targetHeight", &RetargeterHandle::targetHeight)
       .function("trunkPenetration", &RetargeterHandle::trunkPenetration)
       .function("capsulePenetration", &RetargeterHandle::capsulePenetration)
       .function("orderViolations", &RetargeterHandle::orderViolations)
@@ -744,6 +914,11 @@ EMSCRIPTEN_BINDINGS(egomap) {
 
   function("loadAsset", &LoadAssetJs, allow_raw_pointers());
   function("buildCharacter", &BuildCharacterJs, allow_raw_pointers());
+  function("buildCharacterFromRig", &BuildCharacterFromRigJs, allow_raw_pointers());
+  function("defaultOptions", &DefaultOptions);
+  function("optionInfos", &OptionInfos);
+  function("egocentricJointCount", &EgocentricJointCount);
+  function("egocentricJointBone", &EgocentricJointBoneJs);
   function("remapClip", &RemapClipJs, allow_raw_pointers());
   function("createRetargeter", &CreateRetargeterJs, allow_raw_pointers());
   function("writeGlb", &WriteGlbJs);

@@ -29,30 +29,85 @@ export interface BuildCharacterOptions {
   measurements?: Record<string, number> | string;
 }
 
-export interface CreateRetargeterOptions {
-  mode?: RetargetMode;
-  /** Fill debug() every frame (default true). */
-  debug?: boolean;
+/**
+ * The retargeting options, field for field the core's RetargetOptions (one list in
+ * core/include/egomap/retarget_options.h; tests/node/options.test.mjs fails when this interface
+ * and the core differ). Egomap.defaultOptions() has the defaults, Egomap.optionInfos the ranges.
+ */
+export interface RetargetOptions {
+  /** 'egocentric' (the paper's method, default) or 'baseline' (rotation copy). */
+  mode: RetargetMode;
+  /** Fill debug() every frame (default false). */
+  debug: boolean;
+  /** Spatial-order half-space constraints between limbs (default true; METHOD.md section 5). */
+  usePlanes: boolean;
+  /** The Appendix A epsilon of the importance weights, metres, > 0 (default 1e-3). */
+  epsilon: number;
+  /** Denormalise-and-solve passes, 1 to 4 (default 2; docs/choices.md "Passes"). */
+  passes: number;
   /** Scale the gap between the limb's surface and the body, not the joint centre (default true;
    * docs/choices.md "Surface gap"). */
-  surfaceGap?: boolean;
+  surfaceGap: boolean;
   /** Keep the upper arms' outer half out of the trunk (default true; docs/choices.md
    * "Trunk clearance"). */
-  trunkClearance?: boolean;
+  trunkClearance: boolean;
   /** Take a touching hand's or foot's distance to the element it touches from that element's own
    * candidate (default true; docs/choices.md "Contact anchoring"). */
-  contactAnchor?: boolean;
-  /** Refine the two arms together after the limb IK: capsules of different arms no deeper into
-   * each other than on the source, crossed forearms in order, a hand on the other arm at its
-   * anchored distance (default true; docs/choices.md "Arm pair refinement"). */
-  armPair?: boolean;
+  contactAnchor: boolean;
   /** Fraction of the way the capsules move between passes, in (0, 1] (default 0.5;
    * docs/choices.md "Passes"). */
-  passStep?: number;
+  passStep: number;
   /** Entries below this share of a joint's importance sum are left out of the blend, in [0, 0.5)
-   * (default 1e-4, a fifth off a frame; 0 blends every entry, as the paper; docs/choices.md
-   * "Importance cutoff"). */
-  importanceCutoff?: number;
+   * (default 1e-4; 0 blends every entry, as the paper; docs/choices.md "Importance cutoff"). */
+  importanceCutoff: number;
+  /** Refine the two arms together after the limb IK (default true; docs/choices.md "Arm pair
+   * refinement"). */
+  armPair: boolean;
+}
+
+/** Any of the options; the others keep the core's defaults. */
+export type CreateRetargeterOptions = Partial<RetargetOptions>;
+
+/** One entry of the core's option list. */
+export interface RetargetOptionInfo {
+  name: keyof RetargetOptions;
+  type: 'bool' | 'int' | 'float' | 'mode';
+  default: boolean | number | string;
+  min: number;
+  max: number;
+  minExclusive: boolean;
+  maxExclusive: boolean;
+  /** The valid values in words, e.g. "in (0, 1]". */
+  range: string;
+  /** The CLI flag without "--" ('' = none), e.g. "no-arm-pair". */
+  flag: string;
+  /** One line of help. */
+  help: string;
+}
+
+/** A rig as arrays (Egomap.buildCharacterFromRig; core rig.h). */
+export interface RigArrays {
+  names: string[];
+  /** Parent-first: parents[i] < i, -1 for a root. */
+  parents: Int32Array | number[];
+  restTranslations: Float32Array | number[];
+  /** x y z w per joint. */
+  restRotations: Float32Array | number[];
+  restScales?: Float32Array | number[];
+  /** The pose the skin is bound in (default: the rest). */
+  bindTranslations?: Float32Array | number[];
+  bindRotations?: Float32Array | number[];
+  bindScales?: Float32Array | number[];
+  /** Bind-pose skin: 3 per vertex. */
+  skinPositions?: Float32Array | number[];
+  /** 4 joint indices per vertex, -1 = none. */
+  skinJoints?: Int32Array | number[];
+  /** 4 weights per vertex. */
+  skinWeights?: Float32Array | number[];
+  /** 3 vertex ids per triangle. */
+  skinTriangles?: Uint32Array | number[];
+  /** The joints the skin is bound to (allowed for name matching); default every joint. */
+  skinBoundJoints?: Int32Array | number[];
 }
 
 export interface WriteGlbOptions {
@@ -69,9 +124,19 @@ export class Egomap {
   /** Fixed trunk/head mesh: 3 vertex ids per triangle. */
   readonly trunkTriangles: Uint32Array;
   readonly trunkVertexCount: number;
+  /** The egocentric joints (hands, elbows, feet, knees): 8. */
+  readonly egocentricJointCount: number;
+  /** Canonical bone of each egocentric joint, in the core's order (leftLowerArm, leftHand, ...). */
+  readonly egocentricJointBones: readonly string[];
+  /** The core's option list, in RetargetOptions order. */
+  readonly optionInfos: readonly RetargetOptionInfo[];
+  /** The core's default options (a fresh object). */
+  defaultOptions(): RetargetOptions;
   /** Throws Error (the core's message, e.g. "not a humanoid: missing leftLowerArm") on bad input. */
   loadAsset(bytes: Uint8Array | ArrayBuffer, format?: string, name?: string): Asset;
   buildCharacter(asset: Asset, options?: BuildCharacterOptions): Character;
+  /** A character from arrays, without a file: the same as a file holding that rig. */
+  buildCharacterFromRig(rig: RigArrays, options?: BuildCharacterOptions): Character;
   createRetargeter(source: Character, target: Character,
                    options?: CreateRetargeterOptions): Retargeter;
   /** Clip `clipIndex` of `motion` on the same-named joints of `character` (CLI --motion). */
@@ -175,6 +240,15 @@ export interface ContactMetrics {
   trunkPenetration: number;    // metres added by retargeting
   capsulePenetration: number;  // metres added by retargeting
   orderViolations: number;     // of the 48 planes
+  /** Per egocentric joint (hands, elbows, feet, knees): touching on the source. */
+  inContact: Uint8Array;
+  /** The surface element it touches (-1 none). */
+  element: Int32Array;
+  /** Gap of the limb's surface to that element, metres (negative inside). */
+  sourceGap: Float32Array;
+  targetGap: Float32Array;
+  /** targetGap / target height - sourceGap / source height: > 0 floats off, < 0 sinks in. */
+  gapChange: Float32Array;
 }
 
 /** Source -> target retargeter. Call delete() when done. */
@@ -184,6 +258,8 @@ export class Retargeter {
   readonly sourceRootJoint: number;
   readonly targetRootJoint: number;
   readonly debugEnabled: boolean;
+  /** The options it was made with (every field). */
+  readonly options: RetargetOptions;
   mode: RetargetMode;
   /** Preallocated heap views: write the inputs, read the outputs. */
   readonly sourceLocalRotations: Float32Array;

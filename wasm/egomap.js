@@ -39,6 +39,9 @@ export async function createEgomap(options = {}) {
   return new Egomap(module);
 }
 
+const toJson = (v) => (v === undefined || v === null ? '' :
+  typeof v === 'string' ? v : JSON.stringify(v));
+
 function checkAlive(object, what) {
   if (!object._native) throw new Error(`${what} was deleted`);
 }
@@ -56,6 +59,17 @@ export class Egomap {
     /** The fixed trunk/head mesh topology: 3 vertex ids per triangle. */
     this.trunkTriangles = module.trunkTriangles();
     this.trunkVertexCount = module.trunkVertexCount();
+    /** Number of egocentric joints (hands, elbows, feet, knees): 8. */
+    this.egocentricJointCount = module.egocentricJointCount();
+    /** Canonical bone of each egocentric joint, in the core's order (leftLowerArm, leftHand, ...). */
+    this.egocentricJointBones = Array.from({ length: this.egocentricJointCount },
+      (_, j) => module.egocentricJointBone(j));
+    /**
+     * Every retargeting option: {name, type ('bool' | 'int' | 'float' | 'mode'), default, min,
+     * max, minExclusive, maxExclusive, range (in words), flag (the CLI's, '' = none), help}.
+     */
+    this.optionInfos = Object.freeze(Array.from(module.optionInfos(), (o) => Object.freeze(o)));
+    this._optionByName = new Map(this.optionInfos.map((o) => [o.name, o]));
   }
 
   _error() {
@@ -79,9 +93,26 @@ export class Egomap {
   /** Builds a retargetable character. mapping / measurements: objects or JSON strings. */
   buildCharacter(asset, options = {}) {
     checkAlive(asset, 'asset');
-    const toJson = (v) => (v === undefined || v === null ? '' :
-      typeof v === 'string' ? v : JSON.stringify(v));
     const native = this.module.buildCharacter(asset._native, String(options.name || ''),
+      toJson(options.mapping), toJson(options.measurements));
+    if (!native) throw this._error();
+    return new Character(this, native);
+  }
+
+  /**
+   * Builds a character from a rig given as arrays, without a file (core rig.h): the same mapping
+   * and calibration as a file holding that rig. rig: {names: string[], parents: Int32Array
+   * (parent-first, -1 = root), restTranslations (3 per joint), restRotations (x y z w per joint),
+   * restScales?, bindTranslations? / bindRotations? / bindScales? (the pose the skin is bound in,
+   * default the rest), skinPositions? (3 per vertex, bind pose), skinJoints? (Int32Array, 4 joint
+   * indices per vertex, -1 = none), skinWeights? (4 per vertex), skinTriangles? (Uint32Array, 3
+   * per triangle), skinBoundJoints? (joints the skin is bound to)}. options: as buildCharacter.
+   */
+  buildCharacterFromRig(rig, options = {}) {
+    if (!rig || !Array.isArray(rig.names)) {
+      throw new TypeError('buildCharacterFromRig: rig.names must be an array of joint names');
+    }
+    const native = this.module.buildCharacterFromRig(rig, String(options.name || ''),
       toJson(options.mapping), toJson(options.measurements));
     if (!native) throw this._error();
     return new Character(this, native);
@@ -100,23 +131,44 @@ export class Egomap {
   }
 
   /**
-   * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
-   * surfaceGap, trunkClearance, contactAnchor and armPair (default true), passStep (default 0.5),
-   * importanceCutoff (default 1e-4; 0 blends every entry, as the paper): RetargetOptions of the core
-   * (docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Arm pair
-   * refinement", "Passes", "Importance cutoff").
+   * The retargeting options with the core's defaults (RetargetOptions, one list in
+   * core/include/egomap/retarget_options.h): {mode, debug, usePlanes, epsilon, passes, ...}.
+   * A fresh object each call.
+   */
+  defaultOptions() {
+    return this.module.defaultOptions();
+  }
+
+  /**
+   * options: any of defaultOptions()'s fields (optionInfos has each one's type, range and help);
+   * the rest keep the core's defaults. An unknown name or a value of the wrong type throws.
    */
   createRetargeter(source, target, options = {}) {
     checkAlive(source, 'source character');
     checkAlive(target, 'target character');
     const native = this.module.createRetargeter(source._native, target._native,
-      String(options.mode || 'egocentric'), options.debug !== false, options.surfaceGap !== false,
-      options.trunkClearance !== false, options.contactAnchor !== false,
-      options.passStep === undefined ? 0.5 : Number(options.passStep),
-      options.importanceCutoff === undefined ? 1e-4 : Number(options.importanceCutoff),
-      options.armPair !== false);
+      this._mergeOptions(options, 'createRetargeter'));
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
+  }
+
+  // The caller's options over the core's defaults, each checked against its type.
+  _mergeOptions(options, where) {
+    const merged = this.module.defaultOptions();
+    for (const [key, value] of Object.entries(options || {})) {
+      if (value === undefined) continue;
+      const info = this._optionByName.get(key);
+      if (!info) {
+        throw new Error(`${where}: unknown option '${key}' (options: ` +
+          `${this.optionInfos.map((o) => o.name).join(', ')})`);
+      }
+      const ok = info.type === 'bool' ? typeof value === 'boolean' :
+        info.type === 'mode' ? typeof value === 'string' :
+          info.type === 'int' ? Number.isInteger(value) : typeof value === 'number';
+      if (!ok) throw new TypeError(`${where}: ${key} must be ${info.range}, not ${JSON.stringify(value)}`);
+      merged[key] = value;
+    }
+    return merged;
   }
 
   /** A .glb (Uint8Array) of the asset's nodes, skins and meshes with the given clips. */
@@ -300,6 +352,9 @@ export class Retargeter {
   /** Output: the local translation of the target hips (a view into targetLocalTranslations). */
   get targetRootTranslation() { this._views(); return this._targetRoot; }
 
+  /** The options it was made with (every field), as defaultOptions() gives them. */
+  get options() { checkAlive(this, 'retargeter'); return this._native.options(); }
+
   get mode() { checkAlive(this, 'retargeter'); return this._native.mode(); }
   set mode(value) {
     checkAlive(this, 'retargeter');
@@ -360,21 +415,40 @@ export class Retargeter {
 
   /**
    * Contact metrics of the last frame (METHOD.md section 8, core metrics.h): where a source limb
-   * joint touches a surface element, |target distance / target height - source distance / source
-   * height|. Returns a reused object {contactCount, meanContactError, maxContactError,
-   * trunkPenetration, capsulePenetration, orderViolations}.
+   * joint touches a surface element, |target gap / target height - source gap / source height|.
+   * Returns a reused object {contactCount, meanContactError, maxContactError, trunkPenetration,
+   * capsulePenetration, orderViolations} and per egocentric joint (egomap.egocentricJointCount,
+   * core order: hands, elbows, feet, knees): inContact, element, sourceGap and targetGap (metres,
+   * the limb surface's gap to the element, negative inside) and gapChange (targetGap / target
+   * height - sourceGap / source height: > 0 the contact floats off, < 0 it sinks in).
    */
   contactMetrics() {
     checkAlive(this, 'retargeter');
     const n = this._native;
     if (!n.measureContacts()) throw this._api._error();
-    const m = this._metrics || (this._metrics = {});
+    const joints = this._api.egocentricJointCount;
+    const m = this._metrics || (this._metrics = {
+      inContact: new Uint8Array(joints),
+      element: new Int32Array(joints),
+      sourceGap: new Float32Array(joints),
+      targetGap: new Float32Array(joints),
+      gapChange: new Float32Array(joints),
+    });
     m.contactCount = n.contactCount();
     m.meanContactError = m.contactCount > 0 ? n.meanContactError() : null;
     m.maxContactError = n.maxContactError();
     m.trunkPenetration = n.trunkPenetration();
     m.capsulePenetration = n.capsulePenetration();
     m.orderViolations = n.orderViolations();
+    const hs = n.sourceHeight();
+    const ht = n.targetHeight();
+    for (let j = 0; j < joints; j++) {
+      m.inContact[j] = n.jointInContact(j) ? 1 : 0;
+      m.element[j] = n.jointElement(j);
+      m.sourceGap[j] = n.jointSourceGap(j);
+      m.targetGap[j] = n.jointTargetGap(j);
+      m.gapChange[j] = m.inContact[j] ? m.targetGap[j] / ht - m.sourceGap[j] / hs : 0;
+    }
     return m;
   }
 
@@ -397,12 +471,14 @@ export class Retargeter {
     const layout = n.debugLayout();
     const f32 = (name, count) => new Float32Array(buffer, layout[name], count);
     const i32 = (name, count) => new Int32Array(buffer, layout[name], count);
+    const capsules = this._api.limbSegmentNames.length;
+    const joints = this._api.egocentricJointCount;
     const surface = (prefix) => ({
       trunkVerticesWorld: f32(`${prefix}TrunkVerticesWorld`, 3 * this._api.trunkVertexCount),
       trunkTriangles: this._api.trunkTriangles,
-      capsuleStartWorld: f32(`${prefix}CapsuleStartWorld`, 24),
-      capsuleEndWorld: f32(`${prefix}CapsuleEndWorld`, 24),
-      capsuleRadius: f32(`${prefix}CapsuleRadius`, 8),
+      capsuleStartWorld: f32(`${prefix}CapsuleStartWorld`, 3 * capsules),
+      capsuleEndWorld: f32(`${prefix}CapsuleEndWorld`, 3 * capsules),
+      capsuleRadius: f32(`${prefix}CapsuleRadius`, capsules),
     });
     this._debug = {
       referencePointCount: points,
@@ -414,8 +490,8 @@ export class Retargeter {
         joint: i32('referenceJoint', points),
         element: i32('referenceElement', points),
       },
-      targetPositionWorld: f32('targetPositionWorld', 24),
-      solvedPositionWorld: f32('solvedPositionWorld', 24),
+      targetPositionWorld: f32('targetPositionWorld', 3 * joints),
+      solvedPositionWorld: f32('solvedPositionWorld', 3 * joints),
       planeCount: planes,
       planes: {
         pointWorld: f32('planePointWorld', 3 * planes),

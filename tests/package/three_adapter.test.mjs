@@ -283,32 +283,111 @@ test('a rig without bones is refused with a clear message', () => {
   assert.throws(() => new ThreeCharacter(egomap, {}), /expected a THREE.Object3D/);
 });
 
-test('rigToGlbBytes: repeated and empty names are made unique, meshes become skins', async () => {
-  const { rigToGlbBytes } = await import(join(dist, 'three.js'));
-  const target = await parseGltf(TARGET);
-  boneByName(target.scene, 'leftToes').name = 'toe';
-  boneByName(target.scene, 'rightToes').name = 'toe';
-  boneByName(target.scene, 'upperChest').name = '';
-  let meshCount = 0;
-  let boneCount = 0;
-  target.scene.traverse((o) => {
-    meshCount += o.isSkinnedMesh ? 1 : 0;
-    boneCount += o.isBone ? 1 : 0;
-  });
-  const asset = egomap.loadAsset(rigToGlbBytes(target.scene), 'glb', 'rig');
-  try {
-    assert.equal(asset.skinCount, meshCount);
-    assert.equal(asset.meshCount, meshCount);
-    assert.equal(asset.jointCount, boneCount + meshCount);
-    const names = asset.jointNames;
+test('rigArrays: repeated and empty names are made unique, the meshes become one skin',
+  async () => {
+    const { rigArrays } = await import(join(dist, 'three.js'));
+    const target = await parseGltf(TARGET);
+    boneByName(target.scene, 'leftToes').name = 'toe';
+    boneByName(target.scene, 'rightToes').name = 'toe';
+    boneByName(target.scene, 'upperChest').name = '';
+    let vertexCount = 0;
+    let boneCount = 0;
+    target.scene.traverse((o) => {
+      if (o.isSkinnedMesh) vertexCount += o.geometry.getAttribute('position').count;
+      boneCount += o.isBone ? 1 : 0;
+    });
+    const rig = rigArrays(target.scene);
+    assert.equal(rig.names.length, boneCount);
+    assert.equal(rig.skinPositions.length, 3 * vertexCount);
+    assert.equal(rig.skinJoints.length, 4 * vertexCount);
+    assert.equal(rig.skinTriangles.length % 3, 0);
+    const names = rig.names;
     assert.equal(new Set(names).size, names.length);
     assert.ok(names.includes('toe') && names.includes('toe_1'), names.join(' '));
     assert.ok(names.some((n) => /^joint_\d+$/.test(n)), names.join(' '));
+    for (let i = 0; i < rig.parents.length; i++) assert.ok(rig.parents[i] < i);
     // The rig is in metres in the root's frame: the child stands 1.2 m tall.
-    const character = egomap.buildCharacter(asset, { name: 'rig' });
+    const character = egomap.buildCharacterFromRig(rig, { name: 'rig' });
     assert.ok(Math.abs(character.height - 1.2) < 0.01, `height ${character.height}`);
     character.delete();
-  } finally {
-    asset.delete();
+  });
+
+// The adapter builds its characters from arrays (buildCharacterFromRig): the same skin
+// calibration as the file, to float rounding of three.js's own skinning.
+test('a three.js rig calibrates as its file does', async () => {
+  for (const path of [SOURCE, TARGET]) {
+    const gltf = await parseGltf(path);
+    const three = new ThreeCharacter(egomap, gltf.scene, { name: 'x' });
+    const asset = egomap.loadAsset(bytes(path), '', path);
+    const file = egomap.buildCharacter(asset, { name: 'x' });
+    try {
+      assert.equal(three.character.surfaceSource, 'skin');
+      assert.equal(three.character.surfaceSource, file.surfaceSource);
+      assert.ok(Math.abs(three.character.height - file.height) < 1e-5, path);
+      assert.ok(Math.abs(three.character.hipsHeight - file.hipsHeight) < 1e-5, path);
+      for (let c = 0; c < file.capsuleRadii.length; c++) {
+        assert.ok(Math.abs(three.character.capsuleRadii[c] - file.capsuleRadii[c]) < 1e-5,
+          `${path}: capsule ${c}: ${three.character.capsuleRadii[c]} vs ${file.capsuleRadii[c]}`);
+      }
+      // Joint j of the character is the rig's object j.
+      three.objects.forEach((o, j) => assert.equal(three.character.jointNames[j], o.name));
+    } finally {
+      three.dispose();
+      file.delete();
+      asset.delete();
+    }
   }
 });
+
+test('ThreeRetargeter passes every core option, and only known ones', async () => {
+  const [source, target] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET)]);
+  const changed = { usePlanes: false, epsilon: 0.002, passes: 1, surfaceGap: false,
+    trunkClearance: false, contactAnchor: false, passStep: 1, importanceCutoff: 0,
+    armPair: false, mode: 'baseline', debug: true };
+  assert.deepEqual(Object.keys(changed).sort(), egomap.optionInfos.map((o) => o.name).sort());
+  const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene, changed);
+  try {
+    const got = retargeter.retargeter.options;
+    for (const [name, value] of Object.entries(changed)) {
+      if (typeof value === 'number') assert.ok(Math.abs(got[name] - value) < 1e-7, name);
+      else assert.equal(got[name], value, name);
+    }
+    assert.equal(retargeter.retargeter.debugEnabled, true);
+  } finally {
+    retargeter.dispose();
+  }
+  const plain = new ThreeRetargeter(egomap, source.scene, target.scene);
+  try {
+    assert.deepEqual(plain.retargeter.options, egomap.defaultOptions());
+  } finally {
+    plain.dispose();
+  }
+  assert.throws(() => new ThreeRetargeter(egomap, source.scene, target.scene, { passes: 9 }),
+    /passes must be 1 to 4/);
+});
+
+test('updateFromClip poses the source from an egomap clip and retargets like the file path',
+  async () => {
+    const [source, target, motion] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET),
+      parseGltf(MOTION)]);
+    const reference = fileRetarget(motion, T);
+    const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene);
+    const motionAsset = egomap.loadAsset(bytes(MOTION), '', 'clapping.glb');
+    const clip = egomap.remapClip(motionAsset, 0, retargeter.source.character);
+    try {
+      retargeter.updateFromClip(clip, T);
+      assertMatches(reference, (bone) => boneByName(target.scene, bone));
+      // The source bones hold the sampled pose: the same as three's mixer at that time.
+      const posed = (await parseGltf(SOURCE)).scene;
+      poseWith(posed, motion.animations[0], T);
+      for (const bone of HUMAN) {
+        const d = angle(boneByName(source.scene, bone).quaternion,
+          boneByName(posed, bone).quaternion);
+        assert.ok(d < 1e-3, `${bone}: source pose differs by ${d} rad`);
+      }
+    } finally {
+      clip.delete();
+      motionAsset.delete();
+      retargeter.dispose();
+    }
+  });

@@ -5,7 +5,8 @@ import type { CreateEgomapOptions, Egomap } from './egomap.js';
 export { Asset, Character, Clip, Egomap, Retargeter } from './egomap.js';
 export type {
   BuildCharacterOptions, ClipInfo, ContactMetrics, CreateEgomapOptions, CreateRetargeterOptions,
-  RetargetDebug, RetargetMode, SurfaceDebug, WriteGlbOptions,
+  RetargetDebug, RetargetMode, RetargetOptionInfo, RetargetOptions, RigArrays, SurfaceDebug,
+  WriteGlbOptions,
 } from './egomap.js';
 
 /** The package version (the project version of the top CMakeLists.txt). */

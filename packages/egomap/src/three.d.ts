@@ -2,7 +2,7 @@
 // @pixiv/three-vrm is not needed (a VRM is recognised by its shape, VrmLike).
 import type { AnimationClip, Object3D, SkinnedMesh } from 'three';
 import type {
-  Asset, Character, ContactMetrics, Egomap, RetargetMode, Retargeter,
+  Character, Clip, ContactMetrics, Egomap, RetargetMode, RetargetOptions, Retargeter, RigArrays,
 } from './index.js';
 
 /** The part of a @pixiv/three-vrm `VRM` the adapter uses. */
@@ -29,18 +29,18 @@ export function isVrm(object: unknown): object is VrmLike;
 /** A VRM's humanoid bone map as an egomap mapping (VRM bone name -> node name). */
 export function vrmHumanoidMapping(vrm: VrmLike,
                                    nameOf?: (node: Object3D) => string): Record<string, string>;
-/** The .glb the adapter builds from a rig (joints + skinned meshes in the current pose). */
-export function rigToGlbBytes(rig: ThreeRig): Uint8Array;
+/** The arrays the adapter hands to Egomap.buildCharacterFromRig (joints + skinned meshes in the
+ * current pose, which becomes the bind pose). */
+export function rigArrays(rig: ThreeRig): RigArrays;
 
 /** An egomap character built from a three.js rig. Call dispose() when done. */
 export class ThreeCharacter {
   constructor(egomap: Egomap, rig: ThreeRig, options?: ThreeCharacterOptions);
   readonly object: Object3D;
   readonly vrm: VrmLike | null;
-  readonly asset: Asset;
   readonly character: Character;
-  /** Joint index -> three.js object (null for the adapter's own mesh nodes). */
-  readonly objects: (Object3D | null)[];
+  /** Joint index -> three.js object. */
+  readonly objects: Object3D[];
   /** Joints written on a target: bones and humanoid-mapped joints. */
   readonly driven: number[];
   /** Joint index of the hips, -1 if none. */
@@ -49,27 +49,19 @@ export class ThreeCharacter {
   readonly restTranslations: Float32Array;
   /** The object of a canonical bone (e.g. 'leftHand'), or null. */
   boneObject(bone: string): Object3D | null;
+  /** Writes a pose in the character's terms (x y z w and translation per joint) into the rig. */
+  setPose(localRotations: Float32Array, localTranslations?: Float32Array): void;
   dispose(): void;
 }
 
-export interface ThreeRetargeterOptions {
-  mode?: RetargetMode;
+/** The adapter's own options and every retargeting option of the core (RetargetOptions:
+ * mode, debug (default false), usePlanes, epsilon, passes, surfaceGap, trunkClearance,
+ * contactAnchor, passStep, importanceCutoff, armPair; the core's defaults when left out). */
+export interface ThreeRetargeterOptions extends Partial<RetargetOptions> {
   sourceMapping?: Record<string, string>;
   targetMapping?: Record<string, string>;
   sourceMeasurements?: Record<string, number>;
   targetMeasurements?: Record<string, number>;
-  /** Fill the retargeter's debug() each frame (default false). */
-  debug?: boolean;
-  /** CreateRetargeterOptions.surfaceGap (default true). */
-  surfaceGap?: boolean;
-  /** CreateRetargeterOptions.trunkClearance (default true). */
-  trunkClearance?: boolean;
-  /** CreateRetargeterOptions.contactAnchor (default true). */
-  contactAnchor?: boolean;
-  /** CreateRetargeterOptions.armPair (default true). */
-  armPair?: boolean;
-  /** CreateRetargeterOptions.passStep (default 0.5). */
-  passStep?: number;
   /** Write the target hips' translation (default true). */
   writeRootTranslation?: boolean;
 }
@@ -94,6 +86,9 @@ export class ThreeRetargeter {
   writeRootTranslation: boolean;
   /** Reads the source bones' local transforms, retargets, writes the target bones. */
   update(): void;
+  /** Poses the source from an egomap Clip on the source character at `time` s, retargets and
+   * writes the target bones (the source bones get the sampled pose). */
+  updateFromClip(clip: Clip, time: number): void;
   contactMetrics(): ContactMetrics;
   /** A new clip on the target's bone names (quaternion tracks + the hips' position). */
   retargetClip(clip: AnimationClip, options?: RetargetClipOptions): AnimationClip;

@@ -2,11 +2,11 @@
 // Mixamo, Ready Player Me or VRM rigs) and writes the retargeted pose into the target's bones.
 // Types in three.d.ts; guide in ../README.md and docs/api-js.md.
 //
-// How a three.js rig becomes an egomap character (docs/packaging.md): the bones, the objects
-// between the given root and the bones (e.g. Mixamo's scaled "Armature") and every SkinnedMesh
-// are written into a small in-memory .glb, expressed in the root's own frame, with the meshes
-// skinned into the current pose (that pose becomes the bind pose). Egomap.loadAsset() reads it
-// like any file, so the character gets exactly the skin-based calibration a .glb would.
+// How a three.js rig becomes an egomap character (docs/packaging.md): the bones and the objects
+// between the given root and the bones (e.g. Mixamo's scaled "Armature") become the joints, in
+// the root's own frame, and every SkinnedMesh is skinned into the current pose (that pose
+// becomes the bind pose). Egomap.buildCharacterFromRig() takes those arrays and maps and
+// calibrates them exactly as it would a file holding the same rig.
 import {
   AnimationClip,
   Matrix4,
@@ -164,199 +164,122 @@ function captureRig(input) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The in-memory .glb.
-
-class GlbBuilder {
-  constructor() {
-    this.chunks = [];
-    this.byteLength = 0;
-    this.bufferViews = [];
-    this.accessors = [];
-  }
-
-  // One accessor over a new buffer view (4-byte aligned).
-  accessor(array, componentType, type, count, extra = {}) {
-    const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
-    const padding = (4 - (this.byteLength % 4)) % 4;
-    if (padding) this.chunks.push(new Uint8Array(padding));
-    this.byteLength += padding;
-    this.bufferViews.push({ buffer: 0, byteOffset: this.byteLength, byteLength: bytes.byteLength });
-    this.chunks.push(bytes);
-    this.byteLength += bytes.byteLength;
-    this.accessors.push({ bufferView: this.bufferViews.length - 1, componentType, type, count,
-      ...extra });
-    return this.accessors.length - 1;
-  }
-
-  finish(json) {
-    json.buffers = [{ byteLength: this.byteLength }];
-    json.bufferViews = this.bufferViews;
-    json.accessors = this.accessors;
-    let text = new TextEncoder().encode(JSON.stringify(json));
-    const jsonLength = Math.ceil(text.byteLength / 4) * 4;
-    const binLength = Math.ceil(this.byteLength / 4) * 4;
-    const total = 12 + 8 + jsonLength + 8 + binLength;
-    const out = new Uint8Array(total);
-    const view = new DataView(out.buffer);
-    view.setUint32(0, 0x46546c67, true);  // 'glTF'
-    view.setUint32(4, 2, true);
-    view.setUint32(8, total, true);
-    view.setUint32(12, jsonLength, true);
-    view.setUint32(16, 0x4e4f534a, true);  // 'JSON'
-    out.set(text, 20);
-    out.fill(0x20, 20 + text.byteLength, 20 + jsonLength);
-    let offset = 20 + jsonLength;
-    view.setUint32(offset, binLength, true);
-    view.setUint32(offset + 4, 0x004e4942, true);  // 'BIN\0'
-    offset += 8;
-    for (const chunk of this.chunks) {
-      out.set(chunk, offset);
-      offset += chunk.byteLength;
-    }
-    text = null;
-    return out;
-  }
-}
-
-const FLOAT = 5126;
-const UNSIGNED_SHORT = 5123;
-const UNSIGNED_INT = 5125;
+// The rig as arrays (Egomap.buildCharacterFromRig).
 
 /**
- * Writes a rig (see captureRig) as a .glb: the joints with their local TRS, a top node per
- * skinned mesh with the mesh skinned into the current pose, in the frame's space.
+ * The arrays of a rig (see captureRig): the joints' local TRS in the frame's space with scales
+ * folded into translations, and every skinned mesh skinned into the current pose (which becomes
+ * the bind pose), as one skin whose joint indices are rig joints.
  */
-function rigToGlb(rig) {
+function rigToArrays(rig) {
   const { frame, joints, parents, names, indexOf, meshes, parentScale } = rig;
   frame.updateWorldMatrix(true, true);
   const frameInverse = new Matrix4().copy(frame.matrixWorld).invert();
-  const glb = new GlbBuilder();
-  // Joint matrices of the .glb (scales folded into translations), relative to the frame: the
-  // rig's rest (current) pose.
-  const jointFrame = [];
-  const unitScale = new Vector3(1, 1, 1);
-  const nodes = joints.map((o, i) => {
-    const node = { name: names[i] };
-    const p = o.position.clone().multiplyScalar(parentScale[i]);
-    const q = o.quaternion;
-    if (p.x || p.y || p.z) node.translation = [p.x, p.y, p.z];
-    if (q.x || q.y || q.z || q.w !== 1) node.rotation = [q.x, q.y, q.z, q.w];
-    const local = new Matrix4().compose(p, q, unitScale);
-    jointFrame.push(parents[i] < 0 ? local : local.premultiply(jointFrame[parents[i]]));
-    return node;
-  });
+  const n = joints.length;
+  const restTranslations = new Float32Array(3 * n);
+  const restRotations = new Float32Array(4 * n);
   joints.forEach((o, i) => {
-    if (parents[i] >= 0) (nodes[parents[i]].children ||= []).push(i);
+    for (let a = 0; a < 3; a++) restTranslations[3 * i + a] = o.position.getComponent(a) * parentScale[i];
+    o.quaternion.toArray(restRotations, 4 * i);
   });
-  const sceneNodes = joints.map((_, i) => i).filter((i) => parents[i] < 0);
-  const gltfMeshes = [];
-  const skins = [];
+  // Count the vertices first so the skin arrays are allocated once.
+  const usable = [];
+  let vertexCount = 0;
+  let indexCount = 0;
+  for (const mesh of meshes) {
+    const geometry = mesh.geometry;
+    const position = geometry.getAttribute('position');
+    if (!position || !geometry.getAttribute('skinIndex') || !geometry.getAttribute('skinWeight')) {
+      continue;
+    }
+    if (!mesh.skeleton.bones.some((bone) => bone && indexOf.has(bone))) continue;
+    usable.push(mesh);
+    vertexCount += position.count;
+    const index = geometry.getIndex();
+    indexCount += index ? index.count - (index.count % 3) : position.count - (position.count % 3);
+  }
+  const skinPositions = new Float32Array(3 * vertexCount);
+  const skinJoints = new Int32Array(4 * vertexCount).fill(-1);
+  const skinWeights = new Float32Array(4 * vertexCount);
+  const skinTriangles = new Uint32Array(indexCount);
+  const bound = [];
+  const boundSet = new Set();
   const boneMatrix = new Matrix4();
   const vertex = new Vector3();
   const skinned = new Vector3();
   const accumulated = new Vector3();
-  meshes.forEach((mesh, m) => {
+  let base = 0;
+  let triangleAt = 0;
+  for (const mesh of usable) {
     const geometry = mesh.geometry;
     const position = geometry.getAttribute('position');
     const skinIndex = geometry.getAttribute('skinIndex');
     const skinWeight = geometry.getAttribute('skinWeight');
-    if (!position || !skinIndex || !skinWeight) return;
     const bones = mesh.skeleton.bones;
-    // Skin joints: the skeleton's bones that are part of the rig.
-    const skinJoints = [];
-    const slotOfBone = new Int32Array(bones.length).fill(-1);
-    bones.forEach((bone, b) => {
-      if (bone && indexOf.has(bone)) {
-        slotOfBone[b] = skinJoints.length;
-        skinJoints.push(indexOf.get(bone));
+    // Rig joint of each skeleton bone (-1 when the bone is not part of the rig).
+    const jointOfBone = bones.map((bone) => (bone && indexOf.has(bone) ? indexOf.get(bone) : -1));
+    let firstJoint = -1;
+    for (const joint of jointOfBone) {
+      if (joint < 0) continue;
+      if (firstJoint < 0) firstJoint = joint;
+      if (!boundSet.has(joint)) {
+        boundSet.add(joint);
+        bound.push(joint);
       }
-    });
-    if (!skinJoints.length) return;
+    }
     // Vertex in the frame at the current pose (three.js skinning: bone * boneInverse * bind).
     mesh.updateWorldMatrix(true, false);
     const boneFrame = bones.map((bone, b) => {
       const matrix = new Matrix4();
       if (!bone) return matrix;
-      matrix.multiplyMatrices(frameInverse, bone.matrixWorld)
+      return matrix.multiplyMatrices(frameInverse, bone.matrixWorld)
         .multiply(mesh.skeleton.boneInverses[b]).multiply(mesh.bindMatrix);
-      return matrix;
     });
     const count = position.count;
-    const positions = new Float32Array(3 * count);
-    const jointIndices = new Uint16Array(4 * count);
-    const weights = new Float32Array(4 * count);
-    const min = [Infinity, Infinity, Infinity];
-    const max = [-Infinity, -Infinity, -Infinity];
     for (let v = 0; v < count; v++) {
+      const at = base + v;
       vertex.fromBufferAttribute(position, v);
       accumulated.set(0, 0, 0);
       let total = 0;
       for (let k = 0; k < 4; k++) {
         const b = skinIndex.getComponent(v, k);
         const w = skinWeight.getComponent(v, k);
-        if (!(w > 0) || b >= bones.length || slotOfBone[b] < 0) continue;
+        if (!(w > 0) || b >= bones.length || jointOfBone[b] < 0) continue;
         boneMatrix.copy(boneFrame[b]);
         skinned.copy(vertex).applyMatrix4(boneMatrix);
         accumulated.addScaledVector(skinned, w);
-        jointIndices[4 * v + k] = slotOfBone[b];
-        weights[4 * v + k] = w;
+        skinJoints[4 * at + k] = jointOfBone[b];
+        skinWeights[4 * at + k] = w;
         total += w;
       }
       if (total > 0) {
         accumulated.multiplyScalar(1 / total);
-        for (let k = 0; k < 4; k++) weights[4 * v + k] /= total;
+        for (let k = 0; k < 4; k++) skinWeights[4 * at + k] /= total;
       } else {
-        // Not bound to any rig bone: keep it rigid with the first skin joint.
+        // Not bound to any rig bone: keep it rigid with the mesh's first rig joint.
         accumulated.copy(vertex).applyMatrix4(mesh.bindMatrix).applyMatrix4(frameInverse);
-        weights[4 * v] = 1;
+        skinJoints[4 * at] = firstJoint;
+        skinWeights[4 * at] = 1;
       }
-      positions.set([accumulated.x, accumulated.y, accumulated.z], 3 * v);
-      for (let a = 0; a < 3; a++) {
-        min[a] = Math.min(min[a], positions[3 * v + a]);
-        max[a] = Math.max(max[a], positions[3 * v + a]);
-      }
+      skinPositions[3 * at] = accumulated.x;
+      skinPositions[3 * at + 1] = accumulated.y;
+      skinPositions[3 * at + 2] = accumulated.z;
     }
-    // Inverse bind matrices: the current pose is the bind pose.
-    const inverseBind = new Float32Array(16 * skinJoints.length);
-    skinJoints.forEach((joint, k) => {
-      inverseBind.set(new Matrix4().copy(jointFrame[joint]).invert().elements, 16 * k);
-    });
-    const attributes = {
-      POSITION: glb.accessor(positions, FLOAT, 'VEC3', count, { min, max }),
-      JOINTS_0: glb.accessor(jointIndices, UNSIGNED_SHORT, 'VEC4', count),
-      WEIGHTS_0: glb.accessor(weights, FLOAT, 'VEC4', count),
-    };
-    const primitive = { attributes, mode: 4 };
     const index = geometry.getIndex();
-    if (index) {
-      primitive.indices = glb.accessor(Uint32Array.from(index.array), UNSIGNED_INT, 'SCALAR',
-        index.count);
-    }
-    gltfMeshes.push({ name: mesh.name || `mesh_${m}`, primitives: [primitive] });
-    skins.push({ joints: skinJoints,
-      inverseBindMatrices: glb.accessor(inverseBind, FLOAT, 'MAT4', skinJoints.length) });
-    nodes.push({ name: `egomap_mesh_${m}`, mesh: gltfMeshes.length - 1, skin: skins.length - 1 });
-    sceneNodes.push(nodes.length - 1);
-  });
-  const json = {
-    asset: { version: '2.0', generator: 'egomap/three' },
-    scene: 0,
-    scenes: [{ nodes: sceneNodes }],
-    nodes,
-  };
-  if (gltfMeshes.length) {
-    json.meshes = gltfMeshes;
-    json.skins = skins;
+    const indices = index ? index.count - (index.count % 3) : count - (count % 3);
+    for (let i = 0; i < indices; i++) skinTriangles[triangleAt++] = base + (index ? index.getX(i) : i);
+    base += count;
   }
-  return glb.finish(json);
+  return { names, parents: Int32Array.from(parents), restTranslations, restRotations,
+    skinPositions, skinJoints, skinWeights, skinTriangles, skinBoundJoints: Int32Array.from(bound) };
 }
 
 /**
- * A .glb (Uint8Array) of a three.js rig: its joints and its skinned meshes in the current pose.
- * What ThreeCharacter loads; exposed for inspection (write it to a file and run `egomap info`).
+ * The arrays the adapter hands to Egomap.buildCharacterFromRig for a three.js rig: joint names
+ * (made unique), parents, local rest TRS in metres, and the skinned meshes in the current pose.
  */
-export function rigToGlbBytes(input) {
-  return rigToGlb(captureRig(input));
+export function rigArrays(input) {
+  return rigToArrays(captureRig(input));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -379,26 +302,12 @@ export class ThreeCharacter {
       const nameOf = (node) => rig.names[rig.indexOf.get(node)] ?? node.name;
       mapping = vrmHumanoidMapping(rig.vrm, nameOf);
     }
-    const bytes = rigToGlb(rig);
     const name = options.name || rig.object.name || 'three';
-    this.asset = egomap.loadAsset(bytes, 'glb', `${name} (three.js)`);
-    try {
-      this.character = egomap.buildCharacter(this.asset, { name, mapping,
-        measurements: options.measurements });
-    } catch (error) {
-      this.asset.delete();
-      throw error;
-    }
-    // Joint j of the character -> the three.js object (null for the adapter's mesh nodes).
+    this.character = egomap.buildCharacterFromRig(rigToArrays(rig), { name, mapping,
+      measurements: options.measurements });
+    // Joint j of the character is rig joint j.
     const n = this.character.jointCount;
-    this.objects = new Array(n).fill(null);
-    for (let j = 0; j < n; j++) {
-      const node = this.asset.sourceIndices[j];
-      const named = this.character.jointNames[j] === rig.names[node];
-      if (node >= 0 && node < rig.joints.length && named) {
-        this.objects[j] = rig.joints[node];
-      }
-    }
+    this.objects = rig.joints.slice(0, n);
     // Joints the adapter writes on a target: bones and humanoid-mapped joints (never the meshes
     // or the plain groups above the skeleton).
     const mapped = new Set(Object.values(this.character.resolvedJoints));
@@ -410,10 +319,7 @@ export class ThreeCharacter {
     this.rootJoint = this.character.resolvedJoints.hips ?? -1;
     // Factor from the object's local translation to the character's (see parentScale).
     this.translationScale = new Float32Array(n).fill(1);
-    for (let j = 0; j < n; j++) {
-      const node = this.asset.sourceIndices[j];
-      if (this.objects[j]) this.translationScale[j] = rig.parentScale[node];
-    }
+    for (let j = 0; j < n; j++) this.translationScale[j] = rig.parentScale[j];
     // The rest pose, for clip sampling (tracks override it).
     this.restRotations = new Float32Array(4 * n);
     this.restTranslations = new Float32Array(3 * n);
@@ -433,11 +339,25 @@ export class ThreeCharacter {
     return j === undefined ? null : this.objects[j];
   }
 
+  /**
+   * Writes a pose given in the character's terms (local rotations x y z w and translations per
+   * joint, e.g. a Retargeter's views) into the rig's objects: the inverse of what update() reads.
+   */
+  setPose(localRotations, localTranslations) {
+    const objects = this.objects;
+    for (let j = 0; j < objects.length; j++) {
+      const o = objects[j];
+      if (!o) continue;
+      o.quaternion.fromArray(localRotations, 4 * j);
+      if (localTranslations) {
+        o.position.fromArray(localTranslations, 3 * j).divideScalar(this.translationScale[j]);
+      }
+    }
+  }
+
   dispose() {
     this.character?.delete();
-    this.asset?.delete();
     this.character = null;
-    this.asset = null;
   }
 }
 
@@ -451,10 +371,9 @@ export class ThreeCharacter {
 export class ThreeRetargeter {
   /**
    * source, target: Object3D roots, SkinnedMeshes, VRMs, or ThreeCharacter objects.
-   * options: {mode, sourceMapping, targetMapping, sourceMeasurements, targetMeasurements,
-   *           debug (default false), writeRootTranslation (default true), surfaceGap (default
-   *           true), trunkClearance (default true), contactAnchor (default true), armPair
-   *           (default true), passStep (default 0.5)}.
+   * options: {sourceMapping, targetMapping, sourceMeasurements, targetMeasurements,
+   *           writeRootTranslation (default true)} and any retargeting option of
+   *           egomap.defaultOptions() (mode, debug, usePlanes, passes, ...: the core's defaults).
    */
   constructor(egomap, source, target, options = {}) {
     this.egomap = egomap;
@@ -469,12 +388,14 @@ export class ThreeRetargeter {
       if (this._ownsSource) this.source.dispose();
       throw error;
     }
+    // Every option the core has, as given (the rest keep the core's defaults).
+    const retargetOptions = {};
+    for (const { name } of egomap.optionInfos) {
+      if (options[name] !== undefined) retargetOptions[name] = options[name];
+    }
     try {
       this.retargeter = egomap.createRetargeter(this.source.character, this.target.character,
-        { mode: options.mode || 'egocentric', debug: !!options.debug,
-          surfaceGap: options.surfaceGap !== false, trunkClearance: options.trunkClearance !== false,
-          contactAnchor: options.contactAnchor !== false, armPair: options.armPair !== false,
-          passStep: options.passStep });
+        retargetOptions);
     } catch (error) {
       this.dispose();
       throw error;
@@ -516,6 +437,19 @@ export class ThreeRetargeter {
   /** Reads the source bones, retargets one frame and writes the target bones. No allocation. */
   update() {
     this._readSource();
+    this.retargeter.retarget();
+    this._writeTarget();
+  }
+
+  /**
+   * Poses the source from an egomap Clip on the source character (Egomap.remapClip of any loaded
+   * motion: glTF, VRMA, BVH) at `time` seconds, retargets and writes the target bones. The
+   * source's objects get the sampled pose too, so they show what was retargeted.
+   */
+  updateFromClip(clip, time) {
+    this.retargeter.sampleClip(clip, time);
+    this.source.setPose(this.retargeter.sourceLocalRotations,
+      this.retargeter.sourceLocalTranslations);
     this.retargeter.retarget();
     this._writeTarget();
   }
