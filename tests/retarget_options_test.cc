@@ -92,7 +92,7 @@ bool Exists(const std::string& path) {
 
 // Every option with a flag is listed by `egomap --help` and accepted by retarget: a bad value
 // names the flag and the range before any file is read.
-TEST(RetargetOptionFlags, RetargetAndEvalTakeEveryFlagOfTheList) {
+TEST(CliRetargetOptionFlags, RetargetAndEvalTakeEveryFlagOfTheList) {
   ASSERT_TRUE(Exists(test::CliBinary())) << "build the egomap_cli target first";
   const test::CliRun help = test::RunCli("--help");
   ASSERT_EQ(help.exitCode, 0);
@@ -130,7 +130,7 @@ TEST(RetargetOptionFlags, RetargetAndEvalTakeEveryFlagOfTheList) {
 
 // eval's flags reach its egocentric runs: without the arm pair refinement the folded arms come
 // out differently, and the baseline (no method options apply) not at all.
-TEST(RetargetOptionFlags, EvalPassesTheFlagsToTheEgocentricRuns) {
+TEST(CliRetargetOptionFlags, EvalPassesTheFlagsToTheEgocentricRuns) {
   const std::string motion = test::SourcePath("assets/motions/arms_crossed.glb");
   const std::string target = test::SourcePath("assets/characters/child.glb");
   if (!Exists(motion) || !Exists(target)) GTEST_SKIP() << "shipped assets not generated";

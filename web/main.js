@@ -1,21 +1,30 @@
 // The egomap demo page: the performer plays a contact-rich motion and each target character is
-// retargeted live in WebAssembly, drawn twice: egocentric result (solid) and baseline (ghost).
-// See web/README.md. State for automation: window.egomapDemo.
+// retargeted live in WebAssembly through the three.js adapter (egomap/three ThreeRetargeter), in
+// two copies: the egocentric result (solid) and the baseline rotation copy (a see-through ghost).
+// Markers colour each skin contact kept / floating / sinking, and two close-ups show the contact
+// region of the selected character, egocentric beside baseline. See web/README.md. State for
+// automation: window.egomapDemo.
+//
+// Modules: stage.js (renderer, camera, labels, insets), rigs.js (files -> three.js rigs ->
+// egomap characters), contact-view.js (contact markers), overlays.js (debug overlays),
+// method-gui.js (the Method folder from the core's option list), files.js (files in and out).
 import * as THREE from 'three';
-import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
-import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import * as SkeletonUtils from 'three/addons/utils/SkeletonUtils.js';
 import GUI from 'lil-gui';
 import { createEgomap } from 'egomap';
+import { ThreeRetargeter } from 'egomap/three';
 import { CharacterOverlays, OVERLAY_KINDS } from './overlays.js';
+import { Stage } from './stage.js';
+import { PageRig, baseName, disposeObject } from './rigs.js';
+import { addMethodFolder } from './method-gui.js';
+import { ContactMarkers, KEPT_SHARE } from './contact-view.js';
+import { fetchBytes, retargetedGlb, saveBytes, setupFileInput } from './files.js';
 
 const DEFAULT_TARGETS = ['child', 'alien', 'woman'];
 const SPACING = 1.3;  // metres between characters
 const MODES = ['both', 'egocentric', 'baseline'];
-
-// Scratch objects at module scope: nothing is allocated per frame.
-const _box = new THREE.Box3();
-const _center = new THREE.Vector3();
+const GHOST_COLOR = 0x4da3ff;
+const _focus = new THREE.Vector3();
+const _closeUpOffset = new THREE.Vector3();
 
 const demo = {
   ready: false,
@@ -26,10 +35,12 @@ const demo = {
   time: 0,
   motion: null,
   characters: [],
-  overlays: { referencePoints: 0, planes: 0, capsules: 0, lines: 0, trunk: 0, targets: 0 },
+  overlays: Object.fromEntries(OVERLAY_KINDS.map((k) => [k, 0])),
+  closeUp: { target: null, focus: null },
 };
 window.egomapDemo = demo;
 
+// One object for the panel (the three.js examples' style); the Method folder edits `method`.
 const params = {
   motion: '',
   target: 'all',
@@ -37,32 +48,25 @@ const params = {
   time: 0,
   speed: 1,
   mode: 'both',
-  surfaceGap: true,
-  trunkClearance: true,
-  contactAnchor: true,
-  armPair: true,
-  passStep: 0.5,
+  contacts: true,
+  closeUp: true,
   dropAs: 'auto',
   download: () => downloadRetargeted(),
   openFile: () => fileInput.click(),
 };
 
 let egomap = null;
-let renderer, scene, camera, controls, gui, motionController, timeController, targetController;
-let overlayFolder = null;
+let stage = null;
+let gui = null;
+let method = null;  // every RetargetOptions field, from egomap.defaultOptions()
+let motionController, targetController, timeController, overlayFolder;
+let fileInput = null;
 const clock = new THREE.Clock();
-const gltfLoader = new GLTFLoader();
-const fileInput = Object.assign(document.createElement('input'), { type: 'file', multiple: true,
-  accept: '.glb,.gltf,.vrm,.vrma,.bvh' });
-let manifest = { characters: [], motions: [] };
 const motionFiles = new Map();  // motion name -> {url} or {bytes}
 
-// The source side: a character (performer) and the current motion clip on its skeleton.
-const source = {
-  asset: null, character: null, view: null, clip: null, motionAsset: null, ownsCharacter: false,
-  overlays: null,
-};
-const targets = [];  // TargetRig
+// The source side: a character and the current motion as a Clip on its egomap character.
+const source = { file: null, clip: null, motion: null, label: null };
+const targets = [];  // TargetView
 
 // ------------------------------------------------------------------------------------------
 // Messages
@@ -81,243 +85,151 @@ function clearError() {
   errorBox.hidden = true;
 }
 
-// ------------------------------------------------------------------------------------------
-// Three.js views of egomap skeletons
-
-function baseName(path) {
-  return path.replace(/^.*[\\/]/, '').replace(/\.[^.]+$/, '');
-}
-
-async function parseGltf(bytes) {
-  const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-  return new Promise((resolve, reject) => gltfLoader.parse(buffer, '', resolve, reject));
-}
-
-// egomap joint i -> the three.js object of glTF node asset.sourceIndices[i].
-function mapNodes(gltf, asset) {
-  const byNode = new Map();
-  gltf.scene.traverse((object) => {
-    const association = gltf.parser.associations.get(object);
-    if (association && association.nodes !== undefined && !byNode.has(association.nodes)) {
-      byNode.set(association.nodes, object);
-    }
-  });
-  return Array.from(asset.sourceIndices, (node) => byNode.get(node) || null);
-}
-
-// A copy of `root` whose objects correspond one to one (same traversal order).
-function cloneWithMap(root, objects) {
-  const copy = SkeletonUtils.clone(root);
-  const originals = [];
-  const copies = [];
-  root.traverse((o) => originals.push(o));
-  copy.traverse((o) => copies.push(o));
-  const map = new Map(originals.map((o, i) => [o, copies[i]]));
-  return { root: copy, objects: objects.map((o) => (o ? map.get(o) || null : null)) };
-}
-
-function makeGhost(root, color) {
-  root.traverse((object) => {
-    if (!object.isMesh) return;
-    const materials = Array.isArray(object.material) ? object.material : [object.material];
-    const ghosts = materials.map((m) => {
-      const g = m.clone();
-      g.transparent = true;
-      g.opacity = 0.35;
-      g.depthWrite = false;
-      if (g.color) g.color.lerp(color, 0.6);
-      return g;
-    });
-    object.material = Array.isArray(object.material) ? ghosts : ghosts[0];
-    object.renderOrder = 2;
-  });
-}
-
-// A bone hierarchy with a SkeletonHelper for files without a mesh (BVH, skeleton-only glb).
-function makeStickFigure(jointNames, parents) {
-  const group = new THREE.Group();
-  const bones = jointNames.map((name) => Object.assign(new THREE.Bone(), { name }));
-  bones.forEach((bone, i) => (parents[i] >= 0 ? bones[parents[i]] : group).add(bone));
-  const helper = new THREE.SkeletonHelper(group);
-  helper.material.linewidth = 2;
-  const holder = new THREE.Group();
-  holder.add(group, helper);
-  return { root: holder, objects: bones };
-}
-
-function applyPose(objects, rotations, translations, scales) {
-  for (let i = 0; i < objects.length; i++) {
-    const o = objects[i];
-    if (!o) continue;
-    o.quaternion.fromArray(rotations, 4 * i);
-    o.position.fromArray(translations, 3 * i);
-    o.scale.fromArray(scales, 3 * i);
-  }
-}
-
-function disposeObject(root) {
-  root.removeFromParent();
-  root.traverse((object) => {
-    if (object.geometry) object.geometry.dispose();
-    const materials = object.material ? [].concat(object.material) : [];
-    for (const m of materials) {
-      for (const key of Object.keys(m)) if (m[key] && m[key].isTexture) m[key].dispose();
-      m.dispose();
-    }
-  });
-}
-
-// A drawn character: an offset group holding the model (or its ghost) and its overlays.
-async function makeView(bytes, asset, character) {
-  if (asset.meshCount > 0 && asset.format !== 'bvh') {
-    const gltf = await parseGltf(bytes);
-    return { root: gltf.scene, objects: mapNodes(gltf, asset) };
-  }
-  return makeStickFigure(character.jointNames, character.parents);
+function formatContact(value) {
+  return value === null || value === undefined ? '—' : `${(100 * value).toFixed(2)}%`;
 }
 
 // ------------------------------------------------------------------------------------------
-// Targets
+// Targets: the model posed by the egocentric retargeter, its ghost by the baseline one.
 
-class TargetRig {
-  constructor(name, bytes, asset, character, view) {
-    this.name = name;
-    this.bytes = bytes;
-    this.asset = asset;
-    this.character = character;
+class TargetView {
+  constructor(file) {
+    this.name = file.name;
+    this.file = file;
     this.group = new THREE.Group();
-    this.group.name = name;
-    this.ego = view;
-    this.ghost = cloneWithMap(view.root, view.objects);
-    makeGhost(this.ghost.root, new THREE.Color(0x7fb7ff));
-    this.group.add(this.ego.root, this.ghost.root);
+    this.group.name = file.name;
+    this.ghost = file.ghost(GHOST_COLOR);
+    this.group.add(file.root, this.ghost.root);
     this.overlays = new CharacterOverlays(egomap.trunkTriangles, egomap.trunkVertexCount,
-      character.height);
+      file.height);
     this.group.add(this.overlays.group);
+    this.markers = {
+      egocentric: new ContactMarkers(file.rig, egomap.egocentricJointBones, file.height),
+      baseline: new ContactMarkers(this.ghost.rig, egomap.egocentricJointBones, file.height),
+    };
+    this.group.add(this.markers.egocentric.group, this.markers.baseline.group);
+    this.label = stage.label(this.group, 'target', 1.1 * file.height);
     this.retargeters = { egocentric: null, baseline: null };
-    this.ms = 0;
+    this.metrics = { egocentric: null, baseline: null };
     this.contact = { egocentric: null, baseline: null };
+    this.ms = 0;
   }
 
   rebuildRetargeters() {
     this.deleteRetargeters();
-    this.retargeters.egocentric = egomap.createRetargeter(source.character, this.character,
-      { mode: 'egocentric', debug: true, surfaceGap: params.surfaceGap,
-        trunkClearance: params.trunkClearance, contactAnchor: params.contactAnchor,
-        armPair: params.armPair, passStep: params.passStep });
-    this.retargeters.baseline = egomap.createRetargeter(source.character, this.character,
-      { mode: 'baseline', debug: true });
+    this.retargeters.egocentric = new ThreeRetargeter(egomap, source.file.rig, this.file.rig,
+      { ...method, mode: 'egocentric', debug: true });
+    this.retargeters.baseline = new ThreeRetargeter(egomap, source.file.rig, this.ghost.rig,
+      { ...method, mode: 'baseline', debug: true });
   }
 
   deleteRetargeters() {
     for (const key of Object.keys(this.retargeters)) {
-      if (this.retargeters[key]) this.retargeters[key].delete();
+      if (this.retargeters[key]) this.retargeters[key].dispose();
       this.retargeters[key] = null;
     }
   }
 
-  // Retargets the current source frame in both modes and poses both models.
+  // Retargets the current source frame in both modes; the adapter poses both models (and the
+  // source, from the clip).
   update(time) {
     const start = performance.now();
     for (const mode of ['egocentric', 'baseline']) {
       const r = this.retargeters[mode];
-      // Without a motion the source stays in its rest pose (the input views start there).
-      if (source.clip) r.sampleClip(source.clip, time);
-      r.retarget();
+      // Without a motion the source stays in its rest pose.
+      if (source.clip) r.updateFromClip(source.clip, time);
+      else r.update();
     }
     this.ms = 0.5 * (performance.now() - start);  // per retargeted character
-    const e = this.retargeters.egocentric;
-    const b = this.retargeters.baseline;
-    applyPose(this.ego.objects, e.targetLocalRotations, e.targetLocalTranslations,
-      e.targetLocalScales);
-    applyPose(this.ghost.objects, b.targetLocalRotations, b.targetLocalTranslations,
-      b.targetLocalScales);
-    this.contact.egocentric = e.contactError();
-    this.contact.baseline = b.contactError();
-    this.overlays.update((params.mode === 'baseline' ? b : e).debug());
+    for (const mode of ['egocentric', 'baseline']) {
+      const metrics = this.retargeters[mode].contactMetrics();
+      this.metrics[mode] = metrics;
+      this.contact[mode] = metrics.meanContactError;
+      const shown = params.contacts && (params.mode === 'both' || params.mode === mode);
+      this.markers[mode].update(metrics, shown);
+    }
+    const debugMode = params.mode === 'baseline' ? 'baseline' : 'egocentric';
+    this.overlays.update(this.retargeters[debugMode].retargeter.debug());
+  }
+
+  updateLabel() {
+    const c = this.markers.egocentric.counts;
+    this.label.element.innerHTML = `<b>${this.name}</b> ${this.file.height.toFixed(2)} m<br>` +
+      `<span class="ego">ego ${formatContact(this.contact.egocentric)}</span> · ` +
+      `<span class="base">base ${formatContact(this.contact.baseline)}</span>` +
+      (c.kept + c.floating + c.sinking ? `<br><span class="kept">${c.kept} kept</span> ` +
+        `<span class="floating">${c.floating} floating</span> ` +
+        `<span class="sinking">${c.sinking} sinking</span>` : '');
   }
 
   dispose() {
     this.deleteRetargeters();
     this.overlays.dispose();
+    for (const m of Object.values(this.markers)) m.dispose();
+    this.label.object.removeFromParent();
+    this.ghost.rig.dispose();
+    this.file.rig.dispose();
     disposeObject(this.ghost.root);
-    disposeObject(this.ego.root);
+    disposeObject(this.file.root);
     this.group.removeFromParent();
-    this.character.delete();
-    this.asset.delete();
   }
 }
 
 async function addTarget(name, bytes, { select = false } = {}) {
-  const asset = egomap.loadAsset(bytes, '', `${name}`);
-  let character;
+  const file = await PageRig.load(egomap, name, bytes);
+  let view;
   try {
-    character = egomap.buildCharacter(asset, { name });
+    view = new TargetView(file);
+    view.rebuildRetargeters();
   } catch (error) {
-    asset.delete();
-    throw error;
-  }
-  let rig;
-  try {
-    const view = await makeView(bytes, asset, character);
-    rig = new TargetRig(name, bytes, asset, character, view);
-    rig.rebuildRetargeters();
-  } catch (error) {
-    if (rig) rig.dispose();
-    else { character.delete(); asset.delete(); }
+    if (view) view.dispose();
+    else { file.rig.dispose(); disposeObject(file.root); }
     throw error;
   }
   const existing = targets.findIndex((t) => t.name === name);
   if (existing >= 0) targets.splice(existing, 1)[0].dispose();
-  targets.push(rig);
-  scene.add(rig.group);
+  targets.push(view);
+  stage.scene.add(view.group);
   layout();
   refreshTargetPicker(select ? name : params.target);
-  return rig;
+  return view;
 }
 
 function layout() {
   targets.forEach((t, i) => t.group.position.set(SPACING * (i + 1), 0, 0));
-  const center = 0.5 * SPACING * targets.length;
-  controls.target.set(center, 0.85, 0);
 }
 
 function visibleTargets() {
   return targets.filter((t) => params.target === 'all' || t.name === params.target);
 }
 
+// The character the close-ups look at: the selected one, else the first.
+function closeUpTarget() {
+  return visibleTargets()[0] || null;
+}
+
 // ------------------------------------------------------------------------------------------
 // Source and motion
 
 async function setSourceCharacter(name, bytes) {
-  const asset = egomap.loadAsset(bytes, '', name);
-  let character;
-  try {
-    character = egomap.buildCharacter(asset, { name });
-  } catch (error) {
-    asset.delete();
-    throw error;
-  }
-  const view = await makeView(bytes, asset, character).catch((error) => {
-    character.delete();
-    asset.delete();
-    throw error;
-  });
+  const file = await PageRig.load(egomap, name, bytes);
   disposeSource();
-  source.asset = asset;
-  source.character = character;
-  source.view = view;
-  scene.add(view.root);
+  source.file = file;
+  stage.scene.add(file.root);
+  source.label = stage.label(file.root, 'source', 1.1 * file.height);
+  source.label.element.innerHTML = `<b>${name}</b> (source) ${file.height.toFixed(2)} m`;
   // Until a motion is put on it, the new source stands in its rest pose.
   for (const t of targets) t.rebuildRetargeters();
 }
 
 function disposeSource() {
   if (source.clip) source.clip.delete();
-  if (source.view) disposeObject(source.view.root);
-  if (source.character) source.character.delete();
-  if (source.asset) source.asset.delete();
-  source.clip = source.view = source.character = source.asset = null;
+  if (source.label) source.label.object.removeFromParent();
+  if (source.file) {
+    source.file.rig.dispose();
+    disposeObject(source.file.root);
+  }
+  source.clip = source.file = source.label = null;
 }
 
 // Puts a motion on the source: on the current source character when the joint names match (as
@@ -327,20 +239,20 @@ async function setMotion(name, bytes) {
   try {
     if (motion.clips.length === 0) throw new Error(`${name}: the file has no animation clip`);
     let clip = null;
-    if (source.character) {
+    if (source.file) {
       try {
-        clip = egomap.remapClip(motion, 0, source.character);
+        clip = egomap.remapClip(motion, 0, source.file.rig.character);
       } catch {
         clip = null;
       }
     }
     if (!clip) {
       await setSourceCharacter(name, bytes);
-      clip = egomap.remapClip(motion, 0, source.character);
+      clip = egomap.remapClip(motion, 0, source.file.rig.character);
     }
     if (source.clip) source.clip.delete();
     source.clip = clip;
-    for (const t of targets) t.rebuildRetargeters();
+    source.motion = { name, bytes };
     demo.motion = name;
     params.time = 0;
     if (timeController) timeController.max(Math.max(clip.duration, 1e-3));
@@ -350,13 +262,7 @@ async function setMotion(name, bytes) {
 }
 
 // ------------------------------------------------------------------------------------------
-// Files: shipped ones by URL, dropped ones by bytes
-
-async function fetchBytes(url) {
-  const response = await fetch(url);
-  if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
-  return new Uint8Array(await response.arrayBuffer());
-}
+// Files
 
 async function handleFile(file) {
   const bytes = new Uint8Array(await file.arrayBuffer());
@@ -379,8 +285,7 @@ async function handleFile(file) {
   } else if (kind === 'source') {
     await setSourceCharacter(file.name, bytes);
     // Keep the current motion when its names fit the new source.
-    const entry = motionFiles.get(params.motion);
-    if (entry) await setMotion(params.motion, entry.bytes || await fetchBytes(entry.url));
+    if (source.motion) await setMotion(source.motion.name, source.motion.bytes);
   } else {
     await addTarget(name, bytes, { select: true });
   }
@@ -400,44 +305,20 @@ async function handleFiles(files) {
   rebuildOverlayFolder();
 }
 
-function setupDragAndDrop() {
-  const body = document.body;
-  body.addEventListener('dragover', (event) => {
-    event.preventDefault();
-    body.classList.add('dragging');
-  });
-  body.addEventListener('dragleave', () => body.classList.remove('dragging'));
-  body.addEventListener('drop', (event) => {
-    event.preventDefault();
-    body.classList.remove('dragging');
-    const files = Array.from(event.dataTransfer ? event.dataTransfer.files : []);
-    demo.pendingDrop = handleFiles(files);
-  });
-  fileInput.addEventListener('change', () => {
-    demo.pendingDrop = handleFiles(Array.from(fileInput.files));
-    fileInput.value = '';
-  });
-}
-
 function downloadRetargeted() {
-  const rig = visibleTargets()[0];
-  if (!rig || !source.clip) return;
+  const view = visibleTargets()[0];
+  if (!view || !source.motion) return;
   try {
     clearError();
-    const r = rig.retargeters[params.mode === 'baseline' ? 'baseline' : 'egocentric'];
-    const clip = r.retargetClip(source.clip);
-    let bytes;
-    try {
-      bytes = egomap.writeGlb(rig.asset, [clip]);
-    } finally {
-      clip.delete();
-    }
-    const url = URL.createObjectURL(new Blob([bytes], { type: 'model/gltf-binary' }));
-    const link = Object.assign(document.createElement('a'), { href: url,
-      download: `${rig.name}_${baseName(params.motion || 'motion')}_${r.mode}.glb` });
-    link.click();
-    setTimeout(() => URL.revokeObjectURL(url), 1000);
-    demo.lastDownload = { name: link.download, bytes: bytes.length };
+    const mode = params.mode === 'baseline' ? 'baseline' : 'egocentric';
+    const { name, bytes } = retargetedGlb(egomap, {
+      source: { name: source.file.name, bytes: source.file.bytes },
+      motion: source.motion,
+      target: { name: view.name, bytes: view.file.bytes },
+      options: { ...method, mode },
+    });
+    saveBytes(name, bytes);
+    demo.lastDownload = { name, bytes: bytes.length };
   } catch (error) {
     showError(error.message);
   }
@@ -471,17 +352,29 @@ function refreshTargetPicker(selected) {
   params.target = selected || 'all';
   if (targetController) {
     targetController = targetController.options(['all', ...targets.map((t) => t.name)])
-      .name('target').onChange(applyVisibility);
+      .name('target').onChange(onTargetPicked);
     targetController.updateDisplay();
   }
+  onTargetPicked();
+}
+
+// Shows the picked character(s) and frames them.
+function onTargetPicked() {
   applyVisibility();
+  frameSelection();
+}
+
+// The camera on the picked character(s) (with the source when all are shown), from the front.
+function frameSelection() {
+  const shown = visibleTargets().map((t) => t.file);
+  stage.frameCharacters(params.target === 'all' && source.file ? [source.file, ...shown] : shown);
 }
 
 function applyVisibility() {
   for (const t of targets) {
-    const shown = params.target === 'all' || t.name === params.target;
-    t.group.visible = shown;
-    t.ego.root.visible = params.mode !== 'baseline';
+    t.group.visible = params.target === 'all' || t.name === params.target;
+    t.label.object.visible = t.group.visible;  // CSS2DRenderer does not look at the parents
+    t.file.root.visible = params.mode !== 'baseline';
     t.ghost.root.visible = params.mode !== 'egocentric';
   }
 }
@@ -503,21 +396,20 @@ function setupGui() {
   gui = new GUI({ title: 'egomap' });
   const playback = gui.addFolder('Motion');
   motionController = playback.add(params, 'motion', []).name('motion');
-  targetController = playback.add(params, 'target', ['all']).name('target');
+  targetController = playback.add(params, 'target', ['all']).name('target')
+    .onChange(onTargetPicked);
   playback.add(params, 'playing').name('play').listen();
   timeController = playback.add(params, 'time', 0, 1, 0.001).name('scrub').listen()
     .onChange(() => { demo.scrubbed = true; });
   playback.add(params, 'speed', 0, 2, 0.05);
   playback.add(params, 'mode', MODES).onChange(applyVisibility);
-  // docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Arm pair refinement"
-  // and "Passes": our extensions of the paper's method.
-  const method = gui.addFolder('Method');
-  const rebuild = () => { for (const t of targets) t.rebuildRetargeters(); };
-  method.add(params, 'surfaceGap').name('surface gap').onChange(rebuild);
-  method.add(params, 'trunkClearance').name('trunk clearance').onChange(rebuild);
-  method.add(params, 'contactAnchor').name('contact anchor').onChange(rebuild);
-  method.add(params, 'armPair').name('arm pair').onChange(rebuild);
-  method.add(params, 'passStep', 0.1, 1, 0.05).name('pass step').onFinishChange(rebuild);
+  const view = gui.addFolder('View');
+  view.add(params, 'contacts').name('contact markers');
+  view.add(params, 'closeUp').name('close-ups');
+  // The core's options (docs/choices.md): our extensions of the paper's method and its constants.
+  addMethodFolder(gui, egomap.optionInfos, method, () => {
+    for (const t of targets) t.rebuildRetargeters();
+  });
   const files = gui.addFolder('Files');
   files.add(params, 'dropAs', ['auto', 'target', 'source', 'motion']).name('drop as');
   files.add(params, 'openFile').name('open file…');
@@ -532,6 +424,86 @@ let fpsFrames = 0;
 let fpsStart = 0;
 let readoutAt = 0;
 
+// The two close-ups of the contact region: the egocentric model alone, then the baseline ghost
+// drawn solid in its place, from the same camera offset. Made once; `closeUpView` says whose.
+let closeUpView = null;
+const closeUps = ['egocentric', 'baseline'].map((mode) => ({
+  focus: new THREE.Vector3(),
+  offset: new THREE.Vector3(),
+  before: () => showOnly(closeUpView, mode),
+  after: () => restoreVisibility(closeUpView),
+}));
+const noCloseUps = [];
+let captionsPlacedFor = null;
+const insetCaptions = [document.getElementById('inset-ego'), document.getElementById('inset-base')];
+
+function showOnly(view, mode) {
+  for (const t of targets) t.group.visible = t === view;
+  if (source.file) source.file.root.visible = false;
+  view.file.root.visible = mode === 'egocentric';
+  view.ghost.root.visible = mode === 'baseline';
+  view.markers.egocentric.group.visible = mode === 'egocentric';
+  view.markers.baseline.group.visible = mode === 'baseline';
+  view.overlays.group.visible = false;
+  for (const m of view.ghost.materials) {
+    m.opacity = mode === 'baseline' ? 1 : 0.5;
+    m.transparent = mode !== 'baseline';
+    m.depthWrite = mode === 'baseline';
+  }
+}
+
+function restoreVisibility(view) {
+  showOnly(view, 'both');
+  for (const m of view.ghost.materials) {
+    m.opacity = 0.5;
+    m.transparent = true;
+    m.depthWrite = false;
+  }
+  view.markers.egocentric.group.visible = true;
+  view.markers.baseline.group.visible = true;
+  view.overlays.group.visible = true;
+  if (source.file) source.file.root.visible = true;
+  applyVisibility();
+}
+
+function prepareCloseUps() {
+  const view = params.closeUp ? closeUpTarget() : null;
+  demo.closeUp.target = view ? view.name : null;
+  const rects = stage.insets();
+  const placed = captionsPlacedFor === rects;
+  captionsPlacedFor = rects;
+  for (let i = 0; i < insetCaptions.length; i++) {
+    const c = insetCaptions[i];
+    if (!c || (placed && c.hidden === !view)) continue;
+    c.hidden = !view;
+    c.style.left = `${rects[i].x}px`;
+    c.style.bottom = `${rects[i].y + rects[i].height - 20}px`;
+  }
+  closeUpView = view;
+  if (!view) return noCloseUps;
+  // The contact that changed most (the arms' first), on each model; else the chest.
+  const joint = ContactMarkers.focusJoint(view.metrics.egocentric, view.metrics.baseline,
+    egomap.egocentricJointCount);
+  let focus = view.markers.egocentric.jointPosition(joint, _focus);
+  if (!focus) {
+    const chest = view.file.rig.boneObject('chest') || view.file.rig.boneObject('hips');
+    if (!chest) return noCloseUps;
+    focus = chest.getWorldPosition(_focus);
+  }
+  demo.closeUp.focus = focus.toArray(demo.closeUp.focus || []);
+  demo.closeUp.joint = joint >= 0 ? egomap.egocentricJointBones[joint] : null;
+  const h = view.file.height;
+  _closeUpOffset.set(0.15 * h, 0.1 * h, 0.7 * h);
+  for (let i = 0; i < closeUps.length; i++) {
+    const c = closeUps[i];
+    // Each close-up on its own model's joint, from the same offset.
+    const own = i === 1 ? view.markers.baseline.jointPosition(joint, c.focus) : null;
+    if (!own) c.focus.copy(focus);
+    c.offset.copy(_closeUpOffset);
+  }
+  return closeUps;
+}
+
 function frame() {
   const dt = Math.min(clock.getDelta(), 0.1);
   if (source.clip && params.playing) {
@@ -539,7 +511,7 @@ function frame() {
     if (params.time > source.clip.duration) params.time = 0;
   }
   demo.time = params.time;
-  if (source.character) {
+  if (source.file) {
     let total = 0;
     let count = 0;
     for (const t of visibleTargets()) {
@@ -548,18 +520,11 @@ function frame() {
       count++;
     }
     demo.msPerFrame = count > 0 ? total / count : 0;
-    // The source pose: the first target's egocentric retargeter sampled it.
-    const first = targets.find((t) => t.retargeters.egocentric);
-    if (first && source.view) {
-      const r = first.retargeters.egocentric;
-      applyPose(source.view.objects, r.sourceLocalRotations, r.sourceLocalTranslations,
-        r.sourceLocalScales);
-    }
     updateDemoState();
     demo.frames++;
   }
-  renderer.render(scene, camera);
-  controls.update();
+  stage.controls.update();
+  stage.render(prepareCloseUps());
   const now = performance.now();
   fpsFrames++;
   if (now - fpsStart > 1000) {
@@ -576,21 +541,23 @@ function frame() {
 function updateDemoState() {
   const shown = visibleTargets();
   for (const key of Object.keys(demo.overlays)) demo.overlays[key] = 0;
-  demo.characters.length = 0;
+  let n = 0;  // entries of demo.characters are reused from frame to frame
   for (const t of shown) {
     for (const key of Object.keys(demo.overlays)) {
       demo.overlays[key] += t.overlays.visible[key] ? t.overlays.counts[key] : 0;
     }
     for (const mode of ['egocentric', 'baseline']) {
       if (params.mode !== 'both' && params.mode !== mode) continue;
-      demo.characters.push({ name: t.name, mode, msPerFrame: t.ms,
-        contactError: t.contact[mode] });
+      const entry = demo.characters[n] || (demo.characters[n] = { contacts: {} });
+      n++;
+      entry.name = t.name;
+      entry.mode = mode;
+      entry.msPerFrame = t.ms;
+      entry.contactError = t.contact[mode];
+      Object.assign(entry.contacts, t.markers[mode].counts);
     }
   }
-}
-
-function formatContact(value) {
-  return value === null || value === undefined ? '   —  ' : `${(100 * value).toFixed(2)}%`;
+  demo.characters.length = n;
 }
 
 function updateReadout() {
@@ -604,38 +571,16 @@ function updateReadout() {
     lines.push(`${t.name.padEnd(14)} ${t.ms.toFixed(3).padStart(8)}   ` +
       `${formatContact(t.contact.egocentric).padStart(26)}   ` +
       `${formatContact(t.contact.baseline).padStart(8)}`);
+    t.updateLabel();
   }
-  lines.push('contact error (METHOD 8): |d_target/h_target - d_source/h_source| where a source');
-  lines.push('limb joint touches the body, mean over touching joints');
+  lines.push('contact error (METHOD 8): |gap_target/h_target - gap_source/h_source| where a');
+  lines.push(`source limb touches the body; markers: kept within ${100 * KEPT_SHARE} % of the ` +
+    'height, floating, sinking');
   readout.textContent = lines.join('\n');
 }
 
 // ------------------------------------------------------------------------------------------
 // Start
-
-function setupScene() {
-  renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
-  renderer.setSize(window.innerWidth, window.innerHeight);
-  document.getElementById('viewport').appendChild(renderer.domElement);
-  scene = new THREE.Scene();
-  scene.background = new THREE.Color(0x1d2024);
-  camera = new THREE.PerspectiveCamera(40, window.innerWidth / window.innerHeight, 0.05, 100);
-  camera.position.set(2.6, 1.6, 6.2);
-  controls = new OrbitControls(camera, renderer.domElement);
-  controls.target.set(2.6, 0.85, 0);
-  scene.add(new THREE.HemisphereLight(0xffffff, 0x445566, 2.2));
-  const sun = new THREE.DirectionalLight(0xffffff, 1.6);
-  sun.position.set(3, 6, 5);
-  scene.add(sun);
-  const grid = new THREE.GridHelper(20, 40, 0x556070, 0x33383f);
-  scene.add(grid);
-  window.addEventListener('resize', () => {
-    camera.aspect = window.innerWidth / window.innerHeight;
-    camera.updateProjectionMatrix();
-    renderer.setSize(window.innerWidth, window.innerHeight);
-  });
-}
 
 // The contact-rich default motion: one whose name says the hand goes to the mouth, else the first.
 function pickDefaultMotion(motions) {
@@ -648,11 +593,12 @@ function pickDefaultMotion(motions) {
 }
 
 async function init() {
-  setupScene();
-  setupGui();
-  setupDragAndDrop();
+  stage = new Stage(document.getElementById('viewport'));
   egomap = await createEgomap();
-  manifest = await (await fetch('/manifest.json')).json();
+  method = egomap.defaultOptions();
+  setupGui();
+  fileInput = setupFileInput((files) => { demo.pendingDrop = handleFiles(files); });
+  const manifest = await (await fetch('/manifest.json')).json();
   for (const m of manifest.motions) motionFiles.set(m.name, { url: m.url });
   const performer = manifest.characters.find((c) => c.name === 'performer') ||
     manifest.characters[0];
@@ -675,36 +621,40 @@ async function init() {
     }
   }
   rebuildOverlayFolder();
-  frameAll();
-  renderer.setAnimationLoop(frame);
+  frameSelection();
+  stage.renderer.setAnimationLoop(frame);
   demo.ready = true;
-}
-
-function frameAll() {
-  _box.makeEmpty();
-  if (source.view) _box.expandByObject(source.view.root);
-  for (const t of targets) _box.expandByObject(t.group);
-  if (_box.isEmpty()) return;
-  _box.getCenter(_center);
-  // A little to the right of the centre: the panel covers the right side of the canvas.
-  const width = _box.max.x - _box.min.x;
-  const x = _center.x + 0.08 * width;
-  controls.target.set(x, Math.max(0.7, 0.8 * _center.y), 0);
-  camera.position.set(x, 1.25, Math.max(3.2, 0.85 * width + 1.6));
 }
 
 // Hooks for automation (tests/browser/demo.test.mjs) and the console.
 Object.assign(demo, {
   params,
+  method: () => ({ ...method }),
+  optionNames: () => egomap.optionInfos.map((o) => o.name),
   pause() { params.playing = false; },
   play() { params.playing = true; },
   seek(t) { params.time = t; },
   setMode(mode) { params.mode = mode; applyVisibility(); },
+  selectTarget(name) { refreshTargetPicker(name); },
+  setOption(name, value) {
+    method[name] = value;
+    for (const t of targets) t.rebuildRetargeters();
+  },
   setOverlay(kind, visible, name) {
     for (const t of targets) if (!name || t.name === name) t.overlays.setVisible(kind, visible);
   },
   targetNames: () => targets.map((t) => t.name),
-  sourceName: () => (source.character ? source.character.name : null),
+  // Per egocentric joint of target `name`: bone, in contact, state of each result.
+  contactJoints(name) {
+    const t = targets.find((x) => x.name === name);
+    if (!t || !t.metrics.egocentric) return null;
+    return egomap.egocentricJointBones.map((bone, j) => ({ bone,
+      inContact: !!t.metrics.egocentric.inContact[j],
+      egocentric: t.markers.egocentric.states[j], baseline: t.markers.baseline.states[j],
+      gapChange: [t.metrics.egocentric.gapChange[j], t.metrics.baseline.gapChange[j]] }));
+  },
+  sourceName: () => (source.file ? source.file.name : null),
+  cameraTarget: () => stage.controls.target.toArray(),
   download: () => downloadRetargeted(),
 });
 

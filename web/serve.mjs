@@ -46,6 +46,7 @@ const MIME = {
 // URL prefix -> folder on disk.
 const MOUNTS = [
   ['/web/', join(root, 'web')],
+  ['/packages/egomap/src/', join(root, 'packages', 'egomap', 'src')],
   ['/wasm/', wasmDir],
   ['/node_modules/three/', join(root, 'node_modules', 'three')],
   ['/node_modules/lil-gui/', join(root, 'node_modules', 'lil-gui')],

@@ -1,7 +1,9 @@
 // The demo page in Debian's headless Chromium (SwiftShader WebGL), driven by playwright-core:
 // loads without console errors, becomes ready, animates, every overlay toggle changes what is
-// drawn (counts and pixels), dropped files are accepted or rejected with their message, and a
-// screenshot is saved as artifacts/demo.png.
+// drawn (counts and pixels), the page is built on the three.js adapter (labels, a ghost that shows,
+// skin contacts coloured, close-ups, a camera that frames the picked character, the Method folder
+// from the core's option list), dropped files are accepted or rejected with their message, and
+// screenshots are saved as artifacts/demo.png and artifacts/demo_child.png.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
@@ -153,6 +155,120 @@ test('every overlay toggle changes the counts and the pixels', async () => {
   await waitFrames(5);
   mkdirSync(artifacts, { recursive: true });
   await page.screenshot({ path: join(artifacts, 'demo.png') });
+  assert.deepEqual(consoleErrors, []);
+});
+
+// Pixels of the main view (above the close-ups in the bottom corner; preserveDrawingBuffer) with
+// the ghost's blue: b well above r and g.
+function ghostPixels() {
+  return page.evaluate(() => {
+    const canvas = document.querySelector('#viewport canvas');
+    const copy = Object.assign(document.createElement('canvas'), { width: canvas.width,
+      height: canvas.height });
+    const context2d = copy.getContext('2d');
+    context2d.drawImage(canvas, 0, 0);
+    const { data } = context2d.getImageData(0, 0, copy.width, Math.floor(0.6 * copy.height));
+    let count = 0;
+    for (let i = 0; i < data.length; i += 4) {
+      if (data[i + 2] > data[i] + 80 && data[i + 2] > data[i + 1] + 25) count++;
+    }
+    return count;
+  });
+}
+
+test('the page on ThreeRetargeter: labels, a visible ghost, coloured contacts, close-ups, framing',
+  async () => {
+    await demo(() => { window.egomapDemo.pause(); window.egomapDemo.seek(2.5); });
+    for (const kind of OVERLAYS) await demo((k) => window.egomapDemo.setOverlay(k, false), kind);
+    await waitFrames(3);
+    // A name label per character (the source and every target).
+    const names = await demo(() => window.egomapDemo.targetNames());
+    const labels = await page.$$eval('.label', (els) => els.map((e) => e.textContent));
+    for (const name of names) assert.ok(labels.some((l) => l.includes(name)), `no label ${name}`);
+    assert.ok(labels.some((l) => l.includes('(source)')), labels.join(' | '));
+    // The ghost shows where the baseline leaves the egocentric pose, and is gone without it.
+    const both = await ghostPixels();
+    await demo(() => window.egomapDemo.setMode('egocentric'));
+    await waitFrames(3);
+    const egoOnly = await ghostPixels();
+    await demo(() => window.egomapDemo.setMode('both'));
+    await waitFrames(3);
+    assert.ok(both > 400 && both > 5 * egoOnly, `ghost pixels: ${both} with, ${egoOnly} without`);
+    // Contacts coloured from the metrics; each state is one of the three.
+    const state = await demo(() => window.egomapDemo.characters);
+    for (const c of state) {
+      const total = c.contacts.kept + c.contacts.floating + c.contacts.sinking;
+      assert.ok(total > 0, `${c.name} ${c.mode}: no contact marked`);
+    }
+    // The close-ups look at the first shown character's contact region.
+    const close = await demo(() => window.egomapDemo.closeUp);
+    assert.equal(close.target, names[0]);
+    assert.equal(close.focus.length, 3);
+    assert.ok(await page.isVisible('#inset-ego') && await page.isVisible('#inset-base'));
+    // Picking a character frames it: the camera looks at it, not at the middle of the row.
+    const before = await demo(() => window.egomapDemo.cameraTarget());
+    const child = names.includes('child') ? 'child' : names[names.length - 1];
+    await demo((n) => window.egomapDemo.selectTarget(n), child);
+    await waitFrames(3);
+    const after = await demo(() => window.egomapDemo.cameraTarget());
+    const index = names.indexOf(child);
+    const standsAt = 1.3 * (index + 1);
+    assert.ok(Math.abs(after[0] - standsAt) < 0.6, `camera at x ${after[0]}, ${child} at ${standsAt}`);
+    assert.notDeepEqual(after, before);
+    const closeChild = await demo(() => window.egomapDemo.closeUp);
+    assert.equal(closeChild.target, child);
+    const joints = await demo((n) => window.egomapDemo.contactJoints(n), child);
+    assert.equal(joints.length, 8);
+    // hand_over_mouth (the default motion) at 2.5 s: the hand is on the mouth. The egocentric
+    // result keeps that contact within 1 % of the height, the baseline copy does not
+    // (README "Contact quality").
+    const motion = await demo(() => window.egomapDemo.motion);
+    if (/mouth/.test(motion)) {
+      const hand = joints.find((j) => j.bone === 'rightHand');
+      assert.equal(hand.inContact, true);
+      assert.equal(hand.egocentric, 'kept');
+      assert.notEqual(hand.baseline, 'kept');
+      assert.equal(closeChild.joint, 'rightHand');
+    }
+    mkdirSync(artifacts, { recursive: true });
+    await page.screenshot({ path: join(artifacts, 'demo_child.png') });
+    // The close-ups off: the corner changes.
+    const withInsets = await screenshot();
+    await demo(() => { window.egomapDemo.params.closeUp = false; });
+    await waitFrames(3);
+    assert.ok(!(await screenshot()).equals(withInsets));
+    assert.ok(!(await page.isVisible('#inset-ego')));
+    await demo(() => { window.egomapDemo.params.closeUp = true; });
+    await demo(() => window.egomapDemo.selectTarget('all'));
+    await demo(() => window.egomapDemo.play());
+    await waitFrames(3);
+    assert.deepEqual(consoleErrors, []);
+  });
+
+test('the Method folder is the core option list and its edits reach the retargeters', async () => {
+  const infos = await demo(() => window.egomapDemo.optionNames());
+  const shown = await page.$$eval('.lil-gui .lil-gui', (folders) => {
+    const method = folders.find((f) => f.querySelector(':scope > .title')?.textContent === 'Method');
+    return method ? Array.from(method.querySelectorAll('.controller .name'),
+      (n) => n.textContent) : null;
+  });
+  assert.ok(shown, 'no Method folder');
+  assert.deepEqual(shown, infos.filter((n) => n !== 'mode' && n !== 'debug'));
+  const before = await demo(() => window.egomapDemo.characters.map((c) => c.contactError));
+  await demo(() => { window.egomapDemo.pause(); window.egomapDemo.seek(2.5); });
+  await waitFrames(2);
+  const reference = await demo(() => window.egomapDemo.characters.map((c) => c.contactError));
+  await demo(() => window.egomapDemo.setOption('passes', 1));
+  await waitFrames(3);
+  assert.equal((await demo(() => window.egomapDemo.method())).passes, 1);
+  const changed = await demo(() => window.egomapDemo.characters.map((c) => c.contactError));
+  assert.notDeepEqual(changed, reference, 'one pass gave the same contact errors as two');
+  await demo(() => window.egomapDemo.setOption('passes', 2));
+  await waitFrames(3);
+  assert.deepEqual(await demo(() => window.egomapDemo.characters.map((c) => c.contactError)),
+    reference);
+  assert.ok(before.length > 0);
+  await demo(() => window.egomapDemo.play());
   assert.deepEqual(consoleErrors, []);
 });
 
