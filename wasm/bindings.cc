@@ -680,14 +680,7 @@ class RetargeterHandle {
   static bool InJoints(int j) { return j >= 0 && j < kEgocentricJointCount; }
 
   static bool ParseMode(const std::string& mode, RetargetMode* out) {
-    if (mode == "egocentric" || mode.empty()) {
-      *out = RetargetMode::kEgocentric;
-      return true;
-    }
-    if (mode == "baseline") {
-      *out = RetargetMode::kBaseline;
-      return true;
-    }
+    if (ParseRetargetMode(mode.empty() ? "egocentric" : mode.c_str(), out)) return true;
     SetLastError("unknown retarget mode '" + mode + "' (expected egocentric or baseline)");
     return false;
   }

@@ -367,7 +367,8 @@ function onTargetPicked() {
 // The camera on the picked character(s) (with the source when all are shown), from the front.
 function frameSelection() {
   const shown = visibleTargets().map((t) => t.file);
-  stage.frameCharacters(params.target === 'all' && source.file ? [source.file, ...shown] : shown);
+  if (params.target === 'all') stage.frameCharacters(source.file ? [source.file, ...shown] : shown);
+  else stage.frameCharacters(shown, 0.62);
 }
 
 function applyVisibility() {
@@ -655,6 +656,21 @@ Object.assign(demo, {
   },
   sourceName: () => (source.file ? source.file.name : null),
   cameraTarget: () => stage.controls.target.toArray(),
+  // Where character `name` is drawn: its feet's x and its feet / head height as fractions of the
+  // canvas (0 left / bottom, 1 right / top).
+  onScreen(name) {
+    const t = targets.find((x) => x.name === name);
+    if (!t) return null;
+    const at = (y) => {
+      const p = t.file.root.getWorldPosition(new THREE.Vector3());
+      p.y = y;
+      p.project(stage.camera);
+      return { x: 0.5 * (p.x + 1), y: 0.5 * (p.y + 1) };
+    };
+    const feet = at(0);
+    const head = at(t.file.height);
+    return { x: feet.x, bottom: feet.y, top: head.y };
+  },
   download: () => downloadRetargeted(),
 });
 

@@ -57,9 +57,12 @@ export class Stage {
 
   /**
    * Points the orbit camera at characters ({root, height}; the root's world x and z are where it
-   * stands), from the front, all of them in view with room for the labels.
+   * stands), from the front, all of them in view with room for the labels. screenX: where their
+   * middle lands across the canvas (0 left, 1 right): the panel covers the right and the close-ups
+   * the bottom left, so a row goes a little left of the middle and one character right of the
+   * close-ups.
    */
-  frameCharacters(characters) {
+  frameCharacters(characters, screenX = 0.4) {
     _box.makeEmpty();
     for (const c of characters) {
       if (!c) continue;
@@ -77,7 +80,7 @@ export class Stage {
     const aspect = 0.8 * this.camera.aspect;
     const distance = Math.max((0.75 * _size.y) / tan, (0.55 * _size.x) / (tan * aspect)) +
       0.5 * _size.z;
-    const x = _center.x + 0.1 * distance * tan * this.camera.aspect;
+    const x = _center.x - (2 * screenX - 1) * distance * tan * this.camera.aspect;
     // Aimed low so the feet stay above the close-ups in the bottom corner.
     this.controls.target.set(x, 0.3 * _size.y, _center.z);
     this.camera.position.set(x, 0.55 * _size.y, _center.z + distance);

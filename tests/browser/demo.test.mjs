@@ -205,16 +205,16 @@ test('the page on ThreeRetargeter: labels, a visible ghost, coloured contacts, c
     assert.equal(close.target, names[0]);
     assert.equal(close.focus.length, 3);
     assert.ok(await page.isVisible('#inset-ego') && await page.isVisible('#inset-base'));
-    // Picking a character frames it: the camera looks at it, not at the middle of the row.
-    const before = await demo(() => window.egomapDemo.cameraTarget());
+    // Picking a character frames it: drawn large, right of the close-ups, left of the panel.
     const child = names.includes('child') ? 'child' : names[names.length - 1];
+    const small = await demo((n) => window.egomapDemo.onScreen(n), child);
     await demo((n) => window.egomapDemo.selectTarget(n), child);
     await waitFrames(3);
-    const after = await demo(() => window.egomapDemo.cameraTarget());
-    const index = names.indexOf(child);
-    const standsAt = 1.3 * (index + 1);
-    assert.ok(Math.abs(after[0] - standsAt) < 0.6, `camera at x ${after[0]}, ${child} at ${standsAt}`);
-    assert.notDeepEqual(after, before);
+    const framed = await demo((n) => window.egomapDemo.onScreen(n), child);
+    assert.ok(framed.top - framed.bottom > 0.4, `${child} spans ${framed.top - framed.bottom}`);
+    assert.ok(framed.top - framed.bottom > 1.3 * (small.top - small.bottom));
+    assert.ok(framed.x > 0.5 && framed.x < 0.8, `${child} drawn at x ${framed.x}`);
+    assert.ok(framed.top < 1 && framed.bottom > 0, JSON.stringify(framed));
     const closeChild = await demo(() => window.egomapDemo.closeUp);
     assert.equal(closeChild.target, child);
     const joints = await demo((n) => window.egomapDemo.contactJoints(n), child);
