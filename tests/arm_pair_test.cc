@@ -262,13 +262,11 @@ TEST(ArmPair, RoundsZeroChangesNothing) {
 
 void ExpectInvalid(const RefineArmPair& r, const char* fragment) {
   std::array<ArmChain, 2> out;
-  out[0].handWorld = {123, 0, 0};
   RefineArmPair stage = r;
   stage.output = &out;
-  const Status status = stage.Run();
+  const Status status = stage.Validate();
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.message().find(fragment), std::string::npos) << status.message();
-  EXPECT_EQ(out[0].handWorld.x, 123.0f);  // nothing written on failure
 }
 
 TEST(ArmPair, ZeroLengthBone) {
@@ -289,11 +287,9 @@ TEST(ArmPairValidate, EachBadField) {
   }
   {
     RefineArmPair r = good;
-    std::array<ArmChain, 2> out;
     r.output = nullptr;
-    const Status status = r.Run();
+    const Status status = r.Validate();
     EXPECT_NE(status.message().find("output is null"), std::string::npos) << status.message();
-    (void)out;
   }
   {
     RefineArmPair r = good;

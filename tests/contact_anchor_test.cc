@@ -251,15 +251,17 @@ TEST(ContactAnchorValidate, EachBadField) {
   expect(ok, "targetSurface.capsules[leftUpperArm].radius");
 }
 
-// Run() writes nothing when Validate() fails.
-TEST(ContactAnchorValidate, RunWritesNothingOnFailure) {
+TEST(ContactAnchorValidate, NonFiniteSourceHeight) {
   Fixture f;
   f.Use(kHand, kTriangle, 0.01f, {0, 0, 0.03f});
   f.targets.positionWorld[kHand] = {0, 0, 0.08f};
   AnchorContacts stage = f.Stage();
+  EXPECT_TRUE(stage.Validate().ok());
   stage.sourceHeight = NAN;
-  EXPECT_FALSE(stage.Run().ok());
-  EXPECT_EQ(f.targets.positionWorld[kHand], glm::vec3(0, 0, 0.08f));
+  const Status status = stage.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("sourceHeight must be positive and finite"), std::string::npos)
+      << status.message();
 }
 
 }  // namespace

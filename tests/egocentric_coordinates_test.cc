@@ -404,7 +404,7 @@ TEST(EgocentricDegenerate, CoincidentCapsuleAxis) {
   EXPECT_NEAR(entry.importance, (1.0f / 0.04f) * kEps, 1e-6f);             // lambda_perp floor
 }
 
-// ---- Validate: one test per bad field; Run writes nothing on failure.
+// ---- Validate: one test per bad field.
 
 struct StageFixture {
   HumanoidPose pose = MakeReachingPose();
@@ -423,17 +423,6 @@ void ExpectFailure(const ComputeEgocentricCoordinates& stage, const std::string&
   Status v = stage.Validate();
   EXPECT_FALSE(v.ok());
   EXPECT_NE(v.message().find(needle), std::string::npos) << v.message();
-  if (stage.output != nullptr) {
-    stage.output->importanceSum[0] = 42.0f;
-    stage.output->entries[1][0].importance = -7.0f;
-  }
-  Status r = stage.Run();
-  EXPECT_FALSE(r.ok());
-  EXPECT_EQ(r.message(), v.message());
-  if (stage.output != nullptr) {
-    EXPECT_EQ(stage.output->importanceSum[0], 42.0f);
-    EXPECT_EQ(stage.output->entries[1][0].importance, -7.0f);
-  }
 }
 
 TEST(EgocentricValidate, DefaultsAreOkWithInputs) {

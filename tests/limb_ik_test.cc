@@ -672,25 +672,6 @@ TEST(LimbIkTest, GeneralProblemIsConstrainedAndSatisfied) {
   EXPECT_TRUE(st.constraintsSatisfied);
 }
 
-// The Retargeter's path (its inputs checked once per frame): the same solution bit for bit.
-TEST(LimbIkTest, RunPrevalidatedIsRunBitForBit) {
-  PlaneSet set;
-  for (float gamma : {0.0f, 0.4f, 1.0f}) {
-    LimbIkProblem p = GeneralProblem(&set);
-    p.gamma = gamma;
-    LimbIkSolution run, prevalidated;
-    ASSERT_TRUE((SolveLimbIk{&p, &run}.Run().ok()));
-    ASSERT_TRUE((SolveLimbIk{&p, &prevalidated}.RunPrevalidated().ok()));
-    EXPECT_EQ(prevalidated.midWorld, run.midWorld) << gamma;
-    EXPECT_EQ(prevalidated.endWorld, run.endWorld) << gamma;
-    EXPECT_EQ(prevalidated.upperRotationWorld, run.upperRotationWorld) << gamma;
-    EXPECT_EQ(prevalidated.lowerRotationWorld, run.lowerRotationWorld) << gamma;
-    EXPECT_EQ(prevalidated.endRotationWorld, run.endRotationWorld) << gamma;
-    EXPECT_EQ(prevalidated.swivel, run.swivel) << gamma;
-    EXPECT_EQ(prevalidated.loosenedPlaneCount, run.loosenedPlaneCount) << gamma;
-  }
-}
-
 TEST(LimbIkTest, InvariantUnderTranslationRotationAndUniformScale) {
   Similarity t;
   t.rotation = glm::angleAxis(1.1f, glm::normalize(glm::vec3(-1, 2, 0.5f)));
@@ -784,11 +765,9 @@ TEST(LimbIkTest, RelaxedPlanesKeepTheForearmOnItsSide) {
 
 void ExpectInvalid(const LimbIkProblem& p, const char* fragment) {
   LimbIkSolution s;
-  s.swivel = 123.0f;
-  const Status status = SolveLimbIk{&p, &s}.Run();
+  const Status status = SolveLimbIk{&p, &s}.Validate();
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.message().find(fragment), std::string::npos) << status.message();
-  EXPECT_EQ(s.swivel, 123.0f);  // nothing written on failure
 }
 
 TEST(LimbIkValidateTest, NullProblemAndOutput) {

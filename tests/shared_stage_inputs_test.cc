@@ -117,7 +117,7 @@ TEST(SharedStageInputs, GivenTriangleTestsGiveTheSameTrunkClearance) {
   stage.output = &shared;
   stage.sourceTriangleTests = &tests;
   stage.targetTriangleTests = &tests;
-  ASSERT_TRUE(stage.RunPrevalidated().ok());
+  ASSERT_TRUE(stage.Run().ok());
   for (int arm = 0; arm < 2; ++arm) {
     EXPECT_GE(own.arms[arm].triangle, 0) << arm;
     EXPECT_EQ(own.arms[arm].triangle, shared.arms[arm].triangle) << arm;

@@ -179,11 +179,6 @@ TEST(TrunkClearanceValidate, EachBadField) {
   bad = ok;
   bad.targetSurface = &broken;
   expect(bad, "targetSurface");
-  // Nothing written on failure.
-  out.arms[0].elbowBound = 123.0f;
-  bad.output = &out;
-  EXPECT_FALSE(bad.Run().ok());
-  EXPECT_EQ(out.arms[0].elbowBound, 123.0f);
 }
 
 }  // namespace

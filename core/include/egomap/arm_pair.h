@@ -66,10 +66,9 @@ struct RefineArmPair {
   std::array<ArmChain, 2>* output = nullptr;
 
   Status Validate() const;  // lists every failure
-  Status Run() const;       // writes nothing on failure
-  // Run() without Validate(), for a caller that built and checked the inputs itself (the
-  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
-  Status RunPrevalidated() const;
+  // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
+  // (the Retargeter once per frame). Returns Ok.
+  Status Run() const;
 };
 
 }  // namespace egomap

@@ -143,10 +143,9 @@ struct ComputeEgocentricCoordinates {
   float importanceCutoff = 0.0f;
 
   Status Validate() const;  // lists every failure
-  Status Run() const;       // writes nothing on failure
-  // Run() without Validate(), for a caller that built and checked the inputs itself (the
-  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
-  Status RunPrevalidated() const;
+  // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
+  // (the Retargeter once per frame). Returns Ok.
+  Status Run() const;
 };
 
 // Target positions and orientations of the 8 joints (METHOD.md section 4).
@@ -221,10 +220,9 @@ struct DenormalizeEgocentricCoordinates {
   const TriangleTests* triangleTests = nullptr;
 
   Status Validate() const;  // lists every failure
-  Status Run() const;       // writes nothing on failure
-  // Run() without Validate(), for a caller that built and checked the inputs itself (the
-  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
-  Status RunPrevalidated() const;
+  // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
+  // (the Retargeter once per frame). Returns Ok.
+  Status Run() const;
 };
 
 // Internal bits shared by the two stages (not a user API).

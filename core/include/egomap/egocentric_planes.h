@@ -68,11 +68,10 @@ float CapsuleSignedDistance(const SurfaceCapsule& capsule, const WorldPlane& pla
 struct ComputeEgocentricPlanes {
   const PosedSurface* surface = nullptr;
   EgocentricPlanes* output = nullptr;
-  Status Validate() const;
+  Status Validate() const;  // lists every failure
+  // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
+  // (the Retargeter once per frame). Returns Ok.
   Status Run() const;
-  // Run() without Validate(), for a caller that built and checked the inputs itself (the
-  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
-  Status RunPrevalidated() const;
 };
 
 // Appendix B, Fig. 3: k = 1 / (1 + 2^-d).
@@ -103,11 +102,10 @@ struct RelaxEgocentricPlanes {
   const PosedSurface* surface = nullptr;  // the target posed surface
   const EgocentricPlanes* planes = nullptr;
   RelaxedPlanes* output = nullptr;
-  Status Validate() const;
+  Status Validate() const;  // lists every failure
+  // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
+  // (the Retargeter once per frame). Returns Ok.
   Status Run() const;
-  // Run() without Validate(), for a caller that built and checked the inputs itself (the
-  // Retargeter, issue 3: per-frame cost); same results, nothing checked.
-  Status RunPrevalidated() const;
 };
 
 // The six relaxed planes constraining `segment` (ep_{segment|j} for the six j of the other limbs).

@@ -91,12 +91,10 @@ struct LimbIkSolution {
 struct SolveLimbIk {
   const LimbIkProblem* problem = nullptr;
   LimbIkSolution* output = nullptr;
-  Status Validate() const;
+  Status Validate() const;  // lists every failure
+  // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
+  // (the Retargeter once per frame). Returns Ok.
   Status Run() const;
-  // Run() without Validate(), for a caller that has checked the problem (the Retargeter builds it
-  // from poses checked once per frame; Validate over 12 planes was 1.5 % of a frame, issue 3).
-  // Anything Validate() would refuse gives unspecified (possibly non-finite) results.
-  Status RunPrevalidated() const;
 };
 
 }  // namespace egomap

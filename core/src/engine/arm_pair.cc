@@ -2,6 +2,7 @@
 #include "egomap/arm_pair.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -134,11 +135,7 @@ Status RefineArmPair::Validate() const {
 }
 
 Status RefineArmPair::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status RefineArmPair::RunPrevalidated() const {
+  assert(Validate().ok());
   std::array<ArmChain, 2> now = arms;
   std::array<float, 2> l1, l2;
   for (int k = 0; k < 2; ++k) {

@@ -2,6 +2,7 @@
 #include "egomap/contact_anchor.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -77,11 +78,7 @@ Status AnchorContacts::Validate() const {
 }
 
 Status AnchorContacts::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status AnchorContacts::RunPrevalidated() const {
+  assert(Validate().ok());
   const float full = fullAnchorGap * sourceHeight;
   const float none = noAnchorGap * sourceHeight;
   const float width = blendWidth * sourceHeight;

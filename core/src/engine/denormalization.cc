@@ -1,5 +1,6 @@
 // Denormalisation of egocentric coordinates on the target (METHOD.md section 4).
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -298,11 +299,7 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
 }
 
 Status DenormalizeEgocentricCoordinates::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
+  assert(Validate().ok());
   EgocentricTargets& out = *output;
   const CompactPathTable& paths = GetCompactPaths();
   const std::array<float, kHumanBoneCount> boneLength = BoneLengths(*pose);

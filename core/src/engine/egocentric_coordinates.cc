@@ -1,6 +1,7 @@
 // Egocentric coordinates on the source (METHOD.md section 3, Appendices A and D).
 #include "egomap/egocentric_coordinates.h"
 
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -250,11 +251,7 @@ Status ComputeEgocentricCoordinates::Validate() const {
 }
 
 Status ComputeEgocentricCoordinates::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status ComputeEgocentricCoordinates::RunPrevalidated() const {
+  assert(Validate().ok());
   using egocentric_internal::kMinPathScale;
   using egocentric_internal::kOnSurfaceFraction;
   using egocentric_internal::kTinyLength;

@@ -2,6 +2,7 @@
 #include "egomap/egocentric_planes.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -190,11 +191,7 @@ Status ComputeEgocentricPlanes::Validate() const {
 }
 
 Status ComputeEgocentricPlanes::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status ComputeEgocentricPlanes::RunPrevalidated() const {
+  assert(Validate().ok());
   const std::array<glm::quat, kLimbSegmentCount> frames = SegmentFramesWorld(*surface);
   for (int i = 0; i < kLimbSegmentCount; ++i) {
     for (int k = 0; k < kPlanesPerSegment; ++k) {
@@ -255,11 +252,7 @@ Status RelaxEgocentricPlanes::Validate() const {
 }
 
 Status RelaxEgocentricPlanes::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status RelaxEgocentricPlanes::RunPrevalidated() const {
+  assert(Validate().ok());
   const std::array<glm::quat, kLimbSegmentCount> frames = SegmentFramesWorld(*surface);
   // ep'_{i|j} for every plane first: each is also the ep'_{j|i} that the transposed plane needs.
   for (int p = 0; p < kEgocentricPlaneCount; ++p) {

@@ -4,6 +4,7 @@
 #include "egomap/limb_ik.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -333,11 +334,7 @@ Status SolveLimbIk::Validate() const {
 }
 
 Status SolveLimbIk::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status SolveLimbIk::RunPrevalidated() const {
+  assert(Validate().ok());
   const LimbIkProblem& p = *problem;
   const glm::vec3 root = p.rootWorld;
   const float l1 = glm::length(p.midWorld - root);

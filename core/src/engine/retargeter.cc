@@ -3,10 +3,9 @@
 // Everything is allocated in Create(); Retarget() only writes into those buffers.
 #include "egomap/retargeter.h"
 
-#include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "egomap/arm_pair.h"
@@ -22,31 +21,44 @@ namespace egomap {
 
 namespace {
 
-// True when every float of `value`, a struct made of floats only, is finite: one vectorisable pass
-// over the exponent bits, in place of the stages' field-by-field Validate() (issue 3).
-template <typename T>
-bool AllFloatsFinite(const T& value) {
-  static_assert(sizeof(T) % sizeof(uint32_t) == 0, "a struct of floats");
-  const unsigned char* bytes = reinterpret_cast<const unsigned char*>(&value);
-  uint32_t bad = 0;
-  for (size_t i = 0; i < sizeof(T); i += sizeof(uint32_t)) {
-    uint32_t word;
-    std::memcpy(&word, bytes + i, sizeof(word));
-    bad |= static_cast<uint32_t>((word & 0x7f800000u) == 0x7f800000u);
-  }
+// 1 when x is NaN or infinite. Branch-free (| rather than ||), so the checks below compile to
+// straight-line code over every field.
+inline unsigned NotFinite(float x) { return !(std::fabs(x) <= std::numeric_limits<float>::max()); }
+inline unsigned NotFinite(const glm::vec3& v) {
+  return NotFinite(v.x) | NotFinite(v.y) | NotFinite(v.z);
+}
+inline unsigned NotFinite(const glm::quat& q) {
+  return NotFinite(q.x) | NotFinite(q.y) | NotFinite(q.z) | NotFinite(q.w);
+}
+
+// Every field of the pose / posed surface is finite: the per-frame check standing for the
+// egocentric stages' Validate() on the inputs the retargeter builds from finite joints.
+bool IsFinite(const HumanoidPose& pose) {
+  unsigned bad = 0;
+  for (int b = 0; b < kHumanBoneCount; ++b)
+    bad |= NotFinite(pose.positionWorld[b]) | NotFinite(pose.rotationWorld[b]);
   return bad == 0;
 }
-// AllFloatsFinite must see every field: no padding, nothing but floats.
-static_assert(sizeof(HumanoidPose) == sizeof(float) * kHumanBoneCount * (3 + 4), "floats only");
-static_assert(sizeof(PosedSurface) ==
-                  sizeof(float) * (kTrunkVertexCount * 3 + kTrunkTriangleCount * (4 * 3 + 4 + 1) +
-                                   kLimbSegmentCount * (2 * 3 + 1 + 4 + 1)),
-              "floats only");
+bool CapsulesFinite(const PosedSurface& surface) {
+  unsigned bad = 0;
+  for (const SurfaceCapsule& c : surface.capsules)
+    bad |= NotFinite(c.startWorld) | NotFinite(c.endWorld) | NotFinite(c.radius) |
+           NotFinite(c.frameWorld) | NotFinite(c.length);
+  return bad == 0;
+}
+bool IsFinite(const PosedSurface& surface) {
+  unsigned bad = 0;
+  for (const glm::vec3& v : surface.verticesWorld) bad |= NotFinite(v);
+  for (const SurfaceTriangle& t : surface.triangles)
+    bad |= NotFinite(t.aWorld) | NotFinite(t.bWorld) | NotFinite(t.cWorld) |
+           NotFinite(t.normalWorld) | NotFinite(t.frameWorld) | NotFinite(t.area);
+  return bad == 0 && CapsulesFinite(surface);
+}
 
-bool RadiiPositive(const Character& c) {
+bool RadiiAndHeightPositive(const Character& c) {
   for (float r : c.surface.capsuleRadius)
     if (!(std::isfinite(r) && r > 0.0f)) return false;
-  return true;
+  return std::isfinite(c.height) && c.height > 0.0f;
 }
 
 }  // namespace
@@ -93,9 +105,10 @@ struct Retargeter::Impl {
   std::array<float, kEgocentricJointCount> sourceJointRadius{};
   std::array<float, kEgocentricJointCount> targetJointRadius{};
   std::array<float, kHumanBoneCount> sourceBoneLength{};
-  // Both characters' capsule radii are positive and finite: with finite poses and surfaces (one
-  // cheap check per frame) every input of the egocentric stages passes their Validate().
-  bool radiiPositive = false;
+  // Both characters' capsule radii and heights are positive and finite: with finite poses and
+  // surfaces (one cheap check per frame) every input of the egocentric stages passes their
+  // Validate().
+  bool charactersValid = false;
   // The bones the trunk/head vertices ride on, and their target pose before the last IK pass.
   std::array<HumanBone, kHumanBoneCount> trunkAnchors;
   int trunkAnchorCount = 0;
@@ -106,9 +119,20 @@ struct Retargeter::Impl {
   std::array<glm::mat4, kHumanBoneCount> targetPoseGlobal;
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
-  Status SolveLimbs(bool prevalidated);
-  Status RefineArms(bool checked);
-  Status SolveLimb(Limb limb, const LimbIkProblem& problem, bool prevalidated);
+  Status CheckSourceLocal(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut) const;
+  Status RunBaseRetarget();
+  void PoseCharacters();
+  Status RunEgocentric();
+  Status CheckPosedCharacters();
+  Status CheckRePosedTarget(bool trunkMoved);
+  ComputeEgocentricCoordinates CoordinatesStage();
+  ComputeEgocentricPlanes PlanesStage();
+  ComputeTrunkClearance ClearanceStage();
+  DenormalizeEgocentricCoordinates DenormalizeStage(bool trunkMoved);
+  bool RePoseTarget();
+  Status SolveLimbs();
+  Status RefineArms();
+  Status SolveLimb(Limb limb, const LimbIkProblem& problem);
   void RecordHandAnchors();
   void BuildIkPlanes();
   void StepCapsules();
@@ -148,7 +172,7 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
     impl->sourceJointRadius[j] = EgocentricJointRadius(source.surface.capsuleRadius, j);
     impl->targetJointRadius[j] = EgocentricJointRadius(target.surface.capsuleRadius, j);
   }
-  impl->radiiPositive = RadiiPositive(impl->source) && RadiiPositive(impl->target);
+  impl->charactersValid = RadiiAndHeightPositive(impl->source) && RadiiAndHeightPositive(impl->target);
   std::array<bool, kHumanBoneCount> isAnchor{};
   for (HumanBone anchor : GetTrunkTopology().vertexAnchor) isAnchor[Index(anchor)] = true;
   for (int b = 0; b < kHumanBoneCount; ++b)
@@ -188,6 +212,26 @@ void UpdateHumanoidPose(const Character& character, Span<const glm::mat4> global
 
 Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
                                   Span<Transform> targetLocalOut) {
+  EGOMAP_RETURN_IF_ERROR(CheckSourceLocal(sourceLocal, targetLocalOut));
+  EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(source.skeleton, sourceLocal, sourceGlobal));
+  EGOMAP_RETURN_IF_ERROR(RunBaseRetarget());
+  const bool egocentric = options.mode == RetargetMode::kEgocentric;
+  if (egocentric || options.debug) PoseCharacters();
+  if (egocentric) EGOMAP_RETURN_IF_ERROR(RunEgocentric());
+  for (size_t i = 0; i < targetLocal.size(); ++i) {
+    const Transform& t = targetLocal[i];
+    if (!IsFinite(t.translation) || !IsFinite(t.rotation))
+      return Status::Error("retarget: produced a non-finite transform for target joint '" +
+                           target.skeleton.names[i] + "'");
+  }
+  if (options.debug) FillDebug();
+  for (size_t i = 0; i < targetLocal.size(); ++i) targetLocalOut[i] = targetLocal[i];
+  return Status::Ok();
+}
+
+// The boundary of a frame: the pose's size and finite transforms.
+Status Retargeter::Impl::CheckSourceLocal(Span<const Transform> sourceLocal,
+                                          Span<Transform> targetLocalOut) const {
   if (sourceLocal.size() != sourceGlobal.size())
     return Status::Error("retarget: the source pose has " + std::to_string(sourceLocal.size()) +
                          " joints, the source character " + std::to_string(sourceGlobal.size()));
@@ -201,8 +245,10 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       return Status::Error("retarget: source joint '" + source.skeleton.names[i] +
                            "' has a non-finite transform");
   }
-  EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(source.skeleton, sourceLocal, sourceGlobal));
+  return Status::Ok();
+}
 
+Status Retargeter::Impl::RunBaseRetarget() {
   BaseRetarget base;
   base.source = &source;
   base.target = &target;
@@ -210,151 +256,180 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
   base.sourceGlobalWorld = sourceGlobal;
   base.targetLocalOut = Span<Transform>(targetLocal);
   base.targetGlobalWorldOut = Span<glm::mat4>(targetGlobal);
-  EGOMAP_RETURN_IF_ERROR(base.Run());
+  return base.Run();
+}
 
-  const bool egocentric = options.mode == RetargetMode::kEgocentric;
-  if (egocentric || options.debug) {
-    ComputeHumanoidPose(source, sourceGlobal, &sourcePose);
-    PoseBodySurface(source.surface, sourcePose, &sourceSurface);
-    // Per frame: canonical segments may span joints outside the canonical set (a shoulder between
-    // chest and upperArm), so their lengths change with the pose; tau on the source uses these.
-    sourceBoneLength = BoneLengths(sourcePose);
-    ComputeHumanoidPose(target, targetGlobal, &targetPose);
-    for (int b = 0; b < kHumanBoneCount; ++b)
-      targetPoseGlobal[b] = targetGlobal[target.resolvedJoint[b]];
-    PoseBodySurface(target.surface, targetPose, &targetSurface);
+// Both characters' humanoid poses and body surfaces in this frame's (base-retargeted) pose.
+void Retargeter::Impl::PoseCharacters() {
+  ComputeHumanoidPose(source, sourceGlobal, &sourcePose);
+  PoseBodySurface(source.surface, sourcePose, &sourceSurface);
+  // Per frame: canonical segments may span joints outside the canonical set (a shoulder between
+  // chest and upperArm), so their lengths change with the pose; tau on the source uses these.
+  sourceBoneLength = BoneLengths(sourcePose);
+  ComputeHumanoidPose(target, targetGlobal, &targetPose);
+  for (int b = 0; b < kHumanBoneCount; ++b)
+    targetPoseGlobal[b] = targetGlobal[target.resolvedJoint[b]];
+  PoseBodySurface(target.surface, targetPose, &targetSurface);
+}
+
+// The egocentric stages (METHOD.md sections 3-6): source coordinates and planes once, then per
+// pass the denormalisation on the target and the limb IK, then the arm pair refinement.
+Status Retargeter::Impl::RunEgocentric() {
+  EGOMAP_RETURN_IF_ERROR(CheckPosedCharacters());
+  sourceTriangles = ComputeTriangleTests(sourceSurface);
+  targetTriangles = ComputeTriangleTests(targetSurface);
+  EGOMAP_RETURN_IF_ERROR(CoordinatesStage().Run());
+  if (options.usePlanes) {
+    EGOMAP_RETURN_IF_ERROR(PlanesStage().Run());
   }
-  if (egocentric) {
-    // The stages' inputs are built here from finite joints; once they are known to be finite the
-    // stages' full Validate() is skipped (anything else falls back to it and to its messages).
-    bool checked = radiiPositive && AllFloatsFinite(sourcePose) && AllFloatsFinite(sourceSurface) &&
-                   AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
-    sourceTriangles = ComputeTriangleTests(sourceSurface);
-    targetTriangles = ComputeTriangleTests(targetSurface);
-    ComputeEgocentricCoordinates coords;
-    coords.pose = &sourcePose;
-    coords.surface = &sourceSurface;
-    coords.epsilon = options.epsilon;
-    coords.importanceCutoff = options.importanceCutoff;
-    coords.output = &coordinates;
-    coords.triangleTests = &sourceTriangles;
-    if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
-    EGOMAP_RETURN_IF_ERROR(checked ? coords.RunPrevalidated() : coords.Run());
-
+  // The trunk and the shoulders do not move in the IK: once per frame.
+  if (options.trunkClearance) EGOMAP_RETURN_IF_ERROR(ClearanceStage().Run());
+  bool trunkMoved = true;  // since the previous denormalisation into egocentricTargets
+  for (int pass = 0; pass < options.passes; ++pass) {
+    if (pass > 0) {
+      trunkMoved = RePoseTarget();
+      EGOMAP_RETURN_IF_ERROR(CheckRePosedTarget(trunkMoved));
+    }
+    EGOMAP_RETURN_IF_ERROR(DenormalizeStage(trunkMoved).Run());
+    if (options.contactAnchor) {
+      AnchorContacts anchor;
+      anchor.coordinates = &coordinates;
+      anchor.targetSurface = &targetSurface;
+      anchor.targets = &egocentricTargets;
+      if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
+      anchor.sourceHeight = source.height;
+      anchor.output = &contactAnchors;
+      EGOMAP_RETURN_IF_ERROR(anchor.Run());
+    }
     if (options.usePlanes) {
-      ComputeEgocentricPlanes computePlanes;
-      computePlanes.surface = &sourceSurface;
-      computePlanes.output = &planes;
-      EGOMAP_RETURN_IF_ERROR(checked ? computePlanes.RunPrevalidated() : computePlanes.Run());
+      RelaxEgocentricPlanes relax;
+      relax.surface = &targetSurface;
+      relax.planes = &planes;
+      relax.output = &relaxedPlanes;
+      EGOMAP_RETURN_IF_ERROR(relax.Run());
     }
-    if (options.trunkClearance) {
-      // The trunk and the shoulders do not move in the IK: once per frame.
-      ComputeTrunkClearance clearance;
-      clearance.sourceSurface = &sourceSurface;
-      clearance.targetSurface = &targetSurface;
-      clearance.sourceHeight = source.height;
-      clearance.targetHeight = target.height;
-      clearance.exemptArmsTheOtherForearmTouches = !options.contactAnchor;
-      clearance.output = &trunkClearances;
-      clearance.sourceTriangleTests = &sourceTriangles;
-      clearance.targetTriangleTests = &targetTriangles;
-      // Its other inputs are the two heights and the default activation gap: checked here.
-      const bool heights = std::isfinite(source.height) && source.height > 0.0f &&
-                           std::isfinite(target.height) && target.height > 0.0f;
-      EGOMAP_RETURN_IF_ERROR(checked && heights ? clearance.RunPrevalidated() : clearance.Run());
-    }
-    bool trunkMoved = true;  // since the previous denormalisation into egocentricTargets
-    for (int pass = 0; pass < options.passes; ++pass) {
-      if (pass > 0) {
-        // Re-pose the target surface with the solved limbs (METHOD.md section 4 choice). The IK
-        // turns limb bones only, so the trunk/head is normally where it was: then only the
-        // capsules are re-posed (the same numbers as a full re-pose, at a fraction of the cost).
-        for (int a = 0; a < trunkAnchorCount; ++a) {
-          trunkAnchorPosition[a] = targetPose.positionWorld[Index(trunkAnchors[a])];
-          trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
-        }
-        UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
-        previousCapsules = targetSurface.capsules;
-        trunkMoved = false;
-        for (int a = 0; a < trunkAnchorCount; ++a) {
-          const int b = Index(trunkAnchors[a]);
-          trunkMoved = trunkMoved || targetPose.positionWorld[b] != trunkAnchorPosition[a] ||
-                       targetPose.rotationWorld[b] != trunkAnchorRotation[a];
-        }
-        if (trunkMoved) {
-          PoseBodySurface(target.surface, targetPose, &targetSurface);
-          targetTriangles = ComputeTriangleTests(targetSurface);
-        } else {
-          PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
-        }
-        if (options.passStep < 1.0f) StepCapsules();
-        checked = checked && AllFloatsFinite(targetPose) && AllFloatsFinite(targetSurface);
-      }
-      DenormalizeEgocentricCoordinates denorm;
-      denorm.pose = &targetPose;
-      denorm.surface = &targetSurface;
-      denorm.coordinates = &coordinates;
-      denorm.output = &egocentricTargets;
-      denorm.triangleTests = &targetTriangles;
-      if (options.surfaceGap) {
-        denorm.sourceJointRadius = &sourceJointRadius;
-        denorm.targetJointRadius = &targetJointRadius;
-        denorm.sourceBoneLength = &sourceBoneLength;
-      }
-      denorm.reuseTrunkEntries = !trunkMoved;
-      // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
-      denorm.midJointRotations = false;
-      EGOMAP_RETURN_IF_ERROR(checked ? denorm.RunPrevalidated() : denorm.Run());
-      if (options.contactAnchor) {
-        AnchorContacts anchor;
-        anchor.coordinates = &coordinates;
-        anchor.targetSurface = &targetSurface;
-        anchor.targets = &egocentricTargets;
-        if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
-        anchor.sourceHeight = source.height;
-        anchor.output = &contactAnchors;
-        EGOMAP_RETURN_IF_ERROR(checked ? anchor.RunPrevalidated() : anchor.Run());
-      }
-      if (options.usePlanes) {
-        RelaxEgocentricPlanes relax;
-        relax.surface = &targetSurface;
-        relax.planes = &planes;
-        relax.output = &relaxedPlanes;
-        EGOMAP_RETURN_IF_ERROR(checked ? relax.RunPrevalidated() : relax.Run());
-      }
-      if (pass + 1 == options.passes) RecordHandAnchors();
-      EGOMAP_RETURN_IF_ERROR(SolveLimbs(checked));
-    }
-    if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms(checked));
+    if (pass + 1 == options.passes) RecordHandAnchors();
+    EGOMAP_RETURN_IF_ERROR(SolveLimbs());
   }
-  for (size_t i = 0; i < targetLocal.size(); ++i) {
-    const Transform& t = targetLocal[i];
-    if (!IsFinite(t.translation) || !IsFinite(t.rotation))
-      return Status::Error("retarget: produced a non-finite transform for target joint '" +
-                           target.skeleton.names[i] + "'");
-  }
-  if (options.debug) FillDebug();
-  for (size_t i = 0; i < targetLocal.size(); ++i) targetLocalOut[i] = targetLocal[i];
+  if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms());
   return Status::Ok();
 }
 
-// prevalidated: the poses and surfaces the problems are built from were checked (RunFrame).
+// The per-frame boundary of the egocentric stages. Their inputs are built here from finite
+// joints, so a branch-free finiteness check of both posed characters (with the radii and heights
+// checked in Create) stands for their Validate(); when it fails, their Validate() names the
+// failure, in the order they run.
+Status Retargeter::Impl::CheckPosedCharacters() {
+  if (charactersValid && IsFinite(sourcePose) && IsFinite(sourceSurface) &&
+      IsFinite(targetPose) && IsFinite(targetSurface))
+    return Status::Ok();
+  EGOMAP_RETURN_IF_ERROR(CoordinatesStage().Validate());
+  if (options.usePlanes) EGOMAP_RETURN_IF_ERROR(PlanesStage().Validate());
+  if (options.trunkClearance) EGOMAP_RETURN_IF_ERROR(ClearanceStage().Validate());
+  return DenormalizeStage(true).Validate();
+}
+
+// The same boundary for the target re-posed by a later pass. With the trunk where it was only the
+// capsules were re-posed (the trunk/head vertices and triangles are those checked before).
+Status Retargeter::Impl::CheckRePosedTarget(bool trunkMoved) {
+  const bool surfaceFinite = trunkMoved ? IsFinite(targetSurface) : CapsulesFinite(targetSurface);
+  if (IsFinite(targetPose) && surfaceFinite) return Status::Ok();
+  return DenormalizeStage(trunkMoved).Validate();
+}
+
+ComputeEgocentricCoordinates Retargeter::Impl::CoordinatesStage() {
+  ComputeEgocentricCoordinates coords;
+  coords.pose = &sourcePose;
+  coords.surface = &sourceSurface;
+  coords.epsilon = options.epsilon;
+  coords.importanceCutoff = options.importanceCutoff;
+  coords.output = &coordinates;
+  coords.triangleTests = &sourceTriangles;
+  if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
+  return coords;
+}
+
+ComputeEgocentricPlanes Retargeter::Impl::PlanesStage() {
+  ComputeEgocentricPlanes computePlanes;
+  computePlanes.surface = &sourceSurface;
+  computePlanes.output = &planes;
+  return computePlanes;
+}
+
+ComputeTrunkClearance Retargeter::Impl::ClearanceStage() {
+  ComputeTrunkClearance clearance;
+  clearance.sourceSurface = &sourceSurface;
+  clearance.targetSurface = &targetSurface;
+  clearance.sourceHeight = source.height;
+  clearance.targetHeight = target.height;
+  clearance.exemptArmsTheOtherForearmTouches = !options.contactAnchor;
+  clearance.output = &trunkClearances;
+  clearance.sourceTriangleTests = &sourceTriangles;
+  clearance.targetTriangleTests = &targetTriangles;
+  return clearance;
+}
+
+DenormalizeEgocentricCoordinates Retargeter::Impl::DenormalizeStage(bool trunkMoved) {
+  DenormalizeEgocentricCoordinates denorm;
+  denorm.pose = &targetPose;
+  denorm.surface = &targetSurface;
+  denorm.coordinates = &coordinates;
+  denorm.output = &egocentricTargets;
+  denorm.triangleTests = &targetTriangles;
+  if (options.surfaceGap) {
+    denorm.sourceJointRadius = &sourceJointRadius;
+    denorm.targetJointRadius = &targetJointRadius;
+    denorm.sourceBoneLength = &sourceBoneLength;
+  }
+  denorm.reuseTrunkEntries = !trunkMoved;
+  // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
+  denorm.midJointRotations = false;
+  return denorm;
+}
+
+// Re-poses the target surface with the solved limbs (METHOD.md section 4 choice). The IK turns
+// limb bones only, so the trunk/head is normally where it was: then only the capsules are re-posed
+// (the same numbers as a full re-pose, at a fraction of the cost). Returns whether the trunk moved.
+bool Retargeter::Impl::RePoseTarget() {
+  for (int a = 0; a < trunkAnchorCount; ++a) {
+    trunkAnchorPosition[a] = targetPose.positionWorld[Index(trunkAnchors[a])];
+    trunkAnchorRotation[a] = targetPose.rotationWorld[Index(trunkAnchors[a])];
+  }
+  UpdateHumanoidPose(target, targetGlobal, &targetPoseGlobal, &targetPose);
+  previousCapsules = targetSurface.capsules;
+  bool trunkMoved = false;
+  for (int a = 0; a < trunkAnchorCount; ++a) {
+    const int b = Index(trunkAnchors[a]);
+    trunkMoved = trunkMoved || targetPose.positionWorld[b] != trunkAnchorPosition[a] ||
+                 targetPose.rotationWorld[b] != trunkAnchorRotation[a];
+  }
+  if (trunkMoved) {
+    PoseBodySurface(target.surface, targetPose, &targetSurface);
+    targetTriangles = ComputeTriangleTests(targetSurface);
+  } else {
+    PoseSurfaceCapsules(target.surface, targetPose, &targetSurface);
+  }
+  if (options.passStep < 1.0f) StepCapsules();
+  return trunkMoved;
+}
+
 // One limb's IK and its canonical world rotations written back to the target's joints (for
-// ForwardKinematicsWithGlobalRotations). `prevalidated`: the poses were checked this frame; what
-// that does not cover, the targets and the bone lengths (a zero-length bone gets Validate()'s
-// message), is checked here before SolveLimbIk::RunPrevalidated.
-Status Retargeter::Impl::SolveLimb(Limb limb, const LimbIkProblem& problem, bool prevalidated) {
+// ForwardKinematicsWithGlobalRotations). The boundary of the IK: the poses were checked this
+// frame (CheckPosedCharacters); what that does not cover, the targets and the bone lengths, is
+// checked here, and SolveLimbIk::Validate() names the failure (a zero-length bone, ...).
+Status Retargeter::Impl::SolveLimb(Limb limb, const LimbIkProblem& problem) {
   LimbIkSolution solution;
   SolveLimbIk solve;
   solve.problem = &problem;
   solve.output = &solution;
   const float l1 = glm::length(problem.midWorld - problem.rootWorld);
   const float l2 = glm::length(problem.endWorld - problem.midWorld);
-  const bool ready = prevalidated && IsFinite(problem.midTargetWorld) &&
+  const bool ready = IsFinite(problem.midTargetWorld) &&
                      IsFinite(problem.endTargetWorld) && IsFinite(problem.endTargetRotationWorld) &&
                      problem.gamma >= 0.0f && problem.gamma <= 1.0f && l1 > 1e-6f * (l1 + l2) &&
                      l2 > 1e-6f * (l1 + l2);
-  EGOMAP_RETURN_IF_ERROR(ready ? solve.RunPrevalidated() : solve.Run());
+  if (!ready) EGOMAP_RETURN_IF_ERROR(solve.Validate());
+  EGOMAP_RETURN_IF_ERROR(solve.Run());
   const int l = static_cast<int>(limb);
   debug.solvedPositionWorld[2 * l] = solution.midWorld;  // egocentric joint order: mid, end
   debug.solvedPositionWorld[2 * l + 1] = solution.endWorld;
@@ -371,7 +446,7 @@ Status Retargeter::Impl::SolveLimb(Limb limb, const LimbIkProblem& problem, bool
   return Status::Ok();
 }
 
-Status Retargeter::Impl::SolveLimbs(bool prevalidated) {
+Status Retargeter::Impl::SolveLimbs() {
   // One pass on the base pose (docs/choices.md "Which target pose"): the capsules and trunk used
   // for denormalisation and planes are those of the base-retargeted target.
   for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
@@ -427,7 +502,7 @@ Status Retargeter::Impl::SolveLimbs(bool prevalidated) {
       problem.midPreferenceNormal = c.normalWorld;
       problem.midPreferenceBound = c.preferenceBound;
     }
-    EGOMAP_RETURN_IF_ERROR(SolveLimb(limb, problem, prevalidated));
+    EGOMAP_RETURN_IF_ERROR(SolveLimb(limb, problem));
   }
   ForwardKinematicsWithGlobalRotations(target.skeleton, Span<Transform>(targetLocal),
                                        targetRotationWorld, hasTargetRotation,
@@ -459,7 +534,7 @@ void Retargeter::Impl::RecordHandAnchors() {
 // RefineArmPair on the solved arms; an arm it moves is solved again by the limb IK toward the
 // refined elbow and hand, without planes (the refinement has taken the pair's own constraints
 // into account), keeping the hand's egocentric rotation target.
-Status Retargeter::Impl::RefineArms(bool checked) {
+Status Retargeter::Impl::RefineArms() {
   if (!options.contactAnchor && !options.trunkClearance && !options.usePlanes) return Status::Ok();
   // Only the arms' bones are read (nothing reads the rest of targetPose after this): as
   // UpdateHumanoidPose does, bit for bit, for the six bones.
@@ -496,9 +571,15 @@ Status Retargeter::Impl::RefineArms(bool checked) {
   if (options.trunkClearance) refine.clearances = &trunkClearances;
   std::array<ArmChain, 2> refined;
   refine.output = &refined;
-  // Finite poses and surfaces (checked) and the character's positive radii: its inputs are valid
-  // unless a bone has length 0, which Validate names.
-  EGOMAP_RETURN_IF_ERROR(checked ? refine.RunPrevalidated() : refine.Run());
+  // Its boundary: the source surface was checked this frame and the radii and heights in Create;
+  // the arms come from the IK: finite, and a zero-length bone gets Validate()'s message.
+  bool armsReady = true;
+  for (const ArmChain& arm : refine.arms)
+    armsReady = armsReady && IsFinite(arm.shoulderWorld) && IsFinite(arm.elbowWorld) &&
+                IsFinite(arm.handWorld) && glm::length(arm.elbowWorld - arm.shoulderWorld) > 0.0f &&
+                glm::length(arm.handWorld - arm.elbowWorld) > 0.0f;
+  if (!armsReady) EGOMAP_RETURN_IF_ERROR(refine.Validate());
+  EGOMAP_RETURN_IF_ERROR(refine.Run());
   for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
   bool moved = false;
   for (int a = 0; a < 2; ++a) {
@@ -522,7 +603,7 @@ Status Retargeter::Impl::RefineArms(bool checked) {
     problem.hasEndTargetRotation = true;
     problem.upperRadius = refine.upperRadius[a];
     problem.lowerRadius = refine.lowerRadius[a];
-    EGOMAP_RETURN_IF_ERROR(SolveLimb(limb, problem, checked));
+    EGOMAP_RETURN_IF_ERROR(SolveLimb(limb, problem));
     moved = true;
   }
   if (!moved) return Status::Ok();

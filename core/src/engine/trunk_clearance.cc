@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -39,11 +40,7 @@ Status ComputeTrunkClearance::Validate() const {
 }
 
 Status ComputeTrunkClearance::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status ComputeTrunkClearance::RunPrevalidated() const {
+  assert(Validate().ok());
   const float heightRatio = targetHeight / sourceHeight;
   const float activation = activationGap * sourceHeight;
   const float sigma = kTrunkPlaneBlend * sourceHeight;

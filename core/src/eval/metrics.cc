@@ -137,6 +137,8 @@ Status FrameEvaluator::Measure(Span<const Transform> sourceLocal, Span<const Tra
   ComputeEgocentricPlanes planes;
   planes.surface = &sourceSurface_;
   planes.output = &planes_;
+  // The boundary of the evaluator: the poses come from the caller's transforms.
+  EGOMAP_RETURN_IF_ERROR(planes.Validate());
   EGOMAP_RETURN_IF_ERROR(planes.Run());
   MeasureFrameContacts(sourcePose_, sourceSurface_, source_.height, targetPose_, targetSurface_,
                        target_.height, &planes_, options_, out);
