@@ -7,7 +7,8 @@
 
 #include "../tests/egocentric_test_pose.h"
 #include "egomap/body_surface.h"
-#include "egomap/egocentric_coordinates.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
 
 namespace egomap {
 namespace {

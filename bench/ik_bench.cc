@@ -2,8 +2,8 @@
 // and of the analytic limb IK under the relaxed half-spaces (METHOD.md 7), for all four limbs.
 #include <benchmark/benchmark.h>
 
-#include "egomap/egocentric_planes.h"
-#include "egomap/limb_ik.h"
+#include "engine/egocentric_planes.h"
+#include "engine/limb_ik.h"
 
 namespace egomap {
 namespace {

@@ -7,10 +7,11 @@
 #include <memory>
 #include <string>
 
-#include "egomap/base_retarget.h"
+#include "engine/base_retarget.h"
 #include "egomap/character.h"
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/egocentric_planes.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/egocentric_planes.h"
 #include "egomap/io.h"
 #include "egomap/retargeter.h"
 

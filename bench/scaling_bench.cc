@@ -21,8 +21,8 @@
 #include "../tests/egocentric_test_pose.h"
 #include "egomap/body_surface.h"
 #include "egomap/character.h"
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/geometry.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/geometry.h"
 #include "egomap/io.h"
 #include "egomap/retargeter.h"
 

@@ -1,13 +1,13 @@
 // Arm pair refinement (arm_pair.h, docs/choices.md "Arm pair refinement"): each constraint's
 // first round against hand-computed corrections, invariants (nothing violated: nothing moves; the
 // mirrored pair gives the mirrored result; bone lengths kept), continuity, and every bad field.
-#include "egomap/arm_pair.h"
+#include "engine/arm_pair.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "test_util.h"
 
 namespace egomap {

@@ -13,7 +13,7 @@
 #include <set>
 
 #include "egomap/generator.h"
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/io.h"
 #include "egomap/skeleton.h"
 #include "skin_util.h"

@@ -1,5 +1,5 @@
 // Base retarget (METHOD.md section 6) and Character construction on synthetic humanoids.
-#include "egomap/base_retarget.h"
+#include "engine/base_retarget.h"
 
 #include <gtest/gtest.h>
 

@@ -9,8 +9,8 @@
 #include <set>
 #include <utility>
 
-#include "egomap/calibration.h"
-#include "egomap/geometry.h"
+#include "engine/calibration.h"
+#include "engine/geometry.h"
 #include "test_util.h"
 #include "tpose_character.h"
 

@@ -1,5 +1,5 @@
 // Calibration of the body surface: from Table 1 measurements, from bones, from a skinned mesh.
-#include "egomap/calibration.h"
+#include "engine/calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "egomap/character.h"
 #include "egomap/generator.h"
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/io.h"
 #include "test_util.h"
 #include "tpose_character.h"

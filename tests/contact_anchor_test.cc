@@ -2,7 +2,8 @@
 // against hand-computed shifts on a hand-built surface: one floor-like triangle z = 0 facing +Z
 // (element 3) and the right upper arm capsule along x at y = 1, z = 0.5, radius 0.05 (element
 // kTrunkTriangleCount + 2). Every other triangle is degenerate far away, every other capsule far.
-#include "egomap/contact_anchor.h"
+#include "engine/contact_anchor.h"
+#include "engine/denormalization.h"
 
 #include <gtest/gtest.h>
 

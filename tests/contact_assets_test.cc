@@ -14,7 +14,7 @@
 #include <map>
 
 #include "egomap/character.h"
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/io.h"
 #include "egomap/metrics.h"
 #include "egomap/retargeter.h"

@@ -85,7 +85,7 @@ TEST(ContactMocap, BocaHandStaysAtTheMouthOfChildAndAlien) {
 }  // namespace
 }  // namespace egomap
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 
 namespace egomap {
 namespace {

@@ -6,7 +6,8 @@
 #include <memory>
 
 #include "egocentric_test_pose.h"
-#include "egomap/egocentric_coordinates.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
 #include "test_util.h"
 
 namespace egomap {

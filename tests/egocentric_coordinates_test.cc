@@ -1,4 +1,4 @@
-#include "egomap/egocentric_coordinates.h"
+#include "engine/egocentric_coordinates.h"
 
 #include <gtest/gtest.h>
 

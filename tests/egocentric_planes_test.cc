@@ -1,5 +1,5 @@
 // Egocentric planes (METHOD.md section 5) and their relaxation (Appendix B), hand-computed.
-#include "egomap/egocentric_planes.h"
+#include "engine/egocentric_planes.h"
 
 #include <gtest/gtest.h>
 

@@ -8,7 +8,7 @@
 #include <array>
 
 #include "egomap/body_surface.h"
-#include "egomap/egocentric_coordinates.h"
+#include "engine/egocentric_coordinates.h"
 #include "egomap/humanoid.h"
 #include "egomap/math.h"
 

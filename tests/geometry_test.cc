@@ -1,5 +1,5 @@
-// Closest points, capsule projection, segment pairs and mesh distances (egomap/geometry.h).
-#include "egomap/geometry.h"
+// Closest points, capsule projection, segment pairs and mesh distances (engine/geometry.h).
+#include "engine/geometry.h"
 
 #include <gtest/gtest.h>
 

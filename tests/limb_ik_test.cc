@@ -1,12 +1,12 @@
 // Analytic limb IK (METHOD.md section 7, Appendix C), hand-computed.
-#include "egomap/limb_ik.h"
+#include "engine/limb_ik.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "test_util.h"
 
 namespace egomap {

@@ -1,6 +1,7 @@
 // Contact metrics (METHOD.md section 8, docs/choices.md "Contact error") against hand-computed
 // numbers on the small test body of egocentric_test_pose.h.
 #include "egomap/metrics.h"
+#include "eval/contact_metrics.h"
 
 #include <gtest/gtest.h>
 

@@ -6,10 +6,11 @@
 #include <cstring>
 
 #include "egocentric_test_pose.h"
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/egocentric_planes.h"
-#include "egomap/geometry.h"
-#include "egomap/trunk_clearance.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/egocentric_planes.h"
+#include "engine/geometry.h"
+#include "engine/trunk_clearance.h"
 
 namespace egomap {
 namespace {

@@ -1,13 +1,13 @@
 // Trunk clearance of the upper arms (trunk_clearance.h, docs/choices.md "Trunk clearance"),
 // against hand-computed planes and bounds.
-#include "egomap/trunk_clearance.h"
+#include "engine/trunk_clearance.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "egocentric_test_pose.h"
-#include "egomap/limb_ik.h"
+#include "engine/limb_ik.h"
 #include "test_util.h"
 
 namespace egomap {

@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 
-#include "egomap/calibration.h"
+#include "engine/calibration.h"
 
 namespace egomap {
 namespace {

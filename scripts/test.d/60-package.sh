@@ -14,6 +14,15 @@ for f in include/egomap/retargeter.h lib/libegomap.a lib/cmake/egomap/egomapConf
          lib/cmake/egomap/egomapConfigVersion.cmake lib/cmake/egomap/egomapTargets.cmake; do
   [ -f "$prefix/install/$f" ] || { echo "60-package: cmake --install did not install $f" >&2; exit 1; }
 done
+# Every installed public header compiles alone (it includes what it uses, and nothing it includes
+# is missing from the install: no header of core/src leaks into the public API).
+for header in "$prefix"/install/include/egomap/*.h; do
+  name="$(basename "$header")"
+  printf '#include "egomap/%s"\n' "$name" |
+    "${CXX:-c++}" -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Werror \
+      -DGLM_FORCE_XYZW_ONLY -DGLM_ENABLE_EXPERIMENTAL -I "$prefix/install/include" -x c++ - ||
+    { echo "60-package: the installed egomap/$name does not compile alone" >&2; exit 1; }
+done
 cmake -S tests/consumer -B "$prefix/consumer" -DCMAKE_PREFIX_PATH="$prefix/install" > /dev/null
 cmake --build "$prefix/consumer" -j "$jobs"
 "$prefix/consumer/egomap_consumer" assets/characters/performer.glb assets/characters/child.glb

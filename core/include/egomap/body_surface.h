@@ -40,6 +40,16 @@ HumanBone LimbEndBone(Limb l);   // hand / foot
 HumanBone SegmentStartBone(LimbSegment s);
 HumanBone SegmentEndBone(LimbSegment s);
 
+// The 8 joints with egocentric coordinates (METHOD.md section 1, Appendix D: four limbs, data
+// stored twice per limb), in this order: leftLowerArm (elbow), leftHand, rightLowerArm,
+// rightHand, leftLowerLeg (knee), leftFoot, rightLowerLeg, rightFoot. Joint j is on limb j / 2.
+constexpr int kEgocentricJointCount = 8;
+HumanBone EgocentricJointBone(int joint);
+Limb EgocentricJointLimb(int joint);
+bool IsEndJoint(int joint);  // hand / foot (odd j); mid joints (elbow / knee) are even
+// The joint of the mirrored limb (left <-> right), same kind (mid / end); -1 when out of range.
+int MirrorEgocentricJoint(int joint);
+
 // Fixed trunk/head mesh topology: same vertex and triangle ids on every character.
 // Closed mesh: 31 vertices, 58 triangles (docs/body-surface.md lists them).
 constexpr int kTrunkVertexCount = 31;

@@ -2,10 +2,13 @@
 // tests, `egomap eval` and the demo's live readout. No allocation.
 #pragma once
 #include <array>
+#include <memory>
+#include <vector>
 
 #include "egomap/body_surface.h"
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/egocentric_planes.h"
+#include "egomap/character.h"
+#include "egomap/span.h"
+#include "egomap/status.h"
 
 namespace egomap {
 
@@ -16,10 +19,6 @@ struct ContactMetricsOptions {
   // performer in rltonoli boca.bvh).
   float contactThreshold = 0.09f;
 };
-
-// Distance of a point to a surface element's surface: unsigned to a triangle, |p - c| - r to a
-// capsule (negative inside).
-float DistanceToElement(const glm::vec3& pointWorld, const PosedSurface& surface, int element);
 
 struct FrameContactMetrics {
   // Per egocentric joint (egocentric_coordinates.h order).
@@ -51,20 +50,7 @@ struct FrameContactMetrics {
   int orderViolations = 0;
 };
 
-// Measures one frame. `sourcePlanes` may be null (then orderViolations = 0).
-void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& sourceSurface,
-                          float sourceHeight, const HumanoidPose& targetPose,
-                          const PosedSurface& targetSurface, float targetHeight,
-                          const EgocentricPlanes* sourcePlanes,
-                          const ContactMetricsOptions& options, FrameContactMetrics* out);
-
-}  // namespace egomap
-
-#include <vector>
-
-#include "egomap/character.h"
-
-namespace egomap {
+struct EgocentricPlanes;  // the source's planes (engine), for the order violations
 
 // Measures retargeted frames: poses both characters' surfaces from local transforms, builds the
 // source planes, and calls MeasureFrameContacts. Buffers are allocated once.
@@ -72,6 +58,7 @@ class FrameEvaluator {
  public:
   FrameEvaluator(const Character& source, const Character& target,
                  const ContactMetricsOptions& options = {});
+  ~FrameEvaluator();
   Status Measure(Span<const Transform> sourceLocal, Span<const Transform> targetLocal,
                  FrameContactMetrics* out);
   // Poses and surfaces of the last measured frame.
@@ -88,7 +75,7 @@ class FrameEvaluator {
   std::vector<glm::mat4> sourceGlobal_, targetGlobal_;
   HumanoidPose sourcePose_, targetPose_;
   PosedSurface sourceSurface_, targetSurface_;
-  EgocentricPlanes planes_;
+  std::unique_ptr<EgocentricPlanes> planes_;  // allocated once
 };
 
 }  // namespace egomap

@@ -1,12 +1,12 @@
 // Arm pair refinement (docs/choices.md "Arm pair refinement").
-#include "egomap/arm_pair.h"
+#include "engine/arm_pair.h"
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <string>
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/math.h"
 
 namespace egomap {

@@ -1,6 +1,6 @@
 // Base retarget (METHOD.md section 6): the rotation transfer every engine does, through the
 // canonical frames so that T-pose and A-pose rests are reconciled.
-#include "egomap/base_retarget.h"
+#include "engine/base_retarget.h"
 
 #include <cmath>
 #include <string>

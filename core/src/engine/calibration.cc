@@ -1,6 +1,6 @@
 // Calibration of the body surface approximation (METHOD.md section 2, docs/body-surface.md):
 // from the skin, from Table 1 measurements, or from the bones alone.
-#include "egomap/calibration.h"
+#include "engine/calibration.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
 // Contact anchoring of the end joints (docs/choices.md "Contact anchoring").
-#include "egomap/contact_anchor.h"
+#include "engine/contact_anchor.h"
 
 #include <algorithm>
 #include <cassert>

@@ -5,8 +5,9 @@
 #include <cstdint>
 #include <string>
 
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/egocentric_planes.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/egocentric_planes.h"
 #include "engine/lanes.h"
 
 namespace egomap {

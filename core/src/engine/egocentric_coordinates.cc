@@ -1,12 +1,12 @@
 // Egocentric coordinates on the source (METHOD.md section 3, Appendices A and D).
-#include "egomap/egocentric_coordinates.h"
+#include "engine/egocentric_coordinates.h"
 
 #include <cassert>
 #include <cmath>
 #include <string>
 
-#include "egomap/egocentric_planes.h"
-#include "egomap/geometry.h"
+#include "engine/egocentric_planes.h"
+#include "engine/geometry.h"
 #include "engine/triangle_lanes.h"
 
 namespace egomap {

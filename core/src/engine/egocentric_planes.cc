@@ -1,12 +1,12 @@
 // Egocentric planes and their relaxation (METHOD.md section 5, Appendix B).
-#include "egomap/egocentric_planes.h"
+#include "engine/egocentric_planes.h"
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <string>
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 
 namespace egomap {
 namespace {

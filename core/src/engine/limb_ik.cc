@@ -1,7 +1,7 @@
 // Analytic two-bone limb IK with swivel, half-space constraints and the Appendix C blend
 // (METHOD.md section 7). Everything is closed form and allocation-free; all tolerances are
 // relative to the limb's reach so the solver is scale invariant.
-#include "egomap/limb_ik.h"
+#include "engine/limb_ik.h"
 
 #include <algorithm>
 #include <cassert>

@@ -8,14 +8,15 @@
 #include <limits>
 #include <string>
 
-#include "egomap/arm_pair.h"
-#include "egomap/base_retarget.h"
-#include "egomap/contact_anchor.h"
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/egocentric_planes.h"
-#include "egomap/geometry.h"
-#include "egomap/limb_ik.h"
-#include "egomap/trunk_clearance.h"
+#include "engine/arm_pair.h"
+#include "engine/base_retarget.h"
+#include "engine/contact_anchor.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/egocentric_planes.h"
+#include "engine/geometry.h"
+#include "engine/limb_ik.h"
+#include "engine/trunk_clearance.h"
 
 namespace egomap {
 

@@ -1,5 +1,5 @@
 // Trunk clearance of the upper arms (docs/choices.md "Trunk clearance").
-#include "egomap/trunk_clearance.h"
+#include "engine/trunk_clearance.h"
 
 #include <algorithm>
 #include <array>
@@ -7,8 +7,8 @@
 #include <cmath>
 #include <string>
 
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/geometry.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/geometry.h"
 
 namespace egomap {
 namespace {

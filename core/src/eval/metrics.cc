@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "egomap/geometry.h"
+#include "engine/denormalization.h"
+#include "engine/geometry.h"
+#include "eval/contact_metrics.h"
 
 namespace egomap {
 namespace {
@@ -124,7 +126,10 @@ FrameEvaluator::FrameEvaluator(const Character& source, const Character& target,
       target_(target),
       options_(options),
       sourceGlobal_(source.skeleton.jointCount()),
-      targetGlobal_(target.skeleton.jointCount()) {}
+      targetGlobal_(target.skeleton.jointCount()),
+      planes_(std::make_unique<EgocentricPlanes>()) {}
+
+FrameEvaluator::~FrameEvaluator() = default;
 
 Status FrameEvaluator::Measure(Span<const Transform> sourceLocal, Span<const Transform> targetLocal,
                                FrameContactMetrics* out) {
@@ -136,12 +141,12 @@ Status FrameEvaluator::Measure(Span<const Transform> sourceLocal, Span<const Tra
   PoseBodySurface(target_.surface, targetPose_, &targetSurface_);
   ComputeEgocentricPlanes planes;
   planes.surface = &sourceSurface_;
-  planes.output = &planes_;
+  planes.output = planes_.get();
   // The boundary of the evaluator: the poses come from the caller's transforms.
   EGOMAP_RETURN_IF_ERROR(planes.Validate());
   EGOMAP_RETURN_IF_ERROR(planes.Run());
   MeasureFrameContacts(sourcePose_, sourceSurface_, source_.height, targetPose_, targetSurface_,
-                       target_.height, &planes_, options_, out);
+                       target_.height, planes_.get(), options_, out);
   return Status::Ok();
 }
 

@@ -20,7 +20,7 @@
 
 #include "egomap/body_surface.h"
 #include "egomap/status.h"
-#include "egomap/trunk_clearance.h"
+#include "engine/trunk_clearance.h"
 
 namespace egomap {
 

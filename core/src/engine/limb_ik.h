@@ -3,7 +3,7 @@
 // planes), the reversed solution (mid joint first), and their blend by gamma in joint-angle
 // space. No allocation. Choices are documented in docs/planes-and-ik.md.
 #pragma once
-#include "egomap/egocentric_planes.h"
+#include "engine/egocentric_planes.h"
 #include "egomap/math.h"
 #include "egomap/status.h"
 

@@ -12,7 +12,7 @@
 #include <array>
 
 #include "egomap/body_surface.h"
-#include "egomap/egocentric_coordinates.h"
+#include "engine/egocentric_coordinates.h"
 #include "egomap/status.h"
 
 namespace egomap {

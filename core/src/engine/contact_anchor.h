@@ -13,7 +13,8 @@
 #include <array>
 
 #include "egomap/body_surface.h"
-#include "egomap/egocentric_coordinates.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
 #include "egomap/status.h"
 
 namespace egomap {
