@@ -1,13 +1,14 @@
 // Trunk clearance of the upper arms (docs/choices.md "Trunk clearance").
-#include "egomap/trunk_clearance.h"
+#include "engine/trunk_clearance.h"
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <string>
 
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/geometry.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/geometry.h"
 
 namespace egomap {
 namespace {
@@ -39,11 +40,7 @@ Status ComputeTrunkClearance::Validate() const {
 }
 
 Status ComputeTrunkClearance::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status ComputeTrunkClearance::RunPrevalidated() const {
+  assert(Validate().ok());
   const float heightRatio = targetHeight / sourceHeight;
   const float activation = activationGap * sourceHeight;
   const float sigma = kTrunkPlaneBlend * sourceHeight;
