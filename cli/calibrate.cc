@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "egomap/body_surface.h"
 #include "egomap/character.h"
+#include "egomap/io.h"
 
 namespace egomap::cli {
 

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "egomap/body_surface.h"
+#include "egomap/io.h"
 #include "fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,5 +1,6 @@
 // Body surface approximation: limb segments, the trunk/head topology, posing, calibration JSON.
 #include "egomap/body_surface.h"
+#include "egomap/io.h"
 
 #include <gtest/gtest.h>
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "egomap/body_surface.h"
+#include "egomap/io.h"
 #include "test_util.h"
 
 namespace egomap {

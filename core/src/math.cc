@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "engine/lanes.h"
+#include "lanes.h"
 
 namespace egomap {
 

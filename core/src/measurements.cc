@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "generator/proportions.h"
+#include "proportions.h"
 
 namespace egomap {
 namespace {

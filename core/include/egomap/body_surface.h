@@ -123,8 +123,4 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
 void PoseSurfaceCapsules(const BodySurfaceCalibration& calibration, const HumanoidPose& pose,
                          PosedSurface* out);
 
-// Calibration JSON (written by `egomap calibrate`, read by --*-calibration).
-Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& json);
-std::string WriteCalibrationJson(const BodySurfaceCalibration& c);
-
 }  // namespace egomap

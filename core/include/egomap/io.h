@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "egomap/asset.h"
+#include "egomap/body_surface.h"
 #include "egomap/span.h"
 #include "egomap/status.h"
 
@@ -59,6 +60,11 @@ Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<An
 // 3 on the others, ZXY order), in `unitScale` metres per unit (0.01 = centimetres).
 Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& clip,
                                float unitScale = 0.01f);
+
+// The body surface calibration as JSON (written by `egomap calibrate`, read by --*-calibration):
+// every field is checked, and every failure named.
+Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& json);
+std::string WriteCalibrationJson(const BodySurfaceCalibration& calibration);
 
 // Reads a whole file into bytes (CLI and tests only; the library itself never opens files).
 Expected<std::vector<uint8_t>> ReadFileBytes(const std::string& path, uint64_t maxBytes = 1ull << 31);

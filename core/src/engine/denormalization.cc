@@ -8,7 +8,7 @@
 #include "engine/denormalization.h"
 #include "engine/egocentric_coordinates.h"
 #include "engine/egocentric_planes.h"
-#include "engine/lanes.h"
+#include "lanes.h"
 
 namespace egomap {
 

@@ -6,7 +6,7 @@
 #include <array>
 
 #include "egomap/body_surface.h"
-#include "engine/lanes.h"
+#include "lanes.h"
 
 namespace egomap::lanes {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "egomap/generator.h"
-#include "generator/proportions.h"
+#include "proportions.h"
 
 namespace egomap {
 namespace {
