@@ -1,4 +1,4 @@
-// Per-frame cost of the retargeter (issue 3 / issue 6): baseline and egocentric, and the stages
+// Per-frame cost of the retargeter: baseline and egocentric, and the stages
 // of the egocentric mode, on the shipped performer -> child pair.
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
 // `egomap character --measurements M.json --out OUT.glb [--name N] [--color r,g,b]` and
-// `egomap assets --out DIR` (issue 4).
+// `egomap assets --out DIR`.
 #include <sys/stat.h>
 
 #include <cstdio>

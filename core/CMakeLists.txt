@@ -35,7 +35,7 @@ target_compile_options(egomap PRIVATE ${EGOMAP_WARNINGS})
 # sqrt without the errno write for a negative argument (nothing reads errno): the only thing it
 # changes is that GCC and Clang can then vectorise square roots (sqrtps, WASM f32x4.sqrt). Not
 # -ffast-math: every result stays the correctly rounded IEEE one (docs/egocentric-coordinates.md
-# "Cost", issue 3).
+# "Cost").
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(egomap PRIVATE -fno-math-errno)
 endif()

@@ -32,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                      egomap::Span<egomap::Transform>(out));
   egomap::fuzz::CheckStatus(s);
   if (!s.ok()) return 0;
-  // "Retargeting never emits NaN or Inf for any input that loaded" (issue 7).
+  // "Retargeting never emits NaN or Inf for any input that loaded".
   for (const egomap::Transform& t : out) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(t.translation[k])) std::abort();

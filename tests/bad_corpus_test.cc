@@ -1,4 +1,4 @@
-// Replays tests/corpus/bad/ (issue 7): every malformed file must give its expected error (from
+// Replays tests/corpus/bad/: every malformed file must give its expected error (from
 // tests/corpus/bad/expected.json) through the API that reads it, without crashing; the few files
 // marked "ok" (degenerate but usable data) must load, build and retarget to finite values.
 // Also replays tests/corpus/regression/<target>/ (fuzzer finds): no crash, a clear error or ok.

@@ -1,4 +1,4 @@
-// BVH loader and writer (issue 2): the shared BVH files, Euler orders, conventions, malformed
+// BVH loader and writer: the shared BVH files, Euler orders, conventions, malformed
 // input with exact messages, and write -> read round trips.
 #include <gtest/gtest.h>
 

@@ -223,7 +223,7 @@ TEST(CalibrationSkin, NoSkinIsAnError) {
   EXPECT_FALSE(cal.ok());
 }
 
-// The generated characters (issue 4) are built from their measurements: the automatic skin
+// The generated characters are built from their measurements: the automatic skin
 // calibration must give them back (radii and belly depth within 10 %, the issue's bound).
 TEST(CalibrationSkin, GeneratedCharactersGiveBackTheirMeasurements) {
   const std::vector<ShippedCharacter> shipped = ShippedCharacters();

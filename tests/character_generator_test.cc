@@ -1,4 +1,4 @@
-// Character generator and measurements (issue 4): the generated skin is measured back and compared
+// Character generator and measurements: the generated skin is measured back and compared
 // with the measurements it was built from.
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// `egomap character` and `egomap assets` end to end (issue 4): the built binary (cli/character.cc)
+// `egomap character` and `egomap assets` end to end: the built binary (cli/character.cc)
 // gives the committed character bytes from the committed measurements, and names the bad key.
 #include <gtest/gtest.h>
 #include <sys/stat.h>

@@ -1,4 +1,4 @@
-// Contact preservation on our own contact motions (issue 3): the performer's hand over the mouth,
+// Contact preservation on our own contact motions: the performer's hand over the mouth,
 // on top of the head, on the belly, on the opposite shoulder and crossed forearms, retargeted onto
 // the Table 1 characters (child, alien, woman), egocentric against the baseline.
 //
@@ -90,7 +90,7 @@ Summary Measure(const Character& source, const AnimationClip& clip, const Charac
   return s;
 }
 
-// The issue's bounds (issue 3) on every case: the egocentric key-frame contact error within 1 %
+// The issue's bounds on every case: the egocentric key-frame contact error within 1 %
 // of the target height, the penetrations added by retargeting within 1 cm.
 constexpr float kContactBound = 0.01f;
 constexpr float kPenetrationBound = 0.01f;

@@ -1,4 +1,4 @@
-// Contact preservation on real mocap (issue 3): the right hand at the mouth in
+// Contact preservation on real mocap: the right hand at the mouth in
 // rltonoli_source_animation-boca.bvh (frames ~300 to 620, SOURCES.md) retargeted onto the
 // Table 1 child and alien, and the crossed forearms of cmu_05_03.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Contacts on the real skin (issue 3, METHOD.md section 8): the body-surface metrics of
+// Contacts on the real skin (METHOD.md section 8): the body-surface metrics of
 // contact_assets_test.cc measure the crude surface (capsules, trunk mesh); here each authored
 // contact of our motions (the performer's hand skin within 1 cm of its body skin, checked by
 // assets_test.cc) is measured on the TARGET's own skinned mesh after retargeting: the skin gap
@@ -130,7 +130,7 @@ TEST_F(ContactSkin, HandsStayOnTheTargetsSkin) {
   // 48), but where it does not sink, the egocentric hand floats higher (mean 0.34 % H vs 0.13 and
   // 0.08, whose small gaps are mostly hands inside the body): on the child up to 2.65 % H above
   // the head and 0.84 % above the belly. The claims are the order of the sinking counts; the
-  // floating gap is bounded by its measured state so that it cannot grow unnoticed (issue 3).
+  // floating gap is bounded by its measured state so that it cannot grow unnoticed.
   EXPECT_LT(total[0].inside, total[1].inside);
   EXPECT_LT(total[1].inside, total[2].inside);
   EXPECT_LT(total[0].maxGap, 0.03f);

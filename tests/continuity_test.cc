@@ -1,4 +1,4 @@
-// Frame-to-frame continuity of the egocentric retargeter on whole clips (issue 3, "reach clamping
+// Frame-to-frame continuity of the egocentric retargeter on whole clips ("reach clamping
 // without jitter"): the retargeter is stateless, so a pop in the output can only come from a
 // discontinuity of the per-frame map (the limb IK's swivel choice was one: docs/planes-and-ik.md
 // "Choosing the swivel"). Every shipped motion onto every shipped character; each target joint's
@@ -44,7 +44,7 @@ constexpr float kJumpAllowance = 0.015f;  // metres per frame for a 1.7 m target
 constexpr float kReferenceHeight = 1.7f;
 // Measured cases above the bound whose jump is not a discontinuity of the retargeter (the
 // per-case allowance replaces kJumpAllowance, same units), kept so that a regression still
-// fails; issue 3:
+// fails:
 // - clapping onto longarms: the egocentric hand target itself moves 7.4 cm in the frame where
 //   the long arms close the clap (the baseline hand 2.4 cm); the IK follows it exactly;
 // - sitting_hands_on_knees onto alien: an elbow of an arm that straightens (mid circle radius

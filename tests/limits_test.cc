@@ -1,4 +1,4 @@
-// LoadLimits (issue 7, docs/limits.md): each limit, lowered below what a shipped file needs, gives
+// LoadLimits (docs/limits.md): each limit, lowered below what a shipped file needs, gives
 // a clear error naming the count and the limit; at the defaults the same files load.
 #include <gtest/gtest.h>
 

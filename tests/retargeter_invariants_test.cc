@@ -1,5 +1,5 @@
 // Invariants of the full egocentric retargeter (the default options: egocentric mode, planes on,
-// 2 passes, surface gap on) on whole clips (issue 3, METHOD.md section 8; docs/evaluation.md
+// 2 passes, surface gap on) on whole clips (METHOD.md section 8; docs/evaluation.md
 // "Invariants on whole clips"):
 // - identity: source = target gives the source motion back;
 // - uniform scale: a target that is the source scaled by s gives the source motion scaled by s;
@@ -83,7 +83,7 @@ std::vector<std::vector<glm::mat4>> RetargetWorld(const Character& source,
 
 // Tolerances (docs/evaluation.md "Invariants on whole clips"): worst joint over every frame;
 // rotations are world rotations of every joint, positions every joint's world position.
-constexpr float kIdentityRotationTolerance = 1e-4f;  // radians (issue 3); measured 8.9e-6
+constexpr float kIdentityRotationTolerance = 1e-4f;  // radians; measured 8.9e-6
 constexpr float kIdentityPositionTolerance = 1e-5f;  // metres; measured 3.7e-6
 constexpr float kScaleRotationTolerance = 1e-4f;     // measured 4.5e-5 (s = 0.6)
 constexpr float kScalePositionTolerance = 2e-5f;     // measured 1.2e-5 (s = 1.7)

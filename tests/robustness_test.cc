@@ -1,4 +1,4 @@
-// Numerical robustness of the retargeter (issue 7, docs/hardening.md): for every character that
+// Numerical robustness of the retargeter (docs/hardening.md): for every character that
 // loads (assets/ and ../shared/data) as source and target, extreme poses (full limb extension,
 // elbows and knees folded so capsule axes coincide, random rotations), a degenerate surface
 // (every trunk vertex on its anchor joint: zero-area triangles, joints exactly on the surface)

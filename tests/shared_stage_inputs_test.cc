@@ -1,4 +1,4 @@
-// The per-pose values the Retargeter computes once and hands to several stages (issue 3) must
+// The per-pose values the Retargeter computes once and hands to several stages must
 // give the stages' results bit for bit: ComputeTriangleTests for the coordinates, the
 // denormalisation and the trunk clearance, SegmentFramesWorld for SegmentFrameWorld.
 #include <gtest/gtest.h>

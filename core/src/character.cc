@@ -55,7 +55,7 @@ constexpr float kHeadJointHeightRatio = 0.93f;
 
 void ComputeHumanoidPose(const Character& character, Span<const glm::mat4> globalWorld,
                          HumanoidPose* out) {
-  // The bones' matrix rotations all at once (RotationsOf, bit for bit RotationOf; issue 3).
+  // The bones' matrix rotations all at once (RotationsOf, bit for bit RotationOf).
   std::array<const glm::mat4*, kHumanBoneCount> matrices;
   for (int b = 0; b < kHumanBoneCount; ++b) matrices[b] = &globalWorld[character.resolvedJoint[b]];
   std::array<glm::quat, kHumanBoneCount> rotations;
@@ -140,7 +140,7 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
                                            c.restPose.positionWorld[Index(parent)]);
   }
   // Zero-length limb bones (e.g. the elbow on the shoulder): the analytic limb IK needs both
-  // bones, so say so here instead of failing every frame (issue 7, docs/hardening.md).
+  // bones, so say so here instead of failing every frame (docs/hardening.md).
   const HumanBone kLimbs[4][3] = {
       {HumanBone::kLeftUpperArm, HumanBone::kLeftLowerArm, HumanBone::kLeftHand},
       {HumanBone::kRightUpperArm, HumanBone::kRightLowerArm, HumanBone::kRightHand},

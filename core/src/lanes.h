@@ -1,4 +1,4 @@
-// Helpers for the per-element loops written to vectorise (issue 3, docs/egocentric-coordinates.md
+// Helpers for the per-element loops written to vectorise (docs/egocentric-coordinates.md
 // "Cost"): plain C++ that GCC and Clang turn into SSE2 / WASM SIMD lanes, bit for bit the scalar
 // results.
 #pragma once

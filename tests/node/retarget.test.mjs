@@ -282,7 +282,7 @@ test('contact metrics: retargeting a character onto itself keeps every contact',
           assert.equal(m.meanContactError, null);
         }
       }
-      // The shipped motions are contact-rich by construction (issue 4).
+      // The shipped motions are contact-rich by construction.
       if (which.motion) assert.ok(contacts > 0, 'no contact in a shipped motion');
     } finally {
       r.delete();

@@ -1,4 +1,4 @@
-// Runs the Khronos glTF validator on the .glb files egomap writes (issue 2, docs/io-gltf.md).
+// Runs the Khronos glTF validator on the .glb files egomap writes (docs/io-gltf.md).
 // Usage: node validate_glb.mjs <egomap_tests binary> <output dir>
 // The test binary is run first with --gtest_filter=GltfWriter.WritesFilesForValidator, which
 // writes the files into <output dir>; then every .glb there must validate with zero errors.

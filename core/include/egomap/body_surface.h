@@ -53,7 +53,7 @@ int MirrorEgocentricJoint(int joint);
 // Fixed trunk/head mesh topology: same vertex and triangle ids on every character.
 // Closed mesh: 31 vertices, 58 triangles (docs/body-surface.md lists them).
 constexpr int kTrunkVertexCount = 31;
-constexpr int kTrunkTriangleCount = 58;  // 30..60 (issue 3)
+constexpr int kTrunkTriangleCount = 58;  // 30..60
 // Surface element ids: triangles 0..kTrunkTriangleCount-1, then the 8 capsules.
 constexpr int kSurfaceElementCount = kTrunkTriangleCount + kLimbSegmentCount;
 inline constexpr int CapsuleElementId(LimbSegment s) { return kTrunkTriangleCount + Index(s); }

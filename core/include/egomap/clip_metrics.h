@@ -1,4 +1,4 @@
-// Clip-level quality of a retargeted motion (METHOD.md section 8, issue 6): what the per-frame
+// Clip-level quality of a retargeted motion (METHOD.md section 8): what the per-frame
 // contact metrics (metrics.h) do not see. Fidelity to the baseline on frames without contact,
 // popping (frame-to-frame jumps), and foot behaviour where the source foot is planted.
 #pragma once

@@ -1,4 +1,4 @@
-// Our own characters and motions (issue 4): a skinned humanoid built from body measurements and
+// Our own characters and motions: a skinned humanoid built from body measurements and
 // a library of contact-rich keyframed motions authored on it. docs/generator.md explains how.
 #pragma once
 #include <cstdint>

@@ -13,7 +13,7 @@
 
 namespace egomap {
 
-// Resource limits (issue 7); every one gives a clear error when exceeded.
+// Resource limits; every one gives a clear error when exceeded.
 struct LoadLimits {
   uint64_t maxBytes = 512ull << 20;
   int maxNodes = 10000;

@@ -31,7 +31,7 @@ inline void QuatToXyzw(const glm::quat& q, float* xyzwOut) {
 
 // T * R * S as a matrix.
 // Inline: called out of line, its mat4 came back through memory in narrower stores than the
-// caller's 16-byte loads, which missed store forwarding in the forward kinematics (issue 3).
+// caller's 16-byte loads, which missed store forwarding in the forward kinematics.
 inline glm::mat4 ToMatrix(const Transform& t) {
   const glm::mat3 r = glm::mat3_cast(t.rotation);
   glm::mat4 m(1.0f);
@@ -46,7 +46,7 @@ Transform FromMatrix(const glm::mat4& m);
 // Rotation part of an affine matrix, with the column scales removed.
 glm::quat RotationOf(const glm::mat4& m);
 // RotationOf(*matrices[i]) for i < count, bit for bit, several at a time in vectorisable loops
-// (the humanoid poses of every frame; issue 3).
+// (the humanoid poses of every frame).
 void RotationsOf(const glm::mat4* const* matrices, int count, glm::quat* out);
 inline glm::vec3 PositionOf(const glm::mat4& m) { return glm::vec3(m[3]); }
 
@@ -56,8 +56,7 @@ glm::quat RotationBetween(const glm::vec3& from, const glm::vec3& to);
 // Falls back to a stable perpendicular when they are parallel.
 glm::quat FrameFromAxes(const glm::vec3& primary, const glm::vec3& secondary);
 // FrameFromAxes of `count` axis pairs, out[i] bit for bit FrameFromAxes(primary[i], secondary[i]),
-// computed several at a time in vectorisable loops (the trunk frames of every posed surface;
-// issue 3).
+// computed several at a time in vectorisable loops (the trunk frames of every posed surface).
 void FramesFromAxes(const glm::vec3* primary, const glm::vec3* secondary, int count,
                     glm::quat* out);
 // Quaternion in the same hemisphere as `reference` (q and -q are the same rotation).
@@ -67,7 +66,7 @@ inline glm::quat SameHemisphere(const glm::quat& q, const glm::quat& reference) 
 // Angle of the rotation q in radians, in [0, pi].
 float AngleOf(const glm::quat& q);
 // True when every component is finite.
-// (Inline: the retargeter checks every joint of every frame with these; issue 3.)
+// (Inline: the retargeter checks every joint of every frame with these.)
 inline bool IsFinite(const glm::vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }

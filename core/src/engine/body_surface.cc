@@ -301,15 +301,14 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
     out->verticesWorld[v] = pose.positionWorld[anchor] +
                             pose.rotationWorld[anchor] * calibration.vertexOffsetCanonical[v];
   }
-  // R_e of every triangle at once (FramesFromAxes, bit for bit FrameFromAxes; issue 3): +Y along
+  // R_e of every triangle at once (FramesFromAxes, bit for bit FrameFromAxes): +Y along
   // the median from a to mid(b, c), +Z the normal, mirror-covariant (docs/egocentric-coordinates.md
   // "Element frames"). Zero-area triangles get the identity below.
   std::array<glm::vec3, kTrunkTriangleCount> median, normal;
   std::array<bool, kTrunkTriangleCount> zeroArea;
   for (int t = 0; t < kTrunkTriangleCount; ++t) {
-    // The vertices read float by float and the triangle stored last: GCC copied each vec3 through
-    // the stack as 8 + 4 bytes and read it back as overlapping 8-byte loads, which miss store
-    // forwarding (three stalls per triangle, the hottest instructions of the loop; perf, issue 3).
+    // The vertices read float by float and the triangle stored last, so no vec3 goes through the
+    // stack in pieces that miss store forwarding (docs/egocentric-coordinates.md "Cost").
     const auto vertex = [&](int k) {
       const glm::vec3& v = out->verticesWorld[topology.triangles[t][k]];
       return glm::vec3(v.x, v.y, v.z);

@@ -73,7 +73,7 @@ float PathScale(const HumanoidPose& pose, const PosedSurface& surface, const Kin
 }
 
 // The kinematic paths as the denormalisation reads them, 11 bytes per (joint, element) instead of
-// the 80 of KinematicPath: the whole table stays in L1 next to the coordinates (issue 3).
+// the 80 of KinematicPath: the whole table stays in L1 next to the coordinates.
 struct CompactPath {
   uint8_t length = 0;        // n, as KinematicPath::length
   bool capsuleAxis = false;  // segment 0 is the partial capsule axis segment
@@ -122,7 +122,7 @@ float CompactPathScale(const PosedSurface& surface, const CompactPath& path, int
 
 // CompactPathScale (with the capsule's axis length `axisLength`) and tau of the source from its
 // bone lengths in one walk of the path: the same two sums in the same order, sharing the loop and
-// the loads of C_k (issue 3). A capsule's partial axis segment on the source is t times the
+// the loads of C_k. A capsule's partial axis segment on the source is t times the
 // capsule's bone (the capsule runs from its start bone to its end bone).
 void PathScales(const CompactPath& path, const EgocentricCoordinate& coordinate,
                 const std::array<float, kHumanBoneCount>& targetLength,
@@ -341,7 +341,7 @@ Status DenormalizeEgocentricCoordinates::Run() const {
     // The usable entries (valid on the source, non-degenerate on the target) in structure-of-arrays
     // form: the square roots and divisions, which bound this stage, then run four entries to an
     // SSE2 (or WASM) instruction in the plain loops below; the same IEEE operations in the same
-    // order per entry, so the results are bit for bit those of one entry at a time (issue 3).
+    // order per entry, so the results are bit for bit those of one entry at a time.
     std::array<int, kSurfaceElementCount> usedElements;
     std::array<float, kSurfaceElementCount> importance, tau, tauSource, lengthSquared, scale;
     float importanceSum = 0.0f;

@@ -77,7 +77,7 @@ struct DenormalizeEgocentricCoordinates {
   bool reuseTrunkEntries = false;
   // False: the mid joints' (elbows, knees) rotations are not blended, only their positions; their
   // rotationWorld is the pose's and their candidateRotationWorld the identity. For a caller that
-  // only reads the end joints' rotations (the Retargeter's IK, METHOD.md section 6; issue 3).
+  // only reads the end joints' rotations (the Retargeter's IK, METHOD.md section 6).
   bool midJointRotations = true;
   // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;

@@ -301,9 +301,9 @@ Status ComputeEgocentricCoordinates::Run() const {
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       EgocentricCoordinate& c = out.entries[j][e];
       EgocentricCoordinateDebug& debug = out.debug[j][e];
-      // Field by field: assigning a default-constructed temporary went through the stack and
-      // cost a fifth of the stage (perf, issue 3). A valid entry sets every field below, so only
-      // an invalid one is reset (and a valid one's C past its path).
+      // Field by field, not through a default-constructed temporary (docs/egocentric-coordinates.md
+      // "Cost"). A valid entry sets every field below, so only an invalid one is reset (and a
+      // valid one's C past its path).
       const auto reset = [&c, &debug] {
         c.importance = 0.0f;
         c.referenceNormalized = glm::vec3(0.0f);

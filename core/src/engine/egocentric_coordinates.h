@@ -100,7 +100,7 @@ float OrthogonalityImportance(float cosAlpha, float epsilon);
 // A triangle element is degenerate (skipped) when its area or normal vanish.
 bool IsDegenerateTriangle(const SurfaceTriangle& triangle);
 // The per-pose triangle tests of the egocentric stages, for a caller that runs several stages on
-// one posed surface (the Retargeter, issue 3): computed once, handed to each.
+// one posed surface (the Retargeter): computed once, handed to each.
 struct TriangleTests {
   std::array<bool, kTrunkTriangleCount> degenerate{};  // IsDegenerateTriangle
   // IsZeroAreaTriangle of the vertices, where not degenerate (false where degenerate).

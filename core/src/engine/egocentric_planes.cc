@@ -15,7 +15,7 @@ namespace {
 constexpr int LimbIndexOf(int segment) { return segment / 2; }
 
 // The plane index tables, built at compile time: they are read per plane per frame (relaxation,
-// IK plane selection), where the loops they replace showed up in the profile (issue 3).
+// IK plane selection), where the loops they replace showed up in the profile.
 struct PlaneTables {
   int reference[kLimbSegmentCount][kPlanesPerSegment];  // k-th segment of the other limbs
   int index[kLimbSegmentCount][kLimbSegmentCount];      // EgocentricPlaneIndex, -1 on one limb

@@ -53,7 +53,7 @@ struct EgocentricPlanes {
 // capsule's frameWorld (the start bone's canonical frame) made orthogonal to it.
 glm::quat SegmentFrameWorld(const SurfaceCapsule& capsule);
 // SegmentFrameWorld of the 8 capsules of a posed surface, bit for bit, computed together
-// (FramesFromAxes; issue 3).
+// (FramesFromAxes).
 std::array<glm::quat, kLimbSegmentCount> SegmentFramesWorld(const PosedSurface& surface);
 
 // Denormalises ep_{i|j} on the capsule j' of another character (METHOD.md section 5).

@@ -373,9 +373,8 @@ Status SolveLimbIk::Run() const {
   const glm::vec3 endStandard = root + axis * reached;
   // Mid circle: centre on the root-end axis, radius from the law of cosines in Heron's product
   // form, (L - D)(L + D)(D - |l1 - l2|)(D + |l1 - l2|) / (2D)^2 with L - D and D - |l1 - l2| from
-  // SoftReach. Near full extension (or fully folded) l1^2 - along^2 cancels to the last bits of
-  // D, and the radius, its square root, was rounding noise of up to 1e-4 m (native and
-  // WebAssembly elbows differed by 2e-5 m on a straight arm).
+  // SoftReach: near full extension (or fully folded) l1^2 - along^2 would cancel to the last bits
+  // of D (docs/planes-and-ik.md, the mid circle's rounding).
   const float along = (l1 * l1 - l2 * l2 + reached * reached) / (2.0f * reached);
   const float circleRadius = std::sqrt(std::max(0.0f, shortOfReach * (reach + reached)) *
                                        std::max(0.0f, beyondReachMin * (reached + reachMin))) /

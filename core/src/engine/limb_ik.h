@@ -57,8 +57,8 @@ struct LimbIkProblem {
   float upperRadius = 0.0f;  // capsule radii of the two segments
   float lowerRadius = 0.0f;
   // Extra half-spaces on the mid joint, n . mid >= bound, never loosened. Normals are unit. The
-  // retargeter no longer uses them for the trunk clearance: it moves the mid target instead, as a
-  // hard bound here magnified small asymmetries (docs/choices.md "Trunk clearance").
+  // retargeter moves the mid target for the trunk clearance instead (docs/choices.md "Trunk
+  // clearance").
   static constexpr int kMaxMidHalfSpaces = 2;
   glm::vec3 midHalfSpaceNormal[kMaxMidHalfSpaces] = {};
   float midHalfSpaceBound[kMaxMidHalfSpaces] = {};

@@ -491,11 +491,9 @@ Status Retargeter::Impl::SolveLimbs() {
     }
     problem.midHalfSpaceCount = 0;
     if (options.trunkClearance && l < 2 && trunkClearances.arms[l].active) {
-      // The egocentric elbow target is moved onto the clearance's half-space, not the IK's elbow
-      // bound: a hard bound the IK cannot meet with the planes and the hand target left a
-      // compromise that magnified the calibration's left/right asymmetry 2-25x and moved hands
-      // off their contacts (docs/choices.md "Trunk clearance"). Continuous: the push is
-      // max(0, depth).
+      // The egocentric elbow target is moved onto the clearance's half-space rather than bounding
+      // the IK's elbow, which magnified left/right asymmetries (docs/choices.md "Trunk
+      // clearance"). Continuous: the push is max(0, depth).
       const TrunkClearance& c = trunkClearances.arms[l];
       const float depth = c.elbowBound - glm::dot(c.normalWorld, problem.midTargetWorld);
       if (depth > 0.0f) problem.midTargetWorld += depth * c.normalWorld;

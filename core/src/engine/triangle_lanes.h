@@ -1,5 +1,5 @@
 // ClosestPointOnProperTriangle over every trunk triangle at once, in structure-of-arrays lanes
-// (issue 3, docs/egocentric-coordinates.md "Cost"): the egocentric coordinates and the trunk
+// (docs/egocentric-coordinates.md "Cost"): the egocentric coordinates and the trunk
 // clearance project a point on all 58 triangles, whose regions differ from triangle to triangle.
 #pragma once
 

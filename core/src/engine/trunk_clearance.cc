@@ -47,7 +47,7 @@ Status ComputeTrunkClearance::Run() const {
   constexpr float kCutoff = 6.0f;  // weights end at exp(-6), shifted to reach 0 continuously
   const float floorWeight = std::exp(-kCutoff);
   // Which triangles are usable on both surfaces, and the source's zero-area test of
-  // ClosestPointOnTriangle: the same for both arms, so once per call (issue 3).
+  // ClosestPointOnTriangle: the same for both arms, so once per call.
   const TriangleTests source =
       sourceTriangleTests != nullptr ? *sourceTriangleTests : ComputeTriangleTests(*sourceSurface);
   const TriangleTests target =

@@ -1,4 +1,4 @@
-// Clip-level metrics (issue 6; METHOD.md section 8): fidelity, popping, foot behaviour.
+// Clip-level metrics (METHOD.md section 8): fidelity, popping, foot behaviour.
 #include "egomap/clip_metrics.h"
 
 #include <algorithm>

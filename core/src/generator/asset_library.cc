@@ -1,4 +1,4 @@
-// Every shipped asset as bytes (issue 4): measurements JSON, character .glb, motion .glb + .bvh.
+// Every shipped asset as bytes: measurements JSON, character .glb, motion .glb + .bvh.
 // `egomap assets --out assets` writes them; tests/assets_test.cc regenerates and compares.
 #include <string>
 #include <vector>

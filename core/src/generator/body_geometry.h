@@ -1,4 +1,4 @@
-// Geometry on the generated character's skin (issue 4): posing the closed body parts with linear
+// Geometry on the generated character's skin: posing the closed body parts with linear
 // blend skinning, ray casts, inside tests and skin-to-skin gaps. Used by the motion authoring
 // solver (motion_library.cc).
 #pragma once

@@ -1,4 +1,4 @@
-// Character generator (issue 4): a T-pose humanoid skeleton from body measurements and a skin made
+// Character generator: a T-pose humanoid skeleton from body measurements and a skin made
 // of closed swept-ellipse body parts (generalised cylinders with elliptic cross-sections and
 // rounded caps). docs/generator.md describes the construction; docs/measurements.md the ratios.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Motion library (issue 4): contact-rich keyframed motions authored on the performer.
+// Motion library: contact-rich keyframed motions authored on the performer.
 //
 // Each motion is a list of key poses. A key pose starts from joint rotations given here (degrees
 // about world-aligned axes: every rest rotation of the generated skeleton is the identity) and

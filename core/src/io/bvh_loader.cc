@@ -1,4 +1,4 @@
-// BVH loader (issue 2): HIERARCHY / MOTION parser with its own tokenizer (no iostreams, no
+// BVH loader: HIERARCHY / MOTION parser with its own tokenizer (no iostreams, no
 // recursion), then the conventions of docs/io-bvh.md: root position mode, units, rest pose, floor.
 #include <algorithm>
 #include <cctype>

@@ -1,4 +1,4 @@
-// BVH writer (issue 2): the skeleton as HIERARCHY, the clip sampled at its frame rate as MOTION,
+// BVH writer: the skeleton as HIERARCHY, the clip sampled at its frame rate as MOTION,
 // rotations as absolute local rotations in ZXY Euler angles (docs/io-bvh.md, "Writer").
 #include <algorithm>
 #include <cctype>
