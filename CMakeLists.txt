@@ -14,7 +14,9 @@ option(EGOMAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(EGOMAP_BUILD_CLI "Build the egomap command-line program" ON)
 option(EGOMAP_WERROR "Treat warnings as errors" OFF)
 option(EGOMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(EGOMAP_SANITIZE_THREAD "Build with ThreadSanitizer (scripts/test.d/25-tsan.sh)" OFF)
 option(EGOMAP_WASM "Build the WebAssembly module (Emscripten toolchain)" OFF)
+option(EGOMAP_WASM_SIMD "WebAssembly: the SIMD128 build (-msimd128), outputs named *_simd" OFF)
 option(EGOMAP_FUZZ "Build the libFuzzer targets in fuzz/ (clang; docs/hardening.md)" OFF)
 set(EGOMAP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Third-party test data (../shared); tests skip what needs it when absent")
@@ -22,6 +24,16 @@ set(EGOMAP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
 if(EGOMAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(EGOMAP_WASM AND EGOMAP_WASM_SIMD)
+  # Every file, the core included: LLVM then vectorises loops into WebAssembly SIMD128
+  # (docs/wasm-web.md "SIMD").
+  add_compile_options(-msimd128)
+  add_link_options(-msimd128)
+endif()
+if(EGOMAP_SANITIZE_THREAD)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 add_subdirectory(core)

@@ -25,7 +25,9 @@ void PrintUsage() {
                "                        write the body surface calibration JSON\n"
                "  eval [--source S] --motion M [--motion M2 ...] --target T [--target T2 ...]\n"
                "       [--json OUT.json] [--csv-dir D] [--svg-dir D] [--max-frames N] [--no-threejs]\n"
-               "                        contact metrics: egocentric vs baseline vs three.js\n");
+               "                        contact metrics: egocentric vs baseline vs three.js\n"
+               "  batch MANIFEST.jsonl --out DIR [--jobs N] [--shard K/N] [--force]\n"
+               "        [--progress auto|bar|json]   one retargeting per manifest line (docs/batch.md)\n");
 }
 
 }  // namespace
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   if (command == "assets") return egomap::cli::RunAssets(argc - 2, argv + 2);
   if (command == "calibrate") return egomap::cli::RunCalibrate(argc - 2, argv + 2);
   if (command == "eval") return egomap::cli::RunEval(argc - 2, argv + 2);
+  if (command == "batch") return egomap::cli::RunBatch(argc - 2, argv + 2);
   if (command == "--help" || command == "-h" || command == "help") {
     PrintUsage();
     return 0;

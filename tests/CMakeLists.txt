@@ -15,3 +15,15 @@ add_test(NAME GltfValidator.WrittenFiles COMMAND node ${CMAKE_CURRENT_SOURCE_DIR
 if(TARGET egomap_cli)
   add_dependencies(egomap_tests egomap_cli)
 endif()
+# The thread tests alone, for the ThreadSanitizer stage (the whole suite under TSan would take
+# far longer than the few minutes that stage may use).
+if(EGOMAP_SANITIZE_THREAD)
+  add_executable(egomap_thread_tests ${CMAKE_CURRENT_SOURCE_DIR}/retarget_many_test.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/cli_batch_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cc)
+  target_link_libraries(egomap_thread_tests PRIVATE egomap GTest::gtest GTest::gtest_main)
+  target_include_directories(egomap_thread_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(egomap_thread_tests PRIVATE
+    EGOMAP_SHARED_DIR="${EGOMAP_SHARED_DIR}"
+    EGOMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    EGOMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+endif()

@@ -20,8 +20,15 @@ if(NOT EGOMAP_WASM_INCLUDE_DIR)
   target_include_directories(egomap SYSTEM PUBLIC ${EGOMAP_WASM_HEADERS_DIR})
 endif()
 
-set(EGOMAP_WASM_DIST ${CMAKE_BINARY_DIR}/dist)
+# The SIMD128 build is a second build folder (scripts/build-wasm) whose outputs are named *_simd
+# and written into the plain build's dist/, so egomap.js finds both next to it.
+set(EGOMAP_WASM_DIST ${CMAKE_BINARY_DIR}/dist CACHE PATH "Where the module and wrapper go")
 file(MAKE_DIRECTORY ${EGOMAP_WASM_DIST})
+if(EGOMAP_WASM_SIMD)
+  set(EGOMAP_WASM_SUFFIX _simd)
+else()
+  set(EGOMAP_WASM_SUFFIX "")
+endif()
 
 # Release flags: no exceptions (Debian's default), memory that may grow, a factory function.
 set(EGOMAP_WASM_LINK_FLAGS
@@ -41,7 +48,7 @@ add_executable(egomap_wasm $<TARGET_OBJECTS:egomap_bindings>)
 target_link_libraries(egomap_wasm PRIVATE egomap)
 target_link_options(egomap_wasm PRIVATE ${EGOMAP_WASM_LINK_FLAGS} -sEXPORT_ES6=1
   -sENVIRONMENT=web,worker)
-set_target_properties(egomap_wasm PROPERTIES OUTPUT_NAME egomap_wasm SUFFIX ".mjs"
+set_target_properties(egomap_wasm PROPERTIES OUTPUT_NAME egomap_wasm${EGOMAP_WASM_SUFFIX} SUFFIX ".mjs"
   RUNTIME_OUTPUT_DIRECTORY ${EGOMAP_WASM_DIST})
 
 # Node: CommonJS (the ES6 output needs __dirname under Node). Linked as .js, renamed to .cjs
@@ -49,13 +56,14 @@ set_target_properties(egomap_wasm PROPERTIES OUTPUT_NAME egomap_wasm SUFFIX ".mj
 add_executable(egomap_wasm_node $<TARGET_OBJECTS:egomap_bindings>)
 target_link_libraries(egomap_wasm_node PRIVATE egomap)
 target_link_options(egomap_wasm_node PRIVATE ${EGOMAP_WASM_LINK_FLAGS} -sENVIRONMENT=node)
-set_target_properties(egomap_wasm_node PROPERTIES OUTPUT_NAME egomap_wasm_node SUFFIX ".js"
+set(EGOMAP_WASM_NODE_NAME egomap_wasm_node${EGOMAP_WASM_SUFFIX})
+set_target_properties(egomap_wasm_node PROPERTIES OUTPUT_NAME ${EGOMAP_WASM_NODE_NAME} SUFFIX ".js"
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/node)
 add_custom_command(TARGET egomap_wasm_node POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_BINARY_DIR}/node/egomap_wasm_node.js
-          ${EGOMAP_WASM_DIST}/egomap_wasm_node.cjs
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_BINARY_DIR}/node/egomap_wasm_node.wasm
-          ${EGOMAP_WASM_DIST}/egomap_wasm_node.wasm)
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_BINARY_DIR}/node/${EGOMAP_WASM_NODE_NAME}.js
+          ${EGOMAP_WASM_DIST}/${EGOMAP_WASM_NODE_NAME}.cjs
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_BINARY_DIR}/node/${EGOMAP_WASM_NODE_NAME}.wasm
+          ${EGOMAP_WASM_DIST}/${EGOMAP_WASM_NODE_NAME}.wasm)
 
 # The hand-written wrapper and its types, next to the module they load.
 add_custom_target(egomap_wasm_wrapper ALL

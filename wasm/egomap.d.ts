@@ -7,10 +7,17 @@ export interface CreateEgomapOptions {
   wasmBinary?: Uint8Array | ArrayBuffer;
   /** Browser: URL of egomap_wasm.wasm when it is not next to egomap_wasm.mjs. */
   wasmUrl?: string;
+  /**
+   * 'auto' (default): the SIMD128 build where the engine supports WebAssembly SIMD, the plain
+   * build elsewhere (or when moduleFactory / wasmBinary / wasmUrl is given); true / false force it.
+   */
+  simd?: boolean | 'auto';
 }
 
 /** Loads the module. Rejects if the wasm cannot be instantiated. */
 export function createEgomap(options?: CreateEgomapOptions): Promise<Egomap>;
+/** True when this engine runs WebAssembly SIMD128 (feature detection by WebAssembly.validate). */
+export function wasmSimdSupported(): boolean;
 
 export type RetargetMode = 'egocentric' | 'baseline';
 
@@ -62,6 +69,8 @@ export interface WriteGlbOptions {
 export class Egomap {
   /** The raw Embind module. */
   readonly module: unknown;
+  /** Whether createEgomap loaded the SIMD128 build. */
+  simd: boolean;
   /** VRM 1.0 canonical bone names in the core's HumanBone order. */
   readonly humanBoneNames: string[];
   /** The 8 limb segments (capsules) in LimbSegment order. */

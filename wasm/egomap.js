@@ -11,11 +11,33 @@ const IS_NODE =
   typeof process !== 'undefined' && !!(process.versions && process.versions.node) &&
   typeof window === 'undefined';
 
-/** Loads the wasm module and returns the API object. */
+// A module whose one function uses a SIMD128 instruction (i32.const 0; i8x16.splat): it
+// validates exactly where WebAssembly SIMD is supported.
+const SIMD_PROBE = new Uint8Array([0, 97, 115, 109, 1, 0, 0, 0, 1, 5, 1, 96, 0, 1, 123, 3, 2, 1,
+  0, 10, 8, 1, 6, 0, 65, 0, 253, 15, 11]);
+
+/** True when this engine runs WebAssembly SIMD128 (the build createEgomap then loads). */
+export function wasmSimdSupported() {
+  try {
+    return typeof WebAssembly === 'object' && WebAssembly.validate(SIMD_PROBE);
+  } catch {
+    return false;
+  }
+}
+
+/**
+ * Loads the wasm module and returns the API object. options.simd: 'auto' (default: the SIMD128
+ * build where the engine supports it, the plain one elsewhere), true or false. A caller's own
+ * moduleFactory / wasmBinary / wasmUrl is a plain build unless options.simd is true.
+ */
 export async function createEgomap(options = {}) {
   let factory = options.moduleFactory;
   const moduleArgs = {};
   if (options.wasmBinary) moduleArgs.wasmBinary = options.wasmBinary;
+  const own = !!(factory || options.wasmBinary || options.wasmUrl);
+  const wantSimd = options.simd ?? 'auto';
+  const simd = wantSimd === 'auto' ? !own && wasmSimdSupported() : !!wantSimd;
+  const suffix = simd ? '_simd' : '';
   if (!factory) {
     if (IS_NODE) {
       // Emscripten 3.1.6's loader tries fetch() on a file path under Node 20: hand it the bytes.
@@ -23,20 +45,24 @@ export async function createEgomap(options = {}) {
       const { readFileSync } = await import('node:fs');
       const { fileURLToPath } = await import('node:url');
       const require = createRequire(import.meta.url);
-      factory = require(fileURLToPath(new URL('./egomap_wasm_node.cjs', import.meta.url)));
+      factory = require(fileURLToPath(new URL(`./egomap_wasm_node${suffix}.cjs`, import.meta.url)));
       if (!moduleArgs.wasmBinary) {
         moduleArgs.wasmBinary = readFileSync(
-          fileURLToPath(new URL('./egomap_wasm_node.wasm', import.meta.url)));
+          fileURLToPath(new URL(`./egomap_wasm_node${suffix}.wasm`, import.meta.url)));
       }
     } else {
-      factory = (await import('./egomap_wasm.mjs')).default;
+      factory = (await (simd ? import('./egomap_wasm_simd.mjs') : import('./egomap_wasm.mjs')))
+        .default;
       if (options.wasmUrl) {
         moduleArgs.locateFile = (path) => (path.endsWith('.wasm') ? options.wasmUrl : path);
       }
     }
   }
   const module = await factory(moduleArgs);
-  return new Egomap(module);
+  const api = new Egomap(module);
+  /** Whether the SIMD128 build was loaded. */
+  api.simd = simd;
+  return api;
 }
 
 function checkAlive(object, what) {

@@ -19,6 +19,8 @@ const EXCLUDED = [
   // Byte-exact regeneration of the assets: the generator's floats depend on the libm (glibc
   // natively, musl in wasm), so the wasm bytes differ from the committed ones.
   'AssetsTest.RegeneratedFilesEqualTheCommittedOnes',
+  // They start std::threads: this build has no pthreads (RetargetMany.* runs, serially).
+  'Threads.*',
 ];
 
 test('the GoogleTest suite passes under Node', { skip: !existsSync(suite) && `missing ${suite}` },
