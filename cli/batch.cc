@@ -3,6 +3,8 @@
 // are skipped (so a second run resumes), each is written through a temporary file and a rename, a
 // bad line is reported and the others still run. Sharding (line i belongs to shard i mod N) lets an
 // existing runner spread one manifest over machines (docs/batch.md).
+#include <sys/resource.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,6 +33,22 @@ namespace egomap::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// CPU seconds of this process (all threads): frames per CPU second is frames per second per core
+// whatever else the machine runs.
+double CpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// CPU seconds of the calling thread: the retargeting's own cost, whatever else runs.
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Shard {
   int index = 0, count = 1;
@@ -92,7 +110,7 @@ class WorkerCache {
 struct JobResult {
   Status status;
   int frames = 0;
-  double retargetSeconds = 0.0;
+  double retargetSeconds = 0.0;  // CPU seconds of RetargetClip
 };
 
 // One line: load, retarget, write atomically.
@@ -128,9 +146,9 @@ JobResult RunJob(const BatchEntry& e, const std::string& outPath, WorkerCache* c
   }
   auto retargeter = Retargeter::Create(**source, **target, e.options);
   if (!retargeter.ok()) return fail(retargeter.message());
-  const auto start = Clock::now();
+  const double start = ThreadCpuSeconds();
   auto result = (*retargeter)->RetargetClip(clip);
-  r.retargetSeconds = std::chrono::duration<double>(Clock::now() - start).count();
+  r.retargetSeconds = ThreadCpuSeconds() - start;
   if (!result.ok()) return fail("retarget: " + result.message());
   r.frames = clip.frameCount();
 
@@ -155,7 +173,11 @@ JobResult RunJob(const BatchEntry& e, const std::string& outPath, WorkerCache* c
 class Progress {
  public:
   Progress(bool bar, int total, std::string manifest)
-      : bar_(bar), total_(total), manifest_(std::move(manifest)), start_(Clock::now()) {}
+      : bar_(bar),
+        total_(total),
+        manifest_(std::move(manifest)),
+        start_(Clock::now()),
+        cpuStart_(CpuSeconds()) {}
 
   void Report(const char* event, int line, const std::string& out, const JobResult* result) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -188,6 +210,7 @@ class Progress {
     std::lock_guard<std::mutex> lock(mutex_);
     const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
     const double fps = wall > 0 ? frames_ / wall : 0.0;
+    const double cpu = CpuSeconds() - cpuStart_;
     if (bar_) {
       std::fprintf(stderr,
                    "\r\033[Kegomap: batch: %d done, %d failed, %d skipped; %lld frames in %.2f s "
@@ -204,8 +227,11 @@ class Progress {
     j["seconds"] = wall;
     j["framesPerSecond"] = fps;
     j["threads"] = jobs;
-    // Frames per second of retargeting alone (no loading or writing) on one thread.
-    j["retargetFramesPerSecondPerThread"] = retargetSeconds_ > 0 ? frames_ / retargetSeconds_ : 0.0;
+    // Per core: frames per CPU second of the whole run (loading, calibration, writing included).
+    j["cpuSeconds"] = cpu;
+    j["framesPerCpuSecond"] = cpu > 0 ? frames_ / cpu : 0.0;
+    // Frames per CPU second of the retargeting alone (RetargetClip: no loading or writing).
+    j["retargetFramesPerCpuSecond"] = retargetSeconds_ > 0 ? frames_ / retargetSeconds_ : 0.0;
     std::printf("%s\n", j.dump().c_str());
     std::fflush(stdout);
   }
@@ -233,6 +259,7 @@ class Progress {
   int total_;
   std::string manifest_;
   Clock::time_point start_;
+  double cpuStart_;
   int done_ = 0, failed_ = 0, skipped_ = 0;
   long long frames_ = 0;
   double retargetSeconds_ = 0.0;

@@ -1,7 +1,7 @@
 // A tiny static server for the demo page (no network beyond the loopback address it listens on).
 // Serves, from the repository root, only what the page needs:
 //   /                      -> web/index.html
-//   /web/...               the page's modules
+//   /web/...               the page's modules (web/crowd/: many characters, one thread or workers)
 //   /wasm/...              build/wasm/dist (egomap.js + the wasm module)
 //   /node_modules/three/..., /node_modules/lil-gui/...
 //   /assets/...            shipped characters and motions
@@ -70,8 +70,16 @@ async function manifest() {
   };
 }
 
+// Cross-origin isolation (COOP + COEP): SharedArrayBuffer, which the Web Worker crowd
+// (web/crowd/workers.html) shares its poses through, exists only on an isolated page. Everything
+// is served from this one origin, so require-corp blocks nothing the pages load.
+const ISOLATION = {
+  'Cross-Origin-Opener-Policy': 'same-origin',
+  'Cross-Origin-Embedder-Policy': 'require-corp',
+};
+
 function send(res, status, type, body) {
-  res.writeHead(status, { 'Content-Type': type, 'Cache-Control': 'no-store' });
+  res.writeHead(status, { 'Content-Type': type, 'Cache-Control': 'no-store', ...ISOLATION });
   res.end(body);
 }
 

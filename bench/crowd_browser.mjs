@@ -1,0 +1,53 @@
+// Many characters in headless Chromium (playwright-core): web/crowd/index.html with 200
+// characters on one thread (SIMD build, then the plain build), and web/crowd/workers.html with the
+// 200 spread over Web Workers. Reports the frame rate the retargeting allows (a timed loop of
+// crowd frames), the frames requestAnimationFrame delivered with the crowd in each, and the worker
+// crowd's frame rate. Usage: node bench/crowd_browser.mjs [--n 200] [--frames N]
+//   (EGOMAP_WASM_DIST, CHROMIUM as for the other benches). Prints one JSON line per page.
+import { spawn } from 'node:child_process';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
+const args = process.argv.slice(2);
+const option = (name, fallback) => {
+  const i = args.indexOf(`--${name}`);
+  return i >= 0 && i + 1 < args.length ? args[i + 1] : fallback;
+};
+const n = Number(option('n', 200));
+const frames = Number(option('frames', 240));
+const dist = resolve(root, process.env.EGOMAP_WASM_DIST || 'build/wasm/dist');
+const server = spawn(process.execPath, [join(root, 'web', 'serve.mjs'), '--port', '0',
+  '--wasm-dir', dist], { stdio: ['ignore', 'pipe', 'inherit'] });
+const baseUrl = await new Promise((ok, fail) => {
+  let out = '';
+  const timer = setTimeout(() => fail(new Error(`server did not start: ${out}`)), 20000);
+  server.stdout.on('data', (c) => {
+    out += c;
+    const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+    if (m) { clearTimeout(timer); ok(`http://127.0.0.1:${m[1]}/`); }
+  });
+});
+const profile = mkdtempSync(join(tmpdir(), 'egomap-crowd-bench-'));
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu'] });
+try {
+  for (const path of [`index.html?n=${n}&frames=${frames}&simd=true`,
+    `index.html?n=${n}&frames=${frames}&simd=false`,
+    `workers.html?n=${n}&frames=${frames}&simd=true`]) {
+    const page = await context.newPage();
+    await page.goto(`${baseUrl}web/crowd/${path}`);
+    await page.waitForFunction(() => window.result, null, { timeout: 600_000 });
+    const result = await page.evaluate(() => window.result);
+    console.log(JSON.stringify({ page: path, ...result }));
+    await page.close();
+  }
+} finally {
+  await context.close();
+  server.kill();
+  rmSync(profile, { recursive: true, force: true });
+}

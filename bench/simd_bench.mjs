@@ -1,0 +1,124 @@
+// WebAssembly SIMD128 against the plain build and native, as ratios measured in one run:
+// performer -> child, the clapping motion, one retargeter, sampleClip + retarget per frame (what
+// the CLI's RetargetClip times natively). Node: both builds in this process, rounds interleaved,
+// best round kept. Chromium (headless, playwright-core): web/crowd/index.html with n=1 for each
+// build. Native: `egomap retarget --report` msPerFrame, best of the rounds.
+// Usage: node bench/simd_bench.mjs [--frames N] [--rounds R] [--no-browser]
+//   (EGOMAP_WASM_DIST, EGOMAP_CLI, CHROMIUM as for the other benches). Prints a table and JSON.
+import { spawn, spawnSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
+const args = process.argv.slice(2);
+const option = (name, fallback) => {
+  const i = args.indexOf(`--${name}`);
+  return i >= 0 && i + 1 < args.length ? args[i + 1] : fallback;
+};
+const frames = Number(option('frames', 3000));
+const rounds = Number(option('rounds', 5));
+const dist = resolve(root, process.env.EGOMAP_WASM_DIST || 'build/wasm/dist');
+const cli = resolve(root, process.env.EGOMAP_CLI || 'build/native/bin/egomap');
+const source = join(root, 'assets/characters/performer.glb');
+const target = join(root, 'assets/characters/child.glb');
+const motion = join(root, 'assets/motions/clapping.glb');
+const bytes = (p) => new Uint8Array(readFileSync(p));
+
+const { createEgomap } = await import(pathToFileURL(join(dist, 'egomap.js')).href);
+
+async function nodeLoop(simd) {
+  const egomap = await createEgomap({ simd });
+  const sourceAsset = egomap.loadAsset(bytes(source), '', 'performer.glb');
+  const targetAsset = egomap.loadAsset(bytes(target), '', 'child.glb');
+  const motionAsset = egomap.loadAsset(bytes(motion), '', 'clapping.glb');
+  const s = egomap.buildCharacter(sourceAsset, { name: 'performer' });
+  const t = egomap.buildCharacter(targetAsset, { name: 'child' });
+  const clip = egomap.remapClip(motionAsset, 0, s);
+  const r = egomap.createRetargeter(s, t, { debug: false });
+  const run = (count) => {
+    const start = process.hrtime.bigint();
+    for (let f = 0; f < count; f++) {
+      r.sampleClip(clip, (f % clip.frameCount) / clip.frameRate);
+      r.retarget();
+    }
+    return Number(process.hrtime.bigint() - start) / 1e6 / count;
+  };
+  run(600);  // tier-up
+  return { run, simd: egomap.simd };
+}
+
+function nativeMsPerFrame() {
+  const dir = mkdtempSync(join(tmpdir(), 'egomap-simd-bench-'));
+  const r = spawnSync(cli, ['retarget', '--source', source, '--motion', motion, '--target', target,
+    '--out', join(dir, 'out.glb'), '--report', join(dir, 'report.json')], { encoding: 'utf8' });
+  if (r.status !== 0) throw new Error(`native: ${r.stderr}`);
+  const ms = JSON.parse(readFileSync(join(dir, 'report.json'), 'utf8')).msPerFrame;
+  rmSync(dir, { recursive: true, force: true });
+  return ms;
+}
+
+const plain = await nodeLoop(false);
+const simd = await nodeLoop(true);
+const best = { nodePlain: Infinity, nodeSimd: Infinity, native: Infinity };
+for (let k = 0; k < rounds; k++) {
+  best.nodePlain = Math.min(best.nodePlain, plain.run(frames));
+  best.nodeSimd = Math.min(best.nodeSimd, simd.run(frames));
+  // Each CLI run is one pass over the clip (~100 frames); several per round.
+  for (let i = 0; i < 5; i++) best.native = Math.min(best.native, nativeMsPerFrame());
+}
+
+if (!args.includes('--no-browser')) {
+  const { chromium } = await import('playwright-core');
+  const server = spawn(process.execPath, [join(root, 'web', 'serve.mjs'), '--port', '0',
+    '--wasm-dir', dist], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const baseUrl = await new Promise((ok, fail) => {
+    let out = '';
+    const timer = setTimeout(() => fail(new Error(`server did not start: ${out}`)), 20000);
+    server.stdout.on('data', (c) => {
+      out += c;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) { clearTimeout(timer); ok(`http://127.0.0.1:${m[1]}/`); }
+    });
+  });
+  const profile = mkdtempSync(join(tmpdir(), 'egomap-simd-chromium-'));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu'] });
+  try {
+    best.chromiumPlain = Infinity;
+    best.chromiumSimd = Infinity;
+    for (let k = 0; k < Math.min(rounds, 3); k++) {
+      for (const [key, flag] of [['chromiumPlain', 'false'], ['chromiumSimd', 'true']]) {
+        const page = await context.newPage();
+        await page.goto(`${baseUrl}web/crowd/index.html?n=1&frames=${frames}&simd=${flag}`);
+        await page.waitForFunction(() => window.result, null, { timeout: 300_000 });
+        const r = await page.evaluate(() => window.result);
+        if (r.error) throw new Error(r.error);
+        best[key] = Math.min(best[key], r.msPerFrame);
+        await page.close();
+      }
+    }
+  } finally {
+    await context.close();
+    server.kill();
+    rmSync(profile, { recursive: true, force: true });
+  }
+}
+
+const ratios = {
+  nodeSimdOverNative: best.nodeSimd / best.native,
+  nodePlainOverNative: best.nodePlain / best.native,
+  nodePlainOverSimd: best.nodePlain / best.nodeSimd,
+};
+if (best.chromiumSimd) {
+  ratios.chromiumSimdOverNative = best.chromiumSimd / best.native;
+  ratios.chromiumPlainOverNative = best.chromiumPlain / best.native;
+  ratios.chromiumPlainOverSimd = best.chromiumPlain / best.chromiumSimd;
+}
+console.log('egomap SIMD bench: performer -> child, clapping, ms per frame (best round)');
+for (const [k, v] of Object.entries(best)) console.log(`${k.padEnd(16)} ${(v * 1000).toFixed(1)} us`);
+for (const [k, v] of Object.entries(ratios)) console.log(`${k.padEnd(24)} ${v.toFixed(2)}x`);
+console.log(JSON.stringify({ frames, rounds, usPerFrame: Object.fromEntries(
+  Object.entries(best).map(([k, v]) => [k, v * 1000])), ratios }));
