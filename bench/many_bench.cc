@@ -115,5 +115,48 @@ void BM_RetargetManySpeedup(benchmark::State& state) {
 }
 BENCHMARK(BM_RetargetManySpeedup)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+// Cost against the number of characters: N retargeters (the 8 pairs above, cycled) each retarget
+// one frame, one after the other on one thread, as a crowd does every frame (no threads: this
+// is the per-character cost, and whether it stays flat when N retargeters' buffers no longer fit
+// in the caches).
+void BM_RetargetCrowd(benchmark::State& state) {
+  ManyFixture& fx = GetManyFixture();
+  if (!fx.ok) {
+    state.SkipWithError("shipped assets missing");
+    return;
+  }
+  const int n = static_cast<int>(state.range(0));
+  std::vector<std::unique_ptr<Retargeter>> crowd;
+  std::vector<std::vector<Transform>> in, out;
+  for (int i = 0; i < n; ++i) {
+    const size_t pair = static_cast<size_t>(i) % fx.clips.size();
+    auto r = Retargeter::Create(fx.sources[pair], fx.targets[pair], {});
+    if (!r.ok()) {
+      state.SkipWithError(r.message().c_str());
+      return;
+    }
+    in.emplace_back(fx.sources[pair].skeleton.jointCount());
+    out.emplace_back(fx.targets[pair].skeleton.jointCount());
+    // Each character at its own frame of its clip (sampled once: the sampling is not timed).
+    const AnimationClip& clip = fx.clips[pair];
+    const float t = static_cast<float>((7 * i) % clip.frameCount()) / clip.frameRate;
+    if (!SampleClip(fx.sources[pair].skeleton, clip, t, in.back()).ok()) {
+      state.SkipWithError("SampleClip failed");
+      return;
+    }
+    crowd.push_back(std::move(*r));
+  }
+  for (auto _ : state) {
+    for (int i = 0; i < n; ++i) {
+      Status st = crowd[i]->Retarget(in[i], out[i]);
+      benchmark::DoNotOptimize(st);
+    }
+  }
+  state.SetComplexityN(n);
+  state.SetItemsProcessed(state.iterations() * n);  // character frames per second
+  state.counters["characters"] = n;
+}
+BENCHMARK(BM_RetargetCrowd)->Arg(1)->Arg(10)->Arg(50)->Arg(200)->Complexity();
+
 }  // namespace
 }  // namespace egomap

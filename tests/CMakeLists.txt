@@ -27,3 +27,14 @@ if(EGOMAP_SANITIZE_THREAD)
     EGOMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     EGOMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endif()
+# --shard under GNU parallel (Debian package "parallel", scripts/bootstrap).
+find_program(EGOMAP_GNU_PARALLEL parallel)
+if(EGOMAP_GNU_PARALLEL)
+  # moreutils also has a "parallel", with other options.
+  execute_process(COMMAND ${EGOMAP_GNU_PARALLEL} --version OUTPUT_VARIABLE EGOMAP_PARALLEL_VERSION
+    ERROR_QUIET)
+endif()
+if(EGOMAP_PARALLEL_VERSION MATCHES "GNU parallel" AND TARGET egomap_cli)
+  add_test(NAME BatchShard.GnuParallel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_parallel_test.sh
+    $<TARGET_FILE:egomap_cli> ${CMAKE_SOURCE_DIR})
+endif()
