@@ -135,6 +135,24 @@ function benchSection() {
       + `(${bigO.big_o})${rms ? `, RMS ${(100 * rms.rms).toFixed(0)} %` : ''}: the cost per element is flat, `
       + 'so the stage is linear in N.');
   }
+  const crowd = [1, 10, 50, 200].map((n) => by[`BM_RetargetCrowd/${n}`]).filter(Boolean);
+  if (crowd.length) {
+    lines.push('', 'Scaling with the number of characters N (BM_RetargetCrowd, bench/many_bench.cc: N '
+      + 'retargeters, 4 shipped motions × child and alien, each retargets one frame, one thread):', '',
+      '| N | CPU time / frame | per character |', '|---|---|---|');
+    for (const b of crowd) {
+      const n = Number(b.name.split('/')[1]);
+      const t = ns(b);
+      lines.push(`| ${n} | ${t > 1e6 ? `${(t / 1e6).toFixed(2)} ms` : `${(t / 1e3).toFixed(1)} µs`} | `
+        + `${(t / n / 1e3).toFixed(1)} µs |`);
+    }
+  }
+  const many = by['BM_RetargetManySpeedup/real_time'];
+  if (many)
+    lines.push('', `RetargetMany on 2 threads against 1 (BM_RetargetManySpeedup, 8 clips, wall time `
+      + `of both back to back in each iteration): **${many.speedup.toFixed(2)}×** `
+      + `(${many.serial_ms.toFixed(1)} ms → ${many.two_threads_ms.toFixed(1)} ms; the machine is shared, `
+      + 'so this is a lower bound).');
   const clipE = by.BM_ClipThroughputEgocentric, clipB = by.BM_ClipThroughputBaseline;
   if (clipE && clipB)
     lines.push('', `Clip throughput (RetargetClip, hands_on_belly performer → child): egocentric `

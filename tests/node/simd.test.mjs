@@ -54,7 +54,7 @@ function positionsOf(egomap, mode) {
 for (const mode of ['egocentric', 'baseline']) {
   test(`native, plain WASM and SIMD WASM ${mode} retargeting agree within 1e-5 m`, {
     skip: !which ? 'no character/motion available' : !haveSimd ? 'no SIMD build in dist/' :
-      !existsSync(nativeCli) ? `native CLI missing at ${nativeCli}` : false }, async () => {
+      !existsSync(nativeCli) ? `native CLI missing at ${nativeCli}` : false }, async (t) => {
     const dir = mkdtempSync(join(tmpdir(), 'egomap-simd-'));
     const args = ['retarget', '--source', which.source, '--target', which.target, '--mode', mode,
       '--out', join(dir, 'out.glb'), '--report', join(dir, 'report.json')];
@@ -78,6 +78,7 @@ for (const mode of ['egocentric', 'baseline']) {
         }
       }
     }
+    t.diagnostic(`WASM-native ${worstNative} m, SIMD-plain ${worstBuilds} m`);
     assert.ok(worstNative <= 1e-5, `largest WASM-native difference ${worstNative} m`);
     assert.ok(worstBuilds <= 1e-5, `largest SIMD-plain difference ${worstBuilds} m`);
   });
