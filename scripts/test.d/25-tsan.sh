@@ -14,8 +14,11 @@ if "$probe_dir/race" 2> "$probe_dir/race.log"; then
   exit 1
 fi
 grep -q "ThreadSanitizer: data race" "$probe_dir/race.log"
+# ccache, when installed, makes a rerun of the stage a matter of seconds.
+launcher=()
+if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEGOMAP_WERROR=ON \
-  -DEGOMAP_SANITIZE_THREAD=ON -DEGOMAP_BUILD_BENCH=OFF > /dev/null
+  -DEGOMAP_SANITIZE_THREAD=ON -DEGOMAP_BUILD_BENCH=OFF "${launcher[@]}" > /dev/null
 cmake --build build/tsan -j "$EGOMAP_JOBS" --target egomap_cli --target egomap_thread_tests
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
   build/tsan/tests/egomap_thread_tests --gtest_brief=1
