@@ -1,12 +1,14 @@
 // WebAssembly SIMD128 against the plain build and native, as ratios measured in one run:
 // performer -> child, the clapping motion, one retargeter, sampleClip + retarget per frame (what
-// the CLI's RetargetClip times natively). Node: both builds in this process, rounds interleaved,
-// best round kept. Chromium (headless, playwright-core): web/crowd/index.html with n=1 for each
-// build. Native: `egomap retarget --report` msPerFrame, best of the rounds.
+// the CLI's RetargetClip times natively). CPU time, not wall time (the machine is shared): Node,
+// both builds in this process, process.cpuUsage() around each loop, rounds interleaved, best
+// round kept; Chromium (headless, playwright-core), web/crowd/index.html?n=1 for each build, the
+// renderer main thread's ThreadTime (DevTools Performance.getMetrics) around window.crowdLoop;
+// native, `egomap batch`'s retargetFramesPerCpuSecond (thread CPU time of RetargetClip).
 // Usage: node bench/simd_bench.mjs [--frames N] [--rounds R] [--no-browser]
 //   (EGOMAP_WASM_DIST, EGOMAP_CLI, CHROMIUM as for the other benches). Prints a table and JSON.
 import { spawn, spawnSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -38,12 +40,13 @@ async function nodeLoop(simd) {
   const clip = egomap.remapClip(motionAsset, 0, s);
   const r = egomap.createRetargeter(s, t, { debug: false });
   const run = (count) => {
-    const start = process.hrtime.bigint();
+    const start = process.cpuUsage();
     for (let f = 0; f < count; f++) {
       r.sampleClip(clip, (f % clip.frameCount) / clip.frameRate);
       r.retarget();
     }
-    return Number(process.hrtime.bigint() - start) / 1e6 / count;
+    const used = process.cpuUsage(start);
+    return (used.user + used.system) / 1e3 / count;
   };
   run(600);  // tier-up
   return { run, simd: egomap.simd };
@@ -51,12 +54,16 @@ async function nodeLoop(simd) {
 
 function nativeMsPerFrame() {
   const dir = mkdtempSync(join(tmpdir(), 'egomap-simd-bench-'));
-  const r = spawnSync(cli, ['retarget', '--source', source, '--motion', motion, '--target', target,
-    '--out', join(dir, 'out.glb'), '--report', join(dir, 'report.json')], { encoding: 'utf8' });
+  // The same clip 20 times (20 outputs) so that the thread CPU time is well above its resolution.
+  const lines = Array.from({ length: 20 }, (_, i) => JSON.stringify({ source, motion, target,
+    out: `${i}.glb` }));
+  writeFileSync(join(dir, 'm.jsonl'), `${lines.join('\n')}\n`);
+  const r = spawnSync(cli, ['batch', join(dir, 'm.jsonl'), '--out', join(dir, 'out'), '--jobs', '1',
+    '--progress', 'json'], { encoding: 'utf8' });
   if (r.status !== 0) throw new Error(`native: ${r.stderr}`);
-  const ms = JSON.parse(readFileSync(join(dir, 'report.json'), 'utf8')).msPerFrame;
+  const summary = JSON.parse(r.stdout.trim().split('\n').pop());
   rmSync(dir, { recursive: true, force: true });
-  return ms;
+  return 1e3 / summary.retargetFramesPerCpuSecond;
 }
 
 const plain = await nodeLoop(false);
@@ -65,8 +72,7 @@ const best = { nodePlain: Infinity, nodeSimd: Infinity, native: Infinity };
 for (let k = 0; k < rounds; k++) {
   best.nodePlain = Math.min(best.nodePlain, plain.run(frames));
   best.nodeSimd = Math.min(best.nodeSimd, simd.run(frames));
-  // Each CLI run is one pass over the clip (~100 frames); several per round.
-  for (let i = 0; i < 5; i++) best.native = Math.min(best.native, nativeMsPerFrame());
+  best.native = Math.min(best.native, nativeMsPerFrame());
 }
 
 if (!args.includes('--no-browser')) {
@@ -92,11 +98,18 @@ if (!args.includes('--no-browser')) {
     for (let k = 0; k < Math.min(rounds, 3); k++) {
       for (const [key, flag] of [['chromiumPlain', 'false'], ['chromiumSimd', 'true']]) {
         const page = await context.newPage();
-        await page.goto(`${baseUrl}web/crowd/index.html?n=1&frames=${frames}&simd=${flag}`);
+        await page.goto(`${baseUrl}web/crowd/index.html?n=1&frames=600&simd=${flag}&keep=1`);
         await page.waitForFunction(() => window.result, null, { timeout: 300_000 });
         const r = await page.evaluate(() => window.result);
         if (r.error) throw new Error(r.error);
-        best[key] = Math.min(best[key], r.msPerFrame);
+        const cdp = await context.newCDPSession(page);
+        await cdp.send('Performance.enable');
+        const threadTime = async () => (await cdp.send('Performance.getMetrics')).metrics
+          .find((m) => m.name === 'ThreadTime').value;
+        const t0 = await threadTime();
+        await page.evaluate((count) => window.crowdLoop(count), frames);
+        const seconds = (await threadTime()) - t0;
+        best[key] = Math.min(best[key], (1e3 * seconds) / frames);
         await page.close();
       }
     }
@@ -117,7 +130,7 @@ if (best.chromiumSimd) {
   ratios.chromiumPlainOverNative = best.chromiumPlain / best.native;
   ratios.chromiumPlainOverSimd = best.chromiumPlain / best.chromiumSimd;
 }
-console.log('egomap SIMD bench: performer -> child, clapping, ms per frame (best round)');
+console.log('egomap SIMD bench: performer -> child, clapping, CPU time per frame (best round)');
 for (const [k, v] of Object.entries(best)) console.log(`${k.padEnd(16)} ${(v * 1000).toFixed(1)} us`);
 for (const [k, v] of Object.entries(ratios)) console.log(`${k.padEnd(24)} ${v.toFixed(2)}x`);
 console.log(JSON.stringify({ frames, rounds, usPerFrame: Object.fromEntries(

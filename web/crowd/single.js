@@ -41,6 +41,16 @@ async function main() {
     msPerCharacterFrame: msPerFrame / n, retargetFps: 1000 / msPerFrame,
     rafFps: rafFrames.count / rafFrames.seconds, finite: Number.isFinite(hips[0] + hips[1] + hips[2]) };
   status.textContent = JSON.stringify(window.result, null, 1);
+  // ?keep=1 keeps the crowd for window.crowdLoop(frames) -> ms per frame, which a benchmark can
+  // run again between CPU-time readings (bench/simd_bench.mjs, bench/crowd_browser.mjs).
+  if (params.get('keep') === '1') {
+    window.crowdLoop = (count) => {
+      const t0 = performance.now();
+      for (let f = 0; f < count; f++) retargetCrowd(crowd, clip, (f % clip.frameCount) / clip.frameRate);
+      return (performance.now() - t0) / count;
+    };
+    return;
+  }
   for (const c of crowd) c.retargeter.delete();
   assets.delete();
 }
