@@ -6,10 +6,11 @@
 #include <cstring>
 
 #include "egocentric_test_pose.h"
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/egocentric_planes.h"
-#include "egomap/geometry.h"
-#include "egomap/trunk_clearance.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/egocentric_planes.h"
+#include "engine/geometry.h"
+#include "engine/trunk_clearance.h"
 
 namespace egomap {
 namespace {
@@ -117,7 +118,7 @@ TEST(SharedStageInputs, GivenTriangleTestsGiveTheSameTrunkClearance) {
   stage.output = &shared;
   stage.sourceTriangleTests = &tests;
   stage.targetTriangleTests = &tests;
-  ASSERT_TRUE(stage.RunPrevalidated().ok());
+  ASSERT_TRUE(stage.Run().ok());
   for (int arm = 0; arm < 2; ++arm) {
     EXPECT_GE(own.arms[arm].triangle, 0) << arm;
     EXPECT_EQ(own.arms[arm].triangle, shared.arms[arm].triangle) << arm;
