@@ -151,8 +151,9 @@ function benchSection() {
   if (many)
     lines.push('', `RetargetMany on 2 threads against 1 (BM_RetargetManySpeedup, 8 clips, wall time `
       + `of both back to back in each iteration): **${many.speedup.toFixed(2)}×** `
-      + `(${many.serial_ms.toFixed(1)} ms → ${many.two_threads_ms.toFixed(1)} ms; the machine is shared, `
-      + 'so this is a lower bound).');
+      + `(${many.serial_ms.toFixed(1)} ms → ${many.two_threads_ms.toFixed(1)} ms). A wall-time ratio: on `
+      + 'this shared machine it moves with the other load from run to run (docs/scaling.md lists the '
+      + 'runs); only an idle machine gives the real figure.');
   const clipE = by.BM_ClipThroughputEgocentric, clipB = by.BM_ClipThroughputBaseline;
   if (clipE && clipB)
     lines.push('', `Clip throughput (RetargetClip, hands_on_belly performer → child): egocentric `
