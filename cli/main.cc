@@ -26,6 +26,8 @@ void PrintUsage() {
                "       [--json OUT.json] [--csv-dir D] [--svg-dir D] [--max-frames N] [--no-threejs]\n"
                "       [method options except --mode]\n"
                "                        contact metrics: egocentric vs baseline vs three.js\n"
+               "  batch MANIFEST.jsonl --out DIR [--jobs N] [--shard K/N] [--force]\n"
+               "        [--progress auto|bar|json]   one retargeting per manifest line (docs/batch.md)\n"
                "method options (the library's RetargetOptions):\n"
                "%s",
                egomap::cli::RetargetOptionUsage(/*withMode=*/true).c_str());
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   if (command == "assets") return egomap::cli::RunAssets(argc - 2, argv + 2);
   if (command == "calibrate") return egomap::cli::RunCalibrate(argc - 2, argv + 2);
   if (command == "eval") return egomap::cli::RunEval(argc - 2, argv + 2);
+  if (command == "batch") return egomap::cli::RunBatch(argc - 2, argv + 2);
   if (command == "--help" || command == "-h" || command == "help") {
     PrintUsage();
     return 0;
