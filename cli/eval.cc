@@ -69,7 +69,12 @@ Expected<EvalArgs> ParseEvalArgs(int argc, char** argv) {
       return Status::Error("unknown option " + key);
     }
   }
-  if (a.motions.empty()) return Status::Error("missing --motion");
+  if (a.motions.empty() && !a.source.empty()) {
+    // Like retarget: the source's own clip, the source file being its own character.
+    a.motions.push_back(a.source);
+    a.source.clear();
+  }
+  if (a.motions.empty()) return Status::Error("missing --motion (or --source with a clip)");
   if (a.targets.empty()) return Status::Error("missing --target");
   return a;
 }

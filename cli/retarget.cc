@@ -19,10 +19,16 @@ int RunRetarget(int argc, char** argv) {
       {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
        "target-measurements", "source-calibration", "target-calibration", "source-mapping",
        "target-mapping", "report", "pass-step", "importance-cutoff"},
-      {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor", "no-arm-pair"});
+      {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor", "no-arm-pair",
+       "keep-animations", "animation-only"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
+  auto outFormat = OutputFormatForPath(args->Get("out"));
+  if (!outFormat.ok()) return Fail("retarget: " + outFormat.message());
+  ExportOptions exportOptions = ExportOptionsFor(args->Get("out"));
+  exportOptions.keepAnimations = args->Has("keep-animations");
+  exportOptions.animationOnly = args->Has("animation-only");
   const std::string mode = args->Get("mode", "egocentric");
   if (mode != "egocentric" && mode != "baseline")
     return Fail("retarget: --mode must be egocentric or baseline, not '" + mode + "'");
@@ -94,10 +100,8 @@ int RunRetarget(int argc, char** argv) {
   const double msPerFrame =
       std::chrono::duration<double, std::milli>(end - start).count() / std::max(1, frames);
 
-  Asset outAsset = *targetAsset;
-  outAsset.clips.clear();
-  auto glb = WriteGlb(outAsset, {*result});
-  if (!glb.ok()) return Fail("retarget: " + glb.message());
+  auto exported = ExportClip(*targetAsset, *target, *result, *outFormat, exportOptions);
+  if (!exported.ok()) return Fail("retarget: " + args->Get("out") + ": " + exported.message());
 
   std::string reportText;
   if (args->Has("report")) {
@@ -130,7 +134,7 @@ int RunRetarget(int argc, char** argv) {
     report["positionsWorld"] = joints;
     reportText = report.dump(1);
   }
-  Status st = WriteFileAtomic(args->Get("out"), glb->data(), glb->size());
+  Status st = WriteExported(args->Get("out"), *exported);
   if (!st.ok()) return Fail(st.message());
   if (!reportText.empty()) {
     st = WriteFileAtomic(args->Get("report"), reportText.data(), reportText.size());

@@ -39,9 +39,6 @@ target_compile_options(egomap PRIVATE ${EGOMAP_WARNINGS})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(egomap PRIVATE -fno-math-errno)
 endif()
-# tinygltf is compiled in one file of ours with its warnings silenced (third-party header).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/io/tinygltf_impl.cc PROPERTIES
-  COMPILE_OPTIONS "-w")
 
 install(TARGETS egomap EXPORT egomapTargets ARCHIVE DESTINATION lib)
 install(DIRECTORY include/egomap DESTINATION include)

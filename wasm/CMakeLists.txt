@@ -10,7 +10,7 @@
 # through a folder of links, added to the core as a SYSTEM include.
 set(EGOMAP_WASM_HEADERS_DIR ${CMAKE_BINARY_DIR}/wasm-include)
 file(MAKE_DIRECTORY ${EGOMAP_WASM_HEADERS_DIR})
-foreach(header_entry glm nlohmann tiny_gltf.h)
+foreach(header_entry glm nlohmann)
   if(NOT EXISTS ${EGOMAP_WASM_HEADERS_DIR}/${header_entry})
     file(CREATE_LINK /usr/include/${header_entry} ${EGOMAP_WASM_HEADERS_DIR}/${header_entry} SYMBOLIC)
   endif()

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "egomap/humanoid.h"
 #include "egomap/io.h"
 #include "egomap/skeleton.h"
+#include "io/gltf_internal.h"
 #ifndef EGOMAP_NO_MESHOPT
 #include <meshoptimizer.h>
 #endif
@@ -24,17 +26,12 @@ namespace {
 
 using json = nlohmann::json;
 
-constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
-constexpr uint32_t kChunkJson = 0x4E4F534A;
-constexpr uint32_t kChunkBin = 0x004E4942;
-constexpr int kFloat = 5126;
+using gltf::DecodeBase64;
+using gltf::kFloat;
+using gltf::kGlbMagic;
+using gltf::ReadU32;
 
 std::string S(uint64_t v) { return std::to_string(v); }
-
-uint32_t ReadU32(const uint8_t* p) {
-  return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
-         (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
-}
 
 const json* Find(const json& o, const char* key) {
   if (!o.is_object()) return nullptr;
@@ -64,57 +61,6 @@ struct JsonErrorLocator {
     return false;
   }
 };
-
-bool DecodeBase64(const char* text, size_t size, std::vector<uint8_t>* out) {
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+' || c == '-') return 62;
-    if (c == '/' || c == '_') return 63;
-    return -1;
-  };
-  out->clear();
-  out->reserve(size / 4 * 3);
-  uint32_t acc = 0;
-  int bits = 0;
-  for (size_t i = 0; i < size; ++i) {
-    char c = text[i];
-    if (c == '=') break;
-    if (c == '\n' || c == '\r' || c == ' ') continue;
-    int v = value(c);
-    if (v < 0) return false;
-    acc = (acc << 6) | static_cast<uint32_t>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out->push_back(static_cast<uint8_t>((acc >> bits) & 0xFF));
-    }
-  }
-  return true;
-}
-
-std::string PercentDecode(const std::string& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size()) {
-      auto hex = [](char c) -> int {
-        if (c >= '0' && c <= '9') return c - '0';
-        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-        return -1;
-      };
-      int hi = hex(s[i + 1]), lo = hex(s[i + 2]);
-      if (hi >= 0 && lo >= 0) {
-        out.push_back(static_cast<char>(hi * 16 + lo));
-        i += 2;
-        continue;
-      }
-    }
-    out.push_back(s[i]);
-  }
-  return out;
-}
 
 int ComponentSize(int componentType) {
   switch (componentType) {
@@ -308,14 +254,7 @@ Status ResolveBuffer(Doc& d, int index, Span<const uint8_t>* out) {
         return d.Error(where + ": the data: URI is not valid base64");
       data = Span<const uint8_t>(d.bufferOwned[index]);
     } else {
-      const std::string decoded = PercentDecode(uri);
-      const std::vector<uint8_t>* found = nullptr;
-      for (const auto& resource : d.options->resources) {
-        if (resource.first == uri || resource.first == decoded) {
-          found = &resource.second;
-          break;
-        }
-      }
+      const std::vector<uint8_t>* found = gltf::FindResource(d.options->resources, uri);
       if (found == nullptr)
         return d.Error(where + " refers to the external file '" + uri +
                        "', which was not supplied (pass it in LoadOptions::resources, embed it "
@@ -611,40 +550,12 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
 // ---------------------------------------------------------------------------------------------
 
 Status ParseGlbContainer(Doc& d, Span<const uint8_t> bytes, std::string* jsonText) {
-  if (bytes.size() < 12)
-    return d.Error("truncated GLB: " + S(bytes.size()) + " bytes, the header alone needs 12");
-  if (ReadU32(bytes.data()) != kGlbMagic) return d.Error("not a GLB: wrong magic");
-  const uint32_t version = ReadU32(bytes.data() + 4);
-  if (version != 2)
-    return d.Error("GLB version " + S(version) + " is not supported (only glTF 2.0)");
-  const uint64_t length = ReadU32(bytes.data() + 8);
-  if (length > bytes.size())
-    return d.Error("truncated GLB: the header says " + S(length) + " bytes, only " +
-                   S(bytes.size()) + " are present");
-  if (length < 20) return d.Error("truncated GLB: no JSON chunk");
-  uint64_t offset = 12;
-  int chunk = 0;
-  bool haveJson = false;
-  while (offset + 8 <= length) {
-    const uint64_t chunkLength = ReadU32(bytes.data() + offset);
-    const uint32_t chunkType = ReadU32(bytes.data() + offset + 4);
-    const uint64_t start = offset + 8;
-    if (chunkLength > length - start)
-      return d.Error("truncated GLB: chunk " + std::to_string(chunk) + " declares " +
-                     S(chunkLength) + " bytes, only " + S(length - start) + " remain");
-    if (chunk == 0) {
-      if (chunkType != kChunkJson) return d.Error("GLB: the first chunk is not JSON");
-      jsonText->assign(reinterpret_cast<const char*>(bytes.data() + start),
-                       static_cast<size_t>(chunkLength));
-      haveJson = true;
-    } else if (chunkType == kChunkBin && !d.haveBin) {
-      d.bin = Span<const uint8_t>(bytes.data() + start, static_cast<size_t>(chunkLength));
-      d.haveBin = true;
-    }
-    offset = start + (chunkLength + 3) / 4 * 4;  // chunks are 4-byte aligned
-    ++chunk;
-  }
-  if (!haveJson) return d.Error("truncated GLB: no JSON chunk");
+  gltf::GlbChunks chunks;
+  Status st = gltf::SplitGlb(bytes, &chunks);
+  if (!st.ok()) return d.Error(st.message());
+  *jsonText = std::move(chunks.jsonText);
+  d.bin = chunks.bin;
+  d.haveBin = chunks.haveBin;
   return Status::Ok();
 }
 
@@ -1477,6 +1388,10 @@ Expected<Asset> LoadGltf(Span<const uint8_t> bytes, const LoadOptions& options) 
   EGOMAP_RETURN_IF_ERROR(ReadMeshes(d, &asset, infos));
   EGOMAP_RETURN_IF_ERROR(ReadAnimations(d, &asset));
   EGOMAP_RETURN_IF_ERROR(ReadHumanoid(d, &asset));
+  auto document = std::make_shared<SourceDocument>();
+  document->bytes.assign(bytes.begin(), bytes.end());
+  document->resources = options.resources;
+  asset.document = std::move(document);
   return asset;
 }
 
