@@ -13,7 +13,7 @@ if(EGOMAP_WASM)
   # Debian's Emscripten sysroot hides /usr/include: the wasm build exposes only the header folders
   # it needs through a folder of links (see wasm/CMakeLists.txt).
   target_include_directories(egomap SYSTEM PUBLIC ${EGOMAP_WASM_INCLUDE_DIR})
-  target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT)
+  target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT EGOMAP_NO_DRACO)
 else()
   find_package(nlohmann_json 3 REQUIRED)
   target_link_libraries(egomap PRIVATE nlohmann_json::nlohmann_json)
@@ -22,6 +22,13 @@ else()
     target_link_libraries(egomap PRIVATE meshoptimizer::meshoptimizer)
   else()
     target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT)
+  endif()
+  # KHR_draco_mesh_compression (Debian libdraco-dev).
+  find_package(draco QUIET)
+  if(TARGET draco::draco)
+    target_link_libraries(egomap PRIVATE draco::draco)
+  else()
+    target_compile_definitions(egomap PRIVATE EGOMAP_NO_DRACO)
   endif()
 endif()
 

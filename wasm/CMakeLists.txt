@@ -60,8 +60,10 @@ add_custom_command(TARGET egomap_wasm_node POST_BUILD
 # The hand-written wrapper and its types, next to the module they load.
 add_custom_target(egomap_wasm_wrapper ALL
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/egomap.js
-          ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts ${EGOMAP_WASM_DIST}/
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/egomap.js ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts)
+          ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts ${CMAKE_CURRENT_SOURCE_DIR}/gltf_decode.js
+          ${EGOMAP_WASM_DIST}/
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/egomap.js ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts
+          ${CMAKE_CURRENT_SOURCE_DIR}/gltf_decode.js)
 
 # The GoogleTest suite compiled with Emscripten, run under Node. NODERAWFS gives the tests the real
 # file system (../shared and the repository), which test_util reads with std::ifstream.

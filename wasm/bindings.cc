@@ -210,11 +210,17 @@ class AssetHandle {
   std::vector<Transform> local_;
 };
 
-AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const std::string& name) {
+// resourceUris / resourceBytes: the files a .gltf names (its .bin, its images), same length.
+AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const std::string& name,
+                         const val& resourceUris, const val& resourceBytes) {
   std::vector<uint8_t> data = BytesFromJs(bytes);
   LoadOptions options;
   options.formatHint = formatHint;
   options.name = name;
+  const int resources = resourceUris.isArray() ? resourceUris["length"].as<int>() : 0;
+  for (int i = 0; i < resources; ++i)
+    options.resources.push_back(
+        {resourceUris[i].as<std::string>(), BytesFromJs(resourceBytes[i])});
   Expected<Asset> asset = LoadAsset(Span<const uint8_t>(data.data(), data.size()), options);
   if (!asset.ok()) {
     // The loader's message already names the file (options.name), as the CLI's does.
@@ -622,16 +628,52 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
 // ---------------------------------------------------------------------------------------------
 // Writers and tables
 
-// The .glb bytes as a Uint8Array, or null + LastError.
-val WriteGlbJs(const AssetHandle& asset, const ClipList& clips, bool includeMeshes) {
-  WriteOptions options;
-  options.includeMeshes = includeMeshes;
-  Expected<std::vector<uint8_t>> bytes = WriteGlb(*asset.shared(), clips.clips(), options);
-  if (!bytes.ok()) {
-    SetLastError(bytes.message());
+// What the CLI writes (ExportGltf: the asset's own document with the clips), as a Uint8Array, or
+// null + LastError. includeMeshes false = --animation-only.
+val WriteGlbJs(const AssetHandle& asset, const ClipList& clips, bool includeMeshes,
+               bool keepAnimations) {
+  ExportOptions options;
+  options.animationOnly = !includeMeshes;
+  options.keepAnimations = keepAnimations;
+  Expected<ExportedFiles> files = ExportGltf(*asset.shared(), clips.clips(), OutputFormat::kGlb, options);
+  if (!files.ok()) {
+    SetLastError(files.message());
     return val::null();
   }
-  return BytesToJs(bytes.value());
+  return BytesToJs(files->bytes);
+}
+
+// ExportClip, as `egomap retarget --out file.<format>` writes it: {bytes, files: [{uri, bytes}]}
+// (files: what a .gltf names beside it), or null + LastError.
+val ExportClipJs(const AssetHandle& asset, const CharacterHandle& character, const ClipHandle& clip,
+                 const std::string& format, bool keepAnimations, bool animationOnly,
+                 const std::string& bufferUri) {
+  Expected<OutputFormat> f = ParseOutputFormat(format);
+  if (!f.ok()) {
+    SetLastError(f.message());
+    return val::null();
+  }
+  ExportOptions options;
+  options.keepAnimations = keepAnimations;
+  options.animationOnly = animationOnly;
+  if (!bufferUri.empty()) options.bufferUri = bufferUri;
+  Expected<ExportedFiles> files =
+      ExportClip(*asset.shared(), *character.shared(), clip.clip(), *f, options);
+  if (!files.ok()) {
+    SetLastError(files.message());
+    return val::null();
+  }
+  val out = val::object();
+  out.set("bytes", BytesToJs(files->bytes));
+  val beside = val::array();
+  for (size_t i = 0; i < files->beside.size(); ++i) {
+    val file = val::object();
+    file.set("uri", files->beside[i].first);
+    file.set("bytes", BytesToJs(files->beside[i].second));
+    beside.call<void>("push", file);
+  }
+  out.set("files", beside);
+  return out;
 }
 
 std::string LastError() { return LastErrorStorage(); }
@@ -747,6 +789,7 @@ EMSCRIPTEN_BINDINGS(egomap) {
   function("remapClip", &RemapClipJs, allow_raw_pointers());
   function("createRetargeter", &CreateRetargeterJs, allow_raw_pointers());
   function("writeGlb", &WriteGlbJs);
+  function("exportClip", &ExportClipJs);
   function("lastError", &LastError);
   function("humanBoneCount", &HumanBoneCount);
   function("humanBoneName", &HumanBoneNameJs);

@@ -56,8 +56,42 @@ export interface CreateRetargeterOptions {
 }
 
 export interface WriteGlbOptions {
+  /** false: only the nodes and the clips (--animation-only). Default true. */
   includeMeshes?: boolean;
+  /** Keep the file's own animations beside the new clips. Default false. */
+  keepAnimations?: boolean;
 }
+
+/** Decoders for compressed glTF (npm meshoptimizer's MeshoptDecoder, draco3d's decoder module). */
+export interface GltfDecoders {
+  meshopt?: unknown;
+  draco?: unknown;
+}
+
+export interface LoadAssetOptions {
+  /** The files a .gltf names by relative URI: its .bin buffers and images. */
+  resources?: Record<string, Uint8Array | ArrayBuffer> | Map<string, Uint8Array | ArrayBuffer>;
+  decoders?: GltfDecoders;
+}
+
+export type OutputFormat = 'glb' | 'gltf' | 'vrm' | 'vrma' | 'bvh';
+
+export interface ExportOptions {
+  keepAnimations?: boolean;
+  animationOnly?: boolean;
+  /** .gltf: the name of the buffer file written beside it. Default 'scene.bin'. */
+  bufferUri?: string;
+}
+
+export interface ExportedFiles {
+  bytes: Uint8Array;
+  /** What a .gltf names beside it. */
+  files: { uri: string; bytes: Uint8Array }[];
+}
+
+/** A .glb with EXT_meshopt_compression / KHR_draco_mesh_compression decoded (else the input). */
+export function decodeCompressedGlb(bytes: Uint8Array, decoders?: GltfDecoders): Uint8Array;
+export function usesCompression(bytes: Uint8Array): boolean;
 
 export class Egomap {
   /** The raw Embind module. */
@@ -70,7 +104,11 @@ export class Egomap {
   readonly trunkTriangles: Uint32Array;
   readonly trunkVertexCount: number;
   /** Throws Error (the core's message, e.g. "not a humanoid: missing leftLowerArm") on bad input. */
-  loadAsset(bytes: Uint8Array | ArrayBuffer, format?: string, name?: string): Asset;
+  loadAsset(bytes: Uint8Array | ArrayBuffer, format?: string, name?: string,
+            options?: LoadAssetOptions): Asset;
+  setDecoders(decoders: GltfDecoders): void;
+  exportClip(asset: Asset, character: Character, clip: Clip, format: OutputFormat,
+             options?: ExportOptions): ExportedFiles;
   buildCharacter(asset: Asset, options?: BuildCharacterOptions): Character;
   createRetargeter(source: Character, target: Character,
                    options?: CreateRetargeterOptions): Retargeter;

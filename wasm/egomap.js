@@ -7,6 +7,10 @@
 // Per-frame data travels through Float32Array views on the wasm heap that are made once and
 // rebuilt only if the heap grows, so retarget() allocates nothing.
 
+import { decodeCompressedGlb, usesCompression } from './gltf_decode.js';
+
+export { decodeCompressedGlb, usesCompression };
+
 const IS_NODE =
   typeof process !== 'undefined' && !!(process.versions && process.versions.node) &&
   typeof window === 'undefined';
@@ -65,15 +69,36 @@ export class Egomap {
   /**
    * Loads a character or motion from the bytes of a .glb / .gltf / .vrm / .vrma / .bvh file.
    * format: '' (detect), 'gltf', 'glb', 'vrm', 'vrma' or 'bvh'; name: for messages only.
+   * options.resources: the files a .gltf names ({uri: Uint8Array} or a Map), e.g. from a
+   * multi-file drop. options.decoders ({meshopt, draco}, default setDecoders()'s): a .glb with
+   * EXT_meshopt_compression or KHR_draco_mesh_compression is decoded here before the core reads it.
    */
-  loadAsset(bytes, format = '', name = '') {
+  loadAsset(bytes, format = '', name = '', options = {}) {
     if (bytes instanceof ArrayBuffer) bytes = new Uint8Array(bytes);
     if (!(bytes instanceof Uint8Array)) {
       throw new TypeError('loadAsset: bytes must be a Uint8Array or ArrayBuffer (not a string)');
     }
-    const native = this.module.loadAsset(bytes, String(format || ''), String(name || ''));
+    // Without decoders the core reads the file and names the extension it cannot decode.
+    const decoders = options.decoders || this.decoders;
+    if (decoders && usesCompression(bytes)) {
+      try {
+        bytes = decodeCompressedGlb(bytes, decoders || {});
+      } catch (e) {
+        throw new Error(`${name || 'input'}: ${e.message}`);
+      }
+    }
+    const entries = options.resources instanceof Map ? [...options.resources.entries()] :
+      Object.entries(options.resources || {});
+    const uris = entries.map(([uri]) => String(uri));
+    const datas = entries.map(([, data]) => (data instanceof ArrayBuffer ? new Uint8Array(data) : data));
+    const native = this.module.loadAsset(bytes, String(format || ''), String(name || ''), uris, datas);
     if (!native) throw this._error();
     return new Asset(this, native);
+  }
+
+  /** The meshopt / Draco decoders loadAsset uses by default: {meshopt, draco} (see gltf_decode.js). */
+  setDecoders(decoders) {
+    this.decoders = decoders;
   }
 
   /** Builds a retargetable character. mapping / measurements: objects or JSON strings. */
@@ -119,7 +144,11 @@ export class Egomap {
     return new Retargeter(this, native, source, target);
   }
 
-  /** A .glb (Uint8Array) of the asset's nodes, skins and meshes with the given clips. */
+  /**
+   * The .glb (Uint8Array) egomap retarget writes: the asset's own document (materials, images,
+   * morph targets, extensions...) with the given clips. options.keepAnimations keeps the file's
+   * clips; options.includeMeshes false writes only the nodes and the clips.
+   */
   writeGlb(asset, clips = [], options = {}) {
     checkAlive(asset, 'asset');
     const list = new this.module.ClipList();
@@ -128,12 +157,30 @@ export class Egomap {
         checkAlive(clip, 'clip');
         list.push(clip._native);
       }
-      const bytes = this.module.writeGlb(asset._native, list, options.includeMeshes !== false);
+      const bytes = this.module.writeGlb(asset._native, list, options.includeMeshes !== false,
+        options.keepAnimations === true);
       if (!bytes) throw this._error();
       return bytes;
     } finally {
       list.delete();
     }
+  }
+
+  /**
+   * A retargeted clip on the target in any output format, as `egomap retarget --out x.<format>`
+   * writes it: format 'glb' | 'gltf' | 'vrm' (VRM targets) | 'vrma' | 'bvh'. Returns
+   * {bytes, files}; files are the {uri, bytes} a .gltf names beside it.
+   * options: keepAnimations, animationOnly, bufferUri (.gltf, default 'scene.bin').
+   */
+  exportClip(asset, character, clip, format, options = {}) {
+    checkAlive(asset, 'asset');
+    checkAlive(character, 'character');
+    checkAlive(clip, 'clip');
+    const out = this.module.exportClip(asset._native, character._native, clip._native,
+      String(format), options.keepAnimations === true, options.animationOnly === true,
+      String(options.bufferUri || ''));
+    if (!out) throw this._error();
+    return out;
   }
 }
 

@@ -8,6 +8,7 @@ import * as SkeletonUtils from 'three/addons/utils/SkeletonUtils.js';
 import GUI from 'lil-gui';
 import { createEgomap } from 'egomap';
 import { CharacterOverlays, OVERLAY_KINDS } from './overlays.js';
+import { downloadExport, exportFormats, groupDroppedFiles, loadDecoders, normalizeDrop } from './files.js';
 
 const DEFAULT_TARGETS = ['child', 'alien', 'woman'];
 const SPACING = 1.3;  // metres between characters
@@ -43,6 +44,7 @@ const params = {
   armPair: true,
   passStep: 0.5,
   dropAs: 'auto',
+  downloadFormat: 'glb',
   download: () => downloadRetargeted(),
   openFile: () => fileInput.click(),
 };
@@ -358,8 +360,8 @@ async function fetchBytes(url) {
   return new Uint8Array(await response.arrayBuffer());
 }
 
-async function handleFile(file) {
-  const bytes = new Uint8Array(await file.arrayBuffer());
+async function handleFile(file, resources) {
+  const bytes = await normalizeDrop(egomap, file, resources);
   const extension = file.name.toLowerCase().replace(/^.*\./, '');
   const name = baseName(file.name);
   let kind = params.dropAs;
@@ -388,10 +390,10 @@ async function handleFile(file) {
 }
 
 async function handleFiles(files) {
-  for (const file of files) {
+  for (const { file, resources } of await groupDroppedFiles(files)) {
     try {
       clearError();
-      await handleFile(file);
+      await handleFile(file, resources);
     } catch (error) {
       demo.lastDrop = { name: file.name, accepted: false, message: error.message };
       showError(error.message);
@@ -426,18 +428,15 @@ function downloadRetargeted() {
     clearError();
     const r = rig.retargeters[params.mode === 'baseline' ? 'baseline' : 'egocentric'];
     const clip = r.retargetClip(source.clip);
-    let bytes;
     try {
-      bytes = egomap.writeGlb(rig.asset, [clip]);
+      const format = exportFormats(rig.asset).includes(params.downloadFormat) ? params.downloadFormat : 'glb';
+      const saved = downloadExport(egomap, rig.asset, rig.character, clip, format,
+        `${rig.name}_${baseName(params.motion || 'motion')}_${r.mode}`);
+      demo.lastDownload = { name: saved[0].name, bytes: saved[0].bytes, data: saved[0].data,
+        files: saved.map((s) => s.name) };
     } finally {
       clip.delete();
     }
-    const url = URL.createObjectURL(new Blob([bytes], { type: 'model/gltf-binary' }));
-    const link = Object.assign(document.createElement('a'), { href: url,
-      download: `${rig.name}_${baseName(params.motion || 'motion')}_${r.mode}.glb` });
-    link.click();
-    setTimeout(() => URL.revokeObjectURL(url), 1000);
-    demo.lastDownload = { name: link.download, bytes: bytes.length };
   } catch (error) {
     showError(error.message);
   }
@@ -521,7 +520,9 @@ function setupGui() {
   const files = gui.addFolder('Files');
   files.add(params, 'dropAs', ['auto', 'target', 'source', 'motion']).name('drop as');
   files.add(params, 'openFile').name('open file…');
-  files.add(params, 'download').name('download retargeted glb');
+  files.add(params, 'downloadFormat', ['glb', 'gltf', 'vrm', 'vrma', 'bvh', 'glb (animation only)'])
+    .name('download as');
+  files.add(params, 'download').name('download retargeted');
   rebuildOverlayFolder();
 }
 
@@ -652,6 +653,12 @@ async function init() {
   setupGui();
   setupDragAndDrop();
   egomap = await createEgomap();
+  // Compressed glTF (meshopt, Draco): decoded in JS before the core reads it (web/files.js).
+  try {
+    egomap.setDecoders(await loadDecoders());
+  } catch (error) {
+    console.warn(`compressed glTF will not load: ${error.message}`);
+  }
   manifest = await (await fetch('/manifest.json')).json();
   for (const m of manifest.motions) motionFiles.set(m.name, { url: m.url });
   const performer = manifest.characters.find((c) => c.name === 'performer') ||
@@ -705,7 +712,11 @@ Object.assign(demo, {
   },
   targetNames: () => targets.map((t) => t.name),
   sourceName: () => (source.character ? source.character.name : null),
-  download: () => downloadRetargeted(),
+  download: (format) => {
+    if (format) params.downloadFormat = format;
+    downloadRetargeted();
+  },
+  selectTarget(name) { params.target = name; applyVisibility(); },
 });
 
 init().catch((error) => {

@@ -20,6 +20,11 @@
 #ifndef EGOMAP_NO_MESHOPT
 #include <meshoptimizer.h>
 #endif
+#ifndef EGOMAP_NO_DRACO
+#include <draco/compression/decode.h>
+#include <draco/mesh/mesh.h>
+#endif
+#include <map>
 
 namespace egomap {
 namespace {
@@ -144,6 +149,9 @@ struct Doc {
   std::vector<Span<const uint8_t>> viewData;
   std::vector<uint64_t> viewStride;
   uint64_t decodedBytes = 0;
+  // KHR_draco_mesh_compression: the decoded elements of each accessor a Draco primitive fills,
+  // tightly packed in the accessor's componentType; read like a bufferView.
+  std::map<int, std::vector<uint8_t>> dracoAccessors;
   std::vector<std::string>* warnings = nullptr;
 
   Status Error(const std::string& message) const { return Status::Error(file + ": " + message); }
@@ -385,7 +393,8 @@ Status ResolveView(Doc& d, int viewIndex, const std::string& user, Span<const ui
     if (!ResolveBuffer(d, buffer, &fallback).ok())
       return d.Error(where +
                      " is compressed with EXT_meshopt_compression, which this build "
-                     "(WebAssembly) cannot decode; decompress the file first");
+                     "(WebAssembly) cannot decode; load it through egomap.js loadAsset with "
+                     "decoders.meshopt (npm meshoptimizer), or decompress the file first");
 #endif
   }
   Span<const uint8_t> data;
@@ -482,7 +491,15 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
   if (viewIndex < 0 && req.maxCountWithoutView != 0 && count > req.maxCountWithoutView)
     return d.Error(where + ": count " + S(count) + " without a bufferView is over the limit of " +
                    S(req.maxCountWithoutView));
-  if (viewIndex >= 0) {
+  auto draco = d.dracoAccessors.find(index);
+  if (viewIndex < 0 && draco != d.dracoAccessors.end()) {
+    if (draco->second.size() != count * elementSize)
+      return d.Error(where + ": count " + S(count) + " does not match its Draco data (" +
+                     S(draco->second.size() / elementSize) + " elements)");
+    out->assign(static_cast<size_t>(count * comps), T(0));
+    for (uint64_t e = 0; e < count; ++e)
+      EGOMAP_RETURN_IF_ERROR(decodeElement(draco->second.data() + e * elementSize, e));
+  } else if (viewIndex >= 0) {
     Span<const uint8_t> view;
     uint64_t stride = 0;
     EGOMAP_RETURN_IF_ERROR(ResolveView(d, viewIndex, "accessor " + S(index), &view, &stride));
@@ -587,6 +604,7 @@ bool IsIgnorableExtension(const std::string& name) {
   for (const char* prefix : kPrefixes)
     if (name.compare(0, std::strlen(prefix), prefix) == 0) return true;
   return name == "KHR_mesh_quantization" || name == "EXT_meshopt_compression" ||
+         name == "KHR_draco_mesh_compression" ||
          name == "EXT_mesh_gpu_instancing" || name == "VRM" || name == "VRMC_vrm" ||
          name == "VRMC_vrm_animation" || name == "VRMC_springBone" ||
          name == "VRMC_node_constraint" || name == "VRMC_materials_mtoon";
@@ -924,6 +942,101 @@ Status ReadMaterialColor(Doc& d, int material, glm::vec4* color) {
   return Status::Ok();
 }
 
+#ifndef EGOMAP_NO_DRACO
+template <typename T>
+void StoreDracoValues(const draco::PointAttribute& attribute, const draco::Mesh& mesh, int comps,
+                      std::vector<uint8_t>* out) {
+  const uint32_t points = mesh.num_points();
+  out->assign(static_cast<size_t>(points) * comps * sizeof(T), 0);
+  std::vector<T> value(static_cast<size_t>(comps));
+  for (uint32_t p = 0; p < points; ++p) {
+    attribute.ConvertValue<T>(attribute.mapped_index(draco::PointIndex(p)),
+                              static_cast<int8_t>(comps), value.data());
+    std::memcpy(out->data() + static_cast<size_t>(p) * comps * sizeof(T), value.data(),
+                comps * sizeof(T));
+  }
+}
+#endif
+
+// KHR_draco_mesh_compression: decodes the primitive's Draco bufferView with Debian's libdraco
+// and fills the accessors it names (ReadAccessor reads them from Doc::dracoAccessors).
+Status DecodeDraco(Doc& d, const json& prim, const json& ext, const std::string& where) {
+  const std::string w = where + " (KHR_draco_mesh_compression)";
+#ifdef EGOMAP_NO_DRACO
+  (void)prim;
+  (void)ext;
+  return d.Error(w + ", which this build (WebAssembly) cannot decode; load it through egomap.js "
+                     "loadAsset with decoders.draco (npm draco3d), or decompress the file first");
+#else
+  int view = -1;
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, ext, "bufferView", w, d.viewCount, "bufferViews", &view, true));
+  Span<const uint8_t> data;
+  uint64_t stride = 0;
+  EGOMAP_RETURN_IF_ERROR(ResolveView(d, view, w, &data, &stride));
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(data.data()), data.size());
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok())
+    return d.Error(w + ": the Draco data is corrupt (" + decoded.status().error_msg_string() + ")");
+  std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
+  if (!mesh) return d.Error(w + ": the Draco data holds no mesh");
+  if (mesh->num_points() > d.options->limits.maxVertices)
+    return d.Error(w + ": " + S(mesh->num_points()) + " vertices, over the limit of " +
+                   S(d.options->limits.maxVertices));
+  const json* names = Find(ext, "attributes");
+  const json* attributes = Find(prim, "attributes");
+  if (!names || !names->is_object() || !attributes || !attributes->is_object())
+    return d.Error(w + ": needs 'attributes' objects");
+  for (auto it = names->begin(); it != names->end(); ++it) {
+    const std::string aw = w + " attribute " + it.key();
+    int accessor = -1, id = -1;
+    EGOMAP_RETURN_IF_ERROR(
+        GetIndex(d, *attributes, it.key().c_str(), aw, d.accessorCount, "accessors", &accessor, true));
+    EGOMAP_RETURN_IF_ERROR(GetIndex(d, *names, it.key().c_str(), aw, 1u << 20, "ids", &id, true));
+    const draco::PointAttribute* attribute = mesh->GetAttributeByUniqueId(static_cast<uint32_t>(id));
+    if (attribute == nullptr) return d.Error(aw + ": no Draco attribute with id " + S(id));
+    const json& a = (*d.accessors)[accessor];
+    uint64_t componentType = 0;
+    std::string type;
+    EGOMAP_RETURN_IF_ERROR(GetUint(d, a, "componentType", aw, &componentType, true));
+    EGOMAP_RETURN_IF_ERROR(GetString(d, a, "type", aw, &type));
+    int matrixN = 0;
+    const int comps = TypeComponents(type, &matrixN);
+    if (comps == 0 || matrixN != 0 || comps > 4) return d.Error(aw + ": invalid accessor type");
+    std::vector<uint8_t>& out = d.dracoAccessors[accessor];
+    switch (componentType) {
+      case 5120: StoreDracoValues<int8_t>(*attribute, *mesh, comps, &out); break;
+      case 5121: StoreDracoValues<uint8_t>(*attribute, *mesh, comps, &out); break;
+      case 5122: StoreDracoValues<int16_t>(*attribute, *mesh, comps, &out); break;
+      case 5123: StoreDracoValues<uint16_t>(*attribute, *mesh, comps, &out); break;
+      case 5125: StoreDracoValues<uint32_t>(*attribute, *mesh, comps, &out); break;
+      case 5126: StoreDracoValues<float>(*attribute, *mesh, comps, &out); break;
+      default: return d.Error(aw + ": invalid componentType " + S(componentType));
+    }
+  }
+  int indices = -1;
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, prim, "indices", w, d.accessorCount, "accessors", &indices, false));
+  if (indices >= 0) {
+    uint64_t componentType = 0;
+    EGOMAP_RETURN_IF_ERROR(
+        GetUint(d, (*d.accessors)[indices], "componentType", w + " indices", &componentType, true));
+    const int size = ComponentSize(static_cast<int>(componentType));
+    if (size == 0 || componentType == 5126) return d.Error(w + ": invalid index componentType");
+    std::vector<uint8_t>& out = d.dracoAccessors[indices];
+    out.assign(static_cast<size_t>(mesh->num_faces()) * 3 * size, 0);
+    for (uint32_t f = 0; f < mesh->num_faces(); ++f) {
+      const draco::Mesh::Face& face = mesh->face(draco::FaceIndex(f));
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = face[k].value();
+        std::memcpy(out.data() + (static_cast<size_t>(f) * 3 + k) * size, &v, size);  // little endian
+      }
+    }
+  }
+  return Status::Ok();
+#endif
+}
+
 Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int skinIndex,
                      const Asset& asset, const std::vector<SkinInfo>& infos, uint64_t* vertexBudget,
                      MeshPrimitive* out, bool* skipped) {
@@ -936,8 +1049,8 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
     return Status::Ok();
   }
   if (const json* ext = Find(prim, "extensions"))
-    if (Find(*ext, "KHR_draco_mesh_compression"))
-      return d.Error(where + " uses KHR_draco_mesh_compression, which egomap does not support");
+    if (const json* draco = Find(*ext, "KHR_draco_mesh_compression"))
+      EGOMAP_RETURN_IF_ERROR(DecodeDraco(d, prim, *draco, where));
   const json* attributes = Find(prim, "attributes");
   if (!attributes || !attributes->is_object())
     return d.Error(where + ": 'attributes' must be an object");
