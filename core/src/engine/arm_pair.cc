@@ -1,11 +1,12 @@
 // Arm pair refinement (docs/choices.md "Arm pair refinement").
-#include "egomap/arm_pair.h"
+#include "engine/arm_pair.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/math.h"
 
 namespace egomap {
@@ -134,11 +135,7 @@ Status RefineArmPair::Validate() const {
 }
 
 Status RefineArmPair::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status RefineArmPair::RunPrevalidated() const {
+  assert(Validate().ok());
   std::array<ArmChain, 2> now = arms;
   std::array<float, 2> l1, l2;
   for (int k = 0; k < 2; ++k) {
