@@ -102,6 +102,20 @@ function decodeDracoPrimitive(draco, json, readView, addView, primitive, where) 
       try {
         decoder.GetAttributeDataArrayForAllPoints(mesh, attribute, dataType, byteLength, ptr);
         const bytes = new Uint8Array(draco.HEAPU8.buffer, ptr, byteLength).slice();
+        // Draco's quantization moves values a little: min / max are those of the decoded data.
+        if (accessor.min || accessor.max) {
+          const values = new ArrayType(bytes.buffer);
+          const min = new Array(components).fill(Infinity);
+          const max = new Array(components).fill(-Infinity);
+          for (let i = 0; i < values.length; i++) {
+            const c = i % components;
+            if (values[i] < min[c]) min[c] = values[i];
+            if (values[i] > max[c]) max[c] = values[i];
+          }
+          const exact = ArrayType === Float32Array ? (v) => Math.fround(v) : (v) => v;
+          accessor.min = min.map(exact);
+          accessor.max = max.map(exact);
+        }
         accessor.bufferView = addView(bytes, 0);
         accessor.byteOffset = 0;
         accessor.count = points;

@@ -961,13 +961,14 @@ void StoreDracoValues(const draco::PointAttribute& attribute, const draco::Mesh&
 // KHR_draco_mesh_compression: decodes the primitive's Draco bufferView with Debian's libdraco
 // and fills the accessors it names (ReadAccessor reads them from Doc::dracoAccessors).
 Status DecodeDraco(Doc& d, const json& prim, const json& ext, const std::string& where) {
-  const std::string w = where + " (KHR_draco_mesh_compression)";
 #ifdef EGOMAP_NO_DRACO
   (void)prim;
   (void)ext;
-  return d.Error(w + ", which this build (WebAssembly) cannot decode; load it through egomap.js "
+  return d.Error(where + " is compressed with KHR_draco_mesh_compression, which this build "
+                     "(WebAssembly) cannot decode; load it through egomap.js "
                      "loadAsset with decoders.draco (npm draco3d), or decompress the file first");
 #else
+  const std::string w = where + " (KHR_draco_mesh_compression)";
   int view = -1;
   EGOMAP_RETURN_IF_ERROR(GetIndex(d, ext, "bufferView", w, d.viewCount, "bufferViews", &view, true));
   Span<const uint8_t> data;
