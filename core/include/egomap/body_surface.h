@@ -53,7 +53,7 @@ int MirrorEgocentricJoint(int joint);
 // Fixed trunk/head mesh topology: same vertex and triangle ids on every character.
 // Closed mesh: 31 vertices, 58 triangles (docs/body-surface.md lists them).
 constexpr int kTrunkVertexCount = 31;
-constexpr int kTrunkTriangleCount = 58;  // 30..60 (issue 3)
+constexpr int kTrunkTriangleCount = 58;  // 30..60
 // Surface element ids: triangles 0..kTrunkTriangleCount-1, then the 8 capsules.
 constexpr int kSurfaceElementCount = kTrunkTriangleCount + kLimbSegmentCount;
 inline constexpr int CapsuleElementId(LimbSegment s) { return kTrunkTriangleCount + Index(s); }
@@ -122,9 +122,5 @@ void PoseBodySurface(const BodySurfaceCalibration& calibration, const HumanoidPo
 // moved since `out` was posed (the Retargeter's second pass re-poses only the solved limbs).
 void PoseSurfaceCapsules(const BodySurfaceCalibration& calibration, const HumanoidPose& pose,
                          PosedSurface* out);
-
-// Calibration JSON (written by `egomap calibrate`, read by --*-calibration).
-Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& json);
-std::string WriteCalibrationJson(const BodySurfaceCalibration& c);
 
 }  // namespace egomap

@@ -7,12 +7,13 @@
 #include <vector>
 
 #include "egomap/asset.h"
+#include "egomap/body_surface.h"
 #include "egomap/span.h"
 #include "egomap/status.h"
 
 namespace egomap {
 
-// Resource limits (issue 7); every one gives a clear error when exceeded.
+// Resource limits; every one gives a clear error when exceeded.
 struct LoadLimits {
   uint64_t maxBytes = 512ull << 20;
   int maxNodes = 10000;
@@ -104,6 +105,11 @@ std::vector<std::string> ExternalUris(Span<const uint8_t> gltfBytes);
 // 3 on the others, ZXY order), in `unitScale` metres per unit (0.01 = centimetres).
 Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& clip,
                                float unitScale = 0.01f);
+
+// The body surface calibration as JSON (written by `egomap calibrate`, read by --*-calibration):
+// every field is checked, and every failure named.
+Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& json);
+std::string WriteCalibrationJson(const BodySurfaceCalibration& calibration);
 
 // Reads a whole file into bytes (CLI and tests only; the library itself never opens files).
 Expected<std::vector<uint8_t>> ReadFileBytes(const std::string& path, uint64_t maxBytes = 1ull << 31);
