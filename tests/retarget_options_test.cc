@@ -90,7 +90,7 @@ bool Exists(const std::string& path) {
   return stat(path.c_str(), &st) == 0;
 }
 
-// Every option with a flag is listed by `egomap --help` and accepted by retarget: a bad value
+// Every option with a flag is listed by `egomap --help` (on stdout) and accepted by retarget: a bad value
 // names the flag and the range before any file is read.
 TEST(CliRetargetOptionFlags, RetargetAndEvalTakeEveryFlagOfTheList) {
   ASSERT_TRUE(Exists(test::CliBinary())) << "build the egomap_cli target first";
@@ -98,7 +98,7 @@ TEST(CliRetargetOptionFlags, RetargetAndEvalTakeEveryFlagOfTheList) {
   ASSERT_EQ(help.exitCode, 0);
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) {
     if (info.flag[0] == '\0') continue;
-    EXPECT_NE(help.err.find(std::string("--") + info.flag), std::string::npos) << info.flag;
+    EXPECT_NE(help.out.find(std::string("--") + info.flag), std::string::npos) << info.flag;
   }
   struct Case {
     std::string args, message;

@@ -17,7 +17,8 @@ import { Stage } from './stage.js';
 import { PageRig, baseName, disposeObject } from './rigs.js';
 import { addMethodFolder } from './method-gui.js';
 import { ContactMarkers, KEPT_SHARE } from './contact-view.js';
-import { fetchBytes, retargetedGlb, saveBytes, setupFileInput } from './files.js';
+import { fetchBytes, groupDroppedFiles, loadDecoders, normalizeDrop, retargetedExport,
+  saveBytes, setupFileInput } from './files.js';
 
 const DEFAULT_TARGETS = ['child', 'alien', 'woman'];
 const SPACING = 1.3;  // metres between characters
@@ -51,6 +52,7 @@ const params = {
   contacts: true,
   closeUp: true,
   dropAs: 'auto',
+  downloadFormat: 'glb',
   download: () => downloadRetargeted(),
   openFile: () => fileInput.click(),
 };
@@ -264,8 +266,8 @@ async function setMotion(name, bytes) {
 // ------------------------------------------------------------------------------------------
 // Files
 
-async function handleFile(file) {
-  const bytes = new Uint8Array(await file.arrayBuffer());
+async function handleFile(file, resources) {
+  const bytes = await normalizeDrop(egomap, file, resources);
   const extension = file.name.toLowerCase().replace(/^.*\./, '');
   const name = baseName(file.name);
   let kind = params.dropAs;
@@ -293,10 +295,10 @@ async function handleFile(file) {
 }
 
 async function handleFiles(files) {
-  for (const file of files) {
+  for (const { file, resources } of await groupDroppedFiles(files)) {
     try {
       clearError();
-      await handleFile(file);
+      await handleFile(file, resources);
     } catch (error) {
       demo.lastDrop = { name: file.name, accepted: false, message: error.message };
       showError(error.message);
@@ -311,14 +313,16 @@ function downloadRetargeted() {
   try {
     clearError();
     const mode = params.mode === 'baseline' ? 'baseline' : 'egocentric';
-    const { name, bytes } = retargetedGlb(egomap, {
+    const saved = retargetedExport(egomap, {
       source: { name: source.file.name, bytes: source.file.bytes },
       motion: source.motion,
       target: { name: view.name, bytes: view.file.bytes },
       options: { ...method, mode },
+      choice: params.downloadFormat,
     });
-    saveBytes(name, bytes);
-    demo.lastDownload = { name, bytes: bytes.length };
+    for (const f of saved) saveBytes(f.name, f.bytes);
+    demo.lastDownload = { name: saved[0].name, bytes: saved[0].bytes.length, data: saved[0].bytes,
+      files: saved.map((f) => f.name) };
   } catch (error) {
     showError(error.message);
   }
@@ -414,7 +418,9 @@ function setupGui() {
   const files = gui.addFolder('Files');
   files.add(params, 'dropAs', ['auto', 'target', 'source', 'motion']).name('drop as');
   files.add(params, 'openFile').name('open file…');
-  files.add(params, 'download').name('download retargeted glb');
+  files.add(params, 'downloadFormat', ['glb', 'gltf', 'vrm', 'vrma', 'bvh', 'glb (animation only)'])
+    .name('download as');
+  files.add(params, 'download').name('download retargeted');
   rebuildOverlayFolder();
 }
 
@@ -597,6 +603,12 @@ async function init() {
   stage = new Stage(document.getElementById('viewport'));
   egomap = await createEgomap();
   method = egomap.defaultOptions();
+  // Compressed glTF (meshopt, Draco): decoded in JS before the core reads it (web/files.js).
+  try {
+    egomap.setDecoders(await loadDecoders());
+  } catch (error) {
+    console.warn(`compressed glTF will not load: ${error.message}`);
+  }
   setupGui();
   fileInput = setupFileInput((files) => { demo.pendingDrop = handleFiles(files); });
   const manifest = await (await fetch('/manifest.json')).json();
@@ -671,7 +683,10 @@ Object.assign(demo, {
     const head = at(t.file.height);
     return { x: feet.x, bottom: feet.y, top: head.y };
   },
-  download: () => downloadRetargeted(),
+  download: (format) => {
+    if (format) params.downloadFormat = format;
+    downloadRetargeted();
+  },
 });
 
 init().catch((error) => {
