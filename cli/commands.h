@@ -9,5 +9,6 @@ int RunCharacter(int argc, char** argv);
 int RunAssets(int argc, char** argv);
 int RunCalibrate(int argc, char** argv);
 int RunEval(int argc, char** argv);
+int RunSweep(int argc, char** argv);
 
 }  // namespace egomap::cli

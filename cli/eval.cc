@@ -21,6 +21,7 @@
 #include "egomap/io.h"
 #include "egomap/metrics.h"
 #include "egomap/retargeter.h"
+#include "egomap/skin_contacts.h"
 
 namespace egomap::cli {
 namespace {
@@ -404,6 +405,23 @@ Expected<LoadedCharacter> LoadOne(const std::string& path) {
   return out;
 }
 
+nlohmann::json SkinJson(const SkinContactSummary& s, bool sourceIsSkin, bool targetIsSkin) {
+  nlohmann::json j;
+  j["sourceSurface"] = sourceIsSkin ? "skin" : "crude";
+  j["targetSurface"] = targetIsSkin ? "skin" : "crude";
+  j["contactFrames"] = s.contactFrames;
+  j["contacts"] = s.contacts;
+  j["measured"] = s.measured;
+  j["kept"] = s.kept;
+  j["keptFraction"] = s.keptFraction < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.keptFraction);
+  j["meanGap"] = s.meanGapShare;
+  j["maxGap"] = s.maxGapShare;
+  j["meanExtraDepth_m"] = s.meanExtraDepth;
+  j["maxExtraDepth_m"] = s.maxExtraDepth;
+  j["meanAbsGapChange"] = s.meanAbsGapChange;
+  return j;
+}
+
 void PrintRow(const std::string& method, const ClipMetrics& m, double ms) {
   std::printf("  %-11s %8.4f %8.4f %8.4f %8.4f %6.2f %7.2f %7.2f %8.4f %8.4f %8.4f %8.3f\n",
               method.c_str(), m.meanContactError, m.maxContactError, m.maxTrunkPenetration,
@@ -491,8 +509,14 @@ int RunEval(int argc, char** argv) {
       std::printf("  %-11s %8s %8s %8s %8s %6s %7s %7s %8s %8s %8s %8s\n", "method", "contErr",
                   "maxErr", "trunkPen", "capsPen", "order", "fidMean", "fidMax", "maxJump", "footH",
                   "slide", "cpu ms");
+      auto skinEvaluator = SkinContactEvaluator::Create(src, &source->asset, tgt, &target.asset);
+      if (!skinEvaluator.ok())
+        return Fail("eval: " + motionPath + " -> " + target.path + ": " + skinEvaluator.message());
+      SkinContactFrame skinFrame;
+      std::vector<SkinContactSummary> skinSummaries;
       for (size_t m = 0; m < methods.size(); ++m) {
         FrameEvaluator evaluator(src, tgt);
+        SkinContactAccumulator skinAccumulator;
         ClipMetricsOptions clipOptions;
         clipOptions.frameRate = clip.frameRate;
         ClipMetricsAccumulator accumulator(src, tgt, clipOptions);
@@ -505,10 +529,29 @@ int RunEval(int argc, char** argv) {
                         st.message());
           accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(), methods[m].frames[f],
                                baselineResult.frames[f], rows[m][f].contacts, &rows[m][f].clip);
+          st = skinEvaluator->Measure(sourceLocal, methods[m].frames[f], &skinFrame);
+          if (!st.ok())
+            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " +
+                        st.message());
+          skinAccumulator.Add(skinFrame);
         }
         const ClipMetrics summary = accumulator.Summary();
         PrintRow(methods[m].name, summary, methods[m].cpuMsPerFrame);
         methodJson[methods[m].name] = SummaryJson(summary, methods[m].cpuMsPerFrame);
+        skinSummaries.push_back(skinAccumulator.Summary());
+        methodJson[methods[m].name]["skin"] =
+            SkinJson(skinSummaries.back(), skinEvaluator->source().isSkin(),
+                     skinEvaluator->target().isSkin());
+      }
+      // The same contacts on the skins (the target's crude surface when it has none).
+      std::printf("  skin contacts (%s source, %s target): kept / measured, max gap %% H, max "
+                  "depth beyond the source's cm\n",
+                  skinEvaluator->source().isSkin() ? "skin" : "crude",
+                  skinEvaluator->target().isSkin() ? "skin" : "crude");
+      for (size_t m = 0; m < methods.size(); ++m) {
+        const SkinContactSummary& k = skinSummaries[m];
+        std::printf("  %-11s %5d / %5d  %6.2f  %6.2f\n", methods[m].name.c_str(), k.kept,
+                    k.measured, 100 * k.maxGapShare, 100 * k.maxExtraDepth);
       }
       nlohmann::json run;
       run["motion"] = motionPath;

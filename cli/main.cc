@@ -25,7 +25,10 @@ void PrintUsage() {
                "                        write the body surface calibration JSON\n"
                "  eval [--source S] --motion M [--motion M2 ...] --target T [--target T2 ...]\n"
                "       [--json OUT.json] [--csv-dir D] [--svg-dir D] [--max-frames N] [--no-threejs]\n"
-               "                        contact metrics: egocentric vs baseline vs three.js\n");
+               "                        contact metrics: egocentric vs baseline vs three.js\n"
+               "  sweep --motion M [--motion M2 ...] [--character C ...] --json OUT.json\n"
+               "        [--per-class N] [--stride S]\n"
+               "                        contacts kept on the skin of the sweep bodies\n");
 }
 
 }  // namespace
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
   if (command == "assets") return egomap::cli::RunAssets(argc - 2, argv + 2);
   if (command == "calibrate") return egomap::cli::RunCalibrate(argc - 2, argv + 2);
   if (command == "eval") return egomap::cli::RunEval(argc - 2, argv + 2);
+  if (command == "sweep") return egomap::cli::RunSweep(argc - 2, argv + 2);
   if (command == "--help" || command == "-h" || command == "help") {
     PrintUsage();
     return 0;

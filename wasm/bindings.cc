@@ -27,6 +27,7 @@
 #include "egomap/math.h"
 #include "egomap/measurements.h"
 #include "egomap/metrics.h"
+#include "egomap/skin_contacts.h"
 #include "egomap/retargeter.h"
 #include "egomap/skeleton.h"
 
@@ -229,8 +230,10 @@ AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const 
 
 class CharacterHandle {
  public:
-  explicit CharacterHandle(Character character)
-      : character_(std::make_shared<const Character>(std::move(character))) {}
+  // `asset`: the file the character was built from (its skin for the skin contact metrics).
+  CharacterHandle(Character character, std::shared_ptr<const Asset> asset)
+      : character_(std::make_shared<const Character>(std::move(character))),
+        asset_(std::move(asset)) {}
   std::string name() const { return character_->name; }
   int jointCount() const { return character_->skeleton.jointCount(); }
   std::string jointName(int i) const {
@@ -254,9 +257,11 @@ class CharacterHandle {
                                                        : 0.0f;
   }
   const std::shared_ptr<const Character>& shared() const { return character_; }
+  const std::shared_ptr<const Asset>& asset() const { return asset_; }
 
  private:
   std::shared_ptr<const Character> character_;
+  std::shared_ptr<const Asset> asset_;
 };
 
 // mappingJson / measurementsJson: "" = none.
@@ -290,7 +295,7 @@ CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& n
     SetLastError(asset.Prefixed(character.message()));
     return nullptr;
   }
-  return new CharacterHandle(std::move(character.value()));
+  return new CharacterHandle(std::move(character.value()), asset.shared());
 }
 
 // Clip `clipIndex` of `motion` moved onto the same-named joints of `character` (the CLI's
@@ -420,11 +425,14 @@ struct DebugBuffers {
 class RetargeterHandle {
  public:
   RetargeterHandle(std::unique_ptr<Retargeter> retargeter, std::shared_ptr<const Character> source,
-                   std::shared_ptr<const Character> target, bool debugEnabled)
+                   std::shared_ptr<const Character> target, bool debugEnabled,
+                   std::shared_ptr<const Asset> sourceAsset, std::shared_ptr<const Asset> targetAsset)
       : retargeter_(std::move(retargeter)),
         source_(std::move(source)),
         target_(std::move(target)),
         debugEnabled_(debugEnabled) {
+    sourceAsset_ = std::move(sourceAsset);
+    targetAsset_ = std::move(targetAsset);
     const int ns = source_->skeleton.jointCount();
     const int nt = target_->skeleton.jointCount();
     sourceLocal_.resize(static_cast<size_t>(ns));
@@ -516,6 +524,33 @@ class RetargeterHandle {
     }
     return true;
   }
+  // The same frame on the skin (skin_contacts.h): source contacts, measured, kept, worst gap (share
+  // of the target height) and worst depth beyond the source's (metres). Made on first use.
+  bool measureSkinContacts() {
+    if (!skinEvaluator_) {
+      Expected<SkinContactEvaluator> e = SkinContactEvaluator::Create(
+          *source_, sourceAsset_.get(), *target_, targetAsset_.get());
+      if (!e.ok()) {
+        SetLastError(e.message());
+        return false;
+      }
+      skinEvaluator_ = std::make_unique<SkinContactEvaluator>(std::move(e.value()));
+    }
+    Status status = skinEvaluator_->Measure(sourceLocal_, targetLocal_, &skinFrame_);
+    if (!status.ok()) {
+      SetLastError(status.message());
+      return false;
+    }
+    return true;
+  }
+  int skinContactCount() const { return skinFrame_.count; }
+  int skinMeasuredCount() const { return skinFrame_.measured; }
+  int skinKeptCount() const { return skinFrame_.kept; }
+  float skinMaxGap() const { return skinFrame_.maxGapShare; }
+  float skinMaxExtraDepth() const { return skinFrame_.maxExtraDepth; }
+  bool sourceIsSkin() const { return skinEvaluator_ && skinEvaluator_->source().isSkin(); }
+  bool targetIsSkin() const { return skinEvaluator_ && skinEvaluator_->target().isSkin(); }
+
   int contactCount() const { return metrics_.contactCount; }
   float maxContactError() const { return metrics_.maxContactError; }
   // Mean over the joints in contact; -1 when none is.
@@ -592,6 +627,9 @@ class RetargeterHandle {
   std::vector<Transform> sourceLocal_, targetLocal_;
   std::unique_ptr<FrameEvaluator> evaluator_;
   FrameContactMetrics metrics_;
+  std::shared_ptr<const Asset> sourceAsset_, targetAsset_;
+  std::unique_ptr<SkinContactEvaluator> skinEvaluator_;
+  SkinContactFrame skinFrame_;
   PoseBuffers sourcePose_, targetPose_;
   DebugBuffers debug_;
 };
@@ -616,7 +654,7 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
     return nullptr;
   }
   return new RetargeterHandle(std::move(retargeter.value()), source.shared(), target.shared(),
-                              debug);
+                              debug, source.asset(), target.asset());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -723,6 +761,14 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("retargetClip", &RetargeterHandle::retargetClip, allow_raw_pointers())
       .function("measureContacts", &RetargeterHandle::measureContacts)
       .function("contactCount", &RetargeterHandle::contactCount)
+      .function("measureSkinContacts", &RetargeterHandle::measureSkinContacts)
+      .function("skinContactCount", &RetargeterHandle::skinContactCount)
+      .function("skinMeasuredCount", &RetargeterHandle::skinMeasuredCount)
+      .function("skinKeptCount", &RetargeterHandle::skinKeptCount)
+      .function("skinMaxGap", &RetargeterHandle::skinMaxGap)
+      .function("skinMaxExtraDepth", &RetargeterHandle::skinMaxExtraDepth)
+      .function("sourceIsSkin", &RetargeterHandle::sourceIsSkin)
+      .function("targetIsSkin", &RetargeterHandle::targetIsSkin)
       .function("maxContactError", &RetargeterHandle::maxContactError)
       .function("meanContactError", &RetargeterHandle::meanContactError)
       .function("trunkPenetration", &RetargeterHandle::trunkPenetration)

@@ -175,6 +175,22 @@ export interface ContactMetrics {
   trunkPenetration: number;    // metres added by retargeting
   capsulePenetration: number;  // metres added by retargeting
   orderViolations: number;     // of the 48 planes
+  /** The frame measured on the skins (docs/evaluation.md "Contact on the skin"). */
+  skin: SkinContactMetrics;
+}
+
+export interface SkinContactMetrics {
+  /** Source part pairs within 1 cm (hand, forearm or foot against another part). */
+  contacts: number;
+  /** Of them, measured on the target (it has skin on both parts). */
+  measured: number;
+  /** Target gap <= 1.5 % of its height and depth <= 1 cm beyond the source's own. */
+  kept: number;
+  maxGap: number;         // share of the target height
+  maxExtraDepth: number;  // metres beyond the source's depth
+  /** false: that side is measured on its crude body surface (e.g. a BVH source). */
+  sourceIsSkin: boolean;
+  targetIsSkin: boolean;
 }
 
 /** Source -> target retargeter. Call delete() when done. */

@@ -362,7 +362,9 @@ export class Retargeter {
    * Contact metrics of the last frame (METHOD.md section 8, core metrics.h): where a source limb
    * joint touches a surface element, |target distance / target height - source distance / source
    * height|. Returns a reused object {contactCount, meanContactError, maxContactError,
-   * trunkPenetration, capsulePenetration, orderViolations}.
+   * trunkPenetration, capsulePenetration, orderViolations, skin}; skin holds the same frame
+   * measured on the skins (part pairs within 1 cm on the source, kept when the target gap is
+   * <= 1.5 % of its height and the depth <= 1 cm beyond the source's).
    */
   contactMetrics() {
     checkAlive(this, 'retargeter');
@@ -375,12 +377,25 @@ export class Retargeter {
     m.trunkPenetration = n.trunkPenetration();
     m.capsulePenetration = n.capsulePenetration();
     m.orderViolations = n.orderViolations();
+    // On the skin (core skin_contacts.h): the crude surface stands in on a side without skin.
+    if (!n.measureSkinContacts()) throw this._api._error();
+    const s = m.skin || (m.skin = {});
+    s.contacts = n.skinContactCount();
+    s.measured = n.skinMeasuredCount();
+    s.kept = n.skinKeptCount();
+    s.maxGap = n.skinMaxGap();
+    s.maxExtraDepth = n.skinMaxExtraDepth();
+    s.sourceIsSkin = n.sourceIsSkin();
+    s.targetIsSkin = n.targetIsSkin();
     return m;
   }
 
   /** Mean contact error of the last frame, null when no source joint touches the body. */
   contactError() {
-    return this.contactMetrics().meanContactError;
+    checkAlive(this, 'retargeter');
+    const n = this._native;
+    if (!n.measureContacts()) throw this._api._error();
+    return n.contactCount() > 0 ? n.meanContactError() : null;
   }
 
   /** Debug data of the last frame as typed-array views (valid until the next retarget()). */

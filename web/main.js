@@ -593,20 +593,30 @@ function formatContact(value) {
   return value === null || value === undefined ? '   —  ' : `${(100 * value).toFixed(2)}%`;
 }
 
+// Contacts of the last frame kept on the skins (docs/evaluation.md "Contact on the skin").
+function formatSkin(retargeter) {
+  if (!retargeter) return '—';
+  const s = retargeter.contactMetrics().skin;
+  return s.measured > 0 ? `${s.kept}/${s.measured}` : '—';
+}
+
 function updateReadout() {
   if (!demo.ready) return;
   const lines = [
     `motion ${demo.motion || '—'}   t ${params.time.toFixed(2)} s   ${demo.fps.toFixed(0)} fps   ` +
       `${demo.msPerFrame.toFixed(3)} ms/frame/character (WASM)`,
-    'character      ms/frame   contact error: egocentric   baseline',
+    'character      ms/frame   contact error: egocentric   baseline   skin kept: ego   base',
   ];
   for (const t of visibleTargets()) {
     lines.push(`${t.name.padEnd(14)} ${t.ms.toFixed(3).padStart(8)}   ` +
       `${formatContact(t.contact.egocentric).padStart(26)}   ` +
-      `${formatContact(t.contact.baseline).padStart(8)}`);
+      `${formatContact(t.contact.baseline).padStart(8)}   ` +
+      `${formatSkin(t.retargeters.egocentric).padStart(14)}   ` +
+      `${formatSkin(t.retargeters.baseline).padStart(5)}`);
   }
   lines.push('contact error (METHOD 8): |d_target/h_target - d_source/h_source| where a source');
-  lines.push('limb joint touches the body, mean over touching joints');
+  lines.push('limb joint touches the body, mean over touching joints; skin kept: source part');
+  lines.push('pairs within 1 cm whose target skin gap is <= 1.5 % H, depth <= source + 1 cm');
   readout.textContent = lines.join('\n');
 }
 
