@@ -114,4 +114,23 @@ int Fail(const std::string& message) {
   return 1;
 }
 
+nlohmann::json SkinPairsJson(const SkinContactSummary& summary) {
+  nlohmann::json pairs = nlohmann::json::object();
+  const PartPairList& list = ContactPartPairs();
+  for (int k = 0; k < list.count; ++k) {
+    const SkinPairSummary& p = summary.pairs[k];
+    if (p.measured == 0) continue;
+    nlohmann::json q;
+    q["measured"] = p.measured;
+    q["kept"] = p.kept;
+    q["floating"] = p.floating;
+    q["sinking"] = p.sinking;
+    q["maxGapShare"] = p.maxGapShare;
+    q["maxExtraDepth"] = p.maxExtraDepth;
+    pairs[std::string(BodyPartName(static_cast<BodyPart>(list.pairs[k].effector))) + "-" +
+          BodyPartName(static_cast<BodyPart>(list.pairs[k].body))] = q;
+  }
+  return pairs;
+}
+
 }  // namespace egomap::cli

@@ -2,11 +2,13 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "egomap/asset.h"
 #include "egomap/character.h"
+#include "egomap/skin_contacts.h"
 #include "egomap/status.h"
 
 namespace egomap::cli {
@@ -35,6 +37,10 @@ Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asse
                                       const std::string& measurementsPath,
                                       const std::string& calibrationPath,
                                       const std::string& mappingPath);
+
+// The part pairs with measured skin contacts ("leftHand-head": measured, kept, floating, sinking,
+// maxGapShare, maxExtraDepth), for `eval` and `sweep` JSON.
+nlohmann::json SkinPairsJson(const SkinContactSummary& summary);
 
 // Prints "egomap: <message>" on stderr and returns 1.
 int Fail(const std::string& message);

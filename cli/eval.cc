@@ -419,6 +419,7 @@ nlohmann::json SkinJson(const SkinContactSummary& s, bool sourceIsSkin, bool tar
   j["meanExtraDepth_m"] = s.meanExtraDepth;
   j["maxExtraDepth_m"] = s.maxExtraDepth;
   j["meanAbsGapChange"] = s.meanAbsGapChange;
+  j["pairs"] = SkinPairsJson(s);
   return j;
 }
 

@@ -86,6 +86,7 @@ nlohmann::json ModeJson(const SweepModeScore& s) {
   j["crudeContacts"] = s.crudeContacts;
   j["crudeKept"] = s.crudeKept;
   j["crudeMeanError"] = s.crudeMeanError;
+  j["pairs"] = SkinPairsJson(s.skin);
   return j;
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "egomap/generator.h"
+#include "egomap/geometry.h"
 #include "egomap/io.h"
 #include "test_util.h"
 
@@ -156,6 +157,76 @@ TEST(SkinContacts, PairsAreEffectorsAgainstOtherLimbsAndTheTrunk) {
   // effectors counted twice (4 between the arms, 8 arm-foot, 1 foot-foot).
   EXPECT_EQ(pairs.count, 6 * 14 - 13);
   for (int k = 0; k < pairs.count; ++k) EXPECT_NE(pairs.pairs[k].effector, pairs.pairs[k].body);
+}
+
+TEST(SkinContacts, AccumulatorCountsKeptFloatingAndSinkingPerPair) {
+  // Three contacts of one pair, hand-made: kept, floating (gap 2 % H > 1.5 %), sinking (1.5 cm
+  // deeper than the source's 0.5 cm, beyond the 1 cm allowed).
+  const PartPair pair = ContactPartPairs().pairs[3];
+  SkinContactFrame frame;
+  frame.sourceHeight = 1.0f;
+  frame.count = frame.measured = 3;
+  for (int k = 0; k < 3; ++k) {
+    frame.contacts[k].pair = pair;
+    frame.contacts[k].measured = true;
+  }
+  frame.contacts[0].kept = true;
+  frame.contacts[0].targetGapShare = 0.01f;
+  frame.contacts[1].targetGapShare = 0.02f;
+  frame.contacts[2].sourceDepth = 0.005f;
+  frame.contacts[2].targetDepth = 0.02f;
+  frame.kept = 1;
+  SkinContactAccumulator accumulator;
+  accumulator.Add(frame);
+  const SkinContactSummary s = accumulator.Summary();
+  EXPECT_EQ(s.measured, 3);
+  EXPECT_EQ(s.kept, 1);
+  EXPECT_NEAR(s.keptFraction, 1.0f / 3, 1e-6f);
+  EXPECT_NEAR(s.meanGapShare, 0.01f, 1e-6f);  // (0.01 + 0.02 + 0) / 3
+  EXPECT_NEAR(s.maxExtraDepth, 0.015f, 1e-6f);
+  const SkinPairSummary& p = s.pairs[3];
+  EXPECT_EQ(p.measured, 3);
+  EXPECT_EQ(p.kept, 1);
+  EXPECT_EQ(p.floating, 1);
+  EXPECT_EQ(p.sinking, 1);
+  EXPECT_NEAR(p.maxGapShare, 0.02f, 1e-6f);
+  EXPECT_EQ(ContactPartPairIndex(pair), 3);
+  EXPECT_EQ(ContactPartPairIndex(PartPair{0, 0}), -1);
+}
+
+TEST(SkinContacts, CrudeCapsulesAreTessellatedOnTheirSurface) {
+  // A posed crude surface made by hand: capsule s runs from (s, 0, 0) to (s, 0.3, 0.1), radius
+  // 0.02 (s + 1); the hands' rotation is the identity, so each mitten runs up +Y from its wrist.
+  PosedSurface surface{};
+  HumanoidPose pose{};
+  for (auto& q : pose.rotationWorld) q = glm::quat(1, 0, 0, 0);
+  for (int v = 0; v < kTrunkVertexCount; ++v) surface.verticesWorld[v] = glm::vec3(0, -1, v);
+  for (int c = 0; c < kLimbSegmentCount; ++c) {
+    surface.capsules[c].startWorld = glm::vec3(c, 0, 0);
+    surface.capsules[c].endWorld = glm::vec3(c, 0.3f, 0.1f);
+    surface.capsules[c].radius = 0.02f * (c + 1);
+  }
+  PosedPartMesh posed;
+  const float height = 1.5f;
+  PoseCrudePartMesh(surface, pose, height, &posed);
+  const PartMesh& mesh = CrudePartMesh();
+  ASSERT_EQ(static_cast<int>(posed.positionWorld.size()), mesh.vertexCount());
+  auto check = [&](int part, const glm::vec3& a, const glm::vec3& b, float r) {
+    ASSERT_FALSE(mesh.partVertices[part].empty()) << part;
+    for (uint32_t v : mesh.partVertices[part]) {
+      const glm::vec3 p = posed.positionWorld[v];
+      const glm::vec3 q = ClosestPointOnSegment(p, a, b).point;
+      EXPECT_NEAR(glm::length(p - q), r, 1e-5f) << BodyPartName(static_cast<BodyPart>(part));
+      EXPECT_GT(glm::dot(posed.normalWorld[v], p - q), 0.0f);  // outward
+    }
+  };
+  check(Index(BodyPart::kLeftUpperArm), glm::vec3(0, 0, 0), glm::vec3(0, 0.3f, 0.1f), 0.02f);
+  check(Index(BodyPart::kRightLowerLeg), glm::vec3(7, 0, 0), glm::vec3(7, 0.3f, 0.1f), 0.16f);
+  // The left hand: from the forearm's end, 0.108 H to the fingertip including its end caps.
+  const float r = 0.04f, length = 0.108f * height - 2 * r;
+  check(Index(BodyPart::kLeftHand), glm::vec3(1, 0.3f, 0.1f), glm::vec3(1, 0.3f + length, 0.1f), r);
+  // The left foot: a sphere at the shank's end.
+  check(Index(BodyPart::kLeftFoot), glm::vec3(5, 0.3f, 0.1f), glm::vec3(5, 0.3f, 0.1f), 0.12f);
 }
 
 class SkinContactsOnCharacters : public ::testing::Test {

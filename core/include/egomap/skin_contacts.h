@@ -54,6 +54,8 @@ struct PartPairList {
   int count = 0;
 };
 const PartPairList& ContactPartPairs();
+// Index of a pair in ContactPartPairs(), -1 when it is not one.
+int ContactPartPairIndex(const PartPair& pair);
 
 // A triangle mesh whose vertices and triangles carry a BodyPart (fixed topology).
 struct PartMesh {
@@ -113,10 +115,14 @@ Expected<SkinModel> BuildSkinModel(const Asset& asset, const Character& characte
 void SkinPositions(const SkinModel& model, Span<const glm::mat4> jointGlobal,
                    std::vector<glm::mat4>* skinning, std::vector<glm::vec3>* positionsOut);
 
-// The crude surface as a PartMesh: each capsule tessellated (arms, legs), a sphere of the forearm
-// (shank) end radius at each hand (foot), the trunk/head triangles by their anchor bone's part.
+// The crude surface as a PartMesh: each capsule tessellated (arms, legs); each hand a capsule of
+// the wrist's radius from the wrist along the hand bone, 0.108 of the height long to the fingertip
+// (the crude surface has no hand: its hand is the forearm capsule's end sphere, which cannot
+// touch a mouth the palm covers); each foot a sphere of the ankle's radius; the trunk/head
+// triangles by their anchor bone's part. `height`: the character's.
 const PartMesh& CrudePartMesh();
-void PoseCrudePartMesh(const PosedSurface& surface, PosedPartMesh* posed);
+void PoseCrudePartMesh(const PosedSurface& surface, const HumanoidPose& pose, float height,
+                       PosedPartMesh* posed);
 
 struct SkinContactOptions {
   float sourceContactDistance = 0.01f;  // metres: source parts this close are in contact
@@ -195,6 +201,16 @@ class SkinContactEvaluator {
   SkinContactOptions options_;
 };
 
+// One part pair's contacts over a clip (index: ContactPartPairs() order).
+struct SkinPairSummary {
+  int measured = 0;
+  int kept = 0;
+  int floating = 0;  // missed by the gap: farther than keptGapShare of the target height
+  int sinking = 0;   // missed by the depth: deeper than keptExtraDepth beyond the source's
+  float maxGapShare = 0.0f;
+  float maxExtraDepth = 0.0f;  // metres, floored at 0
+};
+
 // A clip's skin contacts summed over frames. Lengths: gaps as shares of the target height,
 // depths in metres.
 struct SkinContactSummary {
@@ -209,14 +225,17 @@ struct SkinContactSummary {
   float meanExtraDepth = 0.0f;  // mean of max(0, targetDepth - sourceDepth)
   float maxExtraDepth = 0.0f;
   float meanAbsGapChange = 0.0f;
+  std::array<SkinPairSummary, kMaxPartPairs> pairs{};  // where the misses are, and why
 };
 
 class SkinContactAccumulator {
  public:
+  explicit SkinContactAccumulator(const SkinContactOptions& options = {}) : options_(options) {}
   void Add(const SkinContactFrame& frame);
   SkinContactSummary Summary() const;
 
  private:
+  SkinContactOptions options_;
   SkinContactSummary sums_;
   double gapSum_ = 0.0, depthSum_ = 0.0, changeSum_ = 0.0;
 };

@@ -136,7 +136,7 @@ Expected<SweepScore> ScoreSweepTarget(const SweepClip& clip, const Character& ta
     auto retargeter = Retargeter::Create(source, target, retargetOptions);
     if (!retargeter.ok()) return retargeter.status();
     SweepModeScore& out = mode == RetargetMode::kEgocentric ? score.egocentric : score.baseline;
-    SkinContactAccumulator accumulator;
+    SkinContactAccumulator accumulator(options);
     double crudeErrorSum = 0.0;
     const int frames = static_cast<int>(clip.sourceContacts.size());
     // Every frame is retargeted in order (the retargeter carries state from frame to frame).

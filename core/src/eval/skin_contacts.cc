@@ -141,6 +141,8 @@ BodyPart SegmentPart(LimbSegment s) {
 constexpr LimbSegment kSphereSegment[4] = {LimbSegment::kLeftLowerArm, LimbSegment::kRightLowerArm,
                                            LimbSegment::kLeftLowerLeg,
                                            LimbSegment::kRightLowerLeg};
+// Wrist to fingertip as a share of the height (docs/measurements.md, the `handLength` default).
+constexpr float kHandLengthShare = 0.108f;
 constexpr BodyPart kSpherePart[4] = {BodyPart::kLeftHand, BodyPart::kRightHand,
                                      BodyPart::kLeftFoot, BodyPart::kRightFoot};
 
@@ -239,6 +241,14 @@ BodyPart BodyPartOfBone(HumanBone bone) {
 const PartPairList& ContactPartPairs() {
   static const PartPairList list = MakePairs();
   return list;
+}
+
+int ContactPartPairIndex(const PartPair& pair) {
+  // The list is in (effector, body) order, so a lookup table is not worth it (71 entries).
+  const PartPairList& list = ContactPartPairs();
+  for (int k = 0; k < list.count; ++k)
+    if (list.pairs[k].effector == pair.effector && list.pairs[k].body == pair.body) return k;
+  return -1;
 }
 
 void IndexPartMesh(PartMesh* mesh) {
@@ -399,7 +409,8 @@ const PartMesh& CrudePartMesh() {
   return mesh;
 }
 
-void PoseCrudePartMesh(const PosedSurface& surface, PosedPartMesh* posed) {
+void PoseCrudePartMesh(const PosedSurface& surface, const HumanoidPose& pose, float height,
+                       PosedPartMesh* posed) {
   const PartMesh& mesh = CrudePartMesh();
   if (static_cast<int>(posed->positionWorld.size()) != mesh.vertexCount())
     ResizePosedPartMesh(mesh, posed);
@@ -409,6 +420,14 @@ void PoseCrudePartMesh(const PosedSurface& surface, PosedPartMesh* posed) {
     if (solid < kLimbSegmentCount) {
       const SurfaceCapsule& c = surface.capsules[solid];
       PoseCapsule(c.startWorld, c.endWorld, c.radius, first);
+    } else if (solid < kLimbSegmentCount + 2) {
+      // The hand: a mitten from the wrist along the hand bone (its canonical +Y) to the fingertip
+      // at the default hand length (docs/measurements.md), as thick as the wrist.
+      const SurfaceCapsule& c = surface.capsules[Index(kSphereSegment[solid - kLimbSegmentCount])];
+      const int hand = Index(solid == kLimbSegmentCount ? HumanBone::kLeftHand : HumanBone::kRightHand);
+      const glm::vec3 along = pose.rotationWorld[hand] * glm::vec3(0, 1, 0);
+      const float length = std::max(0.0f, kHandLengthShare * height - 2.0f * c.radius);
+      PoseCapsule(c.endWorld, c.endWorld + along * length, c.radius, first);
     } else {
       const SurfaceCapsule& c = surface.capsules[Index(kSphereSegment[solid - kLimbSegmentCount])];
       PoseCapsule(c.endWorld, c.endWorld, c.radius, first);
@@ -447,7 +466,7 @@ Status ContactSurface::Pose(Span<const Transform> local) {
   }
   ComputeHumanoidPose(*character_, global_, &pose_);
   PoseBodySurface(character_->surface, pose_, &surface_);
-  PoseCrudePartMesh(surface_, &posed_);
+  PoseCrudePartMesh(surface_, pose_, character_->height, &posed_);
   return Status::Ok();
 }
 
@@ -536,6 +555,15 @@ void SkinContactAccumulator::Add(const SkinContactFrame& frame) {
     changeSum_ += std::fabs(c.gapChange);
     sums_.maxGapShare = std::max(sums_.maxGapShare, c.targetGapShare);
     sums_.maxExtraDepth = std::max(sums_.maxExtraDepth, extra);
+    const int index = ContactPartPairIndex(c.pair);
+    if (index < 0) continue;
+    SkinPairSummary& p = sums_.pairs[index];
+    ++p.measured;
+    p.kept += c.kept ? 1 : 0;
+    p.floating += c.targetGapShare > options_.keptGapShare ? 1 : 0;
+    p.sinking += c.targetDepth > c.sourceDepth + options_.keptExtraDepth ? 1 : 0;
+    p.maxGapShare = std::max(p.maxGapShare, c.targetGapShare);
+    p.maxExtraDepth = std::max(p.maxExtraDepth, extra);
   }
 }
 
