@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "egomap/generator.h"
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/io.h"
 #include "test_util.h"
 
@@ -256,7 +256,7 @@ std::vector<GeneratedMotion>* SkinContactsOnCharacters::motions_ = nullptr;
 TEST_F(SkinContactsOnCharacters, SkinningAtTheBindPoseGivesTheMeshBack) {
   auto character = BuildCharacter(*performer_, {});
   ASSERT_TRUE(character.ok()) << character.message();
-  auto model = BuildSkinModel(*performer_, *character);
+  auto model = BuildSkinModel(*performer_, &*character);
   ASSERT_TRUE(model.ok()) << model.message();
   std::vector<glm::mat4> global(character->skeleton.jointCount()), skinning;
   ASSERT_OK(ComputeGlobalMatrices(character->skeleton, character->restLocal, global));

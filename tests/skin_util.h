@@ -16,8 +16,7 @@
 #include <vector>
 
 #include "egomap/asset.h"
-#include "egomap/character.h"
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/skeleton.h"
 #include "egomap/skin_contacts.h"
 #include "test_util.h"
@@ -33,10 +32,7 @@ struct Posed {
 // asset's primitives (BuildSkinModel concatenates the skinned ones in order).
 inline Posed SkinAll(const Asset& asset, const std::vector<glm::mat4>& global) {
   Posed out;
-  auto character = BuildCharacter(asset, {});
-  EXPECT_TRUE(character.ok()) << character.message();
-  if (!character.ok()) return out;
-  auto model = BuildSkinModel(asset, *character);
+  auto model = BuildSkinModel(asset, nullptr);
   EXPECT_TRUE(model.ok()) << model.message();
   if (!model.ok()) return out;
   std::vector<glm::mat4> skinning;

@@ -108,8 +108,9 @@ struct SkinModel {
   std::vector<int> skinningJoint;       // skeleton joint of each skinning matrix
   std::vector<glm::mat4> inverseBind;
 };
-// Fails when the asset has no skinned triangles.
-Expected<SkinModel> BuildSkinModel(const Asset& asset, const Character& character);
+// Fails when the asset has no skinned triangles. Without a character (null) every vertex is in
+// the pelvis part: skinning alone.
+Expected<SkinModel> BuildSkinModel(const Asset& asset, const Character* character);
 // positionsOut[i] = sum_k w_k (G_j IBM_j) p_i; `skinning` is scratch (sized once). No allocation
 // when the outputs have the right size.
 void SkinPositions(const SkinModel& model, Span<const glm::mat4> jointGlobal,

@@ -1,11 +1,13 @@
 // Denormalisation of egocentric coordinates on the target (METHOD.md section 4).
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <string>
 
-#include "egomap/egocentric_coordinates.h"
-#include "egomap/egocentric_planes.h"
+#include "engine/denormalization.h"
+#include "engine/egocentric_coordinates.h"
+#include "engine/egocentric_planes.h"
 #include "engine/lanes.h"
 
 namespace egomap {
@@ -298,11 +300,7 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
 }
 
 Status DenormalizeEgocentricCoordinates::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  return RunPrevalidated();
-}
-
-Status DenormalizeEgocentricCoordinates::RunPrevalidated() const {
+  assert(Validate().ok());
   EgocentricTargets& out = *output;
   const CompactPathTable& paths = GetCompactPaths();
   const std::array<float, kHumanBoneCount> boneLength = BoneLengths(*pose);

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 
 namespace egomap {
 namespace {
@@ -321,7 +321,7 @@ PartPairDistance MeasurePartPair(const PartMesh& mesh, const PosedPartMesh& pose
   return out;
 }
 
-Expected<SkinModel> BuildSkinModel(const Asset& asset, const Character& character) {
+Expected<SkinModel> BuildSkinModel(const Asset& asset, const Character* character) {
   SkinModel model;
   std::vector<int> skinBase(asset.skins.size(), 0);
   for (size_t s = 0; s < asset.skins.size(); ++s) {
@@ -334,11 +334,13 @@ Expected<SkinModel> BuildSkinModel(const Asset& asset, const Character& characte
     }
   }
   // Part of each skeleton joint: its own canonical bone, else the nearest mapped ancestor's.
-  const Skeleton& skeleton = character.skeleton;
+  const Skeleton& skeleton = asset.skeleton;
   std::vector<int> jointPart(skeleton.jointCount(), Index(BodyPart::kPelvis));
   std::vector<int> boneOfJoint(skeleton.jointCount(), -1);
-  for (int b = 0; b < kHumanBoneCount; ++b)
-    if (character.humanoid.joint[b] >= 0) boneOfJoint[character.humanoid.joint[b]] = b;
+  for (int b = 0; b < kHumanBoneCount && character != nullptr; ++b) {
+    const int joint = character->humanoid.joint[b];
+    if (joint >= 0 && joint < skeleton.jointCount()) boneOfJoint[joint] = b;
+  }
   for (int j = 0; j < skeleton.jointCount(); ++j) {
     for (int k = j; k >= 0; k = skeleton.parents[k]) {
       if (boneOfJoint[k] >= 0) {
@@ -447,7 +449,7 @@ Expected<ContactSurface> ContactSurface::Create(const Character& character, cons
   if (hasSkin) {
     if (asset->skeleton.jointCount() != character.skeleton.jointCount())
       return Status::Error("the asset's skeleton is not the character's");
-    auto model = BuildSkinModel(*asset, character);
+    auto model = BuildSkinModel(*asset, &character);
     if (!model.ok()) return model.status();
     out.skin_ = std::move(*model);
     out.isSkin_ = true;
