@@ -57,10 +57,10 @@ function sweepSection(doc) {
   const classes = Object.keys(doc.classes || {});
   rows.push(`${bodies.length} generated bodies (${doc.perClass} per class, ${classes.length} classes) `
     + `and ${(doc.characters || []).filter((c) => c.summary).length} real characters; every shipped `
-    + `motion (${doc.motions.length}); contacts measured on every ${doc.stride === 1 ? '' : `${doc.stride}-th `}`
-    + 'frame. **Skin**: the source part pairs within 1 cm on the performer\'s skin, kept on the target '
-    + `when its skin gap is <= ${100 * doc.keptGapShare} % of its height and its depth <= `
-    + `${100 * doc.keptExtraDepth} cm beyond the source's (docs/evaluation.md "Contact on the skin"). `
+    + `motion (${doc.motions.length}); contacts measured on ${doc.stride === 1 ? 'every frame' : `one frame in ${doc.stride}`}`
+    + '. **Skin**: the source part pairs within 1 cm on the performer\'s skin, kept on the target '
+    + `when its skin gap is <= ${(100 * doc.keptGapShare).toFixed(1)} % of its height and its depth <= `
+    + `${(100 * doc.keptExtraDepth).toFixed(1)} cm beyond the source's (docs/evaluation.md "Contact on the skin"). `
     + '**Crude**: the joints in contact by the crude-surface metric below, kept when their contact '
     + 'error is <= 1.5 % H.');
   rows.push('');
