@@ -64,7 +64,7 @@ function sweepSection(doc) {
     + '**Crude**: the joints in contact by the crude-surface metric below, kept when their contact '
     + 'error is <= 1.5 % H.');
   rows.push('');
-  rows.push('Acceptance target (issue 14, not asserted while unmet): >= 95 % kept overall, >= 90 % '
+  rows.push('Acceptance target (not asserted while unmet): >= 95 % kept overall, >= 90 % '
     + 'on every class, never below the baseline on any body.');
   rows.push('');
   rows.push('| | skin kept, egocentric (%) | skin kept, baseline (%) | skin contacts | crude kept, '
