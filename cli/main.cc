@@ -46,6 +46,10 @@ const Command kCommands[] = {
     {"batch", egomap::cli::RunBatch,
      "  batch MANIFEST.jsonl --out DIR [--jobs N] [--shard K/N] [--force]\n"
      "        [--progress auto|bar|json]   one retargeting per manifest line (docs/batch.md)\n"},
+    {"sweep", egomap::cli::RunSweep,
+     "  sweep --motion M [--motion M2 ...] [--character C ...] --json OUT.json\n"
+     "        [--per-class N] [--stride S]\n"
+     "                        contacts kept on the skin of the sweep bodies\n"},
 };
 
 void PrintUsage(std::FILE* to) {

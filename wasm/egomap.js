@@ -494,6 +494,8 @@ export class Retargeter {
    * core order: hands, elbows, feet, knees): inContact, element, sourceGap and targetGap (metres,
    * the limb surface's gap to the element, negative inside) and gapChange (targetGap / target
    * height - sourceGap / source height: > 0 the contact floats off, < 0 it sinks in).
+   * skin holds the same frame measured on the skins (part pairs within 1 cm on the source, kept
+   * when the target gap is <= 1.5 % of its height and the depth <= 1 cm beyond the source's).
    */
   contactMetrics() {
     checkAlive(this, 'retargeter');
@@ -522,12 +524,25 @@ export class Retargeter {
       m.targetGap[j] = n.jointTargetGap(j);
       m.gapChange[j] = m.inContact[j] ? m.targetGap[j] / ht - m.sourceGap[j] / hs : 0;
     }
+    // On the skin (core skin_contacts.h): the crude surface stands in on a side without skin.
+    if (!n.measureSkinContacts()) throw this._api._error();
+    const s = m.skin || (m.skin = {});
+    s.contacts = n.skinContactCount();
+    s.measured = n.skinMeasuredCount();
+    s.kept = n.skinKeptCount();
+    s.maxGap = n.skinMaxGap();
+    s.maxExtraDepth = n.skinMaxExtraDepth();
+    s.sourceIsSkin = n.sourceIsSkin();
+    s.targetIsSkin = n.targetIsSkin();
     return m;
   }
 
   /** Mean contact error of the last frame, null when no source joint touches the body. */
   contactError() {
-    return this.contactMetrics().meanContactError;
+    checkAlive(this, 'retargeter');
+    const n = this._native;
+    if (!n.measureContacts()) throw this._api._error();
+    return n.contactCount() > 0 ? n.meanContactError() : null;
   }
 
   /** Debug data of the last frame as typed-array views (valid until the next retarget()). */
