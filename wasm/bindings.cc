@@ -599,7 +599,8 @@ class RetargeterHandle {
 RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
                                      const std::string& mode, bool debug, bool surfaceGap,
                                      bool trunkClearance, bool contactAnchor, float passStep,
-                                     float importanceCutoff, bool armPair) {
+                                     float importanceCutoff, bool armPair, bool effectorExtent,
+                                     bool paper) {
   RetargetOptions options;
   if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
   options.debug = debug;
@@ -609,6 +610,8 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
   options.passStep = passStep;
   options.importanceCutoff = importanceCutoff;
   options.armPair = armPair;
+  options.effectorExtent = effectorExtent;
+  options.paper = paper;
   Expected<std::unique_ptr<Retargeter>> retargeter =
       Retargeter::Create(*source.shared(), *target.shared(), options);
   if (!retargeter.ok()) {

@@ -46,6 +46,13 @@ export interface CreateRetargeterOptions {
    * each other than on the source, crossed forearms in order, a hand on the other arm at its
    * anchored distance (default true; docs/choices.md "Arm pair refinement"). */
   armPair?: boolean;
+  /** Hands and feet as elements of their own: the surface gap takes each effector's skin extent
+   * toward the element (palm, back of the hand, fingertips, heel, sole, toes), so the touching
+   * point lands where the coordinates say (default false: measured worse on the skin so far;
+   * docs/choices.md "Effector extent"). */
+  effectorExtent?: boolean;
+  /** The paper's plain method for comparison: every extension off, one pass (default false). */
+  paper?: boolean;
   /** Fraction of the way the capsules move between passes, in (0, 1] (default 0.5;
    * docs/choices.md "Passes"). */
   passStep?: number;

@@ -101,7 +101,9 @@ export class Egomap {
 
   /**
    * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
-   * surfaceGap, trunkClearance, contactAnchor and armPair (default true), passStep (default 0.5),
+   * surfaceGap, trunkClearance, contactAnchor and armPair (default true), effectorExtent (default
+   * false), paper (default false: true is the paper's plain method, every extension off), passStep
+   * (default 0.5),
    * importanceCutoff (default 1e-4; 0 blends every entry, as the paper): RetargetOptions of the core
    * (docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Arm pair
    * refinement", "Passes", "Importance cutoff").
@@ -114,7 +116,7 @@ export class Egomap {
       options.trunkClearance !== false, options.contactAnchor !== false,
       options.passStep === undefined ? 0.5 : Number(options.passStep),
       options.importanceCutoff === undefined ? 1e-4 : Number(options.importanceCutoff),
-      options.armPair !== false);
+      options.armPair !== false, options.effectorExtent === true, options.paper === true);
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
   }

@@ -81,6 +81,9 @@ struct EgocentricCoordinateDebug {
   glm::vec3 normalWorld{0.0f};          // n at x
   float cosAlpha = 0.0f;                // cos of the angle between n and v (1 if v = 0)
   float kinematicPathScale = 0.0f;      // tau
+  // The limb's extent from the joint toward the element that the proximity took off |v|: the
+  // jointRadius, or for a hand / foot with a shape the effector's extent (0 without either).
+  float limbExtent = 0.0f;
 };
 
 struct EgocentricCoordinates {
@@ -133,6 +136,10 @@ struct ComputeEgocentricCoordinates {
   // then takes the gap |v| - r_J between the limb's surface and the element, so the element the
   // hand touches dominates (docs/choices.md "Surface gap"). Null: |v| of the joint centre.
   const std::array<float, kEgocentricJointCount>* jointRadius = nullptr;
+  // Optional, with jointRadius: the hands' and feet's shapes (BodySurfaceCalibration::effector).
+  // An end joint's limb radius is then, per element, the effector's extent toward it
+  // (EffectorExtent: the palm, the fingertips, the heel; docs/choices.md "Effector extent").
+  const std::array<EffectorShape, kEffectorCount>* effector = nullptr;
   // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;
   // Entries whose importance is below this share of the joint's importance sum are negligible
@@ -180,6 +187,9 @@ float KinematicPathScale(const HumanoidPose& pose, const PosedSurface& surface, 
 // joint (wrist, ankle) is the end of the lower capsule; a mid joint (elbow, knee) is where both
 // capsules meet, the larger one encloses it.
 float EgocentricJointRadius(const std::array<float, kLimbSegmentCount>& capsuleRadius, int joint);
+// The effector of an end joint with a calibrated shape (hand, foot), or null.
+const EffectorShape* JointEffector(const std::array<EffectorShape, kEffectorCount>* effector,
+                                   int joint);
 // Bone lengths of a pose, per bone: the distance to its RequiredParent (0 for the hips).
 std::array<float, kHumanBoneCount> BoneLengths(const HumanoidPose& pose);
 
@@ -203,6 +213,13 @@ struct DenormalizeEgocentricCoordinates {
   // Null: the plain METHOD.md section 4 formula v' = tau' R'_e v-hat.
   const std::array<float, kEgocentricJointCount>* sourceJointRadius = nullptr;
   const std::array<float, kEgocentricJointCount>* targetJointRadius = nullptr;
+  // Optional, with the surface gap: the source's and the target's hands and feet. An end joint's
+  // r_J and r'_J are then, per entry, each effector's extent toward the element, in the
+  // direction beta^-1 v-hat of the joint's own frame (the same on both: the target hand turns
+  // by q'_e beta), so the touching point of the hand, not the wrist, lands where the coordinates
+  // say (docs/choices.md "Effector extent").
+  const std::array<EffectorShape, kEffectorCount>* sourceEffector = nullptr;
+  const std::array<EffectorShape, kEffectorCount>* targetEffector = nullptr;
   // Source bone lengths (segment from RequiredParent) in the frame's source pose, for tau of the
   // source (BoneLengths; they vary where a segment spans a non-canonical joint).
   const std::array<float, kHumanBoneCount>* sourceBoneLength = nullptr;

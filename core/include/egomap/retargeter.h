@@ -55,7 +55,20 @@ struct RetargetOptions {
   // different arms no deeper into each other than on the source, the crossed forearms' order, a
   // hand's anchored distance to the other arm, the trunk clearance), then re-solved.
   bool armPair = true;
+  // Hands and feet as elements of their own (docs/choices.md "Effector extent"): with the surface
+  // gap, a hand's or foot's radius toward each element is its skin's extent that way (the palm,
+  // the back of the hand, the fingertips, the heel, the sole, the toes), source and target each
+  // their own, so the touching point, not the wrist, lands where the coordinates say. Off by
+  // default: measured on the skin of untuned bodies it keeps fewer contacts than the capsule
+  // radius (docs/choices.md "Effector extent").
+  bool effectorExtent = false;
+  // The paper's plain method for comparison: every extension above off (surface gap, effector
+  // extent, trunk clearance, contact anchoring, arm pair refinement, importance cutoff), one
+  // denormalise-and-solve pass on the base pose. Applied by Retargeter::Create.
+  bool paper = false;
 };
+// `options` with `paper` applied (the extensions off); unchanged when paper is false.
+RetargetOptions PaperOptions(const RetargetOptions& options);
 
 struct ReferencePointDebug {
   glm::vec3 sourceWorld;     // reference point on the source surface

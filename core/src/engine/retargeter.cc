@@ -115,6 +115,20 @@ struct Retargeter::Impl {
   void FillDebug();
 };
 
+RetargetOptions PaperOptions(const RetargetOptions& options) {
+  if (!options.paper) return options;
+  RetargetOptions paper = options;
+  paper.passes = 1;
+  paper.passStep = 1.0f;
+  paper.surfaceGap = false;
+  paper.effectorExtent = false;
+  paper.trunkClearance = false;
+  paper.contactAnchor = false;
+  paper.armPair = false;
+  paper.importanceCutoff = 0.0f;
+  return paper;
+}
+
 Retargeter::Retargeter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Retargeter::~Retargeter() = default;
 
@@ -132,7 +146,7 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;
-  impl->options = options;
+  impl->options = PaperOptions(options);
   auto map = BuildBaseRetargetMap(impl->source, impl->target);
   if (!map.ok()) return map.status();
   impl->map = std::move(*map);
@@ -239,6 +253,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     coords.output = &coordinates;
     coords.triangleTests = &sourceTriangles;
     if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
+    if (options.surfaceGap && options.effectorExtent) coords.effector = &source.surface.effector;
     EGOMAP_RETURN_IF_ERROR(checked ? coords.RunPrevalidated() : coords.Run());
 
     if (options.usePlanes) {
@@ -300,6 +315,10 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         denorm.sourceJointRadius = &sourceJointRadius;
         denorm.targetJointRadius = &targetJointRadius;
         denorm.sourceBoneLength = &sourceBoneLength;
+        if (options.effectorExtent) {
+          denorm.sourceEffector = &source.surface.effector;
+          denorm.targetEffector = &target.surface.effector;
+        }
       }
       denorm.reuseTrunkEntries = !trunkMoved;
       // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
@@ -311,6 +330,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
         anchor.targetSurface = &targetSurface;
         anchor.targets = &egocentricTargets;
         if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
+        anchor.entryLimbExtent = options.surfaceGap && options.effectorExtent;
         anchor.sourceHeight = source.height;
         anchor.output = &contactAnchors;
         EGOMAP_RETURN_IF_ERROR(checked ? anchor.RunPrevalidated() : anchor.Run());
