@@ -85,6 +85,10 @@ TEST(ContactSkinBodies, ContactsKeptOnUntunedBodies) {
   ASSERT_EQ(ShippedCharacters()[0].name, "performer");
   auto source = BuildCharacter(*performer, {});
   ASSERT_OK(source);
+  CharacterOptions fitOptions;
+  fitOptions.fitTrunkFaces = true;
+  auto fittedSource = BuildCharacter(*performer, fitOptions);
+  ASSERT_OK(fittedSource);
   auto motions = GenerateMotions(*performer);
   ASSERT_OK(motions);
   const test::Joined sourceJoined = test::JoinedAtRest(*performer);
@@ -94,64 +98,78 @@ TEST(ContactSkinBodies, ContactsKeptOnUntunedBodies) {
   baseline.mode = RetargetMode::kBaseline;
   RetargetOptions paper;
   paper.paper = true;
-  const RetargetOptions modes[4] = {{}, extent, baseline, paper};
-  const char* modeNames[4] = {"egocentric", "effector-extent", "baseline", "paper"};
-  Tally all[4];
-  std::vector<glm::mat4> global;
+  // Modes: the defaults, with the effector extent, with the faces on the skin (source and target),
+  // both, the baseline, the paper's plain method.
+  constexpr int kModes = 6;
+  const RetargetOptions modes[kModes] = {{}, extent, {}, extent, baseline, paper};
+  const bool facesOnSkin[kModes] = {false, false, true, true, false, false};
+  const char* modeNames[kModes] = {"egocentric", "effector-extent", "faces",
+                                   "faces+extent", "baseline", "paper"};
+  Tally all[kModes];
+  std::vector<glm::mat4> global(source->skeleton.jointCount());
+  std::vector<Transform> in(source->skeleton.jointCount());
+  // The source's own depth at each contact.
+  std::map<std::pair<std::string, int>, float> sourceDepth;
+  for (const GeneratedMotion& m : *motions)
+    for (const AuthoredContact& c : m.contacts) {
+      ASSERT_OK(SampleClip(source->skeleton, m.clip, c.frame / 30.0f, in));
+      ASSERT_OK(ComputeGlobalMatrices(source->skeleton, in, global));
+      sourceDepth[{m.name, c.frame}] =
+          Depth(test::SkinAll(*performer, global), c.effectorParts, c.bodyParts, sourceJoined);
+    }
   for (const Body& body : Bodies()) {
     auto asset = GenerateCharacter(body.m, GeneratorOptions{body.name});
     ASSERT_OK(asset);
     auto target = BuildCharacter(*asset, {});
     ASSERT_OK(target);
+    auto fitted = BuildCharacter(*asset, fitOptions);
+    ASSERT_OK(fitted);
     const test::Joined joined = test::JoinedAtRest(*asset);
-    Tally perBody[4];
-    for (int mode = 0; mode < 4; ++mode) {
-      auto r = Retargeter::Create(*source, *target, modes[mode]);
+    Tally perBody[kModes];
+    for (int mode = 0; mode < kModes; ++mode) {
+      auto r = facesOnSkin[mode] ? Retargeter::Create(*fittedSource, *fitted, modes[mode])
+                                 : Retargeter::Create(*source, *target, modes[mode]);
       ASSERT_OK(r);
-      std::vector<Transform> in(source->skeleton.jointCount()), out(target->skeleton.jointCount());
+      std::vector<Transform> out(target->skeleton.jointCount());
       for (const GeneratedMotion& m : *motions) {
         for (const AuthoredContact& c : m.contacts) {
           ASSERT_OK(SampleClip(source->skeleton, m.clip, c.frame / 30.0f, in));
-          // The source's own depth at the contact.
-          global.resize(source->skeleton.jointCount());
-          ASSERT_OK(ComputeGlobalMatrices(source->skeleton, in, global));
-          const float sourceDepth =
-              Depth(test::SkinAll(*performer, global), c.effectorParts, c.bodyParts, sourceJoined);
           ASSERT_OK((*r)->Retarget(in, out));
           global.resize(target->skeleton.jointCount());
           ASSERT_OK(ComputeGlobalMatrices(target->skeleton, out, global));
           const test::Posed posed = test::SkinAll(*asset, global);
           const test::Gap g = test::Measure(posed, c.effectorParts, c.bodyParts, &joined);
           const float depth = Depth(posed, c.effectorParts, c.bodyParts, joined);
-          const bool kept = g.distance <= 0.015f * target->height && depth <= sourceDepth + 0.01f;
+          const float own = sourceDepth.at({m.name, c.frame});
+          const bool kept = g.distance <= 0.015f * target->height && depth <= own + 0.01f;
           perBody[mode].kept += kept;
           ++perBody[mode].total;
           if (mode == 0 && !kept)
             std::printf("  lost %-9s %-26s frame %3d gap %.2f %% H depth %.1f cm (source %.1f)\n",
                         body.name, m.name.c_str(), c.frame, 100 * g.distance / target->height,
-                        100 * depth, 100 * sourceDepth);
+                        100 * depth, 100 * own);
         }
       }
     }
     std::printf("%-9s kept:", body.name);
-    for (int mode = 0; mode < 4; ++mode) {
+    for (int mode = 0; mode < kModes; ++mode) {
       std::printf(" %s %d/%d", modeNames[mode], perBody[mode].kept, perBody[mode].total);
       all[mode].kept += perBody[mode].kept;
       all[mode].total += perBody[mode].total;
     }
     std::printf("\n");
     // Never below the baseline on a body.
-    EXPECT_GE(perBody[0].kept, perBody[2].kept) << body.name;
+    EXPECT_GE(perBody[0].kept, perBody[4].kept) << body.name;
   }
   std::printf("all kept:");
-  for (int mode = 0; mode < 4; ++mode)
+  for (int mode = 0; mode < kModes; ++mode)
     std::printf(" %s %d/%d (%.0f %%)", modeNames[mode], all[mode].kept, all[mode].total,
                 100.0 * all[mode].kept / all[mode].total);
   std::printf("\n");
   // Measured (docs/choices.md "Effector extent"): the defaults keep more contacts than the
   // paper's plain method and than the baseline.
-  EXPECT_GT(all[0].kept, all[3].kept);
-  EXPECT_GT(all[0].kept, all[2].kept);
+  EXPECT_GT(all[0].kept, all[5].kept);
+  EXPECT_GT(all[0].kept, all[4].kept);
 }
 
 }  // namespace

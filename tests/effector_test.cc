@@ -10,6 +10,7 @@
 #include "egomap/calibration.h"
 #include "egomap/character.h"
 #include "egomap/generator.h"
+#include "egomap/geometry.h"
 #include "egomap/retargeter.h"
 #include "test_util.h"
 
@@ -290,6 +291,53 @@ TEST(Effector, PaperOptionsAreThePlainMethod) {
   const RetargetOptions same = PaperOptions(RetargetOptions{});
   EXPECT_TRUE(same.surfaceGap && same.trunkClearance && same.contactAnchor && same.armPair);
   EXPECT_EQ(same.passes, 2);
+}
+
+}  // namespace
+}  // namespace egomap
+
+namespace egomap {
+namespace {
+
+// Mean |distance| of the trunk/head skin vertices (hips .. head owners) to the crude mesh.
+float MeanSkinToMesh(const Character& c, const Asset& asset) {
+  PosedSurface posed;
+  PoseBodySurface(c.surface, c.restPose, &posed);
+  const float bottom = glm::dot(posed.verticesWorld[FindTrunkVertex("hipFront")], c.upWorld);
+  double sum = 0.0;
+  int count = 0;
+  for (const char* part : {"torso", "head", "neck"}) {
+    for (const glm::vec3& p : asset.meshes[Part(asset, part)].positions) {
+      if (glm::dot(p, c.upWorld) < bottom) continue;
+      sum += std::fabs(SignedDistanceToTrunk(p, posed).signedDistance);
+      ++count;
+    }
+  }
+  return static_cast<float>(sum / std::max(count, 1));
+}
+
+// The faces on the skin (FitTrunkFacesToSkin): the crude mesh comes nearer the skin, and a
+// symmetric skin keeps a symmetric mesh.
+TEST(FacesOnTheSkin, MeshComesNearerTheSkinAndStaysSymmetric) {
+  for (const char* name : {"performer", "child", "woman", "alien"}) {
+    SCOPED_TRACE(name);
+    const Asset asset = Generated(name);
+    Expected<Character> rays = BuildCharacter(asset);
+    CharacterOptions options;
+    options.fitTrunkFaces = true;
+    Expected<Character> faces = BuildCharacter(asset, options);
+    ASSERT_OK(rays);
+    ASSERT_OK(faces);
+    const float before = MeanSkinToMesh(*rays, asset), after = MeanSkinToMesh(*faces, asset);
+    std::printf("%-9s mean |skin - crude mesh| %.2f cm rays, %.2f cm faces on the skin\n", name,
+                100 * before, 100 * after);
+    EXPECT_LT(after, 0.8f * before);
+    for (int v = 0; v < kTrunkVertexCount; ++v) {
+      glm::vec3 mirrored = faces->surface.vertexOffsetCanonical[MirroredTrunkVertex(v)];
+      mirrored.x = -mirrored.x;
+      EXPECT_LT(glm::length(faces->surface.vertexOffsetCanonical[v] - mirrored), 1e-3f) << v;
+    }
+  }
 }
 
 }  // namespace

@@ -213,7 +213,11 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
     EstimateMissingEffectors(options, &c);
   } else {
     Expected<BodySurfaceCalibration> cal = Status::Error("no calibration");
-    if (haveVertices) cal = CalibrateFromSkin(c, asset);
+    if (haveVertices) {
+      cal = CalibrateFromSkin(c, asset);
+      if (cal.ok() && options.fitTrunkFaces)
+        EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToSkin(c, asset, &*cal));
+    }
     if (!cal.ok() && options.measurements) cal = CalibrateFromMeasurements(c, *options.measurements);
     if (!cal.ok()) cal = CalibrateFromBones(c);
     if (!cal.ok()) return cal.status();

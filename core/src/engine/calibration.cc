@@ -57,6 +57,12 @@ constexpr float kMaxHitOfHeight = 0.25f;
 // A fitted capsule radius above this share of the height is a skin far from its bones.
 constexpr float kMaxRadiusOfHeight = 0.12f;
 constexpr float kMaxHeadOffsetOfHeight = 0.25f;
+// Faces on the skin: passes, skin vertices farther than this share of the height from the mesh
+// ignored, a vertex moves when its weight sum is above this and by at most this share per pass.
+constexpr int kFacePasses = 3;
+constexpr float kMaxFaceFitOfHeight = 0.08f;
+constexpr float kMinFaceFitWeight = 2.0f;
+constexpr float kMaxFaceShiftOfHeight = 0.02f;
 
 // Body frame at rest: x = left, y = up, z = forward (left = up x forward, so the same handedness
 // as the canonical frame: X = Y x Z).
@@ -638,6 +644,63 @@ void PlaceTrunkVertices(const Character& c, const std::vector<SkinTriangle>& tri
   }
 }
 
+// The faces of the crude mesh onto the skin (docs/body-surface.md "Faces on the skin"): the rays
+// put the vertices on the skin and the faces between them cut inside a round belly or head by
+// centimetres. Each pass moves every vertex along its ray by the barycentric-weighted mean signed
+// distance of the trunk/head skin vertices whose nearest crude triangle it is a corner of.
+void FitFaces(const Character& c, const std::vector<SkinSample>& samples,
+              const RestLandmarks& l, const glm::vec3& headCentre, BodySurfaceCalibration* out) {
+  constexpr BoneMask kBody = kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) |
+                             Bit(HumanBone::kHead);
+  const TrunkTopology& topology = GetTrunkTopology();
+  for (int pass = 0; pass < kFacePasses; ++pass) {
+    PosedSurface posed;
+    PoseBodySurface(*out, c.restPose, &posed);
+    const float bottom = glm::dot(posed.verticesWorld[0], c.upWorld);
+    std::array<float, kTrunkVertexCount> sum{}, weight{};
+    for (const SkinSample& s : samples) {
+      if (s.owner < 0 || (Bit(static_cast<HumanBone>(s.owner)) & kBody) == 0) continue;
+      if (glm::dot(s.positionWorld, c.upWorld) < bottom) continue;
+      float best = 3.4e38f, signedDistance = 0.0f;
+      int bestTriangle = -1;
+      glm::vec3 bary(0.0f);
+      for (int t = 0; t < kTrunkTriangleCount; ++t) {
+        const SurfaceTriangle& tri = posed.triangles[t];
+        if (!(tri.area > 0.0f)) continue;
+        const TrianglePoint q = ClosestPointOnTriangle(s.positionWorld, tri.aWorld, tri.bWorld, tri.cWorld);
+        const float d = glm::length(s.positionWorld - q.point);
+        if (d < best) {
+          best = d;
+          bestTriangle = t;
+          bary = q.barycentric;
+          signedDistance = glm::dot(tri.normalWorld, s.positionWorld - q.point) >= 0.0f ? d : -d;
+        }
+      }
+      if (bestTriangle < 0 || best > kMaxFaceFitOfHeight * c.height) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int v = topology.triangles[bestTriangle][k];
+        sum[v] += bary[k] * signedDistance;
+        weight[v] += bary[k];
+      }
+    }
+    // Left and right vertices move by the mean of the pair, so a symmetric skin keeps a
+    // symmetric mesh (the nearest triangle of a skin vertex on an edge is float noise).
+    std::array<float, kTrunkVertexCount> shifts{};
+    for (int v = 0; v < kTrunkVertexCount; ++v)
+      shifts[v] = weight[v] > kMinFaceFitWeight ? sum[v] / weight[v] : 0.0f;
+    for (int v = 0; v < kTrunkVertexCount; ++v) {
+      const int m = MirroredTrunkVertex(v);
+      if (!(weight[v] > kMinFaceFitWeight) || !(weight[m] > kMinFaceFitWeight)) continue;
+      const TrunkVertexSpec& spec = GetTrunkVertexSpec(v);
+      const Ray ray = MakeRay(spec, c, l, headCentre);
+      const float shift = std::clamp(0.5f * (shifts[v] + shifts[m]), -kMaxFaceShiftOfHeight * c.height,
+                                     kMaxFaceShiftOfHeight * c.height);
+      out->vertexOffsetCanonical[v] =
+          OffsetInAnchor(c, spec.anchor, posed.verticesWorld[v] + ray.dirWorld * shift);
+    }
+  }
+}
+
 }  // namespace
 
 Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, const Asset& asset) {
@@ -681,6 +744,32 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
                                          out.capsuleRadius[Index(LimbSegment::kRightLowerLeg)]);
   out.effector = internal::FitEffectorsToSkin(c, skin.samples, effectorSizes, &out.effectorWarnings);
   return out;
+}
+
+Status FitTrunkFacesToSkin(const Character& character, const Asset& asset,
+                           BodySurfaceCalibration* calibration) {
+  const Character& c = character;
+  if (asset.skeleton.jointCount() != c.skeleton.jointCount() ||
+      static_cast<int>(c.skeleton.parents.size()) != c.skeleton.jointCount())
+    return Status::Error("trunk face fit: the asset's skeleton is not the character's");
+  if (!(c.height > 0.0f) || !std::isfinite(c.height))
+    return Status::Error("trunk face fit: the character's height must be positive");
+  EGOMAP_RETURN_IF_ERROR(CheckRestPose(c));
+  const std::vector<int> owners = JointOwners(c);
+  SkinData skin;
+  std::vector<std::string> ignored;  // CalibrateFromSkin reported them
+  for (size_t mi = 0; mi < asset.meshes.size(); ++mi)
+    if (asset.meshes[mi].skin >= 0) CollectMesh(c, asset, mi, owners, &skin, &ignored);
+  Expected<RestLandmarks> landmarks = MakeLandmarks(c, c.height);
+  if (!landmarks.ok()) return landmarks.status();
+  // The rays' head centre: the skin's (as CalibrateFromSkin found it), the vertices' own middle.
+  PosedSurface posed;
+  PoseBodySurface(*calibration, c.restPose, &posed);
+  const glm::vec3 headCentre =
+      0.5f * (posed.verticesWorld[FindTrunkVertex("leftEar")] +
+              posed.verticesWorld[FindTrunkVertex("rightEar")]);
+  FitFaces(c, skin.samples, *landmarks, headCentre, calibration);
+  return Status::Ok();
 }
 
 }  // namespace egomap
