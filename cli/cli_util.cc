@@ -73,8 +73,9 @@ Status WriteFileAtomic(const std::string& path, const void* data, size_t size) {
 Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asset,
                                       const std::string& measurementsPath,
                                       const std::string& calibrationPath,
-                                      const std::string& mappingPath) {
+                                      const std::string& mappingPath, bool fitTrunkFaces) {
   CharacterOptions options;
+  options.fitTrunkFaces = fitTrunkFaces;
   std::string base = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
   options.name = base.substr(0, base.find_last_of('.'));
   BodyMeasurements measurements;

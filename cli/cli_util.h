@@ -34,7 +34,8 @@ Status WriteFileAtomic(const std::string& path, const void* data, size_t size);
 Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asset,
                                       const std::string& measurementsPath,
                                       const std::string& calibrationPath,
-                                      const std::string& mappingPath);
+                                      const std::string& mappingPath,
+                                      bool fitTrunkFaces = false);
 
 // Prints "egomap: <message>" on stderr and returns 1.
 int Fail(const std::string& message);

@@ -20,7 +20,7 @@ int RunRetarget(int argc, char** argv) {
        "target-measurements", "source-calibration", "target-calibration", "source-mapping",
        "target-mapping", "report", "pass-step", "importance-cutoff"},
       {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor", "no-arm-pair",
-       "effector-extent", "paper"});
+       "effector-extent", "paper", "fit-trunk-faces"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
@@ -53,11 +53,13 @@ int RunRetarget(int argc, char** argv) {
   if (!targetAsset.ok()) return Fail(targetAsset.message());
   auto source =
       LoadCharacterFile(args->Get("source"), *sourceAsset, args->Get("source-measurements"),
-                        args->Get("source-calibration"), args->Get("source-mapping"));
+                        args->Get("source-calibration"), args->Get("source-mapping"),
+                        args->Has("fit-trunk-faces"));
   if (!source.ok()) return Fail(source.message());
   auto target =
       LoadCharacterFile(args->Get("target"), *targetAsset, args->Get("target-measurements"),
-                        args->Get("target-calibration"), args->Get("target-mapping"));
+                        args->Get("target-calibration"), args->Get("target-mapping"),
+                        args->Has("fit-trunk-faces"));
   if (!target.ok()) return Fail(target.message());
 
   // The motion: the source's own clip, or a clip of another file on the same joint names.
