@@ -7,10 +7,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "egomap/calibration.h"
+#include "engine/calibration.h"
 #include "egomap/character.h"
 #include "egomap/generator.h"
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/retargeter.h"
 #include "test_util.h"
 

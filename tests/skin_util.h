@@ -17,7 +17,7 @@
 
 #include "egomap/asset.h"
 #include "egomap/character.h"
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 #include "egomap/skeleton.h"
 #include "egomap/skin_contacts.h"
 #include "test_util.h"

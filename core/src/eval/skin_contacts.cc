@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "egomap/geometry.h"
+#include "engine/geometry.h"
 
 namespace egomap {
 namespace {
