@@ -41,7 +41,8 @@ Status WriteExported(const std::string& path, const ExportedFiles& files);
 Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asset,
                                       const std::string& measurementsPath,
                                       const std::string& calibrationPath,
-                                      const std::string& mappingPath);
+                                      const std::string& mappingPath,
+                                      bool fitTrunkFaces = false);
 
 // The part pairs with measured skin contacts ("leftHand-head": measured, kept, floating, sinking,
 // maxGapShare, maxExtraDepth), for `eval` and `sweep` JSON.

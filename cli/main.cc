@@ -27,7 +27,9 @@ const Command kCommands[] = {
      "           [--keep-animations] [--animation-only] [--mode egocentric|baseline]\n"
      "           [--source-measurements J] [--target-measurements J] [--source-calibration C]\n"
      "           [--target-calibration C] [--source-mapping M] [--target-mapping M]\n"
-     "           [--report R.json] [method options]\n",
+     "           [--report R.json] [--fit-trunk-faces] [method options]\n"
+     "           (--fit-trunk-faces: the crude mesh's faces fitted to the skin; --paper: the\n"
+     "           paper's plain method, every extension off)\n",
      /*methodOptions=*/true, /*withMode=*/true},
     {"character", egomap::cli::RunCharacter,
      "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"},
@@ -35,6 +37,7 @@ const Command kCommands[] = {
      "  assets --out DIR      regenerate every shipped character and motion\n"},
     {"calibrate", egomap::cli::RunCalibrate,
      "  calibrate FILE [--measurements J] [--calibration C] [--mapping M] [--out C.json]\n"
+     "                 [--fit-trunk-faces]\n"
      "                        write the body surface calibration JSON\n"},
     {"eval", egomap::cli::RunEval,
      "  eval [--source S] [--motion M [--motion M2 ...]] --target T [--target T2 ...]\n"

@@ -27,7 +27,7 @@ int RunRetarget(int argc, char** argv) {
                                    "source-mapping",
                                    "target-mapping",
                                    "report"};
-  std::vector<std::string> flags = {"keep-animations", "animation-only"};
+  std::vector<std::string> flags = {"keep-animations", "animation-only", "fit-trunk-faces"};
   AddRetargetOptionFlags(/*withMode=*/true, &keys, &flags);
   auto args = ParseArgs(argc, argv, keys, flags);
   if (!args.ok()) return Fail("retarget: " + args.message());
@@ -50,11 +50,13 @@ int RunRetarget(int argc, char** argv) {
   if (!targetAsset.ok()) return Fail(targetAsset.message());
   auto source =
       LoadCharacterFile(args->Get("source"), *sourceAsset, args->Get("source-measurements"),
-                        args->Get("source-calibration"), args->Get("source-mapping"));
+                        args->Get("source-calibration"), args->Get("source-mapping"),
+                        args->Has("fit-trunk-faces"));
   if (!source.ok()) return Fail(source.message());
   auto target =
       LoadCharacterFile(args->Get("target"), *targetAsset, args->Get("target-measurements"),
-                        args->Get("target-calibration"), args->Get("target-mapping"));
+                        args->Get("target-calibration"), args->Get("target-mapping"),
+                        args->Has("fit-trunk-faces"));
   if (!target.ok()) return Fail(target.message());
 
   // The motion: the source's own clip, or a clip of another file on the same joint names.

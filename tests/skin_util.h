@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "egomap/asset.h"
+#include "egomap/character.h"
 #include "engine/geometry.h"
 #include "egomap/skeleton.h"
 #include "egomap/skin_contacts.h"

@@ -70,6 +70,14 @@ export interface RetargetOptions {
   /** Refine the two arms together after the limb IK (default true; docs/choices.md "Arm pair
    * refinement"). */
   armPair: boolean;
+  /** Hands and feet as elements of their own: the surface gap takes each effector's skin extent
+   * toward the element (palm, back of the hand, fingertips, heel, sole, toes), so the touching
+   * point lands where the coordinates say (default false: measured worse on the skin so far;
+   * docs/choices.md "Effector extent"). */
+  effectorExtent: boolean;
+  /** The paper's plain method for comparison: every extension off, one pass on the base pose
+   * (default false). */
+  paper: boolean;
 }
 
 /** Any of the options; the others keep the core's defaults. */

@@ -136,6 +136,20 @@ struct Retargeter::Impl {
   void FillDebug();
 };
 
+RetargetOptions PaperOptions(const RetargetOptions& options) {
+  if (!options.paper) return options;
+  RetargetOptions paper = options;
+  paper.passes = 1;
+  paper.passStep = 1.0f;
+  paper.surfaceGap = false;
+  paper.effectorExtent = false;
+  paper.trunkClearance = false;
+  paper.contactAnchor = false;
+  paper.armPair = false;
+  paper.importanceCutoff = 0.0f;
+  return paper;
+}
+
 Retargeter::Retargeter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Retargeter::~Retargeter() = default;
 
@@ -147,7 +161,7 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;
-  impl->options = options;
+  impl->options = PaperOptions(options);
   auto map = BuildBaseRetargetMap(impl->source, impl->target);
   if (!map.ok()) return map.status();
   impl->map = std::move(*map);
@@ -288,6 +302,7 @@ Status Retargeter::Impl::RunEgocentric() {
       anchor.targetSurface = &targetSurface;
       anchor.targets = &egocentricTargets;
       if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
+      anchor.entryLimbExtent = options.surfaceGap && options.effectorExtent;
       anchor.sourceHeight = source.height;
       anchor.output = &contactAnchors;
       EGOMAP_RETURN_IF_ERROR(anchor.Run());
@@ -337,6 +352,7 @@ ComputeEgocentricCoordinates Retargeter::Impl::CoordinatesStage() {
   coords.output = &coordinates;
   coords.triangleTests = &sourceTriangles;
   if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
+  if (options.surfaceGap && options.effectorExtent) coords.effector = &source.surface.effector;
   return coords;
 }
 
@@ -371,6 +387,10 @@ DenormalizeEgocentricCoordinates Retargeter::Impl::DenormalizeStage(bool trunkMo
     denorm.sourceJointRadius = &sourceJointRadius;
     denorm.targetJointRadius = &targetJointRadius;
     denorm.sourceBoneLength = &sourceBoneLength;
+    if (options.effectorExtent) {
+      denorm.sourceEffector = &source.surface.effector;
+      denorm.targetEffector = &target.surface.effector;
+    }
   }
   denorm.reuseTrunkEntries = !trunkMoved;
   // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
