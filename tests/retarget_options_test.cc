@@ -21,7 +21,8 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) names.push_back(info.name);
   const std::vector<std::string> expected = {
       "mode",           "debug",          "usePlanes", "epsilon",         "passes", "surfaceGap",
-      "trunkClearance", "contactAnchor",  "passStep",  "importanceCutoff", "armPair"};
+      "trunkClearance", "contactAnchor",  "passStep",  "importanceCutoff", "armPair",
+      "effectorExtent", "paper"};
   EXPECT_EQ(names, expected);
   // The defaults the docs state (docs/choices.md): the list and the struct agree by construction,
   // these are the values themselves.
@@ -35,6 +36,8 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   EXPECT_EQ(defaults.importanceCutoff, 1e-4f);
   EXPECT_TRUE(defaults.surfaceGap && defaults.trunkClearance && defaults.contactAnchor &&
               defaults.armPair);
+  EXPECT_FALSE(defaults.effectorExtent);
+  EXPECT_FALSE(defaults.paper);
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) {
     EXPECT_EQ(GetRetargetOption(defaults, info), info.defaultValue) << info.name;
     EXPECT_TRUE(RetargetOptionInRange(info, info.defaultValue)) << info.name;
