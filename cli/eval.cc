@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "egomap/clip_metrics.h"
 #include "egomap/clip_util.h"
+#include "egomap/foot_metrics.h"
 #include "egomap/io.h"
 #include "egomap/metrics.h"
 #include "egomap/retargeter.h"
@@ -134,7 +135,7 @@ Expected<MethodResult> RunEgomap(const Character& source, const Character& targe
   for (int f = 0; f < frames; ++f) {
     EGOMAP_RETURN_IF_ERROR(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
     const double start = CpuMilliseconds();
-    EGOMAP_RETURN_IF_ERROR((*retargeter)->Retarget(sourceLocal, targetLocal));
+    EGOMAP_RETURN_IF_ERROR((*retargeter)->Retarget(sourceLocal, targetLocal, 1.0f / clip.frameRate));
     cpu += CpuMilliseconds() - start;
     out.frames.push_back(targetLocal);
   }
@@ -404,6 +405,30 @@ Expected<LoadedCharacter> LoadOne(const std::string& path) {
   return out;
 }
 
+// The feet and legs (foot_metrics.h), one line under the method's row.
+void PrintFeetRow(const FootMetrics& f) {
+  std::printf("    feet (%s): planted %d, height %.3f %% H (max %.3f), below floor max %.2f cm, "
+              "slide %.4f H/s (source %.4f), leg drift %.2f deg (max %.1f) on %d leg-free frames\n",
+              f.onSkin ? "skin" : "heel/toe points", f.plantedSamples, 100.0f * f.meanPlantedHeight,
+              100.0f * f.maxPlantedHeight, 100.0f * f.maxDepthBelowFloor, f.slidePerSecond,
+              f.sourceSlidePerSecond, f.legDriftMeanDegrees, f.legDriftMaxDegrees, f.legFreeFrames);
+}
+
+nlohmann::json FeetJson(const FootMetrics& f) {
+  nlohmann::json j;
+  j["onSkin"] = f.onSkin;
+  j["plantedSamples"] = f.plantedSamples;
+  j["meanPlantedHeight"] = f.meanPlantedHeight;
+  j["maxPlantedHeight"] = f.maxPlantedHeight;
+  j["maxDepthBelowFloor_m"] = f.maxDepthBelowFloor;
+  j["slidePerSecond"] = f.slidePerSecond;
+  j["sourceSlidePerSecond"] = f.sourceSlidePerSecond;
+  j["legFreeFrames"] = f.legFreeFrames;
+  j["legDriftMeanDegrees"] = f.legDriftMeanDegrees;
+  j["legDriftMaxDegrees"] = f.legDriftMaxDegrees;
+  return j;
+}
+
 void PrintRow(const std::string& method, const ClipMetrics& m, double ms) {
   std::printf("  %-11s %8.4f %8.4f %8.4f %8.4f %6.2f %7.2f %7.2f %8.4f %8.4f %8.4f %8.3f\n",
               method.c_str(), m.meanContactError, m.maxContactError, m.maxTrunkPenetration,
@@ -496,6 +521,9 @@ int RunEval(int argc, char** argv) {
         ClipMetricsOptions clipOptions;
         clipOptions.frameRate = clip.frameRate;
         ClipMetricsAccumulator accumulator(src, tgt, clipOptions);
+        FootMetricsAccumulator feet(src, tgt, &target.asset, clip.frameRate);
+        std::vector<glm::mat4> sourceGlobal(src.skeleton.jointCount());
+        std::vector<glm::mat4> baselineGlobal(tgt.skeleton.jointCount());
         for (int f = 0; f < frames; ++f) {
           Status st = SampleClip(src.skeleton, clip, f / clip.frameRate, sourceLocal);
           if (st.ok())
@@ -505,10 +533,18 @@ int RunEval(int argc, char** argv) {
                         st.message());
           accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(), methods[m].frames[f],
                                baselineResult.frames[f], rows[m][f].contacts, &rows[m][f].clip);
+          st = ComputeGlobalMatrices(src.skeleton, sourceLocal, sourceGlobal);
+          if (st.ok()) st = ComputeGlobalMatrices(tgt.skeleton, baselineResult.frames[f], baselineGlobal);
+          if (!st.ok())
+            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " + st.message());
+          feet.AddFrame(sourceGlobal, evaluator.targetGlobal(), baselineGlobal, rows[m][f].contacts);
         }
         const ClipMetrics summary = accumulator.Summary();
+        const FootMetrics feetSummary = feet.Summary();
         PrintRow(methods[m].name, summary, methods[m].cpuMsPerFrame);
+        PrintFeetRow(feetSummary);
         methodJson[methods[m].name] = SummaryJson(summary, methods[m].cpuMsPerFrame);
+        methodJson[methods[m].name]["feet"] = FeetJson(feetSummary);
       }
       nlohmann::json run;
       run["motion"] = motionPath;

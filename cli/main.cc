@@ -19,6 +19,7 @@ void PrintUsage() {
                "           [--report R.json] [--no-planes] [--no-surface-gap]\n"
                "           [--no-trunk-clearance] [--no-contact-anchor] [--pass-step F]\n"
                "           [--no-arm-pair] [--importance-cutoff C]\n"
+               "           [--no-foot-planting] [--no-legs-follow]\n"
                "  character --measurements M.json --out OUT.glb [--name N] [--color R,G,B]\n"
                "  assets --out DIR      regenerate every shipped character and motion\n"
                "  calibrate FILE [--measurements J] [--calibration C] [--mapping M] [--out C.json]\n"

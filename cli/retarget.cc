@@ -19,7 +19,8 @@ int RunRetarget(int argc, char** argv) {
       {"source", "target", "motion", "clip", "out", "mode", "source-measurements",
        "target-measurements", "source-calibration", "target-calibration", "source-mapping",
        "target-mapping", "report", "pass-step", "importance-cutoff"},
-      {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor", "no-arm-pair"});
+      {"no-planes", "no-surface-gap", "no-trunk-clearance", "no-contact-anchor", "no-arm-pair",
+       "no-foot-planting", "no-legs-follow"});
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
@@ -82,6 +83,8 @@ int RunRetarget(int argc, char** argv) {
   options.trunkClearance = !args->Has("no-trunk-clearance");
   options.contactAnchor = !args->Has("no-contact-anchor");
   options.armPair = !args->Has("no-arm-pair");
+  options.footPlanting = !args->Has("no-foot-planting");
+  options.legsFollowSource = !args->Has("no-legs-follow");
   options.passStep = passStep;
   options.importanceCutoff = importanceCutoff;
   auto retargeter = Retargeter::Create(*source, *target, options);

@@ -16,6 +16,7 @@ const out = option('out') || 'docs/RESULTS.md';
 const outDir = path.dirname(out);
 const shipped = readJson(option('shipped'));
 const mocap = readJson(option('mocap'));
+const rigs = readJson(option('rigs'));
 const bench = readJson(option('bench'));
 const wasmNode = readJson(option('wasm-node'));
 const wasmBrowser = readJson(option('wasm-browser'));
@@ -93,6 +94,38 @@ function perRun(doc) {
       + `${fix(g('egocentric', 'fidelityMaxDegrees'), 1)} | `
       + `${METHODS.map((m) => pct(g(m, 'meanFootHeight'))).join(' / ')} | ${svg} |`);
   }
+  return rows.join('\n');
+}
+
+// Feet and legs (core/include/egomap/foot_metrics.h), egocentric against the baseline per run.
+function feetSection(doc) {
+  if (!doc) return 'not run';
+  const rows = [];
+  rows.push('| motion → character | on | planted foot-frames | planted height ego / base (% H) | '
+    + 'max below floor ego / base (cm) | slide ego / base / source (H/s) | leg drift ego, leg-free '
+    + 'frames (mean / max deg, frames) |');
+  rows.push('|---|---|---|---|---|---|---|');
+  let heightWins = 0, slideWins = 0, compared = 0, worstDrift = 0;
+  for (const r of doc.runs) {
+    const e = r.methods.egocentric && r.methods.egocentric.feet;
+    const b = r.methods.baseline && r.methods.baseline.feet;
+    if (!e || !b) continue;
+    if (e.plantedSamples > 0) {
+      ++compared;
+      if (e.meanPlantedHeight < b.meanPlantedHeight) ++heightWins;
+      if (e.slidePerSecond < b.slidePerSecond) ++slideWins;
+    }
+    if (e.legFreeFrames > 0) worstDrift = Math.max(worstDrift, e.legDriftMeanDegrees);
+    rows.push(`| ${stem(r.motion)} → ${stem(r.target)} | ${e.onSkin ? 'skin' : 'heel/toe'} | `
+      + `${e.plantedSamples} | ${pct(e.meanPlantedHeight)} / ${pct(b.meanPlantedHeight)} | `
+      + `${fix(100 * e.maxDepthBelowFloor_m)} / ${fix(100 * b.maxDepthBelowFloor_m)} | `
+      + `${fix(e.slidePerSecond, 4)} / ${fix(b.slidePerSecond, 4)} / ${fix(e.sourceSlidePerSecond, 4)} | `
+      + `${e.legFreeFrames > 0 ? `${fix(e.legDriftMeanDegrees)} / ${fix(e.legDriftMaxDegrees, 1)}, ${e.legFreeFrames}` : 'none'} |`);
+  }
+  rows.push('');
+  rows.push(`Planted feet closer to the floor than the baseline's in **${heightWins} of ${compared}** runs `
+    + `with planted frames, sliding less in **${slideWins} of ${compared}**; the largest mean leg drift `
+    + `on leg-free frames is ${fix(worstDrift)} degrees.`);
   return rows.join('\n');
 }
 
@@ -229,7 +262,8 @@ Metrics (METHOD.md section 8), lengths in heights (% H) of the character they ar
 
 Real mocap longer than ${option('max-frames') || 240} frames is subsampled to at most that many frames (one
 frame in k, the same duration at a lower frame rate) to keep the run short; the egocentric
-retargeter has no temporal state, so this changes only the jump and slide per frame.
+retargeter's only temporal state is the foot planting's, which takes the lower rate's time step,
+so this changes the jump and slide per frame and, slightly, which frames are planted.
 
 ## Shipped motions onto shipped characters
 
@@ -251,6 +285,27 @@ ${mocap ? summary(mocap) : 'not run: ../shared/data/motions absent'}
 ${mocap ? perRun(mocap) : ''}
 
 ${mocap ? 'Contact error over time, onto the child:\n\n' + plots(mocap, 'child') : ''}
+
+## Feet and legs (docs/evaluation.md "Feet and legs")
+
+Planted = the foot planting's own source detection (a heel or toe within 1.5 % H of the source
+floor and slower than 0.05 H/s, released above 2.5 % H or 0.1 H/s); height = the lowest skinned
+foot vertex above the target's floor (the heel and toe points when the target has no skin);
+slide = the planted heel and toe points' horizontal motion per second; leg drift = the six leg
+bones' world rotations against the baseline's, on frames where no source knee or ankle is within
+3 % H of an element.
+
+Shipped motions onto shipped characters:
+
+${feetSection(shipped)}
+
+Real mocap onto shipped characters:
+
+${feetSection(mocap)}
+
+Real mocap onto the real rigs of ../shared/data/characters:
+
+${feetSection(rigs)}
 
 ## Benchmarks (Google Benchmark, CPU time)
 

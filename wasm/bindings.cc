@@ -442,6 +442,9 @@ class RetargeterHandle {
   int sourceRootJoint() const { return source_->humanoid[HumanBone::kHips]; }
   int targetRootJoint() const { return target_->humanoid[HumanBone::kHips]; }
   std::string mode() const { return RetargetModeName(retargeter_->options().mode); }
+  // The foot planting's temporal state: forget it (a seek), and whether a foot is planted.
+  void reset() { retargeter_->Reset(); }
+  bool footPlanted(int side) const { return retargeter_->FootPlanted(side); }
   bool setMode(const std::string& mode) {
     RetargetMode parsed;
     if (!ParseMode(mode, &parsed)) return false;
@@ -449,10 +452,11 @@ class RetargeterHandle {
     return true;
   }
 
-  // Retargets the pose in the source buffers into the target buffers (no allocation).
-  bool retarget() {
+  // Retargets the pose in the source buffers into the target buffers (no allocation);
+  // frameSeconds: time since the previous frame (the foot planting, docs/choices.md).
+  bool retarget(float frameSeconds) {
     sourcePose_.Load(sourceLocal_);
-    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_);
+    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_, frameSeconds);
     if (!status.ok()) {
       SetLastError(status.message());
       return false;
@@ -599,7 +603,8 @@ class RetargeterHandle {
 RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const CharacterHandle& target,
                                      const std::string& mode, bool debug, bool surfaceGap,
                                      bool trunkClearance, bool contactAnchor, float passStep,
-                                     float importanceCutoff, bool armPair) {
+                                     float importanceCutoff, bool armPair, bool footPlanting,
+                                     bool legsFollowSource) {
   RetargetOptions options;
   if (!RetargeterHandle::ParseMode(mode, &options.mode)) return nullptr;
   options.debug = debug;
@@ -609,6 +614,8 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
   options.passStep = passStep;
   options.importanceCutoff = importanceCutoff;
   options.armPair = armPair;
+  options.footPlanting = footPlanting;
+  options.legsFollowSource = legsFollowSource;
   Expected<std::unique_ptr<Retargeter>> retargeter =
       Retargeter::Create(*source.shared(), *target.shared(), options);
   if (!retargeter.ok()) {
@@ -718,6 +725,8 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("mode", &RetargeterHandle::mode)
       .function("setMode", &RetargeterHandle::setMode)
       .function("retarget", &RetargeterHandle::retarget)
+      .function("reset", &RetargeterHandle::reset)
+      .function("footPlanted", &RetargeterHandle::footPlanted)
       .function("sampleSource", &RetargeterHandle::sampleSource)
       .function("sampleClip", &RetargeterHandle::sampleClip)
       .function("retargetClip", &RetargeterHandle::retargetClip, allow_raw_pointers())

@@ -53,6 +53,13 @@ export interface CreateRetargeterOptions {
    * (default 1e-4, a fifth off a frame; 0 blends every entry, as the paper; docs/choices.md
    * "Importance cutoff"). */
   importanceCutoff?: number;
+  /** The floor as an element for the feet, online foot planting and stride-scaled root motion
+   * (default true; docs/choices.md "Floor and foot planting"). The retargeter's only temporal
+   * state: Retargeter.reset() forgets it. */
+  footPlanting?: boolean;
+  /** Legs far from every element follow the base retarget (default true; docs/choices.md "Legs
+   * away from contact"). */
+  legsFollowSource?: boolean;
 }
 
 export interface WriteGlbOptions {
@@ -195,11 +202,17 @@ export class Retargeter {
   readonly targetLocalScales: Float32Array;
   readonly targetRootTranslation: Float32Array;
   /** One frame; no allocation. Arguments (optional) are copied into the input views first. */
-  retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array): void;
+  /** frameSeconds: time since the previous frame (default 1/30), for the foot planting. */
+  retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array,
+           frameSeconds?: number): void;
+  /** Forgets the foot planting's past frames (its only temporal state): call it on a seek. */
+  reset(): void;
+  /** Whether the heel or toe of foot `side` (0 left, 1 right) is planted on the last frame. */
+  footPlanted(side: number): boolean;
   sampleSource(asset: Asset, clipIndex: number, time: number): void;
   /** Fills the inputs from a clip on the source skeleton at `time` seconds. */
   sampleClip(clip: Clip, time: number): void;
-  retargetAt(asset: Asset, clipIndex: number, time: number): void;
+  retargetAt(asset: Asset, clipIndex: number, time: number, frameSeconds?: number): void;
   retargetClip(clip: Clip): Clip;
   /** Mean normalised contact error of the last frame, null when nothing touches. */
   contactError(): number | null;

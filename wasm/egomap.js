@@ -102,9 +102,10 @@ export class Egomap {
   /**
    * mode: 'egocentric' (default) or 'baseline'; debug (default true): fill debug() each frame;
    * surfaceGap, trunkClearance, contactAnchor and armPair (default true), passStep (default 0.5),
-   * importanceCutoff (default 1e-4; 0 blends every entry, as the paper): RetargetOptions of the core
-   * (docs/choices.md "Surface gap", "Trunk clearance", "Contact anchoring", "Arm pair
-   * refinement", "Passes", "Importance cutoff").
+   * importanceCutoff (default 1e-4; 0 blends every entry, as the paper), footPlanting and
+   * legsFollowSource (default true): RetargetOptions of the core (docs/choices.md "Surface gap",
+   * "Trunk clearance", "Contact anchoring", "Arm pair refinement", "Passes", "Importance cutoff",
+   * "Floor and foot planting", "Legs away from contact").
    */
   createRetargeter(source, target, options = {}) {
     checkAlive(source, 'source character');
@@ -114,7 +115,8 @@ export class Egomap {
       options.trunkClearance !== false, options.contactAnchor !== false,
       options.passStep === undefined ? 0.5 : Number(options.passStep),
       options.importanceCutoff === undefined ? 1e-4 : Number(options.importanceCutoff),
-      options.armPair !== false);
+      options.armPair !== false, options.footPlanting !== false,
+      options.legsFollowSource !== false);
     if (!native) throw this._error();
     return new Retargeter(this, native, source, target);
   }
@@ -309,9 +311,11 @@ export class Retargeter {
   /**
    * Retargets one frame. Arguments are optional: when given they are copied into the input views
    * (sourceLocalRotations: 4 floats per source joint; sourceRootTranslation: 3 floats); when not,
-   * whatever is in the input views is used. Results are in the target* views.
+   * whatever is in the input views is used. Results are in the target* views. frameSeconds: the
+   * time since the previous frame (default 1/30), for the foot planting's source speeds; call
+   * reset() on a seek or a loop.
    */
-  retarget(sourceLocalRotations, sourceRootTranslation) {
+  retarget(sourceLocalRotations, sourceRootTranslation, frameSeconds = 1 / 30) {
     this._views();
     if (sourceLocalRotations && sourceLocalRotations !== this._sourceRotations) {
       if (sourceLocalRotations.length !== this._sourceRotations.length) {
@@ -326,8 +330,14 @@ export class Retargeter {
       }
       this._sourceRoot.set(sourceRootTranslation);
     }
-    if (!this._native.retarget()) throw this._api._error();
+    if (!this._native.retarget(Number(frameSeconds))) throw this._api._error();
   }
+
+  /** Forgets the foot planting's past frames (the retargeter's only temporal state): on a seek. */
+  reset() { checkAlive(this, 'retargeter'); this._native.reset(); }
+
+  /** Whether the heel or toe of foot `side` (0 left, 1 right) is planted on the last frame. */
+  footPlanted(side) { checkAlive(this, 'retargeter'); return this._native.footPlanted(side | 0); }
 
   /** Fills the input views from clip `clipIndex` of `asset` (source skeleton) at `time` s. */
   sampleSource(asset, clipIndex, time) {
@@ -344,9 +354,9 @@ export class Retargeter {
   }
 
   /** sampleSource() then retarget(). */
-  retargetAt(asset, clipIndex, time) {
+  retargetAt(asset, clipIndex, time, frameSeconds = 1 / 30) {
     this.sampleSource(asset, clipIndex, time);
-    this.retarget();
+    this.retarget(undefined, undefined, frameSeconds);
   }
 
   /** Retargets a whole source clip (from asset.clip(i)) into a new target Clip. */

@@ -42,6 +42,7 @@ const params = {
   contactAnchor: true,
   armPair: true,
   passStep: 0.5,
+  footPlanting: true,
   dropAs: 'auto',
   download: () => downloadRetargeted(),
   openFile: () => fileInput.click(),
@@ -177,6 +178,39 @@ async function makeView(bytes, asset, character) {
 }
 
 // ------------------------------------------------------------------------------------------
+// Planted-foot markers: a flat ring on the floor under each foot the planting holds.
+
+function makePlantMarkers(height) {
+  const group = new THREE.Group();
+  group.name = 'planted feet';
+  const geometry = new THREE.RingGeometry(0.035 * height, 0.05 * height, 24);
+  geometry.rotateX(-Math.PI / 2);
+  const material = new THREE.MeshBasicMaterial({ color: 0xffa000, side: THREE.DoubleSide,
+    transparent: true, opacity: 0.85, depthTest: false });
+  const rings = [0, 1].map(() => {
+    const ring = new THREE.Mesh(geometry, material);
+    ring.visible = false;
+    ring.renderOrder = 10;
+    group.add(ring);
+    return ring;
+  });
+  return { group, rings };
+}
+
+const _footWorld = new THREE.Vector3();
+function updatePlantMarkers(markers, retargeter, objects, character, enabled) {
+  ['leftFoot', 'rightFoot'].forEach((bone, side) => {
+    const ring = markers.rings[side];
+    const joint = character.resolvedJoints[bone];
+    ring.visible = enabled && joint !== undefined && objects[joint] && retargeter.footPlanted(side);
+    if (!ring.visible) return;
+    objects[joint].getWorldPosition(_footWorld);
+    markers.group.worldToLocal(_footWorld);
+    ring.position.set(_footWorld.x, 0.002 * character.height, _footWorld.z);
+  });
+}
+
+// ------------------------------------------------------------------------------------------
 // Targets
 
 class TargetRig {
@@ -196,6 +230,9 @@ class TargetRig {
     this.group.add(this.overlays.group);
     this.retargeters = { egocentric: null, baseline: null };
     this.ms = 0;
+    this.lastTime = null;
+    this.plantMarkers = makePlantMarkers(character.height);
+    this.group.add(this.plantMarkers.group);
     this.contact = { egocentric: null, baseline: null };
   }
 
@@ -204,7 +241,7 @@ class TargetRig {
     this.retargeters.egocentric = egomap.createRetargeter(source.character, this.character,
       { mode: 'egocentric', debug: true, surfaceGap: params.surfaceGap,
         trunkClearance: params.trunkClearance, contactAnchor: params.contactAnchor,
-        armPair: params.armPair, passStep: params.passStep });
+        armPair: params.armPair, passStep: params.passStep, footPlanting: params.footPlanting });
     this.retargeters.baseline = egomap.createRetargeter(source.character, this.character,
       { mode: 'baseline', debug: true });
   }
@@ -219,11 +256,17 @@ class TargetRig {
   // Retargets the current source frame in both modes and poses both models.
   update(time) {
     const start = performance.now();
+    // The foot planting remembers past frames: a seek, a loop or a pause starts it afresh.
+    let frameSeconds = this.lastTime === null ? 0 : time - this.lastTime;
+    const restart = !(frameSeconds > 0 && frameSeconds < 0.25);
+    if (restart) frameSeconds = 1 / 30;
+    this.lastTime = time;
     for (const mode of ['egocentric', 'baseline']) {
       const r = this.retargeters[mode];
+      if (restart) r.reset();
       // Without a motion the source stays in its rest pose (the input views start there).
       if (source.clip) r.sampleClip(source.clip, time);
-      r.retarget();
+      r.retarget(undefined, undefined, frameSeconds);
     }
     this.ms = 0.5 * (performance.now() - start);  // per retargeted character
     const e = this.retargeters.egocentric;
@@ -235,6 +278,8 @@ class TargetRig {
     this.contact.egocentric = e.contactError();
     this.contact.baseline = b.contactError();
     this.overlays.update((params.mode === 'baseline' ? b : e).debug());
+    updatePlantMarkers(this.plantMarkers, e, this.ego.objects, this.character,
+      params.footPlanting && params.mode !== 'baseline');
   }
 
   dispose() {
@@ -518,6 +563,7 @@ function setupGui() {
   method.add(params, 'contactAnchor').name('contact anchor').onChange(rebuild);
   method.add(params, 'armPair').name('arm pair').onChange(rebuild);
   method.add(params, 'passStep', 0.1, 1, 0.05).name('pass step').onFinishChange(rebuild);
+  method.add(params, 'footPlanting').name('foot planting').onChange(rebuild);
   const files = gui.addFolder('Files');
   files.add(params, 'dropAs', ['auto', 'target', 'source', 'motion']).name('drop as');
   files.add(params, 'openFile').name('open file…');

@@ -17,6 +17,8 @@
 #include "egomap/geometry.h"
 #include "egomap/limb_ik.h"
 #include "egomap/trunk_clearance.h"
+#include "engine/foot_planting.h"
+#include "engine/leg_contact.h"
 
 namespace egomap {
 
@@ -104,8 +106,23 @@ struct Retargeter::Impl {
   // The global matrix each targetPose bone was read from (ComputeHumanoidPose): a later pass
   // re-reads only the bones whose matrix the IK changed.
   std::array<glm::mat4, kHumanBoneCount> targetPoseGlobal;
+  // Legs away from contact (leg_contact.h): each leg's egocentric weight this frame and the base
+  // retarget's canonical rotations of its upperLeg, lowerLeg, foot.
+  std::array<float, 2> legWeight{{1.0f, 1.0f}};
+  std::array<std::array<glm::quat, 3>, 2> baseLegRotation;
+  // Foot planting (foot_planting.h): both characters' heel and toe points, and the temporal state.
+  FootContactPoints sourceFootPoints;
+  FootContactPoints targetFootPoints;
+  FootPlantingState planting;
+  SourceCutDetector sourceCut;
+  std::array<std::array<glm::vec3, 2>, 2> baseFootPointWorld;
+  LegGateState legGate;
 
-  Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
+  Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut,
+                  float frameSeconds);
+  Status PlantFeetStep(float frameSeconds);
+  void GateLegs(float frameSeconds);
+  void BlendLegsToBase();
   Status SolveLimbs(bool prevalidated);
   Status RefineArms(bool checked);
   Status SolveLimb(Limb limb, const LimbIkProblem& problem, bool prevalidated);
@@ -153,13 +170,27 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
   for (HumanBone anchor : GetTrunkTopology().vertexAnchor) isAnchor[Index(anchor)] = true;
   for (int b = 0; b < kHumanBoneCount; ++b)
     if (isAnchor[b]) impl->trunkAnchors[impl->trunkAnchorCount++] = static_cast<HumanBone>(b);
+  impl->sourceFootPoints = ComputeFootContactPoints(impl->source);
+  impl->targetFootPoints = ComputeFootContactPoints(impl->target);
   impl->debug.referencePoints.reserve(kEgocentricJointCount * kSurfaceElementCount);
   impl->debug.planes.reserve(kEgocentricPlaneCount);
   return std::unique_ptr<Retargeter>(new Retargeter(std::move(impl)));
 }
 
-Status Retargeter::Retarget(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut) {
-  return impl_->RunFrame(sourceLocal, targetLocalOut);
+Status Retargeter::Retarget(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut,
+                            float frameSeconds) {
+  return impl_->RunFrame(sourceLocal, targetLocalOut, frameSeconds);
+}
+
+void Retargeter::Reset() {
+  impl_->planting = FootPlantingState();
+  impl_->legGate = LegGateState();
+  impl_->sourceCut = SourceCutDetector();
+}
+
+bool Retargeter::FootPlanted(int side) const {
+  const auto& foot = impl_->planting.points[side & 1];
+  return foot[0].planted || foot[1].planted;
 }
 
 const RetargetDebug& Retargeter::debug() const { return impl_->debug; }
@@ -187,7 +218,9 @@ void UpdateHumanoidPose(const Character& character, Span<const glm::mat4> global
 }  // namespace
 
 Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
-                                  Span<Transform> targetLocalOut) {
+                                  Span<Transform> targetLocalOut, float frameSeconds) {
+  if (!(frameSeconds > 0.0f) || !std::isfinite(frameSeconds))
+    return Status::Error("retarget: frameSeconds must be a positive finite number of seconds");
   if (sourceLocal.size() != sourceGlobal.size())
     return Status::Error("retarget: the source pose has " + std::to_string(sourceLocal.size()) +
                          " joints, the source character " + std::to_string(sourceGlobal.size()));
@@ -202,6 +235,10 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
                            "' has a non-finite transform");
   }
   EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(source.skeleton, sourceLocal, sourceGlobal));
+  if (sourceCut.Step(sourceGlobal[map.sourceHipsJoint], source.height, frameSeconds)) {
+    planting = FootPlantingState();
+    legGate = LegGateState();
+  }
 
   BaseRetarget base;
   base.source = &source;
@@ -210,9 +247,14 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
   base.sourceGlobalWorld = sourceGlobal;
   base.targetLocalOut = Span<Transform>(targetLocal);
   base.targetGlobalWorldOut = Span<glm::mat4>(targetGlobal);
-  EGOMAP_RETURN_IF_ERROR(base.Run());
-
   const bool egocentric = options.mode == RetargetMode::kEgocentric;
+  base.strideTravel = options.footPlanting;  // the base retarget of both modes
+  EGOMAP_RETURN_IF_ERROR(base.Run());
+  if (egocentric && options.footPlanting)
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 2; ++k)
+        baseFootPointWorld[side][k] = ContactPointWorld(targetFootPoints.points[side][k], targetGlobal);
+
   if (egocentric || options.debug) {
     ComputeHumanoidPose(source, sourceGlobal, &sourcePose);
     PoseBodySurface(source.surface, sourcePose, &sourceSurface);
@@ -225,6 +267,12 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     PoseBodySurface(target.surface, targetPose, &targetSurface);
   }
   if (egocentric) {
+    for (int leg = 0; leg < 2; ++leg) {
+      const Limb limb = leg == 0 ? Limb::kLeftLeg : Limb::kRightLeg;
+      baseLegRotation[leg] = {targetPose.rotationWorld[Index(LimbRootBone(limb))],
+                              targetPose.rotationWorld[Index(LimbMidBone(limb))],
+                              targetPose.rotationWorld[Index(LimbEndBone(limb))]};
+    }
     // The stages' inputs are built here from finite joints; once they are known to be finite the
     // stages' full Validate() is skipped (anything else falls back to it and to its messages).
     bool checked = radiiPositive && AllFloatsFinite(sourcePose) && AllFloatsFinite(sourceSurface) &&
@@ -240,6 +288,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     coords.triangleTests = &sourceTriangles;
     if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
     EGOMAP_RETURN_IF_ERROR(checked ? coords.RunPrevalidated() : coords.Run());
+    GateLegs(frameSeconds);
 
     if (options.usePlanes) {
       ComputeEgocentricPlanes computePlanes;
@@ -326,6 +375,8 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
       EGOMAP_RETURN_IF_ERROR(SolveLimbs(checked));
     }
     if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms(checked));
+    BlendLegsToBase();
+    if (options.footPlanting) EGOMAP_RETURN_IF_ERROR(PlantFeetStep(frameSeconds));
   }
   for (size_t i = 0; i < targetLocal.size(); ++i) {
     const Transform& t = targetLocal[i];
@@ -454,6 +505,65 @@ void Retargeter::Impl::RecordHandAnchors() {
     h.axisDistance =
         glm::length(hand - ClosestPointOnSegment(hand, c.startWorld, c.endWorld).point);
   }
+}
+
+// Each leg's egocentric weight from the source gaps of its knee and ankle (leg_contact.h).
+void Retargeter::Impl::GateLegs(float frameSeconds) {
+  legWeight = {{1.0f, 1.0f}};
+  if (!options.legsFollowSource) return;
+  const LegContactGateOptions gate;
+  legWeight = StepLegGate(LegEgocentricWeights(coordinates, options.surfaceGap ? &sourceJointRadius : nullptr,
+                                               source.height, gate),
+                          frameSeconds, gate, &legGate);
+}
+
+// Legs away from contact: each leg's solved canonical rotations slerped back to the base
+// retarget's by its weight (leg_contact.h). After every pass, so the arms read the same leg
+// capsules as without it.
+void Retargeter::Impl::BlendLegsToBase() {
+  if (!(legWeight[0] < 1.0f) && !(legWeight[1] < 1.0f)) return;
+  for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
+  for (int leg = 0; leg < 2; ++leg) {
+    const float w = legWeight[leg];
+    if (!(w < 1.0f)) continue;
+    const Limb limb = leg == 0 ? Limb::kLeftLeg : Limb::kRightLeg;
+    const HumanBone bones[3] = {LimbRootBone(limb), LimbMidBone(limb), LimbEndBone(limb)};
+    for (int k = 0; k < 3; ++k) {
+      const int b = Index(bones[k]);
+      const int joint = target.resolvedJoint[b];
+      glm::quat canonical = baseLegRotation[leg][k];
+      if (w > 0.0f)
+        canonical = glm::normalize(glm::slerp(
+            canonical, glm::normalize(RotationOf(targetGlobal[joint]) * target.jointToCanonical[b]), w));
+      targetRotationWorld[joint] = glm::normalize(canonical * glm::inverse(target.jointToCanonical[b]));
+      hasTargetRotation[joint] = 1;
+    }
+  }
+  ForwardKinematicsWithGlobalRotations(target.skeleton, Span<Transform>(targetLocal),
+                                       targetRotationWorld, hasTargetRotation,
+                                       Span<glm::mat4>(targetGlobal));
+}
+
+// The floor and the foot planting on the solved pose (foot_planting.h), with the scratch
+// rotations of the limb IK's write-back.
+Status Retargeter::Impl::PlantFeetStep(float frameSeconds) {
+  PlantFeet plant;
+  plant.source = &source;
+  plant.target = &target;
+  plant.sourcePoints = &sourceFootPoints;
+  plant.targetPoints = &targetFootPoints;
+  plant.sourceGlobalWorld = sourceGlobal;
+  plant.basePointWorld = &baseFootPointWorld;
+  plant.frameSeconds = frameSeconds;
+  plant.hipsHeightRatio = map.hipsHeightRatio;
+  plant.strideRatio = map.strideRatio;
+  plant.facingSourceToTarget = map.facingSourceToTarget;
+  plant.targetLocal = Span<Transform>(targetLocal);
+  plant.targetGlobalWorld = Span<glm::mat4>(targetGlobal);
+  plant.scratchRotationWorld = Span<glm::quat>(targetRotationWorld);
+  plant.scratchHasRotation = Span<unsigned char>(hasTargetRotation);
+  plant.state = &planting;
+  return plant.Run();
 }
 
 // RefineArmPair on the solved arms; an arm it moves is solved again by the limb IK toward the
@@ -624,10 +734,11 @@ Expected<AnimationClip> Retargeter::RetargetClip(const AnimationClip& sourceClip
   hips.times.resize(frames);
   hips.values.resize(frames);
   std::vector<Transform> targetLocal(nt);
+  Reset();
   for (int f = 0; f < frames; ++f) {
     const float t = static_cast<float>(f) / sourceClip.frameRate;
     EGOMAP_RETURN_IF_ERROR(SampleClip(s.source.skeleton, sourceClip, t, s.clipSourceLocal));
-    EGOMAP_RETURN_IF_ERROR(s.RunFrame(s.clipSourceLocal, targetLocal));
+    EGOMAP_RETURN_IF_ERROR(s.RunFrame(s.clipSourceLocal, targetLocal, 1.0f / sourceClip.frameRate));
     for (int j = 0; j < nt; ++j) {
       const glm::quat& q = targetLocal[j].rotation;
       out.tracks[j].times[f] = t;
