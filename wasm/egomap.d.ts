@@ -202,7 +202,8 @@ export class Retargeter {
   readonly targetLocalScales: Float32Array;
   readonly targetRootTranslation: Float32Array;
   /** One frame; no allocation. Arguments (optional) are copied into the input views first. */
-  /** frameSeconds: time since the previous frame (default 1/30), for the foot planting. */
+  /** frameSeconds: time since the previous frame, for the foot planting (default: the step
+   * between the last two sampled times, else 1/30). */
   retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array,
            frameSeconds?: number): void;
   /** Forgets the foot planting's past frames (its only temporal state): call it on a seek. */

@@ -264,6 +264,8 @@ export class Retargeter {
     this._buffer = null;
     this._debugKey = '';
     this._debug = null;
+    this._sampledTime = NaN;  // of the last sampleClip()/sampleSource(), for retarget()'s time step
+    this._retargetedTime = NaN;
   }
 
   _views() {
@@ -312,10 +314,17 @@ export class Retargeter {
    * Retargets one frame. Arguments are optional: when given they are copied into the input views
    * (sourceLocalRotations: 4 floats per source joint; sourceRootTranslation: 3 floats); when not,
    * whatever is in the input views is used. Results are in the target* views. frameSeconds: the
-   * time since the previous frame (default 1/30), for the foot planting's source speeds; call
-   * reset() on a seek or a loop.
+   * time since the previous frame, for the foot planting's source speeds; by default the step
+   * between the times of the last two sampleClip()/sampleSource() calls before a retarget() (the
+   * native RetargetClip's 1 / rate when frames are sampled in order), else 1/30. Call reset() on a
+   * seek or a loop.
    */
-  retarget(sourceLocalRotations, sourceRootTranslation, frameSeconds = 1 / 30) {
+  retarget(sourceLocalRotations, sourceRootTranslation, frameSeconds) {
+    if (frameSeconds === undefined) {
+      const step = this._sampledTime - this._retargetedTime;
+      frameSeconds = step > 0 && step < 0.25 ? Math.fround(step) : 1 / 30;
+    }
+    this._retargetedTime = this._sampledTime;
     this._views();
     if (sourceLocalRotations && sourceLocalRotations !== this._sourceRotations) {
       if (sourceLocalRotations.length !== this._sourceRotations.length) {
@@ -334,7 +343,11 @@ export class Retargeter {
   }
 
   /** Forgets the foot planting's past frames (the retargeter's only temporal state): on a seek. */
-  reset() { checkAlive(this, 'retargeter'); this._native.reset(); }
+  reset() {
+    checkAlive(this, 'retargeter');
+    this._native.reset();
+    this._retargetedTime = NaN;
+  }
 
   /** Whether the heel or toe of foot `side` (0 left, 1 right) is planted on the last frame. */
   footPlanted(side) { checkAlive(this, 'retargeter'); return this._native.footPlanted(side | 0); }
@@ -344,6 +357,7 @@ export class Retargeter {
     checkAlive(this, 'retargeter');
     checkAlive(asset, 'asset');
     if (!this._native.sampleSource(asset._native, clipIndex, time)) throw this._api._error();
+    this._sampledTime = Number(time);
   }
 
   /** Fills the input views from a Clip on the source skeleton (see Egomap.remapClip) at `time`. */
@@ -351,10 +365,11 @@ export class Retargeter {
     checkAlive(this, 'retargeter');
     checkAlive(clip, 'clip');
     if (!this._native.sampleClip(clip._native, time)) throw this._api._error();
+    this._sampledTime = Number(time);
   }
 
   /** sampleSource() then retarget(). */
-  retargetAt(asset, clipIndex, time, frameSeconds = 1 / 30) {
+  retargetAt(asset, clipIndex, time, frameSeconds) {
     this.sampleSource(asset, clipIndex, time);
     this.retarget(undefined, undefined, frameSeconds);
   }
