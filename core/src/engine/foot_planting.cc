@@ -116,6 +116,8 @@ Status PlantFeet::Validate() const {
   if (!state) errors += "state is null; ";
   if (!(frameSeconds > 0.0f) || !std::isfinite(frameSeconds))
     errors += "frameSeconds must be a positive finite number; ";
+  for (float w : legWeight)
+    if (!(w >= 0.0f && w <= 1.0f)) errors += "legWeight must be in [0, 1]; ";
   if (!(hipsHeightRatio > 0.0f) || !std::isfinite(hipsHeightRatio))
     errors += "hipsHeightRatio must be positive; ";
   if (!(strideRatio > 0.0f) || !std::isfinite(strideRatio)) errors += "strideRatio must be positive; ";
@@ -205,14 +207,14 @@ Status PlantFeet::Run() const {
       st.previousSourceWorld = s;
       // Float noise (1e-7 m where source = target) is not a correction: the first kDeadBand of
       // the height is taken off every move, continuously, so the identity stays exact.
-      glm::vec3 move = horizontal + vertical;
+      glm::vec3 move = legWeight[side] * (horizontal + vertical);
       const float length = glm::length(move);
       const float dead = kDeadBand * ht;
       move = length > dead ? move * ((length - dead) / length) : glm::vec3(0.0f);
       goal.currentWorld[k] = t;
       goal.goalWorld[k] = t + move;
       goal.moved = goal.moved || length > dead;
-      goal.plantWeight = std::max(goal.plantWeight, planted ? 1.0f : fade);
+      goal.plantWeight = std::max(goal.plantWeight, legWeight[side] * (planted ? 1.0f : fade));
     }
   }
   next.havePrevious = true;

@@ -112,6 +112,12 @@ struct PlantFeet {
   float hipsHeightRatio = 1.0f;  // vertical scale (the floor distance)
   float strideRatio = 1.0f;      // horizontal scale (the planted creep)
   glm::quat facingSourceToTarget{1, 0, 0, 0};
+  // Per leg (0 left, 1 right), how much of the floor and the holding applies: 1 - the leg's
+  // contact weight (leg_contact.h). A leg near another element (a knee on the other knee, a hand
+  // on the knee, a foot on the knee) keeps the egocentric solution the rest of the body was solved
+  // against: moving it afterwards took the alien's hands off its knees (0.9 -> 2.0 % of the
+  // height on sitting_hands_on_knees).
+  std::array<float, 2> legWeight{{1.0f, 1.0f}};
   FootPlantingOptions options;
   // In/out: every target joint.
   Span<Transform> targetLocal;

@@ -109,6 +109,7 @@ struct Retargeter::Impl {
   // Legs away from contact (leg_contact.h): each leg's egocentric weight this frame and the base
   // retarget's canonical rotations of its upperLeg, lowerLeg, foot.
   std::array<float, 2> legWeight{{1.0f, 1.0f}};
+  std::array<float, 2> legContact{{1.0f, 1.0f}};  // the gate's weight whether it blends or not
   std::array<std::array<glm::quat, 3>, 2> baseLegRotation;
   // Foot planting (foot_planting.h): both characters' heel and toe points, and the temporal state.
   FootContactPoints sourceFootPoints;
@@ -509,12 +510,11 @@ void Retargeter::Impl::RecordHandAnchors() {
 
 // Each leg's egocentric weight from the source gaps of its knee and ankle (leg_contact.h).
 void Retargeter::Impl::GateLegs(float frameSeconds) {
-  legWeight = {{1.0f, 1.0f}};
-  if (!options.legsFollowSource) return;
   const LegContactGateOptions gate;
-  legWeight = StepLegGate(LegEgocentricWeights(coordinates, options.surfaceGap ? &sourceJointRadius : nullptr,
-                                               source.height, gate),
-                          frameSeconds, gate, &legGate);
+  legContact = StepLegGate(LegEgocentricWeights(coordinates, options.surfaceGap ? &sourceJointRadius : nullptr,
+                                                source.height, gate),
+                           frameSeconds, gate, &legGate);
+  legWeight = options.legsFollowSource ? legContact : std::array<float, 2>{{1.0f, 1.0f}};
 }
 
 // Legs away from contact: each leg's solved canonical rotations slerped back to the base
@@ -558,6 +558,7 @@ Status Retargeter::Impl::PlantFeetStep(float frameSeconds) {
   plant.hipsHeightRatio = map.hipsHeightRatio;
   plant.strideRatio = map.strideRatio;
   plant.facingSourceToTarget = map.facingSourceToTarget;
+  plant.legWeight = {{1.0f - legContact[0], 1.0f - legContact[1]}};
   plant.targetLocal = Span<Transform>(targetLocal);
   plant.targetGlobalWorld = Span<glm::mat4>(targetGlobal);
   plant.scratchRotationWorld = Span<glm::quat>(targetRotationWorld);
