@@ -2,7 +2,8 @@
 // against hand-computed shifts on a hand-built surface: one floor-like triangle z = 0 facing +Z
 // (element 3) and the right upper arm capsule along x at y = 1, z = 0.5, radius 0.05 (element
 // kTrunkTriangleCount + 2). Every other triangle is degenerate far away, every other capsule far.
-#include "egomap/contact_anchor.h"
+#include "engine/contact_anchor.h"
+#include "engine/denormalization.h"
 
 #include <gtest/gtest.h>
 
@@ -251,15 +252,17 @@ TEST(ContactAnchorValidate, EachBadField) {
   expect(ok, "targetSurface.capsules[leftUpperArm].radius");
 }
 
-// Run() writes nothing when Validate() fails.
-TEST(ContactAnchorValidate, RunWritesNothingOnFailure) {
+TEST(ContactAnchorValidate, NonFiniteSourceHeight) {
   Fixture f;
   f.Use(kHand, kTriangle, 0.01f, {0, 0, 0.03f});
   f.targets.positionWorld[kHand] = {0, 0, 0.08f};
   AnchorContacts stage = f.Stage();
+  EXPECT_TRUE(stage.Validate().ok());
   stage.sourceHeight = NAN;
-  EXPECT_FALSE(stage.Run().ok());
-  EXPECT_EQ(f.targets.positionWorld[kHand], glm::vec3(0, 0, 0.08f));
+  const Status status = stage.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("sourceHeight must be positive and finite"), std::string::npos)
+      << status.message();
 }
 
 }  // namespace

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <string>
 
-#include "egomap/base_retarget.h"
+#include "engine/base_retarget.h"
 #include "egomap/body_surface.h"
-#include "egomap/limb_ik.h"  // kIkSoftReachFraction
+#include "engine/limb_ik.h"  // kIkSoftReachFraction
 #include "egomap/math.h"
 
 namespace egomap {

@@ -7,7 +7,7 @@
 #pragma once
 #include <array>
 
-#include "egomap/egocentric_coordinates.h"
+#include "engine/egocentric_coordinates.h"
 
 namespace egomap {
 
