@@ -22,7 +22,7 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   const std::vector<std::string> expected = {
       "mode",           "debug",          "usePlanes", "epsilon",         "passes", "surfaceGap",
       "trunkClearance", "contactAnchor",  "passStep",  "importanceCutoff", "armPair",
-      "effectorExtent", "paper"};
+      "effectorExtent", "footPlanting", "legsFollowSource", "paper"};
   EXPECT_EQ(names, expected);
   // The defaults the docs state (docs/choices.md): the list and the struct agree by construction,
   // these are the values themselves.
@@ -38,6 +38,7 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
               defaults.armPair);
   EXPECT_FALSE(defaults.effectorExtent);
   EXPECT_FALSE(defaults.paper);
+  EXPECT_TRUE(defaults.footPlanting && defaults.legsFollowSource);
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) {
     EXPECT_EQ(GetRetargetOption(defaults, info), info.defaultValue) << info.name;
     EXPECT_TRUE(RetargetOptionInRange(info, info.defaultValue)) << info.name;

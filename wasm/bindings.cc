@@ -555,6 +555,9 @@ class RetargeterHandle {
   int targetRootJoint() const { return target_->humanoid[HumanBone::kHips]; }
   std::string mode() const { return RetargetModeName(retargeter_->options().mode); }
   RetargetOptions options() const { return retargeter_->options(); }
+  // The foot planting's temporal state: forget it (a seek), and whether a foot is planted.
+  void reset() { retargeter_->Reset(); }
+  bool footPlanted(int side) const { return retargeter_->FootPlanted(side); }
   bool setMode(const std::string& mode) {
     RetargetMode parsed;
     if (!ParseMode(mode, &parsed)) return false;
@@ -562,10 +565,11 @@ class RetargeterHandle {
     return true;
   }
 
-  // Retargets the pose in the source buffers into the target buffers (no allocation).
-  bool retarget() {
+  // Retargets the pose in the source buffers into the target buffers (no allocation);
+  // frameSeconds: time since the previous frame (the foot planting, docs/choices.md).
+  bool retarget(float frameSeconds) {
     sourcePose_.Load(sourceLocal_);
-    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_);
+    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_, frameSeconds);
     if (!status.ok()) {
       SetLastError(status.message());
       return false;
@@ -956,6 +960,8 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("mode", &RetargeterHandle::mode)
       .function("setMode", &RetargeterHandle::setMode)
       .function("retarget", &RetargeterHandle::retarget)
+      .function("reset", &RetargeterHandle::reset)
+      .function("footPlanted", &RetargeterHandle::footPlanted)
       .function("sampleSource", &RetargeterHandle::sampleSource)
       .function("sampleClip", &RetargeterHandle::sampleClip)
       .function("retargetClip", &RetargeterHandle::retargetClip, allow_raw_pointers())

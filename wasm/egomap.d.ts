@@ -75,6 +75,13 @@ export interface RetargetOptions {
    * point lands where the coordinates say (default false: measured worse on the skin so far;
    * docs/choices.md "Effector extent"). */
   effectorExtent: boolean;
+  /** The floor as an element for the feet, online foot planting and stride-scaled root motion
+   * (default true; docs/choices.md "Floor and foot planting"). The retargeter's only temporal
+   * state: Retargeter.reset() forgets it. */
+  footPlanting: boolean;
+  /** Legs far from every element follow the base retarget (default true; docs/choices.md "Legs
+   * away from contact"). */
+  legsFollowSource: boolean;
   /** The paper's plain method for comparison: every extension off, one pass on the base pose
    * (default false). */
   paper: boolean;
@@ -342,11 +349,18 @@ export class Retargeter {
   readonly targetLocalScales: Float32Array;
   readonly targetRootTranslation: Float32Array;
   /** One frame; no allocation. Arguments (optional) are copied into the input views first. */
-  retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array): void;
+  /** frameSeconds: time since the previous frame, for the foot planting (default: the step
+   * between the last two sampled times, else 1/30). */
+  retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array,
+           frameSeconds?: number): void;
+  /** Forgets the foot planting's past frames (its only temporal state): call it on a seek. */
+  reset(): void;
+  /** Whether the heel or toe of foot `side` (0 left, 1 right) is planted on the last frame. */
+  footPlanted(side: number): boolean;
   sampleSource(asset: Asset, clipIndex: number, time: number): void;
   /** Fills the inputs from a clip on the source skeleton at `time` seconds. */
   sampleClip(clip: Clip, time: number): void;
-  retargetAt(asset: Asset, clipIndex: number, time: number): void;
+  retargetAt(asset: Asset, clipIndex: number, time: number, frameSeconds?: number): void;
   retargetClip(clip: Clip): Clip;
   /** Mean normalised contact error of the last frame, null when nothing touches. */
   contactError(): number | null;

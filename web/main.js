@@ -123,6 +123,7 @@ class TargetView {
       { ...method, mode: 'egocentric', debug: true });
     this.retargeters.baseline = new ThreeRetargeter(egomap, source.file.rig, this.ghost.rig,
       { ...method, mode: 'baseline', debug: true });
+    this.lastTime = null;  // of the last update(): a seek or loop resets the foot planting
   }
 
   deleteRetargeters() {
@@ -136,8 +137,14 @@ class TargetView {
   // source, from the clip).
   update(time) {
     const start = performance.now();
+    // The foot planting remembers past frames: a seek, a loop or a pause starts it afresh (the
+    // adapter's retarget() takes the frame step from its own default).
+    const step = this.lastTime === null ? 0 : time - this.lastTime;
+    const restart = !(step > 0 && step < 0.25);
+    this.lastTime = time;
     for (const mode of ['egocentric', 'baseline']) {
       const r = this.retargeters[mode];
+      if (restart) r.retargeter.reset();
       // Without a motion the source stays in its rest pose.
       if (source.clip) r.updateFromClip(source.clip, time);
       else r.update();

@@ -143,7 +143,8 @@ Expected<SweepScore> ScoreSweepTarget(const SweepClip& clip, const Character& ta
     for (int f = 0; f < frames; ++f) {
       EGOMAP_RETURN_IF_ERROR(
           SampleClip(source.skeleton, *clip.clip, f / clip.clip->frameRate, sourceLocal));
-      EGOMAP_RETURN_IF_ERROR((*retargeter)->Retarget(sourceLocal, targetLocal));
+      EGOMAP_RETURN_IF_ERROR(
+          (*retargeter)->Retarget(sourceLocal, targetLocal, 1.0f / clip.clip->frameRate));
       if (f % clip.stride != 0) continue;
       frame = clip.sourceContacts[f];
       if (frame.count > 0) {
