@@ -51,7 +51,7 @@ const Fixture& GetFixture() {
 }
 
 void RunRetarget(benchmark::State& state, RetargetMode mode,
-                 float importanceCutoff = RetargetOptions().importanceCutoff) {
+                 float importanceCutoff = RetargetOptions().importanceCutoff, bool feet = true) {
   const Fixture& fx = GetFixture();
   if (!fx.ok) {
     state.SkipWithError("assets missing");
@@ -60,6 +60,8 @@ void RunRetarget(benchmark::State& state, RetargetMode mode,
   RetargetOptions options;
   options.mode = mode;
   options.importanceCutoff = importanceCutoff;
+  options.footPlanting = feet;
+  options.legsFollowSource = feet;
   auto r = Retargeter::Create(fx.source, fx.target, options);
   std::vector<Transform> sourceLocal(fx.source.skeleton.jointCount());
   std::vector<Transform> targetLocal(fx.target.skeleton.jointCount());
@@ -82,9 +84,14 @@ void BM_RetargetEgocentric(benchmark::State& state) { RunRetarget(state, Retarge
 void BM_RetargetEgocentricExact(benchmark::State& state) {
   RunRetarget(state, RetargetMode::kEgocentric, 0.0f);
 }
+// docs/choices.md "Floor and foot planting", "Legs away from contact": their cost, off.
+void BM_RetargetEgocentricNoFeet(benchmark::State& state) {
+  RunRetarget(state, RetargetMode::kEgocentric, RetargetOptions().importanceCutoff, false);
+}
 BENCHMARK(BM_RetargetBaseline);
 BENCHMARK(BM_RetargetEgocentric);
 BENCHMARK(BM_RetargetEgocentricExact);
+BENCHMARK(BM_RetargetEgocentricNoFeet);
 
 // Stages on the source rest pose.
 struct Stages {

@@ -4,4 +4,5 @@ set_target_properties(egomap_cli PROPERTIES OUTPUT_NAME egomap RUNTIME_OUTPUT_DI
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(egomap_cli PRIVATE egomap nlohmann_json::nlohmann_json)
 target_compile_options(egomap_cli PRIVATE ${EGOMAP_WARNINGS})
+target_compile_definitions(egomap_cli PRIVATE EGOMAP_VERSION="${PROJECT_VERSION}")
 install(TARGETS egomap_cli RUNTIME DESTINATION bin)

@@ -155,17 +155,12 @@ JobResult RunJob(const BatchEntry& e, const std::string& outPath, WorkerCache* c
   std::error_code ec;
   std::filesystem::create_directories(std::filesystem::path(outPath).parent_path(), ec);
   if (ec) return fail(outPath + ": cannot create its folder: " + ec.message());
-  if (e.format == "bvh") {
-    auto bvh = WriteBvh((*target)->skeleton, *result);
-    if (!bvh.ok()) return fail("write: " + bvh.message());
-    r.status = WriteFileAtomic(outPath, bvh->data(), bvh->size());
-  } else {
-    Asset outAsset = **targetAsset;
-    outAsset.clips.clear();
-    auto glb = WriteGlb(outAsset, {*result});
-    if (!glb.ok()) return fail("write: " + glb.message());
-    r.status = WriteFileAtomic(outPath, glb->data(), glb->size());
-  }
+  // The same writer as `egomap retarget --out` (the target's own document with the clip).
+  auto format = ParseOutputFormat(e.format);
+  if (!format.ok()) return fail(format.message());
+  auto exported = ExportClip(**targetAsset, **target, *result, *format, ExportOptionsFor(outPath));
+  if (!exported.ok()) return fail("write: " + exported.message());
+  r.status = WriteExported(outPath, *exported);
   return r;
 }
 

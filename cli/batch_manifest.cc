@@ -2,6 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "egomap/io.h"
+#include "egomap/retarget_options.h"
+
 namespace egomap::cli {
 
 namespace {
@@ -45,50 +48,40 @@ Status ReadString(const json& object, const char* key, std::string* value) {
   return Status::Ok();
 }
 
-// The RetargetOptions fields by their C++ names (the same names as the JavaScript options).
+// The RetargetOptions fields by their C++ names (the same names as the JavaScript options), from
+// the one option list (retarget_options.h); ranges are checked by Retargeter::Create.
 Status ReadOptions(const json& object, RetargetOptions* options) {
   if (!object.is_object()) return Status::Error("\"options\" must be an object");
   for (auto it = object.begin(); it != object.end(); ++it) {
     const std::string& key = it.key();
     const json& v = it.value();
     const std::string where = "options." + key;
-    auto boolean = [&](bool* field) {
-      if (!v.is_boolean()) return Status::Error(where + " must be true or false");
-      *field = v.get<bool>();
-      return Status::Ok();
-    };
-    auto number = [&](float* field) {
-      if (!v.is_number()) return Status::Error(where + " must be a number");
-      *field = v.get<float>();
-      return Status::Ok();
-    };
-    if (key == "mode") {
-      const std::string mode = v.is_string() ? v.get<std::string>() : "";
-      if (mode == "egocentric") options->mode = RetargetMode::kEgocentric;
-      else if (mode == "baseline") options->mode = RetargetMode::kBaseline;
-      else return Status::Error(where + " must be \"egocentric\" or \"baseline\"");
-    } else if (key == "usePlanes") {
-      EGOMAP_RETURN_IF_ERROR(boolean(&options->usePlanes));
-    } else if (key == "surfaceGap") {
-      EGOMAP_RETURN_IF_ERROR(boolean(&options->surfaceGap));
-    } else if (key == "trunkClearance") {
-      EGOMAP_RETURN_IF_ERROR(boolean(&options->trunkClearance));
-    } else if (key == "contactAnchor") {
-      EGOMAP_RETURN_IF_ERROR(boolean(&options->contactAnchor));
-    } else if (key == "armPair") {
-      EGOMAP_RETURN_IF_ERROR(boolean(&options->armPair));
-    } else if (key == "epsilon") {
-      EGOMAP_RETURN_IF_ERROR(number(&options->epsilon));
-    } else if (key == "passStep") {
-      EGOMAP_RETURN_IF_ERROR(number(&options->passStep));
-    } else if (key == "importanceCutoff") {
-      EGOMAP_RETURN_IF_ERROR(number(&options->importanceCutoff));
-    } else if (key == "passes") {
-      if (!v.is_number_integer()) return Status::Error(where + " must be an integer");
-      options->passes = v.get<int>();
-    } else {
-      return Status::Error("unknown option \"" + key + "\"");
+    const RetargetOptionInfo* info = FindRetargetOption(key.c_str());
+    if (info == nullptr) return Status::Error("unknown option \"" + key + "\"");
+    double value = 0.0;
+    switch (info->type) {
+      case OptionType::kMode: {
+        RetargetMode mode;
+        const std::string name = v.is_string() ? v.get<std::string>() : "";
+        if (!ParseRetargetMode(name.c_str(), &mode))
+          return Status::Error(where + " must be \"egocentric\" or \"baseline\"");
+        value = static_cast<double>(static_cast<int>(mode));
+        break;
+      }
+      case OptionType::kBool:
+        if (!v.is_boolean()) return Status::Error(where + " must be true or false");
+        value = v.get<bool>() ? 1.0 : 0.0;
+        break;
+      case OptionType::kInt:
+        if (!v.is_number_integer()) return Status::Error(where + " must be an integer");
+        value = static_cast<double>(v.get<int>());
+        break;
+      case OptionType::kFloat:
+        if (!v.is_number()) return Status::Error(where + " must be a number");
+        value = v.get<double>();
+        break;
     }
+    SetRetargetOption(options, *info, value);
   }
   return Status::Ok();
 }
@@ -130,8 +123,9 @@ Expected<BatchEntry> ParseBatchLine(const std::string& text, int line,
   for (const Field& f : fields) EGOMAP_RETURN_IF_ERROR(ReadString(object, f.key, f.value));
   if (entry.source.empty()) return Status::Error("\"source\" is missing");
   if (entry.target.empty()) return Status::Error("\"target\" is missing");
-  if (entry.format != "glb" && entry.format != "bvh")
-    return Status::Error("\"format\" must be \"glb\" or \"bvh\", not \"" + entry.format + "\"");
+  if (!ParseOutputFormat(entry.format).ok())
+    return Status::Error("\"format\" must be \"glb\", \"gltf\", \"vrm\", \"vrma\" or \"bvh\", not \"" +
+                         entry.format + "\"");
   if (auto it = object.find("options"); it != object.end())
     EGOMAP_RETURN_IF_ERROR(ReadOptions(*it, &entry.options));
   if (entry.out.empty()) {

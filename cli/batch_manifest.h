@@ -13,7 +13,7 @@ struct BatchEntry {
   std::string source, target, motion, clip;
   std::string sourceMeasurements, targetMeasurements, sourceCalibration, targetCalibration,
       sourceMapping, targetMapping;
-  std::string format = "glb";  // "glb" or "bvh"
+  std::string format = "glb";  // an output format name: "glb", "gltf", "vrm", "vrma", "bvh"
   // The output, relative to --out DIR; by default <motion or source stem>-<target stem>.<format>.
   std::string out;
   RetargetOptions options;

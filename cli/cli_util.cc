@@ -1,6 +1,10 @@
 #include "cli_util.h"
 
+#include <unistd.h>
+
+#include <cctype>
 #include <cstdio>
+#include <string>
 #include <fstream>
 #include <sstream>
 
@@ -40,7 +44,26 @@ Expected<Asset> LoadAssetFile(const std::string& path) {
   auto bytes = ReadFileBytes(path);
   if (!bytes.ok()) return Status::Error(path + ": " + bytes.message());
   LoadOptions options;
-  options.name = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  const size_t slash = path.find_last_of('/');
+  options.name = path.substr(slash == std::string::npos ? 0 : slash + 1);
+  // A .gltf's buffers and images are read from beside it (relative URIs only; a missing one is
+  // reported by the loader or the export when it is needed).
+  const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+  for (const std::string& uri : ExternalUris(*bytes)) {
+    if (uri.find("://") != std::string::npos || uri[0] == '/') continue;
+    std::string file;
+    for (size_t i = 0; i < uri.size(); ++i) {  // percent-decoding of the relative path
+      if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+          std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+        file.push_back(static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16)));
+        i += 2;
+      } else {
+        file.push_back(uri[i]);
+      }
+    }
+    auto sibling = ReadFileBytes(dir + file);
+    if (sibling.ok()) options.resources.push_back({uri, std::move(*sibling)});
+  }
   auto asset = LoadAsset(*bytes, options);
   if (!asset.ok()) return Status::Error(path + ": " + asset.message());
   return asset;
@@ -53,7 +76,8 @@ Expected<std::string> ReadTextFile(const std::string& path) {
 }
 
 Status WriteFileAtomic(const std::string& path, const void* data, size_t size) {
-  const std::string tmp = path + ".tmp";
+  // A name of our own beside the target, so the rename stays on one file system.
+  const std::string tmp = path + ".egomap-tmp-" + std::to_string(::getpid());
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) return Status::Error(path + ": cannot open for writing");
@@ -73,8 +97,9 @@ Status WriteFileAtomic(const std::string& path, const void* data, size_t size) {
 Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asset,
                                       const std::string& measurementsPath,
                                       const std::string& calibrationPath,
-                                      const std::string& mappingPath) {
+                                      const std::string& mappingPath, bool fitTrunkFaces) {
   CharacterOptions options;
+  options.fitTrunkFaces = fitTrunkFaces;
   std::string base = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
   options.name = base.substr(0, base.find_last_of('.'));
   BodyMeasurements measurements;
@@ -109,9 +134,46 @@ Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asse
   return c;
 }
 
+ExportOptions ExportOptionsFor(const std::string& outPath) {
+  ExportOptions options;
+  const size_t slash = outPath.find_last_of('/');
+  std::string base = outPath.substr(slash == std::string::npos ? 0 : slash + 1);
+  base = base.substr(0, base.find_last_of('.'));
+  if (!base.empty()) options.bufferUri = base + ".bin";
+  return options;
+}
+
+Status WriteExported(const std::string& path, const ExportedFiles& files) {
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+  // The files beside a .gltf first, so the main file never names a missing one.
+  for (const auto& f : files.beside)
+    EGOMAP_RETURN_IF_ERROR(WriteFileAtomic(dir + f.first, f.second.data(), f.second.size()));
+  return WriteFileAtomic(path, files.bytes.data(), files.bytes.size());
+}
+
 int Fail(const std::string& message) {
   std::fprintf(stderr, "egomap: %s\n", message.c_str());
   return 1;
+}
+
+nlohmann::json SkinPairsJson(const SkinContactSummary& summary) {
+  nlohmann::json pairs = nlohmann::json::object();
+  const PartPairList& list = ContactPartPairs();
+  for (int k = 0; k < list.count; ++k) {
+    const SkinPairSummary& p = summary.pairs[k];
+    if (p.measured == 0) continue;
+    nlohmann::json q;
+    q["measured"] = p.measured;
+    q["kept"] = p.kept;
+    q["floating"] = p.floating;
+    q["sinking"] = p.sinking;
+    q["maxGapShare"] = p.maxGapShare;
+    q["maxExtraDepth"] = p.maxExtraDepth;
+    pairs[std::string(BodyPartName(static_cast<BodyPart>(list.pairs[k].effector))) + "-" +
+          BodyPartName(static_cast<BodyPart>(list.pairs[k].body))] = q;
+  }
+  return pairs;
 }
 
 }  // namespace egomap::cli

@@ -2,11 +2,14 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "egomap/asset.h"
 #include "egomap/character.h"
+#include "egomap/io.h"
+#include "egomap/skin_contacts.h"
 #include "egomap/status.h"
 
 namespace egomap::cli {
@@ -29,12 +32,21 @@ Expected<Asset> LoadAssetFile(const std::string& path);
 Expected<std::string> ReadTextFile(const std::string& path);
 // Writes through a temporary file and a rename, so no partial file is left on failure.
 Status WriteFileAtomic(const std::string& path, const void* data, size_t size);
+// Export options for an output path: a .gltf's buffer is named after it (out.gltf -> out.bin).
+ExportOptions ExportOptionsFor(const std::string& outPath);
+// Writes an export: the files beside a .gltf (in the same folder), then the main file.
+Status WriteExported(const std::string& path, const ExportedFiles& files);
 
 // Builds a character from a file with optional measurements / calibration / mapping files.
 Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asset,
                                       const std::string& measurementsPath,
                                       const std::string& calibrationPath,
-                                      const std::string& mappingPath);
+                                      const std::string& mappingPath,
+                                      bool fitTrunkFaces = false);
+
+// The part pairs with measured skin contacts ("leftHand-head": measured, kept, floating, sinking,
+// maxGapShare, maxExtraDepth), for `eval` and `sweep` JSON.
+nlohmann::json SkinPairsJson(const SkinContactSummary& summary);
 
 // Prints "egomap: <message>" on stderr and returns 1.
 int Fail(const std::string& message);

@@ -10,5 +10,6 @@ int RunAssets(int argc, char** argv);
 int RunCalibrate(int argc, char** argv);
 int RunEval(int argc, char** argv);
 int RunBatch(int argc, char** argv);
+int RunSweep(int argc, char** argv);
 
 }  // namespace egomap::cli

@@ -19,9 +19,11 @@
 #include "retarget_flags.h"
 #include "egomap/clip_metrics.h"
 #include "egomap/clip_util.h"
+#include "egomap/foot_metrics.h"
 #include "egomap/io.h"
 #include "egomap/metrics.h"
 #include "egomap/retargeter.h"
+#include "egomap/skin_contacts.h"
 
 namespace egomap::cli {
 namespace {
@@ -84,7 +86,12 @@ Expected<EvalArgs> ParseEvalArgs(int argc, char** argv) {
     }
   }
   EGOMAP_RETURN_IF_ERROR(ReadRetargetOptionFlags(optionArgs, /*withMode=*/false, &a.options));
-  if (a.motions.empty()) return Status::Error("missing --motion");
+  if (a.motions.empty() && !a.source.empty()) {
+    // Like retarget: the source's own clip, the source file being its own character.
+    a.motions.push_back(a.source);
+    a.source.clear();
+  }
+  if (a.motions.empty()) return Status::Error("missing --motion (or --source with a clip)");
   if (a.targets.empty()) return Status::Error("missing --target");
   return a;
 }
@@ -149,7 +156,7 @@ Expected<MethodResult> RunEgomap(const Character& source, const Character& targe
   for (int f = 0; f < frames; ++f) {
     EGOMAP_RETURN_IF_ERROR(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
     const double start = CpuMilliseconds();
-    EGOMAP_RETURN_IF_ERROR((*retargeter)->Retarget(sourceLocal, targetLocal));
+    EGOMAP_RETURN_IF_ERROR((*retargeter)->Retarget(sourceLocal, targetLocal, 1.0f / clip.frameRate));
     cpu += CpuMilliseconds() - start;
     out.frames.push_back(targetLocal);
   }
@@ -419,6 +426,48 @@ Expected<LoadedCharacter> LoadOne(const std::string& path) {
   return out;
 }
 
+nlohmann::json SkinJson(const SkinContactSummary& s, bool sourceIsSkin, bool targetIsSkin) {
+  nlohmann::json j;
+  j["sourceSurface"] = sourceIsSkin ? "skin" : "crude";
+  j["targetSurface"] = targetIsSkin ? "skin" : "crude";
+  j["contactFrames"] = s.contactFrames;
+  j["contacts"] = s.contacts;
+  j["measured"] = s.measured;
+  j["kept"] = s.kept;
+  j["keptFraction"] = s.keptFraction < 0 ? nlohmann::json(nullptr) : nlohmann::json(s.keptFraction);
+  j["meanGap"] = s.meanGapShare;
+  j["maxGap"] = s.maxGapShare;
+  j["meanExtraDepth_m"] = s.meanExtraDepth;
+  j["maxExtraDepth_m"] = s.maxExtraDepth;
+  j["meanAbsGapChange"] = s.meanAbsGapChange;
+  j["pairs"] = SkinPairsJson(s);
+  return j;
+}
+
+// The feet and legs (foot_metrics.h), one line under the method's row.
+void PrintFeetRow(const FootMetrics& f) {
+  std::printf("    feet (%s): planted %d, height %.3f %% H (max %.3f), below floor max %.2f cm, "
+              "slide %.4f H/s (source %.4f), leg drift %.2f deg (max %.1f) on %d leg-free frames\n",
+              f.onSkin ? "skin" : "heel/toe points", f.plantedSamples, 100.0f * f.meanPlantedHeight,
+              100.0f * f.maxPlantedHeight, 100.0f * f.maxDepthBelowFloor, f.slidePerSecond,
+              f.sourceSlidePerSecond, f.legDriftMeanDegrees, f.legDriftMaxDegrees, f.legFreeFrames);
+}
+
+nlohmann::json FeetJson(const FootMetrics& f) {
+  nlohmann::json j;
+  j["onSkin"] = f.onSkin;
+  j["plantedSamples"] = f.plantedSamples;
+  j["meanPlantedHeight"] = f.meanPlantedHeight;
+  j["maxPlantedHeight"] = f.maxPlantedHeight;
+  j["maxDepthBelowFloor_m"] = f.maxDepthBelowFloor;
+  j["slidePerSecond"] = f.slidePerSecond;
+  j["sourceSlidePerSecond"] = f.sourceSlidePerSecond;
+  j["legFreeFrames"] = f.legFreeFrames;
+  j["legDriftMeanDegrees"] = f.legDriftMeanDegrees;
+  j["legDriftMaxDegrees"] = f.legDriftMaxDegrees;
+  return j;
+}
+
 void PrintRow(const std::string& method, const ClipMetrics& m, double ms) {
   std::printf("  %-11s %8.4f %8.4f %8.4f %8.4f %6.2f %7.2f %7.2f %8.4f %8.4f %8.4f %8.3f\n",
               method.c_str(), m.meanContactError, m.maxContactError, m.maxTrunkPenetration,
@@ -506,11 +555,20 @@ int RunEval(int argc, char** argv) {
       std::printf("  %-11s %8s %8s %8s %8s %6s %7s %7s %8s %8s %8s %8s\n", "method", "contErr",
                   "maxErr", "trunkPen", "capsPen", "order", "fidMean", "fidMax", "maxJump", "footH",
                   "slide", "cpu ms");
+      auto skinEvaluator = SkinContactEvaluator::Create(src, &source->asset, tgt, &target.asset);
+      if (!skinEvaluator.ok())
+        return Fail("eval: " + motionPath + " -> " + target.path + ": " + skinEvaluator.message());
+      SkinContactFrame skinFrame;
+      std::vector<SkinContactSummary> skinSummaries;
       for (size_t m = 0; m < methods.size(); ++m) {
         FrameEvaluator evaluator(src, tgt);
+        SkinContactAccumulator skinAccumulator;
         ClipMetricsOptions clipOptions;
         clipOptions.frameRate = clip.frameRate;
         ClipMetricsAccumulator accumulator(src, tgt, clipOptions);
+        FootMetricsAccumulator feet(src, tgt, &target.asset, clip.frameRate);
+        std::vector<glm::mat4> sourceGlobal(src.skeleton.jointCount());
+        std::vector<glm::mat4> baselineGlobal(tgt.skeleton.jointCount());
         for (int f = 0; f < frames; ++f) {
           Status st = SampleClip(src.skeleton, clip, f / clip.frameRate, sourceLocal);
           if (st.ok())
@@ -520,10 +578,37 @@ int RunEval(int argc, char** argv) {
                         st.message());
           accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(), methods[m].frames[f],
                                baselineResult.frames[f], rows[m][f].contacts, &rows[m][f].clip);
+          st = skinEvaluator->Measure(sourceLocal, methods[m].frames[f], &skinFrame);
+          if (!st.ok())
+            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " +
+                        st.message());
+          skinAccumulator.Add(skinFrame);
+          st = ComputeGlobalMatrices(src.skeleton, sourceLocal, sourceGlobal);
+          if (st.ok()) st = ComputeGlobalMatrices(tgt.skeleton, baselineResult.frames[f], baselineGlobal);
+          if (!st.ok())
+            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " + st.message());
+          feet.AddFrame(sourceGlobal, evaluator.targetGlobal(), baselineGlobal, rows[m][f].contacts);
         }
         const ClipMetrics summary = accumulator.Summary();
+        const FootMetrics feetSummary = feet.Summary();
         PrintRow(methods[m].name, summary, methods[m].cpuMsPerFrame);
+        PrintFeetRow(feetSummary);
         methodJson[methods[m].name] = SummaryJson(summary, methods[m].cpuMsPerFrame);
+        methodJson[methods[m].name]["feet"] = FeetJson(feetSummary);
+        skinSummaries.push_back(skinAccumulator.Summary());
+        methodJson[methods[m].name]["skin"] =
+            SkinJson(skinSummaries.back(), skinEvaluator->source().isSkin(),
+                     skinEvaluator->target().isSkin());
+      }
+      // The same contacts on the skins (the target's crude surface when it has none).
+      std::printf("  skin contacts (%s source, %s target): kept / measured, max gap %% H, max "
+                  "depth beyond the source's cm\n",
+                  skinEvaluator->source().isSkin() ? "skin" : "crude",
+                  skinEvaluator->target().isSkin() ? "skin" : "crude");
+      for (size_t m = 0; m < methods.size(); ++m) {
+        const SkinContactSummary& k = skinSummaries[m];
+        std::printf("  %-11s %5d / %5d  %6.2f  %6.2f\n", methods[m].name.c_str(), k.kept,
+                    k.measured, 100 * k.maxGapShare, 100 * k.maxExtraDepth);
       }
       nlohmann::json run;
       run["motion"] = motionPath;

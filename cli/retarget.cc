@@ -27,12 +27,17 @@ int RunRetarget(int argc, char** argv) {
                                    "source-mapping",
                                    "target-mapping",
                                    "report"};
-  std::vector<std::string> flags;
+  std::vector<std::string> flags = {"keep-animations", "animation-only", "fit-trunk-faces"};
   AddRetargetOptionFlags(/*withMode=*/true, &keys, &flags);
   auto args = ParseArgs(argc, argv, keys, flags);
   if (!args.ok()) return Fail("retarget: " + args.message());
   for (const char* required : {"source", "target", "out"})
     if (!args->Has(required)) return Fail(std::string("retarget: missing --") + required);
+  auto outFormat = OutputFormatForPath(args->Get("out"));
+  if (!outFormat.ok()) return Fail("retarget: " + outFormat.message());
+  ExportOptions exportOptions = ExportOptionsFor(args->Get("out"));
+  exportOptions.keepAnimations = args->Has("keep-animations");
+  exportOptions.animationOnly = args->Has("animation-only");
   // Option values are checked before any file is read.
   RetargetOptions options;
   if (Status st = ReadRetargetOptionFlags(*args, /*withMode=*/true, &options); !st.ok())
@@ -45,11 +50,13 @@ int RunRetarget(int argc, char** argv) {
   if (!targetAsset.ok()) return Fail(targetAsset.message());
   auto source =
       LoadCharacterFile(args->Get("source"), *sourceAsset, args->Get("source-measurements"),
-                        args->Get("source-calibration"), args->Get("source-mapping"));
+                        args->Get("source-calibration"), args->Get("source-mapping"),
+                        args->Has("fit-trunk-faces"));
   if (!source.ok()) return Fail(source.message());
   auto target =
       LoadCharacterFile(args->Get("target"), *targetAsset, args->Get("target-measurements"),
-                        args->Get("target-calibration"), args->Get("target-mapping"));
+                        args->Get("target-calibration"), args->Get("target-mapping"),
+                        args->Has("fit-trunk-faces"));
   if (!target.ok()) return Fail(target.message());
 
   // The motion: the source's own clip, or a clip of another file on the same joint names.
@@ -78,10 +85,8 @@ int RunRetarget(int argc, char** argv) {
   const double msPerFrame =
       std::chrono::duration<double, std::milli>(end - start).count() / std::max(1, frames);
 
-  Asset outAsset = *targetAsset;
-  outAsset.clips.clear();
-  auto glb = WriteGlb(outAsset, {*result});
-  if (!glb.ok()) return Fail("retarget: " + glb.message());
+  auto exported = ExportClip(*targetAsset, *target, *result, *outFormat, exportOptions);
+  if (!exported.ok()) return Fail("retarget: " + args->Get("out") + ": " + exported.message());
 
   std::string reportText;
   if (args->Has("report")) {
@@ -114,7 +119,7 @@ int RunRetarget(int argc, char** argv) {
     report["positionsWorld"] = joints;
     reportText = report.dump(1);
   }
-  Status st = WriteFileAtomic(args->Get("out"), glb->data(), glb->size());
+  Status st = WriteExported(args->Get("out"), *exported);
   if (!st.ok()) return Fail(st.message());
   if (!reportText.empty()) {
     st = WriteFileAtomic(args->Get("report"), reportText.data(), reportText.size());

@@ -13,7 +13,7 @@ if(EGOMAP_WASM)
   # Debian's Emscripten sysroot hides /usr/include: the wasm build exposes only the header folders
   # it needs through a folder of links (see wasm/CMakeLists.txt).
   target_include_directories(egomap SYSTEM PUBLIC ${EGOMAP_WASM_INCLUDE_DIR})
-  target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT)
+  target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT EGOMAP_NO_DRACO)
 else()
   find_package(nlohmann_json 3 REQUIRED)
   target_link_libraries(egomap PRIVATE nlohmann_json::nlohmann_json)
@@ -25,6 +25,13 @@ else()
     target_link_libraries(egomap PRIVATE meshoptimizer::meshoptimizer)
   else()
     target_compile_definitions(egomap PRIVATE EGOMAP_NO_MESHOPT)
+  endif()
+  # KHR_draco_mesh_compression (Debian libdraco-dev).
+  find_package(draco QUIET)
+  if(TARGET draco::draco)
+    target_link_libraries(egomap PRIVATE draco::draco)
+  else()
+    target_compile_definitions(egomap PRIVATE EGOMAP_NO_DRACO)
   endif()
 endif()
 
@@ -42,9 +49,6 @@ target_compile_options(egomap PRIVATE ${EGOMAP_WARNINGS})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(egomap PRIVATE -fno-math-errno)
 endif()
-# tinygltf is compiled in one file of ours with its warnings silenced (third-party header).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/io/tinygltf_impl.cc PROPERTIES
-  COMPILE_OPTIONS "-w")
 
 install(TARGETS egomap EXPORT egomapTargets ARCHIVE DESTINATION lib)
 install(DIRECTORY include/egomap DESTINATION include)

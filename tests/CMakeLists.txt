@@ -11,6 +11,9 @@ target_compile_definitions(egomap_tests PRIVATE
 include(GoogleTest)
 gtest_discover_tests(egomap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_test(NAME GltfValidator.WrittenFiles COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/node/validate_glb.mjs $<TARGET_FILE:egomap_tests> ${CMAKE_BINARY_DIR}/validator-node)
+if(TARGET egomap_cli)
+  add_test(NAME GltfValidator.ExportedFiles COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/node/validate_export.mjs $<TARGET_FILE:egomap_cli> ${CMAKE_BINARY_DIR}/validator-export)
+endif()
 # tests/cli_info_test.cc runs the built CLI binary.
 if(TARGET egomap_cli)
   add_dependencies(egomap_tests egomap_cli)

@@ -142,5 +142,31 @@ TEST_F(CliEval, SubsamplesLongClipsWithoutThreejs) {
   EXPECT_TRUE(run["methods"].contains("egocentric"));
 }
 
+// The skin metric in the JSON (docs/evaluation.md "Contact on the skin"): both sides skinned, some
+// contacts measured; onto the performer itself the baseline gives every contact back unchanged.
+TEST_F(CliEval, SkinContactsInTheJson) {
+  const std::string performer = test::SourcePath("assets/characters/performer.glb");
+  const std::string json = test::UniqueTempPath("egomap_eval_skin.json");
+  const EvalRun r = RunEval("--motion " + Quote(motion_) + " --target " + Quote(target_) +
+                            " --target " + Quote(performer) + " --no-threejs --json " + Quote(json));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("skin contacts (skin source, skin target)"), std::string::npos) << r.out;
+  const nlohmann::json doc = nlohmann::json::parse(test::ReadText(json), nullptr, false);
+  ASSERT_FALSE(doc.is_discarded());
+  ASSERT_EQ(doc["runs"].size(), 2u);
+  for (const nlohmann::json& run : doc["runs"]) {
+    for (const char* method : {"egocentric", "baseline"}) {
+      const nlohmann::json& skin = run["methods"][method]["skin"];
+      EXPECT_EQ(skin["sourceSurface"], "skin");
+      EXPECT_EQ(skin["targetSurface"], "skin");
+      EXPECT_GT(skin["measured"].get<int>(), 0);
+      EXPECT_LE(skin["kept"].get<int>(), skin["measured"].get<int>());
+    }
+  }
+  const nlohmann::json& self = doc["runs"][1]["methods"]["baseline"]["skin"];
+  EXPECT_EQ(self["kept"].get<int>(), self["measured"].get<int>());
+  EXPECT_LT(self["meanAbsGapChange"].get<double>(), 1e-4);
+}
+
 }  // namespace
 }  // namespace egomap

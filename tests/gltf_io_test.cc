@@ -470,8 +470,8 @@ TEST(GltfLoaderErrors, JointIndexBeyondSkin) {
 
 TEST(GltfLoaderErrors, UnsupportedRequiredExtensionAndLimits) {
   TestGltf g;
-  g.doc["extensionsRequired"] = {"EXT_texture_webp", "KHR_draco_mesh_compression"};
-  ExpectError(LoadBytes(g.Glb()), "requires extension KHR_draco_mesh_compression");
+  g.doc["extensionsRequired"] = {"EXT_texture_webp", "EXT_unknown_compression"};
+  ExpectError(LoadBytes(g.Glb()), "requires extension EXT_unknown_compression");
   TestGltf h;
   h.doc["extensionsRequired"] = {"EXT_texture_webp", "KHR_mesh_quantization",
                                  "KHR_texture_transform"};

@@ -21,7 +21,8 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) names.push_back(info.name);
   const std::vector<std::string> expected = {
       "mode",           "debug",          "usePlanes", "epsilon",         "passes", "surfaceGap",
-      "trunkClearance", "contactAnchor",  "passStep",  "importanceCutoff", "armPair"};
+      "trunkClearance", "contactAnchor",  "passStep",  "importanceCutoff", "armPair",
+      "effectorExtent", "footPlanting", "legsFollowSource", "paper"};
   EXPECT_EQ(names, expected);
   // The defaults the docs state (docs/choices.md): the list and the struct agree by construction,
   // these are the values themselves.
@@ -35,6 +36,9 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   EXPECT_EQ(defaults.importanceCutoff, 1e-4f);
   EXPECT_TRUE(defaults.surfaceGap && defaults.trunkClearance && defaults.contactAnchor &&
               defaults.armPair);
+  EXPECT_FALSE(defaults.effectorExtent);
+  EXPECT_FALSE(defaults.paper);
+  EXPECT_TRUE(defaults.footPlanting && defaults.legsFollowSource);
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) {
     EXPECT_EQ(GetRetargetOption(defaults, info), info.defaultValue) << info.name;
     EXPECT_TRUE(RetargetOptionInRange(info, info.defaultValue)) << info.name;
@@ -90,7 +94,7 @@ bool Exists(const std::string& path) {
   return stat(path.c_str(), &st) == 0;
 }
 
-// Every option with a flag is listed by `egomap --help` and accepted by retarget: a bad value
+// Every option with a flag is listed by `egomap --help` (on stdout) and accepted by retarget: a bad value
 // names the flag and the range before any file is read.
 TEST(CliRetargetOptionFlags, RetargetAndEvalTakeEveryFlagOfTheList) {
   ASSERT_TRUE(Exists(test::CliBinary())) << "build the egomap_cli target first";
@@ -98,7 +102,7 @@ TEST(CliRetargetOptionFlags, RetargetAndEvalTakeEveryFlagOfTheList) {
   ASSERT_EQ(help.exitCode, 0);
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) {
     if (info.flag[0] == '\0') continue;
-    EXPECT_NE(help.err.find(std::string("--") + info.flag), std::string::npos) << info.flag;
+    EXPECT_NE(help.out.find(std::string("--") + info.flag), std::string::npos) << info.flag;
   }
   struct Case {
     std::string args, message;

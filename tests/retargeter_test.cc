@@ -10,6 +10,7 @@
 
 #include "egomap/character.h"
 #include "egomap/io.h"
+#include "egomap/skin_contacts.h"
 #include "test_util.h"
 
 // Counts heap allocations so a test can assert that Retarget() makes none. The replacements pair
@@ -168,6 +169,36 @@ TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
             outAlone[target->humanoid[HumanBone::kLeftUpperArm]].rotation);
   long before = gAllocations.load();
   for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
+  EXPECT_EQ(gAllocations.load() - before, 0);
+}
+
+// The skin contact metric (skin_contacts.h) on the same folded arms onto the child's skin: no
+// allocation per measured frame once the evaluator exists, and the frame has contacts to measure.
+TEST(Retargeter, NoHeapAllocationPerFrameInTheSkinContactMetric) {
+  Expected<Asset> motion = Status::Error("not loaded");
+  Expected<Character> source = Status::Error("not loaded"), target = Status::Error("not loaded");
+  LoadFoldedArmsOntoTheChild(&motion, &source, &target);
+  ASSERT_OK(motion);
+  ASSERT_OK(source);
+  ASSERT_OK(target);
+  const Expected<Asset> child =
+      LoadAsset(test::ReadBytes(test::SourcePath("assets/characters/child.glb")), {});
+  ASSERT_OK(child);
+  auto r = Retargeter::Create(*source, *target, {});
+  ASSERT_OK(r);
+  auto evaluator = SkinContactEvaluator::Create(*source, &*motion, *target, &*child);
+  ASSERT_OK(evaluator);
+  EXPECT_TRUE(evaluator->source().isSkin());
+  EXPECT_TRUE(evaluator->target().isSkin());
+  std::vector<Transform> pose(source->skeleton.jointCount());
+  std::vector<Transform> out(target->skeleton.jointCount());
+  ASSERT_OK(SampleClip(source->skeleton, motion->clips[0], 2.0f, pose));  // arms folded
+  ASSERT_OK((*r)->Retarget(pose, out));
+  SkinContactFrame frame;
+  ASSERT_OK(evaluator->Measure(pose, out, &frame));
+  EXPECT_GT(frame.measured, 0);
+  long before = gAllocations.load();
+  for (int i = 0; i < 5; ++i) ASSERT_OK(evaluator->Measure(pose, out, &frame));
   EXPECT_EQ(gAllocations.load() - before, 0);
 }
 

@@ -1,5 +1,5 @@
-// Test-side linear blend skinning and the skin gap between mesh parts (tests/assets_test.cc,
-// tests/contact_skin_test.cc), written independently of the generator's own solver.
+// The skin gap between mesh primitives (tests/assets_test.cc, tests/contact_skin_test.cc), on the
+// library's skinning of skin_contacts.h, independent of the generator's own solver.
 //
 // Gap criterion (docs/generator.md): the gap is the smallest distance between an effector-part
 // vertex and a body-part triangle, or a body-part vertex and an effector-part triangle; a vertex
@@ -16,7 +16,10 @@
 #include <vector>
 
 #include "egomap/asset.h"
+#include "egomap/character.h"
+#include "engine/geometry.h"
 #include "egomap/skeleton.h"
+#include "egomap/skin_contacts.h"
 #include "test_util.h"
 
 namespace egomap::test {
@@ -26,44 +29,30 @@ struct Posed {
   std::map<std::string, const MeshPrimitive*> prims;
 };
 
+// The library's linear blend skinning (core/include/egomap/skin_contacts.h), split back into the
+// asset's primitives (BuildSkinModel concatenates the skinned ones in order).
 inline Posed SkinAll(const Asset& asset, const std::vector<glm::mat4>& global) {
   Posed out;
-  const Skin& skin = asset.skins.at(0);
-  std::vector<glm::mat4> skinning(skin.joints.size());
-  for (size_t j = 0; j < skin.joints.size(); ++j)
-    skinning[j] = global[skin.joints[j]] * skin.inverseBindMatrices[j];
+  auto model = BuildSkinModel(asset, nullptr);
+  EXPECT_TRUE(model.ok()) << model.message();
+  if (!model.ok()) return out;
+  std::vector<glm::mat4> skinning;
+  std::vector<glm::vec3> all;
+  SkinPositions(*model, global, &skinning, &all);
+  size_t offset = 0;
   for (const MeshPrimitive& prim : asset.meshes) {
-    std::vector<glm::vec3>& p = out.positions[prim.name];
+    if (prim.skin < 0) continue;
+    out.positions[prim.name].assign(all.begin() + offset,
+                                    all.begin() + offset + prim.positions.size());
     out.prims[prim.name] = &prim;
-    for (size_t i = 0; i < prim.positions.size(); ++i) {
-      glm::vec4 sum(0.0f);
-      for (int k = 0; k < 4; ++k)
-        sum += prim.weights[i][k] *
-               (skinning[prim.jointIndices[i][k]] * glm::vec4(prim.positions[i], 1));
-      p.push_back(glm::vec3(sum));
-    }
+    offset += prim.positions.size();
   }
   return out;
 }
 
 inline float PointTriangleDistance(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
                                    const glm::vec3& c) {
-  // Project onto the plane; inside the triangle: plane distance, else distance to the edges.
-  const glm::vec3 n = glm::cross(b - a, c - a);
-  const float nn = glm::dot(n, n);
-  if (nn > 0.0f) {
-    const glm::vec3 q = p - n * (glm::dot(p - a, n) / nn);
-    const float u = glm::dot(glm::cross(c - b, q - b), n),
-                v = glm::dot(glm::cross(a - c, q - c), n),
-                w = glm::dot(glm::cross(b - a, q - a), n);
-    if (u >= 0 && v >= 0 && w >= 0) return glm::length(p - q);
-  }
-  auto seg = [&p](const glm::vec3& s0, const glm::vec3& s1) {
-    const glm::vec3 d = s1 - s0;
-    const float t = std::clamp(glm::dot(p - s0, d) / std::max(glm::dot(d, d), 1e-20f), 0.0f, 1.0f);
-    return glm::length(p - (s0 + d * t));
-  };
-  return std::min(seg(a, b), std::min(seg(b, c), seg(c, a)));
+  return glm::length(p - ClosestPointOnTriangle(p, a, b, c).point);
 }
 
 inline bool Inside(const std::vector<glm::vec3>& pos, const std::vector<uint32_t>& idx,

@@ -1,7 +1,8 @@
 // Writes docs/RESULTS.md from the outputs of scripts/results: `egomap eval` JSON (shipped motions,
 // real mocap), Google Benchmark JSON, the WASM benchmarks in Node and Chromium, lscpu.
-// usage: node tools/results_report.mjs --shipped S.json [--mocap M.json] --bench B.json
-//        [--wasm-node W.json] [--wasm-browser C.json] --lscpu L.txt --seconds N --out OUT.md
+// usage: node tools/results_report.mjs --shipped S.json [--mocap M.json] [--sweep W.json]
+//        --bench B.json [--wasm-node W.json] [--wasm-browser C.json] --lscpu L.txt --seconds N
+//        --out OUT.md
 import { execSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -16,6 +17,8 @@ const out = option('out') || 'docs/RESULTS.md';
 const outDir = path.dirname(out);
 const shipped = readJson(option('shipped'));
 const mocap = readJson(option('mocap'));
+const sweep = readJson(option('sweep'));
+const rigs = readJson(option('rigs'));
 const bench = readJson(option('bench'));
 const wasmNode = readJson(option('wasm-node'));
 const wasmBrowser = readJson(option('wasm-browser'));
@@ -37,6 +40,85 @@ const fix = (v, d = 2) => (v === undefined ? '–' : v.toFixed(d));
 const stem = (p) => path.basename(p).replace(/\.[^.]+$/, '');
 const mean = (xs) => (xs.length ? xs.reduce((a, b) => a + b, 0) / xs.length : 0);
 
+// Kept / measured skin contacts summed over runs (egomap eval's methods.<m>.skin).
+function skinKept(ms) {
+  const skins = ms.map((x) => x.skin).filter(Boolean);
+  const measured = skins.reduce((a, x) => a + x.measured, 0);
+  if (!measured) return '–';
+  return `${pct(skins.reduce((a, x) => a + x.kept, 0) / measured)} of ${measured}`;
+}
+
+const pct1 = (v) => (v === null || v === undefined ? '–' : (100 * v).toFixed(1));
+
+// The body sweep (egomap sweep): skin numbers first, the crude-surface ones beside them.
+function sweepSection(doc) {
+  const rows = [];
+  const o = doc.overall;
+  const bodies = doc.bodies || [];
+  const classes = Object.keys(doc.classes || {});
+  rows.push(`${bodies.length} generated bodies (${doc.perClass} per class, ${classes.length} classes) `
+    + `and ${(doc.characters || []).filter((c) => c.summary).length} real characters; every shipped `
+    + `motion (${doc.motions.length}); contacts measured on ${doc.stride === 1 ? 'every frame' : `one frame in ${doc.stride}`}`
+    + '. **Skin**: the source part pairs within 1 cm on the performer\'s skin, kept on the target '
+    + `when its skin gap is <= ${(100 * doc.keptGapShare).toFixed(1)} % of its height and its depth <= `
+    + `${(100 * doc.keptExtraDepth).toFixed(1)} cm beyond the source's (docs/evaluation.md "Contact on the skin"). `
+    + '**Crude**: the joints in contact by the crude-surface metric below, kept when their contact '
+    + 'error is <= 1.5 % H.');
+  rows.push('');
+  rows.push('Acceptance target (not asserted while unmet): >= 95 % kept overall, >= 90 % '
+    + 'on every class, never below the baseline on any body.');
+  rows.push('');
+  rows.push('| | skin kept, egocentric (%) | skin kept, baseline (%) | skin contacts | crude kept, '
+    + 'egocentric (%) | crude kept, baseline (%) | bodies below the baseline (skin) |');
+  rows.push('|---|---|---|---|---|---|---|');
+  const below = (list) => list.filter((b) => b.summary.egocentricKept < b.summary.baselineKept).length;
+  rows.push(`| **all bodies** | **${pct1(o.egocentric)}** | ${pct1(o.baseline)} | ${o.measured} | `
+    + `${pct1(o.crudeEgocentric)} | ${pct1(o.crudeBaseline)} | ${doc.bodiesBelowBaseline} of ${bodies.length} |`);
+  for (const name of classes) {
+    const c = doc.classes[name];
+    const members = bodies.filter((b) => b.class === name);
+    rows.push(`| ${name} | ${pct1(c.egocentric)} | ${pct1(c.baseline)} | ${c.measured} | `
+      + `${pct1(c.crudeEgocentric)} | ${pct1(c.crudeBaseline)} | ${below(members)} of ${members.length} |`);
+  }
+  rows.push('');
+  rows.push('Real characters (../shared/data/characters):');
+  rows.push('');
+  rows.push('| character | height (m) | skin kept, egocentric (%) | skin kept, baseline (%) | skin '
+    + 'contacts | crude kept, egocentric (%) | crude kept, baseline (%) |');
+  rows.push('|---|---|---|---|---|---|---|');
+  for (const c of doc.characters || []) {
+    if (!c.summary) {
+      rows.push(`| ${c.name} | not measured: ${String(c.error).replace(/\|/g, '/').slice(0, 120)} | | | | | |`);
+      continue;
+    }
+    const s = c.summary;
+    rows.push(`| ${c.name} | ${c.height.toFixed(2)} | ${pct1(s.egocentric)} | ${pct1(s.baseline)} | `
+      + `${s.measured} | ${pct1(s.crudeEgocentric)} | ${pct1(s.crudeBaseline)} |`);
+  }
+  // Per motion over all bodies: where the misses are.
+  rows.push('');
+  rows.push('Per motion, over all generated bodies (skin kept %, egocentric / baseline; worst gap % H '
+    + 'and worst depth beyond the source\'s, cm, egocentric):');
+  rows.push('');
+  rows.push('| motion | kept ego / base (%) | contacts | worst gap (% H) | worst extra depth (cm) |');
+  rows.push('|---|---|---|---|---|');
+  for (const motion of doc.motions) {
+    let m = 0, ke = 0, kb = 0, gap = 0, depth = 0;
+    for (const b of bodies) {
+      const r = b.runs.find((x) => x.motion === motion);
+      if (!r) continue;
+      m += r.egocentric.measured;
+      ke += r.egocentric.kept;
+      kb += r.baseline.kept;
+      gap = Math.max(gap, r.egocentric.maxGapShare);
+      depth = Math.max(depth, r.egocentric.maxExtraDepth);
+    }
+    rows.push(`| ${motion} | ${m ? pct1(ke / m) : '–'} / ${m ? pct1(kb / m) : '–'} | ${m} | `
+      + `${(100 * gap).toFixed(1)} | ${(100 * depth).toFixed(1)} |`);
+  }
+  return rows.join('\n');
+}
+
 function summary(doc) {
   const rows = [];
   const runs = doc ? doc.runs : [];
@@ -44,8 +126,8 @@ function summary(doc) {
   rows.push('| method | mean contact error (% H) | max contact error (% H) | max trunk penetration '
     + '(% H) | max capsule penetration (% H) | order violations / frame | fidelity mean / max (deg) '
     + '| max jump (% H / frame) | planted-foot height (% H) | foot slide (% H / frame) '
-    + '| CPU ms / frame |');
-  rows.push('|---|---|---|---|---|---|---|---|---|---|---|');
+    + '| CPU ms / frame | skin contacts kept (%) |');
+  rows.push('|---|---|---|---|---|---|---|---|---|---|---|---|');
   for (const m of methods) {
     const ms = runs.map((r) => r.methods[m]).filter(Boolean);
     const withContact = ms.filter((x) => x.contactSamples > 0);
@@ -59,7 +141,7 @@ function summary(doc) {
       + `${pct(Math.max(...ms.map((x) => x.maxJump)))} | `
       + `${pct(mean(ms.map((x) => x.meanFootHeight)))} | `
       + `${pct(mean(ms.map((x) => x.meanFootSlide)))} | `
-      + `${fix(mean(ms.map((x) => x.cpuMsPerFrame)), 3)} |`);
+      + `${fix(mean(ms.map((x) => x.cpuMsPerFrame)), 3)} | ${skinKept(ms)} |`);
   }
   const compared = runs.filter((r) => r.methods.egocentric.contactSamples > 0);
   const diff = (r) => r.methods.egocentric.meanContactError - r.methods.baseline.meanContactError;
@@ -93,6 +175,38 @@ function perRun(doc) {
       + `${fix(g('egocentric', 'fidelityMaxDegrees'), 1)} | `
       + `${METHODS.map((m) => pct(g(m, 'meanFootHeight'))).join(' / ')} | ${svg} |`);
   }
+  return rows.join('\n');
+}
+
+// Feet and legs (core/include/egomap/foot_metrics.h), egocentric against the baseline per run.
+function feetSection(doc) {
+  if (!doc) return 'not run';
+  const rows = [];
+  rows.push('| motion → character | on | planted foot-frames | planted height ego / base (% H) | '
+    + 'max below floor ego / base (cm) | slide ego / base / source (H/s) | leg drift ego, leg-free '
+    + 'frames (mean / max deg, frames) |');
+  rows.push('|---|---|---|---|---|---|---|');
+  let heightWins = 0, slideWins = 0, compared = 0, worstDrift = 0;
+  for (const r of doc.runs) {
+    const e = r.methods.egocentric && r.methods.egocentric.feet;
+    const b = r.methods.baseline && r.methods.baseline.feet;
+    if (!e || !b) continue;
+    if (e.plantedSamples > 0) {
+      ++compared;
+      if (e.meanPlantedHeight < b.meanPlantedHeight) ++heightWins;
+      if (e.slidePerSecond < b.slidePerSecond) ++slideWins;
+    }
+    if (e.legFreeFrames > 0) worstDrift = Math.max(worstDrift, e.legDriftMeanDegrees);
+    rows.push(`| ${stem(r.motion)} → ${stem(r.target)} | ${e.onSkin ? 'skin' : 'heel/toe'} | `
+      + `${e.plantedSamples} | ${pct(e.meanPlantedHeight)} / ${pct(b.meanPlantedHeight)} | `
+      + `${fix(100 * e.maxDepthBelowFloor_m)} / ${fix(100 * b.maxDepthBelowFloor_m)} | `
+      + `${fix(e.slidePerSecond, 4)} / ${fix(b.slidePerSecond, 4)} / ${fix(e.sourceSlidePerSecond, 4)} | `
+      + `${e.legFreeFrames > 0 ? `${fix(e.legDriftMeanDegrees)} / ${fix(e.legDriftMaxDegrees, 1)}, ${e.legFreeFrames}` : 'none'} |`);
+  }
+  rows.push('');
+  rows.push(`Planted feet closer to the floor than the baseline's in **${heightWins} of ${compared}** runs `
+    + `with planted frames, sliding less in **${slideWins} of ${compared}**; the largest mean leg drift `
+    + `on leg-free frames is ${fix(worstDrift)} degrees.`);
   return rows.join('\n');
 }
 
@@ -212,6 +326,10 @@ One pair by hand: \`egomap eval --motion assets/motions/hands_on_belly.glb --tar
 assets/characters/child.glb --json out.json --csv-dir out --svg-dir out\` (\`--source S\` retargets
 motions of another file on S's joint names; \`--max-frames N\` subsamples; \`--no-threejs\`).
 
+## Contacts on the skin: the body sweep (\`egomap sweep\`)
+
+${sweep ? sweepSection(sweep) : 'not run'}
+
 ## What is measured
 
 Three methods on the same inputs, measured by the same code (\`FrameEvaluator\` in
@@ -248,7 +366,8 @@ Metrics (METHOD.md section 8), lengths in heights (% H) of the character they ar
 
 Real mocap longer than ${option('max-frames') || 240} frames is subsampled to at most that many frames (one
 frame in k, the same duration at a lower frame rate) to keep the run short; the egocentric
-retargeter has no temporal state, so this changes only the jump and slide per frame.
+retargeter's only temporal state is the foot planting's, which takes the lower rate's time step,
+so this changes the jump and slide per frame and, slightly, which frames are planted.
 
 ## Shipped motions onto shipped characters
 
@@ -270,6 +389,27 @@ ${mocap ? summary(mocap) : 'not run: ../shared/data/motions absent'}
 ${mocap ? perRun(mocap) : ''}
 
 ${mocap ? 'Contact error over time, onto the child:\n\n' + plots(mocap, 'child') : ''}
+
+## Feet and legs (docs/evaluation.md "Feet and legs")
+
+Planted = the foot planting's own source detection (a heel or toe within 1.5 % H of the source
+floor and slower than 0.05 H/s, released above 2.5 % H or 0.1 H/s); height = the lowest skinned
+foot vertex above the target's floor (the heel and toe points when the target has no skin);
+slide = the planted heel and toe points' horizontal motion per second; leg drift = the six leg
+bones' world rotations against the baseline's, on frames where no source knee or ankle is within
+3 % H of an element.
+
+Shipped motions onto shipped characters:
+
+${feetSection(shipped)}
+
+Real mocap onto shipped characters:
+
+${feetSection(mocap)}
+
+Real mocap onto the real rigs of ../shared/data/characters:
+
+${feetSection(rigs)}
 
 ## Benchmarks (Google Benchmark, CPU time)
 

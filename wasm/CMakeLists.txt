@@ -10,7 +10,7 @@
 # through a folder of links, added to the core as a SYSTEM include.
 set(EGOMAP_WASM_HEADERS_DIR ${CMAKE_BINARY_DIR}/wasm-include)
 file(MAKE_DIRECTORY ${EGOMAP_WASM_HEADERS_DIR})
-foreach(header_entry glm nlohmann tiny_gltf.h)
+foreach(header_entry glm nlohmann)
   if(NOT EXISTS ${EGOMAP_WASM_HEADERS_DIR}/${header_entry})
     file(CREATE_LINK /usr/include/${header_entry} ${EGOMAP_WASM_HEADERS_DIR}/${header_entry} SYMBOLIC)
   endif()
@@ -68,8 +68,10 @@ add_custom_command(TARGET egomap_wasm_node POST_BUILD
 # The hand-written wrapper and its types, next to the module they load.
 add_custom_target(egomap_wasm_wrapper ALL
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/egomap.js
-          ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts ${EGOMAP_WASM_DIST}/
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/egomap.js ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts)
+          ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts ${CMAKE_CURRENT_SOURCE_DIR}/gltf_decode.js
+          ${EGOMAP_WASM_DIST}/
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/egomap.js ${CMAKE_CURRENT_SOURCE_DIR}/egomap.d.ts
+          ${CMAKE_CURRENT_SOURCE_DIR}/gltf_decode.js)
 
 # The GoogleTest suite compiled with Emscripten, run under Node. NODERAWFS gives the tests the real
 # file system (../shared and the repository), which test_util reads with std::ifstream.

@@ -28,6 +28,7 @@
 #include "egomap/measurements.h"
 #include "egomap/metrics.h"
 #include "egomap/retarget_options.h"
+#include "egomap/skin_contacts.h"
 #include "egomap/retargeter.h"
 #include "egomap/rig.h"
 #include "egomap/skeleton.h"
@@ -212,11 +213,17 @@ class AssetHandle {
   std::vector<Transform> local_;
 };
 
-AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const std::string& name) {
+// resourceUris / resourceBytes: the files a .gltf names (its .bin, its images), same length.
+AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const std::string& name,
+                         const val& resourceUris, const val& resourceBytes) {
   std::vector<uint8_t> data = BytesFromJs(bytes);
   LoadOptions options;
   options.formatHint = formatHint;
   options.name = name;
+  const int resources = resourceUris.isArray() ? resourceUris["length"].as<int>() : 0;
+  for (int i = 0; i < resources; ++i)
+    options.resources.push_back(
+        {resourceUris[i].as<std::string>(), BytesFromJs(resourceBytes[i])});
   Expected<Asset> asset = LoadAsset(Span<const uint8_t>(data.data(), data.size()), options);
   if (!asset.ok()) {
     // The loader's message already names the file (options.name), as the CLI's does.
@@ -231,8 +238,11 @@ AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const 
 
 class CharacterHandle {
  public:
-  explicit CharacterHandle(Character character)
-      : character_(std::make_shared<const Character>(std::move(character))) {}
+  // `asset`: the file the character was built from (its skin for the skin contact metrics); none
+  // for a rig given as arrays, measured on its body surface (skin_contacts.h).
+  CharacterHandle(Character character, std::shared_ptr<const Asset> asset = nullptr)
+      : character_(std::make_shared<const Character>(std::move(character))),
+        asset_(std::move(asset)) {}
   std::string name() const { return character_->name; }
   int jointCount() const { return character_->skeleton.jointCount(); }
   std::string jointName(int i) const {
@@ -256,9 +266,11 @@ class CharacterHandle {
                                                        : 0.0f;
   }
   const std::shared_ptr<const Character>& shared() const { return character_; }
+  const std::shared_ptr<const Asset>& asset() const { return asset_; }
 
  private:
   std::shared_ptr<const Character> character_;
+  std::shared_ptr<const Asset> asset_;
 };
 
 // mappingJson / measurementsJson: "" = none.
@@ -301,7 +313,7 @@ CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& n
     SetLastError(asset.Prefixed(character.message()));
     return nullptr;
   }
-  return new CharacterHandle(std::move(character.value()));
+  return new CharacterHandle(std::move(character.value()), asset.shared());
 }
 
 // A Character from a rig given as typed arrays (rig.h; the JS wrapper documents the fields):
@@ -517,11 +529,14 @@ struct DebugBuffers {
 class RetargeterHandle {
  public:
   RetargeterHandle(std::unique_ptr<Retargeter> retargeter, std::shared_ptr<const Character> source,
-                   std::shared_ptr<const Character> target, bool debugEnabled)
+                   std::shared_ptr<const Character> target, bool debugEnabled,
+                   std::shared_ptr<const Asset> sourceAsset, std::shared_ptr<const Asset> targetAsset)
       : retargeter_(std::move(retargeter)),
         source_(std::move(source)),
         target_(std::move(target)),
         debugEnabled_(debugEnabled) {
+    sourceAsset_ = std::move(sourceAsset);
+    targetAsset_ = std::move(targetAsset);
     const int ns = source_->skeleton.jointCount();
     const int nt = target_->skeleton.jointCount();
     sourceLocal_.resize(static_cast<size_t>(ns));
@@ -540,6 +555,9 @@ class RetargeterHandle {
   int targetRootJoint() const { return target_->humanoid[HumanBone::kHips]; }
   std::string mode() const { return RetargetModeName(retargeter_->options().mode); }
   RetargetOptions options() const { return retargeter_->options(); }
+  // The foot planting's temporal state: forget it (a seek), and whether a foot is planted.
+  void reset() { retargeter_->Reset(); }
+  bool footPlanted(int side) const { return retargeter_->FootPlanted(side); }
   bool setMode(const std::string& mode) {
     RetargetMode parsed;
     if (!ParseMode(mode, &parsed)) return false;
@@ -547,10 +565,11 @@ class RetargeterHandle {
     return true;
   }
 
-  // Retargets the pose in the source buffers into the target buffers (no allocation).
-  bool retarget() {
+  // Retargets the pose in the source buffers into the target buffers (no allocation);
+  // frameSeconds: time since the previous frame (the foot planting, docs/choices.md).
+  bool retarget(float frameSeconds) {
     sourcePose_.Load(sourceLocal_);
-    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_);
+    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_, frameSeconds);
     if (!status.ok()) {
       SetLastError(status.message());
       return false;
@@ -614,6 +633,33 @@ class RetargeterHandle {
     }
     return true;
   }
+  // The same frame on the skin (skin_contacts.h): source contacts, measured, kept, worst gap (share
+  // of the target height) and worst depth beyond the source's (metres). Made on first use.
+  bool measureSkinContacts() {
+    if (!skinEvaluator_) {
+      Expected<SkinContactEvaluator> e = SkinContactEvaluator::Create(
+          *source_, sourceAsset_.get(), *target_, targetAsset_.get());
+      if (!e.ok()) {
+        SetLastError(e.message());
+        return false;
+      }
+      skinEvaluator_ = std::make_unique<SkinContactEvaluator>(std::move(e.value()));
+    }
+    Status status = skinEvaluator_->Measure(sourceLocal_, targetLocal_, &skinFrame_);
+    if (!status.ok()) {
+      SetLastError(status.message());
+      return false;
+    }
+    return true;
+  }
+  int skinContactCount() const { return skinFrame_.count; }
+  int skinMeasuredCount() const { return skinFrame_.measured; }
+  int skinKeptCount() const { return skinFrame_.kept; }
+  float skinMaxGap() const { return skinFrame_.maxGapShare; }
+  float skinMaxExtraDepth() const { return skinFrame_.maxExtraDepth; }
+  bool sourceIsSkin() const { return skinEvaluator_ && skinEvaluator_->source().isSkin(); }
+  bool targetIsSkin() const { return skinEvaluator_ && skinEvaluator_->target().isSkin(); }
+
   int contactCount() const { return metrics_.contactCount; }
   float maxContactError() const { return metrics_.maxContactError; }
   // Mean over the joints in contact; -1 when none is.
@@ -693,6 +739,9 @@ class RetargeterHandle {
   std::vector<Transform> sourceLocal_, targetLocal_;
   std::unique_ptr<FrameEvaluator> evaluator_;
   FrameContactMetrics metrics_;
+  std::shared_ptr<const Asset> sourceAsset_, targetAsset_;
+  std::unique_ptr<SkinContactEvaluator> skinEvaluator_;
+  SkinContactFrame skinFrame_;
   PoseBuffers sourcePose_, targetPose_;
   DebugBuffers debug_;
 };
@@ -708,7 +757,7 @@ RetargeterHandle* CreateRetargeterJs(const CharacterHandle& source, const Charac
     return nullptr;
   }
   return new RetargeterHandle(std::move(retargeter.value()), source.shared(), target.shared(),
-                              options.debug);
+                              options.debug, source.asset(), target.asset());
 }
 
 RetargetOptions DefaultOptions() { return RetargetOptions(); }
@@ -763,16 +812,52 @@ void AddOptionField(emscripten::value_object<RetargetOptions>& object, const cha
 // ---------------------------------------------------------------------------------------------
 // Writers and tables
 
-// The .glb bytes as a Uint8Array, or null + LastError.
-val WriteGlbJs(const AssetHandle& asset, const ClipList& clips, bool includeMeshes) {
-  WriteOptions options;
-  options.includeMeshes = includeMeshes;
-  Expected<std::vector<uint8_t>> bytes = WriteGlb(*asset.shared(), clips.clips(), options);
-  if (!bytes.ok()) {
-    SetLastError(bytes.message());
+// What the CLI writes (ExportGltf: the asset's own document with the clips), as a Uint8Array, or
+// null + LastError. includeMeshes false = --animation-only.
+val WriteGlbJs(const AssetHandle& asset, const ClipList& clips, bool includeMeshes,
+               bool keepAnimations) {
+  ExportOptions options;
+  options.animationOnly = !includeMeshes;
+  options.keepAnimations = keepAnimations;
+  Expected<ExportedFiles> files = ExportGltf(*asset.shared(), clips.clips(), OutputFormat::kGlb, options);
+  if (!files.ok()) {
+    SetLastError(files.message());
     return val::null();
   }
-  return BytesToJs(bytes.value());
+  return BytesToJs(files->bytes);
+}
+
+// ExportClip, as `egomap retarget --out file.<format>` writes it: {bytes, files: [{uri, bytes}]}
+// (files: what a .gltf names beside it), or null + LastError.
+val ExportClipJs(const AssetHandle& asset, const CharacterHandle& character, const ClipHandle& clip,
+                 const std::string& format, bool keepAnimations, bool animationOnly,
+                 const std::string& bufferUri) {
+  Expected<OutputFormat> f = ParseOutputFormat(format);
+  if (!f.ok()) {
+    SetLastError(f.message());
+    return val::null();
+  }
+  ExportOptions options;
+  options.keepAnimations = keepAnimations;
+  options.animationOnly = animationOnly;
+  if (!bufferUri.empty()) options.bufferUri = bufferUri;
+  Expected<ExportedFiles> files =
+      ExportClip(*asset.shared(), *character.shared(), clip.clip(), *f, options);
+  if (!files.ok()) {
+    SetLastError(files.message());
+    return val::null();
+  }
+  val out = val::object();
+  out.set("bytes", BytesToJs(files->bytes));
+  val beside = val::array();
+  for (size_t i = 0; i < files->beside.size(); ++i) {
+    val file = val::object();
+    file.set("uri", files->beside[i].first);
+    file.set("bytes", BytesToJs(files->beside[i].second));
+    beside.call<void>("push", file);
+  }
+  out.set("files", beside);
+  return out;
 }
 
 std::string LastError() { return LastErrorStorage(); }
@@ -875,11 +960,21 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("mode", &RetargeterHandle::mode)
       .function("setMode", &RetargeterHandle::setMode)
       .function("retarget", &RetargeterHandle::retarget)
+      .function("reset", &RetargeterHandle::reset)
+      .function("footPlanted", &RetargeterHandle::footPlanted)
       .function("sampleSource", &RetargeterHandle::sampleSource)
       .function("sampleClip", &RetargeterHandle::sampleClip)
       .function("retargetClip", &RetargeterHandle::retargetClip, allow_raw_pointers())
       .function("measureContacts", &RetargeterHandle::measureContacts)
       .function("contactCount", &RetargeterHandle::contactCount)
+      .function("measureSkinContacts", &RetargeterHandle::measureSkinContacts)
+      .function("skinContactCount", &RetargeterHandle::skinContactCount)
+      .function("skinMeasuredCount", &RetargeterHandle::skinMeasuredCount)
+      .function("skinKeptCount", &RetargeterHandle::skinKeptCount)
+      .function("skinMaxGap", &RetargeterHandle::skinMaxGap)
+      .function("skinMaxExtraDepth", &RetargeterHandle::skinMaxExtraDepth)
+      .function("sourceIsSkin", &RetargeterHandle::sourceIsSkin)
+      .function("targetIsSkin", &RetargeterHandle::targetIsSkin)
       .function("maxContactError", &RetargeterHandle::maxContactError)
       .function("meanContactError", &RetargeterHandle::meanContactError)
       .function("jointInContact", &RetargeterHandle::jointInContact)
@@ -915,6 +1010,7 @@ EMSCRIPTEN_BINDINGS(egomap) {
   function("remapClip", &RemapClipJs, allow_raw_pointers());
   function("createRetargeter", &CreateRetargeterJs, allow_raw_pointers());
   function("writeGlb", &WriteGlbJs);
+  function("exportClip", &ExportClipJs);
   function("lastError", &LastError);
   function("humanBoneCount", &HumanBoneCount);
   function("humanBoneName", &HumanBoneNameJs);

@@ -70,6 +70,21 @@ export interface RetargetOptions {
   /** Refine the two arms together after the limb IK (default true; docs/choices.md "Arm pair
    * refinement"). */
   armPair: boolean;
+  /** Hands and feet as elements of their own: the surface gap takes each effector's skin extent
+   * toward the element (palm, back of the hand, fingertips, heel, sole, toes), so the touching
+   * point lands where the coordinates say (default false: measured worse on the skin so far;
+   * docs/choices.md "Effector extent"). */
+  effectorExtent: boolean;
+  /** The floor as an element for the feet, online foot planting and stride-scaled root motion
+   * (default true; docs/choices.md "Floor and foot planting"). The retargeter's only temporal
+   * state: Retargeter.reset() forgets it. */
+  footPlanting: boolean;
+  /** Legs far from every element follow the base retarget (default true; docs/choices.md "Legs
+   * away from contact"). */
+  legsFollowSource: boolean;
+  /** The paper's plain method for comparison: every extension off, one pass on the base pose
+   * (default false). */
+  paper: boolean;
 }
 
 /** Any of the options; the others keep the core's defaults. */
@@ -118,8 +133,42 @@ export interface RigArrays {
 }
 
 export interface WriteGlbOptions {
+  /** false: only the nodes and the clips (--animation-only). Default true. */
   includeMeshes?: boolean;
+  /** Keep the file's own animations beside the new clips. Default false. */
+  keepAnimations?: boolean;
 }
+
+/** Decoders for compressed glTF (npm meshoptimizer's MeshoptDecoder, draco3d's decoder module). */
+export interface GltfDecoders {
+  meshopt?: unknown;
+  draco?: unknown;
+}
+
+export interface LoadAssetOptions {
+  /** The files a .gltf names by relative URI: its .bin buffers and images. */
+  resources?: Record<string, Uint8Array | ArrayBuffer> | Map<string, Uint8Array | ArrayBuffer>;
+  decoders?: GltfDecoders;
+}
+
+export type OutputFormat = 'glb' | 'gltf' | 'vrm' | 'vrma' | 'bvh';
+
+export interface ExportOptions {
+  keepAnimations?: boolean;
+  animationOnly?: boolean;
+  /** .gltf: the name of the buffer file written beside it. Default 'scene.bin'. */
+  bufferUri?: string;
+}
+
+export interface ExportedFiles {
+  bytes: Uint8Array;
+  /** What a .gltf names beside it. */
+  files: { uri: string; bytes: Uint8Array }[];
+}
+
+/** A .glb with EXT_meshopt_compression / KHR_draco_mesh_compression decoded (else the input). */
+export function decodeCompressedGlb(bytes: Uint8Array, decoders?: GltfDecoders): Uint8Array;
+export function usesCompression(bytes: Uint8Array): boolean;
 
 export class Egomap {
   /** The raw Embind module. */
@@ -142,7 +191,11 @@ export class Egomap {
   /** The core's default options (a fresh object). */
   defaultOptions(): RetargetOptions;
   /** Throws Error (the core's message, e.g. "not a humanoid: missing leftLowerArm") on bad input. */
-  loadAsset(bytes: Uint8Array | ArrayBuffer, format?: string, name?: string): Asset;
+  loadAsset(bytes: Uint8Array | ArrayBuffer, format?: string, name?: string,
+            options?: LoadAssetOptions): Asset;
+  setDecoders(decoders: GltfDecoders): void;
+  exportClip(asset: Asset, character: Character, clip: Clip, format: OutputFormat,
+             options?: ExportOptions): ExportedFiles;
   buildCharacter(asset: Asset, options?: BuildCharacterOptions): Character;
   /** A character from arrays, without a file: the same as a file holding that rig. */
   buildCharacterFromRig(rig: RigArrays, options?: BuildCharacterOptions): Character;
@@ -258,6 +311,22 @@ export interface ContactMetrics {
   targetGap: Float32Array;
   /** targetGap / target height - sourceGap / source height: > 0 floats off, < 0 sinks in. */
   gapChange: Float32Array;
+  /** The frame measured on the skins (docs/evaluation.md "Contact on the skin"). */
+  skin: SkinContactMetrics;
+}
+
+export interface SkinContactMetrics {
+  /** Source part pairs within 1 cm (hand, forearm or foot against another part). */
+  contacts: number;
+  /** Of them, measured on the target (it has skin on both parts). */
+  measured: number;
+  /** Target gap <= 1.5 % of its height and depth <= 1 cm beyond the source's own. */
+  kept: number;
+  maxGap: number;         // share of the target height
+  maxExtraDepth: number;  // metres beyond the source's depth
+  /** false: that side is measured on its crude body surface (e.g. a BVH source). */
+  sourceIsSkin: boolean;
+  targetIsSkin: boolean;
 }
 
 /** Source -> target retargeter. Call delete() when done. */
@@ -280,11 +349,18 @@ export class Retargeter {
   readonly targetLocalScales: Float32Array;
   readonly targetRootTranslation: Float32Array;
   /** One frame; no allocation. Arguments (optional) are copied into the input views first. */
-  retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array): void;
+  /** frameSeconds: time since the previous frame, for the foot planting (default: the step
+   * between the last two sampled times, else 1/30). */
+  retarget(sourceLocalRotations?: Float32Array, sourceRootTranslation?: Float32Array,
+           frameSeconds?: number): void;
+  /** Forgets the foot planting's past frames (its only temporal state): call it on a seek. */
+  reset(): void;
+  /** Whether the heel or toe of foot `side` (0 left, 1 right) is planted on the last frame. */
+  footPlanted(side: number): boolean;
   sampleSource(asset: Asset, clipIndex: number, time: number): void;
   /** Fills the inputs from a clip on the source skeleton at `time` seconds. */
   sampleClip(clip: Clip, time: number): void;
-  retargetAt(asset: Asset, clipIndex: number, time: number): void;
+  retargetAt(asset: Asset, clipIndex: number, time: number, frameSeconds?: number): void;
   retargetClip(clip: Clip): Clip;
   /** Mean normalised contact error of the last frame, null when nothing touches. */
   contactError(): number | null;

@@ -7,6 +7,10 @@
 // Per-frame data travels through Float32Array views on the wasm heap that are made once and
 // rebuilt only if the heap grows, so retarget() allocates nothing.
 
+import { decodeCompressedGlb, usesCompression } from './gltf_decode.js';
+
+export { decodeCompressedGlb, usesCompression };
+
 const IS_NODE =
   typeof process !== 'undefined' && !!(process.versions && process.versions.node) &&
   typeof window === 'undefined';
@@ -105,15 +109,36 @@ export class Egomap {
   /**
    * Loads a character or motion from the bytes of a .glb / .gltf / .vrm / .vrma / .bvh file.
    * format: '' (detect), 'gltf', 'glb', 'vrm', 'vrma' or 'bvh'; name: for messages only.
+   * options.resources: the files a .gltf names ({uri: Uint8Array} or a Map), e.g. from a
+   * multi-file drop. options.decoders ({meshopt, draco}, default setDecoders()'s): a .glb with
+   * EXT_meshopt_compression or KHR_draco_mesh_compression is decoded here before the core reads it.
    */
-  loadAsset(bytes, format = '', name = '') {
+  loadAsset(bytes, format = '', name = '', options = {}) {
     if (bytes instanceof ArrayBuffer) bytes = new Uint8Array(bytes);
     if (!(bytes instanceof Uint8Array)) {
       throw new TypeError('loadAsset: bytes must be a Uint8Array or ArrayBuffer (not a string)');
     }
-    const native = this.module.loadAsset(bytes, String(format || ''), String(name || ''));
+    // Without decoders the core reads the file and names the extension it cannot decode.
+    const decoders = options.decoders || this.decoders;
+    if (decoders && usesCompression(bytes)) {
+      try {
+        bytes = decodeCompressedGlb(bytes, decoders || {});
+      } catch (e) {
+        throw new Error(`${name || 'input'}: ${e.message}`);
+      }
+    }
+    const entries = options.resources instanceof Map ? [...options.resources.entries()] :
+      Object.entries(options.resources || {});
+    const uris = entries.map(([uri]) => String(uri));
+    const datas = entries.map(([, data]) => (data instanceof ArrayBuffer ? new Uint8Array(data) : data));
+    const native = this.module.loadAsset(bytes, String(format || ''), String(name || ''), uris, datas);
     if (!native) throw this._error();
     return new Asset(this, native);
+  }
+
+  /** The meshopt / Draco decoders loadAsset uses by default: {meshopt, draco} (see gltf_decode.js). */
+  setDecoders(decoders) {
+    this.decoders = decoders;
   }
 
   /** Builds a retargetable character. mapping / measurements: objects or JSON strings. */
@@ -197,7 +222,11 @@ export class Egomap {
     return merged;
   }
 
-  /** A .glb (Uint8Array) of the asset's nodes, skins and meshes with the given clips. */
+  /**
+   * The .glb (Uint8Array) egomap retarget writes: the asset's own document (materials, images,
+   * morph targets, extensions...) with the given clips. options.keepAnimations keeps the file's
+   * clips; options.includeMeshes false writes only the nodes and the clips.
+   */
   writeGlb(asset, clips = [], options = {}) {
     checkAlive(asset, 'asset');
     const list = new this.module.ClipList();
@@ -206,12 +235,30 @@ export class Egomap {
         checkAlive(clip, 'clip');
         list.push(clip._native);
       }
-      const bytes = this.module.writeGlb(asset._native, list, options.includeMeshes !== false);
+      const bytes = this.module.writeGlb(asset._native, list, options.includeMeshes !== false,
+        options.keepAnimations === true);
       if (!bytes) throw this._error();
       return bytes;
     } finally {
       list.delete();
     }
+  }
+
+  /**
+   * A retargeted clip on the target in any output format, as `egomap retarget --out x.<format>`
+   * writes it: format 'glb' | 'gltf' | 'vrm' (VRM targets) | 'vrma' | 'bvh'. Returns
+   * {bytes, files}; files are the {uri, bytes} a .gltf names beside it.
+   * options: keepAnimations, animationOnly, bufferUri (.gltf, default 'scene.bin').
+   */
+  exportClip(asset, character, clip, format, options = {}) {
+    checkAlive(asset, 'asset');
+    checkAlive(character, 'character');
+    checkAlive(clip, 'clip');
+    const out = this.module.exportClip(asset._native, character._native, clip._native,
+      String(format), options.keepAnimations === true, options.animationOnly === true,
+      String(options.bufferUri || ''));
+    if (!out) throw this._error();
+    return out;
   }
 }
 
@@ -340,6 +387,8 @@ export class Retargeter {
     this._buffer = null;
     this._debugKey = '';
     this._debug = null;
+    this._sampledTime = NaN;  // of the last sampleClip()/sampleSource(), for retarget()'s time step
+    this._retargetedTime = NaN;
   }
 
   _views() {
@@ -390,9 +439,18 @@ export class Retargeter {
   /**
    * Retargets one frame. Arguments are optional: when given they are copied into the input views
    * (sourceLocalRotations: 4 floats per source joint; sourceRootTranslation: 3 floats); when not,
-   * whatever is in the input views is used. Results are in the target* views.
+   * whatever is in the input views is used. Results are in the target* views. frameSeconds: the
+   * time since the previous frame, for the foot planting's source speeds; by default the step
+   * between the times of the last two sampleClip()/sampleSource() calls before a retarget() (the
+   * native RetargetClip's 1 / rate when frames are sampled in order), else 1/30. Call reset() on a
+   * seek or a loop.
    */
-  retarget(sourceLocalRotations, sourceRootTranslation) {
+  retarget(sourceLocalRotations, sourceRootTranslation, frameSeconds) {
+    if (frameSeconds === undefined) {
+      const step = this._sampledTime - this._retargetedTime;
+      frameSeconds = step > 0 && step < 0.25 ? Math.fround(step) : 1 / 30;
+    }
+    this._retargetedTime = this._sampledTime;
     this._views();
     if (sourceLocalRotations && sourceLocalRotations !== this._sourceRotations) {
       if (sourceLocalRotations.length !== this._sourceRotations.length) {
@@ -407,14 +465,25 @@ export class Retargeter {
       }
       this._sourceRoot.set(sourceRootTranslation);
     }
-    if (!this._native.retarget()) throw this._api._error();
+    if (!this._native.retarget(Number(frameSeconds))) throw this._api._error();
   }
+
+  /** Forgets the foot planting's past frames (the retargeter's only temporal state): on a seek. */
+  reset() {
+    checkAlive(this, 'retargeter');
+    this._native.reset();
+    this._retargetedTime = NaN;
+  }
+
+  /** Whether the heel or toe of foot `side` (0 left, 1 right) is planted on the last frame. */
+  footPlanted(side) { checkAlive(this, 'retargeter'); return this._native.footPlanted(side | 0); }
 
   /** Fills the input views from clip `clipIndex` of `asset` (source skeleton) at `time` s. */
   sampleSource(asset, clipIndex, time) {
     checkAlive(this, 'retargeter');
     checkAlive(asset, 'asset');
     if (!this._native.sampleSource(asset._native, clipIndex, time)) throw this._api._error();
+    this._sampledTime = Number(time);
   }
 
   /** Fills the input views from a Clip on the source skeleton (see Egomap.remapClip) at `time`. */
@@ -422,12 +491,13 @@ export class Retargeter {
     checkAlive(this, 'retargeter');
     checkAlive(clip, 'clip');
     if (!this._native.sampleClip(clip._native, time)) throw this._api._error();
+    this._sampledTime = Number(time);
   }
 
   /** sampleSource() then retarget(). */
-  retargetAt(asset, clipIndex, time) {
+  retargetAt(asset, clipIndex, time, frameSeconds) {
     this.sampleSource(asset, clipIndex, time);
-    this.retarget();
+    this.retarget(undefined, undefined, frameSeconds);
   }
 
   /** Retargets a whole source clip (from asset.clip(i)) into a new target Clip. */
@@ -447,6 +517,8 @@ export class Retargeter {
    * core order: hands, elbows, feet, knees): inContact, element, sourceGap and targetGap (metres,
    * the limb surface's gap to the element, negative inside) and gapChange (targetGap / target
    * height - sourceGap / source height: > 0 the contact floats off, < 0 it sinks in).
+   * skin holds the same frame measured on the skins (part pairs within 1 cm on the source, kept
+   * when the target gap is <= 1.5 % of its height and the depth <= 1 cm beyond the source's).
    */
   contactMetrics() {
     checkAlive(this, 'retargeter');
@@ -475,12 +547,25 @@ export class Retargeter {
       m.targetGap[j] = n.jointTargetGap(j);
       m.gapChange[j] = m.inContact[j] ? m.targetGap[j] / ht - m.sourceGap[j] / hs : 0;
     }
+    // On the skin (core skin_contacts.h): the crude surface stands in on a side without skin.
+    if (!n.measureSkinContacts()) throw this._api._error();
+    const s = m.skin || (m.skin = {});
+    s.contacts = n.skinContactCount();
+    s.measured = n.skinMeasuredCount();
+    s.kept = n.skinKeptCount();
+    s.maxGap = n.skinMaxGap();
+    s.maxExtraDepth = n.skinMaxExtraDepth();
+    s.sourceIsSkin = n.sourceIsSkin();
+    s.targetIsSkin = n.targetIsSkin();
     return m;
   }
 
   /** Mean contact error of the last frame, null when no source joint touches the body. */
   contactError() {
-    return this.contactMetrics().meanContactError;
+    checkAlive(this, 'retargeter');
+    const n = this._native;
+    if (!n.measureContacts()) throw this._api._error();
+    return n.contactCount() > 0 ? n.meanContactError() : null;
   }
 
   /** Debug data of the last frame as typed-array views (valid until the next retarget()). */

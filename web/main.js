@@ -17,7 +17,8 @@ import { Stage } from './stage.js';
 import { PageRig, baseName, disposeObject } from './rigs.js';
 import { addMethodFolder } from './method-gui.js';
 import { ContactMarkers, KEPT_SHARE } from './contact-view.js';
-import { fetchBytes, retargetedGlb, saveBytes, setupFileInput } from './files.js';
+import { fetchBytes, groupDroppedFiles, loadDecoders, normalizeDrop, retargetedExport,
+  saveBytes, setupFileInput } from './files.js';
 
 const DEFAULT_TARGETS = ['child', 'alien', 'woman'];
 const SPACING = 1.3;  // metres between characters
@@ -51,6 +52,7 @@ const params = {
   contacts: true,
   closeUp: true,
   dropAs: 'auto',
+  downloadFormat: 'glb',
   download: () => downloadRetargeted(),
   openFile: () => fileInput.click(),
 };
@@ -121,6 +123,7 @@ class TargetView {
       { ...method, mode: 'egocentric', debug: true });
     this.retargeters.baseline = new ThreeRetargeter(egomap, source.file.rig, this.ghost.rig,
       { ...method, mode: 'baseline', debug: true });
+    this.lastTime = null;  // of the last update(): a seek or loop resets the foot planting
   }
 
   deleteRetargeters() {
@@ -134,8 +137,14 @@ class TargetView {
   // source, from the clip).
   update(time) {
     const start = performance.now();
+    // The foot planting remembers past frames: a seek, a loop or a pause starts it afresh (the
+    // adapter's retarget() takes the frame step from its own default).
+    const step = this.lastTime === null ? 0 : time - this.lastTime;
+    const restart = !(step > 0 && step < 0.25);
+    this.lastTime = time;
     for (const mode of ['egocentric', 'baseline']) {
       const r = this.retargeters[mode];
+      if (restart) r.retargeter.reset();
       // Without a motion the source stays in its rest pose.
       if (source.clip) r.updateFromClip(source.clip, time);
       else r.update();
@@ -264,8 +273,8 @@ async function setMotion(name, bytes) {
 // ------------------------------------------------------------------------------------------
 // Files
 
-async function handleFile(file) {
-  const bytes = new Uint8Array(await file.arrayBuffer());
+async function handleFile(file, resources) {
+  const bytes = await normalizeDrop(egomap, file, resources);
   const extension = file.name.toLowerCase().replace(/^.*\./, '');
   const name = baseName(file.name);
   let kind = params.dropAs;
@@ -293,10 +302,10 @@ async function handleFile(file) {
 }
 
 async function handleFiles(files) {
-  for (const file of files) {
+  for (const { file, resources } of await groupDroppedFiles(files)) {
     try {
       clearError();
-      await handleFile(file);
+      await handleFile(file, resources);
     } catch (error) {
       demo.lastDrop = { name: file.name, accepted: false, message: error.message };
       showError(error.message);
@@ -311,14 +320,16 @@ function downloadRetargeted() {
   try {
     clearError();
     const mode = params.mode === 'baseline' ? 'baseline' : 'egocentric';
-    const { name, bytes } = retargetedGlb(egomap, {
+    const saved = retargetedExport(egomap, {
       source: { name: source.file.name, bytes: source.file.bytes },
       motion: source.motion,
       target: { name: view.name, bytes: view.file.bytes },
       options: { ...method, mode },
+      choice: params.downloadFormat,
     });
-    saveBytes(name, bytes);
-    demo.lastDownload = { name, bytes: bytes.length };
+    for (const f of saved) saveBytes(f.name, f.bytes);
+    demo.lastDownload = { name: saved[0].name, bytes: saved[0].bytes.length, data: saved[0].bytes,
+      files: saved.map((f) => f.name) };
   } catch (error) {
     showError(error.message);
   }
@@ -414,7 +425,9 @@ function setupGui() {
   const files = gui.addFolder('Files');
   files.add(params, 'dropAs', ['auto', 'target', 'source', 'motion']).name('drop as');
   files.add(params, 'openFile').name('open file…');
-  files.add(params, 'download').name('download retargeted glb');
+  files.add(params, 'downloadFormat', ['glb', 'gltf', 'vrm', 'vrma', 'bvh', 'glb (animation only)'])
+    .name('download as');
+  files.add(params, 'download').name('download retargeted');
   rebuildOverlayFolder();
 }
 
@@ -561,22 +574,32 @@ function updateDemoState() {
   demo.characters.length = n;
 }
 
+// Contacts of the last frame kept on the skins (docs/evaluation.md "Contact on the skin").
+function formatSkin(retargeter) {
+  if (!retargeter) return '—';
+  const s = retargeter.contactMetrics().skin;
+  return s.measured > 0 ? `${s.kept}/${s.measured}` : '—';
+}
+
 function updateReadout() {
   if (!demo.ready) return;
   const lines = [
     `motion ${demo.motion || '—'}   t ${params.time.toFixed(2)} s   ${demo.fps.toFixed(0)} fps   ` +
       `${demo.msPerFrame.toFixed(3)} ms/frame/character (WASM)`,
-    'character      ms/frame   contact error: egocentric   baseline',
+    'character      ms/frame   contact error: egocentric   baseline   skin kept: ego   base',
   ];
   for (const t of visibleTargets()) {
     lines.push(`${t.name.padEnd(14)} ${t.ms.toFixed(3).padStart(8)}   ` +
       `${formatContact(t.contact.egocentric).padStart(26)}   ` +
-      `${formatContact(t.contact.baseline).padStart(8)}`);
+      `${formatContact(t.contact.baseline).padStart(8)}   ` +
+      `${formatSkin(t.retargeters.egocentric).padStart(14)}   ` +
+      `${formatSkin(t.retargeters.baseline).padStart(5)}`);
     t.updateLabel();
   }
   lines.push('contact error (METHOD 8): |gap_target/h_target - gap_source/h_source| where a');
   lines.push(`source limb touches the body; markers: kept within ${100 * KEPT_SHARE} % of the ` +
-    'height, floating, sinking');
+    'height, floating, sinking; skin kept: source part pairs within 1 cm whose target skin');
+  lines.push('gap is <= 1.5 % H, depth <= source + 1 cm');
   readout.textContent = lines.join('\n');
 }
 
@@ -597,6 +620,12 @@ async function init() {
   stage = new Stage(document.getElementById('viewport'));
   egomap = await createEgomap();
   method = egomap.defaultOptions();
+  // Compressed glTF (meshopt, Draco): decoded in JS before the core reads it (web/files.js).
+  try {
+    egomap.setDecoders(await loadDecoders());
+  } catch (error) {
+    console.warn(`compressed glTF will not load: ${error.message}`);
+  }
   setupGui();
   fileInput = setupFileInput((files) => { demo.pendingDrop = handleFiles(files); });
   const manifest = await (await fetch('/manifest.json')).json();
@@ -671,7 +700,10 @@ Object.assign(demo, {
     const head = at(t.file.height);
     return { x: feet.x, bottom: feet.y, top: head.y };
   },
-  download: () => downloadRetargeted(),
+  download: (format) => {
+    if (format) params.downloadFormat = format;
+    downloadRetargeted();
+  },
 });
 
 init().catch((error) => {

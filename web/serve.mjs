@@ -50,6 +50,8 @@ const MOUNTS = [
   ['/wasm/', wasmDir],
   ['/node_modules/three/', join(root, 'node_modules', 'three')],
   ['/node_modules/lil-gui/', join(root, 'node_modules', 'lil-gui')],
+  // three-vrm and three-vrm-animation: the browser test loads the page's VRM / VRMA downloads.
+  ['/node_modules/@pixiv/', join(root, 'node_modules', '@pixiv')],
   ['/assets/', assetsDir],
 ];
 

@@ -66,6 +66,28 @@ void ComputeHumanoidPose(const Character& character, Span<const glm::mat4> globa
   }
 }
 
+namespace {
+
+// A calibration file from before the hands and feet were elements of their own: their shapes are
+// estimated from the measurements (or the bones), with a warning.
+void EstimateMissingEffectors(const CharacterOptions& options, Character* c) {
+  bool missing = false;
+  for (const EffectorShape& e : c->surface.effector) missing = missing || !e.calibrated;
+  if (!missing) return;
+  Expected<BodySurfaceCalibration> estimate =
+      options.measurements ? CalibrateFromMeasurements(*c, *options.measurements)
+                           : CalibrateFromBones(*c);
+  if (!estimate.ok()) return;  // the capsule radius stands for the extent (EffectorShape)
+  for (int l = 0; l < kEffectorCount; ++l) {
+    if (c->surface.effector[l].calibrated) continue;
+    c->surface.effector[l] = estimate->effector[l];
+    c->surface.effectorWarnings.push_back(std::string(EffectorName(static_cast<Limb>(l))) +
+                                  ": not in the calibration file, shape estimated");
+  }
+}
+
+}  // namespace
+
 Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& options) {
   Character c;
   c.name = options.name.empty() ? std::string("character") : options.name;
@@ -188,9 +210,14 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
   if (options.calibration) {
     c.surface = *options.calibration;
     c.surface.source = "file";
+    EstimateMissingEffectors(options, &c);
   } else {
     Expected<BodySurfaceCalibration> cal = Status::Error("no calibration");
-    if (haveVertices) cal = CalibrateFromSkin(c, asset);
+    if (haveVertices) {
+      cal = CalibrateFromSkin(c, asset);
+      if (cal.ok() && options.fitTrunkFaces)
+        EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToSkin(c, asset, &*cal));
+    }
     if (!cal.ok() && options.measurements) cal = CalibrateFromMeasurements(c, *options.measurements);
     if (!cal.ok()) cal = CalibrateFromBones(c);
     if (!cal.ok()) return cal.status();

@@ -316,3 +316,150 @@ test('dropped files: a character and a motion are accepted, a non-humanoid is re
     await waitFrames(3);
     assert.deepEqual(consoleErrors, []);
   });
+
+// The downloads in every format (web/files.js): the VRM loads with @pixiv/three-vrm and plays
+// its clip, the VRMA loads with @pixiv/three-vrm-animation and plays on that VRM, the glb of a
+// textured character renders with its texture (coloured pixels), and a .gltf with its .bin
+// dropped together is accepted.
+test('downloads: VRM and VRMA play in three-vrm, the glb keeps its textures, multi-file .gltf drop',
+  { skip: !existsSync(join(sharedData, 'characters', 'vrmc_isBinary_Overrides.vrm')) }, async () => {
+    const vrmFile = join(sharedData, 'characters', 'vrmc_isBinary_Overrides.vrm');
+    const dropped = await drop(vrmFile, 'dropped_vrm.vrm');
+    assert.equal(dropped.error, null, dropped.error);
+    const formats = {};
+    for (const format of ['vrm', 'vrma', 'bvh', 'gltf', 'glb (animation only)']) {
+      formats[format] = await demo((f) => {
+        window.egomapDemo.selectTarget('dropped_vrm');
+        window.egomapDemo.download(f);
+        const d = window.egomapDemo.lastDownload;
+        return { error: window.egomapDemo.error, name: d && d.name, bytes: d && d.bytes, files: d && d.files };
+      }, format);
+      assert.equal(formats[format].error, null, `${format}: ${formats[format].error}`);
+      assert.ok(formats[format].bytes > 100, `${format}: ${JSON.stringify(formats[format])}`);
+    }
+    assert.match(formats.vrm.name, /\.vrm$/);
+    assert.match(formats.vrma.name, /\.vrma$/);
+    assert.deepEqual(formats.gltf.files.length, 2, 'the .gltf and its .bin');
+    const played = await page.evaluate(async () => {
+      const THREE = await import('three');
+      const { GLTFLoader } = await import('three/addons/loaders/GLTFLoader.js');
+      const { VRMLoaderPlugin } = await import('/node_modules/@pixiv/three-vrm/lib/three-vrm.module.js');
+      const { VRMAnimationLoaderPlugin, createVRMAnimationClip } =
+        await import('/node_modules/@pixiv/three-vrm-animation/lib/three-vrm-animation.module.js');
+      const demoApi = window.egomapDemo;
+      const parse = (bytes, plugin) => {
+        const loader = new GLTFLoader();
+        loader.register((parser) => plugin(parser));
+        const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+        return new Promise((resolve, reject) => loader.parse(buffer, '', resolve, reject));
+      };
+      demoApi.download('vrm');
+      const vrmGltf = await parse(demoApi.lastDownload.data, (p) => new VRMLoaderPlugin(p));
+      const vrm = vrmGltf.userData.vrm;
+      const result = { vrm: !!vrm, vrmClips: vrmGltf.animations.length };
+      // The VRM's own (retargeted) clip plays: the raw upper arm turns.
+      const arm = vrm.humanoid.getRawBoneNode('rightUpperArm');
+      const rest = arm.quaternion.clone();
+      const mixer = new THREE.AnimationMixer(vrmGltf.scene);
+      mixer.clipAction(vrmGltf.animations[0]).play();
+      mixer.update(vrmGltf.animations[0].duration * 0.6);
+      result.vrmArmTurn = 2 * Math.acos(Math.min(1, Math.abs(rest.dot(arm.quaternion))));
+      mixer.stopAllAction();
+      vrm.humanoid.resetNormalizedPose();
+      vrm.update(0);
+      // The VRMA on the same VRM, through three-vrm-animation.
+      demoApi.download('vrma');
+      const vrmaGltf = await parse(demoApi.lastDownload.data, (p) => new VRMAnimationLoaderPlugin(p));
+      const animation = vrmaGltf.userData.vrmAnimations && vrmaGltf.userData.vrmAnimations[0];
+      result.vrma = !!animation;
+      const clip = createVRMAnimationClip(animation, vrm);
+      result.vrmaTracks = clip.tracks.length;
+      const normalized = vrm.humanoid.getNormalizedBoneNode('rightUpperArm');
+      const mixer2 = new THREE.AnimationMixer(vrm.scene);
+      mixer2.clipAction(clip).play();
+      mixer2.update(clip.duration * 0.6);
+      vrm.update(0);
+      result.vrmaArmTurn = 2 * Math.acos(Math.min(1, Math.abs(normalized.quaternion.w)));
+      // Both paths put the raw arm the same way in world space (the VRMA relative to the rest).
+      return result;
+    });
+    assert.ok(played.vrm && played.vrma, JSON.stringify(played));
+    assert.equal(played.vrmClips, 1);
+    assert.ok(played.vrmArmTurn > 0.1, `the VRM clip does not move the arm: ${played.vrmArmTurn}`);
+    assert.ok(played.vrmaTracks >= 10, JSON.stringify(played));
+    assert.ok(played.vrmaArmTurn > 0.1, `the VRMA does not move the arm: ${played.vrmaArmTurn}`);
+
+    // A textured glb: the download renders with its texture.
+    const textured = join(sharedData, 'characters', 'khronos_CesiumMan.glb');
+    const d2 = await drop(textured, 'dropped_textured.glb');
+    assert.equal(d2.error, null, d2.error);
+    const coloured = await page.evaluate(async () => {
+      const THREE = await import('three');
+      const { GLTFLoader } = await import('three/addons/loaders/GLTFLoader.js');
+      const demoApi = window.egomapDemo;
+      demoApi.selectTarget('dropped_textured');
+      demoApi.download('glb');
+      const bytes = demoApi.lastDownload.data;
+      const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+      const gltf = await new Promise((resolve, reject) => new GLTFLoader().parse(buffer, '', resolve, reject));
+      const renderer = new THREE.WebGLRenderer({ preserveDrawingBuffer: true });
+      renderer.setSize(128, 128);
+      const scene = new THREE.Scene();
+      scene.background = new THREE.Color(1, 1, 1);
+      scene.add(new THREE.AmbientLight(0xffffff, 3));
+      scene.add(gltf.scene);
+      const box = new THREE.Box3().setFromObject(gltf.scene);
+      const center = box.getCenter(new THREE.Vector3());
+      const size = box.getSize(new THREE.Vector3()).length();
+      const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100);
+      camera.position.set(center.x, center.y, center.z + size * 1.2);
+      camera.lookAt(center);
+      renderer.render(scene, camera);
+      const gl = renderer.getContext();
+      const pixels = new Uint8Array(128 * 128 * 4);
+      gl.readPixels(0, 0, 128, 128, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+      let saturated = 0;
+      let textures = 0;
+      gltf.scene.traverse((o) => { if (o.material && o.material.map) textures += 1; });
+      for (let i = 0; i < pixels.length; i += 4) {
+        const max = Math.max(pixels[i], pixels[i + 1], pixels[i + 2]);
+        const min = Math.min(pixels[i], pixels[i + 1], pixels[i + 2]);
+        if (max - min > 60) saturated += 1;
+      }
+      renderer.dispose();
+      return { saturated, textures };
+    });
+    assert.ok(coloured.textures > 0, 'no textured material in the downloaded glb');
+    assert.ok(coloured.saturated > 50, `too few coloured pixels: ${JSON.stringify(coloured)}`);
+
+    // A .gltf with its .bin dropped together (written by the native CLI from CesiumMan, whose
+    // texture is then beside it too).
+    const cli = join(repoRoot, 'build', 'native', 'bin', 'egomap');
+    if (existsSync(cli)) {
+      const dir = mkdtempSync(join(tmpdir(), 'egomap-gltf-'));
+      const { spawnSync } = await import('node:child_process');
+      const r = spawnSync(cli, ['retarget', '--source', join(repoRoot, 'assets/motions/hand_over_mouth.glb'),
+        '--target', textured, '--out', join(dir, 'man.gltf')], { encoding: 'utf8' });
+      assert.equal(r.status, 0, r.stderr);
+      const files = readdirSync(dir).map((n) => ({ name: n, data: readFileSync(join(dir, n)).toString('base64') }));
+      assert.ok(files.length >= 2, JSON.stringify(files.map((f) => f.name)));
+      const many = await page.evaluate(async (list) => {
+        const transfer = new DataTransfer();
+        for (const { name, data } of list) {
+          const binary = atob(data);
+          const bytes = new Uint8Array(binary.length);
+          for (let i = 0; i < binary.length; i++) bytes[i] = binary.charCodeAt(i);
+          transfer.items.add(new File([bytes], name));
+        }
+        document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, bubbles: true, cancelable: true }));
+        await window.egomapDemo.pendingDrop;
+        return { lastDrop: window.egomapDemo.lastDrop, error: window.egomapDemo.error,
+          targets: window.egomapDemo.targetNames() };
+      }, files);
+      assert.equal(many.error, null, many.error);
+      assert.equal(many.lastDrop.name, 'man.gltf');
+      assert.ok(many.targets.includes('man'), JSON.stringify(many.targets));
+    }
+    await waitFrames(3);
+    assert.deepEqual(consoleErrors, []);
+  });

@@ -265,12 +265,19 @@ test('contact metrics: retargeting a character onto itself keeps every contact',
     const r = egomap.createRetargeter(character, character, { mode: 'egocentric', debug: false });
     try {
       let contacts = 0;
+      let skinContacts = 0;
       for (let f = 0; f < clip.frameCount; f += 3) {
         r.sampleClip(clip, f / clip.frameRate);
         r.retarget();
         const m = r.contactMetrics();
         assert.ok(m.contactCount >= 0 && m.contactCount <= 8);
         assert.ok(m.maxContactError >= 0 && Number.isFinite(m.maxContactError));
+        // On the skins (docs/evaluation.md "Contact on the skin"): onto itself every source
+        // contact is measured and kept (the joints move by under 2 mm).
+        assert.ok(m.skin.contacts >= 0 && m.skin.measured === m.skin.contacts);
+        assert.equal(m.skin.kept, m.skin.measured, `frame ${f}: skin`);
+        assert.equal(m.skin.sourceIsSkin, m.skin.targetIsSkin);
+        skinContacts += m.skin.contacts;
         if (m.contactCount > 0) {
           contacts++;
           // Source = target gives the source motion back (METHOD.md section 8 identity).
@@ -284,6 +291,7 @@ test('contact metrics: retargeting a character onto itself keeps every contact',
       }
       // The shipped motions are contact-rich by construction.
       if (which.motion) assert.ok(contacts > 0, 'no contact in a shipped motion');
+      if (which.motion) assert.ok(skinContacts > 0, 'no skin contact in a shipped motion');
     } finally {
       r.delete();
       clip.delete();

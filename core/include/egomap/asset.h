@@ -1,8 +1,10 @@
-// What loaders produce: plain structs, no tinygltf above core/src/io/.
+// What loaders produce: plain structs; no JSON or file format type above core/src/io/.
 #pragma once
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "egomap/humanoid.h"
@@ -60,6 +62,13 @@ struct AnimationClip {
 Status SampleClip(const Skeleton& skeleton, const AnimationClip& clip, float time,
                   Span<Transform> localOut);
 
+// The bytes a glTF/GLB/VRM asset was loaded from and the external files it was given, so that the
+// export can write the user's whole document back (materials, images, morph targets, extensions).
+struct SourceDocument {
+  std::vector<uint8_t> bytes;
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> resources;  // {uri, bytes}
+};
+
 struct Asset {
   Format format = Format::kGltf;
   Skeleton skeleton;  // every node of the scene (glTF) or every joint (BVH), metres
@@ -74,6 +83,7 @@ struct Asset {
   std::string units = "m";   // units of the file as detected: "m", "cm", "cmu", "inch", ...
   float unitScale = 1.0f;    // metres per file unit, already applied
   std::vector<std::string> warnings;
+  std::shared_ptr<const SourceDocument> document;  // glTF family only; copies share it
   // Joint indices used by skins (union, in first-seen order); all joints when not skinned.
   std::vector<int> SkinJoints() const;
 };

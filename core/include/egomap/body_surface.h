@@ -82,15 +82,48 @@ struct HumanoidPose {
   std::array<glm::quat, kHumanBoneCount> rotationWorld;
 };
 
+// The end effectors as elements of their own (docs/body-surface.md "Hands and feet"): the hand
+// with its fingers, the foot with its heel, sole and toes, in Limb order (leftHand, rightHand,
+// leftFoot, rightFoot). Each is a set of skin points in its end bone's canonical frame, relative
+// to the joint: the support points of the effector's skin (and of the limb's end ring) in
+// kEffectorDirectionCount fixed directions, so max_k dot(point_k, u) is the effector's extent
+// from the joint toward u (the touching point's distance) for any direction u.
+constexpr int kEffectorCount = kLimbCount;
+constexpr int kEffectorDirectionCount = 26;  // the cube's 6 faces, 12 edges and 8 corners
+// Named contact points per effector: hand: palm centre, back of the hand, fingertip; foot: heel,
+// sole (under the ball of the foot), toe tip.
+constexpr int kContactPointCount = 3;
+struct EffectorShape {
+  std::array<glm::vec3, kEffectorDirectionCount> pointCanonical{};
+  std::array<glm::vec3, kContactPointCount> contactPointCanonical{};
+  // False (a calibration file without effectors): no extent known, the capsule radius at the
+  // joint stands for it (EgocentricJointRadius), as before effectors existed.
+  bool calibrated = false;
+};
+const char* EffectorName(Limb limb);                    // "leftHand", ..., "rightFoot"
+const char* ContactPointName(Limb limb, int point);     // "palm", "backOfHand", "fingertip", ...
+glm::vec3 EffectorDirection(int k);                     // unit direction k of the support points
+// max_k dot(pointCanonical[k], directionCanonical): the effector's extent from its joint toward a
+// unit direction in the end bone's canonical frame (never negative: the joint is inside).
+float EffectorExtent(const EffectorShape& shape, const glm::vec3& directionCanonical);
+// The support points of a point set: for each direction k, the point with the largest
+// dot(point, EffectorDirection(k)). `count` > 0.
+std::array<glm::vec3, kEffectorDirectionCount> SupportPoints(const glm::vec3* points, int count);
+
 // Per-character calibration. Vertex offsets are expressed in the anchor bone's canonical frame
 // (character.h), so they turn with the bone and mean the same on every character.
 struct BodySurfaceCalibration {
   std::array<glm::vec3, kTrunkVertexCount> vertexOffsetCanonical{};
   std::array<float, kLimbSegmentCount> capsuleRadius{};
+  std::array<EffectorShape, kEffectorCount> effector{};  // hands and feet (Limb order)
   std::string source = "none";  // "skin", "measurements", "bones", "file"
   // What calibration had to guess (e.g. a ray that missed the skin and took the measurement
   // estimate). Informational.
   std::vector<std::string> warnings;
+  // What the hands' and feet's calibration had to guess (an effector with too few skin vertices,
+  // or none, took the estimate). Informational, kept apart from `warnings`, which is about the
+  // capsules and the trunk/head mesh.
+  std::vector<std::string> effectorWarnings;
 };
 
 struct SurfaceTriangle {

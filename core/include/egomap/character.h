@@ -45,6 +45,11 @@ struct CharacterOptions {
   const BodyMeasurements* measurements = nullptr;     // skeleton-only inputs
   const BodySurfaceCalibration* calibration = nullptr;  // overrides everything
   bool useBindPose = true;  // rest = bind pose of the skin when there is one
+  // Skin calibration: move the trunk/head vertices until the crude mesh's faces lie on the skin
+  // (FitTrunkFacesToSkin). Off by default: measured better on the skin of untuned bodies, but it
+  // breaks the agreement with bone-estimated (BVH) sources and the scale tolerance of the
+  // invariants (docs/choices.md "Faces on the skin").
+  bool fitTrunkFaces = false;
 };
 
 // Maps, computes the rest frames and calibrates (file > skin > measurements > bone lengths).

@@ -1,5 +1,5 @@
 // Loaders and writers. They read and write bytes, never files, so the browser can pass an
-// ArrayBuffer. Only core/src/io/ includes tinygltf.
+// ArrayBuffer.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -55,6 +55,51 @@ struct WriteOptions {
 // clips are written as LINEAR keys). Passes the Khronos validator.
 Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<AnimationClip>& clips,
                                         const WriteOptions& options = {});
+
+// --- Export: what the CLI, the npm package and the page write (docs/io-gltf.md "Export") ---
+
+enum class OutputFormat { kGlb, kGltf, kVrm, kVrma, kBvh };
+const char* OutputFormatName(OutputFormat f);  // "glb", "gltf", "vrm", "vrma", "bvh"
+// From a path's extension (.glb .gltf .vrm .vrma .bvh, any case); other extensions are an error.
+Expected<OutputFormat> OutputFormatForPath(const std::string& path);
+// From a format name ("glb", "gltf", "vrm", "vrma", "bvh").
+Expected<OutputFormat> ParseOutputFormat(const std::string& name);
+
+struct ExportOptions {
+  bool keepAnimations = false;  // keep the file's own animations beside the new clip
+  bool animationOnly = false;   // glTF family: the nodes and the clip, no mesh, skin or material
+  std::string bufferUri = "scene.bin";  // .gltf: name of the buffer file written beside it
+  float bvhUnitScale = 0.01f;           // .bvh: metres per unit
+};
+
+struct ExportedFiles {
+  std::vector<uint8_t> bytes;  // the main file
+  // .gltf only: the files its URIs name, {uri, bytes}, to be written beside it.
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> beside;
+};
+
+// The asset's own document with the clips added (glb, gltf or vrm; vrm needs a VRM asset):
+// everything of the file is kept (materials, images byte for byte, samplers, morph targets,
+// extensions, extras, cameras, unused nodes, mesh compression); buffers are packed into one, the
+// file's animations are dropped unless keepAnimations. Assets without a document (BVH, generated
+// characters) and animationOnly are written by WriteGlb.
+Expected<ExportedFiles> ExportGltf(const Asset& asset, const std::vector<AnimationClip>& clips,
+                                   OutputFormat format, const ExportOptions& options = {});
+
+struct Character;
+// VRMC_vrm_animation 1.0: one node per mapped humanoid bone with identity rest rotations at the
+// character's rest positions (facing +Z), rotation tracks relative to the rest pose in world
+// axes, and the hips translation. Sampled at clip.frameRate.
+Expected<std::vector<uint8_t>> WriteVrma(const Character& character, const AnimationClip& clip);
+
+// One retargeted clip on the target in any output format: ExportGltf, WriteVrma or WriteBvh.
+Expected<ExportedFiles> ExportClip(const Asset& targetAsset, const Character& target,
+                                   const AnimationClip& clip, OutputFormat format,
+                                   const ExportOptions& options = {});
+
+// The relative URIs (buffers and images, not data: URIs) of a .gltf JSON document, so that a
+// caller with file access can supply them as LoadOptions::resources. Empty for a GLB.
+std::vector<std::string> ExternalUris(Span<const uint8_t> gltfBytes);
 
 // Writes a BVH of the skeleton with the clip sampled at clip.frameRate (6 channels on the root,
 // 3 on the others, ZXY order), in `unitScale` metres per unit (0.01 = centimetres).

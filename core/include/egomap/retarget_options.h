@@ -43,7 +43,15 @@ bool ParseRetargetMode(const char* name, RetargetMode* out);
   X(float, importanceCutoff, 1e-4f, 0, 0.5, kOpenMaximum, "importance-cutoff",                   \
     "leave out blend entries below this share of a joint's importance; 0 = paper (\"Importance cutoff\")") \
   X(bool, armPair, true, 0, 1, kClosed, "no-arm-pair",                                           \
-    "move the two arms together onto their mutual constraints after the IK (\"Arm pair refinement\")")
+    "move the two arms together onto their mutual constraints after the IK (\"Arm pair refinement\")") \
+  X(bool, effectorExtent, false, 0, 1, kClosed, "effector-extent",                               \
+    "a hand's or foot's radius toward an element is its skin's extent that way (\"Effector extent\")") \
+  X(bool, footPlanting, true, 0, 1, kClosed, "no-foot-planting",                                \
+    "floor element, online foot planting and stride-scaled root motion (\"Floor and foot planting\")") \
+  X(bool, legsFollowSource, true, 0, 1, kClosed, "no-legs-follow",                               \
+    "legs far from every element follow the base retarget (\"Legs away from contact\")")          \
+  X(bool, paper, false, 0, 1, kClosed, "paper",                                                  \
+    "the paper's plain method: every extension off, one pass on the base pose (PaperOptions)")
 
 // Defaults and fields from the list above; see docs/choices.md for each extension.
 struct RetargetOptions {
@@ -85,5 +93,11 @@ bool RetargetOptionInRange(const RetargetOptionInfo& info, double value);
 // Every option in its range; the message names the first one that is not ("passStep must be in
 // (0, 1]"). Retargeter::Create runs it.
 Status CheckRetargetOptions(const RetargetOptions& options);
+
+// `options` with `paper` applied: surface gap, effector extent, trunk clearance, contact
+// anchoring, arm pair refinement, foot planting, legs following the source and the importance
+// cutoff off, one denormalise-and-solve pass on
+// the base pose (docs/choices.md). Unchanged when paper is false; Retargeter::Create applies it.
+RetargetOptions PaperOptions(const RetargetOptions& options);
 
 }  // namespace egomap

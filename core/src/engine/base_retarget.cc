@@ -28,6 +28,12 @@ Expected<BaseRetargetMap> BuildBaseRetargetMap(const Character& source, const Ch
   if (!(source.hipsHeight > 0.0f) || !(target.hipsHeight > 0.0f))
     return Status::Error("base retarget: hips height must be positive");
   map.hipsHeightRatio = target.hipsHeight / source.hipsHeight;
+  const auto legLength = [](const Character& c) {
+    return c.segmentLength[Index(HumanBone::kLeftLowerLeg)] + c.segmentLength[Index(HumanBone::kLeftFoot)] +
+           c.segmentLength[Index(HumanBone::kRightLowerLeg)] + c.segmentLength[Index(HumanBone::kRightFoot)];
+  };
+  const float sourceLeg = legLength(source), targetLeg = legLength(target);
+  map.strideRatio = sourceLeg > 0.0f && targetLeg > 0.0f ? targetLeg / sourceLeg : map.hipsHeightRatio;
   return map;
 }
 
@@ -76,7 +82,7 @@ Status BaseRetarget::Run() const {
   // travel turned into the target's facing.
   glm::vec3 travel = sourceHipsWorld - sourceRestHips;
   travel.y = 0.0f;
-  travel = (map->facingSourceToTarget * travel) * map->hipsHeightRatio;
+  travel = (map->facingSourceToTarget * travel) * (strideTravel ? map->strideRatio : map->hipsHeightRatio);
   glm::vec3 targetHipsWorld = targetRestHips + travel;
   targetHipsWorld.y = target->floorY + (sourceHipsWorld.y - source->floorY) * map->hipsHeightRatio;
 

@@ -20,6 +20,8 @@ struct BaseRetargetMap {
   int sourceHipsJoint = -1;
   glm::quat facingSourceToTarget{1, 0, 0, 0};  // yaw taking the source's forward to the target's
   float hipsHeightRatio = 1.0f;                // target hips height / source hips height
+  // Target leg length / source leg length (thigh + shank, both legs): the stride's scale.
+  float strideRatio = 1.0f;
 };
 
 Expected<BaseRetargetMap> BuildBaseRetargetMap(const Character& source, const Character& target);
@@ -32,6 +34,10 @@ struct BaseRetarget {
   Span<const glm::mat4> sourceGlobalWorld;  // every source joint
   Span<Transform> targetLocalOut;           // every target joint
   Span<glm::mat4> targetGlobalWorldOut;     // every target joint
+  // Horizontal root travel scaled by the stride ratio instead of the hips-height ratio, so the
+  // root and the planted feet agree (docs/choices.md "Root motion"); the height stays scaled by
+  // the hips. false: METHOD.md section 6 as written (the baseline).
+  bool strideTravel = false;
   Status Validate() const;
   Status Run() const;
 };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/body_surface_internal.h"
+#include "engine/effector_calibration.h"
 #include "engine/geometry.h"
 
 namespace egomap {
@@ -53,6 +54,15 @@ constexpr float kAxialMax = 0.8f;
 constexpr size_t kMinRadiusSamples = 4;
 constexpr float kMaxHitOfEstimate = 2.5f;
 constexpr float kMaxHitOfHeight = 0.25f;
+// A fitted capsule radius above this share of the height is a skin far from its bones.
+constexpr float kMaxRadiusOfHeight = 0.12f;
+constexpr float kMaxHeadOffsetOfHeight = 0.25f;
+// Faces on the skin: passes, skin vertices farther than this share of the height from the mesh
+// ignored, a vertex moves when its weight sum is above this and by at most this share per pass.
+constexpr int kFacePasses = 3;
+constexpr float kMaxFaceFitOfHeight = 0.08f;
+constexpr float kMinFaceFitWeight = 2.0f;
+constexpr float kMaxFaceShiftOfHeight = 0.02f;
 
 // Body frame at rest: x = left, y = up, z = forward (left = up x forward, so the same handedness
 // as the canonical frame: X = Y x Z).
@@ -371,6 +381,7 @@ Expected<BodySurfaceCalibration> FromMeasurements(const Character& c, const Body
     const glm::vec3 hit = ray.originWorld + ray.dirWorld * AnalyticHit(spec, ray, l, shape);
     out.vertexOffsetCanonical[v] = OffsetInAnchor(c, spec.anchor, hit);
   }
+  out.effector = internal::EstimateEffectors(c, m);
   return out;
 }
 
@@ -419,10 +430,7 @@ bool Allowed(const SkinTriangle& t, BoneMask allowed) {
   return count >= 2;
 }
 
-struct SkinSample {
-  glm::vec3 positionWorld;
-  int owner;  // HumanBone index, -1 when the joint is outside the humanoid
-};
+using SkinSample = internal::OwnedPoint;
 
 // Owner of every skeleton joint: the nearest mapped canonical bone at or above it (twist, finger
 // and helper joints belong to the bone they hang from). Parents come before children.
@@ -466,73 +474,62 @@ Expected<BodySurfaceCalibration> CalibrateFromBones(const Character& character) 
   return FromMeasurements(character, EstimateFromBones(character), "bones");
 }
 
-Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, const Asset& asset) {
-  const Character& c = character;
-  const int jointCount = c.skeleton.jointCount();
-  if (static_cast<int>(c.skeleton.parents.size()) != jointCount)
-    return Status::Error("calibration from skin: the character's skeleton is inconsistent");
-  if (asset.skeleton.jointCount() != jointCount)
-    return Status::Error("calibration from skin: the asset has " +
-                         std::to_string(asset.skeleton.jointCount()) +
-                         " joints but the character " + std::to_string(jointCount));
-  if (!(c.height > 0.0f) || !std::isfinite(c.height))
-    return Status::Error("calibration from skin: the character's height must be positive");
-  EGOMAP_RETURN_IF_ERROR(CheckRestPose(c));
+namespace {
 
-  BodySurfaceCalibration out;
-  out.source = "skin";
-  const std::vector<int> owners = JointOwners(c);
-
-  // Skin vertices with their owner (dominant weight), and the skin triangles.
+// The skin in bind pose: every vertex with its owner (dominant weight), and the triangles whose
+// three vertices have one. Meshes that cannot be read are skipped with a warning.
+struct SkinData {
   std::vector<SkinSample> samples;
   std::vector<SkinTriangle> triangles;
-  std::vector<int> vertexOwner;
-  for (size_t mi = 0; mi < asset.meshes.size(); ++mi) {
-    const MeshPrimitive& mesh = asset.meshes[mi];
-    if (mesh.skin < 0) continue;
-    const std::string where = "mesh " + std::to_string(mi) + " '" + mesh.name + "'";
-    if (mesh.skin >= static_cast<int>(asset.skins.size())) {
-      out.warnings.push_back(where + ": skin index out of range, ignored");
-      continue;
-    }
-    const Skin& skin = asset.skins[mesh.skin];
-    const size_t n = mesh.positions.size();
-    if (mesh.jointIndices.size() != n || mesh.weights.size() != n) {
-      out.warnings.push_back(where + ": joints/weights do not match the positions, ignored");
-      continue;
-    }
-    vertexOwner.assign(n, -1);
-    for (size_t v = 0; v < n; ++v) {
-      if (!IsFinite(mesh.positions[v])) continue;
-      int best = 0;
-      for (int k = 1; k < 4; ++k)
-        if (mesh.weights[v][k] > mesh.weights[v][best]) best = k;
-      if (!(mesh.weights[v][best] > 0.0f)) continue;
-      const int skinJoint = mesh.jointIndices[v][best];
-      if (skinJoint >= static_cast<int>(skin.joints.size())) continue;
-      const int joint = skin.joints[skinJoint];
-      if (joint < 0 || joint >= jointCount) continue;
-      vertexOwner[v] = owners[joint];
-      samples.push_back({mesh.positions[v], owners[joint]});
-    }
-    for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
-      const uint32_t ia = mesh.indices[i], ib = mesh.indices[i + 1], ic = mesh.indices[i + 2];
-      if (ia >= n || ib >= n || ic >= n) continue;
-      if (vertexOwner[ia] < 0 || vertexOwner[ib] < 0 || vertexOwner[ic] < 0) continue;
-      triangles.push_back({mesh.positions[ia],
-                           mesh.positions[ib],
-                           mesh.positions[ic],
-                           {Bit(static_cast<HumanBone>(vertexOwner[ia])),
-                            Bit(static_cast<HumanBone>(vertexOwner[ib])),
-                            Bit(static_cast<HumanBone>(vertexOwner[ic]))}});
-    }
-  }
-  if (samples.empty())
-    return Status::Error("calibration from skin: no skinned vertex weighted to the humanoid");
+};
 
-  // Capsule radii: median distance to the axis of the start bone's vertices in the middle of the
-  // segment (METHOD.md section 2: a robust statistic; the median ignores the joint bulges).
-  BodyMeasurements estimate = EstimateFromBones(c);
+void CollectMesh(const Character& c, const Asset& asset, size_t mi, const std::vector<int>& owners,
+                 SkinData* skinData, std::vector<std::string>* warnings) {
+  const MeshPrimitive& mesh = asset.meshes[mi];
+  const int jointCount = c.skeleton.jointCount();
+  const std::string where = "mesh " + std::to_string(mi) + " '" + mesh.name + "'";
+  if (mesh.skin >= static_cast<int>(asset.skins.size())) {
+    warnings->push_back(where + ": skin index out of range, ignored");
+    return;
+  }
+  const Skin& skin = asset.skins[mesh.skin];
+  const size_t n = mesh.positions.size();
+  if (mesh.jointIndices.size() != n || mesh.weights.size() != n) {
+    warnings->push_back(where + ": joints/weights do not match the positions, ignored");
+    return;
+  }
+  std::vector<int> vertexOwner(n, -1);
+  for (size_t v = 0; v < n; ++v) {
+    if (!IsFinite(mesh.positions[v])) continue;
+    int best = 0;
+    for (int k = 1; k < 4; ++k)
+      if (mesh.weights[v][k] > mesh.weights[v][best]) best = k;
+    if (!(mesh.weights[v][best] > 0.0f)) continue;  // zero weights: not skinned
+    const int skinJoint = mesh.jointIndices[v][best];
+    if (skinJoint >= static_cast<int>(skin.joints.size())) continue;
+    const int joint = skin.joints[skinJoint];
+    if (joint < 0 || joint >= jointCount) continue;
+    vertexOwner[v] = owners[joint];
+    skinData->samples.push_back({mesh.positions[v], owners[joint]});
+  }
+  for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+    const uint32_t ia = mesh.indices[i], ib = mesh.indices[i + 1], ic = mesh.indices[i + 2];
+    if (ia >= n || ib >= n || ic >= n) continue;
+    if (vertexOwner[ia] < 0 || vertexOwner[ib] < 0 || vertexOwner[ic] < 0) continue;
+    skinData->triangles.push_back({mesh.positions[ia],
+                                   mesh.positions[ib],
+                                   mesh.positions[ic],
+                                   {Bit(static_cast<HumanBone>(vertexOwner[ia])),
+                                    Bit(static_cast<HumanBone>(vertexOwner[ib])),
+                                    Bit(static_cast<HumanBone>(vertexOwner[ic]))}});
+  }
+}
+
+// Capsule radii: median distance to the axis of the start bone's vertices in the middle of the
+// segment (METHOD.md section 2: a robust statistic; the median ignores the joint bulges). A
+// radius beyond kMaxRadiusOfHeight of the height is a skin far from its bones: estimated.
+void FitCapsuleRadii(const Character& c, const std::vector<SkinSample>& samples,
+                     const BodyMeasurements& estimate, BodySurfaceCalibration* out) {
   std::vector<float> distances;
   for (int s = 0; s < kLimbSegmentCount; ++s) {
     const LimbSegment segment = static_cast<LimbSegment>(s);
@@ -557,32 +554,37 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
     if (distances.size() < kMinRadiusSamples) {
       collect(0.0f, 1.0f, true);
       if (distances.size() >= kMinRadiusSamples)
-        out.warnings.push_back(std::string("capsule ") + LimbSegmentName(segment) +
-                               ": few skin vertices mid-segment, radius from the joint rings");
+        out->warnings.push_back(std::string("capsule ") + LimbSegmentName(segment) +
+                                ": few skin vertices mid-segment, radius from the joint rings");
     }
     const float median = distances.size() >= kMinRadiusSamples ? Median(&distances) : 0.0f;
-    if (median > 0.0f) {
-      out.capsuleRadius[s] = median;
+    if (median > 0.0f && median <= kMaxRadiusOfHeight * c.height) {
+      out->capsuleRadius[s] = median;
     } else {
-      out.capsuleRadius[s] = MeasuredRadius(estimate, segment);
-      out.warnings.push_back(std::string("capsule ") + LimbSegmentName(segment) + ": only " +
-                             std::to_string(distances.size()) +
-                             " skin vertices around the segment, radius estimated from height");
+      out->capsuleRadius[s] = MeasuredRadius(estimate, segment);
+      out->warnings.push_back(
+          std::string("capsule ") + LimbSegmentName(segment) + ": " +
+          (median > 0.0f ? "the skin is " + std::to_string(median) + " m from the bone axis"
+                         : "only " + std::to_string(distances.size()) +
+                               " skin vertices around the segment") +
+          ", radius estimated from height");
     }
   }
-  // The analytic fallback shares the skin radii.
-  estimate.upperArmRadius = 0.5f * (out.capsuleRadius[Index(LimbSegment::kLeftUpperArm)] +
-                                    out.capsuleRadius[Index(LimbSegment::kRightUpperArm)]);
-  estimate.upperLegRadius = 0.5f * (out.capsuleRadius[Index(LimbSegment::kLeftUpperLeg)] +
-                                    out.capsuleRadius[Index(LimbSegment::kRightUpperLeg)]);
-  Expected<RestLandmarks> landmarks = MakeLandmarks(c, c.height);
-  if (!landmarks.ok()) return landmarks.status();
-  const RestLandmarks& l = *landmarks;
-  BodyShape shape = MakeShape(c, l, estimate);
-  shape.leftShoulderRadius = out.capsuleRadius[Index(LimbSegment::kLeftUpperArm)];
-  shape.rightShoulderRadius = out.capsuleRadius[Index(LimbSegment::kRightUpperArm)];
+}
 
-  // Head centre from the head's skin: the middle of its extent along each body axis.
+// The analytic fallback of the skin calibration shares the skin radii (left/right means).
+void ShareSkinRadii(const BodySurfaceCalibration& out, BodyMeasurements* estimate) {
+  const auto mean = [&out](LimbSegment l, LimbSegment r) {
+    return 0.5f * (out.capsuleRadius[Index(l)] + out.capsuleRadius[Index(r)]);
+  };
+  estimate->upperArmRadius = mean(LimbSegment::kLeftUpperArm, LimbSegment::kRightUpperArm);
+  estimate->upperLegRadius = mean(LimbSegment::kLeftUpperLeg, LimbSegment::kRightUpperLeg);
+}
+
+// Head centre from the head's skin: the middle of its extent along each body axis (at least 20
+// vertices, else the analytic centre with a warning).
+glm::vec3 FitHeadCentre(const std::vector<SkinSample>& samples, const RestLandmarks& l,
+                        const BodyShape& shape, float height, std::vector<std::string>* warnings) {
   glm::vec3 headMin(std::numeric_limits<float>::max()), headMax(-std::numeric_limits<float>::max());
   size_t headCount = 0;
   for (const SkinSample& sample : samples) {
@@ -592,15 +594,24 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
     headMax = glm::max(headMax, p);
     ++headCount;
   }
-  glm::vec3 headCentre = shape.headCentre;
-  if (headCount >= 20) {
-    headCentre = l.frame.ToWorld(0.5f * (headMin + headMax));
-  } else {
-    out.warnings.push_back("head: " + std::to_string(headCount) +
-                           " skin vertices on the head, head centre estimated from height");
+  if (headCount < 20) {
+    warnings->push_back("head: " + std::to_string(headCount) +
+                        " skin vertices on the head, head centre estimated from height");
+    return shape.headCentre;
   }
+  const glm::vec3 centre = l.frame.ToWorld(0.5f * (headMin + headMax));
+  // A head skin far from the analytic head is a skin far from its bones.
+  const float off = glm::length(centre - shape.headCentre);
+  if (off <= kMaxHeadOffsetOfHeight * height) return centre;
+  warnings->push_back("head: the head skin is " + std::to_string(off) +
+                      " m from the skeleton's head, head centre estimated from height");
+  return shape.headCentre;
+}
 
-  // Trunk/head vertices: outermost hit of each ray with the allowed skin (docs/body-surface.md).
+// Trunk/head vertices: outermost hit of each ray with the allowed skin (docs/body-surface.md).
+void PlaceTrunkVertices(const Character& c, const std::vector<SkinTriangle>& triangles,
+                        const RestLandmarks& l, const BodyShape& shape,
+                        const glm::vec3& headCentre, BodySurfaceCalibration* out) {
   for (int v = 0; v < kTrunkVertexCount; ++v) {
     const TrunkVertexSpec& spec = GetTrunkVertexSpec(v);
     const Ray ray = MakeRay(spec, c, l, headCentre);
@@ -625,13 +636,140 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
     }
     if (best <= 0.0f) {
       best = analytic;
-      out.warnings.push_back(std::string("trunk vertex ") + spec.name +
-                             ": the ray missed the skin, measurement estimate used");
+      out->warnings.push_back(std::string("trunk vertex ") + spec.name +
+                              ": the ray missed the skin, measurement estimate used");
     }
-    out.vertexOffsetCanonical[v] =
+    out->vertexOffsetCanonical[v] =
         OffsetInAnchor(c, spec.anchor, ray.originWorld + ray.dirWorld * best);
   }
+}
+
+// The faces of the crude mesh onto the skin (docs/body-surface.md "Faces on the skin"): the rays
+// put the vertices on the skin and the faces between them cut inside a round belly or head by
+// centimetres. Each pass moves every vertex along its ray by the barycentric-weighted mean signed
+// distance of the trunk/head skin vertices whose nearest crude triangle it is a corner of.
+void FitFaces(const Character& c, const std::vector<SkinSample>& samples,
+              const RestLandmarks& l, const glm::vec3& headCentre, BodySurfaceCalibration* out) {
+  constexpr BoneMask kBody = kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) |
+                             Bit(HumanBone::kHead);
+  const TrunkTopology& topology = GetTrunkTopology();
+  for (int pass = 0; pass < kFacePasses; ++pass) {
+    PosedSurface posed;
+    PoseBodySurface(*out, c.restPose, &posed);
+    const float bottom = glm::dot(posed.verticesWorld[0], c.upWorld);
+    std::array<float, kTrunkVertexCount> sum{}, weight{};
+    for (const SkinSample& s : samples) {
+      if (s.owner < 0 || (Bit(static_cast<HumanBone>(s.owner)) & kBody) == 0) continue;
+      if (glm::dot(s.positionWorld, c.upWorld) < bottom) continue;
+      float best = 3.4e38f, signedDistance = 0.0f;
+      int bestTriangle = -1;
+      glm::vec3 bary(0.0f);
+      for (int t = 0; t < kTrunkTriangleCount; ++t) {
+        const SurfaceTriangle& tri = posed.triangles[t];
+        if (!(tri.area > 0.0f)) continue;
+        const TrianglePoint q = ClosestPointOnTriangle(s.positionWorld, tri.aWorld, tri.bWorld, tri.cWorld);
+        const float d = glm::length(s.positionWorld - q.point);
+        if (d < best) {
+          best = d;
+          bestTriangle = t;
+          bary = q.barycentric;
+          signedDistance = glm::dot(tri.normalWorld, s.positionWorld - q.point) >= 0.0f ? d : -d;
+        }
+      }
+      if (bestTriangle < 0 || best > kMaxFaceFitOfHeight * c.height) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int v = topology.triangles[bestTriangle][k];
+        sum[v] += bary[k] * signedDistance;
+        weight[v] += bary[k];
+      }
+    }
+    // Left and right vertices move by the mean of the pair, so a symmetric skin keeps a
+    // symmetric mesh (the nearest triangle of a skin vertex on an edge is float noise).
+    std::array<float, kTrunkVertexCount> shifts{};
+    for (int v = 0; v < kTrunkVertexCount; ++v)
+      shifts[v] = weight[v] > kMinFaceFitWeight ? sum[v] / weight[v] : 0.0f;
+    for (int v = 0; v < kTrunkVertexCount; ++v) {
+      const int m = MirroredTrunkVertex(v);
+      if (!(weight[v] > kMinFaceFitWeight) || !(weight[m] > kMinFaceFitWeight)) continue;
+      const TrunkVertexSpec& spec = GetTrunkVertexSpec(v);
+      const Ray ray = MakeRay(spec, c, l, headCentre);
+      const float shift = std::clamp(0.5f * (shifts[v] + shifts[m]), -kMaxFaceShiftOfHeight * c.height,
+                                     kMaxFaceShiftOfHeight * c.height);
+      out->vertexOffsetCanonical[v] =
+          OffsetInAnchor(c, spec.anchor, posed.verticesWorld[v] + ray.dirWorld * shift);
+    }
+  }
+}
+
+}  // namespace
+
+Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, const Asset& asset) {
+  const Character& c = character;
+  const int jointCount = c.skeleton.jointCount();
+  if (static_cast<int>(c.skeleton.parents.size()) != jointCount)
+    return Status::Error("calibration from skin: the character's skeleton is inconsistent");
+  if (asset.skeleton.jointCount() != jointCount)
+    return Status::Error("calibration from skin: the asset has " +
+                         std::to_string(asset.skeleton.jointCount()) +
+                         " joints but the character " + std::to_string(jointCount));
+  if (!(c.height > 0.0f) || !std::isfinite(c.height))
+    return Status::Error("calibration from skin: the character's height must be positive");
+  EGOMAP_RETURN_IF_ERROR(CheckRestPose(c));
+
+  BodySurfaceCalibration out;
+  out.source = "skin";
+  const std::vector<int> owners = JointOwners(c);
+  SkinData skin;
+  for (size_t mi = 0; mi < asset.meshes.size(); ++mi)
+    if (asset.meshes[mi].skin >= 0) CollectMesh(c, asset, mi, owners, &skin, &out.warnings);
+  if (skin.samples.empty())
+    return Status::Error("calibration from skin: no skinned vertex weighted to the humanoid");
+
+  BodyMeasurements estimate = EstimateFromBones(c);
+  FitCapsuleRadii(c, skin.samples, estimate, &out);
+  ShareSkinRadii(out, &estimate);
+  Expected<RestLandmarks> landmarks = MakeLandmarks(c, c.height);
+  if (!landmarks.ok()) return landmarks.status();
+  const RestLandmarks& l = *landmarks;
+  BodyShape shape = MakeShape(c, l, estimate);
+  shape.leftShoulderRadius = out.capsuleRadius[Index(LimbSegment::kLeftUpperArm)];
+  shape.rightShoulderRadius = out.capsuleRadius[Index(LimbSegment::kRightUpperArm)];
+  const glm::vec3 headCentre = FitHeadCentre(skin.samples, l, shape, c.height, &out.warnings);
+  PlaceTrunkVertices(c, skin.triangles, l, shape, headCentre, &out);
+  // The effectors' rings take the skin's lower limb radii.
+  BodyMeasurements effectorSizes = estimate;
+  effectorSizes.lowerArmRadius = 0.5f * (out.capsuleRadius[Index(LimbSegment::kLeftLowerArm)] +
+                                         out.capsuleRadius[Index(LimbSegment::kRightLowerArm)]);
+  effectorSizes.lowerLegRadius = 0.5f * (out.capsuleRadius[Index(LimbSegment::kLeftLowerLeg)] +
+                                         out.capsuleRadius[Index(LimbSegment::kRightLowerLeg)]);
+  out.effector = internal::FitEffectorsToSkin(c, skin.samples, effectorSizes, &out.effectorWarnings);
   return out;
+}
+
+Status FitTrunkFacesToSkin(const Character& character, const Asset& asset,
+                           BodySurfaceCalibration* calibration) {
+  const Character& c = character;
+  if (asset.skeleton.jointCount() != c.skeleton.jointCount() ||
+      static_cast<int>(c.skeleton.parents.size()) != c.skeleton.jointCount())
+    return Status::Error("trunk face fit: the asset's skeleton is not the character's");
+  if (!(c.height > 0.0f) || !std::isfinite(c.height))
+    return Status::Error("trunk face fit: the character's height must be positive");
+  EGOMAP_RETURN_IF_ERROR(CheckRestPose(c));
+  const std::vector<int> owners = JointOwners(c);
+  SkinData skin;
+  std::vector<std::string> ignored;  // CalibrateFromSkin reported them
+  for (size_t mi = 0; mi < asset.meshes.size(); ++mi)
+    if (asset.meshes[mi].skin >= 0) CollectMesh(c, asset, mi, owners, &skin, &ignored);
+  Expected<RestLandmarks> landmarks = MakeLandmarks(c, c.height);
+  if (!landmarks.ok()) return landmarks.status();
+  // The rays' head centre: the skin's (as CalibrateFromSkin found it), the vertices' own middle.
+  PosedSurface posed;
+  PoseBodySurface(*calibration, c.restPose, &posed);
+  const glm::vec3 headCentre =
+      0.5f * (posed.verticesWorld[FindTrunkVertex("leftEar")] +
+              posed.verticesWorld[FindTrunkVertex("rightEar")]);
+  FitFaces(c, skin.samples, *landmarks, headCentre, calibration);
+  return Status::Ok();
 }
 
 }  // namespace egomap

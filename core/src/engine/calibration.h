@@ -12,6 +12,13 @@ namespace egomap {
 // segment axis; trunk/head vertices: where rays from the spine/head axes meet the skin.
 Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, const Asset& asset);
 
+// The second step of the skin calibration, which BuildCharacter applies: the rays put the
+// trunk/head vertices on the skin and the faces between them cut inside a round belly or head;
+// each vertex is moved along its ray until the faces around it lie on the skin on average
+// (docs/body-surface.md "Faces on the skin").
+Status FitTrunkFacesToSkin(const Character& character, const Asset& asset,
+                           BodySurfaceCalibration* calibration);
+
 // From Table 1 measurements for skeleton-only characters (BVH).
 Expected<BodySurfaceCalibration> CalibrateFromMeasurements(const Character& character,
                                                            const BodyMeasurements& measurements);

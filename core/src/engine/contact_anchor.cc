@@ -94,7 +94,10 @@ Status AnchorContacts::Run() const {
       for (int e = 0; e < kSurfaceElementCount; ++e) {
         gap[e] = 3.4e38f;
         if (!(targets->normalizedImportance[j][e] > 0.0f)) continue;
-        gap[e] = glm::length(coordinates->debug[j][e].displacementWorld) - radius;
+        const EgocentricCoordinateDebug& debug = coordinates->debug[j][e];
+        const float extent = entryLimbExtent && sourceJointRadius != nullptr ? debug.limbExtent
+                                                                             : radius;
+        gap[e] = glm::length(debug.displacementWorld) - extent;
         if (gap[e] < nearest) {
           nearest = gap[e];
           anchor.element = e;

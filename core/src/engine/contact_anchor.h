@@ -38,6 +38,9 @@ struct AnchorContacts {
   // Optional limb radius at each source joint (EgocentricJointRadius): the source gap is then
   // |v| - r_J, as in the surface-gap denormalisation. Null: |v|.
   const std::array<float, kEgocentricJointCount>* sourceJointRadius = nullptr;
+  // With sourceJointRadius: the source gap of each entry takes the limb extent the coordinates
+  // used (EgocentricCoordinateDebug::limbExtent: a hand's or foot's extent toward the element).
+  bool entryLimbExtent = false;
   float sourceHeight = 0.0f;
   // Full anchoring where the smallest source gap is at most this share of the source height, none
   // from noAnchorGap on (smoothstep in between): a hand 2 cm off a crude capsule is resting on

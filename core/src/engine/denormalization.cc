@@ -150,6 +150,14 @@ void PathScales(const CompactPath& path, const EgocentricCoordinate& coordinate,
 
 }  // namespace
 
+const EffectorShape* JointEffector(const std::array<EffectorShape, kEffectorCount>* effector,
+                                   int joint) {
+  if (effector == nullptr || joint < 0 || joint >= kEgocentricJointCount || !IsEndJoint(joint))
+    return nullptr;
+  const EffectorShape& shape = (*effector)[Index(EgocentricJointLimb(joint))];
+  return shape.calibrated ? &shape : nullptr;
+}
+
 float EgocentricJointRadius(const std::array<float, kLimbSegmentCount>& capsuleRadius, int joint) {
   if (joint < 0 || joint >= kEgocentricJointCount) return 0.0f;
   const Limb limb = EgocentricJointLimb(joint);
@@ -299,6 +307,44 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
   return Status::Error("DenormalizeEgocentricCoordinates: " + errors);
 }
 
+namespace {
+
+// r_J and r'_J of each used entry of joint j (the surface gap): the joints' limb radii, or, for a
+// hand / foot with shapes on both sides, each effector's extent toward the element, in the
+// direction u = -beta^-1 v-hat / |v-hat| of the joint's own frame (beta^-1 v-hat = q_J^-1 v / tau).
+void EntryLimbRadii(const DenormalizeEgocentricCoordinates& stage, int j, const int* elements,
+                    int used, const float* lengthSquared,
+                    std::array<float, kSurfaceElementCount>* radiusSource,
+                    std::array<float, kSurfaceElementCount>* radiusTarget) {
+  const float jointSource = (*stage.sourceJointRadius)[j];
+  const float jointTarget = (*stage.targetJointRadius)[j];
+  const EffectorShape* source = JointEffector(stage.sourceEffector, j);
+  const EffectorShape* target = JointEffector(stage.targetEffector, j);
+  if (source == nullptr || target == nullptr) {
+    for (int n = 0; n < used; ++n) {
+      (*radiusSource)[n] = jointSource;
+      (*radiusTarget)[n] = jointTarget;
+    }
+    return;
+  }
+  for (int n = 0; n < used; ++n) {
+    const EgocentricCoordinate& c = stage.coordinates->entries[j][elements[n]];
+    if (!(lengthSquared[n] > egocentric_internal::kTinyLength * egocentric_internal::kTinyLength)) {
+      // v = 0: the joint on the element; the direction (and so the extent) does not matter.
+      (*radiusSource)[n] = jointSource;
+      (*radiusTarget)[n] = jointTarget;
+      continue;
+    }
+    const glm::vec3 u =
+        (glm::conjugate(c.orientationDeviation) * c.displacementNormalized) *
+        (-1.0f / std::sqrt(lengthSquared[n]));
+    (*radiusSource)[n] = EffectorExtent(*source, u);
+    (*radiusTarget)[n] = EffectorExtent(*target, u);
+  }
+}
+
+}  // namespace
+
 Status DenormalizeEgocentricCoordinates::Run() const {
   assert(Validate().ok());
   EgocentricTargets& out = *output;
@@ -390,16 +436,17 @@ Status DenormalizeEgocentricCoordinates::Run() const {
       // element (|v| < r_J) the radius term fades out (smoothstep), so d' -> 0 with |v| and the
       // direction of a vanishing v never matters; never through the element (docs/choices.md
       // "Surface gap"). Both sides of every branch are computed and selected: the loop vectorises.
-      const float radiusSource = (*sourceJointRadius)[j];
-      const float radiusTarget = (*targetJointRadius)[j];
+      std::array<float, kSurfaceElementCount> radiusSource, radiusTarget;
+      EntryLimbRadii(*this, j, usedElements.data(), used, lengthSquared.data(), &radiusSource,
+                     &radiusTarget);
       for (int n = 0; n < used; ++n) {
         const float lengthNormalized = std::sqrt(lengthSquared[n]);
         const float distanceSource = tauSource[n] * lengthNormalized;
         const float ratio = tau[n] / tauSource[n];
-        const float x = distanceSource / radiusSource;
+        const float x = distanceSource / radiusSource[n];
         const float smooth = x * x * (3.0f - 2.0f * x);
-        const float fade = lanes::Select(distanceSource < radiusSource, smooth, 1.0f);
-        const float offset = radiusTarget - radiusSource * ratio;
+        const float fade = lanes::Select(distanceSource < radiusSource[n], smooth, 1.0f);
+        const float offset = radiusTarget[n] - radiusSource[n] * ratio;
         const float gap = distanceSource * ratio + fade * offset;
         const float distance = lanes::Select(0.0f < gap, gap, 0.0f);  // std::max(0, gap)
         const float gapScale = distance / lengthNormalized;

@@ -292,6 +292,7 @@ Status ComputeEgocentricCoordinates::Run() const {
     const HumanBone bone = EgocentricJointBone(j);
     const glm::vec3 p = pose->positionWorld[Index(bone)];
     const glm::quat rotationJoint = glm::normalize(pose->rotationWorld[Index(bone)]);
+    const EffectorShape* shape = jointRadius != nullptr ? JointEffector(effector, j) : nullptr;
     // 3.1 x on every triangle at once (zero-area ones are redone one by one below).
     lanes::TrianglePointLanes closestLanes;
     lanes::ClosestPointsOnProperTriangles(p, triangles, &closestLanes);
@@ -316,6 +317,7 @@ Status ComputeEgocentricCoordinates::Run() const {
         debug.normalWorld = glm::vec3(0.0f);
         debug.cosAlpha = 0.0f;
         debug.kinematicPathScale = 0.0f;
+        debug.limbExtent = 0.0f;
       };
       c.pathCosine.fill(0.0f);
       c.element = static_cast<int16_t>(e);
@@ -368,8 +370,11 @@ Status ComputeEgocentricCoordinates::Run() const {
       const bool onSurface = !(vLength > kOnSurfaceFraction * epsilon);
       const float cosAlpha = onSurface ? 1.0f : glm::dot(normal, v) / vLength;
       const float orthogonality = onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, epsilon);
-      const float proximityLength =
-          jointRadius != nullptr ? std::max(0.0f, vLength - (*jointRadius)[j]) : vLength;
+      float extent = jointRadius != nullptr ? (*jointRadius)[j] : 0.0f;
+      if (shape != nullptr && vLength > kTinyLength)  // toward the element: -v in the joint frame
+        extent = EffectorExtent(*shape, glm::conjugate(rotationJoint) * (v / -vLength));
+      debug.limbExtent = extent;
+      const float proximityLength = jointRadius != nullptr ? std::max(0.0f, vLength - extent) : vLength;
       c.importance = ProximityImportance(proximityLength, epsilon) * orthogonality;
       c.pathLength = static_cast<uint8_t>(path.length);
       c.valid = true;

@@ -71,6 +71,9 @@ struct EgocentricCoordinateDebug {
   glm::vec3 normalWorld{0.0f};          // n at x
   float cosAlpha = 0.0f;                // cos of the angle between n and v (1 if v = 0)
   float kinematicPathScale = 0.0f;      // tau
+  // The limb's extent from the joint toward the element that the proximity took off |v|: the
+  // jointRadius, or for a hand / foot with a shape the effector's extent (0 without either).
+  float limbExtent = 0.0f;
 };
 
 struct EgocentricCoordinates {
@@ -112,6 +115,11 @@ TriangleTests ComputeTriangleTests(const PosedSurface& surface);
 // SegmentFrameWorld (egocentric_planes.h), its frameWorld with +Y exactly along start->end.
 glm::quat ElementFrameWorld(const PosedSurface& surface, int element);
 
+// The effector of an end joint with a calibrated shape (hand, foot), or null (shared by the
+// coordinates and the denormalisation).
+const EffectorShape* JointEffector(const std::array<EffectorShape, kEffectorCount>* effector,
+                                   int joint);
+
 // Stage: egocentric coordinates of the 8 joints of `pose` against `surface` (posed with `pose`).
 // No heap allocation in Run.
 struct ComputeEgocentricCoordinates {
@@ -123,6 +131,10 @@ struct ComputeEgocentricCoordinates {
   // then takes the gap |v| - r_J between the limb's surface and the element, so the element the
   // hand touches dominates (docs/choices.md "Surface gap"). Null: |v| of the joint centre.
   const std::array<float, kEgocentricJointCount>* jointRadius = nullptr;
+  // Optional, with jointRadius: the hands' and feet's shapes (BodySurfaceCalibration::effector).
+  // An end joint's limb radius is then, per element, the effector's extent toward it
+  // (EffectorExtent: the palm, the fingertips, the heel; docs/choices.md "Effector extent").
+  const std::array<EffectorShape, kEffectorCount>* effector = nullptr;
   // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;
   // Entries whose importance is below this share of the joint's importance sum are negligible

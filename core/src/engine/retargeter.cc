@@ -14,7 +14,9 @@
 #include "engine/denormalization.h"
 #include "engine/egocentric_coordinates.h"
 #include "engine/egocentric_planes.h"
+#include "engine/foot_planting.h"
 #include "engine/geometry.h"
+#include "engine/leg_contact.h"
 #include "engine/limb_ik.h"
 #include "engine/trunk_clearance.h"
 
@@ -114,8 +116,27 @@ struct Retargeter::Impl {
   // The global matrix each targetPose bone was read from (ComputeHumanoidPose): a later pass
   // re-reads only the bones whose matrix the IK changed.
   std::array<glm::mat4, kHumanBoneCount> targetPoseGlobal;
+  // Legs away from contact (leg_contact.h): each leg's contact weight this frame (legContact), the
+  // weight of its egocentric solution (legWeight: legContact, or 1 without legsFollowSource) and
+  // the base retarget's canonical rotations of its upperLeg, lowerLeg, foot.
+  std::array<float, 2> legWeight{{1.0f, 1.0f}};
+  std::array<float, 2> legContact{{1.0f, 1.0f}};
+  std::array<std::array<glm::quat, 3>, 2> baseLegRotation;
+  // Foot planting (foot_planting.h): both characters' heel and toe points, the base retarget's
+  // target points this frame, and the temporal state (with the leg gate's and the cut detector's:
+  // Reset() clears all three).
+  FootContactPoints sourceFootPoints;
+  FootContactPoints targetFootPoints;
+  std::array<std::array<glm::vec3, 2>, 2> baseFootPointWorld;
+  FootPlantingState planting;
+  LegGateState legGate;
+  SourceCutDetector sourceCut;
+  float frameSeconds = 1.0f / 30.0f;  // of the frame being retargeted
 
   Status RunFrame(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut);
+  Status PlantFeetStep();
+  void GateLegs();
+  void BlendLegsToBase();
   Status CheckSourceLocal(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut) const;
   Status RunBaseRetarget();
   void PoseCharacters();
@@ -136,6 +157,22 @@ struct Retargeter::Impl {
   void FillDebug();
 };
 
+RetargetOptions PaperOptions(const RetargetOptions& options) {
+  if (!options.paper) return options;
+  RetargetOptions paper = options;
+  paper.passes = 1;
+  paper.passStep = 1.0f;
+  paper.surfaceGap = false;
+  paper.effectorExtent = false;
+  paper.trunkClearance = false;
+  paper.contactAnchor = false;
+  paper.armPair = false;
+  paper.footPlanting = false;
+  paper.legsFollowSource = false;
+  paper.importanceCutoff = 0.0f;
+  return paper;
+}
+
 Retargeter::Retargeter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Retargeter::~Retargeter() = default;
 
@@ -147,7 +184,7 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->target = target;
-  impl->options = options;
+  impl->options = PaperOptions(options);
   auto map = BuildBaseRetargetMap(impl->source, impl->target);
   if (!map.ok()) return map.status();
   impl->map = std::move(*map);
@@ -168,13 +205,30 @@ Expected<std::unique_ptr<Retargeter>> Retargeter::Create(const Character& source
   for (HumanBone anchor : GetTrunkTopology().vertexAnchor) isAnchor[Index(anchor)] = true;
   for (int b = 0; b < kHumanBoneCount; ++b)
     if (isAnchor[b]) impl->trunkAnchors[impl->trunkAnchorCount++] = static_cast<HumanBone>(b);
+  impl->sourceFootPoints = ComputeFootContactPoints(impl->source);
+  impl->targetFootPoints = ComputeFootContactPoints(impl->target);
   impl->debug.referencePoints.reserve(kEgocentricJointCount * kSurfaceElementCount);
   impl->debug.planes.reserve(kEgocentricPlaneCount);
   return std::unique_ptr<Retargeter>(new Retargeter(std::move(impl)));
 }
 
-Status Retargeter::Retarget(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut) {
+Status Retargeter::Retarget(Span<const Transform> sourceLocal, Span<Transform> targetLocalOut,
+                            float frameSeconds) {
+  if (!(frameSeconds > 0.0f) || !std::isfinite(frameSeconds))
+    return Status::Error("retarget: frameSeconds must be a positive finite number of seconds");
+  impl_->frameSeconds = frameSeconds;
   return impl_->RunFrame(sourceLocal, targetLocalOut);
+}
+
+void Retargeter::Reset() {
+  impl_->planting = FootPlantingState();
+  impl_->legGate = LegGateState();
+  impl_->sourceCut = SourceCutDetector();
+}
+
+bool Retargeter::FootPlanted(int side) const {
+  const auto& foot = impl_->planting.points[side & 1];
+  return foot[0].planted || foot[1].planted;
 }
 
 const RetargetDebug& Retargeter::debug() const { return impl_->debug; }
@@ -205,8 +259,17 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
                                   Span<Transform> targetLocalOut) {
   EGOMAP_RETURN_IF_ERROR(CheckSourceLocal(sourceLocal, targetLocalOut));
   EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(source.skeleton, sourceLocal, sourceGlobal));
+  // A cut in the source starts the temporal state afresh (foot_planting.h).
+  if (sourceCut.Step(sourceGlobal[map.sourceHipsJoint], source.height, frameSeconds)) {
+    planting = FootPlantingState();
+    legGate = LegGateState();
+  }
   EGOMAP_RETURN_IF_ERROR(RunBaseRetarget());
   const bool egocentric = options.mode == RetargetMode::kEgocentric;
+  if (egocentric && options.footPlanting)
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 2; ++k)
+        baseFootPointWorld[side][k] = ContactPointWorld(targetFootPoints.points[side][k], targetGlobal);
   if (egocentric || options.debug) PoseCharacters();
   if (egocentric) EGOMAP_RETURN_IF_ERROR(RunEgocentric());
   for (size_t i = 0; i < targetLocal.size(); ++i) {
@@ -247,6 +310,7 @@ Status Retargeter::Impl::RunBaseRetarget() {
   base.sourceGlobalWorld = sourceGlobal;
   base.targetLocalOut = Span<Transform>(targetLocal);
   base.targetGlobalWorldOut = Span<glm::mat4>(targetGlobal);
+  base.strideTravel = options.footPlanting;  // the base retarget of both modes (docs/choices.md)
   return base.Run();
 }
 
@@ -267,9 +331,16 @@ void Retargeter::Impl::PoseCharacters() {
 // pass the denormalisation on the target and the limb IK, then the arm pair refinement.
 Status Retargeter::Impl::RunEgocentric() {
   EGOMAP_RETURN_IF_ERROR(CheckPosedCharacters());
+  for (int leg = 0; leg < 2; ++leg) {
+    const Limb limb = leg == 0 ? Limb::kLeftLeg : Limb::kRightLeg;
+    baseLegRotation[leg] = {targetPose.rotationWorld[Index(LimbRootBone(limb))],
+                            targetPose.rotationWorld[Index(LimbMidBone(limb))],
+                            targetPose.rotationWorld[Index(LimbEndBone(limb))]};
+  }
   sourceTriangles = ComputeTriangleTests(sourceSurface);
   targetTriangles = ComputeTriangleTests(targetSurface);
   EGOMAP_RETURN_IF_ERROR(CoordinatesStage().Run());
+  GateLegs();
   if (options.usePlanes) {
     EGOMAP_RETURN_IF_ERROR(PlanesStage().Run());
   }
@@ -288,6 +359,7 @@ Status Retargeter::Impl::RunEgocentric() {
       anchor.targetSurface = &targetSurface;
       anchor.targets = &egocentricTargets;
       if (options.surfaceGap) anchor.sourceJointRadius = &sourceJointRadius;
+      anchor.entryLimbExtent = options.surfaceGap && options.effectorExtent;
       anchor.sourceHeight = source.height;
       anchor.output = &contactAnchors;
       EGOMAP_RETURN_IF_ERROR(anchor.Run());
@@ -303,7 +375,68 @@ Status Retargeter::Impl::RunEgocentric() {
     EGOMAP_RETURN_IF_ERROR(SolveLimbs());
   }
   if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms());
+  BlendLegsToBase();
+  if (options.footPlanting) EGOMAP_RETURN_IF_ERROR(PlantFeetStep());
   return Status::Ok();
+}
+
+// Each leg's contact weight from the source gaps of its knee and ankle, ramped (leg_contact.h).
+void Retargeter::Impl::GateLegs() {
+  const LegContactGateOptions gate;
+  legContact = StepLegGate(LegEgocentricWeights(coordinates, options.surfaceGap ? &sourceJointRadius : nullptr,
+                                                source.height, gate),
+                           frameSeconds, gate, &legGate);
+  legWeight = options.legsFollowSource ? legContact : std::array<float, 2>{{1.0f, 1.0f}};
+}
+
+// Legs away from contact: each leg's solved canonical rotations slerped back to the base
+// retarget's by its weight (leg_contact.h). After every pass, so the arms read the same leg
+// capsules as without it.
+void Retargeter::Impl::BlendLegsToBase() {
+  if (!(legWeight[0] < 1.0f) && !(legWeight[1] < 1.0f)) return;
+  for (size_t i = 0; i < hasTargetRotation.size(); ++i) hasTargetRotation[i] = 0;
+  for (int leg = 0; leg < 2; ++leg) {
+    const float w = legWeight[leg];
+    if (!(w < 1.0f)) continue;
+    const Limb limb = leg == 0 ? Limb::kLeftLeg : Limb::kRightLeg;
+    const HumanBone bones[3] = {LimbRootBone(limb), LimbMidBone(limb), LimbEndBone(limb)};
+    for (int k = 0; k < 3; ++k) {
+      const int b = Index(bones[k]);
+      const int joint = target.resolvedJoint[b];
+      glm::quat canonical = baseLegRotation[leg][k];
+      if (w > 0.0f)
+        canonical = glm::normalize(glm::slerp(
+            canonical, glm::normalize(RotationOf(targetGlobal[joint]) * target.jointToCanonical[b]), w));
+      targetRotationWorld[joint] = glm::normalize(canonical * glm::inverse(target.jointToCanonical[b]));
+      hasTargetRotation[joint] = 1;
+    }
+  }
+  ForwardKinematicsWithGlobalRotations(target.skeleton, Span<Transform>(targetLocal),
+                                       targetRotationWorld, hasTargetRotation,
+                                       Span<glm::mat4>(targetGlobal));
+}
+
+// The floor and the foot planting on the solved pose (foot_planting.h), with the scratch
+// rotations of the limb IK's write-back; legs in contact keep their egocentric solution.
+Status Retargeter::Impl::PlantFeetStep() {
+  PlantFeet plant;
+  plant.source = &source;
+  plant.target = &target;
+  plant.sourcePoints = &sourceFootPoints;
+  plant.targetPoints = &targetFootPoints;
+  plant.sourceGlobalWorld = sourceGlobal;
+  plant.basePointWorld = &baseFootPointWorld;
+  plant.frameSeconds = frameSeconds;
+  plant.hipsHeightRatio = map.hipsHeightRatio;
+  plant.strideRatio = map.strideRatio;
+  plant.facingSourceToTarget = map.facingSourceToTarget;
+  plant.legWeight = {{1.0f - legContact[0], 1.0f - legContact[1]}};
+  plant.targetLocal = Span<Transform>(targetLocal);
+  plant.targetGlobalWorld = Span<glm::mat4>(targetGlobal);
+  plant.scratchRotationWorld = Span<glm::quat>(targetRotationWorld);
+  plant.scratchHasRotation = Span<unsigned char>(hasTargetRotation);
+  plant.state = &planting;
+  return plant.Run();
 }
 
 // The per-frame boundary of the egocentric stages. Their inputs are built here from finite
@@ -337,6 +470,7 @@ ComputeEgocentricCoordinates Retargeter::Impl::CoordinatesStage() {
   coords.output = &coordinates;
   coords.triangleTests = &sourceTriangles;
   if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
+  if (options.surfaceGap && options.effectorExtent) coords.effector = &source.surface.effector;
   return coords;
 }
 
@@ -371,6 +505,10 @@ DenormalizeEgocentricCoordinates Retargeter::Impl::DenormalizeStage(bool trunkMo
     denorm.sourceJointRadius = &sourceJointRadius;
     denorm.targetJointRadius = &targetJointRadius;
     denorm.sourceBoneLength = &sourceBoneLength;
+    if (options.effectorExtent) {
+      denorm.sourceEffector = &source.surface.effector;
+      denorm.targetEffector = &target.surface.effector;
+    }
   }
   denorm.reuseTrunkEntries = !trunkMoved;
   // The IK reads the end joints' rotation targets only (SolveLimbs); FillDebug none.
@@ -694,6 +832,8 @@ Expected<AnimationClip> Retargeter::RetargetClip(const AnimationClip& sourceClip
   hips.times.resize(frames);
   hips.values.resize(frames);
   std::vector<Transform> targetLocal(nt);
+  Reset();
+  s.frameSeconds = 1.0f / sourceClip.frameRate;
   for (int f = 0; f < frames; ++f) {
     const float t = static_cast<float>(f) / sourceClip.frameRate;
     EGOMAP_RETURN_IF_ERROR(SampleClip(s.source.skeleton, sourceClip, t, s.clipSourceLocal));

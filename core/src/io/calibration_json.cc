@@ -37,6 +37,111 @@ bool ReadFiniteFloat(const json& j, float* out) {
   return true;
 }
 
+json Vec3Json(const glm::vec3& v) {
+  return json::array({ShortestDouble(v.x), ShortestDouble(v.y), ShortestDouble(v.z)});
+}
+
+bool ReadVec3(const json& a, glm::vec3* out) {
+  return a.is_array() && a.size() == 3 && ReadFiniteFloat(a[0], &out->x) &&
+         ReadFiniteFloat(a[1], &out->y) && ReadFiniteFloat(a[2], &out->z);
+}
+
+// "effectors": {"leftHand": {"points": [26 x [x, y, z]], "palm": [...], ...}, ...}; written only
+// when calibrated (a file from before effectors existed reads back the same).
+void WriteEffectors(const BodySurfaceCalibration& c, json* root) {
+  json effectors = json::object();
+  for (int l = 0; l < kEffectorCount; ++l) {
+    const EffectorShape& shape = c.effector[l];
+    if (!shape.calibrated) continue;
+    json e = json::object();
+    json points = json::array();
+    for (const glm::vec3& p : shape.pointCanonical) points.push_back(Vec3Json(p));
+    e["points"] = points;
+    for (int k = 0; k < kContactPointCount; ++k)
+      e[ContactPointName(static_cast<Limb>(l), k)] = Vec3Json(shape.contactPointCanonical[k]);
+    effectors[EffectorName(static_cast<Limb>(l))] = e;
+  }
+  if (!effectors.empty()) (*root)["effectors"] = effectors;
+  if (!c.effectorWarnings.empty()) {
+    json warnings = json::array();
+    for (const std::string& w : c.effectorWarnings) warnings.push_back(w);
+    (*root)["effectorWarnings"] = warnings;
+  }
+}
+
+void ParseEffector(const json& e, Limb limb, EffectorShape* shape, std::ostringstream* errors) {
+  const std::string where = std::string("effectors.") + EffectorName(limb);
+  if (!e.is_object()) {
+    *errors << where << " must be an object; ";
+    return;
+  }
+  bool ok = true;
+  for (auto it = e.begin(); it != e.end(); ++it) {
+    bool known = it.key() == "points";
+    for (int k = 0; k < kContactPointCount; ++k) known = known || it.key() == ContactPointName(limb, k);
+    if (!known) {
+      *errors << where << ": unknown key '" << it.key() << "'; ";
+      ok = false;
+    }
+  }
+  if (!e.contains("points") || !e["points"].is_array() ||
+      e["points"].size() != static_cast<size_t>(kEffectorDirectionCount)) {
+    *errors << where << ".points must be an array of " << kEffectorDirectionCount << " points; ";
+    ok = false;
+  } else {
+    for (int k = 0; k < kEffectorDirectionCount; ++k)
+      if (!ReadVec3(e["points"][k], &shape->pointCanonical[k])) {
+        *errors << where << ".points[" << k << "] must be an array of 3 finite numbers; ";
+        ok = false;
+      }
+  }
+  for (int k = 0; k < kContactPointCount; ++k) {
+    const char* name = ContactPointName(limb, k);
+    if (!e.contains(name) || !ReadVec3(e[name], &shape->contactPointCanonical[k])) {
+      *errors << where << "." << name << " must be an array of 3 finite numbers; ";
+      ok = false;
+    }
+  }
+  shape->calibrated = ok;
+}
+
+// Optional (files from before effectors existed); when given, all four.
+void ParseEffectors(const json& root, BodySurfaceCalibration* c, std::ostringstream* errors) {
+  if (root.contains("effectorWarnings")) {
+    const json& w = root["effectorWarnings"];
+    if (!w.is_array()) {
+      *errors << "'effectorWarnings' must be an array of strings; ";
+    } else {
+      for (size_t i = 0; i < w.size(); ++i) {
+        if (w[i].is_string())
+          c->effectorWarnings.push_back(w[i].get<std::string>());
+        else
+          *errors << "effectorWarnings[" << i << "] must be a string; ";
+      }
+    }
+  }
+  if (!root.contains("effectors")) return;
+  const json& effectors = root["effectors"];
+  if (!effectors.is_object()) {
+    *errors << "'effectors' must be an object of the 4 hands and feet; ";
+    return;
+  }
+  for (auto it = effectors.begin(); it != effectors.end(); ++it) {
+    bool known = false;
+    for (int l = 0; l < kEffectorCount; ++l)
+      known = known || it.key() == EffectorName(static_cast<Limb>(l));
+    if (!known) *errors << "effectors: unknown effector '" << it.key() << "'; ";
+  }
+  for (int l = 0; l < kEffectorCount; ++l) {
+    const char* name = EffectorName(static_cast<Limb>(l));
+    if (!effectors.contains(name)) {
+      *errors << "effectors." << name << " is missing; ";
+      continue;
+    }
+    ParseEffector(effectors[name], static_cast<Limb>(l), &c->effector[l], errors);
+  }
+}
+
 }  // namespace
 
 std::string WriteCalibrationJson(const BodySurfaceCalibration& c) {
@@ -53,6 +158,7 @@ std::string WriteCalibrationJson(const BodySurfaceCalibration& c) {
         json::array({ShortestDouble(o.x), ShortestDouble(o.y), ShortestDouble(o.z)});
   }
   root["trunkVertices"] = vertices;
+  WriteEffectors(c, &root);
   if (!c.warnings.empty()) {
     json warnings = json::array();
     for (const std::string& w : c.warnings) warnings.push_back(w);
@@ -71,7 +177,8 @@ Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& text) {
   c.source = "file";
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string& key = it.key();
-    if (key != "source" && key != "capsuleRadius" && key != "trunkVertices" && key != "warnings")
+    if (key != "source" && key != "capsuleRadius" && key != "trunkVertices" && key != "warnings" &&
+        key != "effectors" && key != "effectorWarnings")
       errors << "unknown key '" << key << "'; ";
   }
   if (root.contains("source")) {
@@ -144,6 +251,7 @@ Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& text) {
       c.vertexOffsetCanonical[v] = o;
     }
   }
+  ParseEffectors(root, &c, &errors);
   std::string s = errors.str();
   if (!s.empty()) {
     s.resize(s.size() - 2);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -15,26 +16,27 @@
 #include "egomap/humanoid.h"
 #include "egomap/io.h"
 #include "egomap/skeleton.h"
+#include "io/gltf_internal.h"
 #ifndef EGOMAP_NO_MESHOPT
 #include <meshoptimizer.h>
 #endif
+#ifndef EGOMAP_NO_DRACO
+#include <draco/compression/decode.h>
+#include <draco/mesh/mesh.h>
+#endif
+#include <map>
 
 namespace egomap {
 namespace {
 
 using json = nlohmann::json;
 
-constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
-constexpr uint32_t kChunkJson = 0x4E4F534A;
-constexpr uint32_t kChunkBin = 0x004E4942;
-constexpr int kFloat = 5126;
+using gltf::DecodeBase64;
+using gltf::kFloat;
+using gltf::kGlbMagic;
+using gltf::ReadU32;
 
 std::string S(uint64_t v) { return std::to_string(v); }
-
-uint32_t ReadU32(const uint8_t* p) {
-  return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
-         (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
-}
 
 const json* Find(const json& o, const char* key) {
   if (!o.is_object()) return nullptr;
@@ -64,57 +66,6 @@ struct JsonErrorLocator {
     return false;
   }
 };
-
-bool DecodeBase64(const char* text, size_t size, std::vector<uint8_t>* out) {
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+' || c == '-') return 62;
-    if (c == '/' || c == '_') return 63;
-    return -1;
-  };
-  out->clear();
-  out->reserve(size / 4 * 3);
-  uint32_t acc = 0;
-  int bits = 0;
-  for (size_t i = 0; i < size; ++i) {
-    char c = text[i];
-    if (c == '=') break;
-    if (c == '\n' || c == '\r' || c == ' ') continue;
-    int v = value(c);
-    if (v < 0) return false;
-    acc = (acc << 6) | static_cast<uint32_t>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out->push_back(static_cast<uint8_t>((acc >> bits) & 0xFF));
-    }
-  }
-  return true;
-}
-
-std::string PercentDecode(const std::string& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size()) {
-      auto hex = [](char c) -> int {
-        if (c >= '0' && c <= '9') return c - '0';
-        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-        return -1;
-      };
-      int hi = hex(s[i + 1]), lo = hex(s[i + 2]);
-      if (hi >= 0 && lo >= 0) {
-        out.push_back(static_cast<char>(hi * 16 + lo));
-        i += 2;
-        continue;
-      }
-    }
-    out.push_back(s[i]);
-  }
-  return out;
-}
 
 int ComponentSize(int componentType) {
   switch (componentType) {
@@ -198,6 +149,9 @@ struct Doc {
   std::vector<Span<const uint8_t>> viewData;
   std::vector<uint64_t> viewStride;
   uint64_t decodedBytes = 0;
+  // KHR_draco_mesh_compression: the decoded elements of each accessor a Draco primitive fills,
+  // tightly packed in the accessor's componentType; read like a bufferView.
+  std::map<int, std::vector<uint8_t>> dracoAccessors;
   std::vector<std::string>* warnings = nullptr;
 
   Status Error(const std::string& message) const { return Status::Error(file + ": " + message); }
@@ -308,14 +262,7 @@ Status ResolveBuffer(Doc& d, int index, Span<const uint8_t>* out) {
         return d.Error(where + ": the data: URI is not valid base64");
       data = Span<const uint8_t>(d.bufferOwned[index]);
     } else {
-      const std::string decoded = PercentDecode(uri);
-      const std::vector<uint8_t>* found = nullptr;
-      for (const auto& resource : d.options->resources) {
-        if (resource.first == uri || resource.first == decoded) {
-          found = &resource.second;
-          break;
-        }
-      }
+      const std::vector<uint8_t>* found = gltf::FindResource(d.options->resources, uri);
       if (found == nullptr)
         return d.Error(where + " refers to the external file '" + uri +
                        "', which was not supplied (pass it in LoadOptions::resources, embed it "
@@ -446,7 +393,8 @@ Status ResolveView(Doc& d, int viewIndex, const std::string& user, Span<const ui
     if (!ResolveBuffer(d, buffer, &fallback).ok())
       return d.Error(where +
                      " is compressed with EXT_meshopt_compression, which this build "
-                     "(WebAssembly) cannot decode; decompress the file first");
+                     "(WebAssembly) cannot decode; load it through egomap.js loadAsset with "
+                     "decoders.meshopt (npm meshoptimizer), or decompress the file first");
 #endif
   }
   Span<const uint8_t> data;
@@ -543,7 +491,15 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
   if (viewIndex < 0 && req.maxCountWithoutView != 0 && count > req.maxCountWithoutView)
     return d.Error(where + ": count " + S(count) + " without a bufferView is over the limit of " +
                    S(req.maxCountWithoutView));
-  if (viewIndex >= 0) {
+  auto draco = d.dracoAccessors.find(index);
+  if (viewIndex < 0 && draco != d.dracoAccessors.end()) {
+    if (draco->second.size() != count * elementSize)
+      return d.Error(where + ": count " + S(count) + " does not match its Draco data (" +
+                     S(draco->second.size() / elementSize) + " elements)");
+    out->assign(static_cast<size_t>(count * comps), T(0));
+    for (uint64_t e = 0; e < count; ++e)
+      EGOMAP_RETURN_IF_ERROR(decodeElement(draco->second.data() + e * elementSize, e));
+  } else if (viewIndex >= 0) {
     Span<const uint8_t> view;
     uint64_t stride = 0;
     EGOMAP_RETURN_IF_ERROR(ResolveView(d, viewIndex, "accessor " + S(index), &view, &stride));
@@ -611,40 +567,12 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
 // ---------------------------------------------------------------------------------------------
 
 Status ParseGlbContainer(Doc& d, Span<const uint8_t> bytes, std::string* jsonText) {
-  if (bytes.size() < 12)
-    return d.Error("truncated GLB: " + S(bytes.size()) + " bytes, the header alone needs 12");
-  if (ReadU32(bytes.data()) != kGlbMagic) return d.Error("not a GLB: wrong magic");
-  const uint32_t version = ReadU32(bytes.data() + 4);
-  if (version != 2)
-    return d.Error("GLB version " + S(version) + " is not supported (only glTF 2.0)");
-  const uint64_t length = ReadU32(bytes.data() + 8);
-  if (length > bytes.size())
-    return d.Error("truncated GLB: the header says " + S(length) + " bytes, only " +
-                   S(bytes.size()) + " are present");
-  if (length < 20) return d.Error("truncated GLB: no JSON chunk");
-  uint64_t offset = 12;
-  int chunk = 0;
-  bool haveJson = false;
-  while (offset + 8 <= length) {
-    const uint64_t chunkLength = ReadU32(bytes.data() + offset);
-    const uint32_t chunkType = ReadU32(bytes.data() + offset + 4);
-    const uint64_t start = offset + 8;
-    if (chunkLength > length - start)
-      return d.Error("truncated GLB: chunk " + std::to_string(chunk) + " declares " +
-                     S(chunkLength) + " bytes, only " + S(length - start) + " remain");
-    if (chunk == 0) {
-      if (chunkType != kChunkJson) return d.Error("GLB: the first chunk is not JSON");
-      jsonText->assign(reinterpret_cast<const char*>(bytes.data() + start),
-                       static_cast<size_t>(chunkLength));
-      haveJson = true;
-    } else if (chunkType == kChunkBin && !d.haveBin) {
-      d.bin = Span<const uint8_t>(bytes.data() + start, static_cast<size_t>(chunkLength));
-      d.haveBin = true;
-    }
-    offset = start + (chunkLength + 3) / 4 * 4;  // chunks are 4-byte aligned
-    ++chunk;
-  }
-  if (!haveJson) return d.Error("truncated GLB: no JSON chunk");
+  gltf::GlbChunks chunks;
+  Status st = gltf::SplitGlb(bytes, &chunks);
+  if (!st.ok()) return d.Error(st.message());
+  *jsonText = std::move(chunks.jsonText);
+  d.bin = chunks.bin;
+  d.haveBin = chunks.haveBin;
   return Status::Ok();
 }
 
@@ -676,6 +604,7 @@ bool IsIgnorableExtension(const std::string& name) {
   for (const char* prefix : kPrefixes)
     if (name.compare(0, std::strlen(prefix), prefix) == 0) return true;
   return name == "KHR_mesh_quantization" || name == "EXT_meshopt_compression" ||
+         name == "KHR_draco_mesh_compression" ||
          name == "EXT_mesh_gpu_instancing" || name == "VRM" || name == "VRMC_vrm" ||
          name == "VRMC_vrm_animation" || name == "VRMC_springBone" ||
          name == "VRMC_node_constraint" || name == "VRMC_materials_mtoon";
@@ -1013,6 +942,102 @@ Status ReadMaterialColor(Doc& d, int material, glm::vec4* color) {
   return Status::Ok();
 }
 
+#ifndef EGOMAP_NO_DRACO
+template <typename T>
+void StoreDracoValues(const draco::PointAttribute& attribute, const draco::Mesh& mesh, int comps,
+                      std::vector<uint8_t>* out) {
+  const uint32_t points = mesh.num_points();
+  out->assign(static_cast<size_t>(points) * comps * sizeof(T), 0);
+  std::vector<T> value(static_cast<size_t>(comps));
+  for (uint32_t p = 0; p < points; ++p) {
+    attribute.ConvertValue<T>(attribute.mapped_index(draco::PointIndex(p)),
+                              static_cast<int8_t>(comps), value.data());
+    std::memcpy(out->data() + static_cast<size_t>(p) * comps * sizeof(T), value.data(),
+                comps * sizeof(T));
+  }
+}
+#endif
+
+// KHR_draco_mesh_compression: decodes the primitive's Draco bufferView with Debian's libdraco
+// and fills the accessors it names (ReadAccessor reads them from Doc::dracoAccessors).
+Status DecodeDraco(Doc& d, const json& prim, const json& ext, const std::string& where) {
+#ifdef EGOMAP_NO_DRACO
+  (void)prim;
+  (void)ext;
+  return d.Error(where + " is compressed with KHR_draco_mesh_compression, which this build "
+                     "(WebAssembly) cannot decode; load it through egomap.js "
+                     "loadAsset with decoders.draco (npm draco3d), or decompress the file first");
+#else
+  const std::string w = where + " (KHR_draco_mesh_compression)";
+  int view = -1;
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, ext, "bufferView", w, d.viewCount, "bufferViews", &view, true));
+  Span<const uint8_t> data;
+  uint64_t stride = 0;
+  EGOMAP_RETURN_IF_ERROR(ResolveView(d, view, w, &data, &stride));
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(data.data()), data.size());
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok())
+    return d.Error(w + ": the Draco data is corrupt (" + decoded.status().error_msg_string() + ")");
+  std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
+  if (!mesh) return d.Error(w + ": the Draco data holds no mesh");
+  if (mesh->num_points() > d.options->limits.maxVertices)
+    return d.Error(w + ": " + S(mesh->num_points()) + " vertices, over the limit of " +
+                   S(d.options->limits.maxVertices));
+  const json* names = Find(ext, "attributes");
+  const json* attributes = Find(prim, "attributes");
+  if (!names || !names->is_object() || !attributes || !attributes->is_object())
+    return d.Error(w + ": needs 'attributes' objects");
+  for (auto it = names->begin(); it != names->end(); ++it) {
+    const std::string aw = w + " attribute " + it.key();
+    int accessor = -1, id = -1;
+    EGOMAP_RETURN_IF_ERROR(
+        GetIndex(d, *attributes, it.key().c_str(), aw, d.accessorCount, "accessors", &accessor, true));
+    EGOMAP_RETURN_IF_ERROR(GetIndex(d, *names, it.key().c_str(), aw, 1u << 20, "ids", &id, true));
+    const draco::PointAttribute* attribute = mesh->GetAttributeByUniqueId(static_cast<uint32_t>(id));
+    if (attribute == nullptr) return d.Error(aw + ": no Draco attribute with id " + S(id));
+    const json& a = (*d.accessors)[accessor];
+    uint64_t componentType = 0;
+    std::string type;
+    EGOMAP_RETURN_IF_ERROR(GetUint(d, a, "componentType", aw, &componentType, true));
+    EGOMAP_RETURN_IF_ERROR(GetString(d, a, "type", aw, &type));
+    int matrixN = 0;
+    const int comps = TypeComponents(type, &matrixN);
+    if (comps == 0 || matrixN != 0 || comps > 4) return d.Error(aw + ": invalid accessor type");
+    std::vector<uint8_t>& out = d.dracoAccessors[accessor];
+    switch (componentType) {
+      case 5120: StoreDracoValues<int8_t>(*attribute, *mesh, comps, &out); break;
+      case 5121: StoreDracoValues<uint8_t>(*attribute, *mesh, comps, &out); break;
+      case 5122: StoreDracoValues<int16_t>(*attribute, *mesh, comps, &out); break;
+      case 5123: StoreDracoValues<uint16_t>(*attribute, *mesh, comps, &out); break;
+      case 5125: StoreDracoValues<uint32_t>(*attribute, *mesh, comps, &out); break;
+      case 5126: StoreDracoValues<float>(*attribute, *mesh, comps, &out); break;
+      default: return d.Error(aw + ": invalid componentType " + S(componentType));
+    }
+  }
+  int indices = -1;
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, prim, "indices", w, d.accessorCount, "accessors", &indices, false));
+  if (indices >= 0) {
+    uint64_t componentType = 0;
+    EGOMAP_RETURN_IF_ERROR(
+        GetUint(d, (*d.accessors)[indices], "componentType", w + " indices", &componentType, true));
+    const int size = ComponentSize(static_cast<int>(componentType));
+    if (size == 0 || componentType == 5126) return d.Error(w + ": invalid index componentType");
+    std::vector<uint8_t>& out = d.dracoAccessors[indices];
+    out.assign(static_cast<size_t>(mesh->num_faces()) * 3 * size, 0);
+    for (uint32_t f = 0; f < mesh->num_faces(); ++f) {
+      const draco::Mesh::Face& face = mesh->face(draco::FaceIndex(f));
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = face[k].value();
+        std::memcpy(out.data() + (static_cast<size_t>(f) * 3 + k) * size, &v, size);  // little endian
+      }
+    }
+  }
+  return Status::Ok();
+#endif
+}
+
 Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int skinIndex,
                      const Asset& asset, const std::vector<SkinInfo>& infos, uint64_t* vertexBudget,
                      MeshPrimitive* out, bool* skipped) {
@@ -1025,8 +1050,8 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
     return Status::Ok();
   }
   if (const json* ext = Find(prim, "extensions"))
-    if (Find(*ext, "KHR_draco_mesh_compression"))
-      return d.Error(where + " uses KHR_draco_mesh_compression, which egomap does not support");
+    if (const json* draco = Find(*ext, "KHR_draco_mesh_compression"))
+      EGOMAP_RETURN_IF_ERROR(DecodeDraco(d, prim, *draco, where));
   const json* attributes = Find(prim, "attributes");
   if (!attributes || !attributes->is_object())
     return d.Error(where + ": 'attributes' must be an object");
@@ -1477,6 +1502,10 @@ Expected<Asset> LoadGltf(Span<const uint8_t> bytes, const LoadOptions& options) 
   EGOMAP_RETURN_IF_ERROR(ReadMeshes(d, &asset, infos));
   EGOMAP_RETURN_IF_ERROR(ReadAnimations(d, &asset));
   EGOMAP_RETURN_IF_ERROR(ReadHumanoid(d, &asset));
+  auto document = std::make_shared<SourceDocument>();
+  document->bytes.assign(bytes.begin(), bytes.end());
+  document->resources = options.resources;
+  asset.document = std::move(document);
   return asset;
 }
 

@@ -10,91 +10,26 @@
 #include <vector>
 
 #include "egomap/io.h"
+#include "io/gltf_internal.h"
 
 namespace egomap {
 namespace {
 
-using json = nlohmann::json;
-
-constexpr int kUnsignedShort = 5123;
-constexpr int kUnsignedInt = 5125;
-constexpr int kFloat = 5126;
-constexpr int kArrayBuffer = 34962;
-constexpr int kElementArrayBuffer = 34963;
+using gltf::Array;
+using gltf::BinBuilder;
+using gltf::json;
+using gltf::kArrayBuffer;
+using gltf::kElementArrayBuffer;
+using gltf::kFloat;
+using gltf::kUnsignedInt;
+using gltf::kUnsignedShort;
 
 std::string S(size_t v) { return std::to_string(v); }
-
-class BinBuilder {
- public:
-  // Appends 4-byte aligned data as a new bufferView; returns its index.
-  int AddView(const void* data, size_t bytes, int target) {
-    while (bin_.size() % 4 != 0) bin_.push_back(0);
-    json view = {{"buffer", 0}, {"byteOffset", bin_.size()}, {"byteLength", bytes}};
-    if (target != 0) view["target"] = target;
-    const uint8_t* p = static_cast<const uint8_t*>(data);
-    bin_.insert(bin_.end(), p, p + bytes);
-    views_.push_back(std::move(view));
-    return static_cast<int>(views_.size() - 1);
-  }
-  int AddAccessor(const void* data, size_t count, int componentType, const char* type,
-                  int components, int target, json min = nullptr, json max = nullptr) {
-    const size_t componentSize = componentType == kUnsignedShort ? 2 : 4;
-    int view = AddView(data, count * components * componentSize, target);
-    json a = {
-        {"bufferView", view}, {"componentType", componentType}, {"count", count}, {"type", type}};
-    if (!min.is_null()) a["min"] = std::move(min);
-    if (!max.is_null()) a["max"] = std::move(max);
-    accessors_.push_back(std::move(a));
-    return static_cast<int>(accessors_.size() - 1);
-  }
-  std::vector<uint8_t>& bin() { return bin_; }
-  json& views() { return views_; }
-  json& accessors() { return accessors_; }
-
- private:
-  std::vector<uint8_t> bin_;
-  json views_ = json::array();
-  json accessors_ = json::array();
-};
 
 bool Finite(const float* v, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return false;
   return true;
-}
-
-json Array(const float* v, size_t n) {
-  json a = json::array();
-  for (size_t i = 0; i < n; ++i) a.push_back(static_cast<double>(v[i]));
-  return a;
-}
-
-void AppendU32(std::vector<uint8_t>* out, uint32_t v) {
-  for (int i = 0; i < 4; ++i) out->push_back(static_cast<uint8_t>((v >> (8 * i)) & 0xFF));
-}
-
-const char* PathName(TrackPath p) {
-  switch (p) {
-    case TrackPath::kTranslation:
-      return "translation";
-    case TrackPath::kRotation:
-      return "rotation";
-    case TrackPath::kScale:
-      return "scale";
-  }
-  return "rotation";
-}
-
-const char* InterpolationName(Interpolation i) {
-  switch (i) {
-    case Interpolation::kLinear:
-      return "LINEAR";
-    case Interpolation::kStep:
-      return "STEP";
-    case Interpolation::kCubicSpline:
-      return "CUBICSPLINE";
-  }
-  return "LINEAR";
 }
 
 Status WriteMeshGroup(const Asset& asset, const std::vector<size_t>& group, BinBuilder* bin,
@@ -171,69 +106,6 @@ Status WriteMeshGroup(const Asset& asset, const std::vector<size_t>& group, BinB
   if (primitives.empty()) return Status::Ok();
   (*meshOut)["primitives"] = std::move(primitives);
   (*meshOut)["name"] = asset.meshes[group.front()].name;
-  return Status::Ok();
-}
-
-Status WriteClip(const AnimationClip& clip, size_t clipIndex, int jointCount, BinBuilder* bin,
-                 std::map<std::vector<float>, int>* inputs, json* animations) {
-  json channels = json::array(), samplers = json::array();
-  std::vector<char> targeted(static_cast<size_t>(jointCount) * 3, 0);
-  for (size_t t = 0; t < clip.tracks.size(); ++t) {
-    const Track& track = clip.tracks[t];
-    const std::string where =
-        "WriteGlb: clip " + S(clipIndex) + " '" + clip.name + "' track " + S(t);
-    if (track.joint < 0 || track.joint >= jointCount)
-      return Status::Error(where + ": joint " + std::to_string(track.joint) + " out of range");
-    char& seen = targeted[static_cast<size_t>(track.joint) * 3 + static_cast<int>(track.path)];
-    if (seen) return Status::Error(where + ": a second track for the same joint and path");
-    seen = 1;
-    const size_t keys = track.times.size();
-    Interpolation interpolation = track.interpolation;
-    const size_t perKey = interpolation == Interpolation::kCubicSpline ? 3 : 1;
-    if (keys == 0 || track.values.size() != keys * perKey)
-      return Status::Error(where + ": " + S(keys) + " keys and " + S(track.values.size()) +
-                           " values");
-    for (size_t k = 0; k < keys; ++k) {
-      if (!std::isfinite(track.times[k]) || track.times[k] < 0.0f)
-        return Status::Error(where + ": key " + S(k) + " has an invalid time");
-      if (k > 0 && !(track.times[k] > track.times[k - 1]))
-        return Status::Error(where + ": key times are not strictly increasing at key " + S(k));
-    }
-    const bool rotation = track.path == TrackPath::kRotation;
-    const int comps = rotation ? 4 : 3;
-    std::vector<float> out;
-    out.reserve(track.values.size() * comps);
-    for (size_t v = 0; v < track.values.size(); ++v) {
-      glm::vec4 value = track.values[v];
-      if (!Finite(&value.x, 4)) return Status::Error(where + ": non-finite value " + S(v));
-      if (rotation && (perKey == 1 || v % 3 == 1)) {
-        float len = glm::length(value);
-        if (len < 1e-12f) return Status::Error(where + ": zero quaternion at value " + S(v));
-        value /= len;
-      }
-      for (int c = 0; c < comps; ++c) out.push_back(value[c]);
-    }
-    int input;
-    auto found = inputs->find(track.times);
-    if (found != inputs->end()) {
-      input = found->second;
-    } else {
-      const float lo = track.times.front(), hi = track.times.back();
-      input = bin->AddAccessor(track.times.data(), keys, kFloat, "SCALAR", 1, 0,
-                               json::array({static_cast<double>(lo)}),
-                               json::array({static_cast<double>(hi)}));
-      (*inputs)[track.times] = input;
-    }
-    int output = bin->AddAccessor(out.data(), track.values.size(), kFloat,
-                                  rotation ? "VEC4" : "VEC3", comps, 0);
-    samplers.push_back({{"input", input},
-                        {"output", output},
-                        {"interpolation", InterpolationName(interpolation)}});
-    channels.push_back({{"sampler", samplers.size() - 1},
-                        {"target", {{"node", track.joint}, {"path", PathName(track.path)}}}});
-  }
-  if (channels.empty()) return Status::Ok();  // glTF animations need at least one channel
-  animations->push_back({{"name", clip.name}, {"channels", channels}, {"samplers", samplers}});
   return Status::Ok();
 }
 
@@ -341,8 +213,12 @@ Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<An
 
   json animations = json::array();
   std::map<std::vector<float>, int> inputs;
-  for (size_t c = 0; c < clips.size(); ++c)
-    EGOMAP_RETURN_IF_ERROR(WriteClip(clips[c], c, n, &bin, &inputs, &animations));
+  std::vector<int> nodeOfJoint(static_cast<size_t>(n));
+  for (int j = 0; j < n; ++j) nodeOfJoint[j] = j;
+  for (size_t c = 0; c < clips.size(); ++c) {
+    Status st = gltf::WriteClip(clips[c], c, nodeOfJoint, &bin, &inputs, &animations);
+    if (!st.ok()) return Status::Error("WriteGlb: " + st.message());
+  }
 
   while (bin.bin().size() % 4 != 0) bin.bin().push_back(0);
   json root;
@@ -360,24 +236,9 @@ Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<An
     root["accessors"] = std::move(bin.accessors());
   }
   std::string text = root.dump(-1, ' ', false, json::error_handler_t::replace);
-  while (text.size() % 4 != 0) text.push_back(' ');
-
-  const size_t total = 12 + 8 + text.size() + (bin.bin().empty() ? 0 : 8 + bin.bin().size());
-  if (total > 0xFFFFFFFFull) return Status::Error("WriteGlb: the file would exceed 4 GiB");
-  std::vector<uint8_t> out;
-  out.reserve(total);
-  AppendU32(&out, 0x46546C67);  // "glTF"
-  AppendU32(&out, 2);
-  AppendU32(&out, static_cast<uint32_t>(total));
-  AppendU32(&out, static_cast<uint32_t>(text.size()));
-  AppendU32(&out, 0x4E4F534A);  // JSON
-  out.insert(out.end(), text.begin(), text.end());
-  if (!bin.bin().empty()) {
-    AppendU32(&out, static_cast<uint32_t>(bin.bin().size()));
-    AppendU32(&out, 0x004E4942);  // BIN
-    out.insert(out.end(), bin.bin().begin(), bin.bin().end());
-  }
-  return out;
+  auto glb = gltf::AssembleGlb(std::move(text), std::move(bin.bin()));
+  if (!glb.ok()) return Status::Error("WriteGlb: " + glb.message());
+  return glb;
 }
 
 }  // namespace egomap

@@ -2,7 +2,7 @@
 // wrapper (egomap.d.ts, documented in docs/api-js.md).
 import type { CreateEgomapOptions, Egomap } from './egomap.js';
 
-export { Asset, Character, Clip, Egomap, Retargeter } from './egomap.js';
+export { Asset, Character, Clip, Egomap, Retargeter, decodeCompressedGlb, usesCompression } from './egomap.js';
 export type {
   BuildCharacterOptions, ClipInfo, ContactMetrics, CreateEgomapOptions, CreateRetargeterOptions,
   RetargetDebug, RetargetMode, RetargetOptionInfo, RetargetOptions, RigArrays, SurfaceDebug,

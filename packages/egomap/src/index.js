@@ -3,7 +3,7 @@
 // webpack 5, esbuild with a file loader) find and copy it. Types in index.d.ts.
 import { createEgomap as createEgomapWithOptions } from './egomap.js';
 
-export { Asset, Character, Clip, Egomap, Retargeter } from './egomap.js';
+export { Asset, Character, Clip, Egomap, Retargeter, decodeCompressedGlb, usesCompression } from './egomap.js';
 export { version } from './version.js';
 
 const IS_NODE =

@@ -1,0 +1,257 @@
+// egomap sweep: the body sweep (docs/evaluation.md "Body sweep"). Retargets every given motion
+// onto the generated sweep bodies and onto given skinned characters, egocentric and baseline,
+// measures the contacts on each target's skin (core/include/egomap/skin_contacts.h) and writes
+// JSON: per run, per body, per class, per character and overall.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "egomap/body_sweep.h"
+#include "egomap/clip_util.h"
+#include "egomap/generator.h"
+
+namespace egomap::cli {
+namespace {
+
+struct SweepArgs {
+  std::vector<std::string> motions, characters;
+  std::string json;
+  int perClass = 16;
+  int stride = 1;
+};
+
+Expected<int> ParseCount(const std::string& key, const std::string& value, int lo, int hi) {
+  char* end = nullptr;
+  const long n = std::strtol(value.c_str(), &end, 10);
+  if (!end || *end != '\0' || n < lo || n > hi)
+    return Status::Error(key + " must be an integer in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], not '" + value + "'");
+  return static_cast<int>(n);
+}
+
+Expected<SweepArgs> ParseSweepArgs(int argc, char** argv) {
+  SweepArgs a;
+  for (int i = 0; i < argc; ++i) {
+    const std::string key = argv[i];
+    if (key.rfind("--", 0) != 0) return Status::Error("unexpected argument '" + key + "'");
+    if (i + 1 >= argc) return Status::Error(key + " needs a value");
+    const std::string value = argv[++i];
+    if (key == "--motion") {
+      a.motions.push_back(value);
+    } else if (key == "--character") {
+      a.characters.push_back(value);
+    } else if (key == "--json") {
+      a.json = value;
+    } else if (key == "--per-class") {
+      auto n = ParseCount(key, value, 0, 1000);
+      if (!n.ok()) return n.status();
+      a.perClass = *n;
+    } else if (key == "--stride") {
+      auto n = ParseCount(key, value, 1, 1000);
+      if (!n.ok()) return n.status();
+      a.stride = *n;
+    } else {
+      return Status::Error("unknown option " + key);
+    }
+  }
+  if (a.motions.empty()) return Status::Error("missing --motion");
+  if (a.json.empty()) return Status::Error("missing --json");
+  return a;
+}
+
+std::string Stem(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  const size_t dot = name.rfind('.');
+  return dot == std::string::npos ? name : name.substr(0, dot);
+}
+
+nlohmann::json Fraction(double f) { return f < 0 ? nlohmann::json(nullptr) : nlohmann::json(f); }
+
+nlohmann::json ModeJson(const SweepModeScore& s) {
+  nlohmann::json j;
+  j["contacts"] = s.skin.contacts;
+  j["measured"] = s.skin.measured;
+  j["kept"] = s.skin.kept;
+  j["keptFraction"] = Fraction(s.skin.keptFraction);
+  j["meanGapShare"] = s.skin.meanGapShare;
+  j["maxGapShare"] = s.skin.maxGapShare;
+  j["meanExtraDepth"] = s.skin.meanExtraDepth;
+  j["maxExtraDepth"] = s.skin.maxExtraDepth;
+  j["crudeContacts"] = s.crudeContacts;
+  j["crudeKept"] = s.crudeKept;
+  j["crudeMeanError"] = s.crudeMeanError;
+  j["pairs"] = SkinPairsJson(s.skin);
+  return j;
+}
+
+nlohmann::json TallyJson(const SweepTally& ego, const SweepTally& base) {
+  nlohmann::json j;
+  j["measured"] = ego.measured;
+  j["egocentricKept"] = ego.kept;
+  j["baselineKept"] = base.kept;
+  j["egocentric"] = Fraction(ego.KeptFraction());
+  j["baseline"] = Fraction(base.KeptFraction());
+  j["crudeContacts"] = ego.crudeContacts;
+  j["crudeEgocentric"] = Fraction(ego.CrudeKeptFraction());
+  j["crudeBaseline"] = Fraction(base.CrudeKeptFraction());
+  return j;
+}
+
+struct Motion {
+  std::string path;
+  Asset asset;
+  Character character;
+  AnimationClip clip;
+  SweepClip sweep;
+};
+
+// Scores every motion onto one target; adds to the tallies; returns the runs' JSON.
+Expected<nlohmann::json> ScoreTarget(const std::vector<Motion>& motions, const Character& target,
+                                     const Asset& asset, SweepTally* ego, SweepTally* base,
+                                     bool* skinned) {
+  auto surface = ContactSurface::Create(target, &asset);
+  if (!surface.ok()) return surface.status();
+  *skinned = surface->isSkin();
+  nlohmann::json runs = nlohmann::json::array();
+  for (const Motion& m : motions) {
+    auto score = ScoreSweepTarget(m.sweep, target, &*surface);
+    if (!score.ok()) return Status::Error(Stem(m.path) + ": " + score.message());
+    ego->Add(score->egocentric);
+    base->Add(score->baseline);
+    nlohmann::json run;
+    run["motion"] = Stem(m.path);
+    run["egocentric"] = ModeJson(score->egocentric);
+    run["baseline"] = ModeJson(score->baseline);
+    runs.push_back(run);
+  }
+  return runs;
+}
+
+}  // namespace
+
+int RunSweep(int argc, char** argv) {
+  auto args = ParseSweepArgs(argc, argv);
+  if (!args.ok()) return Fail("sweep: " + args.message());
+  // Motions first: their source contacts are found once.
+  std::vector<Motion> motions(args->motions.size());
+  for (size_t i = 0; i < motions.size(); ++i) {
+    Motion& m = motions[i];
+    m.path = args->motions[i];
+    auto asset = LoadAssetFile(m.path);
+    if (!asset.ok()) return Fail("sweep: " + asset.message());
+    m.asset = std::move(*asset);
+    auto character = LoadCharacterFile(m.path, m.asset, "", "", "");
+    if (!character.ok()) return Fail("sweep: " + m.path + ": " + character.message());
+    m.character = std::move(*character);
+    auto clip = FindClip(m.asset.clips, "");
+    if (!clip.ok()) return Fail("sweep: " + m.path + ": " + clip.message());
+    m.clip = **clip;
+  }
+  for (Motion& m : motions) {
+    auto sweep = PrepareSweepClip(Stem(m.path), m.character, &m.asset, m.clip, args->stride);
+    if (!sweep.ok()) return Fail("sweep: " + sweep.message());
+    m.sweep = std::move(*sweep);
+    int contacts = 0;
+    for (const SkinContactFrame& f : m.sweep.sourceContacts) contacts += f.count;
+    std::fprintf(stderr, "%s: %d source contacts on the %s\n", m.sweep.name.c_str(), contacts,
+                 m.sweep.sourceIsSkin ? "skin" : "crude surface");
+  }
+
+  nlohmann::json doc;
+  doc["perClass"] = args->perClass;
+  doc["stride"] = args->stride;
+  const SkinContactOptions options;
+  doc["keptGapShare"] = options.keptGapShare;
+  doc["keptExtraDepth"] = options.keptExtraDepth;
+  doc["sourceContactDistance"] = options.sourceContactDistance;
+  doc["motions"] = nlohmann::json::array();
+  for (const Motion& m : motions) doc["motions"].push_back(Stem(m.path));
+
+  std::map<std::string, std::pair<SweepTally, SweepTally>> classes;
+  SweepTally allEgo, allBase;
+  nlohmann::json bodies = nlohmann::json::array();
+  int belowBaseline = 0;
+  for (const SweepBody& body : SweepBodies(args->perClass)) {
+    auto asset = GenerateCharacter(body.measurements, GeneratorOptions{body.name});
+    if (!asset.ok()) return Fail("sweep: " + body.name + ": " + asset.message());
+    auto character = BuildCharacter(*asset, CharacterOptions{body.name});
+    if (!character.ok()) return Fail("sweep: " + body.name + ": " + character.message());
+    SweepTally ego, base;
+    bool skinned = false;
+    auto runs = ScoreTarget(motions, *character, *asset, &ego, &base, &skinned);
+    if (!runs.ok()) return Fail("sweep: " + body.name + ": " + runs.message());
+    classes[body.bodyClass].first.Add(ego);
+    classes[body.bodyClass].second.Add(base);
+    allEgo.Add(ego);
+    allBase.Add(base);
+    if (ego.kept < base.kept) ++belowBaseline;
+    nlohmann::json b;
+    b["name"] = body.name;
+    b["class"] = body.bodyClass;
+    b["measurements"] = nlohmann::json::parse(WriteMeasurementsJson(body.measurements));
+    b["summary"] = TallyJson(ego, base);
+    b["runs"] = *runs;
+    bodies.push_back(b);
+    std::fprintf(stderr, "%-16s kept egocentric %5.1f %%, baseline %5.1f %% of %ld\n",
+                 body.name.c_str(), 100 * ego.KeptFraction(), 100 * base.KeptFraction(),
+                 ego.measured);
+  }
+  doc["bodies"] = bodies;
+  nlohmann::json classJson = nlohmann::json::object();
+  for (const std::string& name : SweepClassNames())
+    if (classes.count(name)) classJson[name] = TallyJson(classes[name].first, classes[name].second);
+  doc["classes"] = classJson;
+  doc["overall"] = TallyJson(allEgo, allBase);
+  doc["bodiesBelowBaseline"] = belowBaseline;
+
+  nlohmann::json characters = nlohmann::json::array();
+  for (const std::string& path : args->characters) {
+    nlohmann::json c;
+    c["path"] = path;
+    c["name"] = Stem(path);
+    auto asset = LoadAssetFile(path);
+    Expected<Character> character = asset.ok() ? LoadCharacterFile(path, *asset, "", "", "")
+                                               : Expected<Character>(asset.status());
+    if (!character.ok()) {
+      c["loaded"] = false;
+      c["error"] = character.message();
+      std::fprintf(stderr, "%s: not measured: %s\n", path.c_str(), character.message().c_str());
+      characters.push_back(c);
+      continue;
+    }
+    SweepTally ego, base;
+    bool skinned = false;
+    auto runs = ScoreTarget(motions, *character, *asset, &ego, &base, &skinned);
+    c["loaded"] = runs.ok();
+    if (!runs.ok()) {
+      c["error"] = runs.message();
+      std::fprintf(stderr, "%s: not measured: %s\n", path.c_str(), runs.message().c_str());
+    } else {
+      c["skin"] = skinned;
+      c["height"] = character->height;
+      c["summary"] = TallyJson(ego, base);
+      c["runs"] = *runs;
+      std::fprintf(stderr, "%-16s kept egocentric %5.1f %%, baseline %5.1f %% of %ld\n",
+                   Stem(path).c_str(), 100 * ego.KeptFraction(), 100 * base.KeptFraction(),
+                   ego.measured);
+    }
+    characters.push_back(c);
+  }
+  doc["characters"] = characters;
+  const std::string text = doc.dump(1);
+  Status st = WriteFileAtomic(args->json, text.data(), text.size());
+  if (!st.ok()) return Fail("sweep: " + st.message());
+  std::printf("overall kept: egocentric %.1f %%, baseline %.1f %% of %ld contacts; %d bodies "
+              "below the baseline\n",
+              100 * allEgo.KeptFraction(), 100 * allBase.KeptFraction(), allEgo.measured,
+              belowBaseline);
+  return 0;
+}
+
+}  // namespace egomap::cli

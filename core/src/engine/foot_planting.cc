@@ -1,0 +1,311 @@
+// Floor and foot planting (foot_planting.h; docs/choices.md "Floor and foot planting").
+#include "engine/foot_planting.h"
+
+#include <cmath>
+#include <string>
+
+#include "engine/base_retarget.h"
+#include "egomap/body_surface.h"
+#include "engine/limb_ik.h"  // kIkSoftReachFraction
+#include "egomap/math.h"
+
+namespace egomap {
+
+namespace {
+
+constexpr HumanBone kFootBone[2] = {HumanBone::kLeftFoot, HumanBone::kRightFoot};
+constexpr HumanBone kToesBone[2] = {HumanBone::kLeftToes, HumanBone::kRightToes};
+constexpr Limb kLeg[2] = {Limb::kLeftLeg, Limb::kRightLeg};
+
+// Share of the target height taken off every correction (see PlantFeet::Run).
+constexpr float kDeadBand = 1e-5f;
+// Weight of the forward-knee bend axis against the leg's own (sine of the bend), LegOntoGoal.
+constexpr float kStraightLegHint = 0.1f;
+
+glm::vec3 Horizontal(const glm::vec3& v, const glm::vec3& up) { return v - glm::dot(v, up) * up; }
+
+FootContactPoint PointOn(const Character& c, int joint, glm::vec3 restWorld) {
+  FootContactPoint p;
+  p.joint = joint;
+  p.offsetLocal = glm::vec3(glm::inverse(c.restGlobal[joint]) * glm::vec4(restWorld, 1.0f));
+  return p;
+}
+
+// Per foot: where its heel and toe should be this frame and the source point's state.
+struct FootGoal {
+  std::array<glm::vec3, 2> currentWorld;  // heel, toe where the pose puts them
+  std::array<glm::vec3, 2> goalWorld;
+  bool moved = false;
+  float plantWeight = 0.0f;  // 1 planted, fading to 0 over the release (the hips drop's weight)
+};
+
+// The two-bone IK of the planting: the least rotation of the leg that puts the ankle on the goal.
+// The knee bends in its own plane to the goal's distance (softly clamped over the last
+// kIkSoftReachFraction of the reach, so a leg never snaps straight), then the whole leg turns
+// about the hip onto the goal. A correction of a few millimetres turns the bones by as little;
+// the limb IK's swivel choice would re-pick the knee's plane of a nearly straight leg. World
+// turns of the thigh and of the shank.
+void LegOntoGoal(const glm::vec3& hip, const glm::vec3& knee, const glm::vec3& ankle,
+                 const glm::vec3& goal, const glm::vec3& kneeForward, glm::quat* thighTurn,
+                 glm::quat* shankTurn) {
+  const glm::vec3 u = knee - hip, v = ankle - knee;
+  const float l1 = glm::length(u), l2 = glm::length(v);
+  // Bend axis: the knee's plane, the forward knee's where the leg is (nearly) straight, so
+  // the axis does not turn over where a standing leg passes straight (bends below ~6 degrees).
+  glm::vec3 axis = glm::cross(u, v) + kStraightLegHint * l1 * l2 * glm::cross(kneeForward, v / l2);
+  const float axisLength = glm::length(axis);
+  axis = axisLength > 0.0f ? axis / axisLength : glm::vec3(1, 0, 0);
+  const float reach = l1 + l2, band = kIkSoftReachFraction * reach;
+  float d = glm::length(goal - hip);
+  // The soft clamp starts at the leg's own extension when that is already in the band.
+  const float knee0 = std::max(reach - band, std::min(glm::length(ankle - hip), reach));
+  const float rest = reach - knee0;
+  if (d > knee0) d = rest > 0.0f ? knee0 + rest * (1.0f - std::exp(-(d - knee0) / rest)) : knee0;
+  d = std::max(d, std::fabs(l1 - l2) + band);
+  // Angles between the thigh and shank directions, in forms that stay accurate near straight:
+  // d^2 = (l1 + l2)^2 - 4 l1 l2 sin^2(bend / 2).
+  const float bendNow = std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
+  const float halfSine = std::sqrt(std::max(0.0f, (reach - d) * (reach + d)) / (4.0f * l1 * l2));
+  const float bendGoal = 2.0f * std::asin(std::min(1.0f, halfSine));
+  const glm::quat bend = glm::angleAxis(bendGoal - bendNow, axis);
+  const glm::vec3 ankleBent = knee + bend * v;
+  const glm::quat swing = RotationBetween(glm::normalize(ankleBent - hip), glm::normalize(goal - hip));
+  *thighTurn = swing;
+  *shankTurn = glm::normalize(swing * bend);
+}
+
+}  // namespace
+
+bool SourceCutDetector::Step(const glm::mat4& hipsWorld, float sourceHeight, float frameSeconds) {
+  const glm::vec3 position = PositionOf(hipsWorld);
+  const glm::quat rotation = glm::normalize(RotationOf(hipsWorld));
+  const bool cut =
+      have && (std::fabs(glm::dot(rotation, previousHipsRotationWorld)) < std::cos(0.5f * kCutTurnRadians) ||
+               glm::length(position - previousHipsWorld) > kCutSpeed * sourceHeight * frameSeconds);
+  previousHipsWorld = position;
+  previousHipsRotationWorld = rotation;
+  have = true;
+  return cut;
+}
+
+FootContactPoints ComputeFootContactPoints(const Character& c) {
+  FootContactPoints out;
+  const glm::vec3 up = c.upWorld;
+  for (int side = 0; side < 2; ++side) {
+    const int foot = c.resolvedJoint[Index(kFootBone[side])];
+    const glm::vec3 ankle = PositionOf(c.restGlobal[foot]);
+    const auto onFloor = [&](glm::vec3 p) { return p + (c.floorY - glm::dot(p, up)) * up; };
+    out.points[side][0] = PointOn(c, foot, onFloor(ankle));
+    const int toes = c.humanoid[kToesBone[side]];
+    if (toes >= 0) {
+      out.points[side][1] = PointOn(c, toes, onFloor(PositionOf(c.restGlobal[toes])));
+    } else {
+      out.points[side][1] =
+          PointOn(c, foot, onFloor(ankle + kFootToeReachRatio * c.height * c.forwardWorld));
+    }
+  }
+  return out;
+}
+
+Status PlantFeet::Validate() const {
+  std::string errors;
+  if (!source) errors += "source is null; ";
+  if (!target) errors += "target is null; ";
+  if (!sourcePoints) errors += "sourcePoints is null; ";
+  if (!targetPoints) errors += "targetPoints is null; ";
+  if (!state) errors += "state is null; ";
+  if (!(frameSeconds > 0.0f) || !std::isfinite(frameSeconds))
+    errors += "frameSeconds must be a positive finite number; ";
+  for (float w : legWeight)
+    if (!(w >= 0.0f && w <= 1.0f)) errors += "legWeight must be in [0, 1]; ";
+  if (!(hipsHeightRatio > 0.0f) || !std::isfinite(hipsHeightRatio))
+    errors += "hipsHeightRatio must be positive; ";
+  if (!(strideRatio > 0.0f) || !std::isfinite(strideRatio)) errors += "strideRatio must be positive; ";
+  if (source) {
+    const size_t n = static_cast<size_t>(source->skeleton.jointCount());
+    if (sourceGlobalWorld.size() != n) errors += "sourceGlobalWorld has the wrong size; ";
+    if (!(source->height > 0.0f)) errors += "the source height must be positive; ";
+    if (sourcePoints)
+      for (const auto& foot : sourcePoints->points)
+        for (const auto& p : foot)
+          if (p.joint < 0 || static_cast<size_t>(p.joint) >= n)
+            errors += "a source contact point has no joint; ";
+  }
+  if (target) {
+    const size_t n = static_cast<size_t>(target->skeleton.jointCount());
+    if (targetLocal.size() != n || targetGlobalWorld.size() != n || scratchRotationWorld.size() != n ||
+        scratchHasRotation.size() != n)
+      errors += "the target spans have the wrong size; ";
+    if (!(target->height > 0.0f)) errors += "the target height must be positive; ";
+    if (targetPoints)
+      for (const auto& foot : targetPoints->points)
+        for (const auto& p : foot)
+          if (p.joint < 0 || static_cast<size_t>(p.joint) >= n)
+            errors += "a target contact point has no joint; ";
+  }
+  if (errors.empty()) return Status::Ok();
+  errors.resize(errors.size() - 2);
+  return Status::Error("plant feet: " + errors);
+}
+
+Status PlantFeet::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  FootPlantingState next = *state;
+  const glm::vec3 upS = source->upWorld, upT = target->upWorld;
+  const float hs = source->height, ht = target->height;
+
+  // 1. Contacts on the source and where the target's heel and toe go (floor, planting).
+  std::array<FootGoal, 2> goals;
+  for (int side = 0; side < 2; ++side) {
+    FootGoal& goal = goals[side];
+    for (int k = 0; k < 2; ++k) {
+      ContactPointState& st = next.points[side][k];
+      const glm::vec3 s = ContactPointWorld(sourcePoints->points[side][k], sourceGlobalWorld);
+      const glm::vec3 t = ContactPointWorld(targetPoints->points[side][k], targetGlobalWorld);
+      // The slide is measured on the base retarget's point: what the rotation transfer and the
+      // root motion give. The egocentric leg's own moves (a contact, the leg gate's fade) pass
+      // through; fighting them pinned a standing leg straight and popped its knee.
+      const glm::vec3 b = basePointWorld != nullptr ? (*basePointWorld)[side][k] : t;
+      const float height = glm::dot(s, upS) - source->floorY;
+      const float speed =
+          next.havePrevious ? glm::length(Horizontal(s - st.previousSourceWorld, upS)) / frameSeconds
+                            : 0.0f;
+      const bool planted = ContactPlanted(st.planted, height, speed, hs, options);
+      // The fading correction of an earlier release: what a new plant starts from.
+      glm::vec3 fading(0.0f);
+      float fade = 0.0f;
+      if (!st.planted && st.releaseLeft > 0.0f) {
+        st.releaseLeft = std::max(0.0f, st.releaseLeft - frameSeconds);
+        fade = Smoothstep(0.0f, options.releaseSeconds, st.releaseLeft);
+        fading = fade * st.releaseCorrectionWorld;
+      }
+      glm::vec3 horizontal(0.0f);
+      if (planted) {
+        if (!st.planted) {
+          st.sourceAtPlantWorld = s;
+          st.targetAtPlantWorld = b + fading;
+        }
+        const glm::vec3 creep = facingSourceToTarget * Horizontal(s - st.sourceAtPlantWorld, upS);
+        horizontal = Horizontal(st.targetAtPlantWorld + strideRatio * creep - b, upT);
+        st.releaseLeft = 0.0f;
+      } else if (st.planted) {
+        // Released this frame: the last correction fades out from here.
+        st.releaseCorrectionWorld = st.correctionWorld;
+        st.releaseLeft = options.releaseSeconds;
+        horizontal = st.correctionWorld;
+        fade = 1.0f;
+      } else {
+        horizontal = fading;
+      }
+      // The floor as an element: the source's height above its floor, scaled, above the target's.
+      const float floorWeight = 1.0f - Smoothstep(options.floorBand * hs, 2.0f * options.floorBand * hs,
+                                                  height);
+      const float goalHeight = target->floorY + hipsHeightRatio * height;
+      const glm::vec3 vertical = floorWeight * (goalHeight - glm::dot(t, upT)) * upT;
+      st.planted = planted;
+      st.correctionWorld = horizontal;
+      st.previousSourceWorld = s;
+      // Float noise (1e-7 m where source = target) is not a correction: the first kDeadBand of
+      // the height is taken off every move, continuously, so the identity stays exact.
+      glm::vec3 move = legWeight[side] * (horizontal + vertical);
+      const float length = glm::length(move);
+      const float dead = kDeadBand * ht;
+      move = length > dead ? move * ((length - dead) / length) : glm::vec3(0.0f);
+      goal.currentWorld[k] = t;
+      goal.goalWorld[k] = t + move;
+      goal.moved = goal.moved || length > dead;
+      goal.plantWeight = std::max(goal.plantWeight, legWeight[side] * (planted ? 1.0f : fade));
+    }
+  }
+  next.havePrevious = true;
+
+  // 2. The feet's goals: the heel moved to its goal, the foot turned so the toe follows.
+  std::array<glm::vec3, 2> ankleGoal;
+  std::array<glm::quat, 2> footTurn;
+  std::array<int, 2> footJoint, hipJoint;
+  bool anyMoved = false;
+  for (int side = 0; side < 2; ++side) {
+    const FootGoal& goal = goals[side];
+    footJoint[side] = target->resolvedJoint[Index(kFootBone[side])];
+    hipJoint[side] = target->resolvedJoint[Index(LimbRootBone(kLeg[side]))];
+    const glm::vec3 ankle = PositionOf(targetGlobalWorld[footJoint[side]]);
+    ankleGoal[side] = ankle;
+    footTurn[side] = glm::quat(1, 0, 0, 0);
+    if (!goal.moved) continue;
+    anyMoved = true;
+    const glm::vec3 from = goal.currentWorld[1] - goal.currentWorld[0];
+    const glm::vec3 to = goal.goalWorld[1] - goal.goalWorld[0];
+    if (glm::length(from) > 1e-6f * ht && glm::length(to) > 1e-6f * ht)
+      footTurn[side] = RotationBetween(glm::normalize(from), glm::normalize(to));
+    ankleGoal[side] = goal.goalWorld[0] + footTurn[side] * (ankle - goal.currentWorld[0]);
+  }
+  if (!anyMoved && !(next.hipsDrop > 0.0f)) {
+    next.haveDrop = true;
+    *state = next;
+    return Status::Ok();
+  }
+
+  // 3. The hips go down when a planted foot's goal is beyond the leg's reach (no straight-knee
+  // pop), weighted by the plant's fade; a swinging foot takes what its leg reaches. The drop moves
+  // at most maxDropSpeed: a millimetre of hips height bends a straight standing leg's knee by a
+  // centimetre or more, and a need that vanishes in a frame (the other foot lifting) would pop it.
+  float drop = 0.0f;
+  for (int side = 0; side < 2; ++side) {
+    if (!(goals[side].plantWeight > 0.0f)) continue;
+    const int knee = target->resolvedJoint[Index(LimbMidBone(kLeg[side]))];
+    const glm::vec3 hip = PositionOf(targetGlobalWorld[hipJoint[side]]);
+    const glm::vec3 kneeWorld = PositionOf(targetGlobalWorld[knee]);
+    const glm::vec3 ankleWorld = PositionOf(targetGlobalWorld[footJoint[side]]);
+    const float full = glm::length(kneeWorld - hip) + glm::length(ankleWorld - kneeWorld);
+    // Only what the goal asks beyond the leg's own extension (a straight standing leg stays).
+    const float reach = std::max(glm::length(ankleWorld - hip), options.maxReachFraction * full);
+    const glm::vec3 w = hip - ankleGoal[side];
+    if (glm::length(w) <= reach) continue;
+    const float along = glm::dot(w, upT);
+    const float disc = along * along - glm::dot(w, w) + reach * reach;
+    drop = std::max(drop, goals[side].plantWeight * (disc >= 0.0f ? along - std::sqrt(disc) : along));
+  }
+  drop = std::max(0.0f, drop - kDeadBand * ht);
+  if (next.haveDrop) {
+    const float step = options.maxDropSpeed * ht * frameSeconds;
+    drop = next.hipsDrop + std::max(-step, std::min(step, drop - next.hipsDrop));
+  }
+  next.hipsDrop = drop;
+  next.haveDrop = true;
+  const Skeleton& skel = target->skeleton;
+  const int hips = target->resolvedJoint[Index(HumanBone::kHips)];
+  for (size_t i = 0; i < scratchHasRotation.size(); ++i) scratchHasRotation[i] = 0;
+  if (drop > 0.0f) {
+    const int parent = skel.parents[hips];
+    const glm::vec3 dropWorld = -drop * upT;
+    targetLocal[hips].translation +=
+        parent < 0 ? dropWorld : glm::vec3(glm::inverse(targetGlobalWorld[parent]) * glm::vec4(dropWorld, 0.0f));
+    ForwardKinematicsWithGlobalRotations(skel, targetLocal, scratchRotationWorld, scratchHasRotation,
+                                         targetGlobalWorld);
+  }
+
+  // 4. Each leg turned onto its ankle goal with the least change (LegOntoGoal), the foot turned.
+  for (int side = 0; side < 2; ++side) {
+    if (!goals[side].moved && !(drop > 0.0f)) continue;
+    const Limb leg = kLeg[side];
+    const int hip = hipJoint[side], knee = target->resolvedJoint[Index(LimbMidBone(leg))];
+    const int foot = footJoint[side];
+    const glm::vec3 kneeForward =
+        RotationOf(targetGlobalWorld[hip]) * target->jointToCanonical[Index(LimbRootBone(leg))] *
+        glm::vec3(0, 0, 1);
+    glm::quat thighTurn, shankTurn;
+    LegOntoGoal(PositionOf(targetGlobalWorld[hip]), PositionOf(targetGlobalWorld[knee]),
+                PositionOf(targetGlobalWorld[foot]), ankleGoal[side], kneeForward, &thighTurn,
+                &shankTurn);
+    scratchRotationWorld[hip] = glm::normalize(thighTurn * RotationOf(targetGlobalWorld[hip]));
+    scratchRotationWorld[knee] = glm::normalize(shankTurn * RotationOf(targetGlobalWorld[knee]));
+    scratchRotationWorld[foot] = glm::normalize(footTurn[side] * RotationOf(targetGlobalWorld[foot]));
+    scratchHasRotation[hip] = scratchHasRotation[knee] = scratchHasRotation[foot] = 1;
+  }
+  ForwardKinematicsWithGlobalRotations(skel, targetLocal, scratchRotationWorld, scratchHasRotation,
+                                       targetGlobalWorld);
+  *state = next;
+  return Status::Ok();
+}
+
+}  // namespace egomap

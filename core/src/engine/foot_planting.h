@@ -1,0 +1,134 @@
+// Feet on the floor (docs/choices.md "Floor and foot planting"): the floor as one more reference
+// element for the feet, and online foot planting. The retargeter's only temporal state lives here
+// (FootPlantingState): contacts are detected on the source alone from the current and past frames
+// (no look-ahead), so the retargeter stays online; Retargeter::Reset() clears it.
+//
+// - Floor: each character's floor is its lowest skin point at rest (Character::floorY). A heel or
+//   toe within floorBand of the source floor is put at the target floor plus the source's height
+//   above its floor times the hips-height ratio (a foot on the source floor is on the target's;
+//   10 cm up is 10 cm x the scale up), fading out to floorBand x 2.
+// - Planting: a heel or toe is planted while it is low and slow on the source (hysteresis: it
+//   enters below plantHeight / plantSpeed and leaves above releaseHeight / releaseSpeed). While
+//   planted its horizontal position on the target moves from where it was at the plant by the
+//   source point's displacement since then times the stride ratio: 0 on a still source foot, the
+//   source's own creep scaled, so source = target and a uniformly scaled target are unchanged.
+//   The correction is what the base retarget's point slid; the egocentric leg's own moves pass.
+//   On release the correction fades out over releaseSeconds (smoothstep).
+// - The foot is moved (heel translation, heel-to-toe turn) and the leg re-solved by the limb IK;
+//   when a moved ankle is beyond maxReachFraction of the leg's reach the hips go down first.
+#pragma once
+#include <array>
+
+#include "egomap/character.h"
+#include "egomap/span.h"
+#include "egomap/status.h"
+
+namespace egomap {
+
+// Where a character's heel and toe are: a point fixed in the frame of the joint that carries it
+// (the foot for the heel, the toes for the toe when there is a toes joint). At rest both are on
+// the floor: the heel under the ankle, the toe under the toes joint (else ahead of the ankle by
+// kFootToeReachRatio of the height). The one place that says where the contact points are.
+struct FootContactPoint {
+  int joint = -1;              // skeleton joint carrying the point
+  glm::vec3 offsetLocal{0.0f};  // in that joint's frame (its world matrix's inverse)
+};
+struct FootContactPoints {
+  // [side][0 heel, 1 toe]; side 0 left, 1 right.
+  std::array<std::array<FootContactPoint, 2>, 2> points;
+};
+constexpr float kFootToeReachRatio = 0.07f;
+FootContactPoints ComputeFootContactPoints(const Character& character);
+
+// World position of a contact point under the skeleton's world matrices.
+inline glm::vec3 ContactPointWorld(const FootContactPoint& point, Span<const glm::mat4> globalWorld) {
+  return glm::vec3(globalWorld[point.joint] * glm::vec4(point.offsetLocal, 1.0f));
+}
+
+struct FootPlantingOptions {
+  // Shares of the source height, and heights per second.
+  float plantHeight = 0.015f;
+  float releaseHeight = 0.025f;
+  float plantSpeed = 0.05f;
+  float releaseSpeed = 0.1f;
+  float floorBand = 0.05f;
+  float releaseSeconds = 0.2f;
+  float maxReachFraction = 0.985f;
+  float maxDropSpeed = 0.01f;  // heights per second
+};
+
+// One frame of a contact point's detection on the source (hysteresis): planted when it was not
+// and is below plantHeight and plantSpeed, still planted while below releaseHeight and
+// releaseSpeed. Height above the source floor in metres, horizontal speed in metres per second.
+// The eval's planted frames use it too (foot_metrics.h).
+inline bool ContactPlanted(bool wasPlanted, float height, float speed, float sourceHeight,
+                           const FootPlantingOptions& o) {
+  return wasPlanted ? (height < o.releaseHeight * sourceHeight && speed < o.releaseSpeed * sourceHeight)
+                    : (height < o.plantHeight * sourceHeight && speed < o.plantSpeed * sourceHeight);
+}
+
+// Per contact point, carried from frame to frame.
+struct ContactPointState {
+  glm::vec3 previousSourceWorld{0.0f};
+  glm::vec3 sourceAtPlantWorld{0.0f};
+  glm::vec3 targetAtPlantWorld{0.0f};
+  glm::vec3 releaseCorrectionWorld{0.0f};  // horizontal correction when released
+  glm::vec3 correctionWorld{0.0f};         // horizontal correction applied this frame
+  float releaseLeft = 0.0f;                // seconds of the release fade left
+  bool planted = false;
+};
+struct FootPlantingState {
+  std::array<std::array<ContactPointState, 2>, 2> points{};  // [side][heel, toe]
+  float hipsDrop = 0.0f;  // metres, applied on the last frame
+  bool havePrevious = false;
+  bool haveDrop = false;
+};
+
+// A cut in the source (a seek, a loop, a teleport, a different pose): its hips turn by more than
+// kCutTurnRadians in a frame or move faster than kCutSpeed heights per second, which no body
+// does. The temporal state is then forgotten, as Retargeter::Reset() would: the frame after a cut
+// is the same as a first frame (also a source turned as a whole gives the turned result).
+constexpr float kCutTurnRadians = 1.0471976f;  // 60 degrees
+constexpr float kCutSpeed = 10.0f;
+struct SourceCutDetector {
+  glm::vec3 previousHipsWorld{0.0f};
+  glm::quat previousHipsRotationWorld{1, 0, 0, 0};
+  bool have = false;
+  // True when this frame is a cut from the previous one; remembers this frame.
+  bool Step(const glm::mat4& hipsWorld, float sourceHeight, float frameSeconds);
+};
+
+// One frame, after the rest of the retargeter: moves the target's hips and legs in place.
+struct PlantFeet {
+  const Character* source = nullptr;
+  const Character* target = nullptr;
+  const FootContactPoints* sourcePoints = nullptr;
+  const FootContactPoints* targetPoints = nullptr;
+  Span<const glm::mat4> sourceGlobalWorld;
+  // The target's heel and toe under the base retarget this frame ([side][heel, toe]): the slide
+  // is what moves them while planted. Null: the points of targetGlobalWorld.
+  const std::array<std::array<glm::vec3, 2>, 2>* basePointWorld = nullptr;
+  float frameSeconds = 1.0f / 30.0f;
+  float hipsHeightRatio = 1.0f;  // vertical scale (the floor distance)
+  float strideRatio = 1.0f;      // horizontal scale (the planted creep)
+  glm::quat facingSourceToTarget{1, 0, 0, 0};
+  // Per leg (0 left, 1 right), how much of the floor and the holding applies: 1 - the leg's
+  // contact weight (leg_contact.h). A leg near another element (a knee on the other knee, a hand
+  // on the knee, a foot on the knee) keeps the egocentric solution the rest of the body was solved
+  // against: moving it afterwards took the alien's hands off its knees (0.9 -> 2.0 % of the
+  // height on sitting_hands_on_knees).
+  std::array<float, 2> legWeight{{1.0f, 1.0f}};
+  FootPlantingOptions options;
+  // In/out: every target joint.
+  Span<Transform> targetLocal;
+  Span<glm::mat4> targetGlobalWorld;
+  // Scratch of the target's joint count (ForwardKinematicsWithGlobalRotations).
+  Span<glm::quat> scratchRotationWorld;
+  Span<unsigned char> scratchHasRotation;
+  FootPlantingState* state = nullptr;
+
+  Status Validate() const;  // lists every failure
+  Status Run() const;       // Validate() then the frame; the state is untouched on failure
+};
+
+}  // namespace egomap

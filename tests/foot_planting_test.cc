@@ -1,0 +1,194 @@
+// Feet on the floor and legs that follow the source (docs/choices.md "Floor and foot planting",
+// "Legs away from contact"; docs/evaluation.md "Feet and legs"): the planting's temporal state
+// (Reset, RetargetClip = frame by frame), the Wizard and Robot legs on a standing motion, and the
+// planted feet of real mocap against the baseline.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "egomap/character.h"
+#include "egomap/foot_metrics.h"
+#include "egomap/io.h"
+#include "egomap/metrics.h"
+#include "egomap/retargeter.h"
+#include "engine/foot_planting.h"
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+Asset LoadFile(const std::string& path) {
+  auto bytes = test::ReadBytes(path);
+  LoadOptions options;
+  options.name = path;
+  auto asset = LoadAsset(bytes, options);
+  EXPECT_TRUE(asset.ok()) << path << ": " << asset.message();
+  return asset.ok() ? *asset : Asset();
+}
+
+Character Build(const Asset& asset) {
+  auto c = BuildCharacter(asset, {});
+  EXPECT_TRUE(c.ok()) << c.message();
+  return c.ok() ? *c : Character();
+}
+
+// Frame by frame, both modes, through the eval's FootMetricsAccumulator (on the target's skin).
+struct FeetResult {
+  FootMetrics egocentric, baseline;
+};
+FeetResult MeasureFeet(const Character& source, const AnimationClip& clip, const Character& target,
+                       const Asset& targetAsset, RetargetOptions options = {}, int maxFrames = 100000) {
+  const int frames = std::min(clip.frameCount(), maxFrames);
+  std::vector<std::vector<Transform>> out[2];
+  for (int m = 0; m < 2; ++m) {
+    options.mode = m == 0 ? RetargetMode::kEgocentric : RetargetMode::kBaseline;
+    auto r = Retargeter::Create(source, target, options);
+    EXPECT_TRUE(r.ok()) << r.message();
+    std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+    std::vector<Transform> targetLocal(target.skeleton.jointCount());
+    for (int f = 0; f < frames; ++f) {
+      EXPECT_OK(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
+      EXPECT_OK((*r)->Retarget(sourceLocal, targetLocal, 1.0f / clip.frameRate));
+      out[m].push_back(targetLocal);
+    }
+  }
+  FeetResult result;
+  for (int m = 0; m < 2; ++m) {
+    FrameEvaluator evaluator(source, target);
+    FootMetricsAccumulator feet(source, target, &targetAsset, clip.frameRate);
+    std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+    std::vector<glm::mat4> sourceGlobal(source.skeleton.jointCount());
+    std::vector<glm::mat4> baselineGlobal(target.skeleton.jointCount());
+    for (int f = 0; f < frames; ++f) {
+      EXPECT_OK(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
+      FrameContactMetrics contacts;
+      EXPECT_OK(evaluator.Measure(sourceLocal, out[m][f], &contacts));
+      EXPECT_OK(ComputeGlobalMatrices(source.skeleton, sourceLocal, sourceGlobal));
+      EXPECT_OK(ComputeGlobalMatrices(target.skeleton, out[1][f], baselineGlobal));
+      feet.AddFrame(sourceGlobal, evaluator.targetGlobal(), baselineGlobal, contacts);
+    }
+    (m == 0 ? result.egocentric : result.baseline) = feet.Summary();
+  }
+  return result;
+}
+
+void Print(const char* what, const FootMetrics& f) {
+  std::printf("%-40s planted %5d height %.3f%% (max %.3f%%) depth %.2f cm slide %.4f H/s "
+              "(source %.4f) leg drift %.2f deg (max %.1f) on %d frames%s\n",
+              what, f.plantedSamples, 100 * f.meanPlantedHeight, 100 * f.maxPlantedHeight,
+              100 * f.maxDepthBelowFloor, f.slidePerSecond, f.sourceSlidePerSecond,
+              f.legDriftMeanDegrees, f.legDriftMaxDegrees, f.legFreeFrames, f.onSkin ? " (skin)" : "");
+}
+
+// The heel and toe points lie on the floor at rest, under the ankle and the toes.
+TEST(FootPlanting, ContactPointsAreOnTheFloorAtRest) {
+  const Asset a = LoadFile(test::SourcePath("assets/characters/woman.glb"));
+  const Character c = Build(a);
+  const FootContactPoints points = ComputeFootContactPoints(c);
+  for (int side = 0; side < 2; ++side)
+    for (int k = 0; k < 2; ++k) {
+      const glm::vec3 p = ContactPointWorld(points.points[side][k], c.restGlobal);
+      EXPECT_NEAR(p.y, c.floorY, 1e-5f) << side << " " << k;
+    }
+  const glm::vec3 heel = ContactPointWorld(points.points[0][0], c.restGlobal);
+  const glm::vec3 ankle = PositionOf(c.restGlobal[c.resolvedJoint[Index(HumanBone::kLeftFoot)]]);
+  EXPECT_NEAR(heel.x, ankle.x, 1e-5f);
+  EXPECT_NEAR(heel.z, ankle.z, 1e-5f);
+}
+
+// The planting is the only temporal state: RetargetClip (which resets first) equals Reset() and
+// Retarget() frame by frame at 1 / rate, and a second pass after Reset() gives the same frames.
+TEST(FootPlanting, RetargetClipEqualsFrameByFrameAndResetRestarts) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  const Character target = Build(LoadFile(test::SourcePath("assets/characters/child.glb")));
+  AnimationClip clip = m.clips[0];
+  auto r = Retargeter::Create(source, target);
+  ASSERT_TRUE(r.ok()) << r.message();
+  // The first 200 frames of the jumps (a shorter clip keeps the test quick).
+  for (Track& t : clip.tracks) {
+    const size_t n = std::min<size_t>(t.times.size(), 200);
+    t.times.resize(n);
+    t.values.resize(n);
+  }
+  clip.duration = 199.0f / clip.frameRate;
+  auto whole = (*r)->RetargetClip(clip);
+  ASSERT_TRUE(whole.ok()) << whole.message();
+  std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+  std::vector<Transform> targetLocal(target.skeleton.jointCount());
+  int plantedFrames = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    (*r)->Reset();
+    float worst = 0.0f;
+    for (int f = 0; f < clip.frameCount(); ++f) {
+      ASSERT_OK(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
+      ASSERT_OK((*r)->Retarget(sourceLocal, targetLocal, 1.0f / clip.frameRate));
+      if (pass == 0) plantedFrames += (*r)->FootPlanted(0) || (*r)->FootPlanted(1);
+      for (int j = 0; j < target.skeleton.jointCount(); ++j) {
+        const glm::vec4 q = whole->tracks[j].values[f];
+        const glm::quat& got = targetLocal[j].rotation;
+        worst = std::max(worst, glm::length(glm::vec4(got.x, got.y, got.z, got.w) - q));
+      }
+    }
+    EXPECT_EQ(worst, 0.0f) << "pass " << pass;
+  }
+  EXPECT_GT(plantedFrames, 20);  // the clip does plant its feet
+  EXPECT_FALSE((*r)->Retarget(sourceLocal, targetLocal, 0.0f).ok());  // a bad time step is an error
+}
+
+// quaternius Wizard and Robot on rltonoli boca (standing, no leg contact): their leg capsules
+// (0.21 m thighs in the Wizard's robe, 0.19 m shins on the Robot) are far thicker than the space
+// between the legs, and the other leg's capsule candidates, holding half of the knee's weight,
+// put the knee half a metre out: 40-55 degrees of leg drift. With the legs following the base
+// retarget away from contact, under 5 degrees (measured 0.4-1.2).
+TEST(FootPlanting, WizardAndRobotLegsFollowTheSourceOnBoca) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/rltonoli_source_animation-boca.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  for (const char* name : {"quaternius_Wizard", "quaternius_Robot"}) {
+    const Asset a = LoadFile(test::SharedData(std::string("characters/") + name + ".glb"));
+    const Character target = Build(a);
+    const FeetResult on = MeasureFeet(source, m.clips[0], target, a, {}, 300);
+    RetargetOptions old;
+    old.legsFollowSource = false;
+    const FeetResult off = MeasureFeet(source, m.clips[0], target, a, old, 300);
+    Print((std::string(name) + " legs follow").c_str(), on.egocentric);
+    Print((std::string(name) + " without").c_str(), off.egocentric);
+    EXPECT_GT(on.egocentric.legFreeFrames, 250) << name;
+    EXPECT_LT(on.egocentric.legDriftMeanDegrees, 5.0f) << name;
+    EXPECT_GT(off.egocentric.legDriftMeanDegrees, 20.0f) << name << " (the drift the gate removes)";
+  }
+}
+
+// Real mocap (CMU 01_01: jumps, turns, steps) onto the shipped characters, on their skin: planted
+// feet a third as far off the floor as the baseline's (measured 0.94-1.07 % of the height against
+// 3.2-4.0 %), never more than 0.5 cm below it, and sliding no more than the source's own feet
+// (scaled), less than the baseline's. The holding keeps the source's creep by design (source =
+// target must give the motion back), so the slide is the source's: 0.039 heights/s on this clip.
+TEST(FootPlanting, PlantedFeetStayOnTheFloorOnCmu0101) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  for (const char* name : {"child", "woman", "alien"}) {
+    const Asset a = LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
+    const Character target = Build(a);
+    const FeetResult r = MeasureFeet(source, m.clips[0], target, a, {}, 900);
+    Print((std::string("cmu 01_01 onto ") + name + " egocentric").c_str(), r.egocentric);
+    Print((std::string("cmu 01_01 onto ") + name + " baseline").c_str(), r.baseline);
+    EXPECT_TRUE(r.egocentric.onSkin) << name;
+    EXPECT_GT(r.egocentric.plantedSamples, 300) << name;
+    EXPECT_LT(r.egocentric.meanPlantedHeight, 0.4f * r.baseline.meanPlantedHeight) << name;
+    EXPECT_LT(r.egocentric.maxDepthBelowFloor, 0.005f) << name;
+    EXPECT_LT(r.egocentric.slidePerSecond, r.baseline.slidePerSecond) << name;
+    EXPECT_LT(r.egocentric.slidePerSecond, 1.25f * r.egocentric.sourceSlidePerSecond) << name;
+  }
+}
+
+}  // namespace
+}  // namespace egomap
