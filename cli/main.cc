@@ -51,8 +51,10 @@ const Command kCommands[] = {
      "        [--progress auto|bar|json]   one retargeting per manifest line (docs/batch.md)\n"},
     {"sweep", egomap::cli::RunSweep,
      "  sweep --motion M [--motion M2 ...] [--character C ...] --json OUT.json\n"
-     "        [--per-class N] [--stride S]\n"
-     "                        contacts kept on the skin of the sweep bodies\n"},
+     "        [--per-class N] [--stride S] [--[no-]fit-trunk-faces] [method options]\n"
+     "                        contacts kept on the skin of the sweep bodies (method options:\n"
+     "                        the egocentric run's)\n",
+     /*methodOptions=*/true, /*withMode=*/false},
 };
 
 void PrintUsage(std::FILE* to) {

@@ -14,6 +14,7 @@
 #include "egomap/body_sweep.h"
 #include "egomap/clip_util.h"
 #include "egomap/generator.h"
+#include "retarget_flags.h"
 
 namespace egomap::cli {
 namespace {
@@ -23,6 +24,9 @@ struct SweepArgs {
   std::string json;
   int perClass = 16;
   int stride = 1;
+  // Every source, body and character built with it (--fit-trunk-faces / --no-fit-trunk-faces).
+  bool fitTrunkFaces = CharacterOptions{}.fitTrunkFaces;
+  RetargetOptions options;     // the egocentric run's method flags (the baseline's mode only)
 };
 
 Expected<int> ParseCount(const std::string& key, const std::string& value, int lo, int hi) {
@@ -36,9 +40,24 @@ Expected<int> ParseCount(const std::string& key, const std::string& value, int l
 
 Expected<SweepArgs> ParseSweepArgs(int argc, char** argv) {
   SweepArgs a;
+  std::vector<std::string> optionKeys, optionFlags;
+  AddRetargetOptionFlags(/*withMode=*/false, &optionKeys, &optionFlags);
+  const auto among = [](const std::vector<std::string>& list, const std::string& name) {
+    return std::find(list.begin(), list.end(), name) != list.end();
+  };
+  Args optionArgs;
   for (int i = 0; i < argc; ++i) {
     const std::string key = argv[i];
     if (key.rfind("--", 0) != 0) return Status::Error("unexpected argument '" + key + "'");
+    const std::string name = key.substr(2);
+    if (name == "fit-trunk-faces" || name == "no-fit-trunk-faces") {
+      a.fitTrunkFaces = name == "fit-trunk-faces";
+      continue;
+    }
+    if (among(optionFlags, name)) {
+      optionArgs.values[name] = "";
+      continue;
+    }
     if (i + 1 >= argc) return Status::Error(key + " needs a value");
     const std::string value = argv[++i];
     if (key == "--motion") {
@@ -55,10 +74,13 @@ Expected<SweepArgs> ParseSweepArgs(int argc, char** argv) {
       auto n = ParseCount(key, value, 1, 1000);
       if (!n.ok()) return n.status();
       a.stride = *n;
+    } else if (among(optionKeys, name)) {
+      optionArgs.values[name] = value;
     } else {
       return Status::Error("unknown option " + key);
     }
   }
+  EGOMAP_RETURN_IF_ERROR(ReadRetargetOptionFlags(optionArgs, /*withMode=*/false, &a.options));
   if (a.motions.empty()) return Status::Error("missing --motion");
   if (a.json.empty()) return Status::Error("missing --json");
   return a;
@@ -113,14 +135,14 @@ struct Motion {
 
 // Scores every motion onto one target; adds to the tallies; returns the runs' JSON.
 Expected<nlohmann::json> ScoreTarget(const std::vector<Motion>& motions, const Character& target,
-                                     const Asset& asset, SweepTally* ego, SweepTally* base,
-                                     bool* skinned) {
+                                     const Asset& asset, const RetargetOptions& options,
+                                     SweepTally* ego, SweepTally* base, bool* skinned) {
   auto surface = ContactSurface::Create(target, &asset);
   if (!surface.ok()) return surface.status();
   *skinned = surface->isSkin();
   nlohmann::json runs = nlohmann::json::array();
   for (const Motion& m : motions) {
-    auto score = ScoreSweepTarget(m.sweep, target, &*surface);
+    auto score = ScoreSweepTarget(m.sweep, target, &*surface, {}, options);
     if (!score.ok()) return Status::Error(Stem(m.path) + ": " + score.message());
     ego->Add(score->egocentric);
     base->Add(score->baseline);
@@ -146,7 +168,7 @@ int RunSweep(int argc, char** argv) {
     auto asset = LoadAssetFile(m.path);
     if (!asset.ok()) return Fail("sweep: " + asset.message());
     m.asset = std::move(*asset);
-    auto character = LoadCharacterFile(m.path, m.asset, "", "", "");
+    auto character = LoadCharacterFile(m.path, m.asset, "", "", "", args->fitTrunkFaces);
     if (!character.ok()) return Fail("sweep: " + m.path + ": " + character.message());
     m.character = std::move(*character);
     auto clip = FindClip(m.asset.clips, "");
@@ -166,6 +188,8 @@ int RunSweep(int argc, char** argv) {
   nlohmann::json doc;
   doc["perClass"] = args->perClass;
   doc["stride"] = args->stride;
+  doc["fitTrunkFaces"] = args->fitTrunkFaces;
+  doc["effectorExtent"] = args->options.effectorExtent;
   const SkinContactOptions options;
   doc["keptGapShare"] = options.keptGapShare;
   doc["keptExtraDepth"] = options.keptExtraDepth;
@@ -180,11 +204,13 @@ int RunSweep(int argc, char** argv) {
   for (const SweepBody& body : SweepBodies(args->perClass)) {
     auto asset = GenerateCharacter(body.measurements, GeneratorOptions{body.name});
     if (!asset.ok()) return Fail("sweep: " + body.name + ": " + asset.message());
-    auto character = BuildCharacter(*asset, CharacterOptions{body.name});
+    CharacterOptions characterOptions{body.name};
+    characterOptions.fitTrunkFaces = args->fitTrunkFaces;
+    auto character = BuildCharacter(*asset, characterOptions);
     if (!character.ok()) return Fail("sweep: " + body.name + ": " + character.message());
     SweepTally ego, base;
     bool skinned = false;
-    auto runs = ScoreTarget(motions, *character, *asset, &ego, &base, &skinned);
+    auto runs = ScoreTarget(motions, *character, *asset, args->options, &ego, &base, &skinned);
     if (!runs.ok()) return Fail("sweep: " + body.name + ": " + runs.message());
     classes[body.bodyClass].first.Add(ego);
     classes[body.bodyClass].second.Add(base);
@@ -216,7 +242,7 @@ int RunSweep(int argc, char** argv) {
     c["path"] = path;
     c["name"] = Stem(path);
     auto asset = LoadAssetFile(path);
-    Expected<Character> character = asset.ok() ? LoadCharacterFile(path, *asset, "", "", "")
+    Expected<Character> character = asset.ok() ? LoadCharacterFile(path, *asset, "", "", "", args->fitTrunkFaces)
                                                : Expected<Character>(asset.status());
     if (!character.ok()) {
       c["loaded"] = false;
@@ -227,7 +253,7 @@ int RunSweep(int argc, char** argv) {
     }
     SweepTally ego, base;
     bool skinned = false;
-    auto runs = ScoreTarget(motions, *character, *asset, &ego, &base, &skinned);
+    auto runs = ScoreTarget(motions, *character, *asset, args->options, &ego, &base, &skinned);
     c["loaded"] = runs.ok();
     if (!runs.ok()) {
       c["error"] = runs.message();

@@ -181,6 +181,28 @@ TEST(ArmPair, ElbowIsPushedOntoItsTrunkClearance) {
   EXPECT_EQ(RunStage(r)[0].elbowWorld, arms[0].elbowWorld);
 }
 
+// A straight arm (hanging at full reach, as at rest) whose elbow a bound met with equality pushes
+// by float noise (1e-7): it moves by about that much. Placing it afresh would bend it, since the
+// reach clamp (1e-6 of the reach) puts the elbow sqrt(2 x 0.25 x 2.5e-7) = 0.35 mm off the line
+// (measured as a 2e-5 m source = target deviation before the placement became a move).
+TEST(ArmPair, AStraightArmMovesByAVanishingCorrectionOnly) {
+  std::array<ArmChain, 2> arms;
+  arms[0] = {{0, 0, 0}, {0, -0.25f, 0}, {0, -0.5f, 0}};
+  arms[1] = {{-1, 0, 0}, {-1, -0.25f, 0}, {-1, -0.5f, 0}};
+  const PosedSurface source = SurfaceOf(arms);
+  TrunkClearances clearances;
+  clearances.arms[0].active = true;
+  clearances.arms[0].normalWorld = {1, 0, 0};
+  clearances.arms[0].elbowBound = 1e-7f;
+  RefineArmPair r = Stage(arms, &source);
+  r.clearances = &clearances;
+  r.rounds = 1;
+  const std::array<ArmChain, 2> out = RunStage(r);
+  EXPECT_LT(glm::length(out[0].elbowWorld - arms[0].elbowWorld), 1e-6f);
+  EXPECT_LT(glm::length(out[0].handWorld - arms[0].handWorld), 1e-6f);
+  EXPECT_EQ(out[1].elbowWorld, arms[1].elbowWorld);
+}
+
 // Forearms crossing as an X seen from the front (they meet at x = 0, y = 0.01): the source's left
 // one 0.09 in front of the right (+Z), 0.01 apart with radii 0.04 (the order counts fully); the
 // target's 0.09 behind, not touching: after the rounds the order is the source's.

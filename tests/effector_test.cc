@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "engine/body_surface_internal.h"
 #include "engine/calibration.h"
 #include "egomap/character.h"
 #include "egomap/generator.h"
@@ -323,7 +324,9 @@ TEST(FacesOnTheSkin, MeshComesNearerTheSkinAndStaysSymmetric) {
   for (const char* name : {"performer", "child", "woman", "alien"}) {
     SCOPED_TRACE(name);
     const Asset asset = Generated(name);
-    Expected<Character> rays = BuildCharacter(asset);
+    CharacterOptions rayOptions;
+    rayOptions.fitTrunkFaces = false;
+    Expected<Character> rays = BuildCharacter(asset, rayOptions);
     CharacterOptions options;
     options.fitTrunkFaces = true;
     Expected<Character> faces = BuildCharacter(asset, options);
@@ -339,6 +342,51 @@ TEST(FacesOnTheSkin, MeshComesNearerTheSkinAndStaysSymmetric) {
       EXPECT_LT(glm::length(faces->surface.vertexOffsetCanonical[v] - mirrored), 1e-3f) << v;
     }
   }
+}
+
+// The same fit on a body without skin (FitTrunkFacesToBody): a BVH source's vertices lie on the
+// analytic body (elliptic rings, head ellipsoid) and its faces are chords inside it, so every
+// vertex the fit moves goes outward along its ray, by less than the three passes' 0.06 H, and the
+// mesh stays symmetric; the other calibration fields are untouched.
+TEST(FacesOnTheSkin, BoneEstimatedBodyGetsItsFacesOnItsAnalyticBody) {
+  LoadOptions load;
+  load.name = "hands_on_belly.bvh";
+  Expected<Asset> loaded =
+      LoadAsset(test::ReadBytes(test::SourcePath("assets/motions/hands_on_belly.bvh")), load);
+  ASSERT_OK(loaded);
+  const Asset& asset = *loaded;
+  CharacterOptions rayOptions;
+  rayOptions.fitTrunkFaces = false;
+  CharacterOptions faceOptions;
+  faceOptions.fitTrunkFaces = true;
+  Expected<Character> rays = BuildCharacter(asset, rayOptions);
+  Expected<Character> faces = BuildCharacter(asset, faceOptions);
+  ASSERT_OK(rays);
+  ASSERT_OK(faces);
+  ASSERT_EQ(rays->surface.source, "bones");
+  PosedSurface before, after;
+  PoseBodySurface(rays->surface, rays->restPose, &before);
+  PoseBodySurface(faces->surface, faces->restPose, &after);
+  const float H = rays->height;
+  int moved = 0;
+  for (int v = 0; v < kTrunkVertexCount; ++v) {
+    const glm::vec3 shift = after.verticesWorld[v] - before.verticesWorld[v];
+    if (glm::length(shift) < 1e-4f * H) continue;
+    ++moved;
+    // Outward: along the vertex's own ray (body frame x = left, y = up, z = forward).
+    const glm::vec3 dirBody = internal::SpecDirectionBody(internal::GetTrunkVertexSpec(v));
+    const glm::vec3 up = rays->upWorld, forward = rays->forwardWorld;
+    const glm::vec3 ray = glm::cross(up, forward) * dirBody.x + up * dirBody.y + forward * dirBody.z;
+    EXPECT_GT(glm::dot(shift, ray), 0.99f * glm::length(shift)) << v;
+    EXPECT_LT(glm::length(shift), 0.06f * H) << v;
+    glm::vec3 mirrored = faces->surface.vertexOffsetCanonical[MirroredTrunkVertex(v)];
+    mirrored.x = -mirrored.x;
+    EXPECT_LT(glm::length(faces->surface.vertexOffsetCanonical[v] - mirrored), 1e-3f) << v;
+  }
+  std::printf("bones-estimated performer: %d of %d vertices moved onto the analytic body\n", moved,
+              kTrunkVertexCount);
+  EXPECT_GT(moved, kTrunkVertexCount / 2);
+  EXPECT_EQ(faces->surface.capsuleRadius, rays->surface.capsuleRadius);
 }
 
 }  // namespace

@@ -47,8 +47,10 @@ Asset LoadShippedMotion(const std::string& name) {
   return LoadFile(test::SourcePath("assets/motions/" + name + ".glb"));
 }
 
-Character Build(const Asset& asset) {
-  auto c = BuildCharacter(asset, {});
+Character Build(const Asset& asset, bool fitTrunkFaces = CharacterOptions{}.fitTrunkFaces) {
+  CharacterOptions options;
+  options.fitTrunkFaces = fitTrunkFaces;
+  auto c = BuildCharacter(asset, options);
   EXPECT_TRUE(c.ok()) << c.message();
   return c.ok() ? *c : Character();
 }
@@ -233,6 +235,38 @@ TEST(RetargeterInvariants, UniformlyScaledTargetGivesEveryShippedClipScaled) {
   }
 }
 
+// The same two invariants with the faces of the crude mesh fitted to the skin
+// (CharacterOptions::fitTrunkFaces, docs/body-surface.md "Faces on the skin"): the fit must scale
+// with the body (its weights are continuous, so float noise cannot pick another triangle) and
+// leave source = target exact.
+TEST(RetargeterInvariants, FacesOnTheSkinKeepIdentityAndScale) {
+  for (const char* motion : kShippedMotions) {
+    Asset m = LoadShippedMotion(motion);
+    ASSERT_FALSE(m.clips.empty()) << motion;
+    Character source = Build(m, /*fitTrunkFaces=*/true);
+    std::vector<std::vector<glm::mat4>> sourceWorld;
+    auto same = RetargetWorld(source, m.clips[0], source, &sourceWorld);
+    Deviation identity = CompareWorld(sourceWorld, same, 1.0f);
+    Print("identity, faces", motion, same.size(), source, identity);
+    EXPECT_LT(identity.rotation, kIdentityRotationTolerance) << motion;
+    EXPECT_LT(identity.position, kIdentityPositionTolerance) << motion;
+    for (float s : {0.6f, 1.7f}) {
+      Character target = Build(ScaledAsset(m, s), /*fitTrunkFaces=*/true);
+      for (int v = 0; v < kTrunkVertexCount; ++v)
+        ASSERT_LT(glm::length(target.surface.vertexOffsetCanonical[v] -
+                              s * source.surface.vertexOffsetCanonical[v]),
+                  1e-5f)
+            << motion << " vertex " << v << " scaled by " << s;
+      sourceWorld.clear();
+      auto got = RetargetWorld(source, m.clips[0], target, &sourceWorld);
+      Deviation d = CompareWorld(sourceWorld, got, s);
+      Print(s < 1.0f ? "scale 0.6, faces" : "scale 1.7, faces", motion, got.size(), source, d);
+      EXPECT_LT(d.rotation, kScaleRotationTolerance) << motion << " scaled by " << s;
+      EXPECT_LT(d.position, kScalePositionTolerance) << motion << " scaled by " << s;
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Mirror through the sagittal plane x = 0 of characters that face +Z with their left at +X
 // (generator.h): M = diag(-1, 1, 1). A world matrix G becomes M G M on the mirrored joint, so
@@ -345,6 +379,23 @@ BodySurfaceCalibration SymmetrizedCalibration(const BodySurfaceCalibration& c) {
     out.capsuleRadius[k] =
         0.5f *
         (c.capsuleRadius[k] + c.capsuleRadius[Index(MirroredSegment(static_cast<LimbSegment>(k)))]);
+  // The hands and feet: each support point the mean of its own and the other side's point in the
+  // mirrored direction, reflected (the effector extent reads them in the mirrored frame).
+  for (int limb = 0; limb < kLimbCount; ++limb) {
+    const EffectorShape& own = c.effector[limb];
+    const EffectorShape& other = c.effector[limb ^ 1];  // left/right pairs: 0-1, 2-3
+    EffectorShape& shape = out.effector[limb];
+    for (int k = 0; k < kEffectorDirectionCount; ++k) {
+      const glm::vec3 u = EffectorDirection(k);
+      int m = k;
+      for (int j = 0; j < kEffectorDirectionCount; ++j)
+        if (glm::length(EffectorDirection(j) - glm::vec3(-u.x, u.y, u.z)) < 1e-6f) m = j;
+      shape.pointCanonical[k] = 0.5f * (own.pointCanonical[k] + Reflect(other.pointCanonical[m]));
+    }
+    for (int p = 0; p < kContactPointCount; ++p)
+      shape.contactPointCanonical[p] =
+          0.5f * (own.contactPointCanonical[p] + Reflect(other.contactPointCanonical[p]));
+  }
   out.source = "file";
   return out;
 }

@@ -218,8 +218,14 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
       if (cal.ok() && options.fitTrunkFaces)
         EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToSkin(c, asset, &*cal));
     }
-    if (!cal.ok() && options.measurements) cal = CalibrateFromMeasurements(c, *options.measurements);
-    if (!cal.ok()) cal = CalibrateFromBones(c);
+    if (!cal.ok()) {
+      cal = Status::Error("no calibration");
+      if (options.measurements) cal = CalibrateFromMeasurements(c, *options.measurements);
+      const BodyMeasurements* measured = cal.ok() ? options.measurements : nullptr;
+      if (!cal.ok()) cal = CalibrateFromBones(c);
+      if (cal.ok() && options.fitTrunkFaces)
+        EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToBody(c, measured, &*cal));
+    }
     if (!cal.ok()) return cal.status();
     c.surface = *cal;
   }

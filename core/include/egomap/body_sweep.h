@@ -8,6 +8,7 @@
 #include "egomap/asset.h"
 #include "egomap/character.h"
 #include "egomap/measurements.h"
+#include "egomap/retarget_options.h"
 #include "egomap/skin_contacts.h"
 
 namespace egomap {
@@ -51,9 +52,11 @@ struct SweepScore {
 };
 
 // Retargets the clip onto `target` in both modes and measures it on `targetSurface` (posed here).
+// `retargetOptions` are the egocentric run's; the baseline run takes only its mode.
 Expected<SweepScore> ScoreSweepTarget(const SweepClip& clip, const Character& target,
                                       ContactSurface* targetSurface,
-                                      const SkinContactOptions& options = {});
+                                      const SkinContactOptions& options = {},
+                                      const RetargetOptions& retargetOptions = {});
 
 // Kept contacts summed over runs (a class, a body, the whole sweep).
 struct SweepTally {

@@ -71,6 +71,19 @@ void PlaceArm(float l1, float l2, const glm::vec3& handWanted, const glm::vec3& 
   if (len > tiny) arm->elbowWorld = centre + (radius / len) * w;
 }
 
+// PlaceArm as a move: the arm moves by the placement of the wanted points minus the placement of
+// its own, so no correction leaves it exactly where it is. Near full extension the placement alone
+// is not the identity: the reach clamp (1e-6 of the reach) bends a straight arm by a few tenths
+// of a millimetre, which a float-noise correction then switched on (source = target, 2e-5 m).
+void MoveArm(float l1, float l2, const glm::vec3& handWanted, const glm::vec3& elbowWanted,
+             ArmChain* arm) {
+  ArmChain placedNow = *arm, placedWanted = *arm;
+  PlaceArm(l1, l2, arm->handWorld, arm->elbowWorld, &placedNow);
+  PlaceArm(l1, l2, handWanted, elbowWanted, &placedWanted);
+  arm->handWorld += placedWanted.handWorld - placedNow.handWorld;
+  arm->elbowWorld += placedWanted.elbowWorld - placedNow.elbowWorld;
+}
+
 }  // namespace
 
 Status RefineArmPair::Validate() const {
@@ -219,8 +232,8 @@ Status RefineArmPair::Run() const {
     // An arm no correction acts on stays exactly where it is.
     for (int a = 0; a < 2; ++a)
       if (c.hand[a] != glm::vec3(0.0f) || c.elbow[a] != glm::vec3(0.0f))
-        PlaceArm(l1[a], l2[a], now[a].handWorld + c.hand[a], now[a].elbowWorld + c.elbow[a],
-                 &now[a]);
+        MoveArm(l1[a], l2[a], now[a].handWorld + c.hand[a], now[a].elbowWorld + c.elbow[a],
+                &now[a]);
     // Then the crossed forearms' order, on the moved arms: it has the last word, since the
     // clearance pushing both elbows out of the chest is what swaps crossed forearms (CMU 05_03).
     if (orderWeight > 0.0f) {
@@ -234,8 +247,8 @@ Status RefineArmPair::Run() const {
         MoveSegmentPoint(0, true, p.s, delta, &o);
         MoveSegmentPoint(1, true, p.t, -delta, &o);
         for (int a = 0; a < 2; ++a)
-          PlaceArm(l1[a], l2[a], now[a].handWorld + o.hand[a], now[a].elbowWorld + o.elbow[a],
-                   &now[a]);
+          MoveArm(l1[a], l2[a], now[a].handWorld + o.hand[a], now[a].elbowWorld + o.elbow[a],
+                  &now[a]);
         any = true;
       }
     }

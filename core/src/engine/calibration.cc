@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <sstream>
+#include <glm/gtc/constants.hpp>
 #include <vector>
 
 #include "engine/body_surface_internal.h"
@@ -57,11 +58,18 @@ constexpr float kMaxHitOfHeight = 0.25f;
 // A fitted capsule radius above this share of the height is a skin far from its bones.
 constexpr float kMaxRadiusOfHeight = 0.12f;
 constexpr float kMaxHeadOffsetOfHeight = 0.25f;
-// Faces on the skin: passes, skin vertices farther than this share of the height from the mesh
-// ignored, a vertex moves when its weight sum is above this and by at most this share per pass.
+// Faces on the skin: passes; skin vertices fade out between these shares of the height from the
+// mesh; triangles within the band of a skin vertex's nearest share it; a vertex moves fully when
+// its weight sum is above 1.5 x this (fading to none at 0.5 x), by at most this share per pass.
 constexpr int kFacePasses = 3;
+constexpr float kFaceFitFadeOfHeight = 0.06f;
 constexpr float kMaxFaceFitOfHeight = 0.08f;
+constexpr float kFaceShareBandOfHeight = 0.005f;
 constexpr float kMinFaceFitWeight = 2.0f;
+// The analytic body's points for the same fit: rows along the trunk (and the head's latitudes),
+// points around each row.
+constexpr int kAnalyticRows = 32;
+constexpr int kAnalyticColumns = 48;
 constexpr float kMaxFaceShiftOfHeight = 0.02f;
 
 // Body frame at rest: x = left, y = up, z = forward (left = up x forward, so the same handedness
@@ -644,57 +652,85 @@ void PlaceTrunkVertices(const Character& c, const std::vector<SkinTriangle>& tri
   }
 }
 
+// Smooth 0..1 ramp from `lo` to `hi` (a weight that fades instead of switching).
+float Ramp(float x, float lo, float hi) {
+  const float t = std::clamp((x - lo) / (hi - lo), 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
 // The faces of the crude mesh onto the skin (docs/body-surface.md "Faces on the skin"): the rays
 // put the vertices on the skin and the faces between them cut inside a round belly or head by
 // centimetres. Each pass moves every vertex along its ray by the barycentric-weighted mean signed
-// distance of the trunk/head skin vertices whose nearest crude triangle it is a corner of.
+// distance of the trunk/head skin vertices near the triangles it is a corner of. Every weight is
+// continuous in the positions (the triangles within a band of the nearest share a skin vertex,
+// the cut-offs fade), so the fit scales with the body to float precision: a hard nearest-triangle
+// pick or a hard cut-off flipped by float noise on a scaled copy of the same skin.
 void FitFaces(const Character& c, const std::vector<SkinSample>& samples,
               const RestLandmarks& l, const glm::vec3& headCentre, BodySurfaceCalibration* out) {
   constexpr BoneMask kBody = kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) |
                              Bit(HumanBone::kHead);
   const TrunkTopology& topology = GetTrunkTopology();
+  const float H = c.height;
+  const float band = kFaceShareBandOfHeight * H;
   for (int pass = 0; pass < kFacePasses; ++pass) {
     PosedSurface posed;
     PoseBodySurface(*out, c.restPose, &posed);
     const float bottom = glm::dot(posed.verticesWorld[0], c.upWorld);
     std::array<float, kTrunkVertexCount> sum{}, weight{};
+    std::array<TrianglePoint, kTrunkTriangleCount> nearest;
+    std::array<float, kTrunkTriangleCount> distance;
     for (const SkinSample& s : samples) {
       if (s.owner < 0 || (Bit(static_cast<HumanBone>(s.owner)) & kBody) == 0) continue;
-      if (glm::dot(s.positionWorld, c.upWorld) < bottom) continue;
-      float best = 3.4e38f, signedDistance = 0.0f;
-      int bestTriangle = -1;
-      glm::vec3 bary(0.0f);
+      const float above = Ramp(glm::dot(s.positionWorld, c.upWorld) - bottom, 0.0f, band);
+      if (!(above > 0.0f)) continue;
+      float best = 3.4e38f;
       for (int t = 0; t < kTrunkTriangleCount; ++t) {
         const SurfaceTriangle& tri = posed.triangles[t];
+        distance[t] = 3.4e38f;
         if (!(tri.area > 0.0f)) continue;
-        const TrianglePoint q = ClosestPointOnTriangle(s.positionWorld, tri.aWorld, tri.bWorld, tri.cWorld);
-        const float d = glm::length(s.positionWorld - q.point);
-        if (d < best) {
-          best = d;
-          bestTriangle = t;
-          bary = q.barycentric;
-          signedDistance = glm::dot(tri.normalWorld, s.positionWorld - q.point) >= 0.0f ? d : -d;
-        }
+        nearest[t] = ClosestPointOnTriangle(s.positionWorld, tri.aWorld, tri.bWorld, tri.cWorld);
+        distance[t] = glm::length(s.positionWorld - nearest[t].point);
+        best = std::min(best, distance[t]);
       }
-      if (bestTriangle < 0 || best > kMaxFaceFitOfHeight * c.height) continue;
-      for (int k = 0; k < 3; ++k) {
-        const int v = topology.triangles[bestTriangle][k];
-        sum[v] += bary[k] * signedDistance;
-        weight[v] += bary[k];
+      const float near = above * (1.0f - Ramp(best, kFaceFitFadeOfHeight * H,
+                                               kMaxFaceFitOfHeight * H));
+      if (!(near > 0.0f)) continue;
+      // Triangles within `band` of the nearest share the sample, the nearest most.
+      float total = 0.0f;
+      std::array<float, kTrunkTriangleCount> share;
+      for (int t = 0; t < kTrunkTriangleCount; ++t) {
+        share[t] = distance[t] < best + band ? 1.0f - Ramp(distance[t] - best, 0.0f, band) : 0.0f;
+        total += share[t];
+      }
+      if (!(total > 0.0f)) continue;
+      for (int t = 0; t < kTrunkTriangleCount; ++t) {
+        if (!(share[t] > 0.0f)) continue;
+        const SurfaceTriangle& tri = posed.triangles[t];
+        const float d = distance[t];
+        const float signedDistance =
+            glm::dot(tri.normalWorld, s.positionWorld - nearest[t].point) >= 0.0f ? d : -d;
+        const float w = near * share[t] / total;
+        for (int k = 0; k < 3; ++k) {
+          const int v = topology.triangles[t][k];
+          sum[v] += w * nearest[t].barycentric[k] * signedDistance;
+          weight[v] += w * nearest[t].barycentric[k];
+        }
       }
     }
     // Left and right vertices move by the mean of the pair, so a symmetric skin keeps a
-    // symmetric mesh (the nearest triangle of a skin vertex on an edge is float noise).
+    // symmetric mesh; a vertex with little skin near it moves less, fading to not at all.
     std::array<float, kTrunkVertexCount> shifts{};
     for (int v = 0; v < kTrunkVertexCount; ++v)
-      shifts[v] = weight[v] > kMinFaceFitWeight ? sum[v] / weight[v] : 0.0f;
+      shifts[v] = weight[v] > 0.0f ? sum[v] / weight[v] : 0.0f;
     for (int v = 0; v < kTrunkVertexCount; ++v) {
       const int m = MirroredTrunkVertex(v);
-      if (!(weight[v] > kMinFaceFitWeight) || !(weight[m] > kMinFaceFitWeight)) continue;
+      const float trust = Ramp(std::min(weight[v], weight[m]), 0.5f * kMinFaceFitWeight,
+                               1.5f * kMinFaceFitWeight);
+      if (!(trust > 0.0f)) continue;
       const TrunkVertexSpec& spec = GetTrunkVertexSpec(v);
       const Ray ray = MakeRay(spec, c, l, headCentre);
-      const float shift = std::clamp(0.5f * (shifts[v] + shifts[m]), -kMaxFaceShiftOfHeight * c.height,
-                                     kMaxFaceShiftOfHeight * c.height);
+      const float shift = trust * std::clamp(0.5f * (shifts[v] + shifts[m]),
+                                             -kMaxFaceShiftOfHeight * H, kMaxFaceShiftOfHeight * H);
       out->vertexOffsetCanonical[v] =
           OffsetInAnchor(c, spec.anchor, posed.verticesWorld[v] + ray.dirWorld * shift);
     }
@@ -744,6 +780,91 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
                                          out.capsuleRadius[Index(LimbSegment::kRightLowerLeg)]);
   out.effector = internal::FitEffectorsToSkin(c, skin.samples, effectorSizes, &out.effectorWarnings);
   return out;
+}
+
+namespace {
+
+// Points on the analytic body of the measurement calibration, as dense as a skin: the trunk's
+// elliptic rings from the hips level to the chest level (half-axes and centre interpolated
+// between the levels the rays use), the neck's cylinder and the head's ellipsoid. FitFaces on
+// them moves the analytic vertices as it moves a skin's (the faces' chords inside the rings), so
+// a bone- or measurement-estimated body and a skinned one have their faces on their bodies alike.
+std::vector<SkinSample> AnalyticBodySamples(const Character& c, const RestLandmarks& l,
+                                            const BodyShape& s) {
+  std::vector<SkinSample> out;
+  const float span = l.shoulderHeight - l.hipHeight;
+  struct Level {
+    float height, halfWidth, halfDepth;
+  };
+  const std::array<Level, 3> levels = {
+      Level{l.hipHeight + kHipsLevel * span, s.hipsHalfWidth, s.hipsHalfDepth},
+      Level{l.hipHeight + kBellyLevel * span, s.bellyHalfWidth, s.bellyHalfDepth},
+      Level{l.hipHeight + kChestLevel * span, s.chestHalfWidth, s.chestHalfDepth}};
+  const int owner = Index(HumanBone::kSpine);
+  for (int i = 0; i <= kAnalyticRows; ++i) {
+    const float h = glm::mix(levels[0].height, levels[2].height, i / float(kAnalyticRows));
+    const int k = h <= levels[1].height ? 0 : 1;
+    const float t = std::clamp((h - levels[k].height) / (levels[k + 1].height - levels[k].height),
+                               0.0f, 1.0f);
+    const float halfWidth = glm::mix(levels[k].halfWidth, levels[k + 1].halfWidth, t);
+    const float halfDepth = glm::mix(levels[k].halfDepth, levels[k + 1].halfDepth, t);
+    const glm::vec3 centre =
+        TrunkAxisAt(l, h) + l.frame.forward * (kTrunkForwardShift * 2.0f * halfDepth);
+    for (int a = 0; a < kAnalyticColumns; ++a) {
+      const float angle = 2.0f * glm::pi<float>() * a / kAnalyticColumns;
+      out.push_back({centre + l.frame.ToWorld({halfWidth * std::cos(angle), 0.0f,
+                                               halfDepth * std::sin(angle)}),
+                     owner});
+    }
+  }
+  // The neck and the head overlap: only the points of each outside the other are on the body.
+  const glm::vec3 neck = Pos(c, HumanBone::kNeck), head = Pos(c, HumanBone::kHead);
+  const auto insideHead = [&](const glm::vec3& p) {
+    const glm::vec3 q = l.frame.ToBody(p - s.headCentre) / s.headSemiAxesBody;
+    return glm::dot(q, q) < 1.0f;
+  };
+  const auto insideNeck = [&](const glm::vec3& p) {
+    const float h = glm::dot(p - neck, l.frame.up), top = glm::dot(head - neck, l.frame.up);
+    if (!(h >= 0.0f && h <= top)) return false;
+    const glm::vec3 axis = glm::mix(neck, head, top > 0.0f ? h / top : 0.0f);
+    const glm::vec3 off = p - axis - l.frame.up * glm::dot(p - axis, l.frame.up);
+    return glm::length(off) < s.neckRadius;
+  };
+  for (int i = 0; i <= kAnalyticRows / 4; ++i) {
+    const glm::vec3 centre = glm::mix(neck, head, i / float(kAnalyticRows / 4));
+    for (int a = 0; a < kAnalyticColumns; ++a) {
+      const float angle = 2.0f * glm::pi<float>() * a / kAnalyticColumns;
+      const glm::vec3 p = centre + l.frame.ToWorld({s.neckRadius * std::cos(angle), 0.0f,
+                                                    s.neckRadius * std::sin(angle)});
+      if (!insideHead(p)) out.push_back({p, Index(HumanBone::kNeck)});
+    }
+  }
+  for (int i = 1; i < kAnalyticRows; ++i) {
+    const float polar = glm::pi<float>() * i / kAnalyticRows;
+    for (int a = 0; a < kAnalyticColumns; ++a) {
+      const float angle = 2.0f * glm::pi<float>() * a / kAnalyticColumns;
+      const glm::vec3 unit(std::sin(polar) * std::cos(angle), std::cos(polar),
+                           std::sin(polar) * std::sin(angle));
+      const glm::vec3 p = s.headCentre + l.frame.ToWorld(unit * s.headSemiAxesBody);
+      if (!insideNeck(p)) out.push_back({p, Index(HumanBone::kHead)});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Status FitTrunkFacesToBody(const Character& character, const BodyMeasurements* measurements,
+                           BodySurfaceCalibration* calibration) {
+  const Character& c = character;
+  const BodyMeasurements m = measurements ? *measurements : EstimateFromBones(c);
+  EGOMAP_RETURN_IF_ERROR(CheckMeasurements(m));
+  Expected<RestLandmarks> landmarks = MakeLandmarks(c, m.height);
+  if (!landmarks.ok()) return landmarks.status();
+  const BodyShape shape = MakeShape(c, *landmarks, m);
+  FitFaces(c, AnalyticBodySamples(c, *landmarks, shape), *landmarks, shape.headCentre,
+           calibration);
+  return Status::Ok();
 }
 
 Status FitTrunkFacesToSkin(const Character& character, const Asset& asset,

@@ -19,6 +19,13 @@ Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, c
 Status FitTrunkFacesToSkin(const Character& character, const Asset& asset,
                            BodySurfaceCalibration* calibration);
 
+// The same fit on the analytic body the measurement calibration puts the vertices on (its
+// elliptic trunk rings, neck cylinder and head ellipsoid; `measurements` null = estimated from
+// the bones, as CalibrateFromBones), so estimated and skinned bodies have their faces on their
+// bodies alike.
+Status FitTrunkFacesToBody(const Character& character, const BodyMeasurements* measurements,
+                           BodySurfaceCalibration* calibration);
+
 // From Table 1 measurements for skeleton-only characters (BVH).
 Expected<BodySurfaceCalibration> CalibrateFromMeasurements(const Character& character,
                                                            const BodyMeasurements& measurements);

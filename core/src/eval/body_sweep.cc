@@ -122,7 +122,8 @@ Expected<SweepClip> PrepareSweepClip(const std::string& name, const Character& s
 
 Expected<SweepScore> ScoreSweepTarget(const SweepClip& clip, const Character& target,
                                       ContactSurface* targetSurface,
-                                      const SkinContactOptions& options) {
+                                      const SkinContactOptions& options,
+                                      const RetargetOptions& egocentricOptions) {
   const Character& source = *clip.source;
   SweepScore score;
   std::vector<Transform> sourceLocal(source.skeleton.jointCount());
@@ -132,6 +133,7 @@ Expected<SweepScore> ScoreSweepTarget(const SweepClip& clip, const Character& ta
   SkinContactFrame frame;
   for (RetargetMode mode : {RetargetMode::kEgocentric, RetargetMode::kBaseline}) {
     RetargetOptions retargetOptions;
+    if (mode == RetargetMode::kEgocentric) retargetOptions = egocentricOptions;
     retargetOptions.mode = mode;
     auto retargeter = Retargeter::Create(source, target, retargetOptions);
     if (!retargeter.ok()) return retargeter.status();
