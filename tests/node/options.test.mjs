@@ -80,10 +80,15 @@ async function characters(egomap) {
   const b = asset('child');
   const source = egomap.buildCharacter(a, { name: 'performer' });
   const target = egomap.buildCharacter(b, { name: 'child' });
-  const motion = egomap.loadAsset(readBytes(join(repoRoot, 'assets', 'motions',
-    'arms_crossed.glb')), '', 'arms_crossed');
+  const load = (name) => egomap.loadAsset(readBytes(join(repoRoot, 'assets', 'motions',
+    `${name}.glb`)), '', name);
+  const motion = load('arms_crossed');
   const clip = egomap.remapClip(motion, 0, source);
-  return { source, target, clip, free: () => [a, b, source, target, motion, clip].forEach((o) => o.delete()) };
+  // The foot planting acts only where a source foot plants and lifts.
+  const stepMotion = load('foot_touching_knee');
+  const stepClip = egomap.remapClip(stepMotion, 0, source);
+  return { source, target, clip, stepClip,
+    free: () => [a, b, source, target, motion, clip, stepMotion, stepClip].forEach((o) => o.delete()) };
 }
 
 test('every option can be set from JS and reaches the core', { skip:
@@ -92,30 +97,51 @@ async () => {
   const egomap = await loadEgomap();
   const c = await characters(egomap);
   try {
-    const pose = (options) => {
+    const pose = (options, clip = c.clip) => {
       const r = egomap.createRetargeter(c.source, c.target, options);
       try {
-        r.sampleClip(c.clip, 0.6 * c.clip.duration);
-        r.retarget();
-        return { options: r.options, rotations: Float32Array.from(r.targetLocalRotations),
-          debug: r.debugEnabled };
+        // Every frame up to 60 % of the clip, in order, compared over all of them: the foot planting
+        // acts only on a foot it has seen planted and lifted.
+        const step = 1 / 30;
+        const rotations = [];
+        for (let t = 0; t <= 0.6 * clip.duration; t += step) {
+          r.sampleClip(clip, t);
+          r.retarget(undefined, undefined, step);
+          rotations.push(...r.targetLocalRotations);
+        }
+        return { options: r.options, rotations: Float32Array.from(rotations), debug: r.debugEnabled };
       } finally {
         r.delete();
       }
     };
     const reference = pose({});
+    // The leg options act only where a foot plants, lifts or touches (foot_touching_knee); legs
+    // that follow the source stand where the base puts them, planted or not, so the planting is
+    // seen on the egocentric legs.
+    const stepOptions = { footPlanting: { legsFollowSource: false }, legsFollowSource: {} };
+    const stepReference = Object.fromEntries(Object.entries(stepOptions)
+      .map(([name, options]) => [name, pose(options, c.stepClip)]));
     assert.deepEqual(reference.options, egomap.defaultOptions());
     assert.equal(reference.debug, false);
     // Each non-default value: it is what the retargeter holds, and it changes the result (the
     // options that only fill debug data or pick the mode are checked by their own effect).
-    const changed = { usePlanes: false, epsilon: 0.05, passes: 1, surfaceGap: false,
-      trunkClearance: false, contactAnchor: false, passStep: 1, importanceCutoff: 0.01,
-      armPair: false, mode: 'baseline', debug: true };
+    // Booleans are flipped from their defaults, so the list holds whichever way a default goes.
+    const defaults = egomap.defaultOptions();
+    const flipped = (names) => Object.fromEntries(names.map((n) => [n, !defaults[n]]));
+    const changed = { epsilon: 0.05, passes: 1, passStep: 1, importanceCutoff: 0.01,
+      mode: 'baseline', debug: true,
+      ...flipped(['usePlanes', 'surfaceGap', 'trunkClearance', 'contactAnchor', 'armPair',
+        'effectorExtent', 'footPlanting', 'legsFollowSource', 'paper']) };
     assert.deepEqual(Object.keys(changed).sort(), egomap.optionInfos.map((o) => o.name).sort());
     for (const [name, value] of Object.entries(changed)) {
-      const got = pose({ [name]: value });
-      const expected = { ...egomap.defaultOptions(), [name]: value };
-      for (const key of Object.keys(expected)) {
+      const onStep = name in stepOptions;
+      const others = onStep ? stepOptions[name] : {};
+      const got = pose({ ...others, [name]: value }, onStep ? c.stepClip : c.clip);
+      const base = onStep ? stepReference[name] : reference;
+      const expected = { ...egomap.defaultOptions(), ...others, [name]: value };
+      // The retargeter holds the options in effect: `paper` turns the extensions off
+      // (PaperOptions), so only its own field is compared.
+      for (const key of name === 'paper' ? [name] : Object.keys(expected)) {
         if (typeof expected[key] === 'number') {
           assert.ok(Math.abs(got.options[key] - expected[key]) < 1e-7, `${name}: ${key}`);
         } else {
@@ -124,12 +150,12 @@ async () => {
       }
       if (name === 'debug') {
         assert.equal(got.debug, true);
-        assert.deepEqual(got.rotations, reference.rotations);
+        assert.deepEqual(got.rotations, base.rotations);
         continue;
       }
       let max = 0;
       for (let i = 0; i < got.rotations.length; i++) {
-        max = Math.max(max, Math.abs(got.rotations[i] - reference.rotations[i]));
+        max = Math.max(max, Math.abs(got.rotations[i] - base.rotations[i]));
       }
       assert.ok(max > 1e-6, `${name} = ${value} did not change the pose`);
     }
