@@ -4,6 +4,9 @@
 // node names; the new clip reads back with the values written.
 #include <gtest/gtest.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <dirent.h>
@@ -308,6 +311,67 @@ TEST(GltfExport, VrmaCarriesTheHumanoidMotion) {
   const glm::vec3 hipsWant = PositionOf(tglobal[character->humanoid[HumanBone::kHips]]);
   const glm::vec3 hipsGot = PositionOf(global[back->humanoidHint[HumanBone::kHips]]);
   EXPECT_LT(glm::length(hipsWant - hipsGot), 1e-5f);
+}
+
+
+// A player puts VRMA keys on a VRM's T-pose: the same motion written from an A-posed rest (the
+// child's arms turned 40 degrees down at the shoulders) gives the same VRMA as from its T-pose.
+TEST(GltfExport, VrmaFromAnAPoseRestEqualsTheTPoseOne) {
+  Expected<Asset> asset = LoadAsset(test::ReadBytes(test::SourcePath("assets/characters/child.glb")));
+  ASSERT_OK(asset);
+  Expected<Character> tpose = BuildCharacter(*asset);
+  ASSERT_OK(tpose);
+  Expected<AnimationClip> clip = ClipFor(*asset, "child");
+  ASSERT_OK(clip);
+  Character apose = *tpose;
+  const Skeleton& skeleton = apose.skeleton;
+  for (HumanBone arm : {HumanBone::kLeftUpperArm, HumanBone::kRightUpperArm}) {
+    const int root = apose.humanoid[arm];
+    const glm::vec3 pivot = PositionOf(apose.restGlobal[root]);
+    const float down = arm == HumanBone::kLeftUpperArm ? -0.7f : 0.7f;  // about +Z, facing +Z
+    const glm::mat4 turn = glm::translate(glm::mat4(1.0f), pivot) *
+                           glm::mat4_cast(glm::angleAxis(down, glm::vec3(0, 0, 1))) *
+                           glm::translate(glm::mat4(1.0f), -pivot);
+    for (int j = 0; j < skeleton.jointCount(); ++j) {
+      int a = j;
+      while (a >= 0 && a != root) a = skeleton.parents[a];
+      if (a == root) apose.restGlobal[j] = turn * apose.restGlobal[j];
+    }
+  }
+  Expected<std::vector<uint8_t>> fromT = WriteVrma(*tpose, *clip);
+  Expected<std::vector<uint8_t>> fromA = WriteVrma(apose, *clip);
+  ASSERT_OK(fromT);
+  ASSERT_OK(fromA);
+  Expected<Asset> backT = LoadAsset(*fromT);
+  Expected<Asset> backA = LoadAsset(*fromA);
+  ASSERT_OK(backT);
+  ASSERT_OK(backA);
+  const Skeleton& st = backT->skeleton;
+  ASSERT_EQ(st.jointCount(), backA->skeleton.jointCount());
+  std::vector<Transform> localT(st.jointCount()), localA(st.jointCount());
+  std::vector<glm::mat4> globalT(st.jointCount()), globalA(st.jointCount());
+  ASSERT_OK(ComputeGlobalMatrices(st, st.restLocal, globalT));
+  ASSERT_OK(ComputeGlobalMatrices(backA->skeleton, backA->skeleton.restLocal, globalA));
+  for (int j = 0; j < st.jointCount(); ++j)
+    EXPECT_LT(glm::length(PositionOf(globalT[j]) - PositionOf(globalA[j])), 1e-5f)
+        << "rest position of " << st.names[j];
+  float armKeyTurn = 0.0f;
+  for (float share : {0.0f, 0.3f, 0.6f, 0.9f}) {
+    const float t = clip->duration * share;
+    ASSERT_OK(SampleClip(st, backT->clips[0], t, localT));
+    ASSERT_OK(SampleClip(backA->skeleton, backA->clips[0], t, localA));
+    ASSERT_OK(ComputeGlobalMatrices(st, localT, globalT));
+    ASSERT_OK(ComputeGlobalMatrices(backA->skeleton, localA, globalA));
+    for (int j = 0; j < st.jointCount(); ++j) {
+      const float dot = std::fabs(glm::dot(RotationOf(globalT[j]), RotationOf(globalA[j])));
+      EXPECT_GT(dot, 1.0f - 1e-5f) << st.names[j] << " at " << t << " s";
+    }
+    const int leftArm = backT->humanoidHint[HumanBone::kLeftUpperArm];
+    armKeyTurn = std::max(armKeyTurn, 2.0f * std::acos(std::min(1.0f,
+        std::fabs(RotationOf(globalT[leftArm]).w))));
+  }
+  // The motion moves the arm, so the comparison is not between two identities.
+  EXPECT_GT(armKeyTurn, 0.1f);
 }
 
 }  // namespace

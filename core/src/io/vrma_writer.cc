@@ -3,8 +3,10 @@
 //
 // A VRMA player (three-vrm-animation, UniVRM) takes each bone's rotation relative to the VRMA's
 // rest pose in world axes and puts it on the model's normalised bones, whose rest is the VRM
-// T-pose. So the nodes here have identity rest rotations at the character's rest joint positions,
-// turned to face +Z, and a key is worldRotation(t) * worldRotationRest^-1 in those axes.
+// T-pose. So the nodes here have identity rest rotations at the character's T-pose joint
+// positions, turned to face +Z, and a key is worldRotation(t) * worldRotationTPose^-1 in those
+// axes. The T-pose is the rest with the arms swung straight out to the sides (an A-pose rest
+// otherwise carries its A-to-T offset into every key; docs/io-gltf.md "Export").
 #include <algorithm>
 #include <map>
 #include <string>
@@ -18,6 +20,40 @@ namespace egomap {
 namespace {
 
 using gltf::json;
+
+bool IsArmBone(HumanBone b) {
+  return b == HumanBone::kLeftUpperArm || b == HumanBone::kLeftLowerArm ||
+         b == HumanBone::kLeftHand || b == HumanBone::kRightUpperArm ||
+         b == HumanBone::kRightLowerArm || b == HumanBone::kRightHand;
+}
+
+bool IsLeft(HumanBone b) {
+  return b == HumanBone::kLeftUpperArm || b == HumanBone::kLeftLowerArm ||
+         b == HumanBone::kLeftHand;
+}
+
+// Each bone's world swing from the rest to the VRM T-pose: an arm bone turns its canonical axis
+// (character.h) to the character's side by the shortest arc, after its parent's swing; every
+// other bone moves rigidly with its parent (the hips with nothing).
+std::vector<glm::quat> TPoseSwings(const Character& character, const std::vector<HumanBone>& bones,
+                                   const std::vector<int>& parentNode) {
+  const glm::vec3 up = glm::normalize(character.upWorld);
+  const glm::vec3 left = glm::normalize(glm::cross(up, glm::normalize(character.forwardWorld)));
+  std::vector<glm::quat> swing(bones.size(), glm::quat(1, 0, 0, 0));
+  for (size_t k = 1; k < bones.size(); ++k) {
+    const glm::quat parentSwing = swing[static_cast<size_t>(parentNode[k])];
+    if (!IsArmBone(bones[k])) {
+      swing[k] = parentSwing;
+      continue;
+    }
+    const int b = Index(bones[k]);
+    const glm::quat canonicalRest =
+        RotationOf(character.restGlobal[character.humanoid.joint[b]]) * character.jointToCanonical[b];
+    const glm::vec3 axis = parentSwing * (canonicalRest * glm::vec3(0, 1, 0));
+    swing[k] = glm::normalize(RotationBetween(axis, IsLeft(bones[k]) ? left : -left) * parentSwing);
+  }
+  return swing;
+}
 
 }  // namespace
 
@@ -49,12 +85,22 @@ Expected<std::vector<uint8_t>> WriteVrma(const Character& character, const Anima
   const glm::quat facing =
       glm::inverse(FrameFromAxes(glm::normalize(character.upWorld),
                                  glm::normalize(character.forwardWorld)));
+  // The T-pose: joint positions by forward kinematics of the swings, and each bone's inverse
+  // world rotation there.
+  const std::vector<glm::quat> swing = TPoseSwings(character, bones, parentNode);
   std::vector<glm::vec3> restPosition(bones.size());
   std::vector<glm::quat> restRotationInverse(bones.size());
   for (size_t k = 0; k < bones.size(); ++k) {
     const glm::mat4& g = character.restGlobal[character.humanoid[bones[k]]];
-    restPosition[k] = facing * PositionOf(g);
-    restRotationInverse[k] = glm::inverse(RotationOf(g));
+    if (parentNode[k] < 0) {
+      restPosition[k] = facing * PositionOf(g);
+    } else {
+      const size_t p = static_cast<size_t>(parentNode[k]);
+      const glm::vec3 offsetRest =
+          PositionOf(g) - PositionOf(character.restGlobal[character.humanoid[bones[p]]]);
+      restPosition[k] = restPosition[p] + facing * (swing[p] * offsetRest);
+    }
+    restRotationInverse[k] = glm::inverse(swing[k] * RotationOf(g));
   }
 
   // Keys at the clip's frame rate over [0, duration].
