@@ -339,6 +339,42 @@ test('a three.js rig calibrates as its file does', async () => {
   }
 });
 
+// A rig of plain nodes (rigid meshes, no skin: GLTFLoader makes no Bones, as for a VRM built of
+// rigid parts) is rigged by the objects its mapping names: the same skeleton as the bones give.
+test('a rig of plain Object3D nodes is taken from its mapping', async () => {
+  const gltf = await parseGltf(TARGET);
+  const boned = new ThreeCharacter(egomap, gltf.scene, { name: 'bones' });
+  // The same hierarchy of the bones as plain Object3Ds, without a mesh.
+  const copy = (bone) => {
+    const node = new THREE.Object3D();
+    node.name = bone.name;
+    node.position.copy(bone.position);
+    node.quaternion.copy(bone.quaternion);
+    node.scale.copy(bone.scale);
+    for (const child of bone.children) if (child.isBone) node.add(copy(child));
+    return node;
+  };
+  const root = new THREE.Group();
+  root.name = 'plain';
+  for (const o of boned.objects) if (o.isBone && !(o.parent && o.parent.isBone)) root.add(copy(o));
+  const mapping = {};
+  for (const [bone, joint] of Object.entries(boned.character.humanoid)) {
+    mapping[bone] = boned.character.jointNames[joint];
+  }
+  assert.throws(() => new ThreeCharacter(egomap, root), /'plain' has no bones/);
+  const plain = new ThreeCharacter(egomap, root, { name: 'plain', mapping });
+  try {
+    assert.equal(plain.character.surfaceSource, 'bones');
+    for (const [bone, joint] of Object.entries(plain.character.humanoid)) {
+      assert.equal(plain.character.jointNames[joint], mapping[bone], bone);
+    }
+    assert.ok(Math.abs(plain.character.hipsHeight - boned.character.hipsHeight) < 1e-5);
+  } finally {
+    plain.dispose();
+    boned.dispose();
+  }
+});
+
 test('ThreeRetargeter passes every core option, and only known ones', async () => {
   const [source, target] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET)]);
   const changed = { usePlanes: false, epsilon: 0.002, passes: 1, surfaceGap: false,

@@ -31,7 +31,7 @@ export function vrmHumanoidMapping(vrm: VrmLike,
                                    nameOf?: (node: Object3D) => string): Record<string, string>;
 /** The arrays the adapter hands to Egomap.buildCharacterFromRig (joints + skinned meshes in the
  * current pose, which becomes the bind pose). */
-export function rigArrays(rig: ThreeRig): RigArrays;
+export function rigArrays(rig: ThreeRig, mapping?: Record<string, string>): RigArrays;
 
 /** An egomap character built from a three.js rig. Call dispose() when done. */
 export class ThreeCharacter {

@@ -90,7 +90,7 @@ function lowestCommonAncestor(objects) {
  * (joints are expressed in its space), the joint objects in parent-first order with their parent
  * index, and the skinned meshes.
  */
-function captureRig(input) {
+function captureRig(input, mapping) {
   const vrm = isVrm(input) ? input : null;
   const object = vrm ? vrm.scene : input;
   if (!object || !object.isObject3D) {
@@ -103,9 +103,15 @@ function captureRig(input) {
   if (vrm) {
     for (const [, node] of vrmBoneNodes(vrm)) bones.add(node);
   }
+  // A rig of plain nodes (rigid meshes, no skin: GLTFLoader makes Bones only of skin joints):
+  // the objects the mapping names are its joints.
+  if (!bones.size && mapping) {
+    const wanted = new Set(Object.values(mapping));
+    object.traverse((o) => { if (o !== object && wanted.has(o.name)) bones.add(o); });
+  }
   if (!bones.size) {
     throw new Error(`egomap/three: '${object.name || object.type}' has no bones ` +
-      '(no SkinnedMesh with a skeleton and no THREE.Bone below it)');
+      '(no SkinnedMesh with a skeleton, no THREE.Bone below it and no object the mapping names)');
   }
   // The frame: the given root, or for a SkinnedMesh given alone the object above both the mesh
   // and its bones (so a scaled Mixamo "Armature" between them stays part of the rig).
@@ -277,9 +283,10 @@ function rigToArrays(rig) {
 /**
  * The arrays the adapter hands to Egomap.buildCharacterFromRig for a three.js rig: joint names
  * (made unique), parents, local rest TRS in metres, and the skinned meshes in the current pose.
+ * mapping (canonical bone -> object name) rigs plain Object3D nodes when there are no bones.
  */
-export function rigArrays(input) {
-  return rigToArrays(captureRig(input));
+export function rigArrays(input, mapping) {
+  return rigToArrays(captureRig(input, mapping));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -293,7 +300,7 @@ export class ThreeCharacter {
    * three.js object name; a VRM's humanoid bone map is used when none is given).
    */
   constructor(egomap, input, options = {}) {
-    const rig = captureRig(input);
+    const rig = captureRig(input, options.mapping);
     this.rig = rig;
     this.object = rig.object;
     this.vrm = rig.vrm;
