@@ -377,10 +377,23 @@ test('a rig of plain Object3D nodes is taken from its mapping', async () => {
 
 test('ThreeRetargeter passes every core option, and only known ones', async () => {
   const [source, target] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET)]);
-  const changed = { usePlanes: false, epsilon: 0.002, passes: 1, surfaceGap: false,
-    trunkClearance: false, contactAnchor: false, passStep: 1, importanceCutoff: 0,
-    armPair: false, mode: 'baseline', debug: true };
-  assert.deepEqual(Object.keys(changed).sort(), egomap.optionInfos.map((o) => o.name).sort());
+  // Booleans flipped from their defaults; `paper` on its own below (it turns the extensions off,
+  // and the retargeter holds the options in effect).
+  const defaults = egomap.defaultOptions();
+  const flipped = (names) => Object.fromEntries(names.map((n) => [n, !defaults[n]]));
+  const changed = { epsilon: 0.002, passes: 1, passStep: 1, importanceCutoff: 0,
+    mode: 'baseline', debug: true,
+    ...flipped(['usePlanes', 'surfaceGap', 'trunkClearance', 'contactAnchor', 'armPair',
+      'effectorExtent', 'footPlanting', 'legsFollowSource']) };
+  assert.deepEqual([...Object.keys(changed), 'paper'].sort(),
+    egomap.optionInfos.map((o) => o.name).sort());
+  const paper = new ThreeRetargeter(egomap, source.scene, target.scene, { paper: true });
+  try {
+    assert.equal(paper.retargeter.options.paper, true);
+    assert.equal(paper.retargeter.options.passes, 1);
+  } finally {
+    paper.dispose();
+  }
   const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene, changed);
   try {
     const got = retargeter.retargeter.options;
