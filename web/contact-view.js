@@ -94,3 +94,48 @@ export class ContactMarkers {
     for (const m of Object.values(this.materials)) m.dispose();
   }
 }
+
+/**
+ * A flat ring on the floor under each foot the foot planting holds (Retargeter.footPlanted;
+ * docs/choices.md "Floor and foot planting"), for one posed rig.
+ */
+export class PlantMarkers {
+  constructor(rig, height) {
+    this.group = new THREE.Group();
+    this.group.name = 'planted feet';
+    this.feet = ['leftFoot', 'rightFoot'].map((bone) => rig.boneObject(bone));
+    this.floorY = 0.002 * height;  // just above the floor plane, which is at the rig's y = 0
+    this.geometry = new THREE.RingGeometry(0.035 * height, 0.05 * height, 24);
+    this.geometry.rotateX(-Math.PI / 2);
+    this.material = new THREE.MeshBasicMaterial({ color: 0xffa000, side: THREE.DoubleSide,
+      transparent: true, opacity: 0.85, depthTest: false });
+    this.rings = this.feet.map(() => {
+      const ring = new THREE.Mesh(this.geometry, this.material);
+      ring.renderOrder = 10;
+      ring.visible = false;
+      this.group.add(ring);
+      return ring;
+    });
+    this.planted = 0;  // rings shown on the last update
+  }
+
+  /** retargeter: the egomap Retargeter that posed the rig this frame. */
+  update(retargeter, visible) {
+    this.planted = 0;
+    this.group.updateWorldMatrix(true, false);
+    this.rings.forEach((ring, side) => {
+      const foot = this.feet[side];
+      ring.visible = visible && !!foot && retargeter.footPlanted(side);
+      if (!ring.visible) return;
+      this.planted++;
+      this.group.worldToLocal(foot.getWorldPosition(_position));
+      ring.position.set(_position.x, this.floorY, _position.z);
+    });
+  }
+
+  dispose() {
+    this.group.removeFromParent();
+    this.geometry.dispose();
+    this.material.dispose();
+  }
+}

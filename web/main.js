@@ -16,7 +16,7 @@ import { CharacterOverlays, OVERLAY_KINDS } from './overlays.js';
 import { Stage } from './stage.js';
 import { PageRig, baseName, disposeObject } from './rigs.js';
 import { addMethodFolder } from './method-gui.js';
-import { ContactMarkers, KEPT_SHARE } from './contact-view.js';
+import { ContactMarkers, KEPT_SHARE, PlantMarkers } from './contact-view.js';
 import { fetchBytes, groupDroppedFiles, loadDecoders, normalizeDrop, retargetedExport,
   saveBytes, setupFileInput } from './files.js';
 
@@ -110,6 +110,8 @@ class TargetView {
       baseline: new ContactMarkers(this.ghost.rig, egomap.egocentricJointBones, file.height),
     };
     this.group.add(this.markers.egocentric.group, this.markers.baseline.group);
+    this.plants = new PlantMarkers(file.rig, file.height);
+    this.group.add(this.plants.group);
     this.label = stage.label(this.group, 'target', 1.1 * file.height);
     this.retargeters = { egocentric: null, baseline: null };
     this.metrics = { egocentric: null, baseline: null };
@@ -137,8 +139,8 @@ class TargetView {
   // source, from the clip).
   update(time) {
     const start = performance.now();
-    // The foot planting remembers past frames: a seek, a loop or a pause starts it afresh (the
-    // adapter's retarget() takes the frame step from its own default).
+    // The foot planting remembers past frames: a seek, a loop or a pause starts it afresh
+    // (updateFromClip takes the frame step from the sampled times).
     const step = this.lastTime === null ? 0 : time - this.lastTime;
     const restart = !(step > 0 && step < 0.25);
     this.lastTime = time;
@@ -147,8 +149,10 @@ class TargetView {
       if (restart) r.retargeter.reset();
       // Without a motion the source stays in its rest pose.
       if (source.clip) r.updateFromClip(source.clip, time);
-      else r.update();
+      else r.update(restart ? undefined : step);
     }
+    this.plants.update(this.retargeters.egocentric.retargeter,
+      method.footPlanting && params.mode !== 'baseline');
     this.ms = 0.5 * (performance.now() - start);  // per retargeted character
     for (const mode of ['egocentric', 'baseline']) {
       const metrics = this.retargeters[mode].contactMetrics();
@@ -175,6 +179,7 @@ class TargetView {
     this.deleteRetargeters();
     this.overlays.dispose();
     for (const m of Object.values(this.markers)) m.dispose();
+    this.plants.dispose();
     this.label.object.removeFromParent();
     this.ghost.rig.dispose();
     this.file.rig.dispose();
@@ -555,8 +560,10 @@ function frame() {
 function updateDemoState() {
   const shown = visibleTargets();
   for (const key of Object.keys(demo.overlays)) demo.overlays[key] = 0;
+  demo.plantedFeet = 0;
   let n = 0;  // entries of demo.characters are reused from frame to frame
   for (const t of shown) {
+    demo.plantedFeet += t.plants.planted;
     for (const key of Object.keys(demo.overlays)) {
       demo.overlays[key] += t.overlays.visible[key] ? t.overlays.counts[key] : 0;
     }

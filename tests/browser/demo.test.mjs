@@ -268,7 +268,15 @@ test('the Method folder is the core option list and its edits reach the retarget
   assert.deepEqual(await demo(() => window.egomapDemo.characters.map((c) => c.contactError)),
     reference);
   assert.ok(before.length > 0);
+  // The planted-foot rings: shown under the standing performer's feet while the planting holds
+  // them, gone with the planting off.
   await demo(() => window.egomapDemo.play());
+  await waitFrames(10);
+  assert.ok(await demo(() => window.egomapDemo.plantedFeet) > 0, 'no planted-foot ring');
+  await demo(() => window.egomapDemo.setOption('footPlanting', false));
+  await waitFrames(3);
+  assert.equal(await demo(() => window.egomapDemo.plantedFeet), 0);
+  await demo(() => window.egomapDemo.setOption('footPlanting', true));
   assert.deepEqual(consoleErrors, []);
 });
 

@@ -268,6 +268,15 @@ test('retargetClip makes a clip on the target bones that replays update()', asyn
       const d = angle(boneByName(copy, bone).quaternion, expected[bone]);
       assert.ok(d < 2e-3, `${bone}: clip and update() differ by ${d} rad`);
     }
+    // The clip starts from a fresh temporal state: the same clip again (after a clip at another
+    // rate and a live update) is the same, value for value.
+    retargeter.retargetClip(motion.animations[0], { fps: 60 });
+    retargeter.update(1 / 60);
+    const again = retargeter.retargetClip(motion.animations[0], { fps: 30 });
+    assert.equal(again.tracks.length, clip.tracks.length);
+    clip.tracks.forEach((track, k) => {
+      assert.deepEqual(Array.from(again.tracks[k].values), Array.from(track.values), track.name);
+    });
     assert.throws(() => retargeter.retargetClip(new THREE.AnimationClip('none', 1, [])),
       /no track/);
   } finally {

@@ -84,13 +84,17 @@ export class ThreeRetargeter {
   readonly retargeter: Retargeter;
   mode: RetargetMode;
   writeRootTranslation: boolean;
-  /** Reads the source bones' local transforms, retargets, writes the target bones. */
-  update(): void;
+  /** Reads the source bones' local transforms, retargets, writes the target bones.
+   * frameSeconds: time since the previous update (foot planting speeds; default 1/30). */
+  update(frameSeconds?: number): void;
+  /** Forgets the temporal state (foot planting): call after a seek, a loop or a new motion. */
+  reset(): void;
   /** Poses the source from an egomap Clip on the source character at `time` s, retargets and
    * writes the target bones (the source bones get the sampled pose). */
   updateFromClip(clip: Clip, time: number): void;
   contactMetrics(): ContactMetrics;
-  /** A new clip on the target's bone names (quaternion tracks + the hips' position). */
+  /** A new clip on the target's bone names (quaternion tracks + the hips' position), retargeted
+   * from its start at 1/fps steps (the temporal state is reset before and after). */
   retargetClip(clip: AnimationClip, options?: RetargetClipOptions): AnimationClip;
   dispose(): void;
 }

@@ -441,12 +441,19 @@ export class ThreeRetargeter {
     }
   }
 
-  /** Reads the source bones, retargets one frame and writes the target bones. No allocation. */
-  update() {
+  /**
+   * Reads the source bones, retargets one frame and writes the target bones. No allocation.
+   * frameSeconds: the time since the previous update (the foot planting's source speeds; default
+   * 1/30); call reset() after a seek or a jump of the source.
+   */
+  update(frameSeconds) {
     this._readSource();
-    this.retargeter.retarget();
+    this.retargeter.retarget(undefined, undefined, frameSeconds);
     this._writeTarget();
   }
+
+  /** Forgets the temporal state (the foot planting): after a seek, a loop or a new motion. */
+  reset() { this.retargeter.reset(); }
 
   /**
    * Poses the source from an egomap Clip on the source character (Egomap.remapClip of any loaded
@@ -503,6 +510,9 @@ export class ThreeRetargeter {
     const rotations = this.retargeter.sourceLocalRotations;
     const translations = this.retargeter.sourceLocalTranslations;
     const q = new Quaternion();
+    // The clip from its start, at its own frame step: the same temporal state as the native
+    // RetargetClip; the live state is forgotten before and after.
+    this.retargeter.reset();
     for (let f = 0; f < frameCount; f++) {
       rotations.set(this.source.restRotations);
       translations.set(this.source.restTranslations);
@@ -515,7 +525,7 @@ export class ThreeRetargeter {
           for (let a = 0; a < 3; a++) translations[3 * b.j + a] = value[a] * scale;
         }
       }
-      this.retargeter.retarget();
+      this.retargeter.retarget(undefined, undefined, 1 / fps);
       const out = this.retargeter.targetLocalRotations;
       driven.forEach((j, k) => rotationValues[k].set(out.subarray(4 * j, 4 * j + 4), 4 * f));
       if (root >= 0) {
@@ -531,6 +541,7 @@ export class ThreeRetargeter {
       tracks.push(new VectorKeyframeTrack(`${this.target.objects[root].name}.position`, times,
         rootValues));
     }
+    this.retargeter.reset();
     return new AnimationClip(options.name || `${clip.name}_retargeted`, clip.duration, tracks);
   }
 
