@@ -103,6 +103,9 @@ export async function check(source: THREE.Object3D, vrm: VrmLike, clip: THREE.An
     const result = await page.evaluate(() => window.result);
     assert.equal(result.error, undefined, `app error: ${result.error}`);
     assert.equal(result.version, version);
+    // Chromium runs WebAssembly SIMD: the entry picked the SIMD128 build, and the bundle has both.
+    assert.equal(result.simd, true);
+    assert.ok(built.filter((f) => f.endsWith('.wasm')).length >= 2, `${built}`);
     assert.ok(result.frames >= 30);
     // The child is 1.2 m tall (assets/README.md); its retargeted hand is somewhere on its body.
     assert.ok(Math.abs(result.height - 1.2) < 0.01, `height ${result.height}`);

@@ -60,7 +60,7 @@ async function main() {
       const hand = retargeter.target.boneObject('leftHand');
       const handWorld = hand.getWorldPosition(new THREE.Vector3());
       const metrics = retargeter.contactMetrics();
-      window.result = { version, frames, target: targetName, motion: motionName,
+      window.result = { version, simd: egomap.simd, frames, target: targetName, motion: motionName,
         height: retargeter.target.character.height, handWorld: handWorld.toArray(),
         contactCount: metrics.contactCount, meanContactError: metrics.meanContactError };
       say(`egomap ${version}: ${motionName} on ${targetName}`);
