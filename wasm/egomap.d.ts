@@ -196,6 +196,14 @@ export class Egomap {
   setDecoders(decoders: GltfDecoders): void;
   exportClip(asset: Asset, character: Character, clip: Clip, format: OutputFormat,
              options?: ExportOptions): ExportedFiles;
+  /** `egomap retarget` in one call on files: the CLI's document in `format` (default 'glb').
+   * options: RetargetOptions fields, clip (name or index of the motion's clip), keepAnimations,
+   * animationOnly, bufferUri. */
+  retargetFiles(files: {
+    source: RetargetFile; target: RetargetFile; motion?: RetargetFile | null;
+    format?: OutputFormat;
+    options?: Partial<RetargetOptions> & ExportOptions & { clip?: string | number };
+  }): ExportedFiles;
   buildCharacter(asset: Asset, options?: BuildCharacterOptions): Character;
   /** A character from arrays, without a file: the same as a file holding that rig. */
   buildCharacterFromRig(rig: RigArrays, options?: BuildCharacterOptions): Character;
@@ -205,6 +213,13 @@ export class Egomap {
   remapClip(motion: Asset, clipIndex: number, character: Character): Clip;
   /** A .glb of the asset (nodes, skins, meshes) with the given clips. */
   writeGlb(asset: Asset, clips?: Clip[], options?: WriteGlbOptions): Uint8Array;
+}
+
+/** A file for retargetFiles: its name (for messages), bytes and a .gltf's resources. */
+export interface RetargetFile {
+  name: string;
+  bytes: Uint8Array;
+  resources?: LoadAssetOptions['resources'];
 }
 
 /** A loaded file. Holds C++ memory: call delete() when done. */

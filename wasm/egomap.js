@@ -260,6 +260,49 @@ export class Egomap {
     if (!out) throw this._error();
     return out;
   }
+
+  /**
+   * `egomap retarget` in one call, on files given as {name, bytes[, resources]} (the bytes a
+   * Uint8Array; resources as loadAsset's): retargets `motion`'s clip (options.clip: its name or
+   * index, else the first; without a motion the source file's own first clip) from `source` onto
+   * `target` and writes it in `format` ('glb' default, 'gltf', 'vrm', 'vrma', 'bvh') as the CLI
+   * writes `--out x.<format>`. options: every RetargetOptions field, keepAnimations,
+   * animationOnly, bufferUri. Returns {bytes, files} (exportClip). Frees everything it made.
+   */
+  retargetFiles({ source, target, motion = null, format = 'glb', options = {} }) {
+    const owned = [];
+    const keep = (x) => { owned.push(x); return x; };
+    const load = (file, what) => {
+      if (!file || !file.bytes) throw new Error(`retargetFiles: ${what} needs {name, bytes}`);
+      return keep(this.loadAsset(file.bytes, '', file.name || what, { resources: file.resources }));
+    };
+    const { clip: clipChoice, keepAnimations, animationOnly, bufferUri, ...retargetOptions } = options;
+    try {
+      const sourceAsset = load(source, 'source');
+      const targetAsset = load(target, 'target');
+      const sourceCharacter = keep(this.buildCharacter(sourceAsset, { name: source.name }));
+      const targetCharacter = keep(this.buildCharacter(targetAsset, { name: target.name }));
+      const motionAsset = motion ? load(motion, 'motion') : sourceAsset;
+      let index = 0;
+      if (typeof clipChoice === 'string') {
+        index = motionAsset.clips.findIndex((c) => c.name === clipChoice);
+        if (index < 0) {
+          throw new Error(`retargetFiles: '${motion ? motion.name : source.name}' has no clip ` +
+            `'${clipChoice}' (clips: ${motionAsset.clips.map((c) => c.name).join(', ') || 'none'})`);
+        }
+      } else if (clipChoice !== undefined) {
+        index = clipChoice | 0;
+      }
+      const clip = keep(this.remapClip(motionAsset, index, sourceCharacter));
+      const retargeter = keep(this.createRetargeter(sourceCharacter, targetCharacter,
+        { ...retargetOptions, debug: false }));
+      const result = keep(retargeter.retargetClip(clip));
+      return this.exportClip(targetAsset, targetCharacter, result, format,
+        { keepAnimations, animationOnly, bufferUri });
+    } finally {
+      for (const x of owned.reverse()) x.delete();
+    }
+  }
 }
 
 /** A loaded file: skeleton, meshes, clips. */

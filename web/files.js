@@ -86,34 +86,29 @@ const MIME = {
 /**
  * `target` (a {name, bytes} file) playing `motion` ({name, bytes}) retargeted from `source`
  * ({name, bytes}) with `options` (RetargetOptions fields), written in `choice` (an
- * exportFormats() entry) through the core's file path, so the download equals the CLI's output.
+ * exportFormats() entry) by Egomap.retargetFiles, the CLI's file path, so the download equals
+ * the CLI's output.
  * Returns [{name, bytes}]: the file, then what a .gltf names beside it.
  */
 export function retargetedExport(egomap, { source, motion, target, options, choice = 'glb' }) {
-  const owned = [];
-  const keep = (x) => { owned.push(x); return x; };
-  try {
-    const sourceAsset = keep(egomap.loadAsset(source.bytes, '', source.name));
-    const targetAsset = keep(egomap.loadAsset(target.bytes, '', target.name));
-    const sourceCharacter = keep(egomap.buildCharacter(sourceAsset, { name: source.name }));
-    const targetCharacter = keep(egomap.buildCharacter(targetAsset, { name: target.name }));
-    const motionAsset = keep(egomap.loadAsset(motion.bytes, '', motion.name));
-    const clip = keep(egomap.remapClip(motionAsset, 0, sourceCharacter));
-    const retargeter = keep(egomap.createRetargeter(sourceCharacter, targetCharacter,
-      { ...options, debug: false }));
-    const result = keep(retargeter.retargetClip(clip));
-    const animationOnly = choice === 'glb (animation only)';
-    const format = animationOnly ? 'glb' : exportFormats(targetAsset).includes(choice) ? choice : 'glb';
-    const stem = (name) => name.replace(/^.*[\\/]/, '').replace(/\.[^.]+$/, '');
-    const base = `${stem(target.name)}_${stem(motion.name)}_${retargeter.mode}`;
-    const out = egomap.exportClip(targetAsset, targetCharacter, result, format,
-      { animationOnly, bufferUri: `${base}.bin` });
-    const files = [{ name: `${base}${animationOnly ? '_animation' : ''}.${format}`, bytes: out.bytes }];
-    for (const f of out.files) files.push({ name: f.uri, bytes: f.bytes });
-    return files;
-  } finally {
-    for (const x of owned.reverse()) x.delete();
-  }
+  const formats = (() => {
+    const asset = egomap.loadAsset(target.bytes, '', target.name);
+    try {
+      return exportFormats(asset);
+    } finally {
+      asset.delete();
+    }
+  })();
+  const animationOnly = choice === 'glb (animation only)';
+  const format = animationOnly ? 'glb' : formats.includes(choice) ? choice : 'glb';
+  const stem = (name) => name.replace(/^.*[\\/]/, '').replace(/\.[^.]+$/, '');
+  const mode = options.mode === 'baseline' ? 'baseline' : 'egocentric';
+  const base = `${stem(target.name)}_${stem(motion.name)}_${mode}`;
+  const out = egomap.retargetFiles({ source, target, motion, format,
+    options: { ...options, animationOnly, bufferUri: `${base}.bin` } });
+  const files = [{ name: `${base}${animationOnly ? '_animation' : ''}.${format}`, bytes: out.bytes }];
+  for (const f of out.files) files.push({ name: f.uri, bytes: f.bytes });
+  return files;
 }
 
 /** Saves bytes under `name` through a temporary link (the type from the extension). */

@@ -1,4 +1,4 @@
-// The npm package's writeGlb / exportClip write the same documents as `egomap retarget`
+// The npm package's writeGlb / exportClip / retargetFiles write the same documents as `egomap retarget`
 // (docs/io-gltf.md "Export"): for a textured glTF character and a VRM, the WebAssembly export and
 // the native CLI's output have the same JSON but for the animation data, the same accessors and
 // the same bytes in every original bufferView; the VRMA and BVH load back.
@@ -65,6 +65,19 @@ for (const targetPath of targets) {
           back.delete();
         }
         assert.throws(() => egomap.exportClip(targetAsset, target, result, 'fbx'), /unknown output format 'fbx'/);
+        // retargetFiles, the CLI's path in one call: the same bytes as the steps above, in every
+        // format (the same WebAssembly arithmetic).
+        const files = { source: { name: 'motion.glb', bytes: readBytes(motion) },
+          target: { name: basename(targetPath), bytes: readBytes(targetPath) } };
+        for (const f of [format, 'vrma', 'bvh']) {
+          const one = egomap.retargetFiles({ ...files, format: f });
+          const steps = egomap.exportClip(targetAsset, target, result, f);
+          assert.ok(Buffer.from(one.bytes).equals(Buffer.from(steps.bytes)), `retargetFiles ${f}`);
+        }
+        assert.throws(() => egomap.retargetFiles({ ...files, options: { clip: 'nope' } }),
+          /has no clip 'nope'/);
+        assert.throws(() => egomap.retargetFiles({ ...files, format: 'fbx' }),
+          /unknown output format 'fbx'/);
       } finally {
         result.delete();
         clip.delete();
