@@ -102,8 +102,7 @@ class TargetView {
     this.group.name = file.name;
     this.ghost = file.ghost(GHOST_COLOR);
     this.group.add(file.root, this.ghost.root);
-    this.overlays = new CharacterOverlays(egomap.trunkTriangles, egomap.trunkVertexCount,
-      file.height);
+    this.overlays = new CharacterOverlays(egomap, file.height);
     this.group.add(this.overlays.group);
     this.markers = {
       egocentric: new ContactMarkers(file.rig, egomap.egocentricJointBones, file.height),

@@ -1,7 +1,9 @@
 // Debug overlays of one retargeted character, drawn from Retargeter.debug() views: reference
 // points (spheres coloured by normalised importance), lines to the joint positions they propose,
-// the 48 egocentric planes (quads coloured by relaxation σ), the 8 capsules and the trunk/head
-// mesh as wireframes, and the 8 egocentric joint targets. Buffers are allocated once.
+// the egocentric planes (quads coloured by relaxation σ), the limb capsules and the trunk/head
+// mesh as wireframes, and the egocentric joint targets. The counts come from the module (egomap
+// limbSegmentNames, egocentricJointCount, trunk topology); the point and plane buffers grow to
+// what the debug data reports, else everything is allocated once.
 import * as THREE from 'three';
 
 export const OVERLAY_KINDS = ['referencePoints', 'lines', 'planes', 'capsules', 'trunk', 'targets'];
@@ -16,10 +18,9 @@ const _matrix = new THREE.Matrix4();
 const _color = new THREE.Color();
 const _zAxis = new THREE.Vector3(0, 0, 1);
 const _yAxis = new THREE.Vector3(0, 1, 0);
-const _perJointMax = new Float32Array(8);
 
-const MAX_POINTS = 1024;
-const PLANE_COUNT = 48;
+const INITIAL_POINTS = 1024;
+const INITIAL_PLANES = 48;
 
 /** Blue (0) -> green -> red (1). */
 export function importanceColor(t, target) {
@@ -31,47 +32,44 @@ export function sigmaColor(sigma, target) {
 }
 
 export class CharacterOverlays {
-  constructor(trunkTriangles, trunkVertexCount, height) {
+  /** egomap: the module API (createEgomap()), for the element counts and the trunk topology. */
+  constructor(egomap, height) {
     this.group = new THREE.Group();
     this.group.name = 'overlays';
     const size = Math.max(0.5, height || 1.6);
+    this.size = size;
+    this.jointCount = egomap.egocentricJointCount;
+    this.capsuleCount = egomap.limbSegmentNames.length;
+    this._perJointMax = new Float32Array(this.jointCount);
     this.visible = Object.fromEntries(OVERLAY_KINDS.map((k) => [k, false]));
     this.counts = Object.fromEntries(OVERLAY_KINDS.map((k) => [k, 0]));
     this._disposables = [];
     const keep = (x) => { this._disposables.push(x); return x; };
 
     // Reference points: one instanced sphere mesh with per-instance colours.
-    this.points = new THREE.InstancedMesh(keep(new THREE.SphereGeometry(0.006 * size, 8, 6)),
-      keep(new THREE.MeshBasicMaterial()), MAX_POINTS);
-    this.points.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-    this.points.setColorAt(0, _color.set(1, 1, 1));
-    this.points.count = 0;
-    this.points.frustumCulled = false;
+    this.pointGeometry = keep(new THREE.SphereGeometry(0.006 * size, 8, 6));
+    this.pointMaterial = keep(new THREE.MeshBasicMaterial());
+    this.points = this._instanced(this.pointGeometry, this.pointMaterial, INITIAL_POINTS);
 
     // Lines from reference points to the joint positions they propose.
-    const lineGeometry = keep(new THREE.BufferGeometry());
-    this.linePositions = new Float32Array(MAX_POINTS * 6);
-    lineGeometry.setAttribute('position',
-      new THREE.BufferAttribute(this.linePositions, 3).setUsage(THREE.DynamicDrawUsage));
-    lineGeometry.setDrawRange(0, 0);
-    this.lines = new THREE.LineSegments(lineGeometry, keep(new THREE.LineBasicMaterial({
+    this.lineGeometry = keep(new THREE.BufferGeometry());
+    this._lineBuffer(INITIAL_POINTS);
+    this.lines = new THREE.LineSegments(this.lineGeometry, keep(new THREE.LineBasicMaterial({
       color: 0xffffff, transparent: true, opacity: 0.25, depthWrite: false })));
     this.lines.frustumCulled = false;
 
     // Egocentric planes: small translucent quads.
-    this.planes = new THREE.InstancedMesh(keep(new THREE.PlaneGeometry(0.05 * size, 0.05 * size)),
-      keep(new THREE.MeshBasicMaterial({ transparent: true, opacity: 0.45, side: THREE.DoubleSide,
-        depthWrite: false })), PLANE_COUNT);
-    this.planes.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-    this.planes.setColorAt(0, _color.set(1, 1, 1));
-    this.planes.count = 0;
-    this.planes.frustumCulled = false;
+    this.planeGeometry = keep(new THREE.PlaneGeometry(0.05 * size, 0.05 * size));
+    this.planeMaterial = keep(new THREE.MeshBasicMaterial({ transparent: true, opacity: 0.45,
+      side: THREE.DoubleSide, depthWrite: false }));
+    this.planes = this._instanced(this.planeGeometry, this.planeMaterial, INITIAL_PLANES);
 
-    // Capsules: 8 wireframe capsules, rebuilt only when a radius or length changes noticeably.
+    // Capsules: one wireframe per limb segment, rebuilt only when a radius or length changes
+    // noticeably.
     this.capsuleMaterial = keep(new THREE.MeshBasicMaterial({ color: 0x66e0ff, wireframe: true,
       transparent: true, opacity: 0.35 }));
     this.capsules = [];
-    for (let i = 0; i < 8; i++) {
+    for (let i = 0; i < this.capsuleCount; i++) {
       const mesh = new THREE.Mesh(new THREE.BufferGeometry(), this.capsuleMaterial);
       mesh.userData.radius = -1;
       mesh.userData.length = -1;
@@ -83,17 +81,17 @@ export class CharacterOverlays {
 
     // Trunk/head crude mesh.
     const trunkGeometry = keep(new THREE.BufferGeometry());
-    this.trunkPositions = new Float32Array(trunkVertexCount * 3);
+    this.trunkPositions = new Float32Array(egomap.trunkVertexCount * 3);
     trunkGeometry.setAttribute('position',
       new THREE.BufferAttribute(this.trunkPositions, 3).setUsage(THREE.DynamicDrawUsage));
-    trunkGeometry.setIndex(new THREE.BufferAttribute(new Uint32Array(trunkTriangles), 1));
+    trunkGeometry.setIndex(new THREE.BufferAttribute(new Uint32Array(egomap.trunkTriangles), 1));
     this.trunk = new THREE.Mesh(trunkGeometry, keep(new THREE.MeshBasicMaterial({
       color: 0xfff27a, wireframe: true, transparent: true, opacity: 0.5 })));
     this.trunk.frustumCulled = false;
 
-    // The 8 egocentric joint targets.
+    // The egocentric joint targets.
     this.targets = new THREE.InstancedMesh(keep(new THREE.OctahedronGeometry(0.018 * size)),
-      keep(new THREE.MeshBasicMaterial({ color: 0xff40ff, wireframe: true })), 8);
+      keep(new THREE.MeshBasicMaterial({ color: 0xff40ff, wireframe: true })), this.jointCount);
     this.targets.count = 0;
     this.targets.frustumCulled = false;
 
@@ -103,6 +101,35 @@ export class CharacterOverlays {
       this.objects[kind].visible = false;
       this.group.add(this.objects[kind]);
     }
+  }
+
+  _instanced(geometry, material, capacity) {
+    const mesh = new THREE.InstancedMesh(geometry, material, capacity);
+    mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+    mesh.setColorAt(0, _color.set(1, 1, 1));
+    mesh.count = 0;
+    mesh.frustumCulled = false;
+    return mesh;
+  }
+
+  _lineBuffer(capacity) {
+    this.lineCapacity = capacity;
+    this.linePositions = new Float32Array(capacity * 6);
+    this.lineGeometry.setAttribute('position',
+      new THREE.BufferAttribute(this.linePositions, 3).setUsage(THREE.DynamicDrawUsage));
+    this.lineGeometry.setDrawRange(0, 0);
+  }
+
+  // A bigger instanced mesh in place of `key`'s (rare: only when the debug data outgrows it).
+  _grow(key, kind, capacity) {
+    const old = this[key];
+    const mesh = this._instanced(old.geometry, old.material, capacity);
+    mesh.visible = old.visible;
+    this.group.remove(old);
+    old.dispose();
+    this.group.add(mesh);
+    this[key] = mesh;
+    this.objects[kind] = mesh;
   }
 
   setVisible(kind, visible) {
@@ -115,13 +142,16 @@ export class CharacterOverlays {
   update(debug) {
     const v = this.visible;
     const rp = debug.referencePoints;
-    const n = Math.min(debug.referencePointCount, MAX_POINTS);
+    const n = debug.referencePointCount;
+    if (n > this.points.instanceMatrix.count) this._grow('points', 'referencePoints', 2 * n);
+    if (n > this.lineCapacity) this._lineBuffer(2 * n);
+    const perJointMax = this._perJointMax;
     if (v.referencePoints || v.lines) {
       // Importance is normalised per egocentric joint; colour by its share of the joint's max.
-      _perJointMax.fill(0);
+      perJointMax.fill(0);
       for (let i = 0; i < n; i++) {
-        const j = rp.joint[i] & 7;
-        if (rp.importance[i] > _perJointMax[j]) _perJointMax[j] = rp.importance[i];
+        const j = rp.joint[i];
+        if (rp.importance[i] > perJointMax[j]) perJointMax[j] = rp.importance[i];
       }
     }
     if (v.referencePoints) {
@@ -129,7 +159,7 @@ export class CharacterOverlays {
         _position.fromArray(rp.targetWorld, 3 * i);
         _matrix.makeTranslation(_position.x, _position.y, _position.z);
         this.points.setMatrixAt(i, _matrix);
-        const max = _perJointMax[rp.joint[i] & 7];
+        const max = perJointMax[rp.joint[i]];
         this.points.setColorAt(i, importanceColor(max > 0 ? rp.importance[i] / max : 0, _color));
       }
       this.points.count = n;
@@ -141,7 +171,7 @@ export class CharacterOverlays {
       let segments = 0;
       for (let i = 0; i < n; i++) {
         // Lines only for points that matter, so the picture stays readable.
-        const max = _perJointMax[rp.joint[i] & 7];
+        const max = perJointMax[rp.joint[i]];
         if (max <= 0 || rp.importance[i] < 0.05 * max) continue;
         const o = 6 * segments;
         for (let k = 0; k < 3; k++) {
@@ -155,7 +185,8 @@ export class CharacterOverlays {
       this.counts.lines = segments;
     }
     if (v.planes) {
-      const planes = Math.min(debug.planeCount, PLANE_COUNT);
+      const planes = debug.planeCount;
+      if (planes > this.planes.instanceMatrix.count) this._grow('planes', 'planes', planes);
       for (let i = 0; i < planes; i++) {
         _position.fromArray(debug.planes.pointWorld, 3 * i);
         _normal.fromArray(debug.planes.normalWorld, 3 * i);
@@ -174,7 +205,7 @@ export class CharacterOverlays {
     const surface = debug.targetSurface;
     if (v.capsules) {
       let drawn = 0;
-      for (let i = 0; i < 8; i++) {
+      for (let i = 0; i < this.capsuleCount; i++) {
         const mesh = this.capsules[i];
         _position.fromArray(surface.capsuleStartWorld, 3 * i);
         _axis.fromArray(surface.capsuleEndWorld, 3 * i).sub(_position);
@@ -205,14 +236,14 @@ export class CharacterOverlays {
       this.counts.trunk = surface.trunkTriangles.length / 3;
     }
     if (v.targets) {
-      for (let i = 0; i < 8; i++) {
+      for (let i = 0; i < this.jointCount; i++) {
         _position.fromArray(debug.targetPositionWorld, 3 * i);
         _matrix.makeTranslation(_position.x, _position.y, _position.z);
         this.targets.setMatrixAt(i, _matrix);
       }
-      this.targets.count = 8;
+      this.targets.count = this.jointCount;
       this.targets.instanceMatrix.needsUpdate = true;
-      this.counts.targets = 8;
+      this.counts.targets = this.jointCount;
     }
   }
 
