@@ -250,206 +250,268 @@ Status ComputeEgocentricCoordinates::Validate() const {
   return Status::Error("ComputeEgocentricCoordinates: " + errors);
 }
 
-Status ComputeEgocentricCoordinates::Run() const {
-  assert(Validate().ok());
-  using egocentric_internal::kMinPathScale;
-  using egocentric_internal::kOnSurfaceFraction;
-  using egocentric_internal::kTinyLength;
-  EgocentricCoordinates& out = *output;
-  // Every bone segment of a kinematic path is a bone's segment from its RequiredParent.
-  std::array<glm::vec3, kHumanBoneCount> boneSegment;
+namespace {
+
+using egocentric_internal::kMinPathScale;
+using egocentric_internal::kOnSurfaceFraction;
+using egocentric_internal::kTinyLength;
+
+// What every joint of one pose shares: the bone segments its kinematic paths walk, and each
+// element's frame R_e, normal and triangle tests (degenerate triangles are skipped).
+struct PoseElements {
+  std::array<glm::vec3, kHumanBoneCount> boneSegment;  // a bone's segment from its RequiredParent
   std::array<float, kHumanBoneCount> boneLength;
-  for (int b = 0; b < kHumanBoneCount; ++b) {
-    const HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
-    boneSegment[b] = parent == HumanBone::kCount
-                         ? glm::vec3(0.0f)
-                         : pose->positionWorld[b] - pose->positionWorld[Index(parent)];
-    boneLength[b] = glm::length(boneSegment[b]);
-  }
-  // Element frames R_e, once per pose (degenerate triangles are skipped below).
   std::array<glm::quat, kSurfaceElementCount> frames;
   std::array<bool, kSurfaceElementCount> degenerate;
   std::array<glm::vec3, kTrunkTriangleCount> triangleNormal;  // n, the same for every joint
   std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
-  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (8 at once).
-  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
+  lanes::TriangleLanes triangles;
+};
+
+// One joint of the pose: its position, rotation and the closest points on every triangle.
+struct JointState {
+  int joint = 0;
+  glm::vec3 positionWorld{0.0f};
+  glm::quat rotationWorld{1.0f, 0, 0, 0};
+  const EffectorShape* shape = nullptr;
+  lanes::TrianglePointLanes closestLanes;
+  std::array<glm::vec3, kLimbSegmentCount> capsuleAxisPoint;  // c of each capsule entry
+};
+
+// Every bone segment of a kinematic path is a bone's segment from its RequiredParent.
+void PrepareBoneSegments(const HumanoidPose& pose, PoseElements* elements) {
+  for (int b = 0; b < kHumanBoneCount; ++b) {
+    const HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
+    elements->boneSegment[b] = parent == HumanBone::kCount
+                                   ? glm::vec3(0.0f)
+                                   : pose.positionWorld[b] - pose.positionWorld[Index(parent)];
+    elements->boneLength[b] = glm::length(elements->boneSegment[b]);
+  }
+}
+
+// Element frames R_e, once per pose: the triangles' posed frames, the capsules'
+// SegmentFrameWorld (8 at once); identity for a degenerate triangle.
+void PrepareElementFrames(const PosedSurface& surface, const TriangleTests* triangleTests,
+                          PoseElements* elements) {
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(surface);
   const TriangleTests tests =
-      triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
+      triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
-    degenerate[e] = e < kTrunkTriangleCount && tests.degenerate[e];
-    frames[e] = degenerate[e]             ? glm::quat(1, 0, 0, 0)
-                : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
-                                          : capsuleFrames[e - kTrunkTriangleCount];
-    if (e < kTrunkTriangleCount && !degenerate[e]) {
-      const SurfaceTriangle& tri = surface->triangles[e];
-      triangleNormal[e] = glm::normalize(tri.normalWorld);
-      zeroArea[e] = tests.zeroArea[e];
+    const bool degenerate = e < kTrunkTriangleCount && tests.degenerate[e];
+    elements->degenerate[e] = degenerate;
+    elements->frames[e] = degenerate                ? glm::quat(1, 0, 0, 0)
+                          : e < kTrunkTriangleCount ? surface.triangles[e].frameWorld
+                                                    : capsuleFrames[e - kTrunkTriangleCount];
+    if (e < kTrunkTriangleCount && !degenerate) {
+      elements->triangleNormal[e] = glm::normalize(surface.triangles[e].normalWorld);
+      elements->zeroArea[e] = tests.zeroArea[e];
     }
   }
-  lanes::TriangleLanes triangles;
-  lanes::LoadTriangleLanes(*surface, &triangles);
+  lanes::LoadTriangleLanes(surface, &elements->triangles);
+}
+
+// Field by field, not through a default-constructed temporary (docs/egocentric-coordinates.md
+// "Cost"). A valid entry sets every field, so only an invalid one is reset.
+void ResetEntry(EgocentricCoordinate* c, EgocentricCoordinateDebug* debug) {
+  c->importance = 0.0f;
+  c->referenceNormalized = glm::vec3(0.0f);
+  c->displacementNormalized = glm::vec3(0.0f);
+  c->orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+  c->pathLength = 0;
+  c->valid = false;
+  debug->referencePointWorld = glm::vec3(0.0f);
+  debug->displacementWorld = glm::vec3(0.0f);
+  debug->normalWorld = glm::vec3(0.0f);
+  debug->cosAlpha = 0.0f;
+  debug->kinematicPathScale = 0.0f;
+  debug->limbExtent = 0.0f;
+}
+
+// 3.1 The reference point x on element e, its normal n, and x-hat in c->referenceNormalized.
+// False for a degenerate triangle.
+bool FindReferencePoint(const PosedSurface& surface, const PoseElements& elements,
+                        JointState* joint, int e, EgocentricCoordinate* c, glm::vec3* x,
+                        glm::vec3* normal) {
+  const glm::vec3 p = joint->positionWorld;
+  if (e < kTrunkTriangleCount) {
+    if (elements.degenerate[e]) return false;
+    if (elements.zeroArea[e]) {
+      const SurfaceTriangle& tri = surface.triangles[e];
+      const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
+      *x = closest.point;
+      c->referenceNormalized = closest.barycentric;
+    } else {
+      const lanes::TrianglePointLanes& lanes = joint->closestLanes;
+      *x = glm::vec3(lanes.x[e], lanes.y[e], lanes.z[e]);
+      c->referenceNormalized = glm::vec3(lanes.u[e], lanes.v[e], lanes.w[e]);
+    }
+    *normal = elements.triangleNormal[e];
+    return true;
+  }
+  const SurfaceCapsule& cap = surface.capsules[e - kTrunkTriangleCount];
+  const glm::quat& frame = elements.frames[e];
+  // On the axis (CoincidentCapsuleAxis) the radial direction is the frame's +Z (front).
+  const CapsuleProjection projection = ProjectOnCapsule(p, cap);
+  joint->capsuleAxisPoint[e - kTrunkTriangleCount] = projection.axisPoint;
+  *x = projection.point;
+  *normal = projection.normal;
+  const glm::vec3 radialLocal = glm::conjugate(frame) * projection.normal;
+  const float sinTheta = glm::clamp(radialLocal.y, -1.0f, 1.0f);
+  c->referenceNormalized =
+      glm::vec3(projection.t, std::atan2(radialLocal.x, radialLocal.z), std::asin(sinTheta));
+  return true;
+}
+
+// 3.1-3.3 for every element of one joint: x, x-hat, v, cos alpha and the importance lambda.
+// Returns the joint's importance sum; fills its max and valid count.
+float ComputeReferencesAndImportances(const ComputeEgocentricCoordinates& stage,
+                                      const PoseElements& elements, JointState* joint,
+                                      float* maxImportance, int* validCount) {
+  const int j = joint->joint;
+  EgocentricCoordinates& out = *stage.output;
+  float importanceSum = 0.0f;
+  for (int e = 0; e < kSurfaceElementCount; ++e) {
+    EgocentricCoordinate& c = out.entries[j][e];
+    EgocentricCoordinateDebug& debug = out.debug[j][e];
+    c.pathCosine.fill(0.0f);
+    c.element = static_cast<int16_t>(e);
+    c.joint = static_cast<int16_t>(j);
+    const KinematicPath& path = GetKinematicPath(j, e);
+    glm::vec3 x, normal;
+    // The joint's own limb (or no path), or a degenerate triangle.
+    if (path.length == 0 ||
+        !FindReferencePoint(*stage.surface, elements, joint, e, &c, &x, &normal)) {
+      ResetEntry(&c, &debug);
+      continue;
+    }
+
+    // 3.2 Displacement and angle to the normal; 3.3 importance.
+    const glm::vec3 v = joint->positionWorld - x;
+    const float vLength = glm::length(v);
+    const bool onSurface = !(vLength > kOnSurfaceFraction * stage.epsilon);
+    const float cosAlpha = onSurface ? 1.0f : glm::dot(normal, v) / vLength;
+    const float orthogonality =
+        onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, stage.epsilon);
+    float extent = stage.jointRadius != nullptr ? (*stage.jointRadius)[j] : 0.0f;
+    if (joint->shape != nullptr && vLength > kTinyLength)  // toward the element: -v, joint frame
+      extent = EffectorExtent(*joint->shape, glm::conjugate(joint->rotationWorld) * (v / -vLength));
+    debug.limbExtent = extent;
+    const float proximityLength =
+        stage.jointRadius != nullptr ? std::max(0.0f, vLength - extent) : vLength;
+    c.importance = ProximityImportance(proximityLength, stage.epsilon) * orthogonality;
+    c.pathLength = static_cast<uint8_t>(path.length);
+    c.valid = true;
+
+    debug.referencePointWorld = x;
+    debug.displacementWorld = v;
+    debug.normalWorld = normal;
+    debug.cosAlpha = cosAlpha;
+
+    importanceSum += c.importance;
+    if (c.importance > *maxImportance) *maxImportance = c.importance;
+    ++*validCount;
+  }
+  return importanceSum;
+}
+
+// 3.5 The kinematic path of entry c: C_k = |cos alpha_k| in c->pathCosine; returns
+// tau = sum |s_k| C_k, with the fallbacks for a zero-length path and a v orthogonal to it.
+float KinematicPathScale(const PosedSurface& surface, const PoseElements& elements,
+                         const JointState& joint, int e, const glm::vec3& v, bool onSurface,
+                         EgocentricCoordinate* c) {
+  const KinematicPath& path = GetKinematicPath(joint.joint, e);
+  const float vLength = glm::length(v);
+  float tau = 0.0f, pathTotal = 0.0f;
+  int k = 0;
+  auto addSegment = [&](const glm::vec3& s, float sLength) {
+    float cosine;
+    if (onSurface) {
+      cosine = 1.0f;  // v = 0: any C gives v-hat = 0; 1 keeps tau = sum |s_k| well defined
+    } else if (sLength > kTinyLength) {
+      cosine = std::fabs(glm::dot(v, s)) / (vLength * sLength);
+      cosine = cosine > 1.0f ? 1.0f : cosine;
+    } else {
+      cosine = 0.0f;  // ZeroLengthBone: no direction, and |s_k| C_k = 0 either way
+    }
+    c->pathCosine[k++] = cosine;
+    tau += sLength * cosine;
+    pathTotal += sLength;
+  };
+  if (path.startsOnCapsuleAxis) {
+    const glm::vec3 partial = surface.capsules[e - kTrunkTriangleCount].startWorld -
+                              joint.capsuleAxisPoint[e - kTrunkTriangleCount];
+    addSegment(partial, glm::length(partial));
+  }
+  for (int i = 0; i + 1 < path.boneCount; ++i) {
+    const int child = Index(path.segmentChild[i]);
+    addSegment(elements.boneSegment[child], elements.boneLength[child]);
+  }
+  if (!(pathTotal > kMinPathScale)) {
+    // Every path bone has zero length: no scale to transfer; C_k = 0 makes tau' the same
+    // floor on the target, so v' = v (docs/egocentric-coordinates.md).
+    for (int i = 0; i < path.length; ++i) c->pathCosine[i] = 0.0f;
+    return kMinPathScale;
+  }
+  if (!(tau > 1e-6f * pathTotal) || !(tau > kMinPathScale)) {
+    // v orthogonal to every segment: fall back to C_k = 1 (tau = path length), stored in C
+    // so that the target uses the same rule.
+    for (int i = 0; i < path.length; ++i) c->pathCosine[i] = 1.0f;
+    return pathTotal;
+  }
+  return tau;
+}
+
+// The rest of each entry once the joint's importance sum is known: entries below the cutoff
+// are left out of the denormalisation (importanceCutoff), so their path is not walked.
+void NormalizeDisplacements(const ComputeEgocentricCoordinates& stage,
+                            const PoseElements& elements, const JointState& joint,
+                            float importanceSum) {
+  const int j = joint.joint;
+  EgocentricCoordinates& out = *stage.output;
+  const float cutoff = stage.importanceCutoff * importanceSum;
+  for (int e = 0; e < kSurfaceElementCount; ++e) {
+    EgocentricCoordinate& c = out.entries[j][e];
+    EgocentricCoordinateDebug& debug = out.debug[j][e];
+    if (!c.valid) continue;
+    if (c.importance < cutoff) {
+      c.displacementNormalized = glm::vec3(0.0f);
+      c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
+      debug.kinematicPathScale = 0.0f;
+      continue;
+    }
+    const glm::vec3 v = debug.displacementWorld;
+    const bool onSurface = !(glm::length(v) > kOnSurfaceFraction * stage.epsilon);
+    const glm::quat& frame = elements.frames[e];
+    const float tau = KinematicPathScale(*stage.surface, elements, joint, e, v, onSurface, &c);
+    c.displacementNormalized = (glm::conjugate(frame) * v) / tau;
+    c.orientationDeviation = glm::conjugate(frame) * joint.rotationWorld;  // 3.6 beta = q_e^-1 q_J
+    debug.kinematicPathScale = tau;
+  }
+}
+
+}  // namespace
+
+Status ComputeEgocentricCoordinates::Run() const {
+  assert(Validate().ok());
+  PoseElements elements;
+  PrepareBoneSegments(*pose, &elements);
+  PrepareElementFrames(*surface, triangleTests, &elements);
+  EgocentricCoordinates& out = *output;
+  JointState joint;
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const HumanBone bone = EgocentricJointBone(j);
-    const glm::vec3 p = pose->positionWorld[Index(bone)];
-    const glm::quat rotationJoint = glm::normalize(pose->rotationWorld[Index(bone)]);
-    const EffectorShape* shape = jointRadius != nullptr ? JointEffector(effector, j) : nullptr;
-    // 3.1 x on every triangle at once (zero-area ones are redone one by one below).
-    lanes::TrianglePointLanes closestLanes;
-    lanes::ClosestPointsOnProperTriangles(p, triangles, &closestLanes);
-    float importanceSum = 0.0f, maxImportance = 0.0f;
+    joint.joint = j;
+    joint.positionWorld = pose->positionWorld[Index(bone)];
+    joint.rotationWorld = glm::normalize(pose->rotationWorld[Index(bone)]);
+    joint.shape = jointRadius != nullptr ? JointEffector(effector, j) : nullptr;
+    // 3.1 x on every triangle at once (zero-area ones are redone one by one).
+    lanes::ClosestPointsOnProperTriangles(joint.positionWorld, elements.triangles,
+                                          &joint.closestLanes);
+    float maxImportance = 0.0f;
     int validCount = 0;
-    std::array<glm::vec3, kLimbSegmentCount> capsuleAxisPoint;  // c of each capsule entry
-    for (int e = 0; e < kSurfaceElementCount; ++e) {
-      EgocentricCoordinate& c = out.entries[j][e];
-      EgocentricCoordinateDebug& debug = out.debug[j][e];
-      // Field by field, not through a default-constructed temporary (docs/egocentric-coordinates.md
-      // "Cost"). A valid entry sets every field below, so only an invalid one is reset (and a
-      // valid one's C past its path).
-      const auto reset = [&c, &debug] {
-        c.importance = 0.0f;
-        c.referenceNormalized = glm::vec3(0.0f);
-        c.displacementNormalized = glm::vec3(0.0f);
-        c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
-        c.pathLength = 0;
-        c.valid = false;
-        debug.referencePointWorld = glm::vec3(0.0f);
-        debug.displacementWorld = glm::vec3(0.0f);
-        debug.normalWorld = glm::vec3(0.0f);
-        debug.cosAlpha = 0.0f;
-        debug.kinematicPathScale = 0.0f;
-        debug.limbExtent = 0.0f;
-      };
-      c.pathCosine.fill(0.0f);
-      c.element = static_cast<int16_t>(e);
-      c.joint = static_cast<int16_t>(j);
-      const KinematicPath& path = GetKinematicPath(j, e);
-      if (path.length == 0) {  // the joint's own limb (or no path)
-        reset();
-        continue;
-      }
-
-      // 3.1 Reference point x, normal n and x-hat.
-      glm::vec3 x, normal;
-      glm::quat frame;
-      glm::vec3 axisPoint(0.0f);  // capsules: closest axis point c
-      if (e < kTrunkTriangleCount) {
-        const SurfaceTriangle& tri = surface->triangles[e];
-        if (degenerate[e]) {
-          reset();
-          continue;
-        }
-        if (zeroArea[e]) {
-          const TrianglePoint closest =
-              ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
-          x = closest.point;
-          c.referenceNormalized = closest.barycentric;
-        } else {
-          x = glm::vec3(closestLanes.x[e], closestLanes.y[e], closestLanes.z[e]);
-          c.referenceNormalized =
-              glm::vec3(closestLanes.u[e], closestLanes.v[e], closestLanes.w[e]);
-        }
-        normal = triangleNormal[e];
-        frame = frames[e];
-      } else {
-        const SurfaceCapsule& cap = surface->capsules[e - kTrunkTriangleCount];
-        frame = frames[e];
-        // On the axis (CoincidentCapsuleAxis) the radial direction is the frame's +Z (front).
-        const CapsuleProjection projection = ProjectOnCapsule(p, cap);
-        axisPoint = projection.axisPoint;
-        x = projection.point;
-        normal = projection.normal;
-        const glm::vec3 radialLocal = glm::conjugate(frame) * normal;
-        const float sinTheta = glm::clamp(radialLocal.y, -1.0f, 1.0f);
-        c.referenceNormalized =
-            glm::vec3(projection.t, std::atan2(radialLocal.x, radialLocal.z), std::asin(sinTheta));
-      }
-
-      // 3.2 Displacement and angle to the normal; 3.3 importance.
-      const glm::vec3 v = p - x;
-      const float vLength = glm::length(v);
-      const bool onSurface = !(vLength > kOnSurfaceFraction * epsilon);
-      const float cosAlpha = onSurface ? 1.0f : glm::dot(normal, v) / vLength;
-      const float orthogonality = onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, epsilon);
-      float extent = jointRadius != nullptr ? (*jointRadius)[j] : 0.0f;
-      if (shape != nullptr && vLength > kTinyLength)  // toward the element: -v in the joint frame
-        extent = EffectorExtent(*shape, glm::conjugate(rotationJoint) * (v / -vLength));
-      debug.limbExtent = extent;
-      const float proximityLength = jointRadius != nullptr ? std::max(0.0f, vLength - extent) : vLength;
-      c.importance = ProximityImportance(proximityLength, epsilon) * orthogonality;
-      c.pathLength = static_cast<uint8_t>(path.length);
-      c.valid = true;
-      if (e >= kTrunkTriangleCount) capsuleAxisPoint[e - kTrunkTriangleCount] = axisPoint;
-
-      debug.referencePointWorld = x;
-      debug.displacementWorld = v;
-      debug.normalWorld = normal;
-      debug.cosAlpha = cosAlpha;
-
-      importanceSum += c.importance;
-      if (c.importance > maxImportance) maxImportance = c.importance;
-      ++validCount;
-    }
-    // The rest of each entry once the joint's importance sum is known: entries below the cutoff
-    // are left out of the denormalisation (importanceCutoff), so their path is not walked.
-    const float cutoff = importanceCutoff * importanceSum;
-    for (int e = 0; e < kSurfaceElementCount; ++e) {
-      EgocentricCoordinate& c = out.entries[j][e];
-      EgocentricCoordinateDebug& debug = out.debug[j][e];
-      if (!c.valid) continue;
-      if (c.importance < cutoff) {
-        c.displacementNormalized = glm::vec3(0.0f);
-        c.orientationDeviation = glm::quat(1.0f, 0, 0, 0);
-        debug.kinematicPathScale = 0.0f;
-        continue;
-      }
-      const KinematicPath& path = GetKinematicPath(j, e);
-      const glm::vec3 v = debug.displacementWorld;
-      const float vLength = glm::length(v);
-      const bool onSurface = !(vLength > kOnSurfaceFraction * epsilon);
-      const glm::quat& frame = frames[e];
-
-      // 3.5 Kinematic path: C_k = |cos alpha_k| and tau = sum |s_k| C_k.
-      float tau = 0.0f, pathTotal = 0.0f;
-      int k = 0;
-      auto addSegment = [&](const glm::vec3& s, float sLength) {
-        float cosine;
-        if (onSurface) {
-          cosine = 1.0f;  // v = 0: any C gives v-hat = 0; 1 keeps tau = sum |s_k| well defined
-        } else if (sLength > kTinyLength) {
-          cosine = std::fabs(glm::dot(v, s)) / (vLength * sLength);
-          cosine = cosine > 1.0f ? 1.0f : cosine;
-        } else {
-          cosine = 0.0f;  // ZeroLengthBone: no direction, and |s_k| C_k = 0 either way
-        }
-        c.pathCosine[k++] = cosine;
-        tau += sLength * cosine;
-        pathTotal += sLength;
-      };
-      if (path.startsOnCapsuleAxis) {
-        const glm::vec3 partial = surface->capsules[e - kTrunkTriangleCount].startWorld -
-                                  capsuleAxisPoint[e - kTrunkTriangleCount];
-        addSegment(partial, glm::length(partial));
-      }
-      for (int i = 0; i + 1 < path.boneCount; ++i) {
-        const int child = Index(path.segmentChild[i]);
-        addSegment(boneSegment[child], boneLength[child]);
-      }
-      if (!(pathTotal > kMinPathScale)) {
-        // Every path bone has zero length: no scale to transfer; C_k = 0 makes tau' the same
-        // floor on the target, so v' = v (docs/egocentric-coordinates.md).
-        for (int i = 0; i < path.length; ++i) c.pathCosine[i] = 0.0f;
-        tau = kMinPathScale;
-      } else if (!(tau > 1e-6f * pathTotal) || !(tau > kMinPathScale)) {
-        // v orthogonal to every segment: fall back to C_k = 1 (tau = path length), stored in C
-        // so that the target uses the same rule.
-        for (int i = 0; i < path.length; ++i) c.pathCosine[i] = 1.0f;
-        tau = pathTotal;
-      }
-
-      c.displacementNormalized = (glm::conjugate(frame) * v) / tau;
-      c.orientationDeviation = glm::conjugate(frame) * rotationJoint;  // 3.6 beta = q_e^-1 q_J
-      debug.kinematicPathScale = tau;
-    }
+    const float importanceSum =
+        ComputeReferencesAndImportances(*this, elements, &joint, &maxImportance, &validCount);
+    NormalizeDisplacements(*this, elements, joint, importanceSum);
     out.importanceSum[j] = importanceSum;
     out.maxImportance[j] = maxImportance;
     out.validCount[j] = validCount;
