@@ -345,186 +345,242 @@ void EntryLimbRadii(const DenormalizeEgocentricCoordinates& stage, int j, const 
 
 }  // namespace
 
+namespace {
+
+// The target's elements once per pose: frames R'_e, which triangles are usable (degenerate ones
+// on the target are not), and the capsule axis lengths |s'_0| / t with the source's capsule bones.
+struct TargetElements {
+  std::array<glm::quat, kSurfaceElementCount> frames;
+  std::array<bool, kSurfaceElementCount> usable;
+  std::array<float, kLimbSegmentCount> axisLength{}, sourceAxisLength{};
+};
+
+// The usable entries of one joint (valid on the source, non-degenerate on the target) in
+// structure-of-arrays form: the square roots and divisions, which bound this stage, then run four
+// entries to an SSE2 (or WASM) instruction in the plain loops; the same IEEE operations in the
+// same order per entry, so the results are bit for bit those of one entry at a time.
+struct JointEntries {
+  std::array<int, kSurfaceElementCount> usedElements;
+  std::array<float, kSurfaceElementCount> importance, tau, tauSource, lengthSquared, scale;
+  float importanceSum = 0.0f;
+  int used = 0;
+};
+
+void PrepareTargetElements(const DenormalizeEgocentricCoordinates& stage, bool surfaceGap,
+                           TargetElements* elements) {
+  const PosedSurface& surface = *stage.surface;
+  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (8 at once).
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(surface);
+  const TriangleTests tests =
+      stage.triangleTests != nullptr ? *stage.triangleTests : ComputeTriangleTests(surface);
+  for (int e = 0; e < kSurfaceElementCount; ++e) {
+    const bool usable = e >= kTrunkTriangleCount || !tests.degenerate[e];
+    elements->usable[e] = usable;
+    // Reused trunk entries do not need their frame.
+    const bool needed = usable && !(stage.reuseTrunkEntries && e < kTrunkTriangleCount);
+    elements->frames[e] = !needed                   ? glm::quat(1, 0, 0, 0)
+                          : e < kTrunkTriangleCount ? surface.triangles[e].frameWorld
+                                                    : capsuleFrames[e - kTrunkTriangleCount];
+  }
+  if (!surfaceGap) return;
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    const SurfaceCapsule& cap = surface.capsules[s];
+    elements->axisLength[s] = glm::length(cap.endWorld - cap.startWorld);
+    elements->sourceAxisLength[s] =
+        (*stage.sourceBoneLength)[Index(SegmentEndBone(static_cast<LimbSegment>(s)))];
+  }
+}
+
+// The entries of joint j that take part, with tau' (and tau of the source for the surface gap),
+// |v-hat|^2 and their weight; the others' outputs are zeroed. Negligible entries (docs/choices.md
+// "Importance cutoff") are below the coordinates' cutoff share of the joint's importance sum on
+// the source; a cutoff of 0 keeps every entry.
+void CollectEntries(const DenormalizeEgocentricCoordinates& stage, const TargetElements& elements,
+                    const std::array<float, kHumanBoneCount>& boneLength, bool surfaceGap, int j,
+                    JointEntries* entries) {
+  const CompactPathTable& paths = GetCompactPaths();
+  const EgocentricCoordinates& coordinates = *stage.coordinates;
+  EgocentricTargets& out = *stage.output;
+  auto& weights = out.normalizedImportance[j];
+  const float cutoff = coordinates.importanceCutoff * coordinates.importanceSum[j];
+  float importanceSum = 0.0f;
+  int used = 0;
+  for (int e = 0; e < kSurfaceElementCount; ++e) {
+    const EgocentricCoordinate& c = coordinates.entries[j][e];
+    const CompactPath& path = paths[j][e];
+    if (!c.valid || path.length != c.pathLength || !elements.usable[e] || c.importance < cutoff) {
+      // Rerun on the same coordinates and trunk (reuseTrunkEntries): the same entries were
+      // left out by the previous run, whose zeros are in `output` already.
+      if (stage.reuseTrunkEntries) continue;
+      out.referencePointWorld[j][e] = glm::vec3(0.0f);
+      out.candidatePositionWorld[j][e] = glm::vec3(0.0f);
+      out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
+      out.displacementPerScaleWorld[j][e] = glm::vec3(0.0f);
+      weights[e] = 0.0f;
+      continue;
+    }
+    // 4: tau' = sum |s'_k| C_k (and tau of the source for the surface gap).
+    if (surfaceGap) {
+      const int capsule = e < kTrunkTriangleCount ? 0 : e - kTrunkTriangleCount;
+      PathScales(path, c, boneLength, *stage.sourceBoneLength, elements.axisLength[capsule],
+                 elements.sourceAxisLength[capsule], &entries->tau[used],
+                 &entries->tauSource[used]);
+    } else {
+      entries->tau[used] = CompactPathScale(*stage.surface, path, e, c, boneLength);
+      entries->tauSource[used] = 1.0f;
+    }
+    entries->lengthSquared[used] = glm::dot(c.displacementNormalized, c.displacementNormalized);
+    // Entries between the cutoff and twice it fade in (smoothstep), so none jumps in or out.
+    float weight = c.importance;
+    if (weight < 2.0f * cutoff) {
+      const float t = (weight - cutoff) / cutoff;
+      weight *= t * t * (3.0f - 2.0f * t);
+    }
+    weights[e] = weight;
+    entries->importance[used] = weight;
+    importanceSum += weight;
+    entries->usedElements[used++] = e;
+  }
+  entries->importanceSum = importanceSum;
+  entries->used = used;
+}
+
+// The scale of v-hat in v' = scale R'_e v-hat: tau', or with the surface gap |v| = tau |v-hat|
+// and the gap |v| - r_J scaled with the path and the target's limb radius:
+// d' = |v| tau'/tau + (r'_J - r_J tau'/tau). Where the source limb is inside the element
+// (|v| < r_J) the radius term fades out (smoothstep), so d' -> 0 with |v| and the direction of a
+// vanishing v never matters; never through the element (docs/choices.md "Surface gap"). Both
+// sides of every branch are computed and selected: the loop vectorises.
+void DisplacementScales(const DenormalizeEgocentricCoordinates& stage, bool surfaceGap, int j,
+                        JointEntries* entries) {
+  const int used = entries->used;
+  if (!surfaceGap) {
+    for (int n = 0; n < used; ++n) entries->scale[n] = entries->tau[n];
+    return;
+  }
+  std::array<float, kSurfaceElementCount> radiusSource, radiusTarget;
+  EntryLimbRadii(stage, j, entries->usedElements.data(), used, entries->lengthSquared.data(),
+                 &radiusSource, &radiusTarget);
+  for (int n = 0; n < used; ++n) {
+    const float lengthNormalized = std::sqrt(entries->lengthSquared[n]);
+    const float distanceSource = entries->tauSource[n] * lengthNormalized;
+    const float ratio = entries->tau[n] / entries->tauSource[n];
+    const float x = distanceSource / radiusSource[n];
+    const float smooth = x * x * (3.0f - 2.0f * x);
+    const float fade = lanes::Select(distanceSource < radiusSource[n], smooth, 1.0f);
+    const float offset = radiusTarget[n] - radiusSource[n] * ratio;
+    const float gap = distanceSource * ratio + fade * offset;
+    const float distance = lanes::Select(0.0f < gap, gap, 0.0f);  // std::max(0, gap)
+    const float gapScale = distance / lengthNormalized;
+    entries->scale[n] =
+        lanes::Select(lengthNormalized > egocentric_internal::kTinyLength, gapScale,
+                      entries->tau[n]);
+  }
+}
+
+// x' = e'(x-hat), v' = scale R'_e v-hat, p'_e = x' + v'; and q'_e beta, normalised, where the
+// joint takes rotations.
+void PlaceCandidates(const DenormalizeEgocentricCoordinates& stage, const TargetElements& elements,
+                     const JointEntries& entries, int j, bool rotations) {
+  EgocentricTargets& out = *stage.output;
+  auto& referencePoint = out.referencePointWorld[j];
+  auto& candidatePosition = out.candidatePositionWorld[j];
+  auto& candidateRotation = out.candidateRotationWorld[j];
+  auto& displacementPerScale = out.displacementPerScaleWorld[j];
+  const int used = entries.used;
+  std::array<glm::quat, kSurfaceElementCount> rotation;
+  std::array<float, kSurfaceElementCount> rotationLengthSquared;
+  int rotationCount = 0;
+  for (int n = 0; n < used; ++n) {
+    const int e = entries.usedElements[n];
+    if (stage.reuseTrunkEntries && e < kTrunkTriangleCount) {
+      // Same triangle, same coordinates: x', R'_e v-hat and q'_e beta are in `output` already.
+      candidatePosition[e] = referencePoint[e] + entries.scale[n] * displacementPerScale[e];
+      continue;
+    }
+    const EgocentricCoordinate& c = stage.coordinates->entries[j][e];
+    const glm::quat& frame = elements.frames[e];
+    const glm::vec3 x = ReferencePointInFrame(*stage.surface, e, c.referenceNormalized, frame);
+    const glm::vec3 direction = frame * c.displacementNormalized;
+    referencePoint[e] = x;
+    displacementPerScale[e] = direction;
+    candidatePosition[e] = x + entries.scale[n] * direction;
+    if (rotations) {
+      const glm::quat q = frame * c.orientationDeviation;
+      rotation[rotationCount] = q;
+      rotationLengthSquared[rotationCount++] = glm::dot(q, q);
+    } else {
+      candidateRotation[e] = glm::quat(1, 0, 0, 0);
+    }
+  }
+  if (rotationCount == 0) return;
+  // glm::normalize(q) = q / |q| as q * (1 / |q|), the identity for |q| <= 0.
+  std::array<float, kSurfaceElementCount> length, inverseLength;
+  for (int n = 0; n < rotationCount; ++n) {
+    length[n] = std::sqrt(rotationLengthSquared[n]);
+    inverseLength[n] = 1.0f / length[n];
+  }
+  int r = 0;
+  for (int n = 0; n < used; ++n) {
+    const int e = entries.usedElements[n];
+    if (stage.reuseTrunkEntries && e < kTrunkTriangleCount) continue;
+    const glm::quat& q = rotation[r];
+    candidateRotation[e] = length[r] <= 0.0f
+                               ? glm::quat(1, 0, 0, 0)
+                               : glm::quat(q.w * inverseLength[r], q.x * inverseLength[r],
+                                           q.y * inverseLength[r], q.z * inverseLength[r]);
+    ++r;
+  }
+}
+
+// p'_J = sum lambda-hat p'_e over the usable entries, and the averaged rotation; the
+// base-retargeted joint where there is nothing to map from.
+void BlendCandidates(const DenormalizeEgocentricCoordinates& stage, const JointEntries& entries,
+                     int j, bool rotations) {
+  EgocentricTargets& out = *stage.output;
+  const HumanBone bone = EgocentricJointBone(j);
+  auto& weights = out.normalizedImportance[j];
+  const int used = entries.used;
+  out.usedCount[j] = used;
+  out.maxImportance[j] = stage.coordinates->maxImportance[j];
+  if (used == 0 || !(entries.importanceSum > 0.0f)) {
+    for (int e = 0; e < kSurfaceElementCount; ++e) weights[e] = 0.0f;
+    out.usedCount[j] = 0;
+    out.positionWorld[j] = stage.pose->positionWorld[Index(bone)];
+    out.rotationWorld[j] = glm::normalize(stage.pose->rotationWorld[Index(bone)]);
+    return;
+  }
+  std::array<float, kSurfaceElementCount> normalized;
+  for (int n = 0; n < used; ++n) normalized[n] = entries.importance[n] / entries.importanceSum;
+  glm::vec3 position(0.0f);
+  for (int n = 0; n < used; ++n) {
+    const int e = entries.usedElements[n];
+    weights[e] = normalized[n];
+    position += normalized[n] * out.candidatePositionWorld[j][e];
+  }
+  out.positionWorld[j] = position;
+  out.rotationWorld[j] =
+      rotations ? AverageUnitQuaternions(out.candidateRotationWorld[j].data(), weights.data(),
+                                         entries.usedElements.data(), used)
+                : glm::normalize(stage.pose->rotationWorld[Index(bone)]);
+}
+
+}  // namespace
+
 Status DenormalizeEgocentricCoordinates::Run() const {
   assert(Validate().ok());
-  EgocentricTargets& out = *output;
-  const CompactPathTable& paths = GetCompactPaths();
   const std::array<float, kHumanBoneCount> boneLength = BoneLengths(*pose);
   const bool surfaceGap =
       sourceJointRadius != nullptr && targetJointRadius != nullptr && sourceBoneLength != nullptr;
-  // Target element frames R'_e, once per pose; triangles degenerate on the target are unusable.
-  std::array<glm::quat, kSurfaceElementCount> frames;
-  std::array<bool, kSurfaceElementCount> usable;
-  // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (8 at once).
-  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(*surface);
-  const TriangleTests tests =
-      triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(*surface);
-  for (int e = 0; e < kSurfaceElementCount; ++e) {
-    usable[e] = e >= kTrunkTriangleCount || !tests.degenerate[e];
-    // Reused trunk entries do not need their frame.
-    const bool needed = usable[e] && !(reuseTrunkEntries && e < kTrunkTriangleCount);
-    frames[e] = !needed                   ? glm::quat(1, 0, 0, 0)
-                : e < kTrunkTriangleCount ? surface->triangles[e].frameWorld
-                                          : capsuleFrames[e - kTrunkTriangleCount];
-  }
-  // Capsule axis lengths |s'_0| / t (target) and the source's capsule bones, per pose.
-  std::array<float, kLimbSegmentCount> axisLength{}, sourceAxisLength{};
-  if (surfaceGap) {
-    for (int s = 0; s < kLimbSegmentCount; ++s) {
-      const SurfaceCapsule& cap = surface->capsules[s];
-      axisLength[s] = glm::length(cap.endWorld - cap.startWorld);
-      sourceAxisLength[s] = (*sourceBoneLength)[Index(SegmentEndBone(static_cast<LimbSegment>(s)))];
-    }
-  }
+  TargetElements elements;
+  PrepareTargetElements(*this, surfaceGap, &elements);
+  JointEntries entries;
   for (int j = 0; j < kEgocentricJointCount; ++j) {
-    const HumanBone bone = EgocentricJointBone(j);
-    auto& weights = out.normalizedImportance[j];
-    auto& referencePoint = out.referencePointWorld[j];
-    auto& candidatePosition = out.candidatePositionWorld[j];
-    auto& candidateRotation = out.candidateRotationWorld[j];
-    auto& displacementPerScale = out.displacementPerScaleWorld[j];
     const bool rotations = midJointRotations || IsEndJoint(j);
-    // The usable entries (valid on the source, non-degenerate on the target) in structure-of-arrays
-    // form: the square roots and divisions, which bound this stage, then run four entries to an
-    // SSE2 (or WASM) instruction in the plain loops below; the same IEEE operations in the same
-    // order per entry, so the results are bit for bit those of one entry at a time.
-    std::array<int, kSurfaceElementCount> usedElements;
-    std::array<float, kSurfaceElementCount> importance, tau, tauSource, lengthSquared, scale;
-    float importanceSum = 0.0f;
-    int used = 0;
-    // Negligible entries (docs/choices.md "Importance cutoff"): below the coordinates' cutoff
-    // share of the joint's importance sum on the source; a cutoff of 0 keeps every entry.
-    const float cutoff = coordinates->importanceCutoff * coordinates->importanceSum[j];
-    for (int e = 0; e < kSurfaceElementCount; ++e) {
-      const EgocentricCoordinate& c = coordinates->entries[j][e];
-      const CompactPath& path = paths[j][e];
-      if (!c.valid || path.length != c.pathLength || !usable[e] || c.importance < cutoff) {
-        // Rerun on the same coordinates and trunk (reuseTrunkEntries): the same entries were
-        // left out by the previous run, whose zeros are in `output` already.
-        if (reuseTrunkEntries) continue;
-        referencePoint[e] = glm::vec3(0.0f);
-        candidatePosition[e] = glm::vec3(0.0f);
-        candidateRotation[e] = glm::quat(1, 0, 0, 0);
-        displacementPerScale[e] = glm::vec3(0.0f);
-        weights[e] = 0.0f;
-        continue;
-      }
-      // 4: tau' = sum |s'_k| C_k (and tau of the source for the surface gap).
-      if (surfaceGap) {
-        const int capsule = e < kTrunkTriangleCount ? 0 : e - kTrunkTriangleCount;
-        PathScales(path, c, boneLength, *sourceBoneLength, axisLength[capsule],
-                   sourceAxisLength[capsule], &tau[used], &tauSource[used]);
-      } else {
-        tau[used] = CompactPathScale(*surface, path, e, c, boneLength);
-        tauSource[used] = 1.0f;
-      }
-      lengthSquared[used] = glm::dot(c.displacementNormalized, c.displacementNormalized);
-      // Entries between the cutoff and twice it fade in (smoothstep), so none jumps in or out.
-      float weight = c.importance;
-      if (weight < 2.0f * cutoff) {
-        const float t = (weight - cutoff) / cutoff;
-        weight *= t * t * (3.0f - 2.0f * t);
-      }
-      weights[e] = weight;
-      importance[used] = weight;
-      importanceSum += weight;
-      usedElements[used++] = e;
-    }
-    if (surfaceGap) {
-      // |v| = tau |v-hat|; the gap |v| - r_J scales with the path and the limb radius is the
-      // target's: d' = |v| tau'/tau + (r'_J - r_J tau'/tau). Where the source limb is inside the
-      // element (|v| < r_J) the radius term fades out (smoothstep), so d' -> 0 with |v| and the
-      // direction of a vanishing v never matters; never through the element (docs/choices.md
-      // "Surface gap"). Both sides of every branch are computed and selected: the loop vectorises.
-      std::array<float, kSurfaceElementCount> radiusSource, radiusTarget;
-      EntryLimbRadii(*this, j, usedElements.data(), used, lengthSquared.data(), &radiusSource,
-                     &radiusTarget);
-      for (int n = 0; n < used; ++n) {
-        const float lengthNormalized = std::sqrt(lengthSquared[n]);
-        const float distanceSource = tauSource[n] * lengthNormalized;
-        const float ratio = tau[n] / tauSource[n];
-        const float x = distanceSource / radiusSource[n];
-        const float smooth = x * x * (3.0f - 2.0f * x);
-        const float fade = lanes::Select(distanceSource < radiusSource[n], smooth, 1.0f);
-        const float offset = radiusTarget[n] - radiusSource[n] * ratio;
-        const float gap = distanceSource * ratio + fade * offset;
-        const float distance = lanes::Select(0.0f < gap, gap, 0.0f);  // std::max(0, gap)
-        const float gapScale = distance / lengthNormalized;
-        scale[n] =
-            lanes::Select(lengthNormalized > egocentric_internal::kTinyLength, gapScale, tau[n]);
-      }
-    } else {
-      for (int n = 0; n < used; ++n) scale[n] = tau[n];
-    }
-    // x' = e'(x-hat), v' = scale R'_e v-hat, p'_e = x' + v'; q'_e beta, normalised below.
-    std::array<glm::quat, kSurfaceElementCount> rotation;
-    std::array<float, kSurfaceElementCount> rotationLengthSquared;
-    int rotationCount = 0;
-    for (int n = 0; n < used; ++n) {
-      const int e = usedElements[n];
-      if (reuseTrunkEntries && e < kTrunkTriangleCount) {
-        // Same triangle, same coordinates: x', R'_e v-hat and q'_e beta are in `output` already.
-        candidatePosition[e] = referencePoint[e] + scale[n] * displacementPerScale[e];
-        continue;
-      }
-      const EgocentricCoordinate& c = coordinates->entries[j][e];
-      const glm::quat& frame = frames[e];
-      const glm::vec3 x = ReferencePointInFrame(*surface, e, c.referenceNormalized, frame);
-      const glm::vec3 direction = frame * c.displacementNormalized;
-      referencePoint[e] = x;
-      displacementPerScale[e] = direction;
-      candidatePosition[e] = x + scale[n] * direction;
-      if (rotations) {
-        const glm::quat q = frame * c.orientationDeviation;
-        rotation[rotationCount] = q;
-        rotationLengthSquared[rotationCount++] = glm::dot(q, q);
-      } else {
-        candidateRotation[e] = glm::quat(1, 0, 0, 0);
-      }
-    }
-    if (rotationCount > 0) {
-      // glm::normalize(q) = q / |q| as q * (1 / |q|), the identity for |q| <= 0.
-      std::array<float, kSurfaceElementCount> length, inverseLength;
-      for (int n = 0; n < rotationCount; ++n) {
-        length[n] = std::sqrt(rotationLengthSquared[n]);
-        inverseLength[n] = 1.0f / length[n];
-      }
-      int r = 0;
-      for (int n = 0; n < used; ++n) {
-        const int e = usedElements[n];
-        if (reuseTrunkEntries && e < kTrunkTriangleCount) continue;
-        const glm::quat& q = rotation[r];
-        candidateRotation[e] = length[r] <= 0.0f
-                                   ? glm::quat(1, 0, 0, 0)
-                                   : glm::quat(q.w * inverseLength[r], q.x * inverseLength[r],
-                                               q.y * inverseLength[r], q.z * inverseLength[r]);
-        ++r;
-      }
-    }
-    out.usedCount[j] = used;
-    out.maxImportance[j] = coordinates->maxImportance[j];
-    if (used == 0 || !(importanceSum > 0.0f)) {
-      // Nothing to map from: keep the base-retargeted joint.
-      for (int e = 0; e < kSurfaceElementCount; ++e) weights[e] = 0.0f;
-      out.usedCount[j] = 0;
-      out.positionWorld[j] = pose->positionWorld[Index(bone)];
-      out.rotationWorld[j] = glm::normalize(pose->rotationWorld[Index(bone)]);
-      continue;
-    }
-    // lambda-hat over the usable entries; p'_J = sum lambda-hat p'_e.
-    std::array<float, kSurfaceElementCount> normalized;
-    for (int n = 0; n < used; ++n) normalized[n] = importance[n] / importanceSum;
-    glm::vec3 position(0.0f);
-    for (int n = 0; n < used; ++n) {
-      const int e = usedElements[n];
-      weights[e] = normalized[n];
-      position += normalized[n] * candidatePosition[e];
-    }
-    out.positionWorld[j] = position;
-    out.rotationWorld[j] =
-        rotations ? AverageUnitQuaternions(candidateRotation.data(), weights.data(),
-                                           usedElements.data(), used)
-                  : glm::normalize(pose->rotationWorld[Index(bone)]);
+    CollectEntries(*this, elements, boneLength, surfaceGap, j, &entries);
+    DisplacementScales(*this, surfaceGap, j, &entries);
+    PlaceCandidates(*this, elements, entries, j, rotations);
+    BlendCandidates(*this, entries, j, rotations);
   }
   return Status::Ok();
 }
