@@ -333,33 +333,69 @@ Status SolveLimbIk::Validate() const {
   return Status::Error("SolveLimbIk: " + errors);
 }
 
-Status SolveLimbIk::Run() const {
-  assert(Validate().ok());
-  const LimbIkProblem& p = *problem;
-  const glm::vec3 root = p.rootWorld;
-  const float l1 = glm::length(p.midWorld - root);
-  const float l2 = glm::length(p.endWorld - p.midWorld);
-  const float reach = l1 + l2;
-  const float tiny = 1e-6f * reach;
-  const float tolerance = 1e-6f * reach;
-  const glm::vec3 upperDir0 = (p.midWorld - root) / l1;
-  const glm::vec3 lowerDir0 = (p.endWorld - p.midWorld) / l2;
-  const glm::quat upper0 = glm::normalize(p.upperRotationWorld);
-  const glm::quat lower0 = glm::normalize(p.lowerRotationWorld);
-  const glm::quat end0 = glm::normalize(p.endRotationWorld);
+namespace {
 
+// The limb as it is: bone lengths, directions and rotations, the scale of every tolerance, and
+// the planes as half-spaces.
+struct LimbState {
+  glm::vec3 root{0.0f};
+  float l1 = 0.0f, l2 = 0.0f, reach = 0.0f;
+  float tiny = 0.0f, tolerance = 0.0f;  // relative to the reach: the solver is scale invariant
+  glm::vec3 upperDir0{0.0f}, lowerDir0{0.0f};
+  glm::quat upper0{1, 0, 0, 0}, lower0{1, 0, 0, 0}, end0{1, 0, 0, 0};
   HalfSpace upperSpaces[kPlanesPerSegment];
   HalfSpace lowerSpaces[kPlanesPerSegment];
-  for (int k = 0; k < p.upperPlaneCount; ++k)
-    upperSpaces[k] = ToHalfSpace(*p.upperPlanes[k], p.upperRadius);
-  for (int k = 0; k < p.lowerPlaneCount; ++k)
-    lowerSpaces[k] = ToHalfSpace(*p.lowerPlanes[k], p.lowerRadius);
+  HalfSpace midSpaces[LimbIkProblem::kMaxMidHalfSpaces];
+};
 
-  // ---- Standard solution: end joint first, then the swivel (METHOD.md section 7).
+// The circle the mid joint can be on once the end is placed: centre on the root-end axis, and an
+// orthonormal (u, v) across the axis with u the preferred swivel (theta = 0).
+struct MidCircle {
+  glm::vec3 axis{0.0f}, centre{0.0f}, u{0.0f}, v{0.0f};
+  float radius = 0.0f;
+};
+
+// The standard solution (METHOD.md section 7): end joint first, then the swivel.
+struct StandardSolution {
+  float distance = 0.0f;  // |end target - root|
+  float reached = 0.0f;   // the soft-clamped reach
+  glm::vec3 endWorld{0.0f}, midWorld{0.0f};
+  float swivel = 0.0f;
+  MidCircle circle;
+};
+
+LimbState PrepareLimb(const LimbIkProblem& p) {
+  LimbState limb;
+  limb.root = p.rootWorld;
+  limb.l1 = glm::length(p.midWorld - limb.root);
+  limb.l2 = glm::length(p.endWorld - p.midWorld);
+  limb.reach = limb.l1 + limb.l2;
+  limb.tiny = 1e-6f * limb.reach;
+  limb.tolerance = 1e-6f * limb.reach;
+  limb.upperDir0 = (p.midWorld - limb.root) / limb.l1;
+  limb.lowerDir0 = (p.endWorld - p.midWorld) / limb.l2;
+  limb.upper0 = glm::normalize(p.upperRotationWorld);
+  limb.lower0 = glm::normalize(p.lowerRotationWorld);
+  limb.end0 = glm::normalize(p.endRotationWorld);
+  for (int k = 0; k < p.upperPlaneCount; ++k)
+    limb.upperSpaces[k] = ToHalfSpace(*p.upperPlanes[k], p.upperRadius);
+  for (int k = 0; k < p.lowerPlaneCount; ++k)
+    limb.lowerSpaces[k] = ToHalfSpace(*p.lowerPlanes[k], p.lowerRadius);
+  for (int k = 0; k < p.midHalfSpaceCount; ++k)
+    limb.midSpaces[k] = HalfSpace{p.midHalfSpaceNormal[k], p.midHalfSpaceBound[k]};
+  return limb;
+}
+
+// The end on the root-target axis at the soft-clamped reach, and the mid circle's centre and
+// radius.
+void PlaceEndAndMidCircle(const LimbIkProblem& p, const LimbState& limb,
+                          StandardSolution* standard) {
+  const float tiny = limb.tiny, reach = limb.reach, l1 = limb.l1, l2 = limb.l2;
+  const glm::vec3 root = limb.root;
   const glm::vec3 toTarget = p.endTargetWorld - root;
   const float distance = glm::length(toTarget);
   const glm::vec3 axis =
-      DirectionOr(toTarget, tiny, DirectionOr(p.endWorld - root, tiny, upperDir0));
+      DirectionOr(toTarget, tiny, DirectionOr(p.endWorld - root, tiny, limb.upperDir0));
   const float reachMin = std::fabs(l1 - l2);
   const float band = std::min(kIkSoftReachFraction * reach, 0.5f * (reach - reachMin));
   const float current = std::clamp(glm::length(p.endWorld - root), reachMin, reach);
@@ -370,21 +406,30 @@ Status SolveLimbIk::Run() const {
       SoftReach(distance, reachMin, reach, band, current, tiny, &shortOfReach, &beyondReachMin);
   const float reached = std::max(softReached, tiny);
   if (reached != softReached) beyondReachMin = reached - reachMin;
-  const glm::vec3 endStandard = root + axis * reached;
   // Mid circle: centre on the root-end axis, radius from the law of cosines in Heron's product
   // form, (L - D)(L + D)(D - |l1 - l2|)(D + |l1 - l2|) / (2D)^2 with L - D and D - |l1 - l2| from
   // SoftReach: near full extension (or fully folded) l1^2 - along^2 would cancel to the last bits
   // of D (docs/planes-and-ik.md, the mid circle's rounding).
   const float along = (l1 * l1 - l2 * l2 + reached * reached) / (2.0f * reached);
-  const float circleRadius = std::sqrt(std::max(0.0f, shortOfReach * (reach + reached)) *
-                                       std::max(0.0f, beyondReachMin * (reached + reachMin))) /
-                             (2.0f * reached);
-  const glm::vec3 centre = root + axis * along;
-  // Preferred swivel: toward the mid target projected on the circle plane. A mid target near the
-  // axis (within kIkBendHintRatio of the circle radius) has an ill-defined direction, which
-  // float noise turned by up to pi between frames (standing legs bent by the IK): there the bend
-  // hint (knees forward, elbows back) is added, fading in continuously as the target nears the
-  // axis (docs/planes-and-ik.md "bend hint"). Else the current mid's swivel.
+  standard->distance = distance;
+  standard->reached = reached;
+  standard->endWorld = root + axis * reached;
+  standard->circle.axis = axis;
+  standard->circle.radius = std::sqrt(std::max(0.0f, shortOfReach * (reach + reached)) *
+                                      std::max(0.0f, beyondReachMin * (reached + reachMin))) /
+                            (2.0f * reached);
+  standard->circle.centre = root + axis * along;
+}
+
+// The preferred swivel u: toward the mid target projected on the circle plane. A mid target near
+// the axis (within kIkBendHintRatio of the circle radius) has an ill-defined direction, which
+// float noise turned by up to pi between frames (standing legs bent by the IK): there the bend
+// hint (knees forward, elbows back) is added, fading in continuously as the target nears the
+// axis (docs/planes-and-ik.md "bend hint"). Else the current mid's swivel.
+void PreferSwivel(const LimbIkProblem& p, const LimbState& limb, MidCircle* circle) {
+  const float tiny = limb.tiny;
+  const glm::vec3 axis = circle->axis, centre = circle->centre;
+  const float circleRadius = circle->radius;
   const glm::vec3 targetOffset = p.midTargetWorld - centre;
   const glm::vec3 targetPerpendicular = targetOffset - axis * glm::dot(targetOffset, axis);
   // (A circle of radius ~0 has no swivel to choose: no hint, and no 0 / 0.)
@@ -399,129 +444,184 @@ Status SolveLimbIk::Run() const {
   glm::vec3 u;
   if (!PerpendicularDirection(preferred, axis, tiny, &u) &&
       !PerpendicularDirection(p.midWorld - centre, axis, tiny, &u) &&
-      !PerpendicularDirection(upper0 * glm::vec3(0, 0, 1), axis, 1e-3f, &u)) {
+      !PerpendicularDirection(limb.upper0 * glm::vec3(0, 0, 1), axis, 1e-3f, &u)) {
     u = AnyPerpendicular(axis);
   }
-  glm::vec3 v = glm::cross(axis, u);
-  if (p.hasMidPreferenceBound) {
-    // slack(theta) = a cos + b sin - e on the circle, as for the planes below: the preference
-    // turns to the arc end nearest it, or to the peak where the bound is out of the circle's
-    // reach (both continuous as the arc opens or vanishes).
-    const float a = circleRadius * glm::dot(p.midPreferenceNormal, u);
-    const float b = circleRadius * glm::dot(p.midPreferenceNormal, v);
-    const float e = p.midPreferenceBound - glm::dot(p.midPreferenceNormal, centre);
-    const float rho = std::hypot(a, b);
-    if (a - e < 0.0f && rho > tolerance) {
-      // Turn toward the peak phi by the violation's share of cos's rise from here to the peak:
-      // linear in the bound, so no square-root gain where the bound nears the circle's reach (an
-      // exact arc end there magnified the calibrations' 0.06 mm asymmetry to 1.4 mm); the bound
-      // holds where |phi| <= pi/2 (cos is concave there), and the peak is reached when it must.
-      const float phi = std::atan2(b, a);
-      const float rise = rho - a;  // rho (1 - cos phi) >= 0
-      const float share = std::min(1.0f, (e - a) / (rise + kPreferenceStiffness * rho));
-      const float turn = phi * share;
-      u = std::cos(turn) * u + std::sin(turn) * v;
-      v = glm::cross(axis, u);
-    }
-  }
+  circle->u = u;
+  circle->v = glm::cross(axis, u);
+}
 
-  // Half-spaces as arcs of the swivel, loosened to the fixed root (upper) or end (lower); those
-  // whose value does not depend on the swivel are left out (the swivel cannot change them).
+// The bound on the preferred swivel, slack(theta) = a cos + b sin - e on the circle as for the
+// planes: the preference turns to the arc end nearest it, or to the peak where the bound is out
+// of the circle's reach (both continuous as the arc opens or vanishes).
+void BoundPreferredSwivel(const LimbIkProblem& p, const LimbState& limb, MidCircle* circle) {
+  if (!p.hasMidPreferenceBound) return;
+  const float a = circle->radius * glm::dot(p.midPreferenceNormal, circle->u);
+  const float b = circle->radius * glm::dot(p.midPreferenceNormal, circle->v);
+  const float e = p.midPreferenceBound - glm::dot(p.midPreferenceNormal, circle->centre);
+  const float rho = std::hypot(a, b);
+  if (a - e < 0.0f && rho > limb.tolerance) {
+    // Turn toward the peak phi by the violation's share of cos's rise from here to the peak:
+    // linear in the bound, so no square-root gain where the bound nears the circle's reach (an
+    // exact arc end there magnified the calibrations' 0.06 mm asymmetry to 1.4 mm); the bound
+    // holds where |phi| <= pi/2 (cos is concave there), and the peak is reached when it must.
+    const float phi = std::atan2(b, a);
+    const float rise = rho - a;  // rho (1 - cos phi) >= 0
+    const float share = std::min(1.0f, (e - a) / (rise + kPreferenceStiffness * rho));
+    const float turn = phi * share;
+    circle->u = std::cos(turn) * circle->u + std::sin(turn) * circle->v;
+    circle->v = glm::cross(circle->axis, circle->u);
+  }
+}
+
+// Half-spaces as arcs of the swivel, loosened to the fixed root (upper) or end (lower); those
+// whose value does not depend on the swivel are left out (the swivel cannot change them). Returns
+// the swivel ChooseSwivel picks among them.
+float ConstrainSwivel(const LimbIkProblem& p, const LimbState& limb, const glm::vec3& endStandard,
+                      const MidCircle& circle) {
+  const float circleRadius = circle.radius;
   SwivelArc arcs[kMaxConstraints + LimbIkProblem::kMaxMidHalfSpaces + 1];
   int arcCount = 0;
   auto addArc = [&](const HalfSpace& h) {
-    const SwivelArc arc{circleRadius * glm::dot(h.normal, u), circleRadius * glm::dot(h.normal, v),
-                        h.bound - glm::dot(h.normal, centre)};
-    if (!(std::hypot(arc.a, arc.b) > tolerance)) return;
+    const SwivelArc arc{circleRadius * glm::dot(h.normal, circle.u),
+                        circleRadius * glm::dot(h.normal, circle.v),
+                        h.bound - glm::dot(h.normal, circle.centre)};
+    if (!(std::hypot(arc.a, arc.b) > limb.tolerance)) return;
     arcs[arcCount++] = arc;
   };
-  for (int k = 0; k < p.upperPlaneCount; ++k) addArc(LoosenedTo(upperSpaces[k], root));
-  for (int k = 0; k < p.lowerPlaneCount; ++k) addArc(LoosenedTo(lowerSpaces[k], endStandard));
-  HalfSpace midSpaces[LimbIkProblem::kMaxMidHalfSpaces];
-  for (int k = 0; k < p.midHalfSpaceCount; ++k) {
-    midSpaces[k] = HalfSpace{p.midHalfSpaceNormal[k], p.midHalfSpaceBound[k]};
-    addArc(midSpaces[k]);
-  }
+  for (int k = 0; k < p.upperPlaneCount; ++k) addArc(LoosenedTo(limb.upperSpaces[k], limb.root));
+  for (int k = 0; k < p.lowerPlaneCount; ++k) addArc(LoosenedTo(limb.lowerSpaces[k], endStandard));
+  for (int k = 0; k < p.midHalfSpaceCount; ++k) addArc(limb.midSpaces[k]);
   // Swivel window (docs/planes-and-ik.md): the mid joint stays within kIkSwivelWindow of the
   // preferred direction, an arc like the others (so it is traded against them when they
   // conflict), never excluding the preferred swivel itself: the knee does not swing behind the
   // leg to gain a few millimetres on a plane the swivel barely moves.
   if (arcCount > 0)
     arcs[arcCount++] = SwivelArc{circleRadius, 0.0f, circleRadius * std::cos(kIkSwivelWindow)};
-  const float swivel = ChooseSwivel(arcs, arcCount, tolerance, kIkSwivelPull * circleRadius,
-                                    kIkSwivelTieBand * circleRadius);
-  const glm::vec3 midStandard =
-      centre + circleRadius * (std::cos(swivel) * u + std::sin(swivel) * v);
+  return ChooseSwivel(arcs, arcCount, limb.tolerance, kIkSwivelPull * circleRadius,
+                      kIkSwivelTieBand * circleRadius);
+}
 
-  // ---- Reversed solution: mid joint first on its sphere, then the lower bone aims the end.
-  // The mid's sphere around the root takes the upper planes (loosened to the root); the end's
-  // sphere around the new mid takes the lower planes (loosened to the mid).
-  glm::vec3 upperDirReversed = DirectionOr(p.midTargetWorld - root, tiny, upperDir0);
+StandardSolution SolveStandard(const LimbIkProblem& p, const LimbState& limb) {
+  StandardSolution standard;
+  PlaceEndAndMidCircle(p, limb, &standard);
+  PreferSwivel(p, limb, &standard.circle);
+  BoundPreferredSwivel(p, limb, &standard.circle);
+  const MidCircle& circle = standard.circle;
+  standard.swivel = ConstrainSwivel(p, limb, standard.endWorld, circle);
+  standard.midWorld =
+      circle.centre +
+      circle.radius * (std::cos(standard.swivel) * circle.u + std::sin(standard.swivel) * circle.v);
+  return standard;
+}
+
+// The reversed solution: mid joint first on its sphere, then the lower bone aims the end. The
+// mid's sphere around the root takes the upper planes (loosened to the root); the end's sphere
+// around the new mid takes the lower planes (loosened to the mid). Returns the two bone
+// directions.
+void SolveReversed(const LimbIkProblem& p, const LimbState& limb, glm::vec3* upperDir,
+                   glm::vec3* lowerDir) {
+  const glm::vec3 root = limb.root;
+  glm::vec3 upperDirReversed = DirectionOr(p.midTargetWorld - root, limb.tiny, limb.upperDir0);
   {
     HalfSpace spaces[kPlanesPerSegment + LimbIkProblem::kMaxMidHalfSpaces];
-    for (int k = 0; k < p.upperPlaneCount; ++k) spaces[k] = LoosenedTo(upperSpaces[k], root);
-    for (int k = 0; k < p.midHalfSpaceCount; ++k) spaces[p.upperPlaneCount + k] = midSpaces[k];
-    upperDirReversed = ConstrainedDirection(upperDirReversed, root, l1, spaces,
+    for (int k = 0; k < p.upperPlaneCount; ++k) spaces[k] = LoosenedTo(limb.upperSpaces[k], root);
+    for (int k = 0; k < p.midHalfSpaceCount; ++k)
+      spaces[p.upperPlaneCount + k] = limb.midSpaces[k];
+    upperDirReversed = ConstrainedDirection(upperDirReversed, root, limb.l1, spaces,
                                             p.upperPlaneCount + p.midHalfSpaceCount);
   }
-  const glm::vec3 midReversed = root + l1 * upperDirReversed;
-  glm::vec3 lowerDirReversed = DirectionOr(p.endTargetWorld - midReversed, tiny, lowerDir0);
+  const glm::vec3 midReversed = root + limb.l1 * upperDirReversed;
+  glm::vec3 lowerDirReversed =
+      DirectionOr(p.endTargetWorld - midReversed, limb.tiny, limb.lowerDir0);
   {
     HalfSpace spaces[kPlanesPerSegment];
-    for (int k = 0; k < p.lowerPlaneCount; ++k) spaces[k] = LoosenedTo(lowerSpaces[k], midReversed);
+    for (int k = 0; k < p.lowerPlaneCount; ++k)
+      spaces[k] = LoosenedTo(limb.lowerSpaces[k], midReversed);
     lowerDirReversed =
-        ConstrainedDirection(lowerDirReversed, midReversed, l2, spaces, p.lowerPlaneCount);
+        ConstrainedDirection(lowerDirReversed, midReversed, limb.l2, spaces, p.lowerPlaneCount);
   }
+  *upperDir = upperDirReversed;
+  *lowerDir = lowerDirReversed;
+}
 
-  // ---- Blend in joint-angle space (Appendix C): bone rotations = minimal rotation of the bone
-  // direction times the current rotation (twist kept); the upper slerped globally, the lower
-  // slerped local to the upper; positions follow from the rotations and bone lengths.
+// Blend in joint-angle space (Appendix C): bone rotations = minimal rotation of the bone
+// direction times the current rotation (twist kept); the upper slerped globally, the lower
+// slerped local to the upper.
+void BlendSolutions(const LimbIkProblem& p, const LimbState& limb,
+                    const StandardSolution& standard, const glm::vec3& upperDirReversed,
+                    const glm::vec3& lowerDirReversed, glm::quat* upperBlend,
+                    glm::quat* lowerBlend) {
+  const glm::vec3 upperDir0 = limb.upperDir0, lowerDir0 = limb.lowerDir0;
+  const glm::quat upper0 = limb.upper0, lower0 = limb.lower0;
   const glm::quat upperStandard =
-      glm::normalize(RotationBetween(upperDir0, (midStandard - root) / l1) * upper0);
+      glm::normalize(RotationBetween(upperDir0, (standard.midWorld - limb.root) / limb.l1) * upper0);
   const glm::quat lowerStandard = glm::normalize(
-      RotationBetween(lowerDir0, DirectionOr(endStandard - midStandard, tiny, lowerDir0)) * lower0);
+      RotationBetween(lowerDir0,
+                      DirectionOr(standard.endWorld - standard.midWorld, limb.tiny, lowerDir0)) *
+      lower0);
   const glm::quat upperReversed =
       glm::normalize(RotationBetween(upperDir0, upperDirReversed) * upper0);
   const glm::quat lowerReversed =
       glm::normalize(RotationBetween(lowerDir0, lowerDirReversed) * lower0);
 
   const float gamma = p.gamma;
-  glm::quat upperBlend = Slerp(upperStandard, upperReversed, gamma);
+  *upperBlend = Slerp(upperStandard, upperReversed, gamma);
   const glm::quat lowerLocalBlend = Slerp(glm::conjugate(upperStandard) * lowerStandard,
                                           glm::conjugate(upperReversed) * lowerReversed, gamma);
-  glm::quat lowerBlend = glm::normalize(upperBlend * lowerLocalBlend);
+  *lowerBlend = glm::normalize(*upperBlend * lowerLocalBlend);
   // Fixed-point zone (docs/planes-and-ik.md): targets within kIkFixedPointFraction of the reach
   // of the current joints are float noise of the current pose (source = target); near full
   // extension the analytic solution magnifies that noise, so keep the current limb, blending
   // smoothly (C1) to the solution over the next band of the same width.
-  const float fixedPoint = kIkFixedPointFraction * reach;
+  const float fixedPoint = kIkFixedPointFraction * limb.reach;
   const float deviation = std::max(glm::length(p.endTargetWorld - p.endWorld),
                                    glm::length(p.midTargetWorld - p.midWorld));
   if (deviation < 2.0f * fixedPoint) {
     const float x = std::clamp(deviation / fixedPoint - 1.0f, 0.0f, 1.0f);
     const float w = x * x * (3.0f - 2.0f * x);
-    upperBlend = Slerp(upper0, upperBlend, w);
-    lowerBlend = Slerp(lower0, lowerBlend, w);
+    *upperBlend = Slerp(upper0, *upperBlend, w);
+    *lowerBlend = Slerp(lower0, *lowerBlend, w);
   }
-  const glm::vec3 upperDirLocal = glm::conjugate(upper0) * upperDir0;
-  const glm::vec3 lowerDirLocal = glm::conjugate(lower0) * lowerDir0;
-  const glm::vec3 mid = root + l1 * glm::normalize(upperBlend * upperDirLocal);
-  const glm::vec3 end = mid + l2 * glm::normalize(lowerBlend * lowerDirLocal);
+}
 
-  // Which planes the result satisfies, each loosened to the segment's fixed joint (root for the
-  // upper segment, the final end for the lower one); loosened planes are counted.
+// Which planes the result satisfies, each loosened to the segment's fixed joint (root for the
+// upper segment, the final end for the lower one); loosened planes are counted.
+void CheckPlanes(const LimbIkProblem& p, const LimbState& limb, const glm::vec3& mid,
+                 const glm::vec3& end, LimbIkSolution* out) {
   bool satisfied = true;
   int loosened = 0;
-  const float check = 1e-4f * reach;
+  const float check = 1e-4f * limb.reach;
   for (int k = 0; k < p.upperPlaneCount + p.lowerPlaneCount; ++k) {
     const bool upper = k < p.upperPlaneCount;
-    const HalfSpace& h = upper ? upperSpaces[k] : lowerSpaces[k - p.upperPlaneCount];
-    const HalfSpace l = LoosenedTo(h, upper ? root : end);
-    if (l.bound < h.bound - tolerance) ++loosened;
+    const HalfSpace& h = upper ? limb.upperSpaces[k] : limb.lowerSpaces[k - p.upperPlaneCount];
+    const HalfSpace l = LoosenedTo(h, upper ? limb.root : end);
+    if (l.bound < h.bound - limb.tolerance) ++loosened;
     if (glm::dot(h.normal, mid) < l.bound - check) satisfied = false;
   }
   for (int k = 0; k < p.midHalfSpaceCount; ++k)
-    if (glm::dot(midSpaces[k].normal, mid) < midSpaces[k].bound - check) satisfied = false;
+    if (glm::dot(limb.midSpaces[k].normal, mid) < limb.midSpaces[k].bound - check)
+      satisfied = false;
+  out->constraintsSatisfied = satisfied;
+  out->loosenedPlaneCount = loosened;
+}
+
+}  // namespace
+
+Status SolveLimbIk::Run() const {
+  assert(Validate().ok());
+  const LimbIkProblem& p = *problem;
+  const LimbState limb = PrepareLimb(p);
+  const StandardSolution standard = SolveStandard(p, limb);
+  glm::vec3 upperDirReversed, lowerDirReversed;
+  SolveReversed(p, limb, &upperDirReversed, &lowerDirReversed);
+  glm::quat upperBlend, lowerBlend;
+  BlendSolutions(p, limb, standard, upperDirReversed, lowerDirReversed, &upperBlend, &lowerBlend);
+  // Positions follow from the blended rotations and the bone lengths.
+  const glm::vec3 upperDirLocal = glm::conjugate(limb.upper0) * limb.upperDir0;
+  const glm::vec3 lowerDirLocal = glm::conjugate(limb.lower0) * limb.lowerDir0;
+  const glm::vec3 mid = limb.root + limb.l1 * glm::normalize(upperBlend * upperDirLocal);
+  const glm::vec3 end = mid + limb.l2 * glm::normalize(lowerBlend * lowerDirLocal);
 
   LimbIkSolution& out = *output;
   out.midWorld = mid;
@@ -531,11 +631,10 @@ Status SolveLimbIk::Run() const {
   // End orientation: the egocentric target when given, else kept relative to its parent.
   out.endRotationWorld = p.hasEndTargetRotation
                              ? glm::normalize(p.endTargetRotationWorld)
-                             : glm::normalize(lowerBlend * glm::conjugate(lower0) * end0);
-  out.swivel = swivel;
-  out.reachClamped = std::fabs(reached - distance) > tiny;
-  out.constraintsSatisfied = satisfied;
-  out.loosenedPlaneCount = loosened;
+                             : glm::normalize(lowerBlend * glm::conjugate(limb.lower0) * limb.end0);
+  out.swivel = standard.swivel;
+  out.reachClamped = std::fabs(standard.reached - standard.distance) > limb.tiny;
+  CheckPlanes(p, limb, mid, end, &out);
   return Status::Ok();
 }
 
