@@ -511,25 +511,35 @@ TEST(LimbIkTest, InfeasiblePlaneTheSwivelBarelyMovesIsTradedContinuously) {
   EXPECT_LT(maxStep, 0.005f);  // 1 degree of phi turns the swivel by at most ~1 degree here
 }
 
-// The swivel window: a mid half-space n . mid >= -R cos(110 deg) with n = (0, -sin tau,
-// -cos tau), tau = 0.2, excludes |theta + tau| < 110 deg; its nearer end, 98.5 deg, is beyond the
-// kIkSwivelWindow of 90 deg (the window arc: R cos theta >= 0), so the two are traded where
-// their slacks cross, -R cos(theta + tau) + R cos 110 = R cos theta:
-// theta = -tau / 2 + acos(cos 110 / (2 cos(tau / 2))) = 94.2 deg (the other side's crossing costs
-// more: -1.1 R cos theta + 0.1 R is 0.18 R here, 0.40 R there).
+// The swivel window, traded against a plane's far arc end. The lower plane n . mid >= B with
+// n = (c, -k sin tau, -k cos tau), c = 0.6, k = 0.8, tau = 0.2 and B = c a - k R cos(110 deg)
+// (a the circle's centre) gives on the circle n . mid - B = k R (cos(110 deg) - cos(theta + tau)):
+// it excludes |theta + tau| < 110 deg, and its nearer end, 98.5 deg, is beyond the kIkSwivelWindow
+// of 90 deg (the window arc: R cos theta >= 0). The end satisfies it (n . end = 0.4 c = 0.24 >
+// B = 0.19), so it is not loosened. The two are traded where their slacks cross,
+// k (cos 110 - cos(theta + tau)) = cos theta, i.e. A cos theta + B' sin theta = k cos 110 with
+// A = 1 + k cos tau, B' = -k sin tau: theta = atan2(B', A) + acos(k cos 110 / |(A, B')|)
+// = 93.7 deg (k = 1 gives -tau / 2 + acos(cos 110 / (2 cos(tau / 2)))).
 TEST(LimbIkTest, SwivelWindowIsTradedAgainstAFarArcEnd) {
   LimbIkProblem p = BaseProblem();
-  const float tau = 0.2f;
+  const float tau = 0.2f, c = 0.6f, k = 0.8f;
   const float cos110 = std::cos(110.0f * kDeg);
-  p.midHalfSpaceNormal[0] = {0, -std::sin(tau), -std::cos(tau)};
-  p.midHalfSpaceBound[0] = -kCircleRadius * cos110;
-  p.midHalfSpaceCount = 1;
+  const glm::vec3 n(c, -k * std::sin(tau), -k * std::cos(tau));
+  const float bound = c * kCentre - k * kCircleRadius * cos110;
+  ASSERT_LT(bound, c * 0.4f);  // n . end > B: not loosened to the end
+  const RelaxedPlane plane = MakePlane(n, bound, p.lowerRadius);
+  p.lowerPlanes[0] = &plane;
+  p.lowerPlaneCount = 1;
   const LimbIkSolution s = Solve(p);
-  const float expected = -0.5f * tau + std::acos(cos110 / (2.0f * std::cos(0.5f * tau)));
-  EXPECT_NEAR(expected, 94.2f * kDeg, 1e-3f);
+  const float a = 1.0f + k * std::cos(tau), b = -k * std::sin(tau);
+  const float expected = std::atan2(b, a) + std::acos(k * cos110 / std::hypot(a, b));
+  EXPECT_GT(expected, 90.0f * kDeg);   // beyond the window
+  EXPECT_LT(expected, 98.5f * kDeg);   // short of the plane's arc end
   EXPECT_NEAR(s.swivel, expected, 1e-4f);
   EXPECT_FALSE(s.constraintsSatisfied);
   ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
+  EXPECT_EQ(s.loosenedPlaneCount, 0);
+  ExpectVecNear(s.midWorld, MidAtSwivel(s.swivel), 1e-5f);
 }
 
 // The bend hint: a mid target on the root-end axis gives no direction; the mid goes to the
@@ -902,55 +912,6 @@ TEST(LimbIkValidateTest, BadPlane) {
 namespace egomap {
 namespace {
 
-// The trunk clearance's half-space on the mid joint (limb_ik.h midHalfSpace*): where the root
-// satisfies it, it acts like the same upper plane (UpperPlaneMovesTheSwivelToTheArcEnd).
-TEST(LimbIkTest, MidHalfSpaceMovesTheSwivelLikeAnUpperPlane) {
-  LimbIkProblem p = BaseProblem();
-  p.midHalfSpaceNormal[0] = glm::normalize(glm::vec3(0, 0.6f, -0.8f));
-  p.midHalfSpaceBound[0] = -0.1f;
-  p.midHalfSpaceCount = 1;
-  const LimbIkSolution s = Solve(p);
-  EXPECT_NEAR(s.swivel, ExpectedConstrainedSwivel(), 1e-4f);
-  EXPECT_NEAR(glm::dot(p.midHalfSpaceNormal[0], s.midWorld), -0.1f, 1e-5f);
-  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
-  EXPECT_TRUE(s.constraintsSatisfied);
-  EXPECT_EQ(s.loosenedPlaneCount, 0);
-}
-
-// Unlike a plane, it is not loosened when the root violates it (the shoulder is inside the trunk
-// by construction): n . mid >= 0.05 with n . root = 0. On the circle n . mid =
-// -R (0.6 sin(theta) + 0.8 cos(theta)), so the nearest feasible swivel to 0 solves
-// 0.6 sin + 0.8 cos = -0.05 / R.
-TEST(LimbIkTest, MidHalfSpaceViolatedByTheRootIsNotLoosened) {
-  LimbIkProblem p = BaseProblem();
-  const glm::vec3 n = glm::normalize(glm::vec3(0, 0.6f, -0.8f));
-  p.midHalfSpaceNormal[0] = n;
-  p.midHalfSpaceBound[0] = 0.05f;
-  p.midHalfSpaceCount = 1;
-  const LimbIkSolution s = Solve(p);
-  EXPECT_NEAR(glm::dot(n, s.midWorld), 0.05f, 1e-5f);
-  ExpectVecNear(s.endWorld, p.endTargetWorld, 1e-5f);
-  // sin(theta + phi) = -0.05 / R with phi = atan2(0.8, 0.6); the root of smaller |theta|.
-  const float phi = std::atan2(0.8f, 0.6f);
-  const float a = std::asin(-0.05f / kCircleRadius);
-  const float candidates[2] = {a - phi, 3.14159265f - a - phi};
-  float expected = candidates[0];
-  for (float c : candidates) {
-    float w = std::remainder(c, 2.0f * 3.14159265f);
-    if (std::fabs(w) < std::fabs(expected)) expected = w;
-  }
-  EXPECT_NEAR(s.swivel, expected, 1e-4f);
-  EXPECT_TRUE(s.constraintsSatisfied);
-  // The same as an upper plane would be loosened to the root (n . mid >= 0 only).
-  LimbIkProblem q = BaseProblem();
-  const RelaxedPlane plane = MakePlane(n, 0.05f, q.upperRadius);
-  q.upperPlanes[0] = &plane;
-  q.upperPlaneCount = 1;
-  const LimbIkSolution t = Solve(q);
-  EXPECT_EQ(t.loosenedPlaneCount, 1);
-  EXPECT_LT(glm::dot(n, t.midWorld), 0.05f - 1e-3f);
-}
-
 // The preference bound (limb_ik.h midPreferenceBound) on the base problem's circle: the mid at
 // swivel theta is (a, -R sin(theta), R cos(theta)), so with n = -Y, n . mid = R sin(theta); its
 // peak is at phi = pi / 2 (slack a cos + b sin - e with a = 0, b = R). For a bound B > 0 the
@@ -1015,18 +976,6 @@ TEST(LimbIkValidateTest, BadMidPreferenceBound) {
   p.hasMidPreferenceBound = false;  // ignored when off
   LimbIkSolution s;
   EXPECT_TRUE((SolveLimbIk{&p, &s}.Run()).ok());
-}
-
-TEST(LimbIkValidateTest, BadMidHalfSpaces) {
-  LimbIkProblem p = BaseProblem();
-  p.midHalfSpaceCount = 3;
-  ExpectInvalid(p, "midHalfSpaceCount 3 is outside [0, 2]");
-  p.midHalfSpaceCount = 1;
-  p.midHalfSpaceNormal[0] = {0, 2, 0};
-  ExpectInvalid(p, "midHalfSpace[0] is not finite or has a non-unit normal");
-  p.midHalfSpaceNormal[0] = {0, 1, 0};
-  p.midHalfSpaceBound[0] = std::nanf("");
-  ExpectInvalid(p, "midHalfSpace[0] is not finite or has a non-unit normal");
 }
 
 }  // namespace

@@ -121,12 +121,16 @@ TEST(TrunkClearance, FarArmIsInactive) {
   EXPECT_NEAR(out.arms[0].sourceGap, 0.21f, 1e-6f);
 }
 
-// The bound is a half-space the IK respects: the elbow ends on it, the hand on its target.
-// Target radius 0.02: n . elbow >= 2 (0.1 + 0.02) - 0 = 0.24.
-TEST(TrunkClearance, TheIkKeepsTheElbowOnTheBound) {
+// The bound as the retargeter hands it to the IK: the elbow target pushed onto it and the
+// preferred swivel bounded by it (hasMidPreferenceBound, docs/choices.md "Trunk clearance").
+// Target radius 0.02: n . elbow >= 2 (0.1 + 0.02) - 0 = 0.24. Without the clearance the elbow
+// sinks below it; with it the elbow is out and the hand still on its target.
+TEST(TrunkClearance, TheIkKeepsTheElbowOutOfTheBound) {
   TrunkClearances out;
   ASSERT_OK(RunClearance(ChestSurface(0.04f), ChestSurface(0.02f), 1.75f, 1.2f, &out));
-  ASSERT_NEAR(out.arms[0].elbowBound, 0.24f, 1e-6f);
+  const TrunkClearance& c = out.arms[0];
+  ASSERT_NEAR(c.elbowBound, 0.24f, 1e-6f);
+  ASSERT_NEAR(c.preferenceBound, c.elbowBound, 1e-6f);  // no other forearm near
   LimbIkProblem p;
   p.rootWorld = {0.2f, 1.4f, 0};
   p.midWorld = {0.2f, 1.1f, 0};
@@ -136,14 +140,19 @@ TEST(TrunkClearance, TheIkKeepsTheElbowOnTheBound) {
   p.endRotationWorld = p.lowerRotationWorld;
   p.endTargetWorld = {-0.1f, 1.2f, 0.2f};  // across the chest
   p.midTargetWorld = {0.1f, 1.2f, 0.12f};  // an elbow that would sink the upper arm
-  p.midHalfSpaceNormal[0] = out.arms[0].normalWorld;
-  p.midHalfSpaceBound[0] = out.arms[0].elbowBound;
-  p.midHalfSpaceCount = 1;
+  LimbIkSolution free;
+  ASSERT_OK((SolveLimbIk{&p, &free}.Run()));
+  EXPECT_LT(glm::dot(c.normalWorld, free.midWorld), c.elbowBound - 0.01f);
+  const float depth = c.elbowBound - glm::dot(c.normalWorld, p.midTargetWorld);
+  ASSERT_GT(depth, 0.0f);
+  p.midTargetWorld += depth * c.normalWorld;
+  p.hasMidPreferenceBound = true;
+  p.midPreferenceNormal = c.normalWorld;
+  p.midPreferenceBound = c.preferenceBound;
   LimbIkSolution s;
   ASSERT_OK((SolveLimbIk{&p, &s}.Run()));
-  EXPECT_NEAR(s.midWorld.z, 0.24f, 1e-5f);
+  EXPECT_GE(glm::dot(c.normalWorld, s.midWorld), c.elbowBound - 1e-5f);
   EXPECT_NEAR(glm::length(s.endWorld - p.endTargetWorld), 0.0f, 1e-5f);
-  EXPECT_TRUE(s.constraintsSatisfied);
 }
 
 TEST(TrunkClearanceValidate, EachBadField) {

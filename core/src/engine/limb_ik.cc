@@ -203,7 +203,7 @@ glm::vec3 ProjectOnCap(const glm::vec3& w, const glm::vec3& n, float m) {
 // fixed centre itself satisfies (reversed solution, docs/planes-and-ik.md).
 glm::vec3 ConstrainedDirection(glm::vec3 w, const glm::vec3& centre, float radius,
                                const HalfSpace* spaces, int count) {
-  float minCosine[kPlanesPerSegment + LimbIkProblem::kMaxMidHalfSpaces];
+  float minCosine[kPlanesPerSegment];
   for (int k = 0; k < count; ++k)
     minCosine[k] = (spaces[k].bound - glm::dot(spaces[k].normal, centre)) / radius;
   for (int pass = 0; pass < kProjectionPasses; ++pass) {
@@ -289,18 +289,6 @@ Status SolveLimbIk::Validate() const {
       AppendError(&errors, "upperRadius must be finite and >= 0");
     if (!(std::isfinite(p.lowerRadius) && p.lowerRadius >= 0.0f))
       AppendError(&errors, "lowerRadius must be finite and >= 0");
-    if (p.midHalfSpaceCount < 0 || p.midHalfSpaceCount > LimbIkProblem::kMaxMidHalfSpaces) {
-      AppendError(&errors, "midHalfSpaceCount " + std::to_string(p.midHalfSpaceCount) +
-                               " is outside [0, " +
-                               std::to_string(LimbIkProblem::kMaxMidHalfSpaces) + "]");
-    } else {
-      for (int k = 0; k < p.midHalfSpaceCount; ++k) {
-        if (!IsFinite(p.midHalfSpaceNormal[k]) || !std::isfinite(p.midHalfSpaceBound[k]) ||
-            std::fabs(glm::length(p.midHalfSpaceNormal[k]) - 1.0f) > 1e-3f)
-          AppendError(&errors, "midHalfSpace[" + std::to_string(k) +
-                                   "] is not finite or has a non-unit normal");
-      }
-    }
     if (p.hasMidPreferenceBound &&
         (!IsFinite(p.midPreferenceNormal) || !std::isfinite(p.midPreferenceBound) ||
          std::fabs(glm::length(p.midPreferenceNormal) - 1.0f) > 1e-3f))
@@ -345,7 +333,6 @@ struct LimbState {
   glm::quat upper0{1, 0, 0, 0}, lower0{1, 0, 0, 0}, end0{1, 0, 0, 0};
   HalfSpace upperSpaces[kPlanesPerSegment];
   HalfSpace lowerSpaces[kPlanesPerSegment];
-  HalfSpace midSpaces[LimbIkProblem::kMaxMidHalfSpaces];
 };
 
 // The circle the mid joint can be on once the end is placed: centre on the root-end axis, and an
@@ -381,8 +368,6 @@ LimbState PrepareLimb(const LimbIkProblem& p) {
     limb.upperSpaces[k] = ToHalfSpace(*p.upperPlanes[k], p.upperRadius);
   for (int k = 0; k < p.lowerPlaneCount; ++k)
     limb.lowerSpaces[k] = ToHalfSpace(*p.lowerPlanes[k], p.lowerRadius);
-  for (int k = 0; k < p.midHalfSpaceCount; ++k)
-    limb.midSpaces[k] = HalfSpace{p.midHalfSpaceNormal[k], p.midHalfSpaceBound[k]};
   return limb;
 }
 
@@ -480,7 +465,7 @@ void BoundPreferredSwivel(const LimbIkProblem& p, const LimbState& limb, MidCirc
 float ConstrainSwivel(const LimbIkProblem& p, const LimbState& limb, const glm::vec3& endStandard,
                       const MidCircle& circle) {
   const float circleRadius = circle.radius;
-  SwivelArc arcs[kMaxConstraints + LimbIkProblem::kMaxMidHalfSpaces + 1];
+  SwivelArc arcs[kMaxConstraints + 1];
   int arcCount = 0;
   auto addArc = [&](const HalfSpace& h) {
     const SwivelArc arc{circleRadius * glm::dot(h.normal, circle.u),
@@ -491,7 +476,6 @@ float ConstrainSwivel(const LimbIkProblem& p, const LimbState& limb, const glm::
   };
   for (int k = 0; k < p.upperPlaneCount; ++k) addArc(LoosenedTo(limb.upperSpaces[k], limb.root));
   for (int k = 0; k < p.lowerPlaneCount; ++k) addArc(LoosenedTo(limb.lowerSpaces[k], endStandard));
-  for (int k = 0; k < p.midHalfSpaceCount; ++k) addArc(limb.midSpaces[k]);
   // Swivel window (docs/planes-and-ik.md): the mid joint stays within kIkSwivelWindow of the
   // preferred direction, an arc like the others (so it is traded against them when they
   // conflict), never excluding the preferred swivel itself: the knee does not swing behind the
@@ -524,12 +508,10 @@ void SolveReversed(const LimbIkProblem& p, const LimbState& limb, glm::vec3* upp
   const glm::vec3 root = limb.root;
   glm::vec3 upperDirReversed = DirectionOr(p.midTargetWorld - root, limb.tiny, limb.upperDir0);
   {
-    HalfSpace spaces[kPlanesPerSegment + LimbIkProblem::kMaxMidHalfSpaces];
+    HalfSpace spaces[kPlanesPerSegment];
     for (int k = 0; k < p.upperPlaneCount; ++k) spaces[k] = LoosenedTo(limb.upperSpaces[k], root);
-    for (int k = 0; k < p.midHalfSpaceCount; ++k)
-      spaces[p.upperPlaneCount + k] = limb.midSpaces[k];
-    upperDirReversed = ConstrainedDirection(upperDirReversed, root, limb.l1, spaces,
-                                            p.upperPlaneCount + p.midHalfSpaceCount);
+    upperDirReversed =
+        ConstrainedDirection(upperDirReversed, root, limb.l1, spaces, p.upperPlaneCount);
   }
   const glm::vec3 midReversed = root + limb.l1 * upperDirReversed;
   glm::vec3 lowerDirReversed =
@@ -599,9 +581,6 @@ void CheckPlanes(const LimbIkProblem& p, const LimbState& limb, const glm::vec3&
     if (l.bound < h.bound - limb.tolerance) ++loosened;
     if (glm::dot(h.normal, mid) < l.bound - check) satisfied = false;
   }
-  for (int k = 0; k < p.midHalfSpaceCount; ++k)
-    if (glm::dot(limb.midSpaces[k].normal, mid) < limb.midSpaces[k].bound - check)
-      satisfied = false;
   out->constraintsSatisfied = satisfied;
   out->loosenedPlaneCount = loosened;
 }

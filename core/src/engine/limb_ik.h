@@ -56,13 +56,6 @@ struct LimbIkProblem {
   int lowerPlaneCount = 0;
   float upperRadius = 0.0f;  // capsule radii of the two segments
   float lowerRadius = 0.0f;
-  // Extra half-spaces on the mid joint, n . mid >= bound, never loosened. Normals are unit. The
-  // retargeter moves the mid target for the trunk clearance instead (docs/choices.md "Trunk
-  // clearance").
-  static constexpr int kMaxMidHalfSpaces = 2;
-  glm::vec3 midHalfSpaceNormal[kMaxMidHalfSpaces] = {};
-  float midHalfSpaceBound[kMaxMidHalfSpaces] = {};
-  int midHalfSpaceCount = 0;
   // A bound on the preferred swivel, n . mid >= bound (normal unit): where the mid target's own
   // swivel violates it, the preference turns to the nearest swivel meeting it (the circle's point
   // furthest along n when none does); the planes still restrict the result as usual. The

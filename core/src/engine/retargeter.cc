@@ -617,7 +617,6 @@ Status Retargeter::Impl::SolveLimbs() {
       collect(upper, problem.upperPlanes, &problem.upperPlaneCount);
       collect(lower, problem.lowerPlanes, &problem.lowerPlaneCount);
     }
-    problem.midHalfSpaceCount = 0;
     if (options.trunkClearance && l < 2 && trunkClearances.arms[l].active) {
       // The egocentric elbow target is moved onto the clearance's half-space rather than bounding
       // the IK's elbow, which magnified left/right asymmetries (docs/choices.md "Trunk
