@@ -672,6 +672,343 @@ std::string FormatFloat(double v) {
   return buffer;
 }
 
+bool HasPosition(const BvhJoint& j) {
+  return j.positionIndex[0] >= 0 || j.positionIndex[1] >= 0 || j.positionIndex[2] >= 0;
+}
+
+// The parsed file read as poses: channel values, local transforms in file units, and the world
+// joint positions of the last pose run forward (scratch kept between calls).
+struct BvhPoser {
+  const ParsedBvh& bvh;
+  const Skeleton& skeleton;
+  std::vector<glm::mat4> globals;
+  std::vector<glm::vec3> world;
+
+  BvhPoser(const ParsedBvh& parsed, const Skeleton& joints)
+      : bvh(parsed), skeleton(joints), globals(parsed.joints.size()), world(parsed.joints.size()) {}
+
+  int JointCount() const { return static_cast<int>(bvh.joints.size()); }
+
+  double Value(int frame, const BvhJoint& j, int slot) const {
+    return static_cast<double>(
+        bvh.values[static_cast<size_t>(frame) * bvh.channelTotal + j.channelStart + slot]);
+  }
+
+  // Local translation of a joint with position channels (file units), absolute or relative.
+  glm::dvec3 ChannelTranslation(const BvhJoint& j, int frame, bool absolute) const {
+    glm::dvec3 t = j.offset;
+    for (int k = 0; k < 3; ++k) {
+      if (j.positionIndex[k] < 0) continue;
+      double v = Value(frame, j, j.positionIndex[k]);
+      t[k] = absolute ? v : j.offset[k] + v;
+    }
+    return t;
+  }
+
+  // Intrinsic product in channel order: "Z X Y" is Rz * Rx * Ry (the standard BVH reading).
+  glm::dquat FrameRotation(const BvhJoint& j, int frame) const {
+    glm::dquat q(1.0, 0.0, 0.0, 0.0);
+    for (int k = 0; k < j.channelCount; ++k) {
+      Channel c = j.channels[k];
+      if (c < kXrotation) continue;
+      glm::dvec3 axis(c == kXrotation ? 1.0 : 0.0, c == kYrotation ? 1.0 : 0.0,
+                      c == kZrotation ? 1.0 : 0.0);
+      q = q * glm::angleAxis(Value(frame, j, k) * (kPi / 180.0), axis);
+    }
+    return q;
+  }
+
+  // Frame `frame` as local transforms in file units with the given position reading.
+  void FramePose(int frame, bool absolute, std::vector<Transform>* local) const {
+    const int n = JointCount();
+    local->assign(n, Transform());
+    for (int j = 0; j < n; ++j) {
+      const BvhJoint& joint = bvh.joints[j];
+      (*local)[j].translation =
+          glm::vec3(HasPosition(joint) ? ChannelTranslation(joint, frame, absolute) : joint.offset);
+      (*local)[j].rotation = glm::quat(FrameRotation(joint, frame));
+    }
+  }
+
+  void Forward(const std::vector<Transform>& local) {
+    Status s = ComputeGlobalMatrices(skeleton, local, globals);
+    (void)s;  // sizes match by construction
+    for (int j = 0; j < JointCount(); ++j) world[j] = PositionOf(globals[j]);
+  }
+
+  float LowestY() const {
+    float y = world.empty() ? 0.0f : world[0].y;
+    for (const glm::vec3& p : world) y = std::min(y, p.y);
+    return y;
+  }
+};
+
+// The joints as a skeleton (rest translations the OFFSETs), with each joint's children and
+// lower-case name for the pose classification.
+void BuildSkeleton(const ParsedBvh& bvh, Skeleton* skeleton,
+                   std::vector<std::vector<int>>* children, std::vector<std::string>* lowerNames) {
+  const int n = static_cast<int>(bvh.joints.size());
+  children->assign(n, {});
+  lowerNames->assign(n, {});
+  for (int j = 0; j < n; ++j) {
+    skeleton->names.push_back(bvh.joints[j].name);
+    skeleton->parents.push_back(bvh.joints[j].parent);
+    skeleton->sourceIndex.push_back(j);
+    Transform t;
+    t.translation = glm::vec3(bvh.joints[j].offset);
+    skeleton->restLocal.push_back(t);
+    if (bvh.joints[j].parent >= 0) (*children)[bvh.joints[j].parent].push_back(j);
+    (*lowerNames)[j] = Lower(bvh.joints[j].name);
+  }
+}
+
+// 1. Root position mode (SOURCES.md section 2): absolute when the OFFSET is zero or frame 0
+// sits on the OFFSET; relative when the channels are small next to the OFFSET; otherwise the
+// reading that puts frame 0's lowest joint nearer y = 0. True: absolute.
+bool RootPositionsAreAbsolute(BvhPoser* poser, const LoadOptions& options,
+                              std::vector<std::string>* warnings) {
+  if (options.bvhRootMode != 0) return options.bvhRootMode == 1;
+  const ParsedBvh& bvh = poser->bvh;
+  if (bvh.frames <= 0) return true;
+  std::vector<Transform> pose;
+  for (int j = 0; j < poser->JointCount(); ++j) {
+    const BvhJoint& root = bvh.joints[j];
+    if (root.parent >= 0 || !HasPosition(root)) continue;
+    const double offsetLength = glm::length(root.offset);
+    if (offsetLength < 1e-4) return true;
+    const glm::dvec3 asAbsolute = poser->ChannelTranslation(root, 0, true);
+    const glm::dvec3 asRelative = poser->ChannelTranslation(root, 0, false);
+    if (glm::length(asAbsolute - root.offset) <= 0.1 * offsetLength) return true;
+    if (glm::length(asRelative - root.offset) <= 0.1 * offsetLength) return false;
+    poser->FramePose(0, true, &pose);
+    poser->Forward(pose);
+    const float lowAbsolute = std::fabs(poser->LowestY());
+    poser->FramePose(0, false, &pose);
+    poser->Forward(pose);
+    const float lowRelative = std::fabs(poser->LowestY());
+    const bool absolute = lowAbsolute <= lowRelative;
+    warnings->push_back("root position mode guessed from the floor height: " +
+                        std::string(absolute ? "absolute" : "relative to the OFFSET"));
+    return absolute;
+  }
+  return true;
+}
+
+// 2. Non-root position channels equal to the OFFSET in every frame carry nothing: dropped.
+// 1 where the joint gets a translation track (the root always moves).
+std::vector<char> TranslationTracks(const BvhPoser& poser, bool absolute) {
+  const ParsedBvh& bvh = poser.bvh;
+  const int n = poser.JointCount();
+  std::vector<char> translationTrack(n, 0);
+  for (int j = 0; j < n; ++j) {
+    const BvhJoint& joint = bvh.joints[j];
+    if (joint.parent < 0) {
+      translationTrack[j] = 1;
+      continue;
+    }
+    if (!HasPosition(joint)) continue;
+    const double tolerance = 1e-4 + 1e-5 * glm::length(joint.offset);
+    for (int f = 0; f < bvh.frames && !translationTrack[j]; ++f)
+      if (glm::length(poser.ChannelTranslation(joint, f, absolute) - joint.offset) > tolerance)
+        translationTrack[j] = 1;
+  }
+  return translationTrack;
+}
+
+// The two candidate rest poses (file units) and which one is the rest.
+struct RestChoice {
+  std::vector<Transform> zeroPose, firstPose;
+  PoseKind zeroKind = PoseKind::kUnknown;
+  bool restIsFirst = false;
+};
+
+// 3. Rest pose (docs/io-bvh.md): the zero-rotation pose if it is a T-pose, else frame 0 if it
+// is one, else frame 0 with a warning (CC3). Root translation is decided after the units.
+RestChoice ChooseRestPose(BvhPoser* poser, const LoadOptions& options, bool absolute,
+                          const std::vector<char>& translationTrack,
+                          const std::vector<std::vector<int>>& children,
+                          const std::vector<std::string>& lowerNames,
+                          std::vector<std::string>* warnings) {
+  const ParsedBvh& bvh = poser->bvh;
+  const int n = poser->JointCount();
+  const int frames = bvh.frames;
+  RestChoice choice;
+  choice.zeroPose.resize(n);
+  for (int j = 0; j < n; ++j) {
+    choice.zeroPose[j].translation = glm::vec3(bvh.joints[j].offset);
+    if (bvh.joints[j].parent < 0 && frames > 0 && HasPosition(bvh.joints[j]))
+      choice.zeroPose[j].translation =
+          glm::vec3(poser->ChannelTranslation(bvh.joints[j], 0, absolute));
+  }
+  if (frames > 0) {
+    poser->FramePose(0, absolute, &choice.firstPose);
+    for (int j = 0; j < n; ++j)
+      if (!translationTrack[j]) choice.firstPose[j].translation = glm::vec3(bvh.joints[j].offset);
+  }
+  std::string zeroWhy, firstWhy;
+  poser->Forward(choice.zeroPose);
+  const PoseKind zeroKind =
+      ClassifyPose(poser->skeleton, lowerNames, children, poser->world, &zeroWhy);
+  PoseKind firstKind = PoseKind::kUnknown;
+  if (frames > 0) {
+    poser->Forward(choice.firstPose);
+    firstKind = ClassifyPose(poser->skeleton, lowerNames, children, poser->world, &firstWhy);
+  }
+  choice.zeroKind = zeroKind;
+  switch (options.bvhRestPose) {
+    case BvhRestPose::kZeroRotation:
+      break;
+    case BvhRestPose::kFirstFrame:
+      choice.restIsFirst = frames > 0;
+      if (frames == 0) warnings->push_back("no frames: the rest pose is the zero-rotation pose");
+      break;
+    case BvhRestPose::kAuto:
+      if (zeroKind == PoseKind::kTPose) break;
+      if (frames > 0 && firstKind == PoseKind::kTPose) {
+        choice.restIsFirst = true;
+      } else if (zeroKind == PoseKind::kUnknown && firstKind == PoseKind::kUnknown) {
+        warnings->push_back("rest pose: " + zeroWhy + "; the zero-rotation pose is the rest");
+      } else if (frames > 0) {
+        choice.restIsFirst = true;
+        warnings->push_back("rest pose is frame 0, which is not a T-pose (" + firstWhy +
+                            "); the zero-rotation pose is not one either (" + zeroWhy + ")");
+      } else {
+        warnings->push_back("rest pose is the zero-rotation pose, which is not a T-pose (" +
+                            zeroWhy + ")");
+      }
+      break;
+  }
+  return choice;
+}
+
+// 4. Units from the hip height above the lowest joint in a standing pose (a T-pose found
+// above, else frame 0): see the ranges of kUnits. Returns the metres per file unit applied;
+// `units` gets its name.
+double ChooseUnits(BvhPoser* poser, const LoadOptions& options, const RestChoice& rest,
+                   const std::vector<std::vector<int>>& children, std::string* units,
+                   std::vector<std::string>* warnings) {
+  if (options.bvhUnitScale > 0.0f) {
+    const double unitScale = options.bvhUnitScale;
+    *units = "custom";
+    for (const UnitGuess& u : kUnits)
+      if (std::fabs(u.metresPerUnit - unitScale) <= 1e-6 * u.metresPerUnit) *units = u.name;
+    return unitScale;
+  }
+  const int n = poser->JointCount();
+  const std::vector<Transform>& standing =
+      rest.zeroKind == PoseKind::kTPose || poser->bvh.frames == 0 ? rest.zeroPose : rest.firstPose;
+  poser->Forward(standing);
+  // The hip joint: the first joint below the root where the skeleton branches.
+  int hip = 0;
+  while (hip < n && children[hip].size() == 1) hip = children[hip][0];
+  if (hip >= n) hip = 0;
+  const double hipHeight = static_cast<double>(poser->world[hip].y) - poser->LowestY();
+  const UnitGuess* best = nullptr;
+  double bestDistance = 1e30;
+  for (const UnitGuess& u : kUnits) {
+    double d = hipHeight <= 0.0        ? 1e30
+               : hipHeight < u.minHip  ? std::log(u.minHip / hipHeight)
+               : hipHeight >= u.maxHip ? std::log(hipHeight / u.maxHip)
+                                       : 0.0;
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = &u;
+    }
+  }
+  if (best == nullptr) {
+    best = &kUnits[3];
+    warnings->push_back("units: no hip height to measure; assuming centimetres");
+  } else if (bestDistance > 0.0) {
+    warnings->push_back("units: hip height " + FormatFloat(hipHeight) +
+                        " units is outside every known range; assuming " + best->name);
+  }
+  *units = best->name;
+  // The float reported in Asset::unitScale is the one applied, so writers can invert it.
+  return static_cast<double>(static_cast<float>(best->metresPerUnit));
+}
+
+// 5. Tracks in metres; quaternions kept in one hemisphere so LINEAR keys take the short way.
+AnimationClip BuildClip(const BvhPoser& poser, const LoadOptions& options, bool absolute,
+                        const std::vector<char>& translationTrack, double unitScale) {
+  const ParsedBvh& bvh = poser.bvh;
+  const int frames = bvh.frames;
+  AnimationClip clip;
+  clip.name = ClipName(options.name);
+  double fps = 1.0 / bvh.frameTime;
+  const double rounded = std::round(fps);
+  if (rounded >= 1.0 && std::fabs(fps - rounded) <= 1e-4 * fps) fps = rounded;
+  clip.frameRate = static_cast<float>(fps);
+  clip.duration = frames > 1 ? static_cast<float>((frames - 1) / fps) : 0.0f;
+  if (frames <= 0) return clip;
+  std::vector<float> times(frames);
+  for (int f = 0; f < frames; ++f) times[f] = static_cast<float>(f / fps);
+  for (int j = 0; j < poser.JointCount(); ++j) {
+    const BvhJoint& joint = bvh.joints[j];
+    if (joint.endSite) continue;
+    if (translationTrack[j]) {
+      Track track;
+      track.joint = j;
+      track.path = TrackPath::kTranslation;
+      track.times = times;
+      track.values.resize(frames);
+      for (int f = 0; f < frames; ++f) {
+        glm::dvec3 t =
+            HasPosition(joint) ? poser.ChannelTranslation(joint, f, absolute) : joint.offset;
+        track.values[f] = glm::vec4(glm::vec3(t * unitScale), 0.0f);
+      }
+      clip.tracks.push_back(std::move(track));
+    }
+    if (joint.rotationCount > 0) {
+      Track track;
+      track.joint = j;
+      track.path = TrackPath::kRotation;
+      track.times = times;
+      track.values.resize(frames);
+      glm::quat previous(1.0f, 0.0f, 0.0f, 0.0f);
+      for (int f = 0; f < frames; ++f) {
+        glm::quat q =
+            SameHemisphere(glm::normalize(glm::quat(poser.FrameRotation(joint, f))), previous);
+        previous = q;
+        track.values[f] = glm::vec4(q.x, q.y, q.z, q.w);
+      }
+      clip.tracks.push_back(std::move(track));
+    }
+  }
+  return clip;
+}
+
+// 6. Floor (docs/io-bvh.md): frame 0's lowest joint at y = 0 (a constant shift of the root
+// track); the rest pose gets its own shift so it stands on the floor too. Returns the rest in
+// metres.
+std::vector<Transform> PlaceOnFloor(BvhPoser* poser, RestChoice* choice, float scale,
+                                    AnimationClip* clip) {
+  const ParsedBvh& bvh = poser->bvh;
+  const int n = poser->JointCount();
+  std::vector<Transform> rest = choice->restIsFirst ? choice->firstPose : choice->zeroPose;
+  for (Transform& t : rest) t.translation *= scale;
+  if (bvh.frames > 0) {
+    std::vector<Transform>& firstPose = choice->firstPose;
+    for (Transform& t : firstPose) t.translation *= scale;
+    poser->Forward(firstPose);
+    // Below a micrometre the file already stands on the floor: keep its numbers exact.
+    float shift = -poser->LowestY();
+    if (std::fabs(shift) < 1e-6f) shift = 0.0f;
+    for (Track& track : clip->tracks)
+      if (track.path == TrackPath::kTranslation && bvh.joints[track.joint].parent < 0)
+        for (glm::vec4& v : track.values) v.y += shift;
+    for (int j = 0; j < n; ++j)
+      if (bvh.joints[j].parent < 0)
+        rest[j].translation = firstPose[j].translation + glm::vec3(0, shift, 0);
+  }
+  poser->Forward(rest);
+  float restShift = -poser->LowestY();
+  if (std::fabs(restShift) < 1e-6f) restShift = 0.0f;
+  for (int j = 0; j < n; ++j)
+    if (bvh.joints[j].parent < 0) rest[j].translation.y += restShift;
+  for (int j = 0; j < n; ++j) rest[j].rotation = glm::normalize(rest[j].rotation);
+  return rest;
+}
+
 }  // namespace
 
 Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
@@ -691,282 +1028,22 @@ Expected<Asset> LoadBvh(Span<const uint8_t> bytes, const LoadOptions& options) {
     Parser parser(begin, begin + bytes.size(), options);
     EGOMAP_RETURN_IF_ERROR(parser.Parse(&bvh));
   }
-  const int n = static_cast<int>(bvh.joints.size());
-  const int frames = bvh.frames;
-  const int stride = bvh.channelTotal;
-  auto value = [&](int frame, const BvhJoint& j, int slot) {
-    return static_cast<double>(
-        bvh.values[static_cast<size_t>(frame) * stride + j.channelStart + slot]);
-  };
   std::vector<std::string> warnings;
-
   Skeleton skeleton;
-  std::vector<std::vector<int>> children(n);
-  std::vector<std::string> lowerNames(n);
-  for (int j = 0; j < n; ++j) {
-    skeleton.names.push_back(bvh.joints[j].name);
-    skeleton.parents.push_back(bvh.joints[j].parent);
-    skeleton.sourceIndex.push_back(j);
-    Transform t;
-    t.translation = glm::vec3(bvh.joints[j].offset);
-    skeleton.restLocal.push_back(t);
-    if (bvh.joints[j].parent >= 0) children[bvh.joints[j].parent].push_back(j);
-    lowerNames[j] = Lower(bvh.joints[j].name);
-  }
+  std::vector<std::vector<int>> children;
+  std::vector<std::string> lowerNames;
+  BuildSkeleton(bvh, &skeleton, &children, &lowerNames);
+  BvhPoser poser(bvh, skeleton);
 
-  // Local translation of a joint with position channels (file units), absolute or relative.
-  auto channelTranslation = [&](const BvhJoint& j, int frame, bool absolute) {
-    glm::dvec3 t = j.offset;
-    for (int k = 0; k < 3; ++k) {
-      if (j.positionIndex[k] < 0) continue;
-      double v = value(frame, j, j.positionIndex[k]);
-      t[k] = absolute ? v : j.offset[k] + v;
-    }
-    return t;
-  };
-  auto frameRotation = [&](const BvhJoint& j, int frame) {
-    // Intrinsic product in channel order: "Z X Y" is Rz * Rx * Ry (the standard BVH reading).
-    glm::dquat q(1.0, 0.0, 0.0, 0.0);
-    for (int k = 0; k < j.channelCount; ++k) {
-      Channel c = j.channels[k];
-      if (c < kXrotation) continue;
-      glm::dvec3 axis(c == kXrotation ? 1.0 : 0.0, c == kYrotation ? 1.0 : 0.0,
-                      c == kZrotation ? 1.0 : 0.0);
-      q = q * glm::angleAxis(value(frame, j, k) * (kPi / 180.0), axis);
-    }
-    return q;
-  };
-  auto hasPosition = [](const BvhJoint& j) {
-    return j.positionIndex[0] >= 0 || j.positionIndex[1] >= 0 || j.positionIndex[2] >= 0;
-  };
-
-  std::vector<glm::mat4> globals(n);
-  std::vector<glm::vec3> world(n);
-  auto forward = [&](const std::vector<Transform>& local) {
-    Status s = ComputeGlobalMatrices(skeleton, local, globals);
-    (void)s;  // sizes match by construction
-    for (int j = 0; j < n; ++j) world[j] = PositionOf(globals[j]);
-  };
-  auto lowestY = [&]() {
-    float y = world.empty() ? 0.0f : world[0].y;
-    for (const glm::vec3& p : world) y = std::min(y, p.y);
-    return y;
-  };
-  // Frame `frame` as local transforms in file units with the given position reading.
-  auto framePose = [&](int frame, bool absolute, std::vector<Transform>* local) {
-    local->assign(n, Transform());
-    for (int j = 0; j < n; ++j) {
-      const BvhJoint& joint = bvh.joints[j];
-      (*local)[j].translation =
-          glm::vec3(hasPosition(joint) ? channelTranslation(joint, frame, absolute) : joint.offset);
-      (*local)[j].rotation = glm::quat(frameRotation(joint, frame));
-    }
-  };
-
-  // 1. Root position mode (SOURCES.md section 2): absolute when the OFFSET is zero or frame 0
-  // sits on the OFFSET; relative when the channels are small next to the OFFSET; otherwise the
-  // reading that puts frame 0's lowest joint nearer y = 0.
-  bool absolute = true;
-  std::vector<Transform> pose;
-  if (options.bvhRootMode != 0) {
-    absolute = options.bvhRootMode == 1;
-  } else if (frames > 0) {
-    for (int j = 0; j < n; ++j) {
-      const BvhJoint& root = bvh.joints[j];
-      if (root.parent >= 0 || !hasPosition(root)) continue;
-      const double offsetLength = glm::length(root.offset);
-      if (offsetLength < 1e-4) break;
-      const glm::dvec3 asAbsolute = channelTranslation(root, 0, true);
-      const glm::dvec3 asRelative = channelTranslation(root, 0, false);
-      if (glm::length(asAbsolute - root.offset) <= 0.1 * offsetLength) break;
-      if (glm::length(asRelative - root.offset) <= 0.1 * offsetLength) {
-        absolute = false;
-        break;
-      }
-      framePose(0, true, &pose);
-      forward(pose);
-      const float lowAbsolute = std::fabs(lowestY());
-      framePose(0, false, &pose);
-      forward(pose);
-      const float lowRelative = std::fabs(lowestY());
-      absolute = lowAbsolute <= lowRelative;
-      warnings.push_back("root position mode guessed from the floor height: " +
-                         std::string(absolute ? "absolute" : "relative to the OFFSET"));
-      break;
-    }
-  }
-
-  // 2. Non-root position channels equal to the OFFSET in every frame carry nothing: dropped.
-  std::vector<char> translationTrack(n, 0);
-  for (int j = 0; j < n; ++j) {
-    const BvhJoint& joint = bvh.joints[j];
-    if (joint.parent < 0) {
-      translationTrack[j] = 1;  // the root always moves
-      continue;
-    }
-    if (!hasPosition(joint)) continue;
-    const double tolerance = 1e-4 + 1e-5 * glm::length(joint.offset);
-    for (int f = 0; f < frames && !translationTrack[j]; ++f)
-      if (glm::length(channelTranslation(joint, f, absolute) - joint.offset) > tolerance)
-        translationTrack[j] = 1;
-  }
-
-  // 3. Rest pose (docs/io-bvh.md): the zero-rotation pose if it is a T-pose, else frame 0 if it
-  // is one, else frame 0 with a warning (CC3). Root translation is decided after the units.
-  std::vector<Transform> zeroPose(n), firstPose;
-  for (int j = 0; j < n; ++j) {
-    zeroPose[j].translation = glm::vec3(bvh.joints[j].offset);
-    if (bvh.joints[j].parent < 0 && frames > 0 && hasPosition(bvh.joints[j]))
-      zeroPose[j].translation = glm::vec3(channelTranslation(bvh.joints[j], 0, absolute));
-  }
-  if (frames > 0) {
-    framePose(0, absolute, &firstPose);
-    for (int j = 0; j < n; ++j)
-      if (!translationTrack[j]) firstPose[j].translation = glm::vec3(bvh.joints[j].offset);
-  }
-  std::string zeroWhy, firstWhy;
-  forward(zeroPose);
-  const PoseKind zeroKind = ClassifyPose(skeleton, lowerNames, children, world, &zeroWhy);
-  PoseKind firstKind = PoseKind::kUnknown;
-  if (frames > 0) {
-    forward(firstPose);
-    firstKind = ClassifyPose(skeleton, lowerNames, children, world, &firstWhy);
-  }
-  bool restIsFirst = false;
-  switch (options.bvhRestPose) {
-    case BvhRestPose::kZeroRotation:
-      break;
-    case BvhRestPose::kFirstFrame:
-      restIsFirst = frames > 0;
-      if (frames == 0) warnings.push_back("no frames: the rest pose is the zero-rotation pose");
-      break;
-    case BvhRestPose::kAuto:
-      if (zeroKind == PoseKind::kTPose) break;
-      if (frames > 0 && firstKind == PoseKind::kTPose) {
-        restIsFirst = true;
-      } else if (zeroKind == PoseKind::kUnknown && firstKind == PoseKind::kUnknown) {
-        warnings.push_back("rest pose: " + zeroWhy + "; the zero-rotation pose is the rest");
-      } else if (frames > 0) {
-        restIsFirst = true;
-        warnings.push_back("rest pose is frame 0, which is not a T-pose (" + firstWhy +
-                           "); the zero-rotation pose is not one either (" + zeroWhy + ")");
-      } else {
-        warnings.push_back("rest pose is the zero-rotation pose, which is not a T-pose (" +
-                           zeroWhy + ")");
-      }
-      break;
-  }
-  std::vector<Transform> rest = restIsFirst ? firstPose : zeroPose;
-
-  // 4. Units from the hip height above the lowest joint in a standing pose (a T-pose found
-  // above, else frame 0): see the ranges of kUnits.
+  const bool absolute = RootPositionsAreAbsolute(&poser, options, &warnings);
+  const std::vector<char> translationTrack = TranslationTracks(poser, absolute);
+  RestChoice rest = ChooseRestPose(&poser, options, absolute, translationTrack, children,
+                                   lowerNames, &warnings);
   std::string units;
-  double unitScale = options.bvhUnitScale;
-  if (unitScale > 0.0) {
-    units = "custom";
-    for (const UnitGuess& u : kUnits)
-      if (std::fabs(u.metresPerUnit - unitScale) <= 1e-6 * u.metresPerUnit) units = u.name;
-  } else {
-    const std::vector<Transform>& standing =
-        zeroKind == PoseKind::kTPose || frames == 0 ? zeroPose : firstPose;
-    forward(standing);
-    // The hip joint: the first joint below the root where the skeleton branches.
-    int hip = 0;
-    while (hip < n && children[hip].size() == 1) hip = children[hip][0];
-    if (hip >= n) hip = 0;
-    const double hipHeight = static_cast<double>(world[hip].y) - lowestY();
-    const UnitGuess* best = nullptr;
-    double bestDistance = 1e30;
-    for (const UnitGuess& u : kUnits) {
-      double d = hipHeight <= 0.0        ? 1e30
-                 : hipHeight < u.minHip  ? std::log(u.minHip / hipHeight)
-                 : hipHeight >= u.maxHip ? std::log(hipHeight / u.maxHip)
-                                         : 0.0;
-      if (d < bestDistance) {
-        bestDistance = d;
-        best = &u;
-      }
-    }
-    if (best == nullptr) {
-      best = &kUnits[3];
-      warnings.push_back("units: no hip height to measure; assuming centimetres");
-    } else if (bestDistance > 0.0) {
-      warnings.push_back("units: hip height " + FormatFloat(hipHeight) +
-                         " units is outside every known range; assuming " + best->name);
-    }
-    units = best->name;
-    // The float reported in Asset::unitScale is the one applied, so writers can invert it.
-    unitScale = static_cast<double>(static_cast<float>(best->metresPerUnit));
-  }
+  const double unitScale = ChooseUnits(&poser, options, rest, children, &units, &warnings);
   const float scale = static_cast<float>(unitScale);
-
-  // 5. Tracks in metres; quaternions kept in one hemisphere so LINEAR keys take the short way.
-  AnimationClip clip;
-  clip.name = ClipName(options.name);
-  double fps = 1.0 / bvh.frameTime;
-  const double rounded = std::round(fps);
-  if (rounded >= 1.0 && std::fabs(fps - rounded) <= 1e-4 * fps) fps = rounded;
-  clip.frameRate = static_cast<float>(fps);
-  clip.duration = frames > 1 ? static_cast<float>((frames - 1) / fps) : 0.0f;
-  std::vector<float> times(frames);
-  for (int f = 0; f < frames; ++f) times[f] = static_cast<float>(f / fps);
-  if (frames > 0) {
-    for (int j = 0; j < n; ++j) {
-      const BvhJoint& joint = bvh.joints[j];
-      if (joint.endSite) continue;
-      if (translationTrack[j]) {
-        Track track;
-        track.joint = j;
-        track.path = TrackPath::kTranslation;
-        track.times = times;
-        track.values.resize(frames);
-        for (int f = 0; f < frames; ++f) {
-          glm::dvec3 t = hasPosition(joint) ? channelTranslation(joint, f, absolute) : joint.offset;
-          track.values[f] = glm::vec4(glm::vec3(t * unitScale), 0.0f);
-        }
-        clip.tracks.push_back(std::move(track));
-      }
-      if (joint.rotationCount > 0) {
-        Track track;
-        track.joint = j;
-        track.path = TrackPath::kRotation;
-        track.times = times;
-        track.values.resize(frames);
-        glm::quat previous(1.0f, 0.0f, 0.0f, 0.0f);
-        for (int f = 0; f < frames; ++f) {
-          glm::quat q =
-              SameHemisphere(glm::normalize(glm::quat(frameRotation(joint, f))), previous);
-          previous = q;
-          track.values[f] = glm::vec4(q.x, q.y, q.z, q.w);
-        }
-        clip.tracks.push_back(std::move(track));
-      }
-    }
-  }
-
-  // 6. Floor (docs/io-bvh.md): frame 0's lowest joint at y = 0 (a constant shift of the root
-  // track); the rest pose gets its own shift so it stands on the floor too.
-  for (Transform& t : rest) t.translation *= scale;
-  if (frames > 0) {
-    for (Transform& t : firstPose) t.translation *= scale;
-    forward(firstPose);
-    // Below a micrometre the file already stands on the floor: keep its numbers exact.
-    float shift = -lowestY();
-    if (std::fabs(shift) < 1e-6f) shift = 0.0f;
-    for (Track& track : clip.tracks)
-      if (track.path == TrackPath::kTranslation && bvh.joints[track.joint].parent < 0)
-        for (glm::vec4& v : track.values) v.y += shift;
-    for (int j = 0; j < n; ++j)
-      if (bvh.joints[j].parent < 0)
-        rest[j].translation = firstPose[j].translation + glm::vec3(0, shift, 0);
-  }
-  forward(rest);
-  float restShift = -lowestY();
-  if (std::fabs(restShift) < 1e-6f) restShift = 0.0f;
-  for (int j = 0; j < n; ++j)
-    if (bvh.joints[j].parent < 0) rest[j].translation.y += restShift;
-  for (int j = 0; j < n; ++j) rest[j].rotation = glm::normalize(rest[j].rotation);
-  skeleton.restLocal = rest;
+  AnimationClip clip = BuildClip(poser, options, absolute, translationTrack, unitScale);
+  skeleton.restLocal = PlaceOnFloor(&poser, &rest, scale, &clip);
   EGOMAP_RETURN_IF_ERROR(skeleton.Validate());
 
   Asset asset;
