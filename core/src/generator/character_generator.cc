@@ -354,22 +354,23 @@ glm::vec4 ColorFromName(const std::string& name) {
   return glm::vec4(rgb, 1.0f);
 }
 
-Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
-                                  const GeneratorOptions& options) {
-  Expected<BodyMeasurements> complete = CompleteMeasurements(measurements);
-  if (!complete.ok()) return complete.status();
-  if (options.hasColor) {
-    for (int i = 0; i < 4; ++i)
-      if (!std::isfinite(options.color[i]) || options.color[i] < 0.0f || options.color[i] > 1.0f)
-        return Status::Error("character colour components must be in [0, 1]");
-  }
-  const BodyMeasurements& m = *complete;
-  const Layout l = MakeLayout(m);
-  const float h = m.height;
+namespace {
 
-  Asset asset;
-  asset.format = Format::kGltf;
-  Skeleton& sk = asset.skeleton;
+// The mesh parts in build order, each with its weight chain and the joint it is fixed to (-1:
+// weighted along the chain).
+struct GeneratedParts {
+  std::vector<std::pair<PartBuilder, ChainWeights>> parts;
+  std::vector<int> fixedJoint;
+  void Add(const PartBuilder& part, const ChainWeights& weights, int fixed) {
+    parts.push_back({part, weights});
+    fixedJoint.push_back(fixed);
+  }
+};
+
+// The joints at their layout positions (rest rotations identity), the body node holding the
+// skinned mesh, and the skin whose inverse binds undo the joint positions.
+void BuildSkeletonAndSkin(const Layout& l, const GeneratorOptions& options, Asset* asset) {
+  Skeleton& sk = asset->skeleton;
   for (int j = 0; j < kJointCount; ++j) {
     sk.names.push_back(kJointNames[j]);
     sk.parents.push_back(kJointParents[j]);
@@ -384,7 +385,7 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
   sk.parents.push_back(Skeleton::kNoParent);
   sk.restLocal.push_back(Transform());
   sk.sourceIndex.push_back(bodyNode);
-  asset.bindLocal = sk.restLocal;
+  asset->bindLocal = sk.restLocal;
 
   Skin skin;
   skin.name = options.name + "_skin";
@@ -394,12 +395,11 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
     inverseBind[3] = glm::vec4(-l.joint[j], 1.0f);  // rest rotations are identity
     skin.inverseBindMatrices.push_back(inverseBind);
   }
-  asset.skins.push_back(skin);
+  asset->skins.push_back(skin);
+}
 
-  std::vector<std::pair<PartBuilder, ChainWeights>> parts;
-  std::vector<int> fixedJoint;
-
-  // Trunk: torso and neck share one vertical weight chain hips .. head.
+// Trunk: torso and neck share one vertical weight chain hips .. head.
+ChainWeights TrunkWeights(const Layout& l) {
   ChainWeights trunkWeights;
   trunkWeights.origin = glm::vec3(0.0f);
   trunkWeights.axis = glm::vec3(0, 1, 0);
@@ -412,202 +412,229 @@ Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
                             : 1.0f;
     trunkWeights.bands.push_back(0.35f * std::min(below, above));
   }
+  return trunkWeights;
+}
 
-  {
-    // Torso: elliptic sections keyed at the crotch, hip joints, navel (= spine joint, depth =
-    // bellyThickness), upper chest, shoulders and neck base.
-    PartBuilder torso;
-    torso.name = "torso";
-    torso.segments = 28;
-    const float chestHalfDepth = 0.5f * m.chestThickness;
-    const float pelvisHalfDepth = 0.5f * std::max(0.9f * m.bellyThickness, 0.11f * h);
-    const float navelBack = -std::min(0.8f * chestHalfDepth, 0.45f * m.bellyThickness);
-    struct Key {
-      float y, halfWidth, halfDepth, centerZ;
-      int rings;  // rings from the previous key to this one
-    };
-    const float crotchY = l.upperLegY - 0.6f * m.upperLegRadius;
-    const Key keys[] = {
-        {crotchY, 0.5f * m.hipWidth + 0.5f * m.upperLegRadius, 0.8f * pelvisHalfDepth, 0.0f, 0},
-        {l.upperLegY, 0.5f * m.hipWidth + 0.95f * m.upperLegRadius, pelvisHalfDepth, 0.0f, 3},
-        {l.joint[kSpine].y, 0.5f * m.bellyWidth, 0.5f * m.bellyThickness,
-         navelBack + 0.5f * m.bellyThickness, 4},
-        {l.joint[kUpperChest].y, 0.47f * m.shoulderWidth, chestHalfDepth, 0.0f, 5},
-        {l.upperArmY, 0.5f * m.shoulderWidth, 0.84f * chestHalfDepth, -0.05f * chestHalfDepth, 3},
-        {l.neckY, std::max(0.3f * m.shoulderWidth, 1.2f * l.neckRadius),
-         std::max(0.55f * chestHalfDepth, 1.1f * l.neckRadius), -0.1f * chestHalfDepth, 3},
-    };
-    const int keyCount = static_cast<int>(sizeof(keys) / sizeof(keys[0]));
-    const glm::vec3 u(0, 0, 1), v(1, 0, 0);  // u x v = +Y
-    auto ring = [&](const Key& k) {
-      return Ring{{0, k.y, k.centerZ}, u, v, k.halfDepth, k.halfWidth};
-    };
-    torso.rings.push_back(ring(keys[0]));
-    for (int i = 1; i < keyCount; ++i) {
-      const Key& a = keys[i - 1];
-      const Key& b = keys[i];
-      for (int r = 1; r <= b.rings; ++r) {
-        const float s = static_cast<float>(r) / static_cast<float>(b.rings);
-        const float e = 0.5f - 0.5f * std::cos(kPi * s);
-        Key k{a.y + (b.y - a.y) * s, a.halfWidth + (b.halfWidth - a.halfWidth) * e,
-              a.halfDepth + (b.halfDepth - a.halfDepth) * e,
-              a.centerZ + (b.centerZ - a.centerZ) * e, 0};
-        torso.rings.push_back(ring(k));
-      }
-    }
-    const Ring bottom = torso.rings.front();
-    const Ring top = torso.rings.back();
-    torso.CapRings(bottom, glm::vec3(0, -1, 0), 0.6f * m.upperLegRadius, 4, true);
-    torso.CapRings(top, glm::vec3(0, 1, 0), 0.5f * top.ru, 4, false);
-    parts.push_back({torso, trunkWeights});
-    fixedJoint.push_back(-1);
-  }
-  {
-    PartBuilder neck = Limb("neck", l.joint[kNeck] - glm::vec3(0, 0.3f * m.neckLength, 0),
-                            l.joint[kHead] + glm::vec3(0, 0.1f * m.headSize, 0), l.neckRadius,
-                            l.neckRadius, l.neckRadius, 14);
-    parts.push_back({neck, trunkWeights});
-    fixedJoint.push_back(-1);
-  }
-  const HeadShape head{h - m.headSize, m.headSize, 0.06f * m.headSize};
-  {
-    PartBuilder part;
-    part.name = "head";
-    part.segments = 24;
-    const int n = 14;
-    const glm::vec3 u(0, 0, 1), v(1, 0, 0);
-    for (int k = 1; k < n; ++k) {
-      const float t = 0.5f - 0.5f * std::cos(kPi * static_cast<float>(k) / static_cast<float>(n));
-      part.rings.push_back(Ring{{0, head.chinY + t * head.size, head.CenterZ(t)},
-                                u,
-                                v,
-                                head.HalfDepth(t),
-                                head.HalfWidth(t)});
-    }
-    part.startPole = {0, head.chinY, head.CenterZ(0.0f)};
-    part.endPole = {0, h, head.CenterZ(1.0f)};
-    parts.push_back({part, trunkWeights});
-    fixedJoint.push_back(kHead);
-  }
-  {
-    // Nose: from inside the face to a tip in front of it, between the eyes and the mouth.
-    const float rootT = 0.45f, tipT = 0.36f;
-    const glm::vec3 root(0, head.chinY + rootT * head.size, head.FrontZ(rootT) - 0.05f * head.size);
-    const glm::vec3 tip(0, head.chinY + tipT * head.size, head.FrontZ(tipT) + 0.07f * head.size);
-    PartBuilder nose =
-        Limb("nose", root, tip, 0.07f * head.size, 0.06f * head.size, 0.04f * head.size, 10);
-    parts.push_back({nose, trunkWeights});
-    fixedJoint.push_back(kHead);
-  }
-  for (int side = 0; side < 2; ++side) {
-    const float s = side == 0 ? 1.0f : -1.0f;
-    const int o = side == 0 ? 0 : 4;
-    const std::string prefix = side == 0 ? "left" : "right";
-    // Arm: one weight chain upperArm, lowerArm, hand along +-X.
-    ChainWeights arm;
-    arm.origin = l.joint[kLeftUpperArm + o];
-    arm.axis = glm::vec3(s, 0, 0);
-    arm.joints = {kLeftUpperArm + o, kLeftLowerArm + o, kLeftHand + o};
-    const float upperArm = p::kUpperArmFraction * m.armLength;
-    arm.starts = {0.0f, upperArm, m.armLength};
-    arm.bands = {0.0f, 0.8f * l.elbowRadius, 0.8f * l.wristRadius};
-    parts.push_back(
-        {Limb(prefix + "UpperArm", l.joint[kLeftUpperArm + o], l.joint[kLeftLowerArm + o],
-              1.05f * m.upperArmRadius, m.upperArmRadius, l.elbowRadius, 14),
-         arm});
-    fixedJoint.push_back(-1);
-    parts.push_back({Limb(prefix + "LowerArm", l.joint[kLeftLowerArm + o], l.joint[kLeftHand + o],
-                          l.elbowRadius, m.lowerArmRadius, l.wristRadius, 14),
-                     arm});
-    fixedJoint.push_back(-1);
-    {
-      // Hand: palm down (-Y), fingers along the arm, width along Z; a mitten.
-      PartBuilder hand;
-      hand.name = prefix + "Hand";
-      hand.segments = 14;
-      const glm::vec3 axis(s, 0, 0), u(0, 1, 0);
-      const glm::vec3 v = glm::cross(axis, u);
-      const float hl = m.handLength;
-      const float lar = m.lowerArmRadius;
-      const Profile width{
-          {0.0f, 0.15f, 0.4f, 0.65f, 0.85f, 0.95f},
-          {0.9f * lar, std::max(0.22f * hl, lar), 0.25f * hl, 0.24f * hl, 0.21f * hl, 0.17f * hl}};
-      const Profile thick{{0.0f, 0.15f, 0.4f, 0.65f, 0.85f, 0.95f},
-                          {0.75f * lar, std::min(0.075f * hl, 0.8f * lar), 0.075f * hl, 0.06f * hl,
-                           0.05f * hl, 0.045f * hl}};
-      const float ts[] = {0.0f, 0.08f, 0.15f, 0.28f, 0.4f, 0.52f, 0.65f, 0.75f, 0.85f, 0.95f};
-      const glm::vec3 wrist = l.joint[kLeftHand + o];
-      for (float t : ts)
-        hand.rings.push_back(Ring{wrist + axis * (t * hl), u, v, thick(t), width(t)});
-      const Ring first = hand.rings.front();
-      const Ring last = hand.rings.back();
-      hand.CapRings(first, -axis, 0.9f * first.ru, 3, true);
-      hand.CapRings(last, axis, 0.05f * hl, 3, false);
-      parts.push_back({hand, arm});
-      fixedJoint.push_back(-1);
+// Torso: elliptic sections keyed at the crotch, hip joints, navel (= spine joint, depth =
+// bellyThickness), upper chest, shoulders and neck base.
+PartBuilder TorsoPart(const BodyMeasurements& m, const Layout& l) {
+  const float h = m.height;
+  PartBuilder torso;
+  torso.name = "torso";
+  torso.segments = 28;
+  const float chestHalfDepth = 0.5f * m.chestThickness;
+  const float pelvisHalfDepth = 0.5f * std::max(0.9f * m.bellyThickness, 0.11f * h);
+  const float navelBack = -std::min(0.8f * chestHalfDepth, 0.45f * m.bellyThickness);
+  struct Key {
+    float y, halfWidth, halfDepth, centerZ;
+    int rings;  // rings from the previous key to this one
+  };
+  const float crotchY = l.upperLegY - 0.6f * m.upperLegRadius;
+  const Key keys[] = {
+      {crotchY, 0.5f * m.hipWidth + 0.5f * m.upperLegRadius, 0.8f * pelvisHalfDepth, 0.0f, 0},
+      {l.upperLegY, 0.5f * m.hipWidth + 0.95f * m.upperLegRadius, pelvisHalfDepth, 0.0f, 3},
+      {l.joint[kSpine].y, 0.5f * m.bellyWidth, 0.5f * m.bellyThickness,
+       navelBack + 0.5f * m.bellyThickness, 4},
+      {l.joint[kUpperChest].y, 0.47f * m.shoulderWidth, chestHalfDepth, 0.0f, 5},
+      {l.upperArmY, 0.5f * m.shoulderWidth, 0.84f * chestHalfDepth, -0.05f * chestHalfDepth, 3},
+      {l.neckY, std::max(0.3f * m.shoulderWidth, 1.2f * l.neckRadius),
+       std::max(0.55f * chestHalfDepth, 1.1f * l.neckRadius), -0.1f * chestHalfDepth, 3},
+  };
+  const int keyCount = static_cast<int>(sizeof(keys) / sizeof(keys[0]));
+  const glm::vec3 u(0, 0, 1), v(1, 0, 0);  // u x v = +Y
+  auto ring = [&](const Key& k) { return Ring{{0, k.y, k.centerZ}, u, v, k.halfDepth, k.halfWidth}; };
+  torso.rings.push_back(ring(keys[0]));
+  for (int i = 1; i < keyCount; ++i) {
+    const Key& a = keys[i - 1];
+    const Key& b = keys[i];
+    for (int r = 1; r <= b.rings; ++r) {
+      const float s = static_cast<float>(r) / static_cast<float>(b.rings);
+      const float e = 0.5f - 0.5f * std::cos(kPi * s);
+      Key k{a.y + (b.y - a.y) * s, a.halfWidth + (b.halfWidth - a.halfWidth) * e,
+            a.halfDepth + (b.halfDepth - a.halfDepth) * e,
+            a.centerZ + (b.centerZ - a.centerZ) * e, 0};
+      torso.rings.push_back(ring(k));
     }
   }
-  for (int side = 0; side < 2; ++side) {
-    const int o = side == 0 ? 0 : 4;
-    const std::string prefix = side == 0 ? "left" : "right";
-    ChainWeights leg;
-    leg.origin = l.joint[kLeftUpperLeg + o];
-    leg.axis = glm::vec3(0, -1, 0);
-    leg.joints = {kLeftUpperLeg + o, kLeftLowerLeg + o, kLeftFoot + o};
-    const float upperLeg = p::kUpperLegFraction * m.legLength;
-    leg.starts = {0.0f, upperLeg, m.legLength};
-    leg.bands = {0.0f, 0.8f * l.kneeRadius, 0.6f * l.ankleRadius};
-    parts.push_back(
-        {Limb(prefix + "UpperLeg", l.joint[kLeftUpperLeg + o], l.joint[kLeftLowerLeg + o],
-              m.upperLegRadius, m.upperLegRadius, l.kneeRadius, 14),
-         leg});
-    fixedJoint.push_back(-1);
-    parts.push_back({Limb(prefix + "LowerLeg", l.joint[kLeftLowerLeg + o], l.joint[kLeftFoot + o],
-                          l.kneeRadius, m.lowerLegRadius, l.ankleRadius, 14),
-                     leg});
-    fixedJoint.push_back(-1);
-    {
-      // Foot: sole on y = 0, from the heel (behind the ankle) to the toe tip, footLength long.
-      PartBuilder foot;
-      foot.name = prefix + "Foot";
-      foot.segments = 14;
-      const float fl = m.footLength;
-      const glm::vec3 ankle = l.joint[kLeftFoot + o];
-      const float heelZ = ankle.z - 0.22f * fl;
-      const glm::vec3 axis(0, 0, 1), u(0, 1, 0);
-      const glm::vec3 v = glm::cross(axis, u);
-      const float ay = l.ankleY;
-      const Profile width{{0.0f, 0.15f, 0.35f, 0.6f, 0.8f, 1.0f},
-                          {0.11f * fl, 0.14f * fl, 0.17f * fl, 0.2f * fl, 0.19f * fl, 0.14f * fl}};
-      const Profile height{
-          {0.0f, 0.15f, 0.3f, 0.6f, 0.8f, 1.0f},
-          {0.45f * ay, 0.58f * ay, 0.55f * ay, 0.33f * ay, 0.26f * ay, 0.22f * ay}};
-      const float capLength = 0.06f;
-      const float ts[] = {0.06f, 0.15f, 0.25f, 0.35f, 0.48f, 0.6f, 0.7f, 0.8f, 0.9f, 0.94f};
-      for (float t : ts) {
-        const float hh = height(t);
-        foot.rings.push_back(
-            Ring{{ankle.x, hh, heelZ + t * fl}, u, v, hh, std::max(width(t), ay * 0.1f)});
-      }
-      const Ring first = foot.rings.front();
-      const Ring last = foot.rings.back();
-      foot.CapRings(first, -axis, capLength * fl, 3, true);
-      foot.CapRings(last, axis, capLength * fl, 3, false);
-      ChainWeights footWeights;
-      footWeights.origin = ankle;
-      footWeights.axis = axis;
-      footWeights.joints = {kLeftFoot + o, kLeftToes + o};
-      const float ballZ = l.joint[kLeftToes + o].z - ankle.z;
-      footWeights.starts = {0.0f, ballZ};
-      footWeights.bands = {0.0f, 0.12f * fl};
-      parts.push_back({foot, footWeights});
-      fixedJoint.push_back(-1);
-    }
+  const Ring bottom = torso.rings.front();
+  const Ring top = torso.rings.back();
+  torso.CapRings(bottom, glm::vec3(0, -1, 0), 0.6f * m.upperLegRadius, 4, true);
+  torso.CapRings(top, glm::vec3(0, 1, 0), 0.5f * top.ru, 4, false);
+  return torso;
+}
+
+PartBuilder HeadPart(const HeadShape& head, float height) {
+  PartBuilder part;
+  part.name = "head";
+  part.segments = 24;
+  const int n = 14;
+  const glm::vec3 u(0, 0, 1), v(1, 0, 0);
+  for (int k = 1; k < n; ++k) {
+    const float t = 0.5f - 0.5f * std::cos(kPi * static_cast<float>(k) / static_cast<float>(n));
+    part.rings.push_back(Ring{{0, head.chinY + t * head.size, head.CenterZ(t)},
+                              u,
+                              v,
+                              head.HalfDepth(t),
+                              head.HalfWidth(t)});
   }
+  part.startPole = {0, head.chinY, head.CenterZ(0.0f)};
+  part.endPole = {0, height, head.CenterZ(1.0f)};
+  return part;
+}
+
+// Nose: from inside the face to a tip in front of it, between the eyes and the mouth.
+PartBuilder NosePart(const HeadShape& head) {
+  const float rootT = 0.45f, tipT = 0.36f;
+  const glm::vec3 root(0, head.chinY + rootT * head.size, head.FrontZ(rootT) - 0.05f * head.size);
+  const glm::vec3 tip(0, head.chinY + tipT * head.size, head.FrontZ(tipT) + 0.07f * head.size);
+  return Limb("nose", root, tip, 0.07f * head.size, 0.06f * head.size, 0.04f * head.size, 10);
+}
+
+// Torso, neck, head and nose on the trunk's weight chain.
+void AddTrunkParts(const BodyMeasurements& m, const Layout& l, GeneratedParts* parts) {
+  const ChainWeights trunkWeights = TrunkWeights(l);
+  parts->Add(TorsoPart(m, l), trunkWeights, -1);
+  parts->Add(Limb("neck", l.joint[kNeck] - glm::vec3(0, 0.3f * m.neckLength, 0),
+                  l.joint[kHead] + glm::vec3(0, 0.1f * m.headSize, 0), l.neckRadius, l.neckRadius,
+                  l.neckRadius, 14),
+             trunkWeights, -1);
+  const HeadShape head{m.height - m.headSize, m.headSize, 0.06f * m.headSize};
+  parts->Add(HeadPart(head, m.height), trunkWeights, kHead);
+  parts->Add(NosePart(head), trunkWeights, kHead);
+}
+
+// Hand: palm down (-Y), fingers along the arm (s = +-1 on X), width along Z; a mitten.
+PartBuilder HandPart(const BodyMeasurements& m, const Layout& l, float s, int o,
+                     const std::string& prefix) {
+  PartBuilder hand;
+  hand.name = prefix + "Hand";
+  hand.segments = 14;
+  const glm::vec3 axis(s, 0, 0), u(0, 1, 0);
+  const glm::vec3 v = glm::cross(axis, u);
+  const float hl = m.handLength;
+  const float lar = m.lowerArmRadius;
+  const Profile width{
+      {0.0f, 0.15f, 0.4f, 0.65f, 0.85f, 0.95f},
+      {0.9f * lar, std::max(0.22f * hl, lar), 0.25f * hl, 0.24f * hl, 0.21f * hl, 0.17f * hl}};
+  const Profile thick{{0.0f, 0.15f, 0.4f, 0.65f, 0.85f, 0.95f},
+                      {0.75f * lar, std::min(0.075f * hl, 0.8f * lar), 0.075f * hl, 0.06f * hl,
+                       0.05f * hl, 0.045f * hl}};
+  const float ts[] = {0.0f, 0.08f, 0.15f, 0.28f, 0.4f, 0.52f, 0.65f, 0.75f, 0.85f, 0.95f};
+  const glm::vec3 wrist = l.joint[kLeftHand + o];
+  for (float t : ts) hand.rings.push_back(Ring{wrist + axis * (t * hl), u, v, thick(t), width(t)});
+  const Ring first = hand.rings.front();
+  const Ring last = hand.rings.back();
+  hand.CapRings(first, -axis, 0.9f * first.ru, 3, true);
+  hand.CapRings(last, axis, 0.05f * hl, 3, false);
+  return hand;
+}
+
+// Arm of one side (0 left, 1 right): one weight chain upperArm, lowerArm, hand along +-X.
+void AddArmParts(const BodyMeasurements& m, const Layout& l, int side, GeneratedParts* parts) {
+  const float s = side == 0 ? 1.0f : -1.0f;
+  const int o = side == 0 ? 0 : 4;
+  const std::string prefix = side == 0 ? "left" : "right";
+  ChainWeights arm;
+  arm.origin = l.joint[kLeftUpperArm + o];
+  arm.axis = glm::vec3(s, 0, 0);
+  arm.joints = {kLeftUpperArm + o, kLeftLowerArm + o, kLeftHand + o};
+  const float upperArm = p::kUpperArmFraction * m.armLength;
+  arm.starts = {0.0f, upperArm, m.armLength};
+  arm.bands = {0.0f, 0.8f * l.elbowRadius, 0.8f * l.wristRadius};
+  parts->Add(Limb(prefix + "UpperArm", l.joint[kLeftUpperArm + o], l.joint[kLeftLowerArm + o],
+                  1.05f * m.upperArmRadius, m.upperArmRadius, l.elbowRadius, 14),
+             arm, -1);
+  parts->Add(Limb(prefix + "LowerArm", l.joint[kLeftLowerArm + o], l.joint[kLeftHand + o],
+                  l.elbowRadius, m.lowerArmRadius, l.wristRadius, 14),
+             arm, -1);
+  parts->Add(HandPart(m, l, s, o, prefix), arm, -1);
+}
+
+// Foot: sole on y = 0, from the heel (behind the ankle) to the toe tip, footLength long, on its
+// own weight chain foot, toes.
+void AddFootPart(const BodyMeasurements& m, const Layout& l, int o, const std::string& prefix,
+                 GeneratedParts* parts) {
+  PartBuilder foot;
+  foot.name = prefix + "Foot";
+  foot.segments = 14;
+  const float fl = m.footLength;
+  const glm::vec3 ankle = l.joint[kLeftFoot + o];
+  const float heelZ = ankle.z - 0.22f * fl;
+  const glm::vec3 axis(0, 0, 1), u(0, 1, 0);
+  const glm::vec3 v = glm::cross(axis, u);
+  const float ay = l.ankleY;
+  const Profile width{{0.0f, 0.15f, 0.35f, 0.6f, 0.8f, 1.0f},
+                      {0.11f * fl, 0.14f * fl, 0.17f * fl, 0.2f * fl, 0.19f * fl, 0.14f * fl}};
+  const Profile height{{0.0f, 0.15f, 0.3f, 0.6f, 0.8f, 1.0f},
+                       {0.45f * ay, 0.58f * ay, 0.55f * ay, 0.33f * ay, 0.26f * ay, 0.22f * ay}};
+  const float capLength = 0.06f;
+  const float ts[] = {0.06f, 0.15f, 0.25f, 0.35f, 0.48f, 0.6f, 0.7f, 0.8f, 0.9f, 0.94f};
+  for (float t : ts) {
+    const float hh = height(t);
+    foot.rings.push_back(
+        Ring{{ankle.x, hh, heelZ + t * fl}, u, v, hh, std::max(width(t), ay * 0.1f)});
+  }
+  const Ring first = foot.rings.front();
+  const Ring last = foot.rings.back();
+  foot.CapRings(first, -axis, capLength * fl, 3, true);
+  foot.CapRings(last, axis, capLength * fl, 3, false);
+  ChainWeights footWeights;
+  footWeights.origin = ankle;
+  footWeights.axis = axis;
+  footWeights.joints = {kLeftFoot + o, kLeftToes + o};
+  const float ballZ = l.joint[kLeftToes + o].z - ankle.z;
+  footWeights.starts = {0.0f, ballZ};
+  footWeights.bands = {0.0f, 0.12f * fl};
+  parts->Add(foot, footWeights, -1);
+}
+
+// Leg of one side (0 left, 1 right): one weight chain upperLeg, lowerLeg, foot along -Y.
+void AddLegParts(const BodyMeasurements& m, const Layout& l, int side, GeneratedParts* parts) {
+  const int o = side == 0 ? 0 : 4;
+  const std::string prefix = side == 0 ? "left" : "right";
+  ChainWeights leg;
+  leg.origin = l.joint[kLeftUpperLeg + o];
+  leg.axis = glm::vec3(0, -1, 0);
+  leg.joints = {kLeftUpperLeg + o, kLeftLowerLeg + o, kLeftFoot + o};
+  const float upperLeg = p::kUpperLegFraction * m.legLength;
+  leg.starts = {0.0f, upperLeg, m.legLength};
+  leg.bands = {0.0f, 0.8f * l.kneeRadius, 0.6f * l.ankleRadius};
+  parts->Add(Limb(prefix + "UpperLeg", l.joint[kLeftUpperLeg + o], l.joint[kLeftLowerLeg + o],
+                  m.upperLegRadius, m.upperLegRadius, l.kneeRadius, 14),
+             leg, -1);
+  parts->Add(Limb(prefix + "LowerLeg", l.joint[kLeftLowerLeg + o], l.joint[kLeftFoot + o],
+                  l.kneeRadius, m.lowerLegRadius, l.ankleRadius, 14),
+             leg, -1);
+  AddFootPart(m, l, o, prefix, parts);
+}
+
+}  // namespace
+
+Expected<Asset> GenerateCharacter(const BodyMeasurements& measurements,
+                                  const GeneratorOptions& options) {
+  Expected<BodyMeasurements> complete = CompleteMeasurements(measurements);
+  if (!complete.ok()) return complete.status();
+  if (options.hasColor) {
+    for (int i = 0; i < 4; ++i)
+      if (!std::isfinite(options.color[i]) || options.color[i] < 0.0f || options.color[i] > 1.0f)
+        return Status::Error("character colour components must be in [0, 1]");
+  }
+  const BodyMeasurements& m = *complete;
+  const Layout l = MakeLayout(m);
+
+  Asset asset;
+  asset.format = Format::kGltf;
+  BuildSkeletonAndSkin(l, options, &asset);
+  const int bodyNode = kJointCount;  // BuildSkeletonAndSkin's node holding the mesh
+
+  GeneratedParts parts;
+  AddTrunkParts(m, l, &parts);
+  for (int side = 0; side < 2; ++side) AddArmParts(m, l, side, &parts);
+  for (int side = 0; side < 2; ++side) AddLegParts(m, l, side, &parts);
 
   const glm::vec4 color = options.hasColor ? options.color : ColorFromName(options.name);
-  for (size_t i = 0; i < parts.size(); ++i) {
-    MeshPrimitive prim = parts[i].first.Build(parts[i].second, fixedJoint[i]);
+  for (size_t i = 0; i < parts.parts.size(); ++i) {
+    MeshPrimitive prim = parts.parts[i].first.Build(parts.parts[i].second, parts.fixedJoint[i]);
     prim.node = bodyNode;
     prim.skin = 0;
     prim.baseColor = color;
