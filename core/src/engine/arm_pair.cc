@@ -134,112 +134,161 @@ Status RefineArmPair::Validate() const {
   return Status::Error("RefineArmPair: " + errors);
 }
 
+namespace {
+
+using ArmPair = std::array<ArmChain, 2>;
+
+// What the source says about the pair: the allowed depth of each cross-arm pair (upper/lower of
+// the left x of the right), scaled, and the forearms' order and how much it counts.
+struct SourceArms {
+  float allowed[2][2];
+  float orderSign = 1.0f;
+  float orderWeight = 0.0f;
+  float orderWanted = 0.0f;
+};
+
+SourceArms MeasureSourceArms(const RefineArmPair& stage) {
+  SourceArms source;
+  const auto& sc = stage.sourceSurface->capsules;
+  const SurfaceCapsule* sourceLeft[2] = {&sc[Index(LimbSegment::kLeftUpperArm)],
+                                         &sc[Index(LimbSegment::kLeftLowerArm)]};
+  const SurfaceCapsule* sourceRight[2] = {&sc[Index(LimbSegment::kRightUpperArm)],
+                                          &sc[Index(LimbSegment::kRightLowerArm)]};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      source.allowed[i][j] = stage.heightRatio *
+                             std::max(0.0f, CapsulePenetrationDepth(*sourceLeft[i], *sourceRight[j]));
+  const SegmentPair sourceForearms =
+      ClosestPointsBetweenSegments(sourceLeft[1]->startWorld, sourceLeft[1]->endWorld,
+                                   sourceRight[1]->startWorld, sourceRight[1]->endWorld);
+  const float sourceOrder =
+      glm::dot(sourceForearms.pointFirst - sourceForearms.pointSecond, stage.sourceForwardWorld);
+  source.orderSign = sourceOrder >= 0.0f ? 1.0f : -1.0f;
+  const float sourceForearmGap =
+      sourceForearms.distance - sourceLeft[1]->radius - sourceRight[1]->radius;
+  // Where the source order is near 0 its sign says nothing (and flips): it fades in over
+  // orderFadeIn of the source height, so the correction is continuous as the source forearms pass.
+  const float height = stage.sourceHeight;
+  source.orderWeight =
+      (1.0f - Smoothstep(stage.orderFullGap * height, stage.orderNoGap * height,
+                         sourceForearmGap)) *
+      Smoothstep(0.0f, stage.orderFadeIn * height, std::fabs(sourceOrder));
+  // Half the scaled source separation: enough to keep the order, not a new contact.
+  source.orderWanted = 0.5f * stage.heightRatio * std::fabs(sourceOrder);
+  return source;
+}
+
+// Segment k of arm a: 0 upper (shoulder, elbow), 1 lower (elbow, hand).
+glm::vec3 SegmentStart(const ArmPair& now, int a, int k) {
+  return k == 0 ? now[a].shoulderWorld : now[a].elbowWorld;
+}
+glm::vec3 SegmentEnd(const ArmPair& now, int a, int k) {
+  return k == 0 ? now[a].elbowWorld : now[a].handWorld;
+}
+
+// Cross-arm pairs deeper into each other than the source allows are pushed apart along the line
+// of their closest points (left minus right); through each other, along the source's order.
+// True when one was.
+bool SeparateArms(const RefineArmPair& stage, const SourceArms& source, const ArmPair& now,
+                  float tiny, Corrections* c) {
+  auto radius = [&](int a, int k) { return k == 0 ? stage.upperRadius[a] : stage.lowerRadius[a]; };
+  bool any = false;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      const SegmentPair p = ClosestPointsBetweenSegments(
+          SegmentStart(now, 0, i), SegmentEnd(now, 0, i), SegmentStart(now, 1, j),
+          SegmentEnd(now, 1, j));
+      const float excess = radius(0, i) + radius(1, j) - p.distance - source.allowed[i][j];
+      if (!(excess > 0.0f)) continue;
+      const glm::vec3 n = p.distance > tiny ? (p.pointFirst - p.pointSecond) / p.distance
+                                            : source.orderSign * stage.targetForwardWorld;
+      MoveSegmentPoint(0, i == 1, p.s, 0.5f * excess * n, c);
+      MoveSegmentPoint(1, j == 1, p.t, -0.5f * excess * n, c);
+      any = true;
+    }
+  }
+  return any;
+}
+
+// Each hand anchored on the other arm back to its axis distance, and each elbow out of its trunk
+// clearance. True when one moved.
+bool AnchorHandsAndClearElbows(const RefineArmPair& stage, const ArmPair& now, float tiny,
+                               Corrections* c) {
+  bool any = false;
+  for (int a = 0; a < 2; ++a) {
+    const HandAnchorOnArm& h = stage.handAnchors[a];
+    if (h.weight > 0.0f) {
+      const int other = 1 - a;
+      const bool lower = LowerSegment(static_cast<Limb>(other)) == h.segment;
+      const SegmentPoint q = ClosestPointOnSegment(
+          now[a].handWorld, SegmentStart(now, other, lower ? 1 : 0),
+          SegmentEnd(now, other, lower ? 1 : 0));
+      const glm::vec3 away = now[a].handWorld - q.point;
+      const float distance = glm::length(away);
+      if (distance > tiny && distance != h.axisDistance) {
+        c->hand[a] += (h.weight * (h.axisDistance - distance) / distance) * away;
+        any = true;
+      }
+    }
+    if (stage.clearances != nullptr && stage.clearances->arms[a].active) {
+      const TrunkClearance& t = stage.clearances->arms[a];
+      const float depth = t.elbowBound - glm::dot(t.normalWorld, now[a].elbowWorld);
+      if (depth > 0.0f) {
+        c->elbow[a] += depth * t.normalWorld;
+        any = true;
+      }
+    }
+  }
+  return any;
+}
+
+// The crossed forearms' order, on the moved arms: it has the last word, since the clearance
+// pushing both elbows out of the chest is what swaps crossed forearms (CMU 05_03). True when the
+// forearms were moved.
+bool KeepForearmOrder(const RefineArmPair& stage, const SourceArms& source,
+                      const std::array<float, 2>& l1, const std::array<float, 2>& l2,
+                      ArmPair* now) {
+  if (!(source.orderWeight > 0.0f)) return false;
+  const SegmentPair p = ClosestPointsBetweenSegments((*now)[0].elbowWorld, (*now)[0].handWorld,
+                                                     (*now)[1].elbowWorld, (*now)[1].handWorld);
+  const float order = glm::dot(p.pointFirst - p.pointSecond, stage.targetForwardWorld);
+  const float missing = source.orderWanted - source.orderSign * order;
+  if (!(missing > 0.0f)) return false;
+  Corrections o;
+  const glm::vec3 delta =
+      (0.5f * source.orderWeight * missing * source.orderSign) * stage.targetForwardWorld;
+  MoveSegmentPoint(0, true, p.s, delta, &o);
+  MoveSegmentPoint(1, true, p.t, -delta, &o);
+  for (int a = 0; a < 2; ++a)
+    PlaceArm(l1[a], l2[a], (*now)[a].handWorld + o.hand[a], (*now)[a].elbowWorld + o.elbow[a],
+             &(*now)[a]);
+  return true;
+}
+
+}  // namespace
+
 Status RefineArmPair::Run() const {
   assert(Validate().ok());
-  std::array<ArmChain, 2> now = arms;
+  ArmPair now = arms;
   std::array<float, 2> l1, l2;
   for (int k = 0; k < 2; ++k) {
     l1[k] = glm::length(arms[k].elbowWorld - arms[k].shoulderWorld);
     l2[k] = glm::length(arms[k].handWorld - arms[k].elbowWorld);
   }
-  // Source: the allowed depth of each cross-arm pair (upper/lower of the left x of the right),
-  // scaled; the forearms' order and how much it counts.
-  const auto& sc = sourceSurface->capsules;
-  const SurfaceCapsule* sourceLeft[2] = {&sc[Index(LimbSegment::kLeftUpperArm)],
-                                         &sc[Index(LimbSegment::kLeftLowerArm)]};
-  const SurfaceCapsule* sourceRight[2] = {&sc[Index(LimbSegment::kRightUpperArm)],
-                                          &sc[Index(LimbSegment::kRightLowerArm)]};
-  float allowed[2][2];
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j)
-      allowed[i][j] =
-          heightRatio * std::max(0.0f, CapsulePenetrationDepth(*sourceLeft[i], *sourceRight[j]));
-  const SegmentPair sourceForearms =
-      ClosestPointsBetweenSegments(sourceLeft[1]->startWorld, sourceLeft[1]->endWorld,
-                                   sourceRight[1]->startWorld, sourceRight[1]->endWorld);
-  const float sourceOrder =
-      glm::dot(sourceForearms.pointFirst - sourceForearms.pointSecond, sourceForwardWorld);
-  const float orderSign = sourceOrder >= 0.0f ? 1.0f : -1.0f;
-  const float sourceForearmGap =
-      sourceForearms.distance - sourceLeft[1]->radius - sourceRight[1]->radius;
-  // Where the source order is near 0 its sign says nothing (and flips): it fades in over
-  // orderFadeIn of the source height, so the correction is continuous as the source forearms pass.
-  const float orderWeight = (1.0f - Smoothstep(orderFullGap * sourceHeight,
-                                               orderNoGap * sourceHeight, sourceForearmGap)) *
-                            Smoothstep(0.0f, orderFadeIn * sourceHeight, std::fabs(sourceOrder));
-  // Half the scaled source separation: enough to keep the order, not a new contact.
-  const float orderWanted = 0.5f * heightRatio * std::fabs(sourceOrder);
+  const SourceArms source = MeasureSourceArms(*this);
   const float tiny = 1e-6f * (l1[0] + l2[0]);
-
   for (int round = 0; round < rounds; ++round) {
     Corrections c;
-    bool any = false;  // nothing violated: the arms are left exactly as they are
-    // Segment k of arm a: 0 upper (shoulder, elbow), 1 lower (elbow, hand).
-    auto start = [&](int a, int k) { return k == 0 ? now[a].shoulderWorld : now[a].elbowWorld; };
-    auto end = [&](int a, int k) { return k == 0 ? now[a].elbowWorld : now[a].handWorld; };
-    auto radius = [&](int a, int k) { return k == 0 ? upperRadius[a] : lowerRadius[a]; };
-    for (int i = 0; i < 2; ++i) {
-      for (int j = 0; j < 2; ++j) {
-        const SegmentPair p =
-            ClosestPointsBetweenSegments(start(0, i), end(0, i), start(1, j), end(1, j));
-        const float excess = radius(0, i) + radius(1, j) - p.distance - allowed[i][j];
-        if (!(excess > 0.0f)) continue;
-        // Apart along the line of the closest points (left minus right); through each other,
-        // along the source's order.
-        const glm::vec3 n = p.distance > tiny ? (p.pointFirst - p.pointSecond) / p.distance
-                                              : orderSign * targetForwardWorld;
-        MoveSegmentPoint(0, i == 1, p.s, 0.5f * excess * n, &c);
-        MoveSegmentPoint(1, j == 1, p.t, -0.5f * excess * n, &c);
-        any = true;
-      }
-    }
-    for (int a = 0; a < 2; ++a) {
-      const HandAnchorOnArm& h = handAnchors[a];
-      if (h.weight > 0.0f) {
-        const int other = 1 - a;
-        const bool lower = LowerSegment(static_cast<Limb>(other)) == h.segment;
-        const SegmentPoint q = ClosestPointOnSegment(now[a].handWorld, start(other, lower ? 1 : 0),
-                                                     end(other, lower ? 1 : 0));
-        const glm::vec3 away = now[a].handWorld - q.point;
-        const float distance = glm::length(away);
-        if (distance > tiny && distance != h.axisDistance) {
-          c.hand[a] += (h.weight * (h.axisDistance - distance) / distance) * away;
-          any = true;
-        }
-      }
-      if (clearances != nullptr && clearances->arms[a].active) {
-        const TrunkClearance& t = clearances->arms[a];
-        const float depth = t.elbowBound - glm::dot(t.normalWorld, now[a].elbowWorld);
-        if (depth > 0.0f) {
-          c.elbow[a] += depth * t.normalWorld;
-          any = true;
-        }
-      }
-    }
+    // Nothing violated: the arms are left exactly as they are.
+    const bool separated = SeparateArms(*this, source, now, tiny, &c);
+    const bool anchored = AnchorHandsAndClearElbows(*this, now, tiny, &c);
     // An arm no correction acts on stays exactly where it is.
     for (int a = 0; a < 2; ++a)
       if (c.hand[a] != glm::vec3(0.0f) || c.elbow[a] != glm::vec3(0.0f))
         PlaceArm(l1[a], l2[a], now[a].handWorld + c.hand[a], now[a].elbowWorld + c.elbow[a],
                  &now[a]);
-    // Then the crossed forearms' order, on the moved arms: it has the last word, since the
-    // clearance pushing both elbows out of the chest is what swaps crossed forearms (CMU 05_03).
-    if (orderWeight > 0.0f) {
-      const SegmentPair p = ClosestPointsBetweenSegments(now[0].elbowWorld, now[0].handWorld,
-                                                         now[1].elbowWorld, now[1].handWorld);
-      const float order = glm::dot(p.pointFirst - p.pointSecond, targetForwardWorld);
-      const float missing = orderWanted - orderSign * order;
-      if (missing > 0.0f) {
-        Corrections o;
-        const glm::vec3 delta = (0.5f * orderWeight * missing * orderSign) * targetForwardWorld;
-        MoveSegmentPoint(0, true, p.s, delta, &o);
-        MoveSegmentPoint(1, true, p.t, -delta, &o);
-        for (int a = 0; a < 2; ++a)
-          PlaceArm(l1[a], l2[a], now[a].handWorld + o.hand[a], now[a].elbowWorld + o.elbow[a],
-                   &now[a]);
-        any = true;
-      }
-    }
-    if (!any) break;
+    const bool ordered = KeepForearmOrder(*this, source, l1, l2, &now);
+    if (!separated && !anchored && !ordered) break;
   }
   *output = now;
   return Status::Ok();

@@ -536,8 +536,8 @@ void BlendSolutions(const LimbIkProblem& p, const LimbState& limb,
                     glm::quat* lowerBlend) {
   const glm::vec3 upperDir0 = limb.upperDir0, lowerDir0 = limb.lowerDir0;
   const glm::quat upper0 = limb.upper0, lower0 = limb.lower0;
-  const glm::quat upperStandard =
-      glm::normalize(RotationBetween(upperDir0, (standard.midWorld - limb.root) / limb.l1) * upper0);
+  const glm::quat upperStandard = glm::normalize(
+      RotationBetween(upperDir0, (standard.midWorld - limb.root) / limb.l1) * upper0);
   const glm::quat lowerStandard = glm::normalize(
       RotationBetween(lowerDir0,
                       DirectionOr(standard.endWorld - standard.midWorld, limb.tiny, lowerDir0)) *

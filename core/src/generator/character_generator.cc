@@ -442,7 +442,9 @@ PartBuilder TorsoPart(const BodyMeasurements& m, const Layout& l) {
   };
   const int keyCount = static_cast<int>(sizeof(keys) / sizeof(keys[0]));
   const glm::vec3 u(0, 0, 1), v(1, 0, 0);  // u x v = +Y
-  auto ring = [&](const Key& k) { return Ring{{0, k.y, k.centerZ}, u, v, k.halfDepth, k.halfWidth}; };
+  auto ring = [&](const Key& k) {
+    return Ring{{0, k.y, k.centerZ}, u, v, k.halfDepth, k.halfWidth};
+  };
   torso.rings.push_back(ring(keys[0]));
   for (int i = 1; i < keyCount; ++i) {
     const Key& a = keys[i - 1];
