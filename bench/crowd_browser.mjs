@@ -6,14 +6,9 @@
 // frame (DevTools ThreadTime around window.crowdLoop), which on a shared machine says what an
 // idle core would reach. Usage: node bench/crowd_browser.mjs [--n 200] [--frames N]
 //   (EGOMAP_WASM_DIST, CHROMIUM as for the other benches). Prints one JSON line per page.
-import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { resolve } from 'node:path';
+import { openBrowserSession, repoRoot as root } from '../tools/browser_session.mjs';
 
-const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
 const option = (name, fallback) => {
   const i = args.indexOf(`--${name}`);
@@ -22,21 +17,9 @@ const option = (name, fallback) => {
 const n = Number(option('n', 200));
 const frames = Number(option('frames', 240));
 const dist = resolve(root, process.env.EGOMAP_WASM_DIST || 'build/wasm/dist');
-const server = spawn(process.execPath, [join(root, 'web', 'serve.mjs'), '--port', '0',
-  '--wasm-dir', dist], { stdio: ['ignore', 'pipe', 'inherit'] });
-const baseUrl = await new Promise((ok, fail) => {
-  let out = '';
-  const timer = setTimeout(() => fail(new Error(`server did not start: ${out}`)), 20000);
-  server.stdout.on('data', (c) => {
-    out += c;
-    const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
-    if (m) { clearTimeout(timer); ok(`http://127.0.0.1:${m[1]}/`); }
-  });
-});
-const profile = mkdtempSync(join(tmpdir(), 'egomap-crowd-bench-'));
-const context = await chromium.launchPersistentContext(profile, {
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
-  args: ['--headless', '--no-sandbox', '--disable-gpu'] });
+const session = await openBrowserSession({ wasmDir: dist,
+  profilePrefix: 'egomap-crowd-bench-' });
+const { baseUrl, context } = session;
 try {
   for (const path of [`index.html?n=${n}&frames=${frames}&simd=true&keep=1`,
     `index.html?n=${n}&frames=${frames}&simd=false&keep=1`,
@@ -59,7 +42,5 @@ try {
     await page.close();
   }
 } finally {
-  await context.close();
-  server.kill();
-  rmSync(profile, { recursive: true, force: true });
+  await session.close();
 }

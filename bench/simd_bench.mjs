@@ -7,7 +7,7 @@
 // native, `egomap batch`'s retargetFramesPerCpuSecond (thread CPU time of RetargetClip).
 // Usage: node bench/simd_bench.mjs [--frames N] [--rounds R] [--no-browser]
 //   (EGOMAP_WASM_DIST, EGOMAP_CLI, CHROMIUM as for the other benches). Prints a table and JSON.
-import { spawn, spawnSync } from 'node:child_process';
+import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
@@ -76,22 +76,10 @@ for (let k = 0; k < rounds; k++) {
 }
 
 if (!args.includes('--no-browser')) {
-  const { chromium } = await import('playwright-core');
-  const server = spawn(process.execPath, [join(root, 'web', 'serve.mjs'), '--port', '0',
-    '--wasm-dir', dist], { stdio: ['ignore', 'pipe', 'inherit'] });
-  const baseUrl = await new Promise((ok, fail) => {
-    let out = '';
-    const timer = setTimeout(() => fail(new Error(`server did not start: ${out}`)), 20000);
-    server.stdout.on('data', (c) => {
-      out += c;
-      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
-      if (m) { clearTimeout(timer); ok(`http://127.0.0.1:${m[1]}/`); }
-    });
-  });
-  const profile = mkdtempSync(join(tmpdir(), 'egomap-simd-chromium-'));
-  const context = await chromium.launchPersistentContext(profile, {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu'] });
+  const { openBrowserSession } = await import('../tools/browser_session.mjs');
+  const session = await openBrowserSession({ wasmDir: dist,
+    profilePrefix: 'egomap-simd-chromium-' });
+  const { baseUrl, context } = session;
   try {
     best.chromiumPlain = Infinity;
     best.chromiumSimd = Infinity;
@@ -114,9 +102,7 @@ if (!args.includes('--no-browser')) {
       }
     }
   } finally {
-    await context.close();
-    server.kill();
-    rmSync(profile, { recursive: true, force: true });
+    await session.close();
   }
 }
 

@@ -4,14 +4,9 @@
 // Usage: node bench/wasm_bench_browser.mjs [--frames N] [--mode egocentric|baseline]
 //   (EGOMAP_WASM_DIST selects the build, default build/wasm/dist; CHROMIUM the browser binary).
 // Prints one JSON line like wasm_bench.mjs's last line.
-import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { resolve } from 'node:path';
+import { openBrowserSession, repoRoot as root } from '../tools/browser_session.mjs';
 
-const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
 const option = (name, fallback) => {
   const i = args.indexOf(`--${name}`);
@@ -22,29 +17,10 @@ const mode = option('mode', 'egocentric');
 const dist = resolve(root, process.env.EGOMAP_WASM_DIST || 'build/wasm/dist');
 
 // web/serve.mjs serves the wasm build under /wasm/ and the shipped assets under /assets/.
-const server = spawn(process.execPath, [join(root, 'web', 'serve.mjs'), '--port', '0',
-  '--wasm-dir', dist], { stdio: ['ignore', 'pipe', 'inherit'] });
-const baseUrl = await new Promise((resolveUrl, reject) => {
-  let out = '';
-  const timer = setTimeout(() => reject(new Error(`server did not start: ${out}`)), 20000);
-  server.stdout.on('data', (chunk) => {
-    out += chunk;
-    const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
-    if (m) {
-      clearTimeout(timer);
-      resolveUrl(`http://127.0.0.1:${m[1]}/`);
-    }
-  });
-});
-
-const profile = mkdtempSync(join(tmpdir(), 'egomap-bench-chromium-'));
-let context;
+const session = await openBrowserSession({ wasmDir: dist, profilePrefix: 'egomap-bench-chromium-',
+  chromiumArgs: ['--enable-precise-memory-info', '--js-flags=--expose-gc'] });
 try {
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: ['--enable-precise-memory-info', '--js-flags=--expose-gc'],
-  });
+  const { baseUrl, context } = session;
   const page = await context.newPage();
   await page.goto(`${baseUrl}manifest.json`);
   const result = await page.evaluate(async ({ frames, mode }) => {
@@ -97,7 +73,5 @@ try {
   }, { frames, mode });
   console.log(JSON.stringify(result));
 } finally {
-  if (context) await context.close();
-  server.kill();
-  rmSync(profile, { recursive: true, force: true });
+  await session.close();
 }

@@ -45,6 +45,20 @@ std::string& LastErrorStorage() {
 
 void SetLastError(const std::string& message) { LastErrorStorage() = message; }
 
+// True when `status` is Ok; else false with its message left in LastError() (the shape of every
+// bool-returning binding).
+bool Succeeded(const Status& status) {
+  if (status.ok()) return true;
+  SetLastError(status.message());
+  return false;
+}
+
+// The message for a clip index outside [0, count), as every clip-taking binding says it.
+std::string ClipIndexError(int index, size_t count) {
+  return "clip index " + std::to_string(index) + " out of range (the file has " +
+         std::to_string(count) + " clips)";
+}
+
 uint32_t Address(const void* p) { return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(p)); }
 
 // Copies a JS Uint8Array (or any array-like of bytes) into wasm memory. The wrapper checks the
@@ -174,8 +188,7 @@ class AssetHandle {
   // A copy of clip `i` (null + LastError when out of range).
   ClipHandle* clip(int i) const {
     if (i < 0 || i >= clipCount()) {
-      SetLastError("clip index " + std::to_string(i) + " out of range (the file has " +
-                   std::to_string(clipCount()) + " clips)");
+      SetLastError(ClipIndexError(i, asset_->clips.size()));
       return nullptr;
     }
     return new ClipHandle(asset_->clips[i]);
@@ -184,15 +197,11 @@ class AssetHandle {
   // Samples clip `clipIndex` at `time` seconds into the pose buffers (no allocation).
   bool sampleClip(int clipIndex, float time) {
     if (clipIndex < 0 || clipIndex >= clipCount()) {
-      SetLastError("clip index " + std::to_string(clipIndex) + " out of range (the file has " +
-                   std::to_string(clipCount()) + " clips)");
+      SetLastError(ClipIndexError(clipIndex, asset_->clips.size()));
       return false;
     }
-    Status status = SampleClip(asset_->skeleton, asset_->clips[clipIndex], time, local_);
-    if (!status.ok()) {
-      SetLastError(status.message());
+    if (!Succeeded(SampleClip(asset_->skeleton, asset_->clips[clipIndex], time, local_)))
       return false;
-    }
     pose_.Store(local_);
     return true;
   }
@@ -408,9 +417,7 @@ ClipHandle* RemapClipJs(const AssetHandle& motion, int clipIndex,
                         const CharacterHandle& character) {
   const Asset& a = *motion.shared();
   if (clipIndex < 0 || clipIndex >= static_cast<int>(a.clips.size())) {
-    SetLastError(motion.Prefixed("clip index " + std::to_string(clipIndex) +
-                                 " out of range (the file has " + std::to_string(a.clips.size()) +
-                                 " clips)"));
+    SetLastError(motion.Prefixed(ClipIndexError(clipIndex, a.clips.size())));
     return nullptr;
   }
   Expected<AnimationClip> clip =
@@ -569,11 +576,7 @@ class RetargeterHandle {
   // frameSeconds: time since the previous frame (the foot planting, docs/choices.md).
   bool retarget(float frameSeconds) {
     sourcePose_.Load(sourceLocal_);
-    Status status = retargeter_->Retarget(sourceLocal_, targetLocal_, frameSeconds);
-    if (!status.ok()) {
-      SetLastError(status.message());
-      return false;
-    }
+    if (!Succeeded(retargeter_->Retarget(sourceLocal_, targetLocal_, frameSeconds))) return false;
     targetPose_.Store(targetLocal_);
     if (debugEnabled_) debug_.Store(retargeter_->debug());
     return true;
@@ -589,26 +592,17 @@ class RetargeterHandle {
       return false;
     }
     if (clipIndex < 0 || clipIndex >= static_cast<int>(a.clips.size())) {
-      SetLastError("clip index " + std::to_string(clipIndex) + " out of range (the file has " +
-                   std::to_string(a.clips.size()) + " clips)");
+      SetLastError(ClipIndexError(clipIndex, a.clips.size()));
       return false;
     }
-    Status status = SampleClip(a.skeleton, a.clips[clipIndex], time, sourceLocal_);
-    if (!status.ok()) {
-      SetLastError(status.message());
-      return false;
-    }
+    if (!Succeeded(SampleClip(a.skeleton, a.clips[clipIndex], time, sourceLocal_))) return false;
     sourcePose_.Store(sourceLocal_);
     return true;
   }
 
   // Fills the source buffers from a clip on the source skeleton (e.g. from remapClip) at `time`.
   bool sampleClip(const ClipHandle& clip, float time) {
-    Status status = SampleClip(source_->skeleton, clip.clip(), time, sourceLocal_);
-    if (!status.ok()) {
-      SetLastError(status.message());
-      return false;
-    }
+    if (!Succeeded(SampleClip(source_->skeleton, clip.clip(), time, sourceLocal_))) return false;
     sourcePose_.Store(sourceLocal_);
     return true;
   }
@@ -626,11 +620,7 @@ class RetargeterHandle {
   // the CLI's eval measures them. The evaluator is made on first use; measuring allocates nothing.
   bool measureContacts() {
     if (!evaluator_) evaluator_ = std::make_unique<FrameEvaluator>(*source_, *target_);
-    Status status = evaluator_->Measure(sourceLocal_, targetLocal_, &metrics_);
-    if (!status.ok()) {
-      SetLastError(status.message());
-      return false;
-    }
+    if (!Succeeded(evaluator_->Measure(sourceLocal_, targetLocal_, &metrics_))) return false;
     return true;
   }
   // The same frame on the skin (skin_contacts.h): source contacts, measured, kept, worst gap (share
@@ -645,11 +635,7 @@ class RetargeterHandle {
       }
       skinEvaluator_ = std::make_unique<SkinContactEvaluator>(std::move(e.value()));
     }
-    Status status = skinEvaluator_->Measure(sourceLocal_, targetLocal_, &skinFrame_);
-    if (!status.ok()) {
-      SetLastError(status.message());
-      return false;
-    }
+    if (!Succeeded(skinEvaluator_->Measure(sourceLocal_, targetLocal_, &skinFrame_))) return false;
     return true;
   }
   int skinContactCount() const { return skinFrame_.count; }

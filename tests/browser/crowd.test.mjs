@@ -5,47 +5,21 @@
 // (bench/crowd_browser.mjs measures).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { openBrowserSession } from '../../tools/browser_session.mjs';
 
-const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
-let server;
+let session;
 let baseUrl;
 let context;
-let profile;
 
 before(async () => {
-  server = spawn(process.execPath, [join(repoRoot, 'web', 'serve.mjs'), '--port', '0'],
-    { stdio: ['ignore', 'pipe', 'inherit'] });
-  baseUrl = await new Promise((resolveUrl, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`server did not start: ${out}`)), 20000);
-    server.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
-      if (m) {
-        clearTimeout(timer);
-        resolveUrl(`http://127.0.0.1:${m[1]}/`);
-      }
-    });
-  });
-  profile = mkdtempSync(join(tmpdir(), 'egomap-crowd-chromium-'));
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
-  });
+  session = await openBrowserSession({ profilePrefix: 'egomap-crowd-chromium-',
+    chromiumArgs: ['--disable-background-networking', '--disable-component-update',
+      '--disable-sync'] });
+  ({ baseUrl, context } = session);
 });
 
 after(async () => {
-  if (context) await context.close();
-  if (server) server.kill();
-  if (profile) rmSync(profile, { recursive: true, force: true });
+  if (session) await session.close();
 });
 
 async function resultOf(path) {

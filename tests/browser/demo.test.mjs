@@ -6,24 +6,21 @@
 // screenshots are saved as artifacts/demo.png and artifacts/demo_child.png.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { openBrowserSession } from '../../tools/browser_session.mjs';
 
 const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 const sharedData = resolve(process.env.EGOMAP_SHARED_DIR || join(repoRoot, '..', 'shared'), 'data');
 const artifacts = join(repoRoot, 'artifacts');
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 const OVERLAYS = ['referencePoints', 'lines', 'planes', 'capsules', 'trunk', 'targets'];
 
-let server;
+let session;
 let baseUrl;
 let context;
 let page;
-let profile;
 const consoleErrors = [];
 
 function firstFile(candidates) {
@@ -34,36 +31,14 @@ function listFolder(folder, extension) {
   return readdirSync(folder).filter((n) => n.endsWith(extension)).sort().map((n) => join(folder, n));
 }
 
-async function startServer() {
-  const args = [join(repoRoot, 'web', 'serve.mjs'), '--port', '0'];
-  server = spawn(process.execPath, args, { stdio: ['ignore', 'pipe', 'inherit'],
-    env: { ...process.env } });
-  return new Promise((resolveUrl, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`server did not start: ${out}`)), 20000);
-    server.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
-      if (m) {
-        clearTimeout(timer);
-        resolveUrl(`http://127.0.0.1:${m[1]}/`);
-      }
-    });
-    server.on('exit', (code) => reject(new Error(`server exited with ${code}: ${out}`)));
-  });
-}
-
 before(async () => {
-  baseUrl = await startServer();
-  profile = mkdtempSync(join(tmpdir(), 'egomap-chromium-'));
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: CHROMIUM,
-    headless: true,
+  session = await openBrowserSession({
+    profilePrefix: 'egomap-chromium-',
     viewport: { width: 1280, height: 720 },
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--enable-unsafe-swiftshader',
-      '--use-angle=swiftshader'],
+    chromiumArgs: ['--disable-background-networking', '--disable-component-update',
+      '--disable-sync', '--enable-unsafe-swiftshader', '--use-angle=swiftshader'],
   });
+  ({ baseUrl, context } = session);
   page = context.pages()[0] || await context.newPage();
   page.on('console', (message) => {
     if (message.type() === 'error') consoleErrors.push(message.text());
@@ -72,9 +47,7 @@ before(async () => {
 });
 
 after(async () => {
-  if (context) await context.close();
-  if (server) server.kill('SIGTERM');
-  if (profile) rmSync(profile, { recursive: true, force: true });
+  if (session) await session.close();
 });
 
 const demo = (fn, arg) => page.evaluate(fn, arg);
