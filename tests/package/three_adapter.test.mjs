@@ -384,6 +384,31 @@ test('a rig of plain Object3D nodes is taken from its mapping', async () => {
   }
 });
 
+// The adapter's download is the CLI's document: egomap retarget on the files with the
+// retargeter's options, the same bytes as Egomap.retargetFiles with those options.
+test('exportFiles writes what retargetFiles writes with the retargeter\'s options', async () => {
+  const [source, target] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET)]);
+  const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene,
+    { mode: 'baseline', passes: 1 });
+  try {
+    const files = { source: { name: 'performer.glb', bytes: bytes(SOURCE) },
+      target: { name: 'child.glb', bytes: bytes(TARGET) },
+      motion: { name: 'clapping.glb', bytes: bytes(MOTION) } };
+    for (const format of ['glb', 'vrma', 'bvh']) {
+      const got = retargeter.exportFiles(files, format);
+      const want = egomap.retargetFiles({ ...files, format,
+        options: { mode: 'baseline', passes: 1 } });
+      assert.ok(Buffer.from(got.bytes).equals(Buffer.from(want.bytes)), format);
+    }
+    // A different mode is a different document: the options are really passed.
+    const egocentric = egomap.retargetFiles({ ...files, format: 'bvh' });
+    assert.ok(!Buffer.from(retargeter.exportFiles(files, 'bvh').bytes)
+      .equals(Buffer.from(egocentric.bytes)));
+  } finally {
+    retargeter.dispose();
+  }
+});
+
 test('ThreeRetargeter passes every core option, and only known ones', async () => {
   const [source, target] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET)]);
   // Booleans flipped from their defaults; `paper` on its own below (it turns the extensions off,

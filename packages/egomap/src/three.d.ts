@@ -2,7 +2,8 @@
 // @pixiv/three-vrm is not needed (a VRM is recognised by its shape, VrmLike).
 import type { AnimationClip, Object3D, SkinnedMesh } from 'three';
 import type {
-  Character, Clip, ContactMetrics, Egomap, RetargetMode, RetargetOptions, Retargeter, RigArrays,
+  Character, Clip, ContactMetrics, Egomap, ExportedFiles, ExportOptions, OutputFormat, RetargetFile,
+  RetargetMode, RetargetOptions, Retargeter, RigArrays,
 } from './index.js';
 
 /** The part of a @pixiv/three-vrm `VRM` the adapter uses. */
@@ -96,5 +97,9 @@ export class ThreeRetargeter {
   /** A new clip on the target's bone names (quaternion tracks + the hips' position), retargeted
    * from its start at 1/fps steps (the temporal state is reset before and after). */
   retargetClip(clip: AnimationClip, options?: RetargetClipOptions): AnimationClip;
+  /** egomap retarget on the files with this retargeter's options: the CLI's document. */
+  exportFiles(files: { source: RetargetFile; target: RetargetFile; motion?: RetargetFile | null },
+              format?: OutputFormat,
+              exportOptions?: ExportOptions & { clip?: string | number }): ExportedFiles;
   dispose(): void;
 }

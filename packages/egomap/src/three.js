@@ -545,6 +545,18 @@ export class ThreeRetargeter {
     return new AnimationClip(options.name || `${clip.name}_retargeted`, clip.duration, tracks);
   }
 
+  /**
+   * The download of a retargeted file, with this retargeter's options: `egomap retarget` on the
+   * files themselves (Egomap.retargetFiles), so the document is the CLI's (the target's own
+   * materials, textures, morph targets and extensions with the new clip), which a three.js
+   * exporter of the posed scene cannot give. files: {source, target, motion?} as {name, bytes}.
+   * exportOptions: clip, keepAnimations, animationOnly, bufferUri. Returns {bytes, files}.
+   */
+  exportFiles(files, format = 'glb', exportOptions = {}) {
+    const { debug, ...options } = this.retargeter.options;
+    return this.egomap.retargetFiles({ ...files, format, options: { ...options, ...exportOptions } });
+  }
+
   /** Frees the C++ memory (and the characters this retargeter built). */
   dispose() {
     this.retargeter?.delete();
