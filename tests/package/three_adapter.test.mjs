@@ -268,6 +268,15 @@ test('retargetClip makes a clip on the target bones that replays update()', asyn
       const d = angle(boneByName(copy, bone).quaternion, expected[bone]);
       assert.ok(d < 2e-3, `${bone}: clip and update() differ by ${d} rad`);
     }
+    // The clip starts from a fresh temporal state: the same clip again (after a clip at another
+    // rate and a live update) is the same, value for value.
+    retargeter.retargetClip(motion.animations[0], { fps: 60 });
+    retargeter.update(1 / 60);
+    const again = retargeter.retargetClip(motion.animations[0], { fps: 30 });
+    assert.equal(again.tracks.length, clip.tracks.length);
+    clip.tracks.forEach((track, k) => {
+      assert.deepEqual(Array.from(again.tracks[k].values), Array.from(track.values), track.name);
+    });
     assert.throws(() => retargeter.retargetClip(new THREE.AnimationClip('none', 1, [])),
       /no track/);
   } finally {
@@ -339,12 +348,86 @@ test('a three.js rig calibrates as its file does', async () => {
   }
 });
 
+// A rig of plain nodes (rigid meshes, no skin: GLTFLoader makes no Bones, as for a VRM built of
+// rigid parts) is rigged by the objects its mapping names: the same skeleton as the bones give.
+test('a rig of plain Object3D nodes is taken from its mapping', async () => {
+  const gltf = await parseGltf(TARGET);
+  const boned = new ThreeCharacter(egomap, gltf.scene, { name: 'bones' });
+  // The same hierarchy of the bones as plain Object3Ds, without a mesh.
+  const copy = (bone) => {
+    const node = new THREE.Object3D();
+    node.name = bone.name;
+    node.position.copy(bone.position);
+    node.quaternion.copy(bone.quaternion);
+    node.scale.copy(bone.scale);
+    for (const child of bone.children) if (child.isBone) node.add(copy(child));
+    return node;
+  };
+  const root = new THREE.Group();
+  root.name = 'plain';
+  for (const o of boned.objects) if (o.isBone && !(o.parent && o.parent.isBone)) root.add(copy(o));
+  const mapping = {};
+  for (const [bone, joint] of Object.entries(boned.character.humanoid)) {
+    mapping[bone] = boned.character.jointNames[joint];
+  }
+  assert.throws(() => new ThreeCharacter(egomap, root), /'plain' has no bones/);
+  const plain = new ThreeCharacter(egomap, root, { name: 'plain', mapping });
+  try {
+    assert.equal(plain.character.surfaceSource, 'bones');
+    for (const [bone, joint] of Object.entries(plain.character.humanoid)) {
+      assert.equal(plain.character.jointNames[joint], mapping[bone], bone);
+    }
+    assert.ok(Math.abs(plain.character.hipsHeight - boned.character.hipsHeight) < 1e-5);
+  } finally {
+    plain.dispose();
+    boned.dispose();
+  }
+});
+
+// The adapter's download is the CLI's document: egomap retarget on the files with the
+// retargeter's options, the same bytes as Egomap.retargetFiles with those options.
+test('exportFiles writes what retargetFiles writes with the retargeter\'s options', async () => {
+  const [source, target] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET)]);
+  const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene,
+    { mode: 'baseline', passes: 1 });
+  try {
+    const files = { source: { name: 'performer.glb', bytes: bytes(SOURCE) },
+      target: { name: 'child.glb', bytes: bytes(TARGET) },
+      motion: { name: 'clapping.glb', bytes: bytes(MOTION) } };
+    for (const format of ['glb', 'vrma', 'bvh']) {
+      const got = retargeter.exportFiles(files, format);
+      const want = egomap.retargetFiles({ ...files, format,
+        options: { mode: 'baseline', passes: 1 } });
+      assert.ok(Buffer.from(got.bytes).equals(Buffer.from(want.bytes)), format);
+    }
+    // A different mode is a different document: the options are really passed.
+    const egocentric = egomap.retargetFiles({ ...files, format: 'bvh' });
+    assert.ok(!Buffer.from(retargeter.exportFiles(files, 'bvh').bytes)
+      .equals(Buffer.from(egocentric.bytes)));
+  } finally {
+    retargeter.dispose();
+  }
+});
+
 test('ThreeRetargeter passes every core option, and only known ones', async () => {
   const [source, target] = await Promise.all([parseGltf(SOURCE), parseGltf(TARGET)]);
-  const changed = { usePlanes: false, epsilon: 0.002, passes: 1, surfaceGap: false,
-    trunkClearance: false, contactAnchor: false, passStep: 1, importanceCutoff: 0,
-    armPair: false, mode: 'baseline', debug: true };
-  assert.deepEqual(Object.keys(changed).sort(), egomap.optionInfos.map((o) => o.name).sort());
+  // Booleans flipped from their defaults; `paper` on its own below (it turns the extensions off,
+  // and the retargeter holds the options in effect).
+  const defaults = egomap.defaultOptions();
+  const flipped = (names) => Object.fromEntries(names.map((n) => [n, !defaults[n]]));
+  const changed = { epsilon: 0.002, passes: 1, passStep: 1, importanceCutoff: 0,
+    mode: 'baseline', debug: true,
+    ...flipped(['usePlanes', 'surfaceGap', 'trunkClearance', 'contactAnchor', 'armPair',
+      'effectorExtent', 'footPlanting', 'legsFollowSource']) };
+  assert.deepEqual([...Object.keys(changed), 'paper'].sort(),
+    egomap.optionInfos.map((o) => o.name).sort());
+  const paper = new ThreeRetargeter(egomap, source.scene, target.scene, { paper: true });
+  try {
+    assert.equal(paper.retargeter.options.paper, true);
+    assert.equal(paper.retargeter.options.passes, 1);
+  } finally {
+    paper.dispose();
+  }
   const retargeter = new ThreeRetargeter(egomap, source.scene, target.scene, changed);
   try {
     const got = retargeter.retargeter.options;

@@ -2,7 +2,8 @@
 // @pixiv/three-vrm is not needed (a VRM is recognised by its shape, VrmLike).
 import type { AnimationClip, Object3D, SkinnedMesh } from 'three';
 import type {
-  Character, Clip, ContactMetrics, Egomap, RetargetMode, RetargetOptions, Retargeter, RigArrays,
+  Character, Clip, ContactMetrics, Egomap, ExportedFiles, ExportOptions, OutputFormat, RetargetFile,
+  RetargetMode, RetargetOptions, Retargeter, RigArrays,
 } from './index.js';
 
 /** The part of a @pixiv/three-vrm `VRM` the adapter uses. */
@@ -31,7 +32,7 @@ export function vrmHumanoidMapping(vrm: VrmLike,
                                    nameOf?: (node: Object3D) => string): Record<string, string>;
 /** The arrays the adapter hands to Egomap.buildCharacterFromRig (joints + skinned meshes in the
  * current pose, which becomes the bind pose). */
-export function rigArrays(rig: ThreeRig): RigArrays;
+export function rigArrays(rig: ThreeRig, mapping?: Record<string, string>): RigArrays;
 
 /** An egomap character built from a three.js rig. Call dispose() when done. */
 export class ThreeCharacter {
@@ -84,13 +85,21 @@ export class ThreeRetargeter {
   readonly retargeter: Retargeter;
   mode: RetargetMode;
   writeRootTranslation: boolean;
-  /** Reads the source bones' local transforms, retargets, writes the target bones. */
-  update(): void;
+  /** Reads the source bones' local transforms, retargets, writes the target bones.
+   * frameSeconds: time since the previous update (foot planting speeds; default 1/30). */
+  update(frameSeconds?: number): void;
+  /** Forgets the temporal state (foot planting): call after a seek, a loop or a new motion. */
+  reset(): void;
   /** Poses the source from an egomap Clip on the source character at `time` s, retargets and
    * writes the target bones (the source bones get the sampled pose). */
   updateFromClip(clip: Clip, time: number): void;
   contactMetrics(): ContactMetrics;
-  /** A new clip on the target's bone names (quaternion tracks + the hips' position). */
+  /** A new clip on the target's bone names (quaternion tracks + the hips' position), retargeted
+   * from its start at 1/fps steps (the temporal state is reset before and after). */
   retargetClip(clip: AnimationClip, options?: RetargetClipOptions): AnimationClip;
+  /** egomap retarget on the files with this retargeter's options: the CLI's document. */
+  exportFiles(files: { source: RetargetFile; target: RetargetFile; motion?: RetargetFile | null },
+              format?: OutputFormat,
+              exportOptions?: ExportOptions & { clip?: string | number }): ExportedFiles;
   dispose(): void;
 }

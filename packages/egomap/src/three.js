@@ -90,7 +90,7 @@ function lowestCommonAncestor(objects) {
  * (joints are expressed in its space), the joint objects in parent-first order with their parent
  * index, and the skinned meshes.
  */
-function captureRig(input) {
+function captureRig(input, mapping) {
   const vrm = isVrm(input) ? input : null;
   const object = vrm ? vrm.scene : input;
   if (!object || !object.isObject3D) {
@@ -103,9 +103,15 @@ function captureRig(input) {
   if (vrm) {
     for (const [, node] of vrmBoneNodes(vrm)) bones.add(node);
   }
+  // A rig of plain nodes (rigid meshes, no skin: GLTFLoader makes Bones only of skin joints):
+  // the objects the mapping names are its joints.
+  if (!bones.size && mapping) {
+    const wanted = new Set(Object.values(mapping));
+    object.traverse((o) => { if (o !== object && wanted.has(o.name)) bones.add(o); });
+  }
   if (!bones.size) {
     throw new Error(`egomap/three: '${object.name || object.type}' has no bones ` +
-      '(no SkinnedMesh with a skeleton and no THREE.Bone below it)');
+      '(no SkinnedMesh with a skeleton, no THREE.Bone below it and no object the mapping names)');
   }
   // The frame: the given root, or for a SkinnedMesh given alone the object above both the mesh
   // and its bones (so a scaled Mixamo "Armature" between them stays part of the rig).
@@ -277,9 +283,10 @@ function rigToArrays(rig) {
 /**
  * The arrays the adapter hands to Egomap.buildCharacterFromRig for a three.js rig: joint names
  * (made unique), parents, local rest TRS in metres, and the skinned meshes in the current pose.
+ * mapping (canonical bone -> object name) rigs plain Object3D nodes when there are no bones.
  */
-export function rigArrays(input) {
-  return rigToArrays(captureRig(input));
+export function rigArrays(input, mapping) {
+  return rigToArrays(captureRig(input, mapping));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -293,7 +300,7 @@ export class ThreeCharacter {
    * three.js object name; a VRM's humanoid bone map is used when none is given).
    */
   constructor(egomap, input, options = {}) {
-    const rig = captureRig(input);
+    const rig = captureRig(input, options.mapping);
     this.rig = rig;
     this.object = rig.object;
     this.vrm = rig.vrm;
@@ -434,12 +441,19 @@ export class ThreeRetargeter {
     }
   }
 
-  /** Reads the source bones, retargets one frame and writes the target bones. No allocation. */
-  update() {
+  /**
+   * Reads the source bones, retargets one frame and writes the target bones. No allocation.
+   * frameSeconds: the time since the previous update (the foot planting's source speeds; default
+   * 1/30); call reset() after a seek or a jump of the source.
+   */
+  update(frameSeconds) {
     this._readSource();
-    this.retargeter.retarget();
+    this.retargeter.retarget(undefined, undefined, frameSeconds);
     this._writeTarget();
   }
+
+  /** Forgets the temporal state (the foot planting): after a seek, a loop or a new motion. */
+  reset() { this.retargeter.reset(); }
 
   /**
    * Poses the source from an egomap Clip on the source character (Egomap.remapClip of any loaded
@@ -496,6 +510,9 @@ export class ThreeRetargeter {
     const rotations = this.retargeter.sourceLocalRotations;
     const translations = this.retargeter.sourceLocalTranslations;
     const q = new Quaternion();
+    // The clip from its start, at its own frame step: the same temporal state as the native
+    // RetargetClip; the live state is forgotten before and after.
+    this.retargeter.reset();
     for (let f = 0; f < frameCount; f++) {
       rotations.set(this.source.restRotations);
       translations.set(this.source.restTranslations);
@@ -508,7 +525,7 @@ export class ThreeRetargeter {
           for (let a = 0; a < 3; a++) translations[3 * b.j + a] = value[a] * scale;
         }
       }
-      this.retargeter.retarget();
+      this.retargeter.retarget(undefined, undefined, 1 / fps);
       const out = this.retargeter.targetLocalRotations;
       driven.forEach((j, k) => rotationValues[k].set(out.subarray(4 * j, 4 * j + 4), 4 * f));
       if (root >= 0) {
@@ -524,7 +541,20 @@ export class ThreeRetargeter {
       tracks.push(new VectorKeyframeTrack(`${this.target.objects[root].name}.position`, times,
         rootValues));
     }
+    this.retargeter.reset();
     return new AnimationClip(options.name || `${clip.name}_retargeted`, clip.duration, tracks);
+  }
+
+  /**
+   * The download of a retargeted file, with this retargeter's options: `egomap retarget` on the
+   * files themselves (Egomap.retargetFiles), so the document is the CLI's (the target's own
+   * materials, textures, morph targets and extensions with the new clip), which a three.js
+   * exporter of the posed scene cannot give. files: {source, target, motion?} as {name, bytes}.
+   * exportOptions: clip, keepAnimations, animationOnly, bufferUri. Returns {bytes, files}.
+   */
+  exportFiles(files, format = 'glb', exportOptions = {}) {
+    const { debug, ...options } = this.retargeter.options;
+    return this.egomap.retargetFiles({ ...files, format, options: { ...options, ...exportOptions } });
   }
 
   /** Frees the C++ memory (and the characters this retargeter built). */
