@@ -181,14 +181,16 @@ TEST(ArmPair, ElbowIsPushedOntoItsTrunkClearance) {
   EXPECT_EQ(RunStage(r)[0].elbowWorld, arms[0].elbowWorld);
 }
 
-// A straight arm (hanging at full reach, as at rest) whose elbow a bound met with equality pushes
-// by float noise (1e-7): it moves by about that much. Placing it afresh would bend it, since the
-// reach clamp (1e-6 of the reach) puts the elbow sqrt(2 x 0.25 x 2.5e-7) = 0.35 mm off the line
-// (measured as a 2e-5 m source = target deviation before the placement became a move).
+// An arm hanging nearly straight (as at rest: the elbow 0.2 mm off the shoulder-hand line, the
+// hand within the reach clamp's 1e-6 of the reach) whose elbow a bound met with equality pushes by
+// float noise (1e-7): it moves by about that much. Placing it afresh would bend it, since the clamp
+// puts the elbow sqrt(0.25^2 - (0.25 - 1.7e-7)^2 + 4e-8) = 0.35 mm off the line (measured as a
+// 2.4e-5 m source = target deviation before the placement became a move).
 TEST(ArmPair, AStraightArmMovesByAVanishingCorrectionOnly) {
+  constexpr float kOffLine = 2e-4f;
   std::array<ArmChain, 2> arms;
-  arms[0] = {{0, 0, 0}, {0, -0.25f, 0}, {0, -0.5f, 0}};
-  arms[1] = {{-1, 0, 0}, {-1, -0.25f, 0}, {-1, -0.5f, 0}};
+  arms[0] = {{0, 0, 0}, {0, -0.25f, kOffLine}, {0, -0.5f, 0}};
+  arms[1] = {{-1, 0, 0}, {-1, -0.25f, 0}, {-1, -0.55f, 0}};
   const PosedSurface source = SurfaceOf(arms);
   TrunkClearances clearances;
   clearances.arms[0].active = true;
