@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "egomap/io.h"
+#include "egomap/skin_contacts.h"
 #include "test_util.h"
 
 namespace egomap {
@@ -108,6 +109,46 @@ TEST(Rig, FromALoadedFileBuildsTheSameCharacterAsTheFile) {
   }
   EXPECT_GE(built, 1);
   EXPECT_GE(skinned, 1);
+}
+
+// The rig's one-skin Asset skins like the file (the skin contact metrics of a rig-built
+// character, e.g. the page's): the same vertices at a pose away from the bind pose, which the
+// inverse bind matrices must undo.
+TEST(Rig, ItsAssetSkinsAsTheFileDoes) {
+  const std::vector<std::string> paths = Characters();
+  if (paths.empty()) GTEST_SKIP() << "no characters (assets not generated, no ../shared)";
+  int compared = 0;
+  for (const std::string& path : paths) {
+    Expected<Asset> asset = LoadAsset(test::ReadBytes(path), {});
+    if (!asset.ok()) continue;
+    Expected<Character> character = BuildCharacter(*asset);
+    if (!character.ok()) continue;
+    const Rig rig = RigFromAsset(*asset);
+    if (!rig.skinned()) continue;
+    Expected<Asset> rigAsset = AssetFromRig(rig);
+    ASSERT_TRUE(rigAsset.ok()) << path << ": " << rigAsset.message();
+    Expected<SkinModel> fileSkin = BuildSkinModel(*asset, &*character);
+    Expected<SkinModel> rigSkin = BuildSkinModel(*rigAsset, &*character);
+    if (!fileSkin.ok()) continue;
+    ASSERT_TRUE(rigSkin.ok()) << path << ": " << rigSkin.message();
+    ASSERT_EQ(fileSkin->bindPosition.size(), rigSkin->bindPosition.size()) << path;
+    // The rest with the left upper arm turned 60 degrees.
+    std::vector<Transform> local = character->restLocal;
+    const int arm = character->humanoid[HumanBone::kLeftUpperArm];
+    local[arm].rotation = glm::angleAxis(1.05f, glm::vec3(0, 0, 1)) * local[arm].rotation;
+    std::vector<glm::mat4> global(local.size());
+    ASSERT_TRUE(ComputeGlobalMatrices(character->skeleton, local, global).ok());
+    std::vector<glm::mat4> scratch;
+    std::vector<glm::vec3> fromFile(fileSkin->bindPosition.size()), fromRig(fromFile.size());
+    SkinPositions(*fileSkin, global, &scratch, &fromFile);
+    SkinPositions(*rigSkin, global, &scratch, &fromRig);
+    float worst = 0.0f;
+    for (size_t v = 0; v < fromFile.size(); ++v)
+      worst = std::max(worst, glm::length(fromFile[v] - fromRig[v]));
+    EXPECT_LT(worst, 1e-4f * std::max(1.0f, character->height)) << path;
+    ++compared;
+  }
+  EXPECT_GE(compared, 1);
 }
 
 // A skeleton-only rig with measurements gets the measurement calibration, as a BVH does.

@@ -247,8 +247,8 @@ AssetHandle* LoadAssetJs(const val& bytes, const std::string& formatHint, const 
 
 class CharacterHandle {
  public:
-  // `asset`: the file the character was built from (its skin for the skin contact metrics); none
-  // for a rig given as arrays, measured on its body surface (skin_contacts.h).
+  // `asset`: the file (or a rig's one-skin Asset) the character was built from: its skin for the
+  // skin contact metrics; none: measured on the body surface (skin_contacts.h).
   CharacterHandle(Character character, std::shared_ptr<const Asset> asset = nullptr)
       : character_(std::make_shared<const Character>(std::move(character))),
         asset_(std::move(asset)) {}
@@ -403,12 +403,16 @@ CharacterHandle* BuildCharacterFromRigJs(const val& input, const std::string& na
   BodyMeasurements measurements;
   if (!ParseCharacterInputs(mappingJson, measurementsJson, &mapping, &measurements, &options))
     return nullptr;
-  Expected<Character> character = BuildCharacter(rig, options);
+  // The rig's one-skin Asset is kept with the character: its skin for the skin contact metrics.
+  Expected<Asset> asset = AssetFromRig(rig);
+  Expected<Character> character =
+      asset.ok() ? BuildCharacter(asset.value(), options) : Expected<Character>(asset.status());
   if (!character.ok()) {
     SetLastError(name.empty() ? character.message() : name + ": " + character.message());
     return nullptr;
   }
-  return new CharacterHandle(std::move(character.value()));
+  return new CharacterHandle(std::move(character.value()),
+                             std::make_shared<const Asset>(std::move(asset.value())));
 }
 
 // Clip `clipIndex` of `motion` moved onto the same-named joints of `character` (the CLI's

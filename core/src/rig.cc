@@ -15,7 +15,7 @@ bool Finite4(const glm::vec4& v) {
 }
 
 // The Asset that BuildCharacter(asset) reads: one skin bound to skinBoundJoints, one primitive.
-Asset AssetOfRig(const Rig& rig) {
+Asset AssetOfValidRig(const Rig& rig) {
   Asset asset;
   Skeleton& skeleton = asset.skeleton;
   skeleton.names = rig.names;
@@ -36,7 +36,15 @@ Asset AssetOfRig(const Rig& rig) {
   } else {
     skin.joints = rig.skinBoundJoints;
   }
-  skin.inverseBindMatrices.assign(skin.joints.size(), glm::mat4(1.0f));
+  // The positions are the bind pose: each joint's inverse bind matrix undoes its bind global
+  // transform, as a file's does (the skin contact metrics pose the skin with them; the
+  // calibration reads the bind pose directly).
+  std::vector<glm::mat4> bindGlobal(rig.names.size());
+  if (!ComputeGlobalMatrices(skeleton, asset.bindLocal, bindGlobal).ok())
+    bindGlobal.assign(rig.names.size(), glm::mat4(1.0f));
+  skin.inverseBindMatrices.resize(skin.joints.size());
+  for (size_t k = 0; k < skin.joints.size(); ++k)
+    skin.inverseBindMatrices[k] = glm::inverse(bindGlobal[static_cast<size_t>(skin.joints[k])]);
   // Joint -> slot in skin.joints; a joint outside it (or -1) gets a slot past the end, which the
   // calibration skips as it skips a file's out-of-range skin joint.
   const uint16_t kNoSlot = static_cast<uint16_t>(std::min<size_t>(skin.joints.size(), 0xFFFF));
@@ -175,9 +183,14 @@ Rig RigFromAsset(const Asset& asset) {
   return rig;
 }
 
+Expected<Asset> AssetFromRig(const Rig& rig) {
+  EGOMAP_RETURN_IF_ERROR(rig.Validate());
+  return AssetOfValidRig(rig);
+}
+
 Expected<Character> BuildCharacter(const Rig& rig, const CharacterOptions& options) {
   EGOMAP_RETURN_IF_ERROR(rig.Validate());
-  return BuildCharacter(AssetOfRig(rig), options);
+  return BuildCharacter(AssetOfValidRig(rig), options);
 }
 
 }  // namespace egomap

@@ -49,6 +49,10 @@ struct Rig {
 // own joint order).
 Rig RigFromAsset(const Asset& asset);
 
+// The one-skin Asset a Rig stands for (inverse bind matrices from its bind pose): what
+// BuildCharacter(rig) builds from, and the skin the skin contact metrics pose for a rig.
+Expected<Asset> AssetFromRig(const Rig& rig);
+
 Expected<Character> BuildCharacter(const Rig& rig, const CharacterOptions& options = {});
 
 }  // namespace egomap
