@@ -380,7 +380,8 @@ export class Retargeter {
   /** Mean normalised contact error of the last frame, null when nothing touches. */
   contactError(): number | null;
   /** Contact metrics of the last frame (a reused object). */
-  contactMetrics(): ContactMetrics;
+  /** options.skin false: skip the skin measure (skin keeps its last values). */
+  contactMetrics(options?: { skin?: boolean }): ContactMetrics;
   /** Views valid until the next retarget(). */
   debug(): RetargetDebug;
   /** Frees the C++ memory. */

@@ -561,9 +561,11 @@ export class Retargeter {
    * the limb surface's gap to the element, negative inside) and gapChange (targetGap / target
    * height - sourceGap / source height: > 0 the contact floats off, < 0 it sinks in).
    * skin holds the same frame measured on the skins (part pairs within 1 cm on the source, kept
-   * when the target gap is <= 1.5 % of its height and the depth <= 1 cm beyond the source's).
+   * when the target gap is <= 1.5 % of its height and the depth <= 1 cm beyond the source's);
+   * options.skin false leaves it out (it skins both meshes: about 1.6 ms natively for a frame
+   * with contacts, where the rest costs microseconds), and skin keeps its last values.
    */
-  contactMetrics() {
+  contactMetrics(options = {}) {
     checkAlive(this, 'retargeter');
     const n = this._native;
     if (!n.measureContacts()) throw this._api._error();
@@ -590,9 +592,11 @@ export class Retargeter {
       m.targetGap[j] = n.jointTargetGap(j);
       m.gapChange[j] = m.inContact[j] ? m.targetGap[j] / ht - m.sourceGap[j] / hs : 0;
     }
+    const s = m.skin || (m.skin = { contacts: 0, measured: 0, kept: 0, maxGap: 0,
+      maxExtraDepth: 0, sourceIsSkin: false, targetIsSkin: false });
+    if (options.skin === false) return m;
     // On the skin (core skin_contacts.h): the crude surface stands in on a side without skin.
     if (!n.measureSkinContacts()) throw this._api._error();
-    const s = m.skin || (m.skin = {});
     s.contacts = n.skinContactCount();
     s.measured = n.skinMeasuredCount();
     s.kept = n.skinKeptCount();

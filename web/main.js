@@ -154,7 +154,8 @@ class TargetView {
       method.footPlanting && params.mode !== 'baseline');
     this.ms = 0.5 * (performance.now() - start);  // per retargeted character
     for (const mode of ['egocentric', 'baseline']) {
-      const metrics = this.retargeters[mode].contactMetrics();
+      // The markers need the crude-surface gaps only; the skin is measured for the readout.
+      const metrics = this.retargeters[mode].contactMetrics({ skin: false });
       this.metrics[mode] = metrics;
       this.contact[mode] = metrics.meanContactError;
       const shown = params.contacts && (params.mode === 'both' || params.mode === mode);

@@ -93,7 +93,7 @@ export class ThreeRetargeter {
   /** Poses the source from an egomap Clip on the source character at `time` s, retargets and
    * writes the target bones (the source bones get the sampled pose). */
   updateFromClip(clip: Clip, time: number): void;
-  contactMetrics(): ContactMetrics;
+  contactMetrics(options?: { skin?: boolean }): ContactMetrics;
   /** A new clip on the target's bone names (quaternion tracks + the hips' position), retargeted
    * from its start at 1/fps steps (the temporal state is reset before and after). */
   retargetClip(clip: AnimationClip, options?: RetargetClipOptions): AnimationClip;

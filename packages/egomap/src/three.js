@@ -469,7 +469,7 @@ export class ThreeRetargeter {
   }
 
   /** Contact metrics of the last update() (see Retargeter.contactMetrics). */
-  contactMetrics() { return this.retargeter.contactMetrics(); }
+  contactMetrics(options) { return this.retargeter.contactMetrics(options); }
 
   /**
    * A new THREE.AnimationClip on the target's bone names from a clip on the source's bone names.
