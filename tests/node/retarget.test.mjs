@@ -269,7 +269,12 @@ test('contact metrics: retargeting a character onto itself keeps every contact',
       for (let f = 0; f < clip.frameCount; f += 3) {
         r.sampleClip(clip, f / clip.frameRate);
         r.retarget();
+        // Without the skin measure: the same crude metrics, and skin keeps the previous frame's.
+        const previousSkin = r.contactMetrics({ skin: false }).skin.contacts;
+        const crudeMean = r.contactMetrics({ skin: false }).meanContactError;
+        assert.equal(r.contactMetrics({ skin: false }).skin.contacts, previousSkin);
         const m = r.contactMetrics();
+        assert.equal(m.meanContactError, crudeMean);
         assert.ok(m.contactCount >= 0 && m.contactCount <= 8);
         assert.ok(m.maxContactError >= 0 && Number.isFinite(m.maxContactError));
         // On the skins (docs/evaluation.md "Contact on the skin"): onto itself every source
