@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "egomap/generator.h"
+#include "egomap/humanoid.h"
+#include "egomap/math.h"
 #include "proportions.h"
 
 namespace egomap {
@@ -42,12 +44,9 @@ enum Joint : int {
   kRightToes,
   kJointCount
 };
-const char* const kJointNames[kJointCount] = {
-    "hips",          "spine",         "chest",         "upperChest",    "neck",
-    "head",          "leftShoulder",  "leftUpperArm",  "leftLowerArm",  "leftHand",
-    "rightShoulder", "rightUpperArm", "rightLowerArm", "rightHand",     "leftUpperLeg",
-    "leftLowerLeg",  "leftFoot",      "leftToes",      "rightUpperLeg", "rightLowerLeg",
-    "rightFoot",     "rightToes"};
+// Every humanoid bone, in HumanBone's order: the names are HumanBoneName's.
+static_assert(kJointCount == kHumanBoneCount && kRightToes == Index(HumanBone::kRightToes),
+              "the generated joints are the humanoid bones in order");
 const int kJointParents[kJointCount] = {-1,
                                         kHips,
                                         kSpine,
@@ -70,12 +69,6 @@ const int kJointParents[kJointCount] = {-1,
                                         kRightUpperLeg,
                                         kRightLowerLeg,
                                         kRightFoot};
-
-float SmoothStep(float edge0, float edge1, float x) {
-  float t = (x - edge0) / (edge1 - edge0);
-  t = std::min(1.0f, std::max(0.0f, t));
-  return t * t * (3.0f - 2.0f * t);
-}
 
 // Cosine ease between keyed values: C1, never overshoots the keys.
 struct Profile {
@@ -111,9 +104,9 @@ struct ChainWeights {
     const size_t n = joints.size();
     float w[8] = {0};
     for (size_t i = 0; i < n; ++i) {
-      const float lower = i == 0 ? 1.0f : SmoothStep(starts[i] - bands[i], starts[i] + bands[i], d);
+      const float lower = i == 0 ? 1.0f : Smoothstep(starts[i] - bands[i], starts[i] + bands[i], d);
       const float upper =
-          i + 1 < n ? SmoothStep(starts[i + 1] - bands[i + 1], starts[i + 1] + bands[i + 1], d)
+          i + 1 < n ? Smoothstep(starts[i + 1] - bands[i + 1], starts[i + 1] + bands[i + 1], d)
                     : 0.0f;
       w[i] = std::max(0.0f, lower - upper);
     }
@@ -372,7 +365,7 @@ struct GeneratedParts {
 void BuildSkeletonAndSkin(const Layout& l, const GeneratorOptions& options, Asset* asset) {
   Skeleton& sk = asset->skeleton;
   for (int j = 0; j < kJointCount; ++j) {
-    sk.names.push_back(kJointNames[j]);
+    sk.names.push_back(HumanBoneName(static_cast<HumanBone>(j)));
     sk.parents.push_back(kJointParents[j]);
     Transform t;
     t.translation = kJointParents[j] < 0 ? l.joint[j] : l.joint[j] - l.joint[kJointParents[j]];

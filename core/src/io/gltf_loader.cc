@@ -1038,10 +1038,15 @@ Status DecodeDraco(Doc& d, const json& prim, const json& ext, const std::string&
 #endif
 }
 
-Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int skinIndex,
-                     const Asset& asset, const std::vector<SkinInfo>& infos, uint64_t* vertexBudget,
-                     MeshPrimitive* out, bool* skipped) {
-  *skipped = false;
+// The accessors (and material) one primitive names; -1 where absent.
+struct PrimitiveAccessors {
+  int position = -1, normal = -1, joints = -1, weights = -1, indices = -1, material = -1;
+};
+
+// The primitive's mode, Draco payload and attribute indices. `skipped`: not a triangle mesh, or
+// no POSITION (warned, not an error).
+Status FindPrimitiveAccessors(Doc& d, const json& prim, const std::string& where,
+                              PrimitiveAccessors* a, bool* skipped) {
   uint64_t mode = 4;
   EGOMAP_RETURN_IF_ERROR(GetUint(d, prim, "mode", where, &mode, false));
   if (mode != 4) {
@@ -1055,28 +1060,40 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
   const json* attributes = Find(prim, "attributes");
   if (!attributes || !attributes->is_object())
     return d.Error(where + ": 'attributes' must be an object");
-  int position = -1, normal = -1, joints = -1, weights = -1, indices = -1, material = -1;
   const std::string aw = where + " attributes";
   EGOMAP_RETURN_IF_ERROR(
-      GetIndex(d, *attributes, "POSITION", aw, d.accessorCount, "accessors", &position, false));
-  if (position < 0) {
+      GetIndex(d, *attributes, "POSITION", aw, d.accessorCount, "accessors", &a->position, false));
+  if (a->position < 0) {
     d.Warn(where + " has no POSITION; primitive skipped");
     *skipped = true;
     return Status::Ok();
   }
   EGOMAP_RETURN_IF_ERROR(
-      GetIndex(d, *attributes, "NORMAL", aw, d.accessorCount, "accessors", &normal, false));
+      GetIndex(d, *attributes, "NORMAL", aw, d.accessorCount, "accessors", &a->normal, false));
   EGOMAP_RETURN_IF_ERROR(
-      GetIndex(d, *attributes, "JOINTS_0", aw, d.accessorCount, "accessors", &joints, false));
+      GetIndex(d, *attributes, "JOINTS_0", aw, d.accessorCount, "accessors", &a->joints, false));
   EGOMAP_RETURN_IF_ERROR(
-      GetIndex(d, *attributes, "WEIGHTS_0", aw, d.accessorCount, "accessors", &weights, false));
+      GetIndex(d, *attributes, "WEIGHTS_0", aw, d.accessorCount, "accessors", &a->weights, false));
   EGOMAP_RETURN_IF_ERROR(
-      GetIndex(d, prim, "indices", where, d.accessorCount, "accessors", &indices, false));
+      GetIndex(d, prim, "indices", where, d.accessorCount, "accessors", &a->indices, false));
   EGOMAP_RETURN_IF_ERROR(
-      GetIndex(d, prim, "material", where, 1u << 30, "materials", &material, false));
+      GetIndex(d, prim, "material", where, 1u << 30, "materials", &a->material, false));
   if (Find(*attributes, "JOINTS_1"))
     d.Warn(where + ": more than 4 joint influences (JOINTS_1) ignored");
+  return Status::Ok();
+}
 
+// An attribute accessor must have one element per vertex.
+Status SameCount(Doc& d, int accessor, uint64_t count, uint64_t vertexCount, const char* what,
+                 const std::string& where) {
+  if (count == vertexCount) return Status::Ok();
+  return d.Error("accessor " + S(accessor) + " (" + what + " of " + where + ") has " + S(count) +
+                 " elements, POSITION has " + S(vertexCount));
+}
+
+// POSITION (within what is left of the vertex budget) and NORMAL.
+Status ReadPositionsAndNormals(Doc& d, const PrimitiveAccessors& a, const std::string& where,
+                               uint64_t* vertexBudget, MeshPrimitive* out) {
   std::vector<float> values;
   uint64_t count = 0;
   AccessorRequest req{"POSITION of " + where, 3, *vertexBudget, true, true};
@@ -1084,108 +1101,134 @@ Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int ski
     req.limitNote =
         " (vertices left of LoadLimits::maxVertices = " + S(d.options->limits.maxVertices) +
         ", shared by all primitives)";
-  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, position, req, &values, &count));
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, a.position, req, &values, &count));
   const uint64_t vertexCount = count;
   *vertexBudget -= vertexCount;
   out->positions.resize(vertexCount);
   for (size_t v = 0; v < vertexCount; ++v)
     out->positions[v] = glm::vec3(values[3 * v], values[3 * v + 1], values[3 * v + 2]);
-  auto sameCount = [&](int accessor, uint64_t c, const char* what) -> Status {
-    if (c == vertexCount) return Status::Ok();
-    return d.Error("accessor " + S(accessor) + " (" + what + " of " + where + ") has " + S(c) +
-                   " elements, POSITION has " + S(vertexCount));
-  };
-  if (normal >= 0) {
-    AccessorRequest nreq{"NORMAL of " + where, 3, vertexCount, true, true};
-    EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, normal, nreq, &values, &count));
-    EGOMAP_RETURN_IF_ERROR(sameCount(normal, count, "NORMAL"));
-    out->normals.resize(vertexCount);
-    for (size_t v = 0; v < vertexCount; ++v)
-      out->normals[v] = glm::vec3(values[3 * v], values[3 * v + 1], values[3 * v + 2]);
-  }
-  out->skin = -1;
-  if (skinIndex >= 0 && (joints < 0 || weights < 0)) {
-    d.Warn(where +
-           ": the node has a skin but the primitive has no JOINTS_0/WEIGHTS_0; treated "
-           "as not skinned");
-  } else if (skinIndex >= 0) {
-    const size_t skinJoints = asset.skins[skinIndex].joints.size();
-    std::vector<uint32_t> jointValues;
-    AccessorRequest jreq{"JOINTS_0 of " + where, 4, vertexCount, false, true};
-    EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, joints, jreq, &jointValues, &count));
-    EGOMAP_RETURN_IF_ERROR(sameCount(joints, count, "JOINTS_0"));
-    AccessorRequest wreq{"WEIGHTS_0 of " + where, 4, vertexCount, true, true};
-    EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, weights, wreq, &values, &count));
-    EGOMAP_RETURN_IF_ERROR(sameCount(weights, count, "WEIGHTS_0"));
-    out->jointIndices.resize(vertexCount);
-    out->weights.resize(vertexCount);
-    size_t unweighted = 0;
-    for (size_t v = 0; v < vertexCount; ++v) {
-      glm::vec4 w(values[4 * v], values[4 * v + 1], values[4 * v + 2], values[4 * v + 3]);
-      glm::u16vec4 ji(0);
-      for (int k = 0; k < 4; ++k) {
-        if (w[k] < 0.0f)
-          return d.Error("accessor " + S(weights) + " (WEIGHTS_0 of " + where + "): vertex " +
-                         S(v) + " has a negative weight");
-        const uint32_t joint = jointValues[4 * v + k];
-        if (w[k] == 0.0f) continue;  // unused slots may hold anything; keep them at joint 0
-        if (joint >= skinJoints)
-          return d.Error("accessor " + S(joints) + " (JOINTS_0 of " + where + "): vertex " + S(v) +
-                         " uses joint " + S(joint) + " but skin " + S(skinIndex) + " has " +
-                         S(skinJoints) + " joints");
-        ji[k] = static_cast<uint16_t>(joint);
-      }
-      float sum = w.x + w.y + w.z + w.w;
-      if (sum > 0.0f) {
-        w /= sum;
-      } else {
-        w = glm::vec4(1, 0, 0, 0);
-        ji = glm::u16vec4(0);
-        ++unweighted;
-      }
-      out->jointIndices[v] = ji;
-      out->weights[v] = w;
+  if (a.normal < 0) return Status::Ok();
+  AccessorRequest nreq{"NORMAL of " + where, 3, vertexCount, true, true};
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, a.normal, nreq, &values, &count));
+  EGOMAP_RETURN_IF_ERROR(SameCount(d, a.normal, count, vertexCount, "NORMAL", where));
+  out->normals.resize(vertexCount);
+  for (size_t v = 0; v < vertexCount; ++v)
+    out->normals[v] = glm::vec3(values[3 * v], values[3 * v + 1], values[3 * v + 2]);
+  return Status::Ok();
+}
+
+// JOINTS_0 / WEIGHTS_0 of a skinned primitive: weights normalised (zero weights bound to joint 0
+// with a warning), joints checked against the skin, and the skin's bind correction applied to
+// the positions and normals.
+Status ReadSkinWeights(Doc& d, const PrimitiveAccessors& a, const std::string& where,
+                       int skinIndex, const Asset& asset, const std::vector<SkinInfo>& infos,
+                       MeshPrimitive* out) {
+  const uint64_t vertexCount = out->positions.size();
+  const size_t skinJoints = asset.skins[skinIndex].joints.size();
+  std::vector<uint32_t> jointValues;
+  std::vector<float> values;
+  uint64_t count = 0;
+  AccessorRequest jreq{"JOINTS_0 of " + where, 4, vertexCount, false, true};
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, a.joints, jreq, &jointValues, &count));
+  EGOMAP_RETURN_IF_ERROR(SameCount(d, a.joints, count, vertexCount, "JOINTS_0", where));
+  AccessorRequest wreq{"WEIGHTS_0 of " + where, 4, vertexCount, true, true};
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, a.weights, wreq, &values, &count));
+  EGOMAP_RETURN_IF_ERROR(SameCount(d, a.weights, count, vertexCount, "WEIGHTS_0", where));
+  out->jointIndices.resize(vertexCount);
+  out->weights.resize(vertexCount);
+  size_t unweighted = 0;
+  for (size_t v = 0; v < vertexCount; ++v) {
+    glm::vec4 w(values[4 * v], values[4 * v + 1], values[4 * v + 2], values[4 * v + 3]);
+    glm::u16vec4 ji(0);
+    for (int k = 0; k < 4; ++k) {
+      if (w[k] < 0.0f)
+        return d.Error("accessor " + S(a.weights) + " (WEIGHTS_0 of " + where + "): vertex " +
+                       S(v) + " has a negative weight");
+      const uint32_t joint = jointValues[4 * v + k];
+      if (w[k] == 0.0f) continue;  // unused slots may hold anything; keep them at joint 0
+      if (joint >= skinJoints)
+        return d.Error("accessor " + S(a.joints) + " (JOINTS_0 of " + where + "): vertex " +
+                       S(v) + " uses joint " + S(joint) + " but skin " + S(skinIndex) + " has " +
+                       S(skinJoints) + " joints");
+      ji[k] = static_cast<uint16_t>(joint);
     }
-    if (unweighted)
-      d.Warn(where + ": " + S(unweighted) + " vertices had zero weights; bound to joint 0");
-    out->skin = skinIndex;
-    if (infos[skinIndex].corrected) {
-      const glm::mat4& c = infos[skinIndex].correction;
-      const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(c)));
-      for (glm::vec3& p : out->positions) p = glm::vec3(c * glm::vec4(p, 1.0f));
-      for (glm::vec3& nrm : out->normals) {
-        glm::vec3 t = normalMatrix * nrm;
-        float len = glm::length(t);
-        nrm = len > 0.0f ? t / len : nrm;
-      }
+    float sum = w.x + w.y + w.z + w.w;
+    if (sum > 0.0f) {
+      w /= sum;
+    } else {
+      w = glm::vec4(1, 0, 0, 0);
+      ji = glm::u16vec4(0);
+      ++unweighted;
+    }
+    out->jointIndices[v] = ji;
+    out->weights[v] = w;
+  }
+  if (unweighted)
+    d.Warn(where + ": " + S(unweighted) + " vertices had zero weights; bound to joint 0");
+  out->skin = skinIndex;
+  if (infos[skinIndex].corrected) {
+    const glm::mat4& c = infos[skinIndex].correction;
+    const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(c)));
+    for (glm::vec3& p : out->positions) p = glm::vec3(c * glm::vec4(p, 1.0f));
+    for (glm::vec3& nrm : out->normals) {
+      glm::vec3 t = normalMatrix * nrm;
+      float len = glm::length(t);
+      nrm = len > 0.0f ? t / len : nrm;
     }
   }
-  if (indices >= 0) {
-    // Index counts are bounded by their bufferView's bytes (<= maxBytes), not by maxVertices: a
-    // mesh may reuse its vertices many times.
-    AccessorRequest ireq{"indices of " + where,
-                         1,
-                         0xFFFFFFFFull,
-                         false,
-                         true,
-                         3 * d.options->limits.maxVertices + 3};
-    EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, indices, ireq, &out->indices, &count));
-    if (count % 3 != 0)
-      return d.Error("accessor " + S(indices) + " (indices of " + where + "): " + S(count) +
-                     " indices is not a multiple of 3");
-    for (size_t i = 0; i < out->indices.size(); ++i)
-      if (out->indices[i] >= vertexCount)
-        return d.Error("accessor " + S(indices) + " (indices of " + where + "): index " + S(i) +
-                       " = " + S(out->indices[i]) + " is out of range (" + S(vertexCount) +
-                       " vertices)");
-  } else {
+  return Status::Ok();
+}
+
+// The triangle list: the indices accessor checked against the vertices, or 0 .. n-1.
+Status ReadTriangleIndices(Doc& d, int indices, const std::string& where, MeshPrimitive* out) {
+  const uint64_t vertexCount = out->positions.size();
+  if (indices < 0) {
     if (vertexCount % 3 != 0)
       return d.Error(where + ": no indices and " + S(vertexCount) +
                      " vertices is not a multiple of 3");
     out->indices.resize(vertexCount);
     for (size_t i = 0; i < vertexCount; ++i) out->indices[i] = static_cast<uint32_t>(i);
+    return Status::Ok();
   }
-  return ReadMaterialColor(d, material, &out->baseColor);
+  // Index counts are bounded by their bufferView's bytes (<= maxBytes), not by maxVertices: a
+  // mesh may reuse its vertices many times.
+  AccessorRequest ireq{"indices of " + where,
+                       1,
+                       0xFFFFFFFFull,
+                       false,
+                       true,
+                       3 * d.options->limits.maxVertices + 3};
+  uint64_t count = 0;
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, indices, ireq, &out->indices, &count));
+  if (count % 3 != 0)
+    return d.Error("accessor " + S(indices) + " (indices of " + where + "): " + S(count) +
+                   " indices is not a multiple of 3");
+  for (size_t i = 0; i < out->indices.size(); ++i)
+    if (out->indices[i] >= vertexCount)
+      return d.Error("accessor " + S(indices) + " (indices of " + where + "): index " + S(i) +
+                     " = " + S(out->indices[i]) + " is out of range (" + S(vertexCount) +
+                     " vertices)");
+  return Status::Ok();
+}
+
+Status ReadPrimitive(Doc& d, const json& prim, const std::string& where, int skinIndex,
+                     const Asset& asset, const std::vector<SkinInfo>& infos, uint64_t* vertexBudget,
+                     MeshPrimitive* out, bool* skipped) {
+  *skipped = false;
+  PrimitiveAccessors a;
+  EGOMAP_RETURN_IF_ERROR(FindPrimitiveAccessors(d, prim, where, &a, skipped));
+  if (*skipped) return Status::Ok();
+  EGOMAP_RETURN_IF_ERROR(ReadPositionsAndNormals(d, a, where, vertexBudget, out));
+  out->skin = -1;
+  if (skinIndex >= 0 && (a.joints < 0 || a.weights < 0)) {
+    d.Warn(where +
+           ": the node has a skin but the primitive has no JOINTS_0/WEIGHTS_0; treated "
+           "as not skinned");
+  } else if (skinIndex >= 0) {
+    EGOMAP_RETURN_IF_ERROR(ReadSkinWeights(d, a, where, skinIndex, asset, infos, out));
+  }
+  EGOMAP_RETURN_IF_ERROR(ReadTriangleIndices(d, a.indices, where, out));
+  return ReadMaterialColor(d, a.material, &out->baseColor);
 }
 
 Status ReadMeshes(Doc& d, Asset* asset, const std::vector<SkinInfo>& infos) {
