@@ -475,6 +475,203 @@ void PrintRow(const std::string& method, const ClipMetrics& m, double ms) {
               m.fidelityMaxDegrees, m.maxJump, m.meanFootHeight, m.meanFootSlide, ms);
 }
 
+// The motion of one run: its clip on the source skeleton, sampled every stride-th frame for
+// long clips (a lower frame rate over the same duration). The source is the motion's own
+// character when there is no --source (BVH mocap, our motion glbs): loaded into `ownSource`.
+struct EvalMotion {
+  const LoadedCharacter* source = nullptr;
+  AnimationClip clip;
+  int fullFrames = 0, stride = 1, frames = 0;
+};
+
+Expected<EvalMotion> LoadEvalMotion(const EvalArgs& args, const std::string& motionPath,
+                                    const LoadedCharacter& sharedSource,
+                                    LoadedCharacter* ownSource) {
+  EvalMotion motion;
+  motion.source = &sharedSource;
+  if (args.source.empty()) {
+    auto s = LoadOne(motionPath);
+    if (!s.ok()) return s.status();
+    *ownSource = std::move(*s);
+    motion.source = ownSource;
+    auto found = FindClip(ownSource->asset.clips, "");
+    if (!found.ok()) return Status::Error(motionPath + ": " + found.message());
+    motion.clip = **found;
+  } else {
+    auto motionAsset = LoadAssetFile(motionPath);
+    if (!motionAsset.ok()) return motionAsset.status();
+    auto found = FindClip(motionAsset->clips, "");
+    if (!found.ok()) return Status::Error(motionPath + ": " + found.message());
+    auto remapped =
+        RemapClipByName(motionAsset->skeleton, **found, sharedSource.character.skeleton);
+    if (!remapped.ok()) return Status::Error(motionPath + ": " + remapped.message());
+    motion.clip = std::move(*remapped);
+  }
+  motion.fullFrames = motion.clip.frameCount();
+  if (args.maxFrames > 0 && motion.fullFrames > args.maxFrames)
+    motion.stride = (motion.fullFrames + args.maxFrames - 1) / args.maxFrames;
+  motion.clip.frameRate /= static_cast<float>(motion.stride);
+  motion.frames = motion.clip.frameCount();
+  return motion;
+}
+
+// egomap in both modes, then three.js when asked: methods[1] is the baseline.
+Expected<std::vector<MethodResult>> RunMethods(const EvalArgs& args, const EvalMotion& motion,
+                                               const std::string& motionPath,
+                                               const LoadedCharacter& target,
+                                               const std::string& workDir) {
+  const Character& src = motion.source->character;
+  const Character& tgt = target.character;
+  std::vector<MethodResult> methods;
+  for (RetargetMode mode : {RetargetMode::kEgocentric, RetargetMode::kBaseline}) {
+    auto r = RunEgomap(src, tgt, motion.clip, args.options, mode, motion.frames);
+    if (!r.ok()) return r.status();
+    methods.push_back(std::move(*r));
+  }
+  if (args.threejs) {
+    auto r = RunThreejs(args, motion.source->path, motionPath, target.path, src, tgt, motion.clip,
+                        motion.frames, workDir);
+    if (!r.ok()) return r.status();
+    methods.push_back(std::move(*r));
+  }
+  return methods;
+}
+
+// Every frame of one method measured (contacts, clip metrics against the baseline, skin
+// contacts, feet); prints its rows and fills its JSON. Errors name the frame.
+Status MeasureMethod(const EvalMotion& motion, const std::string& motionPath,
+                     const LoadedCharacter& target, const MethodResult& method,
+                     const MethodResult& baselineResult, SkinContactEvaluator* skinEvaluator,
+                     std::vector<FrameRow>* rows, SkinContactSummary* skinSummary,
+                     nlohmann::json* methodJson) {
+  const Character& src = motion.source->character;
+  const Character& tgt = target.character;
+  const AnimationClip& clip = motion.clip;
+  std::vector<Transform> sourceLocal(src.skeleton.jointCount());
+  SkinContactFrame skinFrame;
+  FrameEvaluator evaluator(src, tgt);
+  SkinContactAccumulator skinAccumulator;
+  ClipMetricsOptions clipOptions;
+  clipOptions.frameRate = clip.frameRate;
+  ClipMetricsAccumulator accumulator(src, tgt, clipOptions);
+  FootMetricsAccumulator feet(src, tgt, &target.asset, clip.frameRate);
+  std::vector<glm::mat4> sourceGlobal(src.skeleton.jointCount());
+  std::vector<glm::mat4> baselineGlobal(tgt.skeleton.jointCount());
+  for (int f = 0; f < motion.frames; ++f) {
+    const auto frameError = [&](const Status& st) {
+      return Status::Error(motionPath + " frame " + std::to_string(f) + ": " + st.message());
+    };
+    FrameRow& row = (*rows)[f];
+    Status st = SampleClip(src.skeleton, clip, f / clip.frameRate, sourceLocal);
+    if (st.ok()) st = evaluator.Measure(sourceLocal, method.frames[f], &row.contacts);
+    if (!st.ok()) return frameError(st);
+    accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(), method.frames[f],
+                         baselineResult.frames[f], row.contacts, &row.clip);
+    st = skinEvaluator->Measure(sourceLocal, method.frames[f], &skinFrame);
+    if (!st.ok()) return frameError(st);
+    skinAccumulator.Add(skinFrame);
+    st = ComputeGlobalMatrices(src.skeleton, sourceLocal, sourceGlobal);
+    if (st.ok()) st = ComputeGlobalMatrices(tgt.skeleton, baselineResult.frames[f], baselineGlobal);
+    if (!st.ok()) return frameError(st);
+    feet.AddFrame(sourceGlobal, evaluator.targetGlobal(), baselineGlobal, row.contacts);
+  }
+  const ClipMetrics summary = accumulator.Summary();
+  const FootMetrics feetSummary = feet.Summary();
+  PrintRow(method.name, summary, method.cpuMsPerFrame);
+  PrintFeetRow(feetSummary);
+  nlohmann::json& json = (*methodJson)[method.name];
+  json = SummaryJson(summary, method.cpuMsPerFrame);
+  json["feet"] = FeetJson(feetSummary);
+  *skinSummary = skinAccumulator.Summary();
+  json["skin"] =
+      SkinJson(*skinSummary, skinEvaluator->source().isSkin(), skinEvaluator->target().isSkin());
+  return Status::Ok();
+}
+
+// The same contacts on the skins (the target's crude surface when it has none).
+void PrintSkinContacts(const SkinContactEvaluator& skinEvaluator,
+                       const std::vector<MethodResult>& methods,
+                       const std::vector<SkinContactSummary>& skinSummaries) {
+  std::printf("  skin contacts (%s source, %s target): kept / measured, max gap %% H, max "
+              "depth beyond the source's cm\n",
+              skinEvaluator.source().isSkin() ? "skin" : "crude",
+              skinEvaluator.target().isSkin() ? "skin" : "crude");
+  for (size_t m = 0; m < methods.size(); ++m) {
+    const SkinContactSummary& k = skinSummaries[m];
+    std::printf("  %-11s %5d / %5d  %6.2f  %6.2f\n", methods[m].name.c_str(), k.kept, k.measured,
+                100 * k.maxGapShare, 100 * k.maxExtraDepth);
+  }
+}
+
+// --csv-dir and --svg-dir files of one run, their paths recorded in `run`.
+Status WriteRunFiles(const EvalArgs& args, const std::string& motionPath,
+                     const std::string& targetPath, const std::vector<std::string>& names,
+                     const std::vector<std::vector<FrameRow>>& rows, float frameRate,
+                     nlohmann::json* run) {
+  const std::string base = Stem(motionPath) + "__" + Stem(targetPath);
+  if (!args.csvDir.empty()) {
+    const std::string path = args.csvDir + "/" + base + ".csv";
+    const std::string text = Csv(names, rows, frameRate);
+    EGOMAP_RETURN_IF_ERROR(WriteFileAtomic(path, text.data(), text.size()));
+    (*run)["csv"] = path;
+  }
+  if (!args.svgDir.empty()) {
+    const std::string path = args.svgDir + "/" + base + ".svg";
+    const std::string text =
+        Svg(Stem(motionPath) + " -> " + Stem(targetPath), names, rows, frameRate);
+    EGOMAP_RETURN_IF_ERROR(WriteFileAtomic(path, text.data(), text.size()));
+    (*run)["svg"] = path;
+  }
+  return Status::Ok();
+}
+
+// One motion onto one target, every method: the table on stdout and the run's JSON. Errors are
+// prefixed "motion -> target: " except the files' (as the CLI reported them).
+Status EvaluateRun(const EvalArgs& args, const EvalMotion& motion, const std::string& motionPath,
+                   const LoadedCharacter& target, const std::string& workDir,
+                   nlohmann::json* runs) {
+  const Character& src = motion.source->character;
+  const Character& tgt = target.character;
+  const std::string pair = motionPath + " -> " + target.path + ": ";
+  auto methods = RunMethods(args, motion, motionPath, target, workDir);
+  if (!methods.ok()) return Status::Error(pair + methods.message());
+  std::vector<std::string> names;
+  for (const MethodResult& m : *methods) names.push_back(m.name);
+  std::vector<std::vector<FrameRow>> rows(methods->size(), std::vector<FrameRow>(motion.frames));
+  nlohmann::json methodJson = nlohmann::json::object();
+  std::printf("\n%s -> %s (%d frames%s)\n", Stem(motionPath).c_str(), Stem(target.path).c_str(),
+              motion.frames,
+              motion.stride > 1 ? (", one in " + std::to_string(motion.stride)).c_str() : "");
+  std::printf("  %-11s %8s %8s %8s %8s %6s %7s %7s %8s %8s %8s %8s\n", "method", "contErr",
+              "maxErr", "trunkPen", "capsPen", "order", "fidMean", "fidMax", "maxJump", "footH",
+              "slide", "cpu ms");
+  auto skinEvaluator = SkinContactEvaluator::Create(src, &motion.source->asset, tgt, &target.asset);
+  if (!skinEvaluator.ok()) return Status::Error(pair + skinEvaluator.message());
+  // Fidelity is measured against the baseline (methods[1]).
+  std::vector<SkinContactSummary> skinSummaries(methods->size());
+  for (size_t m = 0; m < methods->size(); ++m)
+    EGOMAP_RETURN_IF_ERROR(MeasureMethod(motion, motionPath, target, (*methods)[m], (*methods)[1],
+                                         &*skinEvaluator, &rows[m], &skinSummaries[m],
+                                         &methodJson));
+  PrintSkinContacts(*skinEvaluator, *methods, skinSummaries);
+  nlohmann::json run;
+  run["motion"] = motionPath;
+  run["source"] = motion.source->path;
+  run["target"] = target.path;
+  run["sourceHeight"] = src.height;
+  run["targetHeight"] = tgt.height;
+  run["frames"] = motion.frames;
+  run["sourceFrames"] = motion.fullFrames;
+  run["stride"] = motion.stride;
+  run["frameRate"] = motion.clip.frameRate;
+  run["methods"] = methodJson;
+  EGOMAP_RETURN_IF_ERROR(
+      WriteRunFiles(args, motionPath, target.path, names, rows, motion.clip.frameRate, &run));
+  runs->push_back(run);
+  std::fflush(stdout);
+  return Status::Ok();
+}
+
 }  // namespace
 
 int RunEval(int argc, char** argv) {
@@ -498,147 +695,12 @@ int RunEval(int argc, char** argv) {
   nlohmann::json runs = nlohmann::json::array();
   std::printf("lengths in heights (H), angles in degrees, cost in CPU ms per frame\n");
   for (const std::string& motionPath : args->motions) {
-    // The motion: its own character when no --source (BVH mocap, our motion glbs).
     LoadedCharacter ownSource;
-    const LoadedCharacter* source = &sharedSource;
-    AnimationClip clip;
-    if (args->source.empty()) {
-      auto s = LoadOne(motionPath);
-      if (!s.ok()) return Fail("eval: " + s.message());
-      ownSource = std::move(*s);
-      source = &ownSource;
-      auto found = FindClip(ownSource.asset.clips, "");
-      if (!found.ok()) return Fail("eval: " + motionPath + ": " + found.message());
-      clip = **found;
-    } else {
-      auto motionAsset = LoadAssetFile(motionPath);
-      if (!motionAsset.ok()) return Fail("eval: " + motionAsset.message());
-      auto found = FindClip(motionAsset->clips, "");
-      if (!found.ok()) return Fail("eval: " + motionPath + ": " + found.message());
-      auto remapped =
-          RemapClipByName(motionAsset->skeleton, **found, sharedSource.character.skeleton);
-      if (!remapped.ok()) return Fail("eval: " + motionPath + ": " + remapped.message());
-      clip = std::move(*remapped);
-    }
-    // Long clips: sample every stride-th frame (a lower frame rate over the same duration).
-    const int fullFrames = clip.frameCount();
-    int stride = 1;
-    if (args->maxFrames > 0 && fullFrames > args->maxFrames)
-      stride = (fullFrames + args->maxFrames - 1) / args->maxFrames;
-    clip.frameRate /= static_cast<float>(stride);
-    const int frames = clip.frameCount();
-    const Character& src = source->character;
-
+    auto motion = LoadEvalMotion(*args, motionPath, sharedSource, &ownSource);
+    if (!motion.ok()) return Fail("eval: " + motion.message());
     for (const LoadedCharacter& target : targets) {
-      const Character& tgt = target.character;
-      std::vector<MethodResult> methods;
-      for (RetargetMode mode : {RetargetMode::kEgocentric, RetargetMode::kBaseline}) {
-        auto r = RunEgomap(src, tgt, clip, args->options, mode, frames);
-        if (!r.ok()) return Fail("eval: " + motionPath + " -> " + target.path + ": " + r.message());
-        methods.push_back(std::move(*r));
-      }
-      if (args->threejs) {
-        auto r = RunThreejs(*args, source->path, motionPath, target.path, src, tgt, clip, frames,
-                            workDir);
-        if (!r.ok()) return Fail("eval: " + motionPath + " -> " + target.path + ": " + r.message());
-        methods.push_back(std::move(*r));
-      }
-      std::vector<std::string> names;
-      for (const MethodResult& m : methods) names.push_back(m.name);
-      // Fidelity is measured against the baseline (methods[1]).
-      const MethodResult& baselineResult = methods[1];
-      std::vector<std::vector<FrameRow>> rows(methods.size(), std::vector<FrameRow>(frames));
-      std::vector<Transform> sourceLocal(src.skeleton.jointCount());
-      nlohmann::json methodJson = nlohmann::json::object();
-      std::printf("\n%s -> %s (%d frames%s)\n", Stem(motionPath).c_str(), Stem(target.path).c_str(),
-                  frames, stride > 1 ? (", one in " + std::to_string(stride)).c_str() : "");
-      std::printf("  %-11s %8s %8s %8s %8s %6s %7s %7s %8s %8s %8s %8s\n", "method", "contErr",
-                  "maxErr", "trunkPen", "capsPen", "order", "fidMean", "fidMax", "maxJump", "footH",
-                  "slide", "cpu ms");
-      auto skinEvaluator = SkinContactEvaluator::Create(src, &source->asset, tgt, &target.asset);
-      if (!skinEvaluator.ok())
-        return Fail("eval: " + motionPath + " -> " + target.path + ": " + skinEvaluator.message());
-      SkinContactFrame skinFrame;
-      std::vector<SkinContactSummary> skinSummaries;
-      for (size_t m = 0; m < methods.size(); ++m) {
-        FrameEvaluator evaluator(src, tgt);
-        SkinContactAccumulator skinAccumulator;
-        ClipMetricsOptions clipOptions;
-        clipOptions.frameRate = clip.frameRate;
-        ClipMetricsAccumulator accumulator(src, tgt, clipOptions);
-        FootMetricsAccumulator feet(src, tgt, &target.asset, clip.frameRate);
-        std::vector<glm::mat4> sourceGlobal(src.skeleton.jointCount());
-        std::vector<glm::mat4> baselineGlobal(tgt.skeleton.jointCount());
-        for (int f = 0; f < frames; ++f) {
-          Status st = SampleClip(src.skeleton, clip, f / clip.frameRate, sourceLocal);
-          if (st.ok())
-            st = evaluator.Measure(sourceLocal, methods[m].frames[f], &rows[m][f].contacts);
-          if (!st.ok())
-            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " +
-                        st.message());
-          accumulator.AddFrame(evaluator.sourcePose(), evaluator.targetPose(), methods[m].frames[f],
-                               baselineResult.frames[f], rows[m][f].contacts, &rows[m][f].clip);
-          st = skinEvaluator->Measure(sourceLocal, methods[m].frames[f], &skinFrame);
-          if (!st.ok())
-            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " +
-                        st.message());
-          skinAccumulator.Add(skinFrame);
-          st = ComputeGlobalMatrices(src.skeleton, sourceLocal, sourceGlobal);
-          if (st.ok()) st = ComputeGlobalMatrices(tgt.skeleton, baselineResult.frames[f], baselineGlobal);
-          if (!st.ok())
-            return Fail("eval: " + motionPath + " frame " + std::to_string(f) + ": " + st.message());
-          feet.AddFrame(sourceGlobal, evaluator.targetGlobal(), baselineGlobal, rows[m][f].contacts);
-        }
-        const ClipMetrics summary = accumulator.Summary();
-        const FootMetrics feetSummary = feet.Summary();
-        PrintRow(methods[m].name, summary, methods[m].cpuMsPerFrame);
-        PrintFeetRow(feetSummary);
-        methodJson[methods[m].name] = SummaryJson(summary, methods[m].cpuMsPerFrame);
-        methodJson[methods[m].name]["feet"] = FeetJson(feetSummary);
-        skinSummaries.push_back(skinAccumulator.Summary());
-        methodJson[methods[m].name]["skin"] =
-            SkinJson(skinSummaries.back(), skinEvaluator->source().isSkin(),
-                     skinEvaluator->target().isSkin());
-      }
-      // The same contacts on the skins (the target's crude surface when it has none).
-      std::printf("  skin contacts (%s source, %s target): kept / measured, max gap %% H, max "
-                  "depth beyond the source's cm\n",
-                  skinEvaluator->source().isSkin() ? "skin" : "crude",
-                  skinEvaluator->target().isSkin() ? "skin" : "crude");
-      for (size_t m = 0; m < methods.size(); ++m) {
-        const SkinContactSummary& k = skinSummaries[m];
-        std::printf("  %-11s %5d / %5d  %6.2f  %6.2f\n", methods[m].name.c_str(), k.kept,
-                    k.measured, 100 * k.maxGapShare, 100 * k.maxExtraDepth);
-      }
-      nlohmann::json run;
-      run["motion"] = motionPath;
-      run["source"] = source->path;
-      run["target"] = target.path;
-      run["sourceHeight"] = src.height;
-      run["targetHeight"] = tgt.height;
-      run["frames"] = frames;
-      run["sourceFrames"] = fullFrames;
-      run["stride"] = stride;
-      run["frameRate"] = clip.frameRate;
-      run["methods"] = methodJson;
-      const std::string base = Stem(motionPath) + "__" + Stem(target.path);
-      if (!args->csvDir.empty()) {
-        const std::string path = args->csvDir + "/" + base + ".csv";
-        const std::string text = Csv(names, rows, clip.frameRate);
-        Status st = WriteFileAtomic(path, text.data(), text.size());
-        if (!st.ok()) return Fail("eval: " + st.message());
-        run["csv"] = path;
-      }
-      if (!args->svgDir.empty()) {
-        const std::string path = args->svgDir + "/" + base + ".svg";
-        const std::string text =
-            Svg(Stem(motionPath) + " -> " + Stem(target.path), names, rows, clip.frameRate);
-        Status st = WriteFileAtomic(path, text.data(), text.size());
-        if (!st.ok()) return Fail("eval: " + st.message());
-        run["svg"] = path;
-      }
-      runs.push_back(run);
-      std::fflush(stdout);
+      Status st = EvaluateRun(*args, *motion, motionPath, target, workDir, &runs);
+      if (!st.ok()) return Fail("eval: " + st.message());
     }
   }
   rmdir(workDir.c_str());
