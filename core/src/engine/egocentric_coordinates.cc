@@ -417,10 +417,9 @@ float ComputeReferencesAndImportances(const ComputeEgocentricCoordinates& stage,
 // 3.5 The kinematic path of entry c: C_k = |cos alpha_k| in c->pathCosine; returns
 // tau = sum |s_k| C_k, with the fallbacks for a zero-length path and a v orthogonal to it.
 float KinematicPathScale(const PosedSurface& surface, const PoseElements& elements,
-                         const JointState& joint, int e, const glm::vec3& v, bool onSurface,
-                         EgocentricCoordinate* c) {
+                         const JointState& joint, int e, const glm::vec3& v, float vLength,
+                         bool onSurface, EgocentricCoordinate* c) {
   const KinematicPath& path = GetKinematicPath(joint.joint, e);
-  const float vLength = glm::length(v);
   float tau = 0.0f, pathTotal = 0.0f;
   int k = 0;
   auto addSegment = [&](const glm::vec3& s, float sLength) {
@@ -480,9 +479,11 @@ void NormalizeDisplacements(const ComputeEgocentricCoordinates& stage,
       continue;
     }
     const glm::vec3 v = debug.displacementWorld;
-    const bool onSurface = !(glm::length(v) > kOnSurfaceFraction * stage.epsilon);
+    const float vLength = glm::length(v);
+    const bool onSurface = !(vLength > kOnSurfaceFraction * stage.epsilon);
     const glm::quat& frame = elements.frames[e];
-    const float tau = KinematicPathScale(*stage.surface, elements, joint, e, v, onSurface, &c);
+    const float tau =
+        KinematicPathScale(*stage.surface, elements, joint, e, v, vLength, onSurface, &c);
     c.displacementNormalized = (glm::conjugate(frame) * v) / tau;
     c.orientationDeviation = glm::conjugate(frame) * joint.rotationWorld;  // 3.6 beta = q_e^-1 q_J
     debug.kinematicPathScale = tau;
