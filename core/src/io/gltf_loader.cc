@@ -1290,6 +1290,158 @@ float DetectFrameRate(std::vector<float>& deltas) {
   return 30.0f;
 }
 
+// What one animation's channels share while they are read.
+struct AnimationContext {
+  const std::vector<int>& nodeToJoint;
+  std::string where;                // "animation N 'name'"
+  std::vector<char> targeted;       // joint x path already animated
+  std::vector<float> deltas;        // key time steps, for DetectFrameRate
+  bool warnedWeights = false;
+};
+
+// The channel's target node and path into `track`. `use` is false for a channel that is skipped
+// with a warning (morph weights, unknown paths, nodes outside the scene, repeated targets) or
+// without one (a target defined by an extension). `tw` gets the channel's name for messages.
+Status ReadChannelTarget(Doc& d, const json& jc, const std::string& cw, size_t samplerCount,
+                         AnimationContext* a, Track* track, int* sampler, std::string* tw,
+                         bool* use) {
+  *use = false;
+  int node = -1;
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, jc, "sampler", cw, samplerCount, "samplers", sampler, true));
+  const json* target = Find(jc, "target");
+  if (!target || !target->is_object()) return d.Error(cw + ": 'target' must be an object");
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, *target, "node", cw, d.nodeCount, "nodes", &node, false));
+  std::string path;
+  EGOMAP_RETURN_IF_ERROR(GetString(d, *target, "path", cw, &path));
+  if (path == "translation") {
+    track->path = TrackPath::kTranslation;
+  } else if (path == "rotation") {
+    track->path = TrackPath::kRotation;
+  } else if (path == "scale") {
+    track->path = TrackPath::kScale;
+  } else {
+    if (path == "weights" && !a->warnedWeights) {
+      d.Warn(a->where + ": morph target weights channels ignored");
+      a->warnedWeights = true;
+    } else if (path != "weights") {
+      d.Warn(cw + ": path '" + path + "' ignored");
+    }
+    return Status::Ok();
+  }
+  if (node < 0) return Status::Ok();  // targets defined by an extension
+  track->joint = a->nodeToJoint[node];
+  if (track->joint < 0) {
+    d.Warn(cw + ": node " + S(node) + " is not in the scene; channel ignored");
+    return Status::Ok();
+  }
+  *tw = cw + " (node " + S(node) + " " + path + ")";
+  char& seen = a->targeted[static_cast<size_t>(track->joint) * 3 + static_cast<int>(track->path)];
+  if (seen) {
+    d.Warn(*tw + " repeats a target of the same animation; ignored");
+    return Status::Ok();
+  }
+  seen = 1;
+  *use = true;
+  return Status::Ok();
+}
+
+// The sampler's interpolation and key times (non-negative, non-decreasing; a repeated time is
+// accepted with a warning), then its output values, one per key (three for CUBICSPLINE), with
+// the rotation keys normalised.
+Status ReadChannelSampler(Doc& d, const json& js, const std::string& sw, const std::string& tw,
+                          uint64_t maxKeys, AnimationContext* a, Track* track) {
+  int input = -1, output = -1;
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, js, "input", sw, d.accessorCount, "accessors", &input, true));
+  EGOMAP_RETURN_IF_ERROR(
+      GetIndex(d, js, "output", sw, d.accessorCount, "accessors", &output, true));
+  std::string interpolation = "LINEAR";
+  EGOMAP_RETURN_IF_ERROR(GetString(d, js, "interpolation", sw, &interpolation));
+  if (interpolation == "LINEAR") {
+    track->interpolation = Interpolation::kLinear;
+  } else if (interpolation == "STEP") {
+    track->interpolation = Interpolation::kStep;
+  } else if (interpolation == "CUBICSPLINE") {
+    track->interpolation = Interpolation::kCubicSpline;
+  } else {
+    return d.Error(sw + ": unknown interpolation '" + interpolation + "'");
+  }
+  uint64_t keys = 0, outCount = 0;
+  AccessorRequest ireq{tw + " input", 1, maxKeys, true, false};
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, input, ireq, &track->times, &keys));
+  const std::vector<float>& times = track->times;
+  bool warnedRepeat = false;
+  for (size_t k = 0; k < times.size(); ++k) {
+    if (times[k] < 0.0f) return d.Error(tw + ": key " + S(k) + " has a negative time");
+    if (k > 0 && times[k] == times[k - 1] && !warnedRepeat) {
+      // Accepted (a jump); WriteGlb refuses it, as the spec wants strictly increasing times.
+      d.Warn(tw + ": key time " + std::to_string(times[k]) + " repeats at key " + S(k));
+      warnedRepeat = true;
+    }
+    if (k > 0 && times[k] < times[k - 1])
+      return d.Error(tw + ": key times are not increasing at key " + S(k) + " (" +
+                     std::to_string(times[k]) + " after " + std::to_string(times[k - 1]) + ")");
+    if (k > 0 && times[k] > times[k - 1] && a->deltas.size() < 100000)
+      a->deltas.push_back(times[k] - times[k - 1]);
+  }
+  const int comps = track->path == TrackPath::kRotation ? 4 : 3;
+  const uint64_t perKey = track->interpolation == Interpolation::kCubicSpline ? 3 : 1;
+  std::vector<float> values;
+  AccessorRequest oreq{tw + " output", comps, maxKeys * 3, true, true};
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, output, oreq, &values, &outCount));
+  if (outCount != keys * perKey)
+    return d.Error(tw + ": output accessor " + S(output) + " has " + S(outCount) +
+                   " values for " + S(keys) + " keys (" + interpolation + " needs " +
+                   S(keys * perKey) + ")");
+  track->values.resize(outCount);
+  for (size_t v = 0; v < outCount; ++v) {
+    glm::vec4 value(values[comps * v], values[comps * v + 1], values[comps * v + 2],
+                    comps == 4 ? values[comps * v + 3] : 0.0f);
+    const bool isKeyValue = perKey == 1 || v % 3 == 1;
+    if (track->path == TrackPath::kRotation && isKeyValue) {
+      float len = glm::length(value);
+      if (len < 1e-6f) return d.Error(tw + ": key " + S(v / perKey) + " is a zero quaternion");
+      value /= len;
+    }
+    track->values[v] = value;
+  }
+  return Status::Ok();
+}
+
+// Animation `index` as a clip on the skeleton's joints, its frame rate from the key steps.
+Status ReadAnimation(Doc& d, const json& ja, size_t index, const std::vector<int>& nodeToJoint,
+                     int jointCount, AnimationClip* clip) {
+  const uint64_t maxKeys = static_cast<uint64_t>(std::max(d.options->limits.maxFrames, 1));
+  EGOMAP_RETURN_IF_ERROR(GetString(d, ja, "name", "animation " + S(index), &clip->name));
+  if (clip->name.empty()) clip->name = "animation" + S(index);
+  AnimationContext a{nodeToJoint, "animation " + S(index) + " '" + clip->name + "'",
+                     std::vector<char>(static_cast<size_t>(jointCount) * 3, 0), {}, false};
+  const json* channels = Find(ja, "channels");
+  const json* samplers = Find(ja, "samplers");
+  if (!channels || !channels->is_array() || !samplers || !samplers->is_array())
+    return d.Error(a.where + ": 'channels' and 'samplers' must be arrays");
+  for (size_t c = 0; c < channels->size(); ++c) {
+    const std::string cw = a.where + " channel " + S(c);
+    Track track;
+    int sampler = -1;
+    std::string tw;
+    bool use = false;
+    EGOMAP_RETURN_IF_ERROR(ReadChannelTarget(d, (*channels)[c], cw, samplers->size(), &a, &track,
+                                             &sampler, &tw, &use));
+    if (!use) continue;
+    const std::string sw = a.where + " sampler " + S(sampler);
+    EGOMAP_RETURN_IF_ERROR(
+        ReadChannelSampler(d, (*samplers)[sampler], sw, tw, maxKeys, &a, &track));
+    clip->duration = std::max(clip->duration, track.times.back());
+    clip->tracks.push_back(std::move(track));
+  }
+  clip->frameRate = DetectFrameRate(a.deltas);
+  if (clip->frameCount() > d.options->limits.maxFrames)
+    return d.Error(a.where + ": " + std::to_string(clip->frameCount()) + " frames at " +
+                   std::to_string(clip->frameRate) + " fps, over the limit of " +
+                   std::to_string(d.options->limits.maxFrames));
+  return Status::Ok();
+}
+
 Status ReadAnimations(Doc& d, Asset* asset) {
   const json* animations = nullptr;
   size_t count = 0;
@@ -1297,125 +1449,10 @@ Status ReadAnimations(Doc& d, Asset* asset) {
   const Skeleton& skeleton = asset->skeleton;
   std::vector<int> nodeToJoint(d.nodeCount, -1);
   for (int j = 0; j < skeleton.jointCount(); ++j) nodeToJoint[skeleton.sourceIndex[j]] = j;
-  const uint64_t maxKeys = static_cast<uint64_t>(std::max(d.options->limits.maxFrames, 1));
   for (size_t a = 0; a < count; ++a) {
-    const json& ja = (*animations)[a];
     AnimationClip clip;
-    EGOMAP_RETURN_IF_ERROR(GetString(d, ja, "name", "animation " + S(a), &clip.name));
-    if (clip.name.empty()) clip.name = "animation" + S(a);
-    const std::string aw = "animation " + S(a) + " '" + clip.name + "'";
-    const json* channels = Find(ja, "channels");
-    const json* samplers = Find(ja, "samplers");
-    if (!channels || !channels->is_array() || !samplers || !samplers->is_array())
-      return d.Error(aw + ": 'channels' and 'samplers' must be arrays");
-    std::vector<float> deltas;
-    std::vector<char> targeted(static_cast<size_t>(skeleton.jointCount()) * 3, 0);
-    bool warnedWeights = false;
-    for (size_t c = 0; c < channels->size(); ++c) {
-      const json& jc = (*channels)[c];
-      const std::string cw = aw + " channel " + S(c);
-      int sampler = -1, node = -1;
-      EGOMAP_RETURN_IF_ERROR(
-          GetIndex(d, jc, "sampler", cw, samplers->size(), "samplers", &sampler, true));
-      const json* target = Find(jc, "target");
-      if (!target || !target->is_object()) return d.Error(cw + ": 'target' must be an object");
-      EGOMAP_RETURN_IF_ERROR(GetIndex(d, *target, "node", cw, d.nodeCount, "nodes", &node, false));
-      std::string path;
-      EGOMAP_RETURN_IF_ERROR(GetString(d, *target, "path", cw, &path));
-      Track track;
-      if (path == "translation") {
-        track.path = TrackPath::kTranslation;
-      } else if (path == "rotation") {
-        track.path = TrackPath::kRotation;
-      } else if (path == "scale") {
-        track.path = TrackPath::kScale;
-      } else {
-        if (path == "weights" && !warnedWeights) {
-          d.Warn(aw + ": morph target weights channels ignored");
-          warnedWeights = true;
-        } else if (path != "weights") {
-          d.Warn(cw + ": path '" + path + "' ignored");
-        }
-        continue;
-      }
-      if (node < 0) continue;  // targets defined by an extension
-      track.joint = nodeToJoint[node];
-      if (track.joint < 0) {
-        d.Warn(cw + ": node " + S(node) + " is not in the scene; channel ignored");
-        continue;
-      }
-      const std::string tw = cw + " (node " + S(node) + " " + path + ")";
-      char& seen = targeted[static_cast<size_t>(track.joint) * 3 + static_cast<int>(track.path)];
-      if (seen) {
-        d.Warn(tw + " repeats a target of the same animation; ignored");
-        continue;
-      }
-      seen = 1;
-      const json& js = (*samplers)[sampler];
-      int input = -1, output = -1;
-      const std::string sw = aw + " sampler " + S(sampler);
-      EGOMAP_RETURN_IF_ERROR(
-          GetIndex(d, js, "input", sw, d.accessorCount, "accessors", &input, true));
-      EGOMAP_RETURN_IF_ERROR(
-          GetIndex(d, js, "output", sw, d.accessorCount, "accessors", &output, true));
-      std::string interpolation = "LINEAR";
-      EGOMAP_RETURN_IF_ERROR(GetString(d, js, "interpolation", sw, &interpolation));
-      if (interpolation == "LINEAR") {
-        track.interpolation = Interpolation::kLinear;
-      } else if (interpolation == "STEP") {
-        track.interpolation = Interpolation::kStep;
-      } else if (interpolation == "CUBICSPLINE") {
-        track.interpolation = Interpolation::kCubicSpline;
-      } else {
-        return d.Error(sw + ": unknown interpolation '" + interpolation + "'");
-      }
-      uint64_t keys = 0, outCount = 0;
-      AccessorRequest ireq{tw + " input", 1, maxKeys, true, false};
-      EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, input, ireq, &track.times, &keys));
-      bool warnedRepeat = false;
-      for (size_t k = 0; k < track.times.size(); ++k) {
-        if (track.times[k] < 0.0f) return d.Error(tw + ": key " + S(k) + " has a negative time");
-        if (k > 0 && track.times[k] == track.times[k - 1] && !warnedRepeat) {
-          // Accepted (a jump); WriteGlb refuses it, as the spec wants strictly increasing times.
-          d.Warn(tw + ": key time " + std::to_string(track.times[k]) + " repeats at key " + S(k));
-          warnedRepeat = true;
-        }
-        if (k > 0 && track.times[k] < track.times[k - 1])
-          return d.Error(tw + ": key times are not increasing at key " + S(k) + " (" +
-                         std::to_string(track.times[k]) + " after " +
-                         std::to_string(track.times[k - 1]) + ")");
-        if (k > 0 && track.times[k] > track.times[k - 1] && deltas.size() < 100000)
-          deltas.push_back(track.times[k] - track.times[k - 1]);
-      }
-      const int comps = track.path == TrackPath::kRotation ? 4 : 3;
-      const uint64_t perKey = track.interpolation == Interpolation::kCubicSpline ? 3 : 1;
-      std::vector<float> values;
-      AccessorRequest oreq{tw + " output", comps, maxKeys * 3, true, true};
-      EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, output, oreq, &values, &outCount));
-      if (outCount != keys * perKey)
-        return d.Error(tw + ": output accessor " + S(output) + " has " + S(outCount) +
-                       " values for " + S(keys) + " keys (" + interpolation + " needs " +
-                       S(keys * perKey) + ")");
-      track.values.resize(outCount);
-      for (size_t v = 0; v < outCount; ++v) {
-        glm::vec4 value(values[comps * v], values[comps * v + 1], values[comps * v + 2],
-                        comps == 4 ? values[comps * v + 3] : 0.0f);
-        const bool isKeyValue = perKey == 1 || v % 3 == 1;
-        if (track.path == TrackPath::kRotation && isKeyValue) {
-          float len = glm::length(value);
-          if (len < 1e-6f) return d.Error(tw + ": key " + S(v / perKey) + " is a zero quaternion");
-          value /= len;
-        }
-        track.values[v] = value;
-      }
-      clip.duration = std::max(clip.duration, track.times.back());
-      clip.tracks.push_back(std::move(track));
-    }
-    clip.frameRate = DetectFrameRate(deltas);
-    if (clip.frameCount() > d.options->limits.maxFrames)
-      return d.Error(aw + ": " + std::to_string(clip.frameCount()) + " frames at " +
-                     std::to_string(clip.frameRate) + " fps, over the limit of " +
-                     std::to_string(d.options->limits.maxFrames));
+    EGOMAP_RETURN_IF_ERROR(
+        ReadAnimation(d, (*animations)[a], a, nodeToJoint, skeleton.jointCount(), &clip));
     asset->clips.push_back(std::move(clip));
   }
   return Status::Ok();
