@@ -109,6 +109,107 @@ Status WriteMeshGroup(const Asset& asset, const std::vector<size_t>& group, BinB
   return Status::Ok();
 }
 
+void AddChild(json* nodes, int parent, int child) {
+  json& node = (*nodes)[parent];
+  if (!node.contains("children")) node["children"] = json::array();
+  node["children"].push_back(child);
+}
+
+// One node per joint with its rest transform; roots go into the scene.
+Status WriteJointNodes(const Skeleton& skeleton, json* nodes, json* sceneNodes) {
+  const int n = skeleton.jointCount();
+  for (int j = 0; j < n; ++j) {
+    const Transform& t = skeleton.restLocal[j];
+    const int p = skeleton.parents[j];
+    if (p >= j || p < Skeleton::kNoParent)
+      return Status::Error("WriteGlb: joint " + S(j) + " has an invalid parent");
+    if (!IsFinite(t.translation) || !IsFinite(t.rotation) || !IsFinite(t.scale))
+      return Status::Error("WriteGlb: joint '" + skeleton.names[j] +
+                           "' has a non-finite transform");
+    float r[4];
+    QuatToXyzw(glm::normalize(t.rotation), r);
+    nodes->push_back({{"name", skeleton.names[j]},
+                      {"translation", Array(&t.translation.x, 3)},
+                      {"rotation", Array(r, 4)},
+                      {"scale", Array(&t.scale.x, 3)}});
+  }
+  for (int j = 0; j < n; ++j) {
+    if (skeleton.parents[j] >= 0) {
+      AddChild(nodes, skeleton.parents[j], j);
+    } else {
+      sceneNodes->push_back(j);
+    }
+  }
+  return Status::Ok();
+}
+
+// The skins, their inverse bind matrices made exactly affine (the validator checks the last row).
+Status WriteSkins(const Asset& asset, BinBuilder* bin, json* skins) {
+  const int n = asset.skeleton.jointCount();
+  for (size_t s = 0; s < asset.skins.size(); ++s) {
+    const Skin& skin = asset.skins[s];
+    if (skin.joints.empty() || skin.inverseBindMatrices.size() != skin.joints.size())
+      return Status::Error("WriteGlb: skin " + S(s) + " needs one inverse bind matrix per joint");
+    std::vector<glm::mat4> ibm = skin.inverseBindMatrices;
+    json joints = json::array();
+    for (size_t k = 0; k < skin.joints.size(); ++k) {
+      if (skin.joints[k] < 0 || skin.joints[k] >= n)
+        return Status::Error("WriteGlb: skin " + S(s) + " joint " + S(k) + " out of range");
+      if (!IsFinite(ibm[k])) return Status::Error("WriteGlb: skin " + S(s) + " non-finite IBM");
+      ibm[k][0][3] = ibm[k][1][3] = ibm[k][2][3] = 0.0f;
+      ibm[k][3][3] = 1.0f;
+      joints.push_back(skin.joints[k]);
+    }
+    int accessor = bin->AddAccessor(&ibm[0][0][0], ibm.size(), kFloat, "MAT4", 16, 0);
+    skins->push_back({{"name", skin.name}, {"joints", joints}, {"inverseBindMatrices", accessor}});
+  }
+  return Status::Ok();
+}
+
+// One glTF mesh per (node, skin), since a node carries one mesh and one skin; a second mesh of
+// a node hangs on an extra child node.
+Status WriteMeshes(const Asset& asset, BinBuilder* bin, json* nodes, json* sceneNodes,
+                   json* meshes, json* materials) {
+  const int n = asset.skeleton.jointCount();
+  std::vector<std::pair<std::pair<int, int>, std::vector<size_t>>> groups;
+  for (size_t i = 0; i < asset.meshes.size(); ++i) {
+    const MeshPrimitive& prim = asset.meshes[i];
+    if (prim.node >= n || prim.skin >= static_cast<int>(asset.skins.size()))
+      return Status::Error("WriteGlb: mesh primitive " + S(i) + " has an invalid node or skin");
+    std::pair<int, int> key(prim.node, prim.skin);
+    auto it =
+        std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == key; });
+    if (it == groups.end()) {
+      groups.push_back({key, {i}});
+    } else {
+      it->second.push_back(i);
+    }
+  }
+  std::vector<char> nodeHasMesh(static_cast<size_t>(n), 0);
+  for (const auto& group : groups) {
+    json mesh;
+    EGOMAP_RETURN_IF_ERROR(WriteMeshGroup(asset, group.second, bin, materials, &mesh));
+    if (mesh.is_null()) continue;
+    const int node = group.first.first, skin = group.first.second;
+    int target = node;
+    if (node < 0 || nodeHasMesh[node]) {
+      target = static_cast<int>(nodes->size());
+      nodes->push_back({{"name", mesh["name"].get<std::string>() + "_mesh"}});
+      if (node >= 0) {
+        AddChild(nodes, node, target);
+      } else {
+        sceneNodes->push_back(target);
+      }
+    } else {
+      nodeHasMesh[node] = 1;
+    }
+    (*nodes)[target]["mesh"] = meshes->size();
+    if (skin >= 0) (*nodes)[target]["skin"] = skin;
+    meshes->push_back(std::move(mesh));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<AnimationClip>& clips,
@@ -120,96 +221,13 @@ Expected<std::vector<uint8_t>> WriteGlb(const Asset& asset, const std::vector<An
       skeleton.restLocal.size() != static_cast<size_t>(n))
     return Status::Error("WriteGlb: inconsistent skeleton arrays");
   BinBuilder bin;
-  json nodes = json::array();
-  for (int j = 0; j < n; ++j) {
-    const Transform& t = skeleton.restLocal[j];
-    const int p = skeleton.parents[j];
-    if (p >= j || p < Skeleton::kNoParent)
-      return Status::Error("WriteGlb: joint " + S(j) + " has an invalid parent");
-    if (!IsFinite(t.translation) || !IsFinite(t.rotation) || !IsFinite(t.scale))
-      return Status::Error("WriteGlb: joint '" + skeleton.names[j] +
-                           "' has a non-finite transform");
-    float r[4];
-    QuatToXyzw(glm::normalize(t.rotation), r);
-    nodes.push_back({{"name", skeleton.names[j]},
-                     {"translation", Array(&t.translation.x, 3)},
-                     {"rotation", Array(r, 4)},
-                     {"scale", Array(&t.scale.x, 3)}});
-  }
-  auto addChild = [&](int parent, int child) {
-    if (!nodes[parent].contains("children")) nodes[parent]["children"] = json::array();
-    nodes[parent]["children"].push_back(child);
-  };
-  json sceneNodes = json::array();
-  for (int j = 0; j < n; ++j) {
-    if (skeleton.parents[j] >= 0) {
-      addChild(skeleton.parents[j], j);
-    } else {
-      sceneNodes.push_back(j);
-    }
-  }
-
+  json nodes = json::array(), sceneNodes = json::array();
+  EGOMAP_RETURN_IF_ERROR(WriteJointNodes(skeleton, &nodes, &sceneNodes));
   json skins = json::array();
-  for (size_t s = 0; s < asset.skins.size(); ++s) {
-    const Skin& skin = asset.skins[s];
-    if (skin.joints.empty() || skin.inverseBindMatrices.size() != skin.joints.size())
-      return Status::Error("WriteGlb: skin " + S(s) + " needs one inverse bind matrix per joint");
-    std::vector<glm::mat4> ibm = skin.inverseBindMatrices;
-    json joints = json::array();
-    for (size_t k = 0; k < skin.joints.size(); ++k) {
-      if (skin.joints[k] < 0 || skin.joints[k] >= n)
-        return Status::Error("WriteGlb: skin " + S(s) + " joint " + S(k) + " out of range");
-      if (!IsFinite(ibm[k])) return Status::Error("WriteGlb: skin " + S(s) + " non-finite IBM");
-      // Affine matrices only (the validator checks the last row exactly).
-      ibm[k][0][3] = ibm[k][1][3] = ibm[k][2][3] = 0.0f;
-      ibm[k][3][3] = 1.0f;
-      joints.push_back(skin.joints[k]);
-    }
-    int accessor = bin.AddAccessor(&ibm[0][0][0], ibm.size(), kFloat, "MAT4", 16, 0);
-    skins.push_back({{"name", skin.name}, {"joints", joints}, {"inverseBindMatrices", accessor}});
-  }
-
+  EGOMAP_RETURN_IF_ERROR(WriteSkins(asset, &bin, &skins));
   json meshes = json::array(), materials = json::array();
-  if (options.includeMeshes) {
-    // One glTF mesh per (node, skin): a node carries one mesh and one skin.
-    std::vector<std::pair<std::pair<int, int>, std::vector<size_t>>> groups;
-    for (size_t i = 0; i < asset.meshes.size(); ++i) {
-      const MeshPrimitive& prim = asset.meshes[i];
-      if (prim.node >= n || prim.skin >= static_cast<int>(asset.skins.size()))
-        return Status::Error("WriteGlb: mesh primitive " + S(i) + " has an invalid node or skin");
-      std::pair<int, int> key(prim.node, prim.skin);
-      auto it =
-          std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == key; });
-      if (it == groups.end()) {
-        groups.push_back({key, {i}});
-      } else {
-        it->second.push_back(i);
-      }
-    }
-    std::vector<char> nodeHasMesh(static_cast<size_t>(n), 0);
-    for (const auto& group : groups) {
-      json mesh;
-      EGOMAP_RETURN_IF_ERROR(WriteMeshGroup(asset, group.second, &bin, &materials, &mesh));
-      if (mesh.is_null()) continue;
-      const int node = group.first.first, skin = group.first.second;
-      int target = node;
-      if (node < 0 || nodeHasMesh[node]) {
-        // The node already carries a mesh: hang this one on an extra child node.
-        target = static_cast<int>(nodes.size());
-        nodes.push_back({{"name", mesh["name"].get<std::string>() + "_mesh"}});
-        if (node >= 0) {
-          addChild(node, target);
-        } else {
-          sceneNodes.push_back(target);
-        }
-      } else {
-        nodeHasMesh[node] = 1;
-      }
-      nodes[target]["mesh"] = meshes.size();
-      if (skin >= 0) nodes[target]["skin"] = skin;
-      meshes.push_back(std::move(mesh));
-    }
-  }
+  if (options.includeMeshes)
+    EGOMAP_RETURN_IF_ERROR(WriteMeshes(asset, &bin, &nodes, &sceneNodes, &meshes, &materials));
 
   json animations = json::array();
   std::map<std::vector<float>, int> inputs;
