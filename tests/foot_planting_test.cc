@@ -190,5 +190,67 @@ TEST(FootPlanting, PlantedFeetStayOnTheFloorOnCmu0101) {
   }
 }
 
+// CMU 01_01 as `egomap eval --max-frames 240` samples it (one frame in 12, the whole clip): no
+// foot goes under the floor, on the skin, by more than the baseline's or 0.5 cm. The heel and toe
+// points are on the floor only near the rest orientation; the sole (the foot effector's support
+// points, the toes joint carrying those beyond it) is what stands on it. Before the sole was held,
+// 4.5 cm onto the performer (a toe-down foot's tip), 11.5 onto CesiumMan and RiggedFigure (their
+// feet rolled under the heel and toe points); measured now 0.16, 0.19, 0.01 cm.
+TEST(FootPlanting, FeetStayAboveTheFloorOnCmu0101AsTheEvalSamplesIt) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  AnimationClip clip = m.clips[0];
+  clip.frameRate /= 12.0f;
+  for (const std::string& path : {test::SourcePath("assets/characters/performer.glb"),
+                                 test::SharedData("characters/khronos_CesiumMan.glb"),
+                                 test::SharedData("characters/khronos_RiggedFigure.glb")}) {
+    const Asset a = LoadFile(path);
+    const Character target = Build(a);
+    const FeetResult r = MeasureFeet(source, clip, target, a);
+    Print((path.substr(path.rfind('/') + 1) + " egocentric").c_str(), r.egocentric);
+    Print((path.substr(path.rfind('/') + 1) + " baseline").c_str(), r.baseline);
+    EXPECT_TRUE(r.egocentric.onSkin) << path;
+    EXPECT_GT(r.egocentric.plantedSamples, 100) << path;
+    EXPECT_LT(r.egocentric.maxDepthBelowFloor, 0.005f) << path;
+    EXPECT_LE(r.egocentric.maxDepthBelowFloor, r.baseline.maxDepthBelowFloor) << path;
+    EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << path;
+  }
+}
+
+// A skeleton-only source's sole is a guess under a guessed floor: onto a skinned target its depth
+// is not carried (above), onto itself it is, so the clip comes back. CMU 01_01's estimated sole
+// goes centimetres under its floor (a toe-down foot), which the floor must then leave alone.
+TEST(FootPlanting, SkeletonOnlySourceOntoItselfKeepsItsSoleDepth) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character c = Build(m);
+  ASSERT_FALSE(c.floorFromSkin);
+  AnimationClip clip = m.clips[0];
+  clip.frameRate /= 12.0f;
+  const FootContactPoints points = ComputeFootContactPoints(c);
+  auto r = Retargeter::Create(c, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  std::vector<Transform> local(c.skeleton.jointCount()), out(c.skeleton.jointCount());
+  std::vector<glm::mat4> sourceGlobal(local.size()), targetGlobal(local.size());
+  float deepest = 0.0f, worst = 0.0f;
+  for (int f = 0; f < clip.frameCount(); ++f) {
+    ASSERT_OK(SampleClip(c.skeleton, clip, f / clip.frameRate, local));
+    ASSERT_OK((*r)->Retarget(local, out, 1.0f / clip.frameRate));
+    ASSERT_OK(ComputeGlobalMatrices(c.skeleton, local, sourceGlobal));
+    ASSERT_OK(ComputeGlobalMatrices(c.skeleton, out, targetGlobal));
+    for (int side = 0; side < 2; ++side)
+      deepest = std::max(deepest, c.floorY - LowestSoleHeight(points, side, sourceGlobal, c.upWorld));
+    for (size_t j = 0; j < local.size(); ++j)
+      worst = std::max(worst, glm::length(PositionOf(sourceGlobal[j]) - PositionOf(targetGlobal[j])));
+  }
+  std::printf("cmu 01_01 onto itself: sole down to %.2f cm under the floor, worst joint %.2e m\n",
+              100 * deepest, worst);
+  EXPECT_GT(deepest, 0.02f);  // the depth the floor must carry
+  EXPECT_LT(worst, 1e-5f);
+}
+
 }  // namespace
 }  // namespace egomap

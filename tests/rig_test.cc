@@ -48,6 +48,7 @@ void ExpectSameCharacter(const Character& file, const Character& rig, const std:
   EXPECT_EQ(file.height, rig.height) << what;
   EXPECT_EQ(file.hipsHeight, rig.hipsHeight) << what;
   EXPECT_EQ(file.floorY, rig.floorY) << what;
+  EXPECT_EQ(file.floorFromSkin, rig.floorFromSkin) << what;
   EXPECT_TRUE(SameBits(file.segmentLength, rig.segmentLength)) << what;
   EXPECT_EQ(file.surface.source, rig.surface.source) << what;
   EXPECT_TRUE(SameBits(file.surface.capsuleRadius, rig.surface.capsuleRadius)) << what;

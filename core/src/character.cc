@@ -194,6 +194,7 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
   const float headY = restPosition(HumanBone::kHead).y;
   if (haveVertices && maxY > headY) {
     c.floorY = minY;
+    c.floorFromSkin = true;
     c.height = maxY - minY;
   } else {
     float lowest = 1e30f;

@@ -34,6 +34,9 @@ struct Character {
   float height = 0.0f;      // standing height, metres
   float hipsHeight = 0.0f;  // rest hips above the floor
   float floorY = 0.0f;
+  // True when floorY is the skin's lowest point at rest; false when it is guessed from the joints
+  // (a skeleton-only BVH: the lowest foot joint, or 0), and so is the sole under it.
+  bool floorFromSkin = false;
   BodySurfaceCalibration surface;
   // Length of each required-bone segment from its RequiredParent (0 for hips), at rest.
   std::array<float, kHumanBoneCount> segmentLength;

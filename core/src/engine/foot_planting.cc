@@ -64,9 +64,15 @@ void LegOntoGoal(const glm::vec3& hip, const glm::vec3& knee, const glm::vec3& a
   d = std::max(d, std::fabs(l1 - l2) + band);
   // Angles between the thigh and shank directions, in forms that stay accurate near straight:
   // d^2 = (l1 + l2)^2 - 4 l1 l2 sin^2(bend / 2).
-  const float bendNow = std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
   const float halfSine = std::sqrt(std::max(0.0f, (reach - d) * (reach + d)) / (4.0f * l1 * l2));
   const float bendGoal = 2.0f * std::asin(std::min(1.0f, halfSine));
+  // The unsigned bend: a knee bent slightly backwards (khronos_CesiumMan standing) ends short
+  // of the goal's bend by twice its backward bend (the ankle 0.4 cm past its goal), but the turn
+  // is 0 at the leg's own distance, so a tiny correction stays tiny. Flipping such a knee forward
+  // at once moved it by a centimetre for a millimetre of goal (foot_touching_knee onto bighead
+  // lost a contact), and repeating the turn amplifies a millimetre near that point eightfold (a
+  // 1.6 cm knee pop onto the child).
+  const float bendNow = std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
   const glm::quat bend = glm::angleAxis(bendGoal - bendNow, axis);
   const glm::vec3 ankleBent = knee + bend * v;
   const glm::quat swing = RotationBetween(glm::normalize(ankleBent - hip), glm::normalize(goal - hip));
@@ -103,8 +109,36 @@ FootContactPoints ComputeFootContactPoints(const Character& c) {
       out.points[side][1] =
           PointOn(c, foot, onFloor(ankle + kFootToeReachRatio * c.height * c.forwardWorld));
     }
+    // The sole: the effector's points, the toes joint carrying those beyond it.
+    const EffectorShape& shape = c.surface.effector[Index(kLeg[side])];
+    if (!shape.calibrated) {
+      out.sole[side][0] = out.points[side][0];
+      out.sole[side][1] = out.points[side][1];
+      out.soleCount[side] = 2;
+      continue;
+    }
+    const HumanBone footBone = kFootBone[side];
+    const glm::vec3 toesWorld = toes >= 0 ? PositionOf(c.restGlobal[toes]) : ankle;
+    for (int k = 0; k < kSolePointCount; ++k) {
+      const glm::vec3 canonical = k < kEffectorDirectionCount
+                                      ? shape.pointCanonical[k]
+                                      : shape.contactPointCanonical[k - kEffectorDirectionCount];
+      const glm::vec3 p = c.restPose.positionWorld[Index(footBone)] +
+                          c.restPose.rotationWorld[Index(footBone)] * canonical;
+      const bool onToes = toes >= 0 && glm::dot(p - toesWorld, toesWorld - ankle) > 0.0f;
+      out.sole[side][k] = PointOn(c, onToes ? toes : foot, p);
+    }
+    out.soleCount[side] = kSolePointCount;
   }
   return out;
+}
+
+float LowestSoleHeight(const FootContactPoints& points, int side, Span<const glm::mat4> globalWorld,
+                       const glm::vec3& up) {
+  float lowest = 3.4e38f;
+  for (int k = 0; k < points.soleCount[side]; ++k)
+    lowest = std::min(lowest, glm::dot(ContactPointWorld(points.sole[side][k], globalWorld), up));
+  return lowest;
 }
 
 Status PlantFeet::Validate() const {
@@ -125,11 +159,20 @@ Status PlantFeet::Validate() const {
     const size_t n = static_cast<size_t>(source->skeleton.jointCount());
     if (sourceGlobalWorld.size() != n) errors += "sourceGlobalWorld has the wrong size; ";
     if (!(source->height > 0.0f)) errors += "the source height must be positive; ";
-    if (sourcePoints)
+    if (sourcePoints) {
       for (const auto& foot : sourcePoints->points)
         for (const auto& p : foot)
           if (p.joint < 0 || static_cast<size_t>(p.joint) >= n)
             errors += "a source contact point has no joint; ";
+      for (int side = 0; side < 2; ++side) {
+        const int count = sourcePoints->soleCount[side];
+        if (count < 1 || count > kSolePointCount) errors += "a source sole has no points; ";
+        for (int k = 0; k < count && k < kSolePointCount; ++k) {
+          const int joint = sourcePoints->sole[side][k].joint;
+          if (joint < 0 || static_cast<size_t>(joint) >= n) errors += "a source sole point has no joint; ";
+        }
+      }
+    }
   }
   if (target) {
     const size_t n = static_cast<size_t>(target->skeleton.jointCount());
@@ -137,15 +180,53 @@ Status PlantFeet::Validate() const {
         scratchHasRotation.size() != n)
       errors += "the target spans have the wrong size; ";
     if (!(target->height > 0.0f)) errors += "the target height must be positive; ";
-    if (targetPoints)
+    if (targetPoints) {
       for (const auto& foot : targetPoints->points)
         for (const auto& p : foot)
           if (p.joint < 0 || static_cast<size_t>(p.joint) >= n)
             errors += "a target contact point has no joint; ";
+      for (int side = 0; side < 2; ++side) {
+        const int count = targetPoints->soleCount[side];
+        if (count < 1 || count > kSolePointCount) errors += "a target sole has no points; ";
+        for (int k = 0; k < count && k < kSolePointCount; ++k) {
+          const int joint = targetPoints->sole[side][k].joint;
+          if (joint < 0 || static_cast<size_t>(joint) >= n) errors += "a target sole point has no joint; ";
+        }
+      }
+    }
   }
   if (errors.empty()) return Status::Ok();
   errors.resize(errors.size() - 2);
   return Status::Error("plant feet: " + errors);
+}
+
+PlantFeet::SoleFloor PlantFeet::SoleLifts(const std::array<glm::vec3, 2>& ankleGoal,
+                                          const std::array<glm::quat, 2>& footTurn,
+                                          const std::array<int, 2>& footJoint) const {
+  const glm::vec3 upS = source->upWorld, upT = target->upWorld;
+  const float hs = source->height;
+  // A guessed floor under a guessed sole (a skeleton-only source onto a skinned target) says
+  // nothing about a foot going through the ground: CMU 01_01's toe end goes 5.6 cm under the
+  // floor its toes stand on. Then the target's sole stays on its floor; else the source's depth
+  // is carried over scaled, like any floor distance (source = target stays exact).
+  const bool carryDepth = source->floorFromSkin || !target->floorFromSkin;
+  SoleFloor out;
+  for (int side = 0; side < 2; ++side) {
+    const float sourceSole = LowestSoleHeight(*sourcePoints, side, sourceGlobalWorld, upS) - source->floorY;
+    out.support[side] =
+        1.0f - Smoothstep(options.releaseHeight * hs, options.floorBand * hs, sourceSole);
+    const float allowed =
+        target->floorY + (carryDepth ? hipsHeightRatio * std::min(0.0f, sourceSole) : 0.0f);
+    const glm::vec3 ankle = PositionOf(targetGlobalWorld[footJoint[side]]);
+    float lowest = 3.4e38f;
+    for (int k = 0; k < targetPoints->soleCount[side]; ++k) {
+      const glm::vec3 p = ContactPointWorld(targetPoints->sole[side][k], targetGlobalWorld);
+      lowest = std::min(lowest, glm::dot(ankleGoal[side] + footTurn[side] * (p - ankle), upT));
+    }
+    // The dead band keeps float noise from moving the identity.
+    out.lift[side] = std::max(0.0f, allowed - lowest - kDeadBand * target->height);
+  }
+  return out;
 }
 
 Status PlantFeet::Run() const {
@@ -239,6 +320,21 @@ Status PlantFeet::Run() const {
       footTurn[side] = RotationBetween(glm::normalize(from), glm::normalize(to));
     ankleGoal[side] = goal.goalWorld[0] + footTurn[side] * (ankle - goal.currentWorld[0]);
   }
+  // 2b. The floor holds the sole (SoleLifts). The hips rise by the largest lift of a foot that
+  // carries the body (its source sole near the floor): a straight standing leg shortened by 2.7 cm
+  // bends its knee by 36 degrees (khronos_CesiumMan), the whole body rising keeps the pose and the
+  // contacts between the legs. A foot that carries nothing rides up with the body; a carrying
+  // foot stays where the floor wants it.
+  const SoleFloor sole = SoleLifts(ankleGoal, footTurn, footJoint);
+  float raise = 0.0f;
+  for (int side = 0; side < 2; ++side) raise = std::max(raise, sole.support[side] * sole.lift[side]);
+  for (int side = 0; side < 2; ++side) {
+    const float up = std::max(sole.lift[side], (1.0f - sole.support[side]) * raise);
+    if (!(up > 0.0f)) continue;
+    ankleGoal[side] += up * upT;
+    goals[side].moved = true;
+    anyMoved = true;
+  }
   if (!anyMoved && !(next.hipsDrop > 0.0f)) {
     next.haveDrop = true;
     *state = next;
@@ -253,7 +349,7 @@ Status PlantFeet::Run() const {
   for (int side = 0; side < 2; ++side) {
     if (!(goals[side].plantWeight > 0.0f)) continue;
     const int knee = target->resolvedJoint[Index(LimbMidBone(kLeg[side]))];
-    const glm::vec3 hip = PositionOf(targetGlobalWorld[hipJoint[side]]);
+    const glm::vec3 hip = PositionOf(targetGlobalWorld[hipJoint[side]]) + raise * upT;
     const glm::vec3 kneeWorld = PositionOf(targetGlobalWorld[knee]);
     const glm::vec3 ankleWorld = PositionOf(targetGlobalWorld[footJoint[side]]);
     const float full = glm::length(kneeWorld - hip) + glm::length(ankleWorld - kneeWorld);
@@ -275,18 +371,19 @@ Status PlantFeet::Run() const {
   const Skeleton& skel = target->skeleton;
   const int hips = target->resolvedJoint[Index(HumanBone::kHips)];
   for (size_t i = 0; i < scratchHasRotation.size(); ++i) scratchHasRotation[i] = 0;
-  if (drop > 0.0f) {
+  const float hipsUp = raise - drop;
+  if (hipsUp != 0.0f) {
     const int parent = skel.parents[hips];
-    const glm::vec3 dropWorld = -drop * upT;
+    const glm::vec3 moveWorld = hipsUp * upT;
     targetLocal[hips].translation +=
-        parent < 0 ? dropWorld : glm::vec3(glm::inverse(targetGlobalWorld[parent]) * glm::vec4(dropWorld, 0.0f));
+        parent < 0 ? moveWorld : glm::vec3(glm::inverse(targetGlobalWorld[parent]) * glm::vec4(moveWorld, 0.0f));
     ForwardKinematicsWithGlobalRotations(skel, targetLocal, scratchRotationWorld, scratchHasRotation,
                                          targetGlobalWorld);
   }
 
   // 4. Each leg turned onto its ankle goal with the least change (LegOntoGoal), the foot turned.
   for (int side = 0; side < 2; ++side) {
-    if (!goals[side].moved && !(drop > 0.0f)) continue;
+    if (!goals[side].moved && hipsUp == 0.0f) continue;
     const Limb leg = kLeg[side];
     const int hip = hipJoint[side], knee = target->resolvedJoint[Index(LimbMidBone(leg))];
     const int foot = footJoint[side];

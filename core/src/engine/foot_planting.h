@@ -33,9 +33,19 @@ struct FootContactPoint {
   int joint = -1;              // skeleton joint carrying the point
   glm::vec3 offsetLocal{0.0f};  // in that joint's frame (its world matrix's inverse)
 };
+// The sole: the foot effector's support points and its heel, sole and toe-tip contact points
+// (body_surface.h, fitted to the skin or estimated),
+// each carried by the toes joint when it lies beyond it at rest, else by the foot, as the skin's
+// toes follow the toes joint; without a calibrated effector, the heel and the toe. Its lowest
+// point is what stands on the floor whatever the foot's pitch and roll: the heel and toe points
+// are on the floor only near the rest orientation (on khronos_CesiumMan the skin went 13 cm
+// below them).
+constexpr int kSolePointCount = kEffectorDirectionCount + kContactPointCount;
 struct FootContactPoints {
   // [side][0 heel, 1 toe]; side 0 left, 1 right.
   std::array<std::array<FootContactPoint, 2>, 2> points;
+  std::array<std::array<FootContactPoint, kSolePointCount>, 2> sole;  // [side][point]
+  std::array<int, 2> soleCount{{0, 0}};
 };
 constexpr float kFootToeReachRatio = 0.07f;
 FootContactPoints ComputeFootContactPoints(const Character& character);
@@ -44,6 +54,9 @@ FootContactPoints ComputeFootContactPoints(const Character& character);
 inline glm::vec3 ContactPointWorld(const FootContactPoint& point, Span<const glm::mat4> globalWorld) {
   return glm::vec3(globalWorld[point.joint] * glm::vec4(point.offsetLocal, 1.0f));
 }
+// The lowest of a foot's sole points along `up` under the skeleton's world matrices.
+float LowestSoleHeight(const FootContactPoints& points, int side, Span<const glm::mat4> globalWorld,
+                       const glm::vec3& up);
 
 struct FootPlantingOptions {
   // Shares of the source height, and heights per second.
@@ -129,6 +142,18 @@ struct PlantFeet {
 
   Status Validate() const;  // lists every failure
   Status Run() const;       // Validate() then the frame; the state is untouched on failure
+
+ private:
+  // Per foot: how far the moved foot (ankle goal, turn) must go up for its lowest sole point to
+  // be no lower under the target's floor than the source's is under its own (scaled), and how
+  // much it carries the body (1 where the source's sole is within releaseHeight of its floor, 0
+  // from floorBand up).
+  struct SoleFloor {
+    std::array<float, 2> lift{{0.0f, 0.0f}};
+    std::array<float, 2> support{{0.0f, 0.0f}};
+  };
+  SoleFloor SoleLifts(const std::array<glm::vec3, 2>& ankleGoal, const std::array<glm::quat, 2>& footTurn,
+                      const std::array<int, 2>& footJoint) const;
 };
 
 }  // namespace egomap
