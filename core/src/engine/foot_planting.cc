@@ -239,6 +239,10 @@ Status PlantFeet::Run() const {
   std::array<FootGoal, 2> goals;
   for (int side = 0; side < 2; ++side) {
     FootGoal& goal = goals[side];
+    const float sourceSole =
+        LowestSoleHeight(*sourcePoints, side, sourceGlobalWorld, upS) - source->floorY;
+    const float targetSole =
+        LowestSoleHeight(*targetPoints, side, targetGlobalWorld, upT) - target->floorY;
     for (int k = 0; k < 2; ++k) {
       ContactPointState& st = next.points[side][k];
       const glm::vec3 s = ContactPointWorld(sourcePoints->points[side][k], sourceGlobalWorld);
@@ -279,10 +283,13 @@ Status PlantFeet::Run() const {
         horizontal = fading;
       }
       // The floor as an element: the source's height above its floor, scaled, above the target's.
-      const float floorWeight = 1.0f - Smoothstep(options.floorBand * hs, 2.0f * options.floorBand * hs,
-                                                  height);
-      const float goalHeight = target->floorY + hipsHeightRatio * height;
-      const glm::vec3 vertical = floorWeight * (goalHeight - glm::dot(t, upT)) * upT;
+      // The floor as an element, on the sole: the source sole's height above its floor, scaled,
+      // above the target's floor (the same for heel and toe: the foot keeps the pitch the rotation
+      // transfer gave it; turning it to the heel and toe heights turned the feet off the source's
+      // and, where those points are not the sole, put the sole under the floor).
+      const float floorWeight =
+          1.0f - Smoothstep(options.floorBand * hs, 2.0f * options.floorBand * hs, sourceSole);
+      const glm::vec3 vertical = floorWeight * (hipsHeightRatio * sourceSole - targetSole) * upT;
       st.planted = planted;
       st.correctionWorld = horizontal;
       st.previousSourceWorld = s;
