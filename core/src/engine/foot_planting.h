@@ -3,10 +3,11 @@
 // (FootPlantingState): contacts are detected on the source alone from the current and past frames
 // (no look-ahead), so the retargeter stays online; Retargeter::Reset() clears it.
 //
-// - Floor: each character's floor is its lowest skin point at rest (Character::floorY). A heel or
-//   toe within floorBand of the source floor is put at the target floor plus the source's height
-//   above its floor times the hips-height ratio (a foot on the source floor is on the target's;
-//   10 cm up is 10 cm x the scale up), fading out to floorBand x 2.
+// - Floor: each character's floor is its lowest skin point at rest (Character::floorY). A foot
+//   whose source sole is within floorBand of the source floor moves vertically to put its sole at
+//   the target floor plus the source sole's height times the hips-height ratio (a foot on the
+//   source floor is on the target's; 10 cm up is 10 cm x the scale up), fading out to floorBand x
+//   2; the sole never goes further under the floor than the source's does (SoleLifts).
 // - Planting: a heel or toe is planted while it is low and slow on the source (hysteresis: it
 //   enters below plantHeight / plantSpeed and leaves above releaseHeight / releaseSpeed). While
 //   planted its horizontal position on the target moves from where it was at the plant by the
