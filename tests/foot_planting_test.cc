@@ -195,7 +195,7 @@ TEST(FootPlanting, PlantedFeetStayOnTheFloorOnCmu0101) {
 // points are on the floor only near the rest orientation; the sole (the foot effector's support
 // points, the toes joint carrying those beyond it) is what stands on it. Before the sole was held,
 // 4.5 cm onto the performer (a toe-down foot's tip), 11.5 onto CesiumMan and RiggedFigure (their
-// feet rolled under the heel and toe points); measured now 0.16, 0.19, 0.01 cm.
+// feet rolled under the heel and toe points); measured now 0.17, 0.00, 0.00 cm.
 TEST(FootPlanting, FeetStayAboveTheFloorOnCmu0101AsTheEvalSamplesIt) {
   EGOMAP_REQUIRE_SHARED_DATA();
   const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
