@@ -181,6 +181,30 @@ TEST(ArmPair, ElbowIsPushedOntoItsTrunkClearance) {
   EXPECT_EQ(RunStage(r)[0].elbowWorld, arms[0].elbowWorld);
 }
 
+// An arm hanging nearly straight (as at rest: the elbow 0.2 mm off the shoulder-hand line, the
+// hand within the reach clamp's 1e-6 of the reach) whose elbow a bound met with equality pushes by
+// float noise (1e-7): it moves by about that much. Placing it afresh would bend it, since the clamp
+// puts the elbow sqrt(0.25^2 - (0.25 - 1.7e-7)^2 + 4e-8) = 0.35 mm off the line (measured as a
+// 2.4e-5 m source = target deviation before the placement became a move).
+TEST(ArmPair, AStraightArmMovesByAVanishingCorrectionOnly) {
+  constexpr float kOffLine = 2e-4f;
+  std::array<ArmChain, 2> arms;
+  arms[0] = {{0, 0, 0}, {0, -0.25f, kOffLine}, {0, -0.5f, 0}};
+  arms[1] = {{-1, 0, 0}, {-1, -0.25f, 0}, {-1, -0.55f, 0}};
+  const PosedSurface source = SurfaceOf(arms);
+  TrunkClearances clearances;
+  clearances.arms[0].active = true;
+  clearances.arms[0].normalWorld = {1, 0, 0};
+  clearances.arms[0].elbowBound = 1e-7f;
+  RefineArmPair r = Stage(arms, &source);
+  r.clearances = &clearances;
+  r.rounds = 1;
+  const std::array<ArmChain, 2> out = RunStage(r);
+  EXPECT_LT(glm::length(out[0].elbowWorld - arms[0].elbowWorld), 1e-6f);
+  EXPECT_LT(glm::length(out[0].handWorld - arms[0].handWorld), 1e-6f);
+  EXPECT_EQ(out[1].elbowWorld, arms[1].elbowWorld);
+}
+
 // Forearms crossing as an X seen from the front (they meet at x = 0, y = 0.01): the source's left
 // one 0.09 in front of the right (+Z), 0.01 apart with radii 0.04 (the order counts fully); the
 // target's 0.09 behind, not touching: after the rounds the order is the source's.
