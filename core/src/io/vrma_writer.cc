@@ -57,80 +57,100 @@ std::vector<glm::quat> TPoseSwings(const Character& character, const std::vector
 
 }  // namespace
 
-Expected<std::vector<uint8_t>> WriteVrma(const Character& character, const AnimationClip& clip) {
+namespace {
+
+// The VRMA's bones: every mapped humanoid bone, parents before children (HumanBone order is a
+// topological order), each with its nearest mapped ancestor as parent node.
+struct VrmaBones {
+  std::vector<HumanBone> bones;
+  std::vector<int> parentNode;
+};
+
+Expected<VrmaBones> CollectVrmaBones(const Character& character) {
   const Skeleton& skeleton = character.skeleton;
   const int n = skeleton.jointCount();
-  if (character.restGlobal.size() != static_cast<size_t>(n))
-    return Status::Error("WriteVrma: the character's rest pose does not match its skeleton");
-  // Bones of the VRMA, parents before children (HumanBone order is a topological order).
+  VrmaBones out;
   std::vector<int> boneOfJoint(static_cast<size_t>(n), -1);
-  std::vector<HumanBone> bones;
   for (int b = 0; b < kHumanBoneCount; ++b) {
     const int joint = character.humanoid.joint[b];
     if (joint < 0 || joint >= n) continue;
-    boneOfJoint[joint] = static_cast<int>(bones.size());
-    bones.push_back(static_cast<HumanBone>(b));
+    boneOfJoint[joint] = static_cast<int>(out.bones.size());
+    out.bones.push_back(static_cast<HumanBone>(b));
   }
-  if (bones.empty() || bones[0] != HumanBone::kHips)
+  if (out.bones.empty() || out.bones[0] != HumanBone::kHips)
     return Status::Error("WriteVrma: the character has no hips");
-  std::vector<int> parentNode(bones.size(), -1);
-  for (size_t k = 1; k < bones.size(); ++k) {
-    int p = skeleton.parents[character.humanoid[bones[k]]];
+  out.parentNode.assign(out.bones.size(), -1);
+  for (size_t k = 1; k < out.bones.size(); ++k) {
+    int p = skeleton.parents[character.humanoid[out.bones[k]]];
     while (p >= 0 && boneOfJoint[p] < 0) p = skeleton.parents[p];
-    if (p < 0) return Status::Error(std::string("WriteVrma: bone ") + HumanBoneName(bones[k]) +
+    if (p < 0) return Status::Error(std::string("WriteVrma: bone ") + HumanBoneName(out.bones[k]) +
                                     " is not below the hips");
-    parentNode[k] = boneOfJoint[p];
+    out.parentNode[k] = boneOfJoint[p];
   }
-  // Facing: the character's up and forward become +Y and +Z (VRM 1.0 axes).
-  const glm::quat facing =
-      glm::inverse(FrameFromAxes(glm::normalize(character.upWorld),
-                                 glm::normalize(character.forwardWorld)));
-  // The T-pose: joint positions by forward kinematics of the swings, and each bone's inverse
-  // world rotation there.
-  const std::vector<glm::quat> swing = TPoseSwings(character, bones, parentNode);
-  std::vector<glm::vec3> restPosition(bones.size());
-  std::vector<glm::quat> restRotationInverse(bones.size());
-  for (size_t k = 0; k < bones.size(); ++k) {
-    const glm::mat4& g = character.restGlobal[character.humanoid[bones[k]]];
-    if (parentNode[k] < 0) {
-      restPosition[k] = facing * PositionOf(g);
-    } else {
-      const size_t p = static_cast<size_t>(parentNode[k]);
-      const glm::vec3 offsetRest =
-          PositionOf(g) - PositionOf(character.restGlobal[character.humanoid[bones[p]]]);
-      restPosition[k] = restPosition[p] + facing * (swing[p] * offsetRest);
-    }
-    restRotationInverse[k] = glm::inverse(swing[k] * RotationOf(g));
-  }
+  return out;
+}
 
-  // Keys at the clip's frame rate over [0, duration].
+// The T-pose in VRM axes: joint positions by forward kinematics of the swings, and each bone's
+// inverse world rotation there.
+struct VrmaRest {
+  std::vector<glm::vec3> position;
+  std::vector<glm::quat> rotationInverse;
+};
+
+VrmaRest TPoseRest(const Character& character, const VrmaBones& v, const glm::quat& facing) {
+  const std::vector<glm::quat> swing = TPoseSwings(character, v.bones, v.parentNode);
+  VrmaRest rest;
+  rest.position.resize(v.bones.size());
+  rest.rotationInverse.resize(v.bones.size());
+  for (size_t k = 0; k < v.bones.size(); ++k) {
+    const glm::mat4& g = character.restGlobal[character.humanoid[v.bones[k]]];
+    if (v.parentNode[k] < 0) {
+      rest.position[k] = facing * PositionOf(g);
+    } else {
+      const size_t p = static_cast<size_t>(v.parentNode[k]);
+      const glm::vec3 offsetRest =
+          PositionOf(g) - PositionOf(character.restGlobal[character.humanoid[v.bones[p]]]);
+      rest.position[k] = rest.position[p] + facing * (swing[p] * offsetRest);
+    }
+    rest.rotationInverse[k] = glm::inverse(swing[k] * RotationOf(g));
+  }
+  return rest;
+}
+
+// The keys at the clip's frame rate over [0, duration]: one rotation track per bone, relative to
+// its parent bone, and the hips' translation (the last track).
+Expected<AnimationClip> VrmaKeys(const Character& character, const AnimationClip& clip,
+                                 const VrmaBones& v, const VrmaRest& rest,
+                                 const glm::quat& facing) {
+  const Skeleton& skeleton = character.skeleton;
+  const size_t n = static_cast<size_t>(skeleton.jointCount());
   const int frames = clip.frameCount();
   if (!(clip.frameRate > 0.0f) || frames < 1)
     return Status::Error("WriteVrma: the clip has no frame rate");
   AnimationClip out;
   out.name = clip.name;
   out.frameRate = clip.frameRate;
-  out.tracks.resize(bones.size() + 1);
-  for (size_t k = 0; k < bones.size(); ++k) {
+  out.tracks.resize(v.bones.size() + 1);
+  for (size_t k = 0; k < v.bones.size(); ++k) {
     out.tracks[k].joint = static_cast<int>(k);
     out.tracks[k].path = TrackPath::kRotation;
   }
   Track& hipsTranslation = out.tracks.back();
   hipsTranslation.joint = 0;
   hipsTranslation.path = TrackPath::kTranslation;
-  std::vector<Transform> local(static_cast<size_t>(n));
-  std::vector<glm::mat4> global(static_cast<size_t>(n));
-  std::vector<glm::quat> normalizedWorld(bones.size());
+  std::vector<Transform> local(n);
+  std::vector<glm::mat4> global(n);
+  std::vector<glm::quat> normalizedWorld(v.bones.size());
   for (int f = 0; f < frames; ++f) {
     const float time = std::min(static_cast<float>(f) / clip.frameRate, clip.duration);
     EGOMAP_RETURN_IF_ERROR(SampleClip(skeleton, clip, time, local));
     EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(skeleton, local, global));
-    for (size_t k = 0; k < bones.size(); ++k) {
-      const glm::mat4& g = global[character.humanoid[bones[k]]];
-      normalizedWorld[k] = facing * RotationOf(g) * restRotationInverse[k] * glm::inverse(facing);
-      glm::quat q = parentNode[k] < 0 ? normalizedWorld[k]
-                                      : glm::inverse(normalizedWorld[parentNode[k]]) *
-                                            normalizedWorld[k];
+    for (size_t k = 0; k < v.bones.size(); ++k) {
+      const glm::mat4& g = global[character.humanoid[v.bones[k]]];
+      normalizedWorld[k] = facing * RotationOf(g) * rest.rotationInverse[k] * glm::inverse(facing);
+      glm::quat q = v.parentNode[k] < 0 ? normalizedWorld[k]
+                                        : glm::inverse(normalizedWorld[v.parentNode[k]]) *
+                                              normalizedWorld[k];
       q = glm::normalize(q);
       Track& track = out.tracks[k];
       if (!track.values.empty()) {
@@ -145,26 +165,31 @@ Expected<std::vector<uint8_t>> WriteVrma(const Character& character, const Anima
         glm::vec4(facing * PositionOf(global[character.humanoid[HumanBone::kHips]]), 0.0f));
   }
   out.duration = out.tracks[0].times.back();
+  return out;
+}
 
+// The glTF document: the bone nodes at their T-pose offsets, the clip, VRMC_vrm_animation.
+Expected<std::vector<uint8_t>> AssembleVrma(const VrmaBones& v, const VrmaRest& rest,
+                                            const AnimationClip& keys) {
   json nodes = json::array();
   json humanBones = json::object();
-  for (size_t k = 0; k < bones.size(); ++k) {
-    const glm::vec3 t =
-        parentNode[k] < 0 ? restPosition[k] : restPosition[k] - restPosition[parentNode[k]];
-    nodes.push_back({{"name", HumanBoneName(bones[k])}, {"translation", gltf::Array(&t.x, 3)}});
-    humanBones[HumanBoneName(bones[k])] = {{"node", k}};
+  for (size_t k = 0; k < v.bones.size(); ++k) {
+    const glm::vec3 t = v.parentNode[k] < 0 ? rest.position[k]
+                                            : rest.position[k] - rest.position[v.parentNode[k]];
+    nodes.push_back({{"name", HumanBoneName(v.bones[k])}, {"translation", gltf::Array(&t.x, 3)}});
+    humanBones[HumanBoneName(v.bones[k])] = {{"node", k}};
   }
-  for (size_t k = 1; k < bones.size(); ++k) {
-    json& parent = nodes[parentNode[k]];
+  for (size_t k = 1; k < v.bones.size(); ++k) {
+    json& parent = nodes[v.parentNode[k]];
     if (!parent.contains("children")) parent["children"] = json::array();
     parent["children"].push_back(k);
   }
   gltf::BinBuilder bin;
   json animations = json::array();
   std::map<std::vector<float>, int> inputs;
-  std::vector<int> nodeOfJoint(bones.size());
-  for (size_t k = 0; k < bones.size(); ++k) nodeOfJoint[k] = static_cast<int>(k);
-  Status st = gltf::WriteClip(out, 0, nodeOfJoint, &bin, &inputs, &animations);
+  std::vector<int> nodeOfJoint(v.bones.size());
+  for (size_t k = 0; k < v.bones.size(); ++k) nodeOfJoint[k] = static_cast<int>(k);
+  Status st = gltf::WriteClip(keys, 0, nodeOfJoint, &bin, &inputs, &animations);
   if (!st.ok()) return Status::Error("WriteVrma: " + st.message());
 
   json root;
@@ -184,6 +209,23 @@ Expected<std::vector<uint8_t>> WriteVrma(const Character& character, const Anima
                                std::move(bin.bin()));
   if (!glb.ok()) return Status::Error("WriteVrma: " + glb.message());
   return glb;
+}
+
+}  // namespace
+
+Expected<std::vector<uint8_t>> WriteVrma(const Character& character, const AnimationClip& clip) {
+  if (character.restGlobal.size() != static_cast<size_t>(character.skeleton.jointCount()))
+    return Status::Error("WriteVrma: the character's rest pose does not match its skeleton");
+  Expected<VrmaBones> bones = CollectVrmaBones(character);
+  if (!bones.ok()) return bones.status();
+  // Facing: the character's up and forward become +Y and +Z (VRM 1.0 axes).
+  const glm::quat facing =
+      glm::inverse(FrameFromAxes(glm::normalize(character.upWorld),
+                                 glm::normalize(character.forwardWorld)));
+  const VrmaRest rest = TPoseRest(character, *bones, facing);
+  Expected<AnimationClip> keys = VrmaKeys(character, clip, *bones, rest, facing);
+  if (!keys.ok()) return keys.status();
+  return AssembleVrma(*bones, rest, *keys);
 }
 
 Expected<ExportedFiles> ExportClip(const Asset& targetAsset, const Character& target,
