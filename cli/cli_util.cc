@@ -104,6 +104,7 @@ Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asse
   options.name = base.substr(0, base.find_last_of('.'));
   BodyMeasurements measurements;
   BodySurfaceCalibration calibration;
+  SurfacePoints surfacePoints;
   UserMapping mapping;
   if (!measurementsPath.empty()) {
     auto text = ReadTextFile(measurementsPath);
@@ -116,10 +117,19 @@ Expected<Character> LoadCharacterFile(const std::string& path, const Asset& asse
   if (!calibrationPath.empty()) {
     auto text = ReadTextFile(calibrationPath);
     if (!text.ok()) return text.status();
-    auto c = ParseCalibrationJson(*text);
-    if (!c.ok()) return Status::Error(calibrationPath + ": " + c.message());
-    calibration = *c;
-    options.calibration = &calibration;
+    // egomap's calibration JSON, or a performer's touched surface points (the rltonoli format).
+    const size_t first = text->find_first_not_of(" \t\r\n");
+    if (first != std::string::npos && (*text)[first] == '{') {
+      auto c = ParseCalibrationJson(*text);
+      if (!c.ok()) return Status::Error(calibrationPath + ": " + c.message());
+      calibration = *c;
+      options.calibration = &calibration;
+    } else {
+      auto points = ParseSurfacePoints(*text);
+      if (!points.ok()) return Status::Error(calibrationPath + ": " + points.message());
+      surfacePoints = *points;
+      options.surfacePoints = &surfacePoints;
+    }
   }
   if (!mappingPath.empty()) {
     auto text = ReadTextFile(mappingPath);

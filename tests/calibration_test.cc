@@ -400,3 +400,110 @@ TEST(CalibrationSkin, ThirdPartyCharactersArePlausible) {
 
 }  // namespace
 }  // namespace egomap
+
+namespace egomap {
+namespace {
+
+glm::vec3 VertexWorldAtRest(const Character& c, int v) {
+  const HumanBone anchor = GetTrunkTopology().vertexAnchor[v];
+  return c.restPose.positionWorld[Index(anchor)] +
+         c.restPose.rotationWorld[Index(anchor)] * c.surface.vertexOffsetCanonical[v];
+}
+
+int VertexNamed(const char* name) {
+  for (int v = 0; v < kTrunkVertexCount; ++v)
+    if (std::string(GetTrunkTopology().vertexName[v]) == name) return v;
+  return -1;
+}
+
+// The rltonoli format (SOURCES.md section 4): both performer files read, values as written.
+TEST(SurfacePoints, BothPerformerFilesReadAsWritten) {
+  if (!test::HaveSharedData()) GTEST_SKIP() << "no ../shared";
+  Expected<SurfacePoints> txt = ParseSurfacePoints(test::ReadText(test::SharedData("calibration/rltonoli_source_surface.txt")));
+  Expected<SurfacePoints> csv = ParseSurfacePoints(test::ReadText(test::SharedData("calibration/rltonoli_source_surface.csv")));
+  ASSERT_TRUE(txt.ok()) << txt.message();
+  ASSERT_TRUE(csv.ok()) << csv.message();
+  const SurfacePoint& mouth = txt->entries[23];
+  EXPECT_EQ(mouth.name, "mouth");
+  EXPECT_EQ(mouth.joint, "Head");
+  EXPECT_FALSE(mouth.limb);
+  EXPECT_NEAR(mouth.offsetJoint.x, 0.91, 0.01);
+  EXPECT_NEAR(mouth.offsetJoint.y, -1.01, 0.01);
+  EXPECT_NEAR(mouth.offsetJoint.z, 11.29, 0.01);
+  EXPECT_EQ(txt->entries[12].name, "foreRight");
+  EXPECT_TRUE(txt->entries[12].limb);
+  EXPECT_NEAR(txt->entries[12].radius, 53.598, 1e-3);  // the file's outlier
+  EXPECT_NEAR(csv->entries[12].radius, 3.41, 0.01);
+}
+
+TEST(SurfacePoints, BadFilesNameTheLine) {
+  const std::string good = "1,0,0,1,0,1,0,2,0,0,1,3,0,0,0,1\n";
+  Expected<SurfacePoints> words = ParseSurfacePoints("chest\n");
+  ASSERT_FALSE(words.ok());
+  EXPECT_NE(words.message().find("line 1 (chestRight): not comma-separated numbers"),
+            std::string::npos) << words.message();
+  Expected<SurfacePoints> short3 = ParseSurfacePoints("1,2,3\n");
+  ASSERT_FALSE(short3.ok());
+  EXPECT_NE(short3.message().find("16 values"), std::string::npos) << short3.message();
+  std::string six;
+  for (int i = 0; i < 6; ++i) six += good;
+  Expected<SurfacePoints> matrixForRadius = ParseSurfacePoints(six + good);
+  ASSERT_FALSE(matrixForRadius.ok());
+  EXPECT_NE(matrixForRadius.message().find("line 7 (thightRight): a limb line is one positive radius"),
+            std::string::npos) << matrixForRadius.message();
+  Expected<SurfacePoints> truncated = ParseSurfacePoints(six);
+  ASSERT_FALSE(truncated.ok());
+  EXPECT_NE(truncated.message().find("6 entries, expected 31"), std::string::npos)
+      << truncated.message();
+  Expected<SurfacePoints> nan = ParseSurfacePoints("nan,0,0,1,0,1,0,2,0,0,1,3,0,0,0,1\n");
+  ASSERT_FALSE(nan.ok());
+}
+
+// The performer's own points as a source calibration on its BVH: the measured radii (the smaller
+// of each pair), and each named vertex a hand's thickness (3.5 cm) inside its touched point.
+TEST(SurfacePoints, CalibrateTheBocaPerformerFromItsTouchedPoints) {
+  if (!test::HaveSharedData()) GTEST_SKIP() << "no ../shared";
+  Expected<Asset> asset =
+      LoadAsset(test::ReadBytes(test::SharedData("motions/rltonoli_source_animation-boca.bvh")), {});
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  Expected<SurfacePoints> points =
+      ParseSurfacePoints(test::ReadText(test::SharedData("calibration/rltonoli_source_surface.txt")));
+  ASSERT_TRUE(points.ok()) << points.message();
+  CharacterOptions options;
+  options.surfacePoints = &*points;
+  Expected<Character> touched = BuildCharacter(*asset, options);
+  ASSERT_TRUE(touched.ok()) << touched.message();
+  Expected<Character> bones = BuildCharacter(*asset);
+  ASSERT_TRUE(bones.ok()) << bones.message();
+  EXPECT_EQ(touched->surface.source, "surface points");
+  const auto& radius = touched->surface.capsuleRadius;
+  EXPECT_NEAR(radius[Index(LimbSegment::kLeftLowerArm)], 0.0346f, 1e-4f);  // not the 53.6 cm outlier
+  EXPECT_NEAR(radius[Index(LimbSegment::kRightLowerArm)], 0.0346f, 1e-4f);
+  EXPECT_NEAR(radius[Index(LimbSegment::kLeftUpperArm)], 0.0408f, 1e-4f);
+  EXPECT_NEAR(radius[Index(LimbSegment::kLeftUpperLeg)], 0.0848f, 1e-4f);
+  EXPECT_NEAR(radius[Index(LimbSegment::kLeftLowerLeg)], 0.0426f, 1e-4f);
+  const int head = touched->skeleton.FindJoint("Head");
+  ASSERT_GE(head, 0);
+  const glm::vec3 mouthPoint =
+      glm::vec3(touched->restGlobal[head] * glm::vec4(points->entries[23].offsetJoint * 0.01f, 1.0f));
+  const int mouth = VertexNamed("mouth");
+  ASSERT_GE(mouth, 0);
+  EXPECT_NEAR(glm::length(VertexWorldAtRest(*touched, mouth) - mouthPoint), 0.035f, 1e-4f);
+  // The bones estimate is elsewhere (docs/body-surface.md: about 5 cm from the touched point).
+  EXPECT_GT(glm::length(VertexWorldAtRest(*bones, mouth) - VertexWorldAtRest(*touched, mouth)),
+            0.01f);
+  // Vertices without a touched point keep the bones estimate.
+  const int top = VertexNamed("headTop");
+  EXPECT_LT(glm::length(VertexWorldAtRest(*bones, top) - VertexWorldAtRest(*touched, top)), 1e-6f);
+  // A file whose joints the skeleton does not have is refused by name.
+  SurfacePoints renamed = *points;
+  renamed.entries[0].joint = "Spine9";
+  options.surfacePoints = &renamed;
+  Expected<Character> refused = BuildCharacter(*asset, options);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("chestRight rides on 'Spine9'"), std::string::npos)
+      << refused.message();
+}
+
+}  // namespace
+}  // namespace egomap

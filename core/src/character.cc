@@ -214,7 +214,10 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
     EstimateMissingEffectors(options, &c);
   } else {
     Expected<BodySurfaceCalibration> cal = Status::Error("no calibration");
-    if (haveVertices) {
+    if (options.surfacePoints) {
+      cal = CalibrateFromSurfacePoints(c, *options.surfacePoints, asset.unitScale);
+      if (!cal.ok()) return cal.status();
+    } else if (haveVertices) {
       cal = CalibrateFromSkin(c, asset);
       if (cal.ok() && options.fitTrunkFaces)
         EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToSkin(c, asset, &*cal));

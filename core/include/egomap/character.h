@@ -47,6 +47,9 @@ struct CharacterOptions {
   const UserMapping* mapping = nullptr;
   const BodyMeasurements* measurements = nullptr;     // skeleton-only inputs
   const BodySurfaceCalibration* calibration = nullptr;  // overrides everything
+  // A performer's touched surface points (rltonoli format, measurements.h): the bones estimate
+  // with the measured radii and points; before the skin, after `calibration`.
+  const SurfacePoints* surfacePoints = nullptr;
   bool useBindPose = true;  // rest = bind pose of the skin when there is one
   // Skin calibration: move the trunk/head vertices until the crude mesh's faces lie on the skin
   // (FitTrunkFacesToSkin). Off by default: measured better on the skin of untuned bodies, but it

@@ -111,6 +111,10 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
 Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& json);
 std::string WriteCalibrationJson(const BodySurfaceCalibration& calibration);
 
+// The rltonoli surface points file (measurements.h SurfacePoints): every line checked, the first
+// bad one named.
+Expected<SurfacePoints> ParseSurfacePoints(const std::string& text);
+
 // Reads a whole file into bytes (CLI and tests only; the library itself never opens files).
 Expected<std::vector<uint8_t>> ReadFileBytes(const std::string& path, uint64_t maxBytes = 1ull << 31);
 

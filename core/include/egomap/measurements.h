@@ -1,6 +1,9 @@
 // Body measurements: the appendix Table 1 quantities plus optional proportions (metres).
 #pragma once
+#include <array>
 #include <string>
+
+#include <glm/vec3.hpp>
 
 #include "egomap/status.h"
 
@@ -34,5 +37,22 @@ Expected<BodyMeasurements> ParseMeasurementsJson(const std::string& json);
 std::string WriteMeasurementsJson(const BodyMeasurements& m);
 // Every optional field filled with its documented default; fails on impossible values.
 Expected<BodyMeasurements> CompleteMeasurements(const BodyMeasurements& m);
+
+// A mocap performer's touched body-surface points in the rltonoli calibration format: 31 lines in
+// a fixed order, each a point (a row-major 4x4 matrix, relative to its joint's global transform,
+// in the BVH's units) or a limb radius (same units); every point sits a hand's thickness off the
+// skin, toward the touching hand. Read by io.h ParseSurfacePoints; BuildCharacter takes it as
+// CharacterOptions::surfacePoints (a source calibration).
+constexpr int kSurfacePointCount = 31;
+struct SurfacePoint {
+  std::string name;      // "chestRight", ..., "loinUp" (the file's fixed order)
+  std::string joint;     // the source joint it rides on ("Head", "Spine3", ...)
+  bool limb = false;     // a capsule radius, not a point
+  glm::vec3 offsetJoint{0.0f};  // point: offset in the joint's frame, file units
+  float radius = 0.0f;   // limb: radius, file units
+};
+struct SurfacePoints {
+  std::array<SurfacePoint, kSurfacePointCount> entries;
+};
 
 }  // namespace egomap

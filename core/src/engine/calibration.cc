@@ -326,10 +326,18 @@ float AnalyticHit(const TrunkVertexSpec& spec, const Ray& ray, const RestLandmar
   return 0.0f;
 }
 
+}  // namespace
+
+namespace internal {
 glm::vec3 OffsetInAnchor(const Character& c, HumanBone anchor, const glm::vec3& pointWorld) {
   const int b = Index(anchor);
   return glm::inverse(c.restPose.rotationWorld[b]) * (pointWorld - c.restPose.positionWorld[b]);
 }
+}  // namespace internal
+
+namespace {
+
+using internal::OffsetInAnchor;
 
 BodyMeasurements EstimateFromBones(const Character& c) {
   BodyMeasurements m;

@@ -33,4 +33,17 @@ Expected<BodySurfaceCalibration> CalibrateFromMeasurements(const Character& char
 // From the skeleton alone: measurements estimated from bone lengths and height (documented).
 Expected<BodySurfaceCalibration> CalibrateFromBones(const Character& character);
 
+// From a performer's touched surface points (io.h SurfacePoints, the rltonoli format): the
+// bones estimate, with the measured limb radii and the trunk/head vertices the points name moved
+// onto the skin (docs/body-surface.md "From touched surface points"). `metresPerUnit`: the
+// points' units (a BVH asset's unitScale).
+Expected<BodySurfaceCalibration> CalibrateFromSurfacePoints(const Character& character,
+                                                            const SurfacePoints& points,
+                                                            float metresPerUnit);
+
+namespace internal {
+// A world point at rest as an offset in `anchor`'s canonical frame (vertexOffsetCanonical).
+glm::vec3 OffsetInAnchor(const Character& c, HumanBone anchor, const glm::vec3& pointWorld);
+}  // namespace internal
+
 }  // namespace egomap
