@@ -31,14 +31,6 @@ FootContactPoint PointOn(const Character& c, int joint, glm::vec3 restWorld) {
   return p;
 }
 
-// Per foot: where its heel and toe should be this frame and the source point's state.
-struct FootGoal {
-  std::array<glm::vec3, 2> currentWorld;  // heel, toe where the pose puts them
-  std::array<glm::vec3, 2> goalWorld;
-  bool moved = false;
-  float plantWeight = 0.0f;  // 1 planted, fading to 0 over the release (the hips drop's weight)
-};
-
 // The two-bone IK of the planting: the least rotation of the leg that puts the ankle on the goal.
 // The knee bends in its own plane to the goal's distance (softly clamped over the last
 // kIkSoftReachFraction of the reach, so a leg never snaps straight), then the whole leg turns
@@ -229,126 +221,125 @@ PlantFeet::SoleFloor PlantFeet::SoleLifts(const std::array<glm::vec3, 2>& ankleG
   return out;
 }
 
-Status PlantFeet::Run() const {
-  EGOMAP_RETURN_IF_ERROR(Validate());
-  FootPlantingState next = *state;
+PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) const {
   const glm::vec3 upS = source->upWorld, upT = target->upWorld;
   const float hs = source->height, ht = target->height;
-
-  // 1. Contacts on the source and where the target's heel and toe go (floor, planting).
-  std::array<FootGoal, 2> goals;
-  for (int side = 0; side < 2; ++side) {
-    FootGoal& goal = goals[side];
-    const float sourceSole =
-        LowestSoleHeight(*sourcePoints, side, sourceGlobalWorld, upS) - source->floorY;
-    const float targetSole =
-        LowestSoleHeight(*targetPoints, side, targetGlobalWorld, upT) - target->floorY;
-    for (int k = 0; k < 2; ++k) {
-      ContactPointState& st = next.points[side][k];
-      const glm::vec3 s = ContactPointWorld(sourcePoints->points[side][k], sourceGlobalWorld);
-      const glm::vec3 t = ContactPointWorld(targetPoints->points[side][k], targetGlobalWorld);
-      // The slide is measured on the base retarget's point: what the rotation transfer and the
-      // root motion give. The egocentric leg's own moves (a contact, the leg gate's fade) pass
-      // through; fighting them pinned a standing leg straight and popped its knee.
-      const glm::vec3 b = basePointWorld != nullptr ? (*basePointWorld)[side][k] : t;
-      const float height = glm::dot(s, upS) - source->floorY;
-      const float speed =
-          next.havePrevious ? glm::length(Horizontal(s - st.previousSourceWorld, upS)) / frameSeconds
-                            : 0.0f;
-      const bool planted = ContactPlanted(st.planted, height, speed, hs, options);
-      // The fading correction of an earlier release: what a new plant starts from.
-      glm::vec3 fading(0.0f);
-      float fade = 0.0f;
-      if (!st.planted && st.releaseLeft > 0.0f) {
-        st.releaseLeft = std::max(0.0f, st.releaseLeft - frameSeconds);
-        fade = Smoothstep(0.0f, options.releaseSeconds, st.releaseLeft);
-        fading = fade * st.releaseCorrectionWorld;
-      }
-      glm::vec3 horizontal(0.0f);
-      if (planted) {
-        if (!st.planted) {
-          st.sourceAtPlantWorld = s;
-          st.targetAtPlantWorld = b + fading;
-        }
-        const glm::vec3 creep = facingSourceToTarget * Horizontal(s - st.sourceAtPlantWorld, upS);
-        horizontal = Horizontal(st.targetAtPlantWorld + strideRatio * creep - b, upT);
-        st.releaseLeft = 0.0f;
-      } else if (st.planted) {
-        // Released this frame: the last correction fades out from here.
-        st.releaseCorrectionWorld = st.correctionWorld;
-        st.releaseLeft = options.releaseSeconds;
-        horizontal = st.correctionWorld;
-        fade = 1.0f;
-      } else {
-        horizontal = fading;
-      }
-      // The floor as an element: the source's height above its floor, scaled, above the target's.
-      // The floor as an element, on the sole: the source sole's height above its floor, scaled,
-      // above the target's floor (the same for heel and toe: the foot keeps the pitch the rotation
-      // transfer gave it; turning it to the heel and toe heights turned the feet off the source's
-      // and, where those points are not the sole, put the sole under the floor).
-      const float floorWeight =
-          1.0f - Smoothstep(options.floorBand * hs, 2.0f * options.floorBand * hs, sourceSole);
-      const glm::vec3 vertical = floorWeight * (hipsHeightRatio * sourceSole - targetSole) * upT;
-      st.planted = planted;
-      st.correctionWorld = horizontal;
-      st.previousSourceWorld = s;
-      // Float noise (1e-7 m where source = target) is not a correction: the first kDeadBand of
-      // the height is taken off every move, continuously, so the identity stays exact.
-      glm::vec3 move = legWeight[side] * (horizontal + vertical);
-      const float length = glm::length(move);
-      const float dead = kDeadBand * ht;
-      move = length > dead ? move * ((length - dead) / length) : glm::vec3(0.0f);
-      goal.currentWorld[k] = t;
-      goal.goalWorld[k] = t + move;
-      goal.moved = goal.moved || length > dead;
-      goal.plantWeight = std::max(goal.plantWeight, legWeight[side] * (planted ? 1.0f : fade));
-    }
+  FootGoal goal;
+  const float sourceSole =
+      LowestSoleHeight(*sourcePoints, side, sourceGlobalWorld, upS) - source->floorY;
+  const float targetSole =
+      LowestSoleHeight(*targetPoints, side, targetGlobalWorld, upT) - target->floorY;
+  for (int k = 0; k < 2; ++k) {
+    ContactPointState& st = next->points[side][k];
+    const glm::vec3 s = ContactPointWorld(sourcePoints->points[side][k], sourceGlobalWorld);
+    const glm::vec3 t = ContactPointWorld(targetPoints->points[side][k], targetGlobalWorld);
+    // The slide is measured on the base retarget's point: what the rotation transfer and the
+    // root motion give. The egocentric leg's own moves (a contact, the leg gate's fade) pass
+    // through; fighting them pinned a standing leg straight and popped its knee.
+    const glm::vec3 b = basePointWorld != nullptr ? (*basePointWorld)[side][k] : t;
+    const float height = glm::dot(s, upS) - source->floorY;
+    const float speed =
+        next->havePrevious ? glm::length(Horizontal(s - st.previousSourceWorld, upS)) / frameSeconds
+                           : 0.0f;
+    const bool planted = ContactPlanted(st.planted, height, speed, hs, options);
+    float fade = 0.0f;
+    const glm::vec3 horizontal = HorizontalCorrection(planted, s, b, &st, &fade);
+    // The floor as an element, on the sole: the source sole's height above its floor, scaled,
+    // above the target's floor (the same for heel and toe: the foot keeps the pitch the rotation
+    // transfer gave it; turning it to the heel and toe heights turned the feet off the source's
+    // and, where those points are not the sole, put the sole under the floor).
+    const float floorWeight =
+        1.0f - Smoothstep(options.floorBand * hs, 2.0f * options.floorBand * hs, sourceSole);
+    const glm::vec3 vertical = floorWeight * (hipsHeightRatio * sourceSole - targetSole) * upT;
+    st.planted = planted;
+    st.correctionWorld = horizontal;
+    st.previousSourceWorld = s;
+    // Float noise (1e-7 m where source = target) is not a correction: the first kDeadBand of
+    // the height is taken off every move, continuously, so the identity stays exact.
+    glm::vec3 move = legWeight[side] * (horizontal + vertical);
+    const float length = glm::length(move);
+    const float dead = kDeadBand * ht;
+    move = length > dead ? move * ((length - dead) / length) : glm::vec3(0.0f);
+    goal.currentWorld[k] = t;
+    goal.goalWorld[k] = t + move;
+    goal.moved = goal.moved || length > dead;
+    goal.plantWeight = std::max(goal.plantWeight, legWeight[side] * (planted ? 1.0f : fade));
   }
-  next.havePrevious = true;
+  return goal;
+}
 
-  // 2. The feet's goals: the heel moved to its goal, the foot turned so the toe follows.
-  std::array<glm::vec3, 2> ankleGoal;
-  std::array<glm::quat, 2> footTurn;
-  std::array<int, 2> footJoint, hipJoint;
-  bool anyMoved = false;
+glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceWorld,
+                                          const glm::vec3& baseWorld, ContactPointState* st,
+                                          float* fade) const {
+  const glm::vec3 upS = source->upWorld, upT = target->upWorld;
+  // The fading correction of an earlier release: what a new plant starts from.
+  glm::vec3 fading(0.0f);
+  if (!st->planted && st->releaseLeft > 0.0f) {
+    st->releaseLeft = std::max(0.0f, st->releaseLeft - frameSeconds);
+    *fade = Smoothstep(0.0f, options.releaseSeconds, st->releaseLeft);
+    fading = *fade * st->releaseCorrectionWorld;
+  }
+  if (planted) {
+    if (!st->planted) {
+      st->sourceAtPlantWorld = sourceWorld;
+      st->targetAtPlantWorld = baseWorld + fading;
+    }
+    const glm::vec3 creep = facingSourceToTarget * Horizontal(sourceWorld - st->sourceAtPlantWorld, upS);
+    st->releaseLeft = 0.0f;
+    return Horizontal(st->targetAtPlantWorld + strideRatio * creep - baseWorld, upT);
+  }
+  if (st->planted) {
+    // Released this frame: the last correction fades out from here.
+    st->releaseCorrectionWorld = st->correctionWorld;
+    st->releaseLeft = options.releaseSeconds;
+    *fade = 1.0f;
+    return st->correctionWorld;
+  }
+  return fading;
+}
+
+PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals) const {
+  const glm::vec3 upT = target->upWorld;
+  const float ht = target->height;
+  // The heel moved to its goal, the foot turned so the toe follows.
+  AnkleGoals out;
   for (int side = 0; side < 2; ++side) {
-    const FootGoal& goal = goals[side];
-    footJoint[side] = target->resolvedJoint[Index(kFootBone[side])];
-    hipJoint[side] = target->resolvedJoint[Index(LimbRootBone(kLeg[side]))];
-    const glm::vec3 ankle = PositionOf(targetGlobalWorld[footJoint[side]]);
-    ankleGoal[side] = ankle;
-    footTurn[side] = glm::quat(1, 0, 0, 0);
+    const FootGoal& goal = (*goals)[side];
+    out.footJoint[side] = target->resolvedJoint[Index(kFootBone[side])];
+    out.hipJoint[side] = target->resolvedJoint[Index(LimbRootBone(kLeg[side]))];
+    const glm::vec3 ankle = PositionOf(targetGlobalWorld[out.footJoint[side]]);
+    out.ankleGoal[side] = ankle;
+    out.footTurn[side] = glm::quat(1, 0, 0, 0);
     if (!goal.moved) continue;
-    anyMoved = true;
+    out.anyMoved = true;
     const glm::vec3 from = goal.currentWorld[1] - goal.currentWorld[0];
     const glm::vec3 to = goal.goalWorld[1] - goal.goalWorld[0];
     if (glm::length(from) > 1e-6f * ht && glm::length(to) > 1e-6f * ht)
-      footTurn[side] = RotationBetween(glm::normalize(from), glm::normalize(to));
-    ankleGoal[side] = goal.goalWorld[0] + footTurn[side] * (ankle - goal.currentWorld[0]);
+      out.footTurn[side] = RotationBetween(glm::normalize(from), glm::normalize(to));
+    out.ankleGoal[side] = goal.goalWorld[0] + out.footTurn[side] * (ankle - goal.currentWorld[0]);
   }
-  // 2b. The floor holds the sole (SoleLifts). The hips rise by the largest lift of a foot that
+  // The floor holds the sole (SoleLifts). The hips rise by the largest lift of a foot that
   // carries the body (its source sole near the floor): a straight standing leg shortened by 2.7 cm
   // bends its knee by 36 degrees (khronos_CesiumMan), the whole body rising keeps the pose and the
   // contacts between the legs. A foot that carries nothing rides up with the body; a carrying
   // foot stays where the floor wants it.
-  const SoleFloor sole = SoleLifts(ankleGoal, footTurn, footJoint);
-  float raise = 0.0f;
-  for (int side = 0; side < 2; ++side) raise = std::max(raise, sole.support[side] * sole.lift[side]);
+  const SoleFloor sole = SoleLifts(out.ankleGoal, out.footTurn, out.footJoint);
+  for (int side = 0; side < 2; ++side) out.raise = std::max(out.raise, sole.support[side] * sole.lift[side]);
   for (int side = 0; side < 2; ++side) {
-    const float up = std::max(sole.lift[side], (1.0f - sole.support[side]) * raise);
+    const float up = std::max(sole.lift[side], (1.0f - sole.support[side]) * out.raise);
     if (!(up > 0.0f)) continue;
-    ankleGoal[side] += up * upT;
-    goals[side].moved = true;
-    anyMoved = true;
+    out.ankleGoal[side] += up * upT;
+    (*goals)[side].moved = true;
+    out.anyMoved = true;
   }
-  if (!anyMoved && !(next.hipsDrop > 0.0f)) {
-    next.haveDrop = true;
-    *state = next;
-    return Status::Ok();
-  }
+  return out;
+}
 
-  // 3. The hips go down when a planted foot's goal is beyond the leg's reach (no straight-knee
+float PlantFeet::HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,
+                          FootPlantingState* next) const {
+  const glm::vec3 upT = target->upWorld;
+  const float ht = target->height;
+  // The hips go down when a planted foot's goal is beyond the leg's reach (no straight-knee
   // pop), weighted by the plant's fade; a swinging foot takes what its leg reaches. The drop moves
   // at most maxDropSpeed: a millimetre of hips height bends a straight standing leg's knee by a
   // centimetre or more, and a need that vanishes in a frame (the other foot lifting) would pop it.
@@ -356,58 +347,85 @@ Status PlantFeet::Run() const {
   for (int side = 0; side < 2; ++side) {
     if (!(goals[side].plantWeight > 0.0f)) continue;
     const int knee = target->resolvedJoint[Index(LimbMidBone(kLeg[side]))];
-    const glm::vec3 hip = PositionOf(targetGlobalWorld[hipJoint[side]]) + raise * upT;
+    const glm::vec3 hip = PositionOf(targetGlobalWorld[feet.hipJoint[side]]) + feet.raise * upT;
     const glm::vec3 kneeWorld = PositionOf(targetGlobalWorld[knee]);
-    const glm::vec3 ankleWorld = PositionOf(targetGlobalWorld[footJoint[side]]);
+    const glm::vec3 ankleWorld = PositionOf(targetGlobalWorld[feet.footJoint[side]]);
     const float full = glm::length(kneeWorld - hip) + glm::length(ankleWorld - kneeWorld);
     // Only what the goal asks beyond the leg's own extension (a straight standing leg stays).
     const float reach = std::max(glm::length(ankleWorld - hip), options.maxReachFraction * full);
-    const glm::vec3 w = hip - ankleGoal[side];
+    const glm::vec3 w = hip - feet.ankleGoal[side];
     if (glm::length(w) <= reach) continue;
     const float along = glm::dot(w, upT);
     const float disc = along * along - glm::dot(w, w) + reach * reach;
     drop = std::max(drop, goals[side].plantWeight * (disc >= 0.0f ? along - std::sqrt(disc) : along));
   }
   drop = std::max(0.0f, drop - kDeadBand * ht);
-  if (next.haveDrop) {
+  if (next->haveDrop) {
     const float step = options.maxDropSpeed * ht * frameSeconds;
-    drop = next.hipsDrop + std::max(-step, std::min(step, drop - next.hipsDrop));
+    drop = next->hipsDrop + std::max(-step, std::min(step, drop - next->hipsDrop));
   }
-  next.hipsDrop = drop;
-  next.haveDrop = true;
+  next->hipsDrop = drop;
+  next->haveDrop = true;
+  return drop;
+}
+
+void PlantFeet::MoveHips(float hipsUp) const {
   const Skeleton& skel = target->skeleton;
   const int hips = target->resolvedJoint[Index(HumanBone::kHips)];
   for (size_t i = 0; i < scratchHasRotation.size(); ++i) scratchHasRotation[i] = 0;
-  const float hipsUp = raise - drop;
-  if (hipsUp != 0.0f) {
-    const int parent = skel.parents[hips];
-    const glm::vec3 moveWorld = hipsUp * upT;
-    targetLocal[hips].translation +=
-        parent < 0 ? moveWorld : glm::vec3(glm::inverse(targetGlobalWorld[parent]) * glm::vec4(moveWorld, 0.0f));
-    ForwardKinematicsWithGlobalRotations(skel, targetLocal, scratchRotationWorld, scratchHasRotation,
-                                         targetGlobalWorld);
-  }
+  if (hipsUp == 0.0f) return;
+  const int parent = skel.parents[hips];
+  const glm::vec3 moveWorld = hipsUp * target->upWorld;
+  targetLocal[hips].translation +=
+      parent < 0 ? moveWorld : glm::vec3(glm::inverse(targetGlobalWorld[parent]) * glm::vec4(moveWorld, 0.0f));
+  ForwardKinematicsWithGlobalRotations(skel, targetLocal, scratchRotationWorld, scratchHasRotation,
+                                       targetGlobalWorld);
+}
 
-  // 4. Each leg turned onto its ankle goal with the least change (LegOntoGoal), the foot turned.
+void PlantFeet::TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,
+                         float hipsUp) const {
+  // Each leg turned onto its ankle goal with the least change (LegOntoGoal), the foot turned.
   for (int side = 0; side < 2; ++side) {
     if (!goals[side].moved && hipsUp == 0.0f) continue;
     const Limb leg = kLeg[side];
-    const int hip = hipJoint[side], knee = target->resolvedJoint[Index(LimbMidBone(leg))];
-    const int foot = footJoint[side];
+    const int hip = feet.hipJoint[side], knee = target->resolvedJoint[Index(LimbMidBone(leg))];
+    const int foot = feet.footJoint[side];
     const glm::vec3 kneeForward =
         RotationOf(targetGlobalWorld[hip]) * target->jointToCanonical[Index(LimbRootBone(leg))] *
         glm::vec3(0, 0, 1);
     glm::quat thighTurn, shankTurn;
     LegOntoGoal(PositionOf(targetGlobalWorld[hip]), PositionOf(targetGlobalWorld[knee]),
-                PositionOf(targetGlobalWorld[foot]), ankleGoal[side], kneeForward, &thighTurn,
+                PositionOf(targetGlobalWorld[foot]), feet.ankleGoal[side], kneeForward, &thighTurn,
                 &shankTurn);
     scratchRotationWorld[hip] = glm::normalize(thighTurn * RotationOf(targetGlobalWorld[hip]));
     scratchRotationWorld[knee] = glm::normalize(shankTurn * RotationOf(targetGlobalWorld[knee]));
-    scratchRotationWorld[foot] = glm::normalize(footTurn[side] * RotationOf(targetGlobalWorld[foot]));
+    scratchRotationWorld[foot] = glm::normalize(feet.footTurn[side] * RotationOf(targetGlobalWorld[foot]));
     scratchHasRotation[hip] = scratchHasRotation[knee] = scratchHasRotation[foot] = 1;
   }
-  ForwardKinematicsWithGlobalRotations(skel, targetLocal, scratchRotationWorld, scratchHasRotation,
-                                       targetGlobalWorld);
+  ForwardKinematicsWithGlobalRotations(target->skeleton, targetLocal, scratchRotationWorld,
+                                       scratchHasRotation, targetGlobalWorld);
+}
+
+Status PlantFeet::Run() const {
+  EGOMAP_RETURN_IF_ERROR(Validate());
+  FootPlantingState next = *state;
+  // 1. Contacts on the source and where the target's heel and toe go (floor, planting).
+  std::array<FootGoal, 2> goals;
+  for (int side = 0; side < 2; ++side) goals[side] = FootGoalOf(side, &next);
+  next.havePrevious = true;
+  // 2. The feet's goals, the sole held by the floor.
+  const AnkleGoals feet = AnkleGoalsOf(&goals);
+  if (!feet.anyMoved && !(next.hipsDrop > 0.0f)) {
+    next.haveDrop = true;
+    *state = next;
+    return Status::Ok();
+  }
+  // 3. The hips rise for the sole and drop for the reach.
+  const float drop = HipsDrop(goals, feet, &next);
+  const float hipsUp = feet.raise - drop;
+  MoveHips(hipsUp);
+  // 4. The legs onto their ankle goals.
+  TurnLegs(goals, feet, hipsUp);
   *state = next;
   return Status::Ok();
 }

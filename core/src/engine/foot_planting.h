@@ -155,6 +155,33 @@ struct PlantFeet {
   };
   SoleFloor SoleLifts(const std::array<glm::vec3, 2>& ankleGoal, const std::array<glm::quat, 2>& footTurn,
                       const std::array<int, 2>& footJoint) const;
+
+  // Per foot: where its heel and toe should be this frame and the source point's state.
+  struct FootGoal {
+    std::array<glm::vec3, 2> currentWorld;  // heel, toe where the pose puts them
+    std::array<glm::vec3, 2> goalWorld;
+    bool moved = false;
+    float plantWeight = 0.0f;  // 1 planted, fading to 0 over the release (the hips drop's weight)
+  };
+  // Per foot: the ankle's goal and the foot's world turn; the hips' rise for the soles.
+  struct AnkleGoals {
+    std::array<glm::vec3, 2> ankleGoal;
+    std::array<glm::quat, 2> footTurn;
+    std::array<int, 2> footJoint{{-1, -1}};
+    std::array<int, 2> hipJoint{{-1, -1}};
+    bool anyMoved = false;
+    float raise = 0.0f;
+  };
+  // The steps of Run(), in order.
+  FootGoal FootGoalOf(int side, FootPlantingState* next) const;
+  // The planted hold, the release and its fade of one heel or toe; *fade is the release's weight.
+  glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& baseWorld,
+                                 ContactPointState* st, float* fade) const;
+  AnkleGoals AnkleGoalsOf(std::array<FootGoal, 2>* goals) const;
+  float HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,
+                 FootPlantingState* next) const;
+  void MoveHips(float hipsUp) const;
+  void TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet, float hipsUp) const;
 };
 
 }  // namespace egomap
