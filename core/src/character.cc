@@ -86,80 +86,88 @@ void EstimateMissingEffectors(const CharacterOptions& options, Character* c) {
   }
 }
 
-}  // namespace
+glm::vec3 RestPositionOf(const Character& c, HumanBone b) {
+  return PositionOf(c.restGlobal[c.resolvedJoint[Index(b)]]);
+}
 
-Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& options) {
-  Character c;
-  c.name = options.name.empty() ? std::string("character") : options.name;
-  c.skeleton = asset.skeleton;
-  const int n = c.skeleton.jointCount();
-  if (n == 0) return Status::Error("not a humanoid: the file has no joints");
-
-  const bool skinned = !asset.skins.empty();
+// The humanoid map, and every bone resolved to a joint.
+Status MapBones(const Asset& asset, const CharacterOptions& options, Character* c) {
   std::vector<int> candidates;
-  if (skinned) candidates = asset.SkinJoints();
-  auto mapped = MapHumanoid(c.skeleton, asset.hasHumanoidHint ? &asset.humanoidHint : nullptr,
+  if (!asset.skins.empty()) candidates = asset.SkinJoints();
+  auto mapped = MapHumanoid(c->skeleton, asset.hasHumanoidHint ? &asset.humanoidHint : nullptr,
                             options.mapping, candidates);
   if (!mapped.ok()) return mapped.status();
-  c.humanoid = *mapped;
+  c->humanoid = *mapped;
 
   // Optional bones resolve to their required parent's joint so every pose slot is defined.
   for (int b = 0; b < kHumanBoneCount; ++b) {
     HumanBone bone = static_cast<HumanBone>(b);
-    int joint = c.humanoid[bone];
+    int joint = c->humanoid[bone];
     HumanBone up = bone;
     while (joint < 0 && up != HumanBone::kCount) {
       up = RequiredParent(up);
-      if (up != HumanBone::kCount) joint = c.humanoid[up];
+      if (up != HumanBone::kCount) joint = c->humanoid[up];
     }
     if (joint < 0) return Status::Error(std::string("not a humanoid: missing ") + HumanBoneName(bone));
-    c.resolvedJoint[b] = joint;
+    c->resolvedJoint[b] = joint;
   }
+  return Status::Ok();
+}
 
-  const bool useBind = options.useBindPose && skinned &&
+// The rest pose (the skin's bind pose when asked and there is one) and its world matrices.
+Status RestPose(const Asset& asset, const CharacterOptions& options, Character* c) {
+  const int n = c->skeleton.jointCount();
+  const bool useBind = options.useBindPose && !asset.skins.empty() &&
                        asset.bindLocal.size() == static_cast<size_t>(n);
-  c.restLocal = useBind ? asset.bindLocal : c.skeleton.restLocal;
-  c.restGlobal.resize(n);
-  EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(c.skeleton, c.restLocal, c.restGlobal));
-  for (const glm::mat4& m : c.restGlobal)
+  c->restLocal = useBind ? asset.bindLocal : c->skeleton.restLocal;
+  c->restGlobal.resize(n);
+  EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(c->skeleton, c->restLocal, c->restGlobal));
+  for (const glm::mat4& m : c->restGlobal)
     if (!IsFinite(m)) return Status::Error("the rest pose has non-finite joint transforms");
+  return Status::Ok();
+}
 
-  auto restPosition = [&](HumanBone b) { return PositionOf(c.restGlobal[c.resolvedJoint[Index(b)]]); };
-
+// The body frame at rest and every bone's canonical frame, then the rest humanoid pose.
+Status CanonicalFrames(Character* c) {
   // Body frame at rest: left from the shoulders and hips, up is the world's +Y (glTF and our BVH
   // loader are Y-up), forward = left x up.
-  glm::vec3 left = (restPosition(HumanBone::kLeftUpperArm) - restPosition(HumanBone::kRightUpperArm)) +
-                   (restPosition(HumanBone::kLeftUpperLeg) - restPosition(HumanBone::kRightUpperLeg));
+  glm::vec3 left =
+      (RestPositionOf(*c, HumanBone::kLeftUpperArm) - RestPositionOf(*c, HumanBone::kRightUpperArm)) +
+      (RestPositionOf(*c, HumanBone::kLeftUpperLeg) - RestPositionOf(*c, HumanBone::kRightUpperLeg));
   left.y = 0.0f;
   if (glm::length(left) < 1e-6f)
     return Status::Error("not a humanoid: left and right limbs are at the same place in the rest pose");
   left = glm::normalize(left);
-  c.upWorld = glm::vec3(0, 1, 0);
-  c.forwardWorld = glm::normalize(glm::cross(left, c.upWorld));
+  c->upWorld = glm::vec3(0, 1, 0);
+  c->forwardWorld = glm::normalize(glm::cross(left, c->upWorld));
 
   for (int b = 0; b < kHumanBoneCount; ++b) {
     PrimaryAxis axis = PrimaryAxisOf(static_cast<HumanBone>(b));
-    glm::vec3 primary = restPosition(axis.to) - restPosition(axis.from);
+    glm::vec3 primary = RestPositionOf(*c, axis.to) - RestPositionOf(*c, axis.from);
     if (glm::length(primary) < 1e-6f) {
       // Coincident joints (zero-length bone): the trunk's up, or the limb's parent direction.
       PrimaryAxis parentAxis = PrimaryAxisOf(RequiredParent(static_cast<HumanBone>(b)) == HumanBone::kCount
                                                  ? HumanBone::kHips
                                                  : RequiredParent(static_cast<HumanBone>(b)));
-      primary = restPosition(parentAxis.to) - restPosition(parentAxis.from);
-      if (glm::length(primary) < 1e-6f) primary = c.upWorld;
+      primary = RestPositionOf(*c, parentAxis.to) - RestPositionOf(*c, parentAxis.from);
+      if (glm::length(primary) < 1e-6f) primary = c->upWorld;
     }
-    glm::quat canonicalRest = FrameFromAxes(glm::normalize(primary), c.forwardWorld);
-    glm::quat jointRest = RotationOf(c.restGlobal[c.resolvedJoint[b]]);
-    c.jointToCanonical[b] = glm::normalize(glm::inverse(jointRest) * canonicalRest);
+    glm::quat canonicalRest = FrameFromAxes(glm::normalize(primary), c->forwardWorld);
+    glm::quat jointRest = RotationOf(c->restGlobal[c->resolvedJoint[b]]);
+    c->jointToCanonical[b] = glm::normalize(glm::inverse(jointRest) * canonicalRest);
   }
-  ComputeHumanoidPose(c, c.restGlobal, &c.restPose);
+  ComputeHumanoidPose(*c, c->restGlobal, &c->restPose);
+  return Status::Ok();
+}
 
+// Every bone's rest length; a limb with a zero-length bone is refused.
+Status SegmentLengths(Character* c) {
   for (int b = 0; b < kHumanBoneCount; ++b) {
     HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
-    c.segmentLength[b] = parent == HumanBone::kCount
-                             ? 0.0f
-                             : glm::length(c.restPose.positionWorld[b] -
-                                           c.restPose.positionWorld[Index(parent)]);
+    c->segmentLength[b] = parent == HumanBone::kCount
+                              ? 0.0f
+                              : glm::length(c->restPose.positionWorld[b] -
+                                            c->restPose.positionWorld[Index(parent)]);
   }
   // Zero-length limb bones (e.g. the elbow on the shoulder): the analytic limb IK needs both
   // bones, so say so here instead of failing every frame (docs/hardening.md).
@@ -169,67 +177,93 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
       {HumanBone::kLeftUpperLeg, HumanBone::kLeftLowerLeg, HumanBone::kLeftFoot},
       {HumanBone::kRightUpperLeg, HumanBone::kRightLowerLeg, HumanBone::kRightFoot}};
   for (const auto& limb : kLimbs) {
-    const float reach = c.segmentLength[Index(limb[1])] + c.segmentLength[Index(limb[2])];
+    const float reach = c->segmentLength[Index(limb[1])] + c->segmentLength[Index(limb[2])];
     for (int k = 1; k < 3; ++k) {
-      if (!(c.segmentLength[Index(limb[k])] > 1e-3f * reach))
+      if (!(c->segmentLength[Index(limb[k])] > 1e-3f * reach))
         return Status::Error(std::string("zero-length bone: ") + HumanBoneName(limb[k - 1]) +
                              " -> " + HumanBoneName(limb[k]) + " is " +
-                             std::to_string(c.segmentLength[Index(limb[k])]) +
+                             std::to_string(c->segmentLength[Index(limb[k])]) +
                              " m long in the rest pose (the joints coincide); the limb IK needs "
                              "both bones of every limb");
     }
   }
+  return Status::Ok();
+}
 
-  // Floor and height: from the skin when there is one, else from the joints.
+// Floor and height: from the skin when there is one, else from the joints. *haveVertices: the
+// asset has skinned vertices.
+Status FloorAndHeight(const Asset& asset, Character* c, bool* haveVertices) {
   float minY = 1e30f, maxY = -1e30f;
-  bool haveVertices = false;
+  *haveVertices = false;
   for (const MeshPrimitive& p : asset.meshes) {
     if (p.skin < 0) continue;
     for (const glm::vec3& v : p.positions) {
       minY = std::min(minY, v.y);
       maxY = std::max(maxY, v.y);
-      haveVertices = true;
+      *haveVertices = true;
     }
   }
-  const float headY = restPosition(HumanBone::kHead).y;
-  if (haveVertices && maxY > headY) {
-    c.floorY = minY;
-    c.floorFromSkin = true;
-    c.height = maxY - minY;
+  const float headY = RestPositionOf(*c, HumanBone::kHead).y;
+  if (*haveVertices && maxY > headY) {
+    c->floorY = minY;
+    c->floorFromSkin = true;
+    c->height = maxY - minY;
   } else {
     float lowest = 1e30f;
     for (HumanBone b : {HumanBone::kLeftFoot, HumanBone::kRightFoot, HumanBone::kLeftToes,
                         HumanBone::kRightToes})
-      lowest = std::min(lowest, restPosition(b).y);
-    c.floorY = std::min(0.0f, lowest);
-    c.height = (headY - c.floorY) / kHeadJointHeightRatio;
+      lowest = std::min(lowest, RestPositionOf(*c, b).y);
+    c->floorY = std::min(0.0f, lowest);
+    c->height = (headY - c->floorY) / kHeadJointHeightRatio;
   }
-  c.hipsHeight = restPosition(HumanBone::kHips).y - c.floorY;
-  if (!(c.height > 0.0f) || !(c.hipsHeight > 0.0f))
+  c->hipsHeight = RestPositionOf(*c, HumanBone::kHips).y - c->floorY;
+  if (!(c->height > 0.0f) || !(c->hipsHeight > 0.0f))
     return Status::Error("not a humanoid: the head or the hips are not above the floor in the rest pose");
+  return Status::Ok();
+}
 
+// The body surface: the given calibration, else from the skin, the measurements or the bones.
+Status Calibrate(const Asset& asset, const CharacterOptions& options, bool haveVertices,
+                 Character* c) {
   if (options.calibration) {
-    c.surface = *options.calibration;
-    c.surface.source = "file";
-    EstimateMissingEffectors(options, &c);
-  } else {
-    Expected<BodySurfaceCalibration> cal = Status::Error("no calibration");
-    if (haveVertices) {
-      cal = CalibrateFromSkin(c, asset);
-      if (cal.ok() && options.fitTrunkFaces)
-        EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToSkin(c, asset, &*cal));
-    }
-    if (!cal.ok()) {
-      cal = Status::Error("no calibration");
-      if (options.measurements) cal = CalibrateFromMeasurements(c, *options.measurements);
-      const BodyMeasurements* measured = cal.ok() ? options.measurements : nullptr;
-      if (!cal.ok()) cal = CalibrateFromBones(c);
-      if (cal.ok() && options.fitTrunkFaces)
-        EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToBody(c, measured, &*cal));
-    }
-    if (!cal.ok()) return cal.status();
-    c.surface = *cal;
+    c->surface = *options.calibration;
+    c->surface.source = "file";
+    EstimateMissingEffectors(options, c);
+    return Status::Ok();
   }
+  Expected<BodySurfaceCalibration> cal = Status::Error("no calibration");
+  if (haveVertices) {
+    cal = CalibrateFromSkin(*c, asset);
+    if (cal.ok() && options.fitTrunkFaces)
+      EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToSkin(*c, asset, &*cal));
+  }
+  if (!cal.ok()) {
+    cal = Status::Error("no calibration");
+    if (options.measurements) cal = CalibrateFromMeasurements(*c, *options.measurements);
+    const BodyMeasurements* measured = cal.ok() ? options.measurements : nullptr;
+    if (!cal.ok()) cal = CalibrateFromBones(*c);
+    if (cal.ok() && options.fitTrunkFaces)
+      EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToBody(*c, measured, &*cal));
+  }
+  if (!cal.ok()) return cal.status();
+  c->surface = *cal;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& options) {
+  Character c;
+  c.name = options.name.empty() ? std::string("character") : options.name;
+  c.skeleton = asset.skeleton;
+  if (c.skeleton.jointCount() == 0) return Status::Error("not a humanoid: the file has no joints");
+  EGOMAP_RETURN_IF_ERROR(MapBones(asset, options, &c));
+  EGOMAP_RETURN_IF_ERROR(RestPose(asset, options, &c));
+  EGOMAP_RETURN_IF_ERROR(CanonicalFrames(&c));
+  EGOMAP_RETURN_IF_ERROR(SegmentLengths(&c));
+  bool haveVertices = false;
+  EGOMAP_RETURN_IF_ERROR(FloorAndHeight(asset, &c, &haveVertices));
+  EGOMAP_RETURN_IF_ERROR(Calibrate(asset, options, haveVertices, &c));
   return c;
 }
 
