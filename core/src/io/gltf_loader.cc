@@ -430,25 +430,37 @@ struct AccessorRequest {
   std::string limitNote;  // appended to the over-the-limit message
 };
 
-// Reads an accessor into count * components values (sparse applied, normalized converted).
-template <class T>
-Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T>* out,
-                    uint64_t* countOut) {
-  const std::string where = "accessor " + S(index) + " (" + req.use + ")";
-  if (index < 0 || static_cast<size_t>(index) >= d.accessorCount)
-    return d.Error(where + " does not exist (the file has " + S(d.accessorCount) + " accessors)");
-  const json& a = (*d.accessors)[index];
-  if (!a.is_object()) return d.Error(where + " is not an object");
-  uint64_t componentType = 0, count = 0, offset = 0;
+// An accessor's checked header: what its elements are and where they start.
+struct AccessorLayout {
+  std::string where;
+  int componentType = 0;
+  int components = 0;
+  int matrixN = 0;  // columns of a MATn type, else 0
+  int componentSize = 0;
+  uint64_t columnStride = 0;
+  uint64_t elementSize = 0;
+  uint64_t count = 0;
+  uint64_t offset = 0;
+  bool normalized = false;
+
+  uint64_t ComponentOffset(int c) const {
+    if (!matrixN) return static_cast<uint64_t>(c) * componentSize;
+    return (c / matrixN) * columnStride + (c % matrixN) * componentSize;
+  }
+};
+
+// The accessor's fields checked against the request.
+Status ReadAccessorLayout(Doc& d, const json& a, const AccessorRequest& req, AccessorLayout* l) {
+  const std::string& where = l->where;
+  uint64_t componentType = 0;
   std::string type;
   EGOMAP_RETURN_IF_ERROR(GetUint(d, a, "componentType", where, &componentType, true));
-  EGOMAP_RETURN_IF_ERROR(GetUint(d, a, "count", where, &count, true));
-  EGOMAP_RETURN_IF_ERROR(GetUint(d, a, "byteOffset", where, &offset, false));
+  EGOMAP_RETURN_IF_ERROR(GetUint(d, a, "count", where, &l->count, true));
+  EGOMAP_RETURN_IF_ERROR(GetUint(d, a, "byteOffset", where, &l->offset, false));
   EGOMAP_RETURN_IF_ERROR(GetString(d, a, "type", where, &type));
-  bool normalized = false;
   if (const json* n = Find(a, "normalized")) {
     if (!n->is_boolean()) return d.Error(where + ": 'normalized' must be a boolean");
-    normalized = n->get<bool>();
+    l->normalized = n->get<bool>();
   }
   const int ct = static_cast<int>(componentType);
   const int compSize = componentType <= 5126 ? ComponentSize(ct) : 0;
@@ -461,30 +473,42 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
   if (comps != req.components)
     return d.Error(where + ": type " + type + " has " + std::to_string(comps) +
                    " components, expected " + std::to_string(req.components));
+  const uint64_t count = l->count;
   if (count == 0) return d.Error(where + ": count is 0");
   if (count > req.maxCount)
     return d.Error(where + ": count " + S(count) + " is over the limit of " + S(req.maxCount) +
                    req.limitNote);
+  l->componentType = ct;
+  l->components = comps;
+  l->matrixN = matrixN;
+  l->componentSize = compSize;
   // Matrix columns start on 4-byte boundaries (glTF 2.0 3.6.2.4).
-  const uint64_t columnStride =
-      matrixN ? (static_cast<uint64_t>(matrixN * compSize) + 3) / 4 * 4 : 0;
-  const uint64_t elementSize =
-      matrixN ? columnStride * matrixN : static_cast<uint64_t>(comps) * compSize;
-  auto componentOffset = [&](int c) -> uint64_t {
-    if (!matrixN) return static_cast<uint64_t>(c) * compSize;
-    return (c / matrixN) * columnStride + (c % matrixN) * compSize;
-  };
-  auto decodeElement = [&](const uint8_t* p, size_t element) -> Status {
-    for (int c = 0; c < comps; ++c) {
-      double value = ReadComponent(p + componentOffset(c), ct, normalized);
-      if (!std::isfinite(value))
-        return d.Error(where + ": element " + S(element) + " is not finite (" +
-                       (std::isnan(value) ? "NaN" : "infinite") + ")");
-      (*out)[element * comps + c] = static_cast<T>(value);
-    }
-    return Status::Ok();
-  };
+  l->columnStride = matrixN ? (static_cast<uint64_t>(matrixN * compSize) + 3) / 4 * 4 : 0;
+  l->elementSize = matrixN ? l->columnStride * matrixN : static_cast<uint64_t>(comps) * compSize;
+  return Status::Ok();
+}
 
+// One element's components into out[element * components ...], each checked finite.
+template <class T>
+Status DecodeElement(Doc& d, const AccessorLayout& l, const uint8_t* p, size_t element,
+                     std::vector<T>* out) {
+  for (int c = 0; c < l.components; ++c) {
+    double value = ReadComponent(p + l.ComponentOffset(c), l.componentType, l.normalized);
+    if (!std::isfinite(value))
+      return d.Error(l.where + ": element " + S(element) + " is not finite (" +
+                     (std::isnan(value) ? "NaN" : "infinite") + ")");
+    (*out)[element * l.components + c] = static_cast<T>(value);
+  }
+  return Status::Ok();
+}
+
+// The dense values: Draco-decoded, from the bufferView, or zeros when there is neither.
+template <class T>
+Status ReadDenseElements(Doc& d, int index, const json& a, const AccessorRequest& req,
+                         const AccessorLayout& l, std::vector<T>* out) {
+  const std::string& where = l.where;
+  const uint64_t count = l.count, offset = l.offset, elementSize = l.elementSize;
+  const size_t values = static_cast<size_t>(count * l.components);
   int viewIndex = -1;
   EGOMAP_RETURN_IF_ERROR(
       GetIndex(d, a, "bufferView", where, d.viewCount, "bufferViews", &viewIndex, false));
@@ -496,9 +520,9 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
     if (draco->second.size() != count * elementSize)
       return d.Error(where + ": count " + S(count) + " does not match its Draco data (" +
                      S(draco->second.size() / elementSize) + " elements)");
-    out->assign(static_cast<size_t>(count * comps), T(0));
+    out->assign(values, T(0));
     for (uint64_t e = 0; e < count; ++e)
-      EGOMAP_RETURN_IF_ERROR(decodeElement(draco->second.data() + e * elementSize, e));
+      EGOMAP_RETURN_IF_ERROR(DecodeElement(d, l, draco->second.data() + e * elementSize, e, out));
   } else if (viewIndex >= 0) {
     Span<const uint8_t> view;
     uint64_t stride = 0;
@@ -513,54 +537,77 @@ Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T
       return d.Error(where + ": byteOffset " + S(offset) + " + " + S(count) + " elements of " +
                      S(elementSize) + " bytes (stride " + S(stride) + ") need " + S(needed) +
                      " bytes, but bufferView " + S(viewIndex) + " has only " + S(view.size()));
-    out->assign(static_cast<size_t>(count * comps), T(0));  // after the range check
+    out->assign(values, T(0));  // after the range check
     for (uint64_t e = 0; e < count; ++e)
-      EGOMAP_RETURN_IF_ERROR(decodeElement(view.data() + offset + e * stride, e));
+      EGOMAP_RETURN_IF_ERROR(DecodeElement(d, l, view.data() + offset + e * stride, e, out));
   } else {
-    out->assign(static_cast<size_t>(count * comps), T(0));  // no bufferView: zeros (+ sparse)
+    out->assign(values, T(0));  // no bufferView: zeros (+ sparse)
   }
+  return Status::Ok();
+}
 
-  if (const json* sparse = Find(a, "sparse")) {
-    const std::string sw = where + " sparse";
-    uint64_t sparseCount = 0;
-    EGOMAP_RETURN_IF_ERROR(GetUint(d, *sparse, "count", sw, &sparseCount, true));
-    if (sparseCount == 0 || sparseCount > count)
-      return d.Error(sw + ": count " + S(sparseCount) + " must be in [1, " + S(count) + "]");
-    const json* indices = Find(*sparse, "indices");
-    const json* values = Find(*sparse, "values");
-    if (!indices || !indices->is_object() || !values || !values->is_object())
-      return d.Error(sw + ": needs 'indices' and 'values' objects");
-    int iView = -1, vView = -1;
-    uint64_t iOffset = 0, vOffset = 0, iType = 0;
-    EGOMAP_RETURN_IF_ERROR(GetIndex(d, *indices, "bufferView", sw + " indices", d.viewCount,
-                                    "bufferViews", &iView, true));
-    EGOMAP_RETURN_IF_ERROR(GetUint(d, *indices, "byteOffset", sw, &iOffset, false));
-    EGOMAP_RETURN_IF_ERROR(GetUint(d, *indices, "componentType", sw, &iType, true));
-    EGOMAP_RETURN_IF_ERROR(GetIndex(d, *values, "bufferView", sw + " values", d.viewCount,
-                                    "bufferViews", &vView, true));
-    EGOMAP_RETURN_IF_ERROR(GetUint(d, *values, "byteOffset", sw, &vOffset, false));
-    if (iType != 5121 && iType != 5123 && iType != 5125)
-      return d.Error(sw + ": indices componentType " + S(iType) + " is not an unsigned integer");
-    const int iSize = ComponentSize(static_cast<int>(iType));
-    Span<const uint8_t> iData, vData;
-    uint64_t unusedStride = 0;
-    EGOMAP_RETURN_IF_ERROR(ResolveView(d, iView, "accessor " + S(index), &iData, &unusedStride));
-    EGOMAP_RETURN_IF_ERROR(ResolveView(d, vView, "accessor " + S(index), &vData, &unusedStride));
-    if (iOffset > iData.size() || sparseCount * iSize > iData.size() - iOffset)
-      return d.Error(sw + ": indices need " + S(sparseCount * iSize) + " bytes at offset " +
-                     S(iOffset) + ", bufferView " + S(iView) + " has " + S(iData.size()));
-    if (vOffset > vData.size() || sparseCount * elementSize > vData.size() - vOffset)
-      return d.Error(sw + ": values need " + S(sparseCount * elementSize) + " bytes at offset " +
-                     S(vOffset) + ", bufferView " + S(vView) + " has " + S(vData.size()));
-    for (uint64_t s = 0; s < sparseCount; ++s) {
-      uint64_t target = static_cast<uint64_t>(
-          ReadComponent(iData.data() + iOffset + s * iSize, static_cast<int>(iType), false));
-      if (target >= count)
-        return d.Error(sw + ": index " + S(target) + " is out of range (count " + S(count) + ")");
-      EGOMAP_RETURN_IF_ERROR(decodeElement(vData.data() + vOffset + s * elementSize, target));
-    }
+// The sparse substitution over the dense values (glTF 2.0 3.6.2.3).
+template <class T>
+Status ApplySparse(Doc& d, int index, const json& sparse, const AccessorLayout& l,
+                   std::vector<T>* out) {
+  const std::string sw = l.where + " sparse";
+  const uint64_t count = l.count, elementSize = l.elementSize;
+  uint64_t sparseCount = 0;
+  EGOMAP_RETURN_IF_ERROR(GetUint(d, sparse, "count", sw, &sparseCount, true));
+  if (sparseCount == 0 || sparseCount > count)
+    return d.Error(sw + ": count " + S(sparseCount) + " must be in [1, " + S(count) + "]");
+  const json* indices = Find(sparse, "indices");
+  const json* values = Find(sparse, "values");
+  if (!indices || !indices->is_object() || !values || !values->is_object())
+    return d.Error(sw + ": needs 'indices' and 'values' objects");
+  int iView = -1, vView = -1;
+  uint64_t iOffset = 0, vOffset = 0, iType = 0;
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, *indices, "bufferView", sw + " indices", d.viewCount,
+                                  "bufferViews", &iView, true));
+  EGOMAP_RETURN_IF_ERROR(GetUint(d, *indices, "byteOffset", sw, &iOffset, false));
+  EGOMAP_RETURN_IF_ERROR(GetUint(d, *indices, "componentType", sw, &iType, true));
+  EGOMAP_RETURN_IF_ERROR(GetIndex(d, *values, "bufferView", sw + " values", d.viewCount,
+                                  "bufferViews", &vView, true));
+  EGOMAP_RETURN_IF_ERROR(GetUint(d, *values, "byteOffset", sw, &vOffset, false));
+  if (iType != 5121 && iType != 5123 && iType != 5125)
+    return d.Error(sw + ": indices componentType " + S(iType) + " is not an unsigned integer");
+  const int iSize = ComponentSize(static_cast<int>(iType));
+  Span<const uint8_t> iData, vData;
+  uint64_t unusedStride = 0;
+  EGOMAP_RETURN_IF_ERROR(ResolveView(d, iView, "accessor " + S(index), &iData, &unusedStride));
+  EGOMAP_RETURN_IF_ERROR(ResolveView(d, vView, "accessor " + S(index), &vData, &unusedStride));
+  if (iOffset > iData.size() || sparseCount * iSize > iData.size() - iOffset)
+    return d.Error(sw + ": indices need " + S(sparseCount * iSize) + " bytes at offset " +
+                   S(iOffset) + ", bufferView " + S(iView) + " has " + S(iData.size()));
+  if (vOffset > vData.size() || sparseCount * elementSize > vData.size() - vOffset)
+    return d.Error(sw + ": values need " + S(sparseCount * elementSize) + " bytes at offset " +
+                   S(vOffset) + ", bufferView " + S(vView) + " has " + S(vData.size()));
+  for (uint64_t s = 0; s < sparseCount; ++s) {
+    uint64_t target = static_cast<uint64_t>(
+        ReadComponent(iData.data() + iOffset + s * iSize, static_cast<int>(iType), false));
+    if (target >= count)
+      return d.Error(sw + ": index " + S(target) + " is out of range (count " + S(count) + ")");
+    EGOMAP_RETURN_IF_ERROR(DecodeElement(d, l, vData.data() + vOffset + s * elementSize, target, out));
   }
-  *countOut = count;
+  return Status::Ok();
+}
+
+// Reads an accessor into count * components values (sparse applied, normalized converted).
+template <class T>
+Status ReadAccessor(Doc& d, int index, const AccessorRequest& req, std::vector<T>* out,
+                    uint64_t* countOut) {
+  AccessorLayout layout;
+  layout.where = "accessor " + S(index) + " (" + req.use + ")";
+  if (index < 0 || static_cast<size_t>(index) >= d.accessorCount)
+    return d.Error(layout.where + " does not exist (the file has " + S(d.accessorCount) +
+                   " accessors)");
+  const json& a = (*d.accessors)[index];
+  if (!a.is_object()) return d.Error(layout.where + " is not an object");
+  EGOMAP_RETURN_IF_ERROR(ReadAccessorLayout(d, a, req, &layout));
+  EGOMAP_RETURN_IF_ERROR(ReadDenseElements(d, index, a, req, layout, out));
+  if (const json* sparse = Find(a, "sparse"))
+    EGOMAP_RETURN_IF_ERROR(ApplySparse(d, index, *sparse, layout, out));
+  *countOut = layout.count;
   return Status::Ok();
 }
 
