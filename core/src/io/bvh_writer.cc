@@ -128,6 +128,141 @@ void AppendOffset(const glm::vec3& t, float unitScale, int depth, std::string* o
   out->push_back('\n');
 }
 
+void AppendEndSite(const glm::vec3& offset, float unitScale, int depth, std::string* out) {
+  Indent(depth, out);
+  out->append("End Site\n");
+  Indent(depth, out);
+  out->append("{\n");
+  AppendOffset(offset, unitScale, depth + 1, out);
+  Indent(depth, out);
+  out->append("}\n");
+}
+
+// Every frame's local transforms, frame after frame.
+Status SampleFrames(const Skeleton& skeleton, const AnimationClip& clip, int frames,
+                    std::vector<Transform>* sampled) {
+  const int n = skeleton.jointCount();
+  sampled->resize(static_cast<size_t>(frames) * n);
+  for (int f = 0; f < frames; ++f) {
+    float time =
+        std::min(static_cast<float>(f / static_cast<double>(clip.frameRate)), clip.duration);
+    EGOMAP_RETURN_IF_ERROR(SampleClip(skeleton, clip, time,
+                                      Span<Transform>(&(*sampled)[static_cast<size_t>(f) * n], n)));
+  }
+  return Status::Ok();
+}
+
+// The joints that have a track, and the non-root joints whose translation leaves the rest.
+void AnimatedAndMoving(const Skeleton& skeleton, const AnimationClip& clip,
+                       const std::vector<Transform>& sampled, int frames,
+                       std::vector<char>* animated, std::vector<char>* moves) {
+  const int n = skeleton.jointCount();
+  animated->assign(n, 0);
+  moves->assign(n, 0);
+  for (const Track& track : clip.tracks)
+    if (track.joint >= 0 && track.joint < n) (*animated)[track.joint] = 1;
+  for (int j = 0; j < n; ++j) {
+    if (skeleton.parents[j] < 0) continue;
+    const glm::vec3& rest = skeleton.restLocal[j].translation;
+    const float tolerance = 1e-7f * (1.0f + glm::length(rest));
+    for (int f = 0; f < frames && !(*moves)[j]; ++f)
+      if (glm::length(sampled[static_cast<size_t>(f) * n + j].translation - rest) > tolerance)
+        (*moves)[j] = 1;
+  }
+}
+
+// The HIERARCHY section; returns the joints in the order their channels appear, with their
+// channel count (6 = position + rotation).
+std::vector<std::pair<int, int>> AppendHierarchy(const Skeleton& skeleton,
+                                                 const std::vector<char>& animated,
+                                                 const std::vector<char>& moves, float unitScale,
+                                                 std::string* out) {
+  const int n = skeleton.jointCount();
+  std::vector<std::vector<int>> children(n);
+  for (int j = 0; j < n; ++j)
+    if (skeleton.parents[j] >= 0) children[skeleton.parents[j]].push_back(j);
+  out->append("HIERARCHY\n");
+  std::vector<std::pair<int, int>> channelOrder;
+  struct Open {
+    int joint;
+    size_t next;
+  };
+  std::vector<Open> stack;
+  for (int root = 0; root < n; ++root) {
+    if (skeleton.parents[root] >= 0) continue;
+    // The root OFFSET is zero (the CMU convention) so every reader agrees that the root
+    // channels are absolute; the other OFFSETs are the rest translations.
+    out->append("ROOT " + SafeName(skeleton.names[root], root) + "\n{\n");
+    AppendOffset(glm::vec3(0.0f), unitScale, 1, out);
+    out->append("\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
+    channelOrder.emplace_back(root, 6);
+    stack.push_back({root, 0});
+    while (!stack.empty()) {
+      Open& top = stack.back();
+      const int depth = static_cast<int>(stack.size());
+      if (top.next < children[top.joint].size()) {
+        const int c = children[top.joint][top.next++];
+        const Transform& rest = skeleton.restLocal[c];
+        if (children[c].empty() && EndsWithEnd(skeleton.names[c]) && !animated[c] && !moves[c]) {
+          AppendEndSite(rest.translation, unitScale, depth, out);
+          continue;
+        }
+        Indent(depth, out);
+        out->append("JOINT " + SafeName(skeleton.names[c], c) + "\n");
+        Indent(depth, out);
+        out->append("{\n");
+        AppendOffset(rest.translation, unitScale, depth + 1, out);
+        Indent(depth + 1, out);
+        out->append(moves[c]
+                        ? "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+                        : "CHANNELS 3 Zrotation Xrotation Yrotation\n");
+        channelOrder.emplace_back(c, moves[c] ? 6 : 3);
+        stack.push_back({c, 0});
+        continue;
+      }
+      // A leaf JOINT gets a zero-length End Site: it adds no lowest joint and no bone.
+      if (children[top.joint].empty()) AppendEndSite(glm::vec3(0.0f), unitScale, depth, out);
+      Indent(depth - 1, out);
+      out->append("}\n");
+      stack.pop_back();
+    }
+  }
+  return channelOrder;
+}
+
+// The MOTION section: per frame the channels in hierarchy order, Euler angles kept continuous.
+void AppendMotion(const AnimationClip& clip, const std::vector<Transform>& sampled, int n,
+                  int frames, const std::vector<std::pair<int, int>>& channelOrder,
+                  float unitScale, std::string* out) {
+  out->append("MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ");
+  AppendNumber(1.0 / static_cast<double>(clip.frameRate), "%.9g", out);
+  out->push_back('\n');
+  std::vector<glm::dvec3> previousEuler(n, glm::dvec3(0.0));
+  for (int f = 0; f < frames; ++f) {
+    const Transform* local = &sampled[static_cast<size_t>(f) * n];
+    bool first = true;
+    for (const auto& [joint, count] : channelOrder) {
+      if (count == 6) {
+        for (int k = 0; k < 3; ++k) {
+          if (!first) out->push_back(' ');
+          first = false;
+          AppendPosition(local[joint].translation[k], unitScale, out);
+        }
+      }
+      glm::dvec3 euler = EulerZxyDegrees(local[joint].rotation);
+      if (f > 0) euler = NearestEuler(euler, previousEuler[joint]);
+      previousEuler[joint] = euler;
+      const double zxy[3] = {euler.z, euler.x, euler.y};
+      for (double angle : zxy) {
+        if (!first) out->push_back(' ');
+        first = false;
+        AppendAngle(angle, out);
+      }
+    }
+    out->push_back('\n');
+  }
+}
+
 }  // namespace
 
 Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& clip,
@@ -140,121 +275,16 @@ Expected<std::string> WriteBvh(const Skeleton& skeleton, const AnimationClip& cl
   if (!std::isfinite(clip.frameRate) || clip.frameRate <= 0.0f)
     return Status::Error("WriteBvh: clip '" + clip.name + "' has no positive frame rate");
   const int frames = clip.frameCount();
-
   // Sample every frame first: which joints need position channels depends on the whole clip.
-  std::vector<Transform> sampled(static_cast<size_t>(frames) * n);
-  for (int f = 0; f < frames; ++f) {
-    float time =
-        std::min(static_cast<float>(f / static_cast<double>(clip.frameRate)), clip.duration);
-    EGOMAP_RETURN_IF_ERROR(
-        SampleClip(skeleton, clip, time, Span<Transform>(&sampled[static_cast<size_t>(f) * n], n)));
-  }
-  std::vector<char> animated(n, 0), moves(n, 0);
-  for (const Track& track : clip.tracks)
-    if (track.joint >= 0 && track.joint < n) animated[track.joint] = 1;
-  for (int j = 0; j < n; ++j) {
-    if (skeleton.parents[j] < 0) continue;
-    const glm::vec3& rest = skeleton.restLocal[j].translation;
-    const float tolerance = 1e-7f * (1.0f + glm::length(rest));
-    for (int f = 0; f < frames && !moves[j]; ++f)
-      if (glm::length(sampled[static_cast<size_t>(f) * n + j].translation - rest) > tolerance)
-        moves[j] = 1;
-  }
-  std::vector<std::vector<int>> children(n);
-  for (int j = 0; j < n; ++j)
-    if (skeleton.parents[j] >= 0) children[skeleton.parents[j]].push_back(j);
-
+  std::vector<Transform> sampled;
+  EGOMAP_RETURN_IF_ERROR(SampleFrames(skeleton, clip, frames, &sampled));
+  std::vector<char> animated, moves;
+  AnimatedAndMoving(skeleton, clip, sampled, frames, &animated, &moves);
   std::string out;
   out.reserve(static_cast<size_t>(n) * 96 + static_cast<size_t>(frames) * n * 30);
-  out.append("HIERARCHY\n");
-  // Joints in the order their channels appear; 6 = position + rotation channels.
-  std::vector<std::pair<int, int>> channelOrder;
-  struct Open {
-    int joint;
-    size_t next;
-  };
-  std::vector<Open> stack;
-  for (int root = 0; root < n; ++root) {
-    if (skeleton.parents[root] >= 0) continue;
-    // The root OFFSET is zero (the CMU convention) so every reader agrees that the root
-    // channels are absolute; the other OFFSETs are the rest translations.
-    out.append("ROOT " + SafeName(skeleton.names[root], root) + "\n{\n");
-    AppendOffset(glm::vec3(0.0f), unitScale, 1, &out);
-    out.append("\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
-    channelOrder.emplace_back(root, 6);
-    stack.push_back({root, 0});
-    while (!stack.empty()) {
-      Open& top = stack.back();
-      const int depth = static_cast<int>(stack.size());
-      if (top.next < children[top.joint].size()) {
-        const int c = children[top.joint][top.next++];
-        const Transform& rest = skeleton.restLocal[c];
-        if (children[c].empty() && EndsWithEnd(skeleton.names[c]) && !animated[c] && !moves[c]) {
-          Indent(depth, &out);
-          out.append("End Site\n");
-          Indent(depth, &out);
-          out.append("{\n");
-          AppendOffset(rest.translation, unitScale, depth + 1, &out);
-          Indent(depth, &out);
-          out.append("}\n");
-          continue;
-        }
-        Indent(depth, &out);
-        out.append("JOINT " + SafeName(skeleton.names[c], c) + "\n");
-        Indent(depth, &out);
-        out.append("{\n");
-        AppendOffset(rest.translation, unitScale, depth + 1, &out);
-        Indent(depth + 1, &out);
-        out.append(moves[c]
-                       ? "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-                       : "CHANNELS 3 Zrotation Xrotation Yrotation\n");
-        channelOrder.emplace_back(c, moves[c] ? 6 : 3);
-        stack.push_back({c, 0});
-        continue;
-      }
-      if (children[top.joint].empty()) {
-        // A leaf JOINT gets a zero-length End Site: it adds no lowest joint and no bone.
-        Indent(depth, &out);
-        out.append("End Site\n");
-        Indent(depth, &out);
-        out.append("{\n");
-        AppendOffset(glm::vec3(0.0f), unitScale, depth + 1, &out);
-        Indent(depth, &out);
-        out.append("}\n");
-      }
-      Indent(depth - 1, &out);
-      out.append("}\n");
-      stack.pop_back();
-    }
-  }
-
-  out.append("MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ");
-  AppendNumber(1.0 / static_cast<double>(clip.frameRate), "%.9g", &out);
-  out.push_back('\n');
-  std::vector<glm::dvec3> previousEuler(n, glm::dvec3(0.0));
-  for (int f = 0; f < frames; ++f) {
-    const Transform* local = &sampled[static_cast<size_t>(f) * n];
-    bool first = true;
-    for (const auto& [joint, count] : channelOrder) {
-      if (count == 6) {
-        for (int k = 0; k < 3; ++k) {
-          if (!first) out.push_back(' ');
-          first = false;
-          AppendPosition(local[joint].translation[k], unitScale, &out);
-        }
-      }
-      glm::dvec3 euler = EulerZxyDegrees(local[joint].rotation);
-      if (f > 0) euler = NearestEuler(euler, previousEuler[joint]);
-      previousEuler[joint] = euler;
-      const double zxy[3] = {euler.z, euler.x, euler.y};
-      for (double angle : zxy) {
-        if (!first) out.push_back(' ');
-        first = false;
-        AppendAngle(angle, &out);
-      }
-    }
-    out.push_back('\n');
-  }
+  const std::vector<std::pair<int, int>> channelOrder =
+      AppendHierarchy(skeleton, animated, moves, unitScale, &out);
+  AppendMotion(clip, sampled, n, frames, channelOrder, unitScale, &out);
   return out;
 }
 
