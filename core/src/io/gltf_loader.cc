@@ -870,6 +870,89 @@ bool SkinSpaceCorrection(const Skeleton& skeleton, const std::vector<glm::mat4>&
   return true;
 }
 
+// One skin's name, joints (as joint indices) and inverse bind matrices.
+Status ReadSkin(Doc& d, const json& js, size_t s, const std::vector<int>& nodeToJoint, Skin* skin) {
+  const std::string where = "skin " + S(s);
+  if (!js.is_object()) return d.Error(where + " is not an object");
+  EGOMAP_RETURN_IF_ERROR(GetString(d, js, "name", where, &skin->name));
+  if (skin->name.empty()) skin->name = "skin" + S(s);
+  const json* joints = Find(js, "joints");
+  if (!joints || !joints->is_array() || joints->empty())
+    return d.Error(where + ": 'joints' must be a non-empty array");
+  if (joints->size() > static_cast<size_t>(d.options->limits.maxJoints))
+    return d.Error(where + " has " + S(joints->size()) + " joints, over the limit of " +
+                   S(d.options->limits.maxJoints));
+  for (size_t k = 0; k < joints->size(); ++k) {
+    const json& e = (*joints)[k];
+    if (!e.is_number_unsigned() || e.get<uint64_t>() >= d.nodeCount)
+      return d.Error(where + ": joint " + S(k) + " is not a valid node index");
+    const int joint = nodeToJoint[e.get<uint64_t>()];
+    if (joint < 0)
+      return d.Error(where + ": joint " + S(k) + " is node " + S(e.get<uint64_t>()) +
+                     ", which is not in the scene");
+    skin->joints.push_back(joint);
+  }
+  int ibm = -1;
+  EGOMAP_RETURN_IF_ERROR(
+      GetIndex(d, js, "inverseBindMatrices", where, d.accessorCount, "accessors", &ibm, false));
+  skin->inverseBindMatrices.assign(skin->joints.size(), glm::mat4(1.0f));
+  if (ibm < 0) return Status::Ok();
+  std::vector<float> values;
+  uint64_t count = 0;
+  AccessorRequest req{"inverseBindMatrices of " + where, 16,
+                      static_cast<uint64_t>(d.options->limits.maxJoints), true, false};
+  EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, ibm, req, &values, &count));
+  if (count < skin->joints.size())
+    return d.Error("accessor " + S(ibm) + " (inverseBindMatrices of " + where + ") has " +
+                   S(count) + " matrices for " + S(skin->joints.size()) + " joints");
+  for (size_t k = 0; k < skin->joints.size(); ++k)
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        skin->inverseBindMatrices[k][c][r] = values[k * 16 + c * 4 + r];
+  return Status::Ok();
+}
+
+// A skin stored in another space than the scene's is moved to the scene's, with a warning.
+void CorrectSkinSpace(Doc& d, const Skeleton& skeleton, const std::vector<glm::mat4>& restGlobal,
+                      const std::string& where, Skin* skin, SkinInfo* info) {
+  glm::mat4 correction(1.0f);
+  if (!SkinSpaceCorrection(skeleton, restGlobal, *skin, &correction)) return;
+  info->correction = correction;
+  info->corrected = true;
+  Transform c = FromMatrix(correction);
+  d.Warn(where +
+         ": vertices are stored in a space other than the scene's (Z-up root or "
+         "quantized positions); moved to scene space (scale " +
+         std::to_string(c.scale.x) + ", rotation " +
+         std::to_string(AngleOf(c.rotation) * 57.2957795f) + " deg, translation " +
+         std::to_string(glm::length(c.translation)) + ")");
+  const glm::mat4 inverse = glm::inverse(correction);
+  for (glm::mat4& m : skin->inverseBindMatrices) m = m * inverse;
+}
+
+// The bind pose's local transforms: the skins' bind globals, the rest elsewhere.
+Status BindLocalOf(const Skeleton& skeleton, std::vector<glm::mat4>* bindGlobal,
+                   const std::vector<char>& haveBind, Asset* asset) {
+  const int n = skeleton.jointCount();
+  for (int j = 0; j < n; ++j) {
+    if (haveBind[j]) continue;
+    const int p = skeleton.parents[j];
+    (*bindGlobal)[j] = (p >= 0 ? (*bindGlobal)[p] : glm::mat4(1.0f)) * ToMatrix(skeleton.restLocal[j]);
+  }
+  asset->bindLocal.assign(n, Transform());
+  EGOMAP_RETURN_IF_ERROR(ComputeLocalFromGlobal(skeleton, *bindGlobal, asset->bindLocal));
+  // Joints whose bind equals the rest keep the file's exact values.
+  for (int j = 0; j < n; ++j) {
+    const Transform& a = asset->bindLocal[j];
+    const Transform& b = skeleton.restLocal[j];
+    if (glm::length(a.translation - b.translation) < 1e-5f * (1.0f + glm::length(b.translation)) &&
+        std::fabs(glm::dot(a.rotation, b.rotation)) > 1.0f - 1e-7f &&
+        glm::length(a.scale - b.scale) < 1e-5f)
+      asset->bindLocal[j] = b;
+  }
+  return Status::Ok();
+}
+
 Status ReadSkins(Doc& d, Asset* asset, std::vector<SkinInfo>* infos) {
   const json* skins = nullptr;
   size_t skinCount = 0;
@@ -884,61 +967,10 @@ Status ReadSkins(Doc& d, Asset* asset, std::vector<SkinInfo>* infos) {
   std::vector<glm::mat4> bindGlobal(n);
   std::vector<char> haveBind(n, 0);
   for (size_t s = 0; s < skinCount; ++s) {
-    const json& js = (*skins)[s];
     const std::string where = "skin " + S(s);
-    if (!js.is_object()) return d.Error(where + " is not an object");
     Skin skin;
-    EGOMAP_RETURN_IF_ERROR(GetString(d, js, "name", where, &skin.name));
-    if (skin.name.empty()) skin.name = "skin" + S(s);
-    const json* joints = Find(js, "joints");
-    if (!joints || !joints->is_array() || joints->empty())
-      return d.Error(where + ": 'joints' must be a non-empty array");
-    if (joints->size() > static_cast<size_t>(d.options->limits.maxJoints))
-      return d.Error(where + " has " + S(joints->size()) + " joints, over the limit of " +
-                     S(d.options->limits.maxJoints));
-    for (size_t k = 0; k < joints->size(); ++k) {
-      const json& e = (*joints)[k];
-      if (!e.is_number_unsigned() || e.get<uint64_t>() >= d.nodeCount)
-        return d.Error(where + ": joint " + S(k) + " is not a valid node index");
-      const int joint = nodeToJoint[e.get<uint64_t>()];
-      if (joint < 0)
-        return d.Error(where + ": joint " + S(k) + " is node " + S(e.get<uint64_t>()) +
-                       ", which is not in the scene");
-      skin.joints.push_back(joint);
-    }
-    int ibm = -1;
-    EGOMAP_RETURN_IF_ERROR(
-        GetIndex(d, js, "inverseBindMatrices", where, d.accessorCount, "accessors", &ibm, false));
-    skin.inverseBindMatrices.assign(skin.joints.size(), glm::mat4(1.0f));
-    if (ibm >= 0) {
-      std::vector<float> values;
-      uint64_t count = 0;
-      AccessorRequest req{"inverseBindMatrices of " + where, 16,
-                          static_cast<uint64_t>(d.options->limits.maxJoints), true, false};
-      EGOMAP_RETURN_IF_ERROR(ReadAccessor(d, ibm, req, &values, &count));
-      if (count < skin.joints.size())
-        return d.Error("accessor " + S(ibm) + " (inverseBindMatrices of " + where + ") has " +
-                       S(count) + " matrices for " + S(skin.joints.size()) + " joints");
-      for (size_t k = 0; k < skin.joints.size(); ++k)
-        for (int c = 0; c < 4; ++c)
-          for (int r = 0; r < 4; ++r)
-            skin.inverseBindMatrices[k][c][r] = values[k * 16 + c * 4 + r];
-    }
-    SkinInfo& info = (*infos)[s];
-    glm::mat4 correction(1.0f);
-    if (SkinSpaceCorrection(skeleton, restGlobal, skin, &correction)) {
-      info.correction = correction;
-      info.corrected = true;
-      Transform c = FromMatrix(correction);
-      d.Warn(where +
-             ": vertices are stored in a space other than the scene's (Z-up root or "
-             "quantized positions); moved to scene space (scale " +
-             std::to_string(c.scale.x) + ", rotation " +
-             std::to_string(AngleOf(c.rotation) * 57.2957795f) + " deg, translation " +
-             std::to_string(glm::length(c.translation)) + ")");
-      const glm::mat4 inverse = glm::inverse(correction);
-      for (glm::mat4& m : skin.inverseBindMatrices) m = m * inverse;
-    }
+    EGOMAP_RETURN_IF_ERROR(ReadSkin(d, (*skins)[s], s, nodeToJoint, &skin));
+    CorrectSkinSpace(d, skeleton, restGlobal, where, &skin, &(*infos)[s]);
     // Bind pose: global(joint) = inverse(IBM), in scene space after the correction.
     for (size_t k = 0; k < skin.joints.size(); ++k) {
       const int j = skin.joints[k];
@@ -955,23 +987,7 @@ Status ReadSkins(Doc& d, Asset* asset, std::vector<SkinInfo>* infos) {
     asset->bindLocal = skeleton.restLocal;
     return Status::Ok();
   }
-  for (int j = 0; j < n; ++j) {
-    if (haveBind[j]) continue;
-    const int p = skeleton.parents[j];
-    bindGlobal[j] = (p >= 0 ? bindGlobal[p] : glm::mat4(1.0f)) * ToMatrix(skeleton.restLocal[j]);
-  }
-  asset->bindLocal.assign(n, Transform());
-  EGOMAP_RETURN_IF_ERROR(ComputeLocalFromGlobal(skeleton, bindGlobal, asset->bindLocal));
-  // Joints whose bind equals the rest keep the file's exact values.
-  for (int j = 0; j < n; ++j) {
-    const Transform& a = asset->bindLocal[j];
-    const Transform& b = skeleton.restLocal[j];
-    if (glm::length(a.translation - b.translation) < 1e-5f * (1.0f + glm::length(b.translation)) &&
-        std::fabs(glm::dot(a.rotation, b.rotation)) > 1.0f - 1e-7f &&
-        glm::length(a.scale - b.scale) < 1e-5f)
-      asset->bindLocal[j] = b;
-  }
-  return Status::Ok();
+  return BindLocalOf(skeleton, &bindGlobal, haveBind, asset);
 }
 
 Status ReadMaterialColor(Doc& d, int material, glm::vec4* color) {
