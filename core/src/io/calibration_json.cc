@@ -168,6 +168,95 @@ std::string WriteCalibrationJson(const BodySurfaceCalibration& c) {
   return root.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
+namespace {
+
+// The top-level keys, the source and the warnings.
+void ParseHeader(const json& root, BodySurfaceCalibration* c, std::ostringstream* errors) {
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string& key = it.key();
+    if (key != "source" && key != "capsuleRadius" && key != "trunkVertices" && key != "warnings" &&
+        key != "effectors" && key != "effectorWarnings")
+      *errors << "unknown key '" << key << "'; ";
+  }
+  if (root.contains("source")) {
+    if (root["source"].is_string())
+      c->source = root["source"].get<std::string>();
+    else
+      *errors << "'source' must be a string; ";
+  }
+  if (!root.contains("warnings")) return;
+  const json& w = root["warnings"];
+  if (!w.is_array()) {
+    *errors << "'warnings' must be an array of strings; ";
+    return;
+  }
+  for (size_t i = 0; i < w.size(); ++i) {
+    if (w[i].is_string())
+      c->warnings.push_back(w[i].get<std::string>());
+    else
+      *errors << "warnings[" << i << "] must be a string; ";
+  }
+}
+
+// Capsule radii: all 8, positive finite numbers.
+void ParseCapsuleRadii(const json& root, BodySurfaceCalibration* c, std::ostringstream* errors) {
+  if (!root.contains("capsuleRadius") || !root["capsuleRadius"].is_object()) {
+    *errors << "'capsuleRadius' must be an object of the 8 limb segment radii; ";
+    return;
+  }
+  const json& radii = root["capsuleRadius"];
+  for (auto it = radii.begin(); it != radii.end(); ++it) {
+    bool known = false;
+    for (int s = 0; s < kLimbSegmentCount; ++s)
+      known = known || it.key() == LimbSegmentName(static_cast<LimbSegment>(s));
+    if (!known) *errors << "capsuleRadius: unknown limb segment '" << it.key() << "'; ";
+  }
+  for (int s = 0; s < kLimbSegmentCount; ++s) {
+    const char* name = LimbSegmentName(static_cast<LimbSegment>(s));
+    if (!radii.contains(name)) {
+      *errors << "capsuleRadius." << name << " is missing; ";
+      continue;
+    }
+    float r = 0.0f;
+    if (!ReadFiniteFloat(radii[name], &r))
+      *errors << "capsuleRadius." << name << " must be a finite number; ";
+    else if (!(r > 0.0f))
+      *errors << "capsuleRadius." << name << " must be positive (got " << r << "); ";
+    else
+      c->capsuleRadius[s] = r;
+  }
+}
+
+// Trunk vertices: all of them, [x, y, z] finite numbers in the anchor's canonical frame.
+void ParseTrunkVertices(const json& root, BodySurfaceCalibration* c, std::ostringstream* errors) {
+  if (!root.contains("trunkVertices") || !root["trunkVertices"].is_object()) {
+    *errors << "'trunkVertices' must be an object of the " << kTrunkVertexCount
+            << " trunk/head vertex offsets; ";
+    return;
+  }
+  const json& vertices = root["trunkVertices"];
+  for (auto it = vertices.begin(); it != vertices.end(); ++it)
+    if (FindTrunkVertex(it.key()) < 0)
+      *errors << "trunkVertices: unknown vertex '" << it.key() << "'; ";
+  for (int v = 0; v < kTrunkVertexCount; ++v) {
+    const char* name = GetTrunkTopology().vertexName[v];
+    if (!vertices.contains(name)) {
+      *errors << "trunkVertices." << name << " is missing; ";
+      continue;
+    }
+    const json& a = vertices[name];
+    glm::vec3 o(0.0f);
+    if (!a.is_array() || a.size() != 3 || !ReadFiniteFloat(a[0], &o.x) ||
+        !ReadFiniteFloat(a[1], &o.y) || !ReadFiniteFloat(a[2], &o.z)) {
+      *errors << "trunkVertices." << name << " must be an array of 3 finite numbers; ";
+      continue;
+    }
+    c->vertexOffsetCanonical[v] = o;
+  }
+}
+
+}  // namespace
+
 Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& text) {
   const json root = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (root.is_discarded()) return Status::Error("calibration JSON: not valid JSON");
@@ -175,82 +264,9 @@ Expected<BodySurfaceCalibration> ParseCalibrationJson(const std::string& text) {
   std::ostringstream errors;
   BodySurfaceCalibration c;
   c.source = "file";
-  for (auto it = root.begin(); it != root.end(); ++it) {
-    const std::string& key = it.key();
-    if (key != "source" && key != "capsuleRadius" && key != "trunkVertices" && key != "warnings" &&
-        key != "effectors" && key != "effectorWarnings")
-      errors << "unknown key '" << key << "'; ";
-  }
-  if (root.contains("source")) {
-    if (root["source"].is_string())
-      c.source = root["source"].get<std::string>();
-    else
-      errors << "'source' must be a string; ";
-  }
-  if (root.contains("warnings")) {
-    const json& w = root["warnings"];
-    if (!w.is_array()) {
-      errors << "'warnings' must be an array of strings; ";
-    } else {
-      for (size_t i = 0; i < w.size(); ++i) {
-        if (w[i].is_string())
-          c.warnings.push_back(w[i].get<std::string>());
-        else
-          errors << "warnings[" << i << "] must be a string; ";
-      }
-    }
-  }
-  // Capsule radii: all 8, positive finite numbers.
-  if (!root.contains("capsuleRadius") || !root["capsuleRadius"].is_object()) {
-    errors << "'capsuleRadius' must be an object of the 8 limb segment radii; ";
-  } else {
-    const json& radii = root["capsuleRadius"];
-    for (auto it = radii.begin(); it != radii.end(); ++it) {
-      bool known = false;
-      for (int s = 0; s < kLimbSegmentCount; ++s)
-        known = known || it.key() == LimbSegmentName(static_cast<LimbSegment>(s));
-      if (!known) errors << "capsuleRadius: unknown limb segment '" << it.key() << "'; ";
-    }
-    for (int s = 0; s < kLimbSegmentCount; ++s) {
-      const char* name = LimbSegmentName(static_cast<LimbSegment>(s));
-      if (!radii.contains(name)) {
-        errors << "capsuleRadius." << name << " is missing; ";
-        continue;
-      }
-      float r = 0.0f;
-      if (!ReadFiniteFloat(radii[name], &r))
-        errors << "capsuleRadius." << name << " must be a finite number; ";
-      else if (!(r > 0.0f))
-        errors << "capsuleRadius." << name << " must be positive (got " << r << "); ";
-      else
-        c.capsuleRadius[s] = r;
-    }
-  }
-  // Trunk vertices: all of them, [x, y, z] finite numbers in the anchor's canonical frame.
-  if (!root.contains("trunkVertices") || !root["trunkVertices"].is_object()) {
-    errors << "'trunkVertices' must be an object of the " << kTrunkVertexCount
-           << " trunk/head vertex offsets; ";
-  } else {
-    const json& vertices = root["trunkVertices"];
-    for (auto it = vertices.begin(); it != vertices.end(); ++it)
-      if (FindTrunkVertex(it.key()) < 0)
-        errors << "trunkVertices: unknown vertex '" << it.key() << "'; ";
-    for (int v = 0; v < kTrunkVertexCount; ++v) {
-      const char* name = GetTrunkTopology().vertexName[v];
-      if (!vertices.contains(name)) {
-        errors << "trunkVertices." << name << " is missing; ";
-        continue;
-      }
-      const json& a = vertices[name];
-      glm::vec3 o(0.0f);
-      if (!a.is_array() || a.size() != 3 || !ReadFiniteFloat(a[0], &o.x) ||
-          !ReadFiniteFloat(a[1], &o.y) || !ReadFiniteFloat(a[2], &o.z)) {
-        errors << "trunkVertices." << name << " must be an array of 3 finite numbers; ";
-        continue;
-      }
-      c.vertexOffsetCanonical[v] = o;
-    }
-  }
+  ParseHeader(root, &c, &errors);
+  ParseCapsuleRadii(root, &c, &errors);
+  ParseTrunkVertices(root, &c, &errors);
   ParseEffectors(root, &c, &errors);
   std::string s = errors.str();
   if (!s.empty()) {
