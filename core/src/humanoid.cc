@@ -872,9 +872,10 @@ Expected<UserMapping> ParseUserMapping(const std::string& json) {
   return mapping;
 }
 
-Expected<HumanoidMap> MapHumanoidPartial(const Skeleton& skeleton, const HumanoidMap* hint,
-                                         const UserMapping* user,
-                                         const std::vector<int>& candidates) {
+namespace {
+
+// The parents' and rest arrays match the joints, and every parent comes before its child.
+Status CheckJointOrder(const Skeleton& skeleton) {
   const int n = skeleton.jointCount();
   if (skeleton.parents.size() != static_cast<size_t>(n) ||
       skeleton.restLocal.size() != static_cast<size_t>(n))
@@ -884,65 +885,68 @@ Expected<HumanoidMap> MapHumanoidPartial(const Skeleton& skeleton, const Humanoi
     if (skeleton.parents[i] >= i || skeleton.parents[i] < Skeleton::kNoParent)
       return Status::Error("not a humanoid: joint " + std::to_string(i) +
                            " has a parent that does not come before it");
-  // Pinned bones: the file's own humanoid (VRM), then the user's mapping entry by entry.
-  HumanoidMap pinned;
-  std::vector<char> fromUser(kHumanBoneCount, 0);
+  return Status::Ok();
+}
+
+// Pinned bones: the file's own humanoid (VRM), then the user's mapping entry by entry.
+Status PinnedBones(const Skeleton& skeleton, const HumanoidMap* hint, const UserMapping* user,
+                   HumanoidMap* pinned, std::vector<char>* fromUser) {
+  const int n = skeleton.jointCount();
   if (hint) {
     for (int i = 0; i < kHumanBoneCount; ++i) {
       int j = hint->joint[i];
       if (j < -1 || j >= n)
         return Status::Error(std::string("humanoid hint: ") + kBoneNames[i] + " has joint index " +
                              std::to_string(j) + " outside the skeleton");
-      pinned.joint[i] = j;
+      pinned->joint[i] = j;
     }
   }
-  if (user) {
-    for (const auto& entry : user->entries) {
-      HumanBone bone;
-      if (!ParseHumanBoneName(entry.first, &bone))
-        return Status::Error("humanoid mapping: unknown humanoid bone '" + entry.first + "'");
-      int j = -1;
-      if (!entry.second.empty()) {
-        j = skeleton.FindJoint(entry.second);
-        if (j < 0)
-          return Status::Error("humanoid mapping: " + entry.first + ": no joint named '" +
-                               entry.second + "' in the skeleton");
-      }
-      pinned[bone] = j;
-      fromUser[Index(bone)] = 1;
+  if (!user) return Status::Ok();
+  for (const auto& entry : user->entries) {
+    HumanBone bone;
+    if (!ParseHumanBoneName(entry.first, &bone))
+      return Status::Error("humanoid mapping: unknown humanoid bone '" + entry.first + "'");
+    int j = -1;
+    if (!entry.second.empty()) {
+      j = skeleton.FindJoint(entry.second);
+      if (j < 0)
+        return Status::Error("humanoid mapping: " + entry.first + ": no joint named '" +
+                             entry.second + "' in the skeleton");
     }
+    (*pinned)[bone] = j;
+    (*fromUser)[Index(bone)] = 1;
   }
-  Resolver resolver(skeleton, candidates, pinned);
-  HumanoidMap map = resolver.Run();
-  // A user entry "" removes the bone, even if the names would find it.
-  for (int i = 0; i < kHumanBoneCount; ++i)
-    if (fromUser[i] && pinned.joint[i] < 0) map.joint[i] = -1;
+  return Status::Ok();
+}
 
-  auto isAncestor = [&](int ancestor, int joint) {
-    for (int p = skeleton.parents[joint]; p >= 0; p = skeleton.parents[p])
-      if (p == ancestor) return true;
-    return false;
-  };
+bool IsAncestorJoint(const Skeleton& skeleton, int ancestor, int joint) {
+  for (int p = skeleton.parents[joint]; p >= 0; p = skeleton.parents[p])
+    if (p == ancestor) return true;
+  return false;
+}
+
+// Tree validity, parents first (RequiredParent always precedes in the enum order): a found
+// joint that is not below its canonical parent's joint is dropped, a pinned one is an error.
+Status DropOffTreeBones(const Skeleton& skeleton, const HumanoidMap& pinned, HumanoidMap* map) {
+  auto isAncestor = [&](int ancestor, int joint) { return IsAncestorJoint(skeleton, ancestor, joint); };
   std::vector<char> dropped(kHumanBoneCount, 0);
-  // Tree validity, parents first (RequiredParent always precedes in the enum order): a found
-  // joint that is not below its canonical parent's joint is dropped, a pinned one is an error.
   for (int i = 0; i < kHumanBoneCount; ++i) {
     HumanBone b = static_cast<HumanBone>(i);
-    int j = map.joint[i];
+    int j = map->joint[i];
     if (j < 0) continue;
     std::string problem;
     bool conflict = false;  // a pinned bone shares its joint: the user's (or file's) mistake
     for (int k = 0; k < i && problem.empty(); ++k) {
-      if (map.joint[k] == j) {
+      if (map->joint[k] == j) {
         problem = std::string("is also ") + kBoneNames[k];
         conflict = pinned.joint[k] == j;
       }
     }
     HumanBone parent = RequiredParent(b);
-    int pj = parent == HumanBone::kCount ? -1 : map[parent];
+    int pj = parent == HumanBone::kCount ? -1 : (*map)[parent];
     if (problem.empty() && pj >= 0 && !isAncestor(pj, j)) {
       // An IK-driven foot outside the hips' subtree (quaternius rigs) stays.
-      int hips = map[HumanBone::kHips];
+      int hips = (*map)[HumanBone::kHips];
       bool detachedFoot =
           IsFootBone(b) && hips >= 0 && j != hips && !isAncestor(hips, j) && !isAncestor(j, hips);
       if (!detachedFoot)
@@ -957,9 +961,27 @@ Expected<HumanoidMap> MapHumanoidPartial(const Skeleton& skeleton, const Humanoi
     if (pinned.joint[i] == j || conflict)
       return Status::Error(std::string("not a humanoid: ") + kBoneNames[i] + " '" +
                            skeleton.names[j] + "' " + problem);
-    map.joint[i] = -1;
+    map->joint[i] = -1;
     dropped[i] = 1;
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<HumanoidMap> MapHumanoidPartial(const Skeleton& skeleton, const HumanoidMap* hint,
+                                         const UserMapping* user,
+                                         const std::vector<int>& candidates) {
+  EGOMAP_RETURN_IF_ERROR(CheckJointOrder(skeleton));
+  HumanoidMap pinned;
+  std::vector<char> fromUser(kHumanBoneCount, 0);
+  EGOMAP_RETURN_IF_ERROR(PinnedBones(skeleton, hint, user, &pinned, &fromUser));
+  Resolver resolver(skeleton, candidates, pinned);
+  HumanoidMap map = resolver.Run();
+  // A user entry "" removes the bone, even if the names would find it.
+  for (int i = 0; i < kHumanBoneCount; ++i)
+    if (fromUser[i] && pinned.joint[i] < 0) map.joint[i] = -1;
+  EGOMAP_RETURN_IF_ERROR(DropOffTreeBones(skeleton, pinned, &map));
   return map;
 }
 
