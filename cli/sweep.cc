@@ -155,68 +155,72 @@ Expected<nlohmann::json> ScoreTarget(const std::vector<Motion>& motions, const C
   return runs;
 }
 
-}  // namespace
-
-int RunSweep(int argc, char** argv) {
-  auto args = ParseSweepArgs(argc, argv);
-  if (!args.ok()) return Fail("sweep: " + args.message());
-  // Motions first: their source contacts are found once.
-  std::vector<Motion> motions(args->motions.size());
-  for (size_t i = 0; i < motions.size(); ++i) {
-    Motion& m = motions[i];
-    m.path = args->motions[i];
+// Motions first: their source contacts are found once. Errors without the "sweep: " prefix.
+Status LoadSweepMotions(const SweepArgs& args, std::vector<Motion>* motions) {
+  motions->resize(args.motions.size());
+  for (size_t i = 0; i < motions->size(); ++i) {
+    Motion& m = (*motions)[i];
+    m.path = args.motions[i];
     auto asset = LoadAssetFile(m.path);
-    if (!asset.ok()) return Fail("sweep: " + asset.message());
+    if (!asset.ok()) return asset.status();
     m.asset = std::move(*asset);
-    auto character = LoadCharacterFile(m.path, m.asset, "", "", "", args->fitTrunkFaces);
-    if (!character.ok()) return Fail("sweep: " + m.path + ": " + character.message());
+    auto character = LoadCharacterFile(m.path, m.asset, "", "", "", args.fitTrunkFaces);
+    if (!character.ok()) return Status::Error(m.path + ": " + character.message());
     m.character = std::move(*character);
     auto clip = FindClip(m.asset.clips, "");
-    if (!clip.ok()) return Fail("sweep: " + m.path + ": " + clip.message());
+    if (!clip.ok()) return Status::Error(m.path + ": " + clip.message());
     m.clip = **clip;
   }
-  for (Motion& m : motions) {
-    auto sweep = PrepareSweepClip(Stem(m.path), m.character, &m.asset, m.clip, args->stride);
-    if (!sweep.ok()) return Fail("sweep: " + sweep.message());
+  for (Motion& m : *motions) {
+    auto sweep = PrepareSweepClip(Stem(m.path), m.character, &m.asset, m.clip, args.stride);
+    if (!sweep.ok()) return sweep.status();
     m.sweep = std::move(*sweep);
     int contacts = 0;
     for (const SkinContactFrame& f : m.sweep.sourceContacts) contacts += f.count;
     std::fprintf(stderr, "%s: %d source contacts on the %s\n", m.sweep.name.c_str(), contacts,
                  m.sweep.sourceIsSkin ? "skin" : "crude surface");
   }
+  return Status::Ok();
+}
 
+// The document's settings: what the sweep ran with and what "kept" means.
+nlohmann::json SweepSettingsJson(const SweepArgs& args, const std::vector<Motion>& motions) {
   nlohmann::json doc;
-  doc["perClass"] = args->perClass;
-  doc["stride"] = args->stride;
-  doc["fitTrunkFaces"] = args->fitTrunkFaces;
-  doc["effectorExtent"] = args->options.effectorExtent;
+  doc["perClass"] = args.perClass;
+  doc["stride"] = args.stride;
+  doc["fitTrunkFaces"] = args.fitTrunkFaces;
+  doc["effectorExtent"] = args.options.effectorExtent;
   const SkinContactOptions options;
   doc["keptGapShare"] = options.keptGapShare;
   doc["keptExtraDepth"] = options.keptExtraDepth;
   doc["sourceContactDistance"] = options.sourceContactDistance;
   doc["motions"] = nlohmann::json::array();
   for (const Motion& m : motions) doc["motions"].push_back(Stem(m.path));
+  return doc;
+}
 
+// The sweep bodies, each generated and scored: per body, per class and overall into *doc.
+Status ScoreSweepBodies(const SweepArgs& args, const std::vector<Motion>& motions,
+                        nlohmann::json* doc, SweepTally* allEgo, SweepTally* allBase,
+                        int* belowBaseline) {
   std::map<std::string, std::pair<SweepTally, SweepTally>> classes;
-  SweepTally allEgo, allBase;
   nlohmann::json bodies = nlohmann::json::array();
-  int belowBaseline = 0;
-  for (const SweepBody& body : SweepBodies(args->perClass)) {
+  for (const SweepBody& body : SweepBodies(args.perClass)) {
     auto asset = GenerateCharacter(body.measurements, GeneratorOptions{body.name});
-    if (!asset.ok()) return Fail("sweep: " + body.name + ": " + asset.message());
+    if (!asset.ok()) return Status::Error(body.name + ": " + asset.message());
     CharacterOptions characterOptions{body.name};
-    characterOptions.fitTrunkFaces = args->fitTrunkFaces;
+    characterOptions.fitTrunkFaces = args.fitTrunkFaces;
     auto character = BuildCharacter(*asset, characterOptions);
-    if (!character.ok()) return Fail("sweep: " + body.name + ": " + character.message());
+    if (!character.ok()) return Status::Error(body.name + ": " + character.message());
     SweepTally ego, base;
     bool skinned = false;
-    auto runs = ScoreTarget(motions, *character, *asset, args->options, &ego, &base, &skinned);
-    if (!runs.ok()) return Fail("sweep: " + body.name + ": " + runs.message());
+    auto runs = ScoreTarget(motions, *character, *asset, args.options, &ego, &base, &skinned);
+    if (!runs.ok()) return Status::Error(body.name + ": " + runs.message());
     classes[body.bodyClass].first.Add(ego);
     classes[body.bodyClass].second.Add(base);
-    allEgo.Add(ego);
-    allBase.Add(base);
-    if (ego.kept < base.kept) ++belowBaseline;
+    allEgo->Add(ego);
+    allBase->Add(base);
+    if (ego.kept < base.kept) ++*belowBaseline;
     nlohmann::json b;
     b["name"] = body.name;
     b["class"] = body.bodyClass;
@@ -228,21 +232,25 @@ int RunSweep(int argc, char** argv) {
                  body.name.c_str(), 100 * ego.KeptFraction(), 100 * base.KeptFraction(),
                  ego.measured);
   }
-  doc["bodies"] = bodies;
+  (*doc)["bodies"] = bodies;
   nlohmann::json classJson = nlohmann::json::object();
   for (const std::string& name : SweepClassNames())
     if (classes.count(name)) classJson[name] = TallyJson(classes[name].first, classes[name].second);
-  doc["classes"] = classJson;
-  doc["overall"] = TallyJson(allEgo, allBase);
-  doc["bodiesBelowBaseline"] = belowBaseline;
+  (*doc)["classes"] = classJson;
+  (*doc)["overall"] = TallyJson(*allEgo, *allBase);
+  (*doc)["bodiesBelowBaseline"] = *belowBaseline;
+  return Status::Ok();
+}
 
+// The given characters, each scored; one that cannot be loaded or run is reported, not fatal.
+nlohmann::json ScoreCharacters(const SweepArgs& args, const std::vector<Motion>& motions) {
   nlohmann::json characters = nlohmann::json::array();
-  for (const std::string& path : args->characters) {
+  for (const std::string& path : args.characters) {
     nlohmann::json c;
     c["path"] = path;
     c["name"] = Stem(path);
     auto asset = LoadAssetFile(path);
-    Expected<Character> character = asset.ok() ? LoadCharacterFile(path, *asset, "", "", "", args->fitTrunkFaces)
+    Expected<Character> character = asset.ok() ? LoadCharacterFile(path, *asset, "", "", "", args.fitTrunkFaces)
                                                : Expected<Character>(asset.status());
     if (!character.ok()) {
       c["loaded"] = false;
@@ -253,7 +261,7 @@ int RunSweep(int argc, char** argv) {
     }
     SweepTally ego, base;
     bool skinned = false;
-    auto runs = ScoreTarget(motions, *character, *asset, args->options, &ego, &base, &skinned);
+    auto runs = ScoreTarget(motions, *character, *asset, args.options, &ego, &base, &skinned);
     c["loaded"] = runs.ok();
     if (!runs.ok()) {
       c["error"] = runs.message();
@@ -269,7 +277,23 @@ int RunSweep(int argc, char** argv) {
     }
     characters.push_back(c);
   }
-  doc["characters"] = characters;
+  return characters;
+}
+
+}  // namespace
+
+int RunSweep(int argc, char** argv) {
+  auto args = ParseSweepArgs(argc, argv);
+  if (!args.ok()) return Fail("sweep: " + args.message());
+  std::vector<Motion> motions;
+  Status loaded = LoadSweepMotions(*args, &motions);
+  if (!loaded.ok()) return Fail("sweep: " + loaded.message());
+  nlohmann::json doc = SweepSettingsJson(*args, motions);
+  SweepTally allEgo, allBase;
+  int belowBaseline = 0;
+  Status scored = ScoreSweepBodies(*args, motions, &doc, &allEgo, &allBase, &belowBaseline);
+  if (!scored.ok()) return Fail("sweep: " + scored.message());
+  doc["characters"] = ScoreCharacters(*args, motions);
   const std::string text = doc.dump(1);
   Status st = WriteFileAtomic(args->json, text.data(), text.size());
   if (!st.ok()) return Fail("sweep: " + st.message());
