@@ -75,6 +75,96 @@ Status AddGltfResources(const std::vector<uint8_t>& bytes, const std::string& pa
   return Status::Ok();
 }
 
+// The --mapping file, parsed into *mapping; *have says whether there was one.
+Status ReadInfoMapping(const Args& args, UserMapping* mapping, bool* have) {
+  *have = false;
+  if (!args.Has("mapping")) return Status::Ok();
+  const std::string mappingPath = args.Get("mapping");
+  auto text = ReadTextFile(mappingPath);
+  if (!text.ok()) return text.status();
+  auto parsed = ParseUserMapping(*text);
+  if (!parsed.ok()) return Status::Error(mappingPath + ": " + parsed.message());
+  *mapping = *parsed;
+  *have = true;
+  return Status::Ok();
+}
+
+// Read and load here rather than through LoadAssetFile so the one error line names the file
+// once: "egomap: <file>: <message>".
+Expected<Asset> LoadInfoAsset(const std::string& path) {
+  auto bytes = ReadFileBytes(path);
+  if (!bytes.ok()) {
+    const std::string& m = bytes.message();
+    return Status::Error(m.rfind(path + ":", 0) == 0 ? m : path + ": " + m);
+  }
+  LoadOptions options;
+  options.name =
+      path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  Status resources = AddGltfResources(*bytes, path, &options);
+  if (!resources.ok()) return Status::Error(path + ": " + resources.message());
+  auto asset = LoadAsset(*bytes, options);
+  if (!asset.ok()) {
+    std::string m = asset.message();
+    if (m.rfind(options.name + ": ", 0) == 0) m = m.substr(options.name.size() + 2);
+    return Status::Error(path + ": " + m);
+  }
+  return asset;
+}
+
+// The humanoid map: the bones found (partial), whether it is complete (strict) and by what.
+nlohmann::json HumanoidJson(const Asset& asset, const HumanoidMap& partial,
+                            const Expected<HumanoidMap>& strict, const UserMapping* user) {
+  const Skeleton& skeleton = asset.skeleton;
+  nlohmann::json mapped = nlohmann::json::object();
+  for (int i = 0; i < kHumanBoneCount; ++i) {
+    int j = partial.joint[i];
+    if (j >= 0 && j < skeleton.jointCount())
+      mapped[HumanBoneName(static_cast<HumanBone>(i))] = skeleton.names[j];
+  }
+  nlohmann::json humanoid;
+  humanoid["ok"] = strict.ok();
+  humanoid["mapped"] = mapped;
+  humanoid["missing"] = partial.MissingRequired();
+  humanoid["source"] = user ? "user" : asset.hasHumanoidHint ? "file" : "names";
+  if (!strict.ok()) humanoid["error"] = strict.message();
+  return humanoid;
+}
+
+// The height, from the character where one can be built, else estimated; a character that
+// cannot be built adds a warning.
+void AddHeightJson(const Asset& asset, const UserMapping* user, bool humanoid,
+                   std::vector<std::string>* warnings, nlohmann::json* out) {
+  float height = 0.0f;
+  std::string heightSource;
+  if (humanoid) {
+    CharacterOptions options;
+    options.mapping = user;
+    auto character = BuildCharacter(asset, options);
+    if (character.ok()) {
+      height = character->height;
+      heightSource = "character";
+    } else {
+      warnings->push_back("character: " + character.message());
+    }
+  }
+  if (heightSource.empty()) height = EstimateHeight(asset, &heightSource);
+  (*out)["height"] = height;
+  (*out)["heightSource"] = heightSource;
+}
+
+nlohmann::json ClipsJson(const Asset& asset) {
+  nlohmann::json clips = nlohmann::json::array();
+  for (const AnimationClip& clip : asset.clips) {
+    nlohmann::json c;
+    c["name"] = clip.name;
+    c["frames"] = clip.frameCount();
+    c["fps"] = clip.frameRate;
+    c["duration"] = clip.duration;
+    clips.push_back(c);
+  }
+  return clips;
+}
+
 }  // namespace
 
 int RunInfo(int argc, char** argv) {
@@ -86,34 +176,11 @@ int RunInfo(int argc, char** argv) {
   }
   const std::string path = args->positional[0];
   UserMapping mapping;
-  const UserMapping* user = nullptr;
-  if (args->Has("mapping")) {
-    const std::string mappingPath = args->Get("mapping");
-    auto text = ReadTextFile(mappingPath);
-    if (!text.ok()) return Fail(text.message());
-    auto parsed = ParseUserMapping(*text);
-    if (!parsed.ok()) return Fail(mappingPath + ": " + parsed.message());
-    mapping = *parsed;
-    user = &mapping;
-  }
-  // Read and load here rather than through LoadAssetFile so the one error line names the file
-  // once: "egomap: <file>: <message>".
-  auto bytes = ReadFileBytes(path);
-  if (!bytes.ok()) {
-    const std::string& m = bytes.message();
-    return Fail(m.rfind(path + ":", 0) == 0 ? m : path + ": " + m);
-  }
-  LoadOptions options;
-  options.name =
-      path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
-  Status resources = AddGltfResources(*bytes, path, &options);
-  if (!resources.ok()) return Fail(path + ": " + resources.message());
-  auto asset = LoadAsset(*bytes, options);
-  if (!asset.ok()) {
-    std::string m = asset.message();
-    if (m.rfind(options.name + ": ", 0) == 0) m = m.substr(options.name.size() + 2);
-    return Fail(path + ": " + m);
-  }
+  bool haveMapping = false;
+  if (Status st = ReadInfoMapping(*args, &mapping, &haveMapping); !st.ok()) return Fail(st.message());
+  const UserMapping* user = haveMapping ? &mapping : nullptr;
+  auto asset = LoadInfoAsset(path);
+  if (!asset.ok()) return Fail(asset.message());
 
   const Skeleton& skeleton = asset->skeleton;
   const bool skinned = !asset->skins.empty();
@@ -134,53 +201,13 @@ int RunInfo(int argc, char** argv) {
   for (int j : joints)
     if (j >= 0 && j < skeleton.jointCount()) names.push_back(skeleton.names[j]);
   out["jointNames"] = names;
-
-  nlohmann::json mapped = nlohmann::json::object();
-  for (int i = 0; i < kHumanBoneCount; ++i) {
-    int j = partial->joint[i];
-    if (j >= 0 && j < skeleton.jointCount())
-      mapped[HumanBoneName(static_cast<HumanBone>(i))] = skeleton.names[j];
-  }
-  nlohmann::json humanoid;
-  humanoid["ok"] = strict.ok();
-  humanoid["mapped"] = mapped;
-  humanoid["missing"] = partial->MissingRequired();
-  humanoid["source"] = user ? "user" : asset->hasHumanoidHint ? "file" : "names";
-  if (!strict.ok()) humanoid["error"] = strict.message();
-  out["humanoid"] = humanoid;
-
+  out["humanoid"] = HumanoidJson(*asset, *partial, strict, user);
   out["skinned"] = skinned;
   out["units"] = asset->units;
   out["unitScale"] = asset->unitScale;
-
   std::vector<std::string> warnings = asset->warnings;
-  float height = 0.0f;
-  std::string heightSource;
-  if (strict.ok()) {
-    CharacterOptions options;
-    options.mapping = user;
-    auto character = BuildCharacter(*asset, options);
-    if (character.ok()) {
-      height = character->height;
-      heightSource = "character";
-    } else {
-      warnings.push_back("character: " + character.message());
-    }
-  }
-  if (heightSource.empty()) height = EstimateHeight(*asset, &heightSource);
-  out["height"] = height;
-  out["heightSource"] = heightSource;
-
-  nlohmann::json clips = nlohmann::json::array();
-  for (const AnimationClip& clip : asset->clips) {
-    nlohmann::json c;
-    c["name"] = clip.name;
-    c["frames"] = clip.frameCount();
-    c["fps"] = clip.frameRate;
-    c["duration"] = clip.duration;
-    clips.push_back(c);
-  }
-  out["clips"] = clips;
+  AddHeightJson(*asset, user, strict.ok(), &warnings, &out);
+  out["clips"] = ClipsJson(*asset);
   out["warnings"] = warnings;
   std::string text = out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
   std::fwrite(text.data(), 1, text.size(), stdout);
