@@ -267,38 +267,47 @@ struct Pending {
 
 }  // namespace
 
-int RunBatch(int argc, char** argv) {
+namespace {
+
+struct BatchArgs {
+  std::string manifestPath, outDir;
+  int jobs = 1;
+  Shard shard;
+  bool bar = false;  // a progress bar, else JSON lines
+  bool force = false;
+};
+
+// The command line; the messages carry the "batch: " prefix.
+Expected<BatchArgs> ParseBatchArgs(int argc, char** argv) {
   auto args = ParseArgs(argc, argv, {"out", "jobs", "shard", "progress"}, {"force"});
-  if (!args.ok()) return Fail("batch: " + args.message());
-  if (args->positional.size() != 1) return Fail("batch: give exactly one MANIFEST.jsonl");
-  if (!args->Has("out")) return Fail("batch: missing --out DIR");
-  const std::string manifestPath = args->positional[0];
-  const std::string outDir = args->Get("out");
-  int jobs = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (!args.ok()) return Status::Error("batch: " + args.message());
+  if (args->positional.size() != 1) return Status::Error("batch: give exactly one MANIFEST.jsonl");
+  if (!args->Has("out")) return Status::Error("batch: missing --out DIR");
+  BatchArgs out;
+  out.manifestPath = args->positional[0];
+  out.outDir = args->Get("out");
+  out.force = args->Has("force");
+  out.jobs = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (args->Has("jobs")) {
     auto parsed = ParseJobs(args->Get("jobs"));
-    if (!parsed.ok()) return Fail("batch: " + parsed.message());
-    jobs = *parsed;
+    if (!parsed.ok()) return Status::Error("batch: " + parsed.message());
+    out.jobs = *parsed;
   }
-  Shard shard;
   if (args->Has("shard")) {
     auto parsed = ParseShard(args->Get("shard"));
-    if (!parsed.ok()) return Fail("batch: " + parsed.message());
-    shard = *parsed;
+    if (!parsed.ok()) return Status::Error("batch: " + parsed.message());
+    out.shard = *parsed;
   }
   const std::string progressMode = args->Get("progress", "auto");
   if (progressMode != "auto" && progressMode != "bar" && progressMode != "json")
-    return Fail("batch: --progress must be auto, bar or json, not '" + progressMode + "'");
-  const bool bar = progressMode == "bar" || (progressMode == "auto" && isatty(fileno(stderr)));
+    return Status::Error("batch: --progress must be auto, bar or json, not '" + progressMode + "'");
+  out.bar = progressMode == "bar" || (progressMode == "auto" && isatty(fileno(stderr)));
+  return out;
+}
 
-  auto manifest = ReadTextFile(manifestPath);
-  if (!manifest.ok()) return Fail("batch: " + manifest.message());
-  std::error_code ec;
-  std::filesystem::create_directories(outDir, ec);
-  if (ec) return Fail("batch: " + outDir + ": cannot create the folder: " + ec.message());
-  const std::string manifestDir = std::filesystem::path(manifestPath).parent_path().string();
-
-  // This shard's lines: parse errors and duplicate outputs are failures of their line.
+// This shard's lines: parse errors and duplicate outputs are failures of their line; a line
+// whose output exists is skipped unless --force.
+struct BatchLines {
   struct Bad {
     int line;
     std::string message;
@@ -306,42 +315,43 @@ int RunBatch(int argc, char** argv) {
   std::vector<Bad> bad;
   std::vector<Pending> pending;
   std::vector<std::pair<int, std::string>> skipped;
+};
+
+BatchLines SortBatchLines(const std::string& manifest, const BatchArgs& args,
+                          const std::string& manifestDir) {
+  BatchLines out;
+  std::error_code ec;
   std::map<std::string, int> lineOfOut;
-  std::istringstream lines(*manifest);
+  std::istringstream lines(manifest);
   std::string text;
   int lineNumber = 0;
   while (std::getline(lines, text)) {
     ++lineNumber;
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    if ((lineNumber - 1) % shard.count != shard.index) continue;
+    if ((lineNumber - 1) % args.shard.count != args.shard.index) continue;
     auto entry = ParseBatchLine(text, lineNumber, manifestDir);
     if (!entry.ok()) {
-      bad.push_back({lineNumber, entry.message()});
+      out.bad.push_back({lineNumber, entry.message()});
       continue;
     }
     auto [it, inserted] = lineOfOut.emplace(entry->out, lineNumber);
     if (!inserted) {
-      bad.push_back({lineNumber, "\"" + entry->out + "\" is also the output of line " +
-                                     std::to_string(it->second)});
+      out.bad.push_back({lineNumber, "\"" + entry->out + "\" is also the output of line " +
+                                         std::to_string(it->second)});
       continue;
     }
-    const std::string outPath = outDir + "/" + entry->out;
-    if (!args->Has("force") && std::filesystem::exists(outPath, ec)) {
-      skipped.emplace_back(lineNumber, entry->out);
+    const std::string outPath = args.outDir + "/" + entry->out;
+    if (!args.force && std::filesystem::exists(outPath, ec)) {
+      out.skipped.emplace_back(lineNumber, entry->out);
       continue;
     }
-    pending.push_back({std::move(*entry), outPath});
+    out.pending.push_back({std::move(*entry), outPath});
   }
+  return out;
+}
 
-  Progress progress(bar, static_cast<int>(bad.size() + skipped.size() + pending.size()),
-                    manifestPath);
-  for (const Bad& b : bad) {
-    JobResult r;
-    r.status = Status::Error(b.message);
-    progress.Report("failed", b.line, "", &r);
-  }
-  for (const auto& [line, out] : skipped) progress.Report("skipped", line, out, nullptr);
-
+// The pending lines on up to `jobs` threads, each with its own cache; returns the thread count.
+int RunPending(const std::vector<Pending>& pending, int jobs, Progress* progress) {
   const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(pending.size())));
   std::atomic<size_t> next{0};
   auto work = [&] {
@@ -349,14 +359,39 @@ int RunBatch(int argc, char** argv) {
     for (size_t i = next.fetch_add(1); i < pending.size(); i = next.fetch_add(1)) {
       const Pending& p = pending[i];
       JobResult r = RunJob(p.entry, p.outPath, &cache);
-      progress.Report(r.status.ok() ? "done" : "failed", p.entry.line, p.entry.out, &r);
+      progress->Report(r.status.ok() ? "done" : "failed", p.entry.line, p.entry.out, &r);
     }
   };
   std::vector<std::thread> workers;
   for (int t = 1; t < threads; ++t) workers.emplace_back(work);
   work();
   for (std::thread& w : workers) w.join();
-  progress.Summary(threads);
+  return threads;
+}
+
+}  // namespace
+
+int RunBatch(int argc, char** argv) {
+  auto args = ParseBatchArgs(argc, argv);
+  if (!args.ok()) return Fail(args.message());
+  auto manifest = ReadTextFile(args->manifestPath);
+  if (!manifest.ok()) return Fail("batch: " + manifest.message());
+  std::error_code ec;
+  std::filesystem::create_directories(args->outDir, ec);
+  if (ec) return Fail("batch: " + args->outDir + ": cannot create the folder: " + ec.message());
+  const std::string manifestDir = std::filesystem::path(args->manifestPath).parent_path().string();
+  const BatchLines lines = SortBatchLines(*manifest, *args, manifestDir);
+
+  Progress progress(args->bar,
+                    static_cast<int>(lines.bad.size() + lines.skipped.size() + lines.pending.size()),
+                    args->manifestPath);
+  for (const BatchLines::Bad& b : lines.bad) {
+    JobResult r;
+    r.status = Status::Error(b.message);
+    progress.Report("failed", b.line, "", &r);
+  }
+  for (const auto& [line, out] : lines.skipped) progress.Report("skipped", line, out, nullptr);
+  progress.Summary(RunPending(lines.pending, args->jobs, &progress));
   return progress.failed() == 0 ? 0 : 1;
 }
 
