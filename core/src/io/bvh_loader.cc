@@ -554,17 +554,16 @@ bool IsFootName(const std::string& n) {
   return Has(n, "foot") || Has(n, "ankle") || Has(n, "tarsal");
 }
 
-// The T-pose test of docs/io-bvh.md: upper arms within 30 degrees of the shoulder line (so
-// horizontal and sideways), thighs and shins within ~37 degrees of straight down, the head above
-// the root. Limbs are found by name; kUnknown when no arm or no leg is recognised.
-PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& lowerNames,
-                      const std::vector<std::vector<int>>& children,
-                      const std::vector<glm::vec3>& world, std::string* why) {
-  const int n = skeleton.jointCount();
+// The bones of the T-pose test, found by name in the rest pose's world positions.
+struct RestBones {
+  const std::vector<std::string>& lowerNames;
+  const std::vector<std::vector<int>>& children;
+  const std::vector<glm::vec3>& world;
   std::vector<int> queue;
+
   // The nearest descendant (breadth first, 4 levels) named like the next limb segment, else the
   // first child away from the joint; -1 when the bone has no length.
-  auto boneEnd = [&](int j, bool (*isNext)(const std::string&)) {
+  int BoneEnd(int j, bool (*isNext)(const std::string&)) {
     queue.assign(1, j);
     for (size_t head = 0, level = 0; head < queue.size() && level < 4; ++level) {
       size_t levelEnd = queue.size();
@@ -577,15 +576,37 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
     for (int c : children[j])
       if (glm::length(world[c] - world[j]) > 1e-6f) return c;
     return -1;
-  };
-  auto direction = [&](int from, int to, glm::vec3* d) {
+  }
+  bool Direction(int from, int to, glm::vec3* d) const {
     if (from < 0 || to < 0) return false;
     glm::vec3 v = world[to] - world[from];
     float len = glm::length(v);
     if (len < 1e-6f) return false;
     *d = v / len;
     return true;
-  };
+  }
+};
+
+// The first head joint (not an end site) is above the root.
+bool HeadAboveRoot(const Skeleton& skeleton, const std::vector<std::string>& lowerNames,
+                   const std::vector<glm::vec3>& world) {
+  const int root = 0;
+  for (int j = 0; j < skeleton.jointCount(); ++j) {
+    if (!Has(lowerNames[j], "head") || Has(lowerNames[j], "_end")) continue;
+    glm::vec3 up = world[j] - world[root];
+    return !(up.y < 0.5f * glm::length(up));
+  }
+  return true;
+}
+
+// The T-pose test of docs/io-bvh.md: upper arms within 30 degrees of the shoulder line (so
+// horizontal and sideways), thighs and shins within ~37 degrees of straight down, the head above
+// the root. Limbs are found by name; kUnknown when no arm or no leg is recognised.
+PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& lowerNames,
+                      const std::vector<std::vector<int>>& children,
+                      const std::vector<glm::vec3>& world, std::string* why) {
+  const int n = skeleton.jointCount();
+  RestBones bones{lowerNames, children, world, {}};
   std::vector<int> armJoints;
   std::vector<glm::vec3> armDirections;
   int legs = 0;
@@ -596,7 +617,7 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
     const bool leg = IsUpperLegName(name) && !(p >= 0 && IsUpperLegName(lowerNames[p]));
     glm::vec3 d;
     if (arm) {
-      if (!direction(j, boneEnd(j, IsLowerArmName), &d)) continue;
+      if (!bones.Direction(j, bones.BoneEnd(j, IsLowerArmName), &d)) continue;
       if (std::fabs(d.y) > 0.5f) {
         *why = "'" + skeleton.names[j] + "' is not horizontal";
         return PoseKind::kNotTPose;
@@ -604,11 +625,11 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
       armJoints.push_back(j);
       armDirections.push_back(d);
     } else if (leg) {
-      const int knee = boneEnd(j, IsLowerLegName);
-      if (!direction(j, knee, &d)) continue;
+      const int knee = bones.BoneEnd(j, IsLowerLegName);
+      if (!bones.Direction(j, knee, &d)) continue;
       ++legs;
       glm::vec3 shin(0.0f, -1.0f, 0.0f);
-      direction(knee, boneEnd(knee, IsFootName), &shin);
+      bones.Direction(knee, bones.BoneEnd(knee, IsFootName), &shin);
       if (d.y > -0.8f || shin.y > -0.8f) {
         *why = "'" + skeleton.names[j] + "' does not point down";
         return PoseKind::kNotTPose;
@@ -621,7 +642,7 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
   }
   if (armJoints.size() == 2) {
     glm::vec3 shoulderLine;
-    if (direction(armJoints[0], armJoints[1], &shoulderLine)) {
+    if (bones.Direction(armJoints[0], armJoints[1], &shoulderLine)) {
       for (size_t k = 0; k < 2; ++k)
         if (std::fabs(glm::dot(armDirections[k], shoulderLine)) < 0.85f) {
           *why = "'" + skeleton.names[armJoints[k]] + "' does not point sideways";
@@ -629,15 +650,9 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
         }
     }
   }
-  const int root = 0;
-  for (int j = 0; j < n; ++j) {
-    if (!Has(lowerNames[j], "head") || Has(lowerNames[j], "_end")) continue;
-    glm::vec3 up = world[j] - world[root];
-    if (up.y < 0.5f * glm::length(up)) {
-      *why = "the head is not above the root";
-      return PoseKind::kNotTPose;
-    }
-    break;
+  if (!HeadAboveRoot(skeleton, lowerNames, world)) {
+    *why = "the head is not above the root";
+    return PoseKind::kNotTPose;
   }
   return PoseKind::kTPose;
 }
