@@ -84,6 +84,13 @@ class ClipMetricsAccumulator {
   ClipMetrics Summary() const;
 
  private:
+  // The steps of AddFrame, in order.
+  void AddContacts(const FrameContactMetrics& contacts, ClipFrameMetrics* frame);
+  void AddFidelity(Span<const Transform> targetLocal, Span<const Transform> baselineLocal,
+                   ClipFrameMetrics* frame);
+  std::array<bool, 2> AddFeet(const HumanoidPose& sourcePose, const HumanoidPose& targetPose,
+                              ClipFrameMetrics* frame);
+
   const Character& source_;
   const Character& target_;
   ClipMetricsOptions options_;

@@ -62,18 +62,10 @@ ClipMetricsAccumulator::ClipMetricsAccumulator(const Character& source, const Ch
                                                const ClipMetricsOptions& options)
     : source_(source), target_(target), options_(options) {}
 
-void ClipMetricsAccumulator::AddFrame(const HumanoidPose& sourcePose,
-                                      const HumanoidPose& targetPose,
-                                      Span<const Transform> targetLocal,
-                                      Span<const Transform> baselineLocal,
-                                      const FrameContactMetrics& contacts,
-                                      ClipFrameMetrics* frameOut) {
-  ClipFrameMetrics frame;
+// Contact and penetration, summarised (metrics.h measures them per frame).
+void ClipMetricsAccumulator::AddContacts(const FrameContactMetrics& contacts,
+                                         ClipFrameMetrics* frame) {
   const float targetHeight = std::max(1e-6f, target_.height);
-  const float sourceHeight = std::max(1e-6f, source_.height);
-  ++sums_.frameCount;
-
-  // Contact and penetration, summarised (metrics.h measures them per frame).
   if (contacts.contactCount > 0) {
     ++sums_.contactFrames;
     float sum = 0.0f;
@@ -81,8 +73,8 @@ void ClipMetricsAccumulator::AddFrame(const HumanoidPose& sourcePose,
       if (contacts.inContact[j]) sum += contacts.contactError[j];
     sums_.contactSamples += contacts.contactCount;
     contactErrorSum_ += sum;
-    frame.meanContactError = sum / static_cast<float>(contacts.contactCount);
-    frame.maxContactError = contacts.maxContactError;
+    frame->meanContactError = sum / static_cast<float>(contacts.contactCount);
+    frame->maxContactError = contacts.maxContactError;
     sums_.maxContactError = std::max(sums_.maxContactError, contacts.maxContactError);
   }
   const float trunk = contacts.trunkPenetration / targetHeight;
@@ -92,18 +84,26 @@ void ClipMetricsAccumulator::AddFrame(const HumanoidPose& sourcePose,
   orderSum_ += contacts.orderViolations;
   sums_.maxTrunkPenetration = std::max(sums_.maxTrunkPenetration, trunk);
   sums_.maxCapsulePenetration = std::max(sums_.maxCapsulePenetration, capsule);
+}
 
-  // Fidelity: away from contact the egocentric mode should move like the baseline.
-  if (contacts.contactCount == 0 && !baselineLocal.empty()) {
-    const RotationDifference d = CompareJointRotations(target_, targetLocal, baselineLocal);
-    frame.fidelityMeanDegrees = d.meanAngle * kDegrees;
-    frame.fidelityMaxDegrees = d.maxAngle * kDegrees;
-    ++sums_.noContactFrames;
-    fidelitySum_ += frame.fidelityMeanDegrees;
-    sums_.fidelityMaxDegrees = std::max(sums_.fidelityMaxDegrees, frame.fidelityMaxDegrees);
-  }
+// Fidelity: away from contact the egocentric mode should move like the baseline.
+void ClipMetricsAccumulator::AddFidelity(Span<const Transform> targetLocal,
+                                         Span<const Transform> baselineLocal,
+                                         ClipFrameMetrics* frame) {
+  const RotationDifference d = CompareJointRotations(target_, targetLocal, baselineLocal);
+  frame->fidelityMeanDegrees = d.meanAngle * kDegrees;
+  frame->fidelityMaxDegrees = d.maxAngle * kDegrees;
+  ++sums_.noContactFrames;
+  fidelitySum_ += frame->fidelityMeanDegrees;
+  sums_.fidelityMaxDegrees = std::max(sums_.fidelityMaxDegrees, frame->fidelityMaxDegrees);
+}
 
-  // Feet: planted on the source = near its rest height and slow; the target should stay put too.
+// Feet: planted on the source = near its rest height and slow; the target should stay put too.
+std::array<bool, 2> ClipMetricsAccumulator::AddFeet(const HumanoidPose& sourcePose,
+                                                    const HumanoidPose& targetPose,
+                                                    ClipFrameMetrics* frame) {
+  const float targetHeight = std::max(1e-6f, target_.height);
+  const float sourceHeight = std::max(1e-6f, source_.height);
   std::array<bool, 2> planted{{false, false}};
   for (int side = 0; side < 2; ++side) {
     const int foot = Index(kFoot[side]);
@@ -118,21 +118,38 @@ void ClipMetricsAccumulator::AddFrame(const HumanoidPose& sourcePose,
     if (!planted[side]) continue;
     const float targetFoot =
         std::fabs(FootHeightAboveRest(target_, targetPose, side)) / targetHeight;
-    frame.footHeight[side] = targetFoot;
+    frame->footHeight[side] = targetFoot;
     ++sums_.plantedSamples;
     footHeightSum_ += targetFoot;
     sums_.maxFootHeight = std::max(sums_.maxFootHeight, targetFoot);
     if (havePrevious_ && previousPlanted_[side]) {
-      frame.footSlide[side] = Horizontal(previousTarget_.positionWorld[foot],
-                                         targetPose.positionWorld[foot], target_.upWorld) /
-                              targetHeight;
-      footSlideSum_ += frame.footSlide[side];
+      frame->footSlide[side] = Horizontal(previousTarget_.positionWorld[foot],
+                                          targetPose.positionWorld[foot], target_.upWorld) /
+                               targetHeight;
+      footSlideSum_ += frame->footSlide[side];
       sourceSlideSum_ += Horizontal(previousSource_.positionWorld[foot],
                                     sourcePose.positionWorld[foot], source_.upWorld) /
                          sourceHeight;
       ++slideSamples_;
     }
   }
+  return planted;
+}
+
+void ClipMetricsAccumulator::AddFrame(const HumanoidPose& sourcePose,
+                                      const HumanoidPose& targetPose,
+                                      Span<const Transform> targetLocal,
+                                      Span<const Transform> baselineLocal,
+                                      const FrameContactMetrics& contacts,
+                                      ClipFrameMetrics* frameOut) {
+  ClipFrameMetrics frame;
+  const float targetHeight = std::max(1e-6f, target_.height);
+  const float sourceHeight = std::max(1e-6f, source_.height);
+  ++sums_.frameCount;
+  AddContacts(contacts, &frame);
+  if (contacts.contactCount == 0 && !baselineLocal.empty())
+    AddFidelity(targetLocal, baselineLocal, &frame);
+  const std::array<bool, 2> planted = AddFeet(sourcePose, targetPose, &frame);
 
   // Popping: the largest jump of any joint between consecutive frames.
   if (havePrevious_) {
