@@ -299,6 +299,116 @@ class Parser {
     return Status::Ok();
   }
 
+  // ROOT or JOINT: the name, the brace, the joint opened below the current one.
+  Status ParseJoint(ParsedBvh* out, const Token& t) {
+    bool isRoot = t.Is("ROOT");
+    if (isRoot && !stack_.empty())
+      return Error(t.line, "ROOT inside joint '" + out->joints[stack_.back()].name + "'");
+    if (!isRoot && stack_.empty()) return Error(t.line, "JOINT outside a ROOT block");
+    if (!stack_.empty()) {
+      const BvhJoint& parent = out->joints[stack_.back()];
+      if (parent.endSite) return Error(t.line, "JOINT inside an End Site");
+      if (!parent.hasChannels)
+        return Error(t.line, "joint '" + parent.name + "' (line " + std::to_string(parent.line) +
+                                 ") has no CHANNELS before its child joints");
+    }
+    std::string name;
+    EGOMAP_RETURN_IF_ERROR(ReadName(t, &name));
+    EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace(t.Text() + " " + name));
+    return OpenJoint(out, t, std::move(name), false);
+  }
+
+  Status ParseEndSite(ParsedBvh* out, const Token& t) {
+    Token site = tok_.Next();
+    if (!site.Is("Site")) return Error(t.line, "expected 'End Site', got 'End' " + Quoted(site));
+    if (stack_.empty()) return Error(t.line, "End Site outside a ROOT block");
+    BvhJoint& parent = out->joints[stack_.back()];
+    if (parent.endSite) return Error(t.line, "End Site inside an End Site");
+    if (!parent.hasChannels)
+      return Error(t.line, "joint '" + parent.name + "' (line " + std::to_string(parent.line) +
+                               ") has no CHANNELS before its End Site");
+    // End Sites become joints "<parent>_end" so the direction of end bones is known.
+    std::string name = parent.name + "_end";
+    int siblings = 0;
+    for (const BvhJoint& j : out->joints)
+      if (j.endSite && j.parent == stack_.back()) ++siblings;
+    if (siblings > 0) name += std::to_string(siblings + 1);
+    EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace("End Site"));
+    return OpenJoint(out, t, std::move(name), true);
+  }
+
+  Status ParseOffset(ParsedBvh* out, const Token& t) {
+    if (stack_.empty()) return Error(t.line, "OFFSET outside a joint");
+    BvhJoint& joint = out->joints[stack_.back()];
+    if (joint.hasOffset) return Error(t.line, "second OFFSET in '" + joint.name + "'");
+    for (int k = 0; k < 3; ++k)
+      EGOMAP_RETURN_IF_ERROR(ReadNumber(tok_.Next(), "an OFFSET value", &joint.offset[k]));
+    joint.hasOffset = true;
+    return Status::Ok();
+  }
+
+  Status ParseChannels(ParsedBvh* out, const Token& t) {
+    if (stack_.empty()) return Error(t.line, "CHANNELS outside a joint");
+    BvhJoint& joint = out->joints[stack_.back()];
+    if (joint.endSite) return Error(t.line, "CHANNELS in an End Site");
+    if (joint.hasChannels) return Error(t.line, "second CHANNELS in '" + joint.name + "'");
+    if (joint.hasChildren)
+      return Error(t.line, "CHANNELS of '" + joint.name + "' after its child joints");
+    int64_t count = 0;
+    EGOMAP_RETURN_IF_ERROR(ReadCount(tok_.Next(), "the channel count", 100, &count));
+    if (count > 6)
+      return Error(t.line, "CHANNELS " + std::to_string(count) + " in '" + joint.name +
+                               "': at most 6 channels per joint");
+    joint.channelStart = out->channelTotal;
+    for (int k = 0; k < count; ++k) {
+      Token c = tok_.Next();
+      Channel channel;
+      if (c.Is("Xposition"))
+        channel = kXposition;
+      else if (c.Is("Yposition"))
+        channel = kYposition;
+      else if (c.Is("Zposition"))
+        channel = kZposition;
+      else if (c.Is("Xrotation"))
+        channel = kXrotation;
+      else if (c.Is("Yrotation"))
+        channel = kYrotation;
+      else if (c.Is("Zrotation"))
+        channel = kZrotation;
+      else
+        return Error(c.line, "CHANNELS " + std::to_string(count) + " of '" + joint.name +
+                                 "': channel " + std::to_string(k + 1) + " is " +
+                                 (c.eof() ? std::string("missing (end of file)") : Quoted(c)) +
+                                 ", not one of Xposition..Zrotation");
+      for (int m = 0; m < k; ++m)
+        if (joint.channels[m] == channel)
+          return Error(c.line, "channel " + c.Text() + " twice in '" + joint.name + "'");
+      joint.channels[k] = channel;
+      if (channel <= kZposition)
+        joint.positionIndex[channel] = k;
+      else
+        ++joint.rotationCount;
+    }
+    joint.channelCount = static_cast<int>(count);
+    joint.hasChannels = true;
+    out->channelTotal += joint.channelCount;
+    return Status::Ok();
+  }
+
+  Status CloseJoint(ParsedBvh* out, const Token& t) {
+    if (stack_.empty()) return Error(t.line, "'}' without a matching '{'");
+    const BvhJoint& joint = out->joints[stack_.back()];
+    if (!joint.hasOffset)
+      return Error(t.line, "'" + joint.name + "' (line " + std::to_string(joint.line) +
+                               ") has no OFFSET");
+    if (!joint.endSite && !joint.hasChannels)
+      return Error(t.line, "joint '" + joint.name + "' (line " + std::to_string(joint.line) +
+                               ") has no CHANNELS");
+    stack_.pop_back();
+    return Status::Ok();
+  }
+
+  // The HIERARCHY section, keyword by keyword, up to MOTION.
   Status ParseHierarchy(ParsedBvh* out) {
     Token first = tok_.Next();
     if (first.eof()) return Error(first.line, "empty file, expected HIERARCHY");
@@ -316,102 +426,15 @@ class Parser {
         return Error(t.line, "unexpected end of file, expected MOTION");
       }
       if (t.Is("ROOT") || t.Is("JOINT")) {
-        bool isRoot = t.Is("ROOT");
-        if (isRoot && !stack_.empty())
-          return Error(t.line, "ROOT inside joint '" + out->joints[stack_.back()].name + "'");
-        if (!isRoot && stack_.empty()) return Error(t.line, "JOINT outside a ROOT block");
-        if (!stack_.empty()) {
-          const BvhJoint& parent = out->joints[stack_.back()];
-          if (parent.endSite) return Error(t.line, "JOINT inside an End Site");
-          if (!parent.hasChannels)
-            return Error(t.line, "joint '" + parent.name + "' (line " +
-                                     std::to_string(parent.line) +
-                                     ") has no CHANNELS before its child joints");
-        }
-        std::string name;
-        EGOMAP_RETURN_IF_ERROR(ReadName(t, &name));
-        EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace(t.Text() + " " + name));
-        EGOMAP_RETURN_IF_ERROR(OpenJoint(out, t, std::move(name), false));
+        EGOMAP_RETURN_IF_ERROR(ParseJoint(out, t));
       } else if (t.Is("End")) {
-        Token site = tok_.Next();
-        if (!site.Is("Site"))
-          return Error(t.line, "expected 'End Site', got 'End' " + Quoted(site));
-        if (stack_.empty()) return Error(t.line, "End Site outside a ROOT block");
-        BvhJoint& parent = out->joints[stack_.back()];
-        if (parent.endSite) return Error(t.line, "End Site inside an End Site");
-        if (!parent.hasChannels)
-          return Error(t.line, "joint '" + parent.name + "' (line " + std::to_string(parent.line) +
-                                   ") has no CHANNELS before its End Site");
-        // End Sites become joints "<parent>_end" so the direction of end bones is known.
-        std::string name = parent.name + "_end";
-        int siblings = 0;
-        for (const BvhJoint& j : out->joints)
-          if (j.endSite && j.parent == stack_.back()) ++siblings;
-        if (siblings > 0) name += std::to_string(siblings + 1);
-        EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace("End Site"));
-        EGOMAP_RETURN_IF_ERROR(OpenJoint(out, t, std::move(name), true));
+        EGOMAP_RETURN_IF_ERROR(ParseEndSite(out, t));
       } else if (t.Is("OFFSET")) {
-        if (stack_.empty()) return Error(t.line, "OFFSET outside a joint");
-        BvhJoint& joint = out->joints[stack_.back()];
-        if (joint.hasOffset) return Error(t.line, "second OFFSET in '" + joint.name + "'");
-        for (int k = 0; k < 3; ++k)
-          EGOMAP_RETURN_IF_ERROR(ReadNumber(tok_.Next(), "an OFFSET value", &joint.offset[k]));
-        joint.hasOffset = true;
+        EGOMAP_RETURN_IF_ERROR(ParseOffset(out, t));
       } else if (t.Is("CHANNELS")) {
-        if (stack_.empty()) return Error(t.line, "CHANNELS outside a joint");
-        BvhJoint& joint = out->joints[stack_.back()];
-        if (joint.endSite) return Error(t.line, "CHANNELS in an End Site");
-        if (joint.hasChannels) return Error(t.line, "second CHANNELS in '" + joint.name + "'");
-        if (joint.hasChildren)
-          return Error(t.line, "CHANNELS of '" + joint.name + "' after its child joints");
-        int64_t count = 0;
-        EGOMAP_RETURN_IF_ERROR(ReadCount(tok_.Next(), "the channel count", 100, &count));
-        if (count > 6)
-          return Error(t.line, "CHANNELS " + std::to_string(count) + " in '" + joint.name +
-                                   "': at most 6 channels per joint");
-        joint.channelStart = out->channelTotal;
-        for (int k = 0; k < count; ++k) {
-          Token c = tok_.Next();
-          Channel channel;
-          if (c.Is("Xposition"))
-            channel = kXposition;
-          else if (c.Is("Yposition"))
-            channel = kYposition;
-          else if (c.Is("Zposition"))
-            channel = kZposition;
-          else if (c.Is("Xrotation"))
-            channel = kXrotation;
-          else if (c.Is("Yrotation"))
-            channel = kYrotation;
-          else if (c.Is("Zrotation"))
-            channel = kZrotation;
-          else
-            return Error(c.line, "CHANNELS " + std::to_string(count) + " of '" + joint.name +
-                                     "': channel " + std::to_string(k + 1) + " is " +
-                                     (c.eof() ? std::string("missing (end of file)") : Quoted(c)) +
-                                     ", not one of Xposition..Zrotation");
-          for (int m = 0; m < k; ++m)
-            if (joint.channels[m] == channel)
-              return Error(c.line, "channel " + c.Text() + " twice in '" + joint.name + "'");
-          joint.channels[k] = channel;
-          if (channel <= kZposition)
-            joint.positionIndex[channel] = k;
-          else
-            ++joint.rotationCount;
-        }
-        joint.channelCount = static_cast<int>(count);
-        joint.hasChannels = true;
-        out->channelTotal += joint.channelCount;
+        EGOMAP_RETURN_IF_ERROR(ParseChannels(out, t));
       } else if (t.Is("}")) {
-        if (stack_.empty()) return Error(t.line, "'}' without a matching '{'");
-        const BvhJoint& joint = out->joints[stack_.back()];
-        if (!joint.hasOffset)
-          return Error(t.line, "'" + joint.name + "' (line " + std::to_string(joint.line) +
-                                   ") has no OFFSET");
-        if (!joint.endSite && !joint.hasChannels)
-          return Error(t.line, "joint '" + joint.name + "' (line " + std::to_string(joint.line) +
-                                   ") has no CHANNELS");
-        stack_.pop_back();
+        EGOMAP_RETURN_IF_ERROR(CloseJoint(out, t));
       } else if (t.Is("MOTION")) {
         if (!stack_.empty()) {
           const BvhJoint& open = out->joints[stack_.back()];
