@@ -321,79 +321,96 @@ std::string Csv(const std::vector<std::string>& methods,
   return s;
 }
 
-// Contact error (max over joints in contact, % of target height) over time, one polyline per
-// method, broken where the source has no contact. Hand-written SVG.
-std::string Svg(const std::string& title, const std::vector<std::string>& methods,
-                const std::vector<std::vector<FrameRow>>& rows, float frameRate) {
-  const char* colors[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a"};
-  const double width = 720, height = 300, left = 60, right = 150, top = 30, bottom = 45;
-  const double plotW = width - left - right, plotH = height - top - bottom;
-  const size_t frames = rows.empty() ? 0 : rows[0].size();
+// The contact error plot's layout in pixels and its axes.
+struct SvgPlot {
+  double width = 720, height = 300, left = 60, right = 150, top = 30, bottom = 45;
+  double plotW = width - left - right, plotH = height - top - bottom;
+  double step = 1.0, axisMax = 1.0, duration = 1.0;
+  size_t frames = 0;
+  double X(double t) const { return left + plotW * t / duration; }
+  double Y(double v) const { return top + plotH * (1.0 - v / axisMax); }
+};
+
+SvgPlot PlotAxes(const std::vector<std::vector<FrameRow>>& rows, float frameRate) {
+  SvgPlot plot;
+  plot.frames = rows.empty() ? 0 : rows[0].size();
   double yMax = 0.0;
   for (const auto& method : rows)
     for (const FrameRow& r : method)
       if (r.contacts.contactCount) yMax = std::max(yMax, 100.0 * r.clip.maxContactError);
   // A round axis maximum: 1, 2 or 5 times a power of ten.
-  double step = 1.0;
   if (yMax > 0) {
     const double raw = yMax / 4.0, p = std::pow(10.0, std::floor(std::log10(raw)));
-    step = raw <= p ? p : raw <= 2 * p ? 2 * p : raw <= 5 * p ? 5 * p : 10 * p;
+    plot.step = raw <= p ? p : raw <= 2 * p ? 2 * p : raw <= 5 * p ? 5 * p : 10 * p;
   }
-  const double axisMax = std::max(step, std::ceil(yMax / step) * step);
-  const double duration = frames > 1 ? (frames - 1) / frameRate : 1.0;
-  auto X = [&](double t) { return left + plotW * t / duration; };
-  auto Y = [&](double v) { return top + plotH * (1.0 - v / axisMax); };
+  plot.axisMax = std::max(plot.step, std::ceil(yMax / plot.step) * plot.step);
+  plot.duration = plot.frames > 1 ? (plot.frames - 1) / frameRate : 1.0;
+  return plot;
+}
+
+// The SVG header, the title, the grid with its labels and the plot frame.
+void AppendSvgAxes(const SvgPlot& plot, const std::string& title, std::string* s) {
+  const double left = plot.left, top = plot.top, plotW = plot.plotW, plotH = plot.plotH;
   char b[512];
-  std::string s;
   std::snprintf(b, sizeof(b),
                 "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
                 "viewBox=\"0 0 %.0f %.0f\" font-family=\"sans-serif\" font-size=\"12\">\n"
                 "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n",
-                width, height, width, height);
-  s += b;
+                plot.width, plot.height, plot.width, plot.height);
+  *s += b;
   std::string escaped;
   for (char c : title) escaped += c == '<' ? "&lt;" : c == '&' ? "&amp;" : std::string(1, c);
   std::snprintf(b, sizeof(b), "<text x=\"%.0f\" y=\"18\" font-size=\"14\">%s</text>\n", left,
                 escaped.c_str());
-  s += b;
-  for (double v = 0; v <= axisMax + 1e-9; v += step) {
+  *s += b;
+  for (double v = 0; v <= plot.axisMax + 1e-9; v += plot.step) {
     std::snprintf(b, sizeof(b),
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>"
                   "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n",
-                  left, Y(v), left + plotW, Y(v), left - 6, Y(v) + 4, v);
-    s += b;
+                  left, plot.Y(v), left + plotW, plot.Y(v), left - 6, plot.Y(v) + 4, v);
+    *s += b;
   }
+  const double duration = plot.duration;
   const double tStep = duration > 20 ? 5 : duration > 8 ? 2 : duration > 3 ? 1 : 0.5;
   for (double t = 0; t <= duration + 1e-9; t += tStep) {
     std::snprintf(b, sizeof(b), "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%g</text>\n",
-                  X(t), top + plotH + 16, t);
-    s += b;
+                  plot.X(t), top + plotH + 16, t);
+    *s += b;
   }
   std::snprintf(b, sizeof(b),
                 "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" "
                 "stroke=\"#333\"/>\n<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s)"
                 "</text>\n<text x=\"14\" y=\"%.1f\" transform=\"rotate(-90 14 %.1f)\" "
                 "text-anchor=\"middle\">contact error (%% of height)</text>\n",
-                left, top, plotW, plotH, left + plotW / 2, height - 8, top + plotH / 2,
+                left, top, plotW, plotH, left + plotW / 2, plot.height - 8, top + plotH / 2,
                 top + plotH / 2);
-  s += b;
+  *s += b;
+}
+
+// One polyline per method, broken where the source has no contact, and its legend entry.
+void AppendSvgSeries(const SvgPlot& plot, const std::vector<std::string>& methods,
+                     const std::vector<std::vector<FrameRow>>& rows, float frameRate,
+                     std::string* s) {
+  const char* colors[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a"};
+  const double left = plot.left, top = plot.top, plotW = plot.plotW;
+  char b[512];
   for (size_t m = 0; m < methods.size(); ++m) {
     const char* color = colors[m % 4];
     std::string points;
     auto flush = [&]() {
       if (!points.empty())
-        s += std::string("<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"") + color +
-             "\" points=\"" + points + "\"/>\n";
+        *s += std::string("<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"") + color +
+              "\" points=\"" + points + "\"/>\n";
       points.clear();
     };
-    for (size_t f = 0; f < frames; ++f) {
+    for (size_t f = 0; f < plot.frames; ++f) {
       const FrameRow& r = rows[m][f];
       if (!r.contacts.contactCount) {
         flush();
         continue;
       }
-      std::snprintf(b, sizeof(b), "%.1f,%.1f ", X(f / frameRate),
-                    Y(100.0 * r.clip.maxContactError));
+      std::snprintf(b, sizeof(b), "%.1f,%.1f ", plot.X(f / frameRate),
+                    plot.Y(100.0 * r.clip.maxContactError));
       points += b;
     }
     flush();
@@ -402,8 +419,18 @@ std::string Svg(const std::string& title, const std::vector<std::string>& method
                   "stroke-width=\"3\"/><text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
                   left + plotW + 12, top + 12 + 18.0 * m, left + plotW + 32, top + 12 + 18.0 * m,
                   color, left + plotW + 38, top + 16 + 18.0 * m, methods[m].c_str());
-    s += b;
+    *s += b;
   }
+}
+
+// Contact error (max over joints in contact, % of target height) over time, one polyline per
+// method, broken where the source has no contact. Hand-written SVG.
+std::string Svg(const std::string& title, const std::vector<std::string>& methods,
+                const std::vector<std::vector<FrameRow>>& rows, float frameRate) {
+  const SvgPlot plot = PlotAxes(rows, frameRate);
+  std::string s;
+  AppendSvgAxes(plot, title, &s);
+  AppendSvgSeries(plot, methods, rows, frameRate, &s);
   s += "</svg>\n";
   return s;
 }
