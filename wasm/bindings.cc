@@ -325,6 +325,76 @@ CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& n
   return new CharacterHandle(std::move(character.value()), asset.shared());
 }
 
+// The fields of a JS rig object: absent (undefined or null) reads as empty.
+struct RigArrays {
+  const val& input;
+  bool Has(const char* key) const {
+    const val v = input[key];
+    return !v.isUndefined() && !v.isNull();
+  }
+  std::vector<float> Floats(const char* key) const {
+    return Has(key) ? emscripten::convertJSArrayToNumberVector<float>(input[key])
+                    : std::vector<float>();
+  }
+  std::vector<int> Ints(const char* key) const {
+    return Has(key) ? emscripten::convertJSArrayToNumberVector<int>(input[key]) : std::vector<int>();
+  }
+};
+
+// One pose's transforms (rest or bind) of n joints; none given leaves *out empty. False +
+// LastError on a wrong length.
+bool ReadRigTransforms(const RigArrays& in, const char* t, const char* r, const char* sc, size_t n,
+                       std::vector<Transform>* out, const char* what) {
+  const std::vector<float> translation = in.Floats(t), rotation = in.Floats(r),
+                           scale = in.Floats(sc);
+  if (translation.empty() && rotation.empty() && scale.empty()) return true;
+  if (translation.size() != 3 * n || rotation.size() != 4 * n ||
+      (!scale.empty() && scale.size() != 3 * n)) {
+    SetLastError("rig: " + std::string(what) + " needs 3 translation, 4 rotation (and 3 scale) "
+                 "values per joint for " + std::to_string(n) + " joints, got " +
+                 std::to_string(translation.size()) + ", " + std::to_string(rotation.size()) +
+                 " and " + std::to_string(scale.size()));
+    return false;
+  }
+  out->resize(n);
+  for (size_t j = 0; j < n; ++j) {
+    Transform& x = (*out)[j];
+    x.translation = glm::vec3(translation[3 * j], translation[3 * j + 1], translation[3 * j + 2]);
+    x.rotation = QuatFromXyzw(&rotation[4 * j]);
+    if (!scale.empty()) x.scale = glm::vec3(scale[3 * j], scale[3 * j + 1], scale[3 * j + 2]);
+  }
+  return true;
+}
+
+// The optional skin: positions, 4 joints and 4 weights per vertex, triangles, bound joints.
+bool ReadRigSkin(const RigArrays& in, Rig* rig) {
+  const std::vector<float> positions = in.Floats("skinPositions");
+  const std::vector<int> joints = in.Ints("skinJoints");
+  const std::vector<float> weights = in.Floats("skinWeights");
+  const size_t vertices = positions.size() / 3;
+  if (positions.size() % 3 != 0 || joints.size() != 4 * vertices ||
+      weights.size() != 4 * vertices) {
+    SetLastError("rig: the skin needs 3 position, 4 joint and 4 weight values per vertex, got " +
+                 std::to_string(positions.size()) + ", " + std::to_string(joints.size()) +
+                 " and " + std::to_string(weights.size()));
+    return false;
+  }
+  rig->skinPositions.resize(vertices);
+  rig->skinJoints.resize(vertices);
+  rig->skinWeights.resize(vertices);
+  for (size_t v = 0; v < vertices; ++v) {
+    rig->skinPositions[v] = glm::vec3(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+    rig->skinJoints[v] = glm::ivec4(joints[4 * v], joints[4 * v + 1], joints[4 * v + 2],
+                                    joints[4 * v + 3]);
+    rig->skinWeights[v] = glm::vec4(weights[4 * v], weights[4 * v + 1], weights[4 * v + 2],
+                                    weights[4 * v + 3]);
+  }
+  if (in.Has("skinTriangles"))
+    rig->skinTriangles = emscripten::convertJSArrayToNumberVector<uint32_t>(in.input["skinTriangles"]);
+  rig->skinBoundJoints = in.Ints("skinBoundJoints");
+  return true;
+}
+
 // A Character from a rig given as typed arrays (rig.h; the JS wrapper documents the fields):
 // names, parents, restTranslations / restRotations (xyzw) / restScales, optional bind* of the
 // same shapes, optional skinPositions (3 per vertex), skinJoints (4 per vertex, -1 = none),
@@ -332,70 +402,18 @@ CharacterHandle* BuildCharacterJs(const AssetHandle& asset, const std::string& n
 CharacterHandle* BuildCharacterFromRigJs(const val& input, const std::string& name,
                                          const std::string& mappingJson,
                                          const std::string& measurementsJson) {
-  const auto has = [&](const char* key) {
-    const val v = input[key];
-    return !v.isUndefined() && !v.isNull();
-  };
-  const auto floats = [&](const char* key) {
-    return has(key) ? emscripten::convertJSArrayToNumberVector<float>(input[key])
-                    : std::vector<float>();
-  };
-  const auto ints = [&](const char* key) {
-    return has(key) ? emscripten::convertJSArrayToNumberVector<int>(input[key]) : std::vector<int>();
-  };
+  const RigArrays in{input};
   Rig rig;
-  if (has("names")) rig.names = emscripten::vecFromJSArray<std::string>(input["names"]);
-  rig.parents = ints("parents");
+  if (in.Has("names")) rig.names = emscripten::vecFromJSArray<std::string>(input["names"]);
+  rig.parents = in.Ints("parents");
   const size_t n = rig.names.size();
-  const auto transforms = [&](const char* t, const char* r, const char* sc,
-                              std::vector<Transform>* out, const char* what) -> bool {
-    const std::vector<float> translation = floats(t), rotation = floats(r), scale = floats(sc);
-    if (translation.empty() && rotation.empty() && scale.empty()) return true;
-    if (translation.size() != 3 * n || rotation.size() != 4 * n ||
-        (!scale.empty() && scale.size() != 3 * n)) {
-      SetLastError("rig: " + std::string(what) + " needs 3 translation, 4 rotation (and 3 scale) "
-                   "values per joint for " + std::to_string(n) + " joints, got " +
-                   std::to_string(translation.size()) + ", " + std::to_string(rotation.size()) +
-                   " and " + std::to_string(scale.size()));
-      return false;
-    }
-    out->resize(n);
-    for (size_t j = 0; j < n; ++j) {
-      Transform& x = (*out)[j];
-      x.translation = glm::vec3(translation[3 * j], translation[3 * j + 1], translation[3 * j + 2]);
-      x.rotation = QuatFromXyzw(&rotation[4 * j]);
-      if (!scale.empty()) x.scale = glm::vec3(scale[3 * j], scale[3 * j + 1], scale[3 * j + 2]);
-    }
-    return true;
-  };
-  if (!transforms("restTranslations", "restRotations", "restScales", &rig.restLocal, "rest"))
+  if (!ReadRigTransforms(in, "restTranslations", "restRotations", "restScales", n, &rig.restLocal,
+                         "rest"))
     return nullptr;
-  if (!transforms("bindTranslations", "bindRotations", "bindScales", &rig.bindLocal, "bind"))
+  if (!ReadRigTransforms(in, "bindTranslations", "bindRotations", "bindScales", n, &rig.bindLocal,
+                         "bind"))
     return nullptr;
-  const std::vector<float> positions = floats("skinPositions");
-  const std::vector<int> joints = ints("skinJoints");
-  const std::vector<float> weights = floats("skinWeights");
-  const size_t vertices = positions.size() / 3;
-  if (positions.size() % 3 != 0 || joints.size() != 4 * vertices ||
-      weights.size() != 4 * vertices) {
-    SetLastError("rig: the skin needs 3 position, 4 joint and 4 weight values per vertex, got " +
-                 std::to_string(positions.size()) + ", " + std::to_string(joints.size()) +
-                 " and " + std::to_string(weights.size()));
-    return nullptr;
-  }
-  rig.skinPositions.resize(vertices);
-  rig.skinJoints.resize(vertices);
-  rig.skinWeights.resize(vertices);
-  for (size_t v = 0; v < vertices; ++v) {
-    rig.skinPositions[v] = glm::vec3(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
-    rig.skinJoints[v] = glm::ivec4(joints[4 * v], joints[4 * v + 1], joints[4 * v + 2],
-                                   joints[4 * v + 3]);
-    rig.skinWeights[v] = glm::vec4(weights[4 * v], weights[4 * v + 1], weights[4 * v + 2],
-                                   weights[4 * v + 3]);
-  }
-  if (has("skinTriangles"))
-    rig.skinTriangles = emscripten::convertJSArrayToNumberVector<uint32_t>(input["skinTriangles"]);
-  rig.skinBoundJoints = ints("skinBoundJoints");
+  if (!ReadRigSkin(in, &rig)) return nullptr;
 
   CharacterOptions options;
   options.name = name;
