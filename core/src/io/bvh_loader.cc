@@ -299,6 +299,116 @@ class Parser {
     return Status::Ok();
   }
 
+  // ROOT or JOINT: the name, the brace, the joint opened below the current one.
+  Status ParseJoint(ParsedBvh* out, const Token& t) {
+    bool isRoot = t.Is("ROOT");
+    if (isRoot && !stack_.empty())
+      return Error(t.line, "ROOT inside joint '" + out->joints[stack_.back()].name + "'");
+    if (!isRoot && stack_.empty()) return Error(t.line, "JOINT outside a ROOT block");
+    if (!stack_.empty()) {
+      const BvhJoint& parent = out->joints[stack_.back()];
+      if (parent.endSite) return Error(t.line, "JOINT inside an End Site");
+      if (!parent.hasChannels)
+        return Error(t.line, "joint '" + parent.name + "' (line " + std::to_string(parent.line) +
+                                 ") has no CHANNELS before its child joints");
+    }
+    std::string name;
+    EGOMAP_RETURN_IF_ERROR(ReadName(t, &name));
+    EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace(t.Text() + " " + name));
+    return OpenJoint(out, t, std::move(name), false);
+  }
+
+  Status ParseEndSite(ParsedBvh* out, const Token& t) {
+    Token site = tok_.Next();
+    if (!site.Is("Site")) return Error(t.line, "expected 'End Site', got 'End' " + Quoted(site));
+    if (stack_.empty()) return Error(t.line, "End Site outside a ROOT block");
+    BvhJoint& parent = out->joints[stack_.back()];
+    if (parent.endSite) return Error(t.line, "End Site inside an End Site");
+    if (!parent.hasChannels)
+      return Error(t.line, "joint '" + parent.name + "' (line " + std::to_string(parent.line) +
+                               ") has no CHANNELS before its End Site");
+    // End Sites become joints "<parent>_end" so the direction of end bones is known.
+    std::string name = parent.name + "_end";
+    int siblings = 0;
+    for (const BvhJoint& j : out->joints)
+      if (j.endSite && j.parent == stack_.back()) ++siblings;
+    if (siblings > 0) name += std::to_string(siblings + 1);
+    EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace("End Site"));
+    return OpenJoint(out, t, std::move(name), true);
+  }
+
+  Status ParseOffset(ParsedBvh* out, const Token& t) {
+    if (stack_.empty()) return Error(t.line, "OFFSET outside a joint");
+    BvhJoint& joint = out->joints[stack_.back()];
+    if (joint.hasOffset) return Error(t.line, "second OFFSET in '" + joint.name + "'");
+    for (int k = 0; k < 3; ++k)
+      EGOMAP_RETURN_IF_ERROR(ReadNumber(tok_.Next(), "an OFFSET value", &joint.offset[k]));
+    joint.hasOffset = true;
+    return Status::Ok();
+  }
+
+  Status ParseChannels(ParsedBvh* out, const Token& t) {
+    if (stack_.empty()) return Error(t.line, "CHANNELS outside a joint");
+    BvhJoint& joint = out->joints[stack_.back()];
+    if (joint.endSite) return Error(t.line, "CHANNELS in an End Site");
+    if (joint.hasChannels) return Error(t.line, "second CHANNELS in '" + joint.name + "'");
+    if (joint.hasChildren)
+      return Error(t.line, "CHANNELS of '" + joint.name + "' after its child joints");
+    int64_t count = 0;
+    EGOMAP_RETURN_IF_ERROR(ReadCount(tok_.Next(), "the channel count", 100, &count));
+    if (count > 6)
+      return Error(t.line, "CHANNELS " + std::to_string(count) + " in '" + joint.name +
+                               "': at most 6 channels per joint");
+    joint.channelStart = out->channelTotal;
+    for (int k = 0; k < count; ++k) {
+      Token c = tok_.Next();
+      Channel channel;
+      if (c.Is("Xposition"))
+        channel = kXposition;
+      else if (c.Is("Yposition"))
+        channel = kYposition;
+      else if (c.Is("Zposition"))
+        channel = kZposition;
+      else if (c.Is("Xrotation"))
+        channel = kXrotation;
+      else if (c.Is("Yrotation"))
+        channel = kYrotation;
+      else if (c.Is("Zrotation"))
+        channel = kZrotation;
+      else
+        return Error(c.line, "CHANNELS " + std::to_string(count) + " of '" + joint.name +
+                                 "': channel " + std::to_string(k + 1) + " is " +
+                                 (c.eof() ? std::string("missing (end of file)") : Quoted(c)) +
+                                 ", not one of Xposition..Zrotation");
+      for (int m = 0; m < k; ++m)
+        if (joint.channels[m] == channel)
+          return Error(c.line, "channel " + c.Text() + " twice in '" + joint.name + "'");
+      joint.channels[k] = channel;
+      if (channel <= kZposition)
+        joint.positionIndex[channel] = k;
+      else
+        ++joint.rotationCount;
+    }
+    joint.channelCount = static_cast<int>(count);
+    joint.hasChannels = true;
+    out->channelTotal += joint.channelCount;
+    return Status::Ok();
+  }
+
+  Status CloseJoint(ParsedBvh* out, const Token& t) {
+    if (stack_.empty()) return Error(t.line, "'}' without a matching '{'");
+    const BvhJoint& joint = out->joints[stack_.back()];
+    if (!joint.hasOffset)
+      return Error(t.line, "'" + joint.name + "' (line " + std::to_string(joint.line) +
+                               ") has no OFFSET");
+    if (!joint.endSite && !joint.hasChannels)
+      return Error(t.line, "joint '" + joint.name + "' (line " + std::to_string(joint.line) +
+                               ") has no CHANNELS");
+    stack_.pop_back();
+    return Status::Ok();
+  }
+
+  // The HIERARCHY section, keyword by keyword, up to MOTION.
   Status ParseHierarchy(ParsedBvh* out) {
     Token first = tok_.Next();
     if (first.eof()) return Error(first.line, "empty file, expected HIERARCHY");
@@ -316,102 +426,15 @@ class Parser {
         return Error(t.line, "unexpected end of file, expected MOTION");
       }
       if (t.Is("ROOT") || t.Is("JOINT")) {
-        bool isRoot = t.Is("ROOT");
-        if (isRoot && !stack_.empty())
-          return Error(t.line, "ROOT inside joint '" + out->joints[stack_.back()].name + "'");
-        if (!isRoot && stack_.empty()) return Error(t.line, "JOINT outside a ROOT block");
-        if (!stack_.empty()) {
-          const BvhJoint& parent = out->joints[stack_.back()];
-          if (parent.endSite) return Error(t.line, "JOINT inside an End Site");
-          if (!parent.hasChannels)
-            return Error(t.line, "joint '" + parent.name + "' (line " +
-                                     std::to_string(parent.line) +
-                                     ") has no CHANNELS before its child joints");
-        }
-        std::string name;
-        EGOMAP_RETURN_IF_ERROR(ReadName(t, &name));
-        EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace(t.Text() + " " + name));
-        EGOMAP_RETURN_IF_ERROR(OpenJoint(out, t, std::move(name), false));
+        EGOMAP_RETURN_IF_ERROR(ParseJoint(out, t));
       } else if (t.Is("End")) {
-        Token site = tok_.Next();
-        if (!site.Is("Site"))
-          return Error(t.line, "expected 'End Site', got 'End' " + Quoted(site));
-        if (stack_.empty()) return Error(t.line, "End Site outside a ROOT block");
-        BvhJoint& parent = out->joints[stack_.back()];
-        if (parent.endSite) return Error(t.line, "End Site inside an End Site");
-        if (!parent.hasChannels)
-          return Error(t.line, "joint '" + parent.name + "' (line " + std::to_string(parent.line) +
-                                   ") has no CHANNELS before its End Site");
-        // End Sites become joints "<parent>_end" so the direction of end bones is known.
-        std::string name = parent.name + "_end";
-        int siblings = 0;
-        for (const BvhJoint& j : out->joints)
-          if (j.endSite && j.parent == stack_.back()) ++siblings;
-        if (siblings > 0) name += std::to_string(siblings + 1);
-        EGOMAP_RETURN_IF_ERROR(ExpectOpenBrace("End Site"));
-        EGOMAP_RETURN_IF_ERROR(OpenJoint(out, t, std::move(name), true));
+        EGOMAP_RETURN_IF_ERROR(ParseEndSite(out, t));
       } else if (t.Is("OFFSET")) {
-        if (stack_.empty()) return Error(t.line, "OFFSET outside a joint");
-        BvhJoint& joint = out->joints[stack_.back()];
-        if (joint.hasOffset) return Error(t.line, "second OFFSET in '" + joint.name + "'");
-        for (int k = 0; k < 3; ++k)
-          EGOMAP_RETURN_IF_ERROR(ReadNumber(tok_.Next(), "an OFFSET value", &joint.offset[k]));
-        joint.hasOffset = true;
+        EGOMAP_RETURN_IF_ERROR(ParseOffset(out, t));
       } else if (t.Is("CHANNELS")) {
-        if (stack_.empty()) return Error(t.line, "CHANNELS outside a joint");
-        BvhJoint& joint = out->joints[stack_.back()];
-        if (joint.endSite) return Error(t.line, "CHANNELS in an End Site");
-        if (joint.hasChannels) return Error(t.line, "second CHANNELS in '" + joint.name + "'");
-        if (joint.hasChildren)
-          return Error(t.line, "CHANNELS of '" + joint.name + "' after its child joints");
-        int64_t count = 0;
-        EGOMAP_RETURN_IF_ERROR(ReadCount(tok_.Next(), "the channel count", 100, &count));
-        if (count > 6)
-          return Error(t.line, "CHANNELS " + std::to_string(count) + " in '" + joint.name +
-                                   "': at most 6 channels per joint");
-        joint.channelStart = out->channelTotal;
-        for (int k = 0; k < count; ++k) {
-          Token c = tok_.Next();
-          Channel channel;
-          if (c.Is("Xposition"))
-            channel = kXposition;
-          else if (c.Is("Yposition"))
-            channel = kYposition;
-          else if (c.Is("Zposition"))
-            channel = kZposition;
-          else if (c.Is("Xrotation"))
-            channel = kXrotation;
-          else if (c.Is("Yrotation"))
-            channel = kYrotation;
-          else if (c.Is("Zrotation"))
-            channel = kZrotation;
-          else
-            return Error(c.line, "CHANNELS " + std::to_string(count) + " of '" + joint.name +
-                                     "': channel " + std::to_string(k + 1) + " is " +
-                                     (c.eof() ? std::string("missing (end of file)") : Quoted(c)) +
-                                     ", not one of Xposition..Zrotation");
-          for (int m = 0; m < k; ++m)
-            if (joint.channels[m] == channel)
-              return Error(c.line, "channel " + c.Text() + " twice in '" + joint.name + "'");
-          joint.channels[k] = channel;
-          if (channel <= kZposition)
-            joint.positionIndex[channel] = k;
-          else
-            ++joint.rotationCount;
-        }
-        joint.channelCount = static_cast<int>(count);
-        joint.hasChannels = true;
-        out->channelTotal += joint.channelCount;
+        EGOMAP_RETURN_IF_ERROR(ParseChannels(out, t));
       } else if (t.Is("}")) {
-        if (stack_.empty()) return Error(t.line, "'}' without a matching '{'");
-        const BvhJoint& joint = out->joints[stack_.back()];
-        if (!joint.hasOffset)
-          return Error(t.line, "'" + joint.name + "' (line " + std::to_string(joint.line) +
-                                   ") has no OFFSET");
-        if (!joint.endSite && !joint.hasChannels)
-          return Error(t.line, "joint '" + joint.name + "' (line " + std::to_string(joint.line) +
-                                   ") has no CHANNELS");
-        stack_.pop_back();
+        EGOMAP_RETURN_IF_ERROR(CloseJoint(out, t));
       } else if (t.Is("MOTION")) {
         if (!stack_.empty()) {
           const BvhJoint& open = out->joints[stack_.back()];
@@ -554,17 +577,16 @@ bool IsFootName(const std::string& n) {
   return Has(n, "foot") || Has(n, "ankle") || Has(n, "tarsal");
 }
 
-// The T-pose test of docs/io-bvh.md: upper arms within 30 degrees of the shoulder line (so
-// horizontal and sideways), thighs and shins within ~37 degrees of straight down, the head above
-// the root. Limbs are found by name; kUnknown when no arm or no leg is recognised.
-PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& lowerNames,
-                      const std::vector<std::vector<int>>& children,
-                      const std::vector<glm::vec3>& world, std::string* why) {
-  const int n = skeleton.jointCount();
+// The bones of the T-pose test, found by name in the rest pose's world positions.
+struct RestBones {
+  const std::vector<std::string>& lowerNames;
+  const std::vector<std::vector<int>>& children;
+  const std::vector<glm::vec3>& world;
   std::vector<int> queue;
+
   // The nearest descendant (breadth first, 4 levels) named like the next limb segment, else the
   // first child away from the joint; -1 when the bone has no length.
-  auto boneEnd = [&](int j, bool (*isNext)(const std::string&)) {
+  int BoneEnd(int j, bool (*isNext)(const std::string&)) {
     queue.assign(1, j);
     for (size_t head = 0, level = 0; head < queue.size() && level < 4; ++level) {
       size_t levelEnd = queue.size();
@@ -577,15 +599,37 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
     for (int c : children[j])
       if (glm::length(world[c] - world[j]) > 1e-6f) return c;
     return -1;
-  };
-  auto direction = [&](int from, int to, glm::vec3* d) {
+  }
+  bool Direction(int from, int to, glm::vec3* d) const {
     if (from < 0 || to < 0) return false;
     glm::vec3 v = world[to] - world[from];
     float len = glm::length(v);
     if (len < 1e-6f) return false;
     *d = v / len;
     return true;
-  };
+  }
+};
+
+// The first head joint (not an end site) is above the root.
+bool HeadAboveRoot(const Skeleton& skeleton, const std::vector<std::string>& lowerNames,
+                   const std::vector<glm::vec3>& world) {
+  const int root = 0;
+  for (int j = 0; j < skeleton.jointCount(); ++j) {
+    if (!Has(lowerNames[j], "head") || Has(lowerNames[j], "_end")) continue;
+    glm::vec3 up = world[j] - world[root];
+    return !(up.y < 0.5f * glm::length(up));
+  }
+  return true;
+}
+
+// The T-pose test of docs/io-bvh.md: upper arms within 30 degrees of the shoulder line (so
+// horizontal and sideways), thighs and shins within ~37 degrees of straight down, the head above
+// the root. Limbs are found by name; kUnknown when no arm or no leg is recognised.
+PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& lowerNames,
+                      const std::vector<std::vector<int>>& children,
+                      const std::vector<glm::vec3>& world, std::string* why) {
+  const int n = skeleton.jointCount();
+  RestBones bones{lowerNames, children, world, {}};
   std::vector<int> armJoints;
   std::vector<glm::vec3> armDirections;
   int legs = 0;
@@ -596,7 +640,7 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
     const bool leg = IsUpperLegName(name) && !(p >= 0 && IsUpperLegName(lowerNames[p]));
     glm::vec3 d;
     if (arm) {
-      if (!direction(j, boneEnd(j, IsLowerArmName), &d)) continue;
+      if (!bones.Direction(j, bones.BoneEnd(j, IsLowerArmName), &d)) continue;
       if (std::fabs(d.y) > 0.5f) {
         *why = "'" + skeleton.names[j] + "' is not horizontal";
         return PoseKind::kNotTPose;
@@ -604,11 +648,11 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
       armJoints.push_back(j);
       armDirections.push_back(d);
     } else if (leg) {
-      const int knee = boneEnd(j, IsLowerLegName);
-      if (!direction(j, knee, &d)) continue;
+      const int knee = bones.BoneEnd(j, IsLowerLegName);
+      if (!bones.Direction(j, knee, &d)) continue;
       ++legs;
       glm::vec3 shin(0.0f, -1.0f, 0.0f);
-      direction(knee, boneEnd(knee, IsFootName), &shin);
+      bones.Direction(knee, bones.BoneEnd(knee, IsFootName), &shin);
       if (d.y > -0.8f || shin.y > -0.8f) {
         *why = "'" + skeleton.names[j] + "' does not point down";
         return PoseKind::kNotTPose;
@@ -621,7 +665,7 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
   }
   if (armJoints.size() == 2) {
     glm::vec3 shoulderLine;
-    if (direction(armJoints[0], armJoints[1], &shoulderLine)) {
+    if (bones.Direction(armJoints[0], armJoints[1], &shoulderLine)) {
       for (size_t k = 0; k < 2; ++k)
         if (std::fabs(glm::dot(armDirections[k], shoulderLine)) < 0.85f) {
           *why = "'" + skeleton.names[armJoints[k]] + "' does not point sideways";
@@ -629,15 +673,9 @@ PoseKind ClassifyPose(const Skeleton& skeleton, const std::vector<std::string>& 
         }
     }
   }
-  const int root = 0;
-  for (int j = 0; j < n; ++j) {
-    if (!Has(lowerNames[j], "head") || Has(lowerNames[j], "_end")) continue;
-    glm::vec3 up = world[j] - world[root];
-    if (up.y < 0.5f * glm::length(up)) {
-      *why = "the head is not above the root";
-      return PoseKind::kNotTPose;
-    }
-    break;
+  if (!HeadAboveRoot(skeleton, lowerNames, world)) {
+    *why = "the head is not above the root";
+    return PoseKind::kNotTPose;
   }
   return PoseKind::kTPose;
 }
