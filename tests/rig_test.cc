@@ -152,6 +152,30 @@ TEST(Rig, ItsAssetSkinsAsTheFileDoes) {
   EXPECT_GE(compared, 1);
 }
 
+// Unused influences (weight 0) that name no joint (-1, as the three.js adapter writes them) do
+// not stop the skin metrics: the page measured nothing and threw every frame before.
+TEST(Rig, UnusedInfluencesWithoutAJointStillSkin) {
+  Expected<Asset> asset =
+      LoadAsset(test::ReadBytes(test::SourcePath("assets/characters/child.glb")), {});
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  Expected<Character> character = BuildCharacter(*asset);
+  ASSERT_TRUE(character.ok()) << character.message();
+  Rig rig = RigFromAsset(*asset);
+  ASSERT_TRUE(rig.skinned());
+  for (size_t v = 0; v < rig.skinJoints.size(); ++v) {
+    rig.skinJoints[v][3] = -1;
+    const glm::vec4 w = rig.skinWeights[v];
+    const float kept = w.x + w.y + w.z;
+    rig.skinWeights[v] = kept > 0.0f ? glm::vec4(w.x, w.y, w.z, 0.0f) / kept
+                                     : glm::vec4(1.0f, 0.0f, 0.0f, 0.0f);
+  }
+  Expected<Asset> rigAsset = AssetFromRig(rig);
+  ASSERT_TRUE(rigAsset.ok()) << rigAsset.message();
+  Expected<SkinModel> skin = BuildSkinModel(*rigAsset, &*character);
+  ASSERT_TRUE(skin.ok()) << skin.message();
+  EXPECT_EQ(skin->bindPosition.size(), rig.skinPositions.size());
+}
+
 // A skeleton-only rig with measurements gets the measurement calibration, as a BVH does.
 TEST(Rig, WithoutASkinCalibratesFromMeasurementsOrBones) {
   const std::string path = test::SourcePath("assets/characters/child.glb");

@@ -358,11 +358,16 @@ Expected<SkinModel> BuildSkinModel(const Asset& asset, const Character* characte
     const uint32_t base = static_cast<uint32_t>(model.bindPosition.size());
     bool valid = true;
     for (size_t i = 0; i < prim.positions.size() && valid; ++i) {
-      const glm::u16vec4 joints = prim.jointIndices[i];
+      glm::u16vec4 joints = prim.jointIndices[i];
       const glm::vec4 w = prim.weights[i];
       int dominant = 0;
+      // An unused influence (weight 0) may name no joint (a rig's -1, some exporters' garbage):
+      // it is skipped, as the calibration skips it; only a weighted one must be in the skin.
       for (int k = 0; k < 4; ++k) {
-        if (joints[k] >= skin.joints.size()) valid = false;
+        if (joints[k] >= skin.joints.size()) {
+          if (w[k] != 0.0f || skin.joints.empty()) valid = false;
+          joints[k] = 0;
+        }
         if (w[k] > w[dominant]) dominant = k;
       }
       if (!valid) break;
