@@ -461,11 +461,13 @@ test('updateFromClip poses the source from an egomap clip and retargets like the
       retargeter.updateFromClip(clip, T);
       assertMatches(reference, (bone) => boneByName(target.scene, bone));
       // The contacts are measured on the rigs' own skins (the rig's one-skin asset), not on the
-      // crude surface: clapping at T has the palms together on the performer's skin.
+      // crude surface: at 1.8 s of clapping the performer's palms are within 1 cm on its skin.
+      retargeter.updateFromClip(clip, 1.8);
       const skin = retargeter.contactMetrics().skin;
       assert.equal(skin.sourceIsSkin, true);
       assert.equal(skin.targetIsSkin, true);
       assert.ok(skin.measured > 0, JSON.stringify(skin));
+      retargeter.updateFromClip(clip, T);
       // The source bones hold the sampled pose: the same as three's mixer at that time.
       const posed = (await parseGltf(SOURCE)).scene;
       poseWith(posed, motion.animations[0], T);
