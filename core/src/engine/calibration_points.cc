@@ -2,7 +2,9 @@
 // SurfacePoints; docs/body-surface.md "From touched surface points"): the bones estimate, with the
 // measured limb radii and the trunk/head vertices that a touched point names.
 #include <algorithm>
+#include <array>
 #include <string>
+#include <utility>
 
 #include "engine/calibration.h"
 
