@@ -151,8 +151,12 @@ TEST(TrunkClearance, TheIkKeepsTheElbowOutOfTheBound) {
   p.midPreferenceBound = c.preferenceBound;
   LimbIkSolution s;
   ASSERT_OK((SolveLimbIk{&p, &s}.Run()));
+  // Out of the bound (the reachable elbow nearest the pushed target ends 3 mm past it), not on
+  // it as with the old half-space: what the clearance promises is the side.
   EXPECT_GE(glm::dot(c.normalWorld, s.midWorld), c.elbowBound - 1e-5f);
+  EXPECT_LT(glm::dot(c.normalWorld, s.midWorld), c.elbowBound + 0.01f);
   EXPECT_NEAR(glm::length(s.endWorld - p.endTargetWorld), 0.0f, 1e-5f);
+  EXPECT_TRUE(s.constraintsSatisfied);
 }
 
 TEST(TrunkClearanceValidate, EachBadField) {
