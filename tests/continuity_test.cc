@@ -79,14 +79,7 @@ float AllowanceFor(const std::string& motion, const std::string& character) {
 }
 constexpr float kReferenceFrameRate = 30.0f;
 
-Asset LoadFile(const std::string& path) {
-  auto bytes = test::ReadBytes(path);
-  LoadOptions options;
-  options.name = path;
-  auto asset = LoadAsset(bytes, options);
-  EXPECT_TRUE(asset.ok()) << path << ": " << asset.message();
-  return asset.ok() ? *asset : Asset();
-}
+using test::LoadFile;
 
 // World position of every target joint, frame by frame.
 std::vector<std::vector<glm::vec3>> RetargetPositions(const Character& source,

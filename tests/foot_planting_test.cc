@@ -19,14 +19,7 @@
 namespace egomap {
 namespace {
 
-Asset LoadFile(const std::string& path) {
-  auto bytes = test::ReadBytes(path);
-  LoadOptions options;
-  options.name = path;
-  auto asset = LoadAsset(bytes, options);
-  EXPECT_TRUE(asset.ok()) << path << ": " << asset.message();
-  return asset.ok() ? *asset : Asset();
-}
+using test::LoadFile;
 
 Character Build(const Asset& asset) {
   auto c = BuildCharacter(asset, {});

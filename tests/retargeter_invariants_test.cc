@@ -34,14 +34,7 @@ const char* const kAsymmetricMotions[] = {"hand_over_mouth", "hand_on_opposite_s
 // Right hand to the mouth, the left hand at the thigh (SOURCES.md): a real asymmetric clip.
 const char* const kMocapMotion = "motions/rltonoli_source_animation-boca.bvh";
 
-Asset LoadFile(const std::string& path) {
-  auto bytes = test::ReadBytes(path);
-  LoadOptions options;
-  options.name = path;
-  auto asset = LoadAsset(bytes, options);
-  EXPECT_TRUE(asset.ok()) << path << ": " << asset.message();
-  return asset.ok() ? *asset : Asset();
-}
+using test::LoadFile;
 
 Asset LoadShippedMotion(const std::string& name) {
   return LoadFile(test::SourcePath("assets/motions/" + name + ".glb"));

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "egomap/io.h"
+
 #include <fstream>
 #include <sstream>
 #include <sys/stat.h>
@@ -67,6 +69,14 @@ std::string ReadText(const std::string& path) {
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
+}
+
+Asset LoadFile(const std::string& path) {
+  LoadOptions options;
+  options.name = path;
+  auto asset = LoadAsset(ReadBytes(path), options);
+  EXPECT_TRUE(asset.ok()) << path << ": " << asset.message();
+  return asset.ok() ? *asset : Asset();
 }
 
 }  // namespace egomap::test

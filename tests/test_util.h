@@ -17,6 +17,9 @@ bool HaveSharedData();
 std::string SourcePath(const std::string& relative);  // inside the repository
 std::vector<uint8_t> ReadBytes(const std::string& path);
 std::string ReadText(const std::string& path);
+// LoadAsset of a file named by its path (the name in messages); a failed load is a test failure
+// and gives an empty Asset.
+Asset LoadFile(const std::string& path);
 // A path in a temporary folder private to this test process (ctest -j runs tests of one binary
 // in parallel processes: fixed names would collide).
 std::string UniqueTempPath(const std::string& name);
