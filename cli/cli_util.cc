@@ -40,38 +40,74 @@ Expected<Args> ParseArgs(int argc, char** argv, const std::vector<std::string>& 
   return args;
 }
 
+std::string NamedError(const std::string& path, std::string message) {
+  // The io layer names what it read (the path, or the file's name given as LoadOptions::name),
+  // so that prefix is dropped before the path is put in front once.
+  const size_t slash = path.find_last_of('/');
+  const std::string name = path.substr(slash == std::string::npos ? 0 : slash + 1);
+  for (const std::string& prefix : {path + ": ", name + ": "})
+    if (message.rfind(prefix, 0) == 0) {
+      message = message.substr(prefix.size());
+      break;
+    }
+  return path + ": " + message;
+}
+
+namespace {
+
+std::string PercentDecoded(const std::string& uri) {
+  std::string file;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+      file.push_back(static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16)));
+      i += 2;
+    } else {
+      file.push_back(uri[i]);
+    }
+  }
+  return file;
+}
+
+// A .gltf names its buffers and images by relative URI; the library never opens files, so the
+// siblings are read here (docs/io-gltf.md). A buffer that cannot be read is the error; a missing
+// image is reported by the export, the only step that needs it.
+Status AddSiblingFiles(const std::vector<uint8_t>& bytes, const std::string& path,
+                       LoadOptions* options) {
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+  for (const ExternalUri& external : ExternalUris(bytes)) {
+    const std::string& uri = external.uri;
+    if (uri.find("://") != std::string::npos || uri[0] == '/') continue;
+    auto sibling = ReadFileBytes(dir + uri);
+    if (!sibling.ok() && PercentDecoded(uri) != uri) sibling = ReadFileBytes(dir + PercentDecoded(uri));
+    if (sibling.ok()) {
+      options->resources.emplace_back(uri, std::move(*sibling));
+    } else if (external.isBuffer) {
+      return Status::Error("buffer '" + uri + "': " + sibling.message());
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Expected<Asset> LoadAssetFile(const std::string& path) {
   auto bytes = ReadFileBytes(path);
-  if (!bytes.ok()) return Status::Error(path + ": " + bytes.message());
+  if (!bytes.ok()) return Status::Error(NamedError(path, bytes.message()));
   LoadOptions options;
   const size_t slash = path.find_last_of('/');
   options.name = path.substr(slash == std::string::npos ? 0 : slash + 1);
-  // A .gltf's buffers and images are read from beside it (relative URIs only; a missing one is
-  // reported by the loader or the export when it is needed).
-  const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
-  for (const std::string& uri : ExternalUris(*bytes)) {
-    if (uri.find("://") != std::string::npos || uri[0] == '/') continue;
-    std::string file;
-    for (size_t i = 0; i < uri.size(); ++i) {  // percent-decoding of the relative path
-      if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
-          std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
-        file.push_back(static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16)));
-        i += 2;
-      } else {
-        file.push_back(uri[i]);
-      }
-    }
-    auto sibling = ReadFileBytes(dir + file);
-    if (sibling.ok()) options.resources.push_back({uri, std::move(*sibling)});
-  }
+  Status siblings = AddSiblingFiles(*bytes, path, &options);
+  if (!siblings.ok()) return Status::Error(NamedError(path, siblings.message()));
   auto asset = LoadAsset(*bytes, options);
-  if (!asset.ok()) return Status::Error(path + ": " + asset.message());
+  if (!asset.ok()) return Status::Error(NamedError(path, asset.message()));
   return asset;
 }
 
 Expected<std::string> ReadTextFile(const std::string& path) {
   auto bytes = ReadFileBytes(path, 64ull << 20);
-  if (!bytes.ok()) return Status::Error(path + ": " + bytes.message());
+  if (!bytes.ok()) return Status::Error(NamedError(path, bytes.message()));
   return std::string(bytes->begin(), bytes->end());
 }
 

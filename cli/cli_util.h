@@ -27,7 +27,10 @@ struct Args {
 Expected<Args> ParseArgs(int argc, char** argv, const std::vector<std::string>& allowedKeys,
                          const std::vector<std::string>& allowedFlags = {});
 
-// Reads and loads a glTF/VRM/BVH file; the message names the file.
+// "<path>: <message>", the file named once even when the io layer named it already.
+std::string NamedError(const std::string& path, std::string message);
+// Reads and loads a glTF/VRM/BVH file, a .gltf with the files beside it; the message names the
+// file once.
 Expected<Asset> LoadAssetFile(const std::string& path);
 Expected<std::string> ReadTextFile(const std::string& path);
 // Writes through a temporary file and a rename, so no partial file is left on failure.

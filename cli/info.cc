@@ -50,31 +50,6 @@ float EstimateHeight(const Asset& asset, std::string* source) {
   return VerticalExtent(points);
 }
 
-// A .gltf names its buffers by relative URI; the library never opens files, so the siblings are
-// read here (docs/humanoid-mapping.md); one that cannot be read is the error.
-Status AddGltfResources(const std::vector<uint8_t>& bytes, const std::string& path,
-                        LoadOptions* options) {
-  size_t first = 0;
-  while (first < bytes.size() && std::isspace(bytes[first])) ++first;
-  if (first >= bytes.size() || bytes[first] != '{') return Status::Ok();
-  nlohmann::json doc = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
-  if (!doc.is_object() || !doc.contains("buffers") || !doc["buffers"].is_array())
-    return Status::Ok();  // the loader reports malformed JSON itself
-  const size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  for (const nlohmann::json& buffer : doc["buffers"]) {
-    if (!buffer.is_object() || !buffer.contains("uri") || !buffer["uri"].is_string()) continue;
-    const std::string uri = buffer["uri"].get<std::string>();
-    if (uri.rfind("data:", 0) == 0 || uri.empty() || uri[0] == '/' ||
-        uri.find("://") != std::string::npos)
-      continue;
-    auto data = ReadFileBytes(dir + uri);
-    if (!data.ok()) return Status::Error("buffer '" + uri + "': " + data.message());
-    options->resources.emplace_back(uri, std::move(*data));
-  }
-  return Status::Ok();
-}
-
 // The --mapping file, parsed into *mapping; *have says whether there was one.
 Status ReadInfoMapping(const Args& args, UserMapping* mapping, bool* have) {
   *have = false;
@@ -87,28 +62,6 @@ Status ReadInfoMapping(const Args& args, UserMapping* mapping, bool* have) {
   *mapping = *parsed;
   *have = true;
   return Status::Ok();
-}
-
-// Read and load here rather than through LoadAssetFile so the one error line names the file
-// once: "egomap: <file>: <message>".
-Expected<Asset> LoadInfoAsset(const std::string& path) {
-  auto bytes = ReadFileBytes(path);
-  if (!bytes.ok()) {
-    const std::string& m = bytes.message();
-    return Status::Error(m.rfind(path + ":", 0) == 0 ? m : path + ": " + m);
-  }
-  LoadOptions options;
-  options.name =
-      path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
-  Status resources = AddGltfResources(*bytes, path, &options);
-  if (!resources.ok()) return Status::Error(path + ": " + resources.message());
-  auto asset = LoadAsset(*bytes, options);
-  if (!asset.ok()) {
-    std::string m = asset.message();
-    if (m.rfind(options.name + ": ", 0) == 0) m = m.substr(options.name.size() + 2);
-    return Status::Error(path + ": " + m);
-  }
-  return asset;
 }
 
 // The humanoid map: the bones found (partial), whether it is complete (strict) and by what.
@@ -179,7 +132,7 @@ int RunInfo(int argc, char** argv) {
   bool haveMapping = false;
   if (Status st = ReadInfoMapping(*args, &mapping, &haveMapping); !st.ok()) return Fail(st.message());
   const UserMapping* user = haveMapping ? &mapping : nullptr;
-  auto asset = LoadInfoAsset(path);
+  auto asset = LoadAssetFile(path);
   if (!asset.ok()) return Fail(asset.message());
 
   const Skeleton& skeleton = asset->skeleton;

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <dirent.h>
 #include <string>
+#include <vector>
 
 #include "egomap/io.h"
 #include "test_util.h"
@@ -124,6 +126,40 @@ TEST(CliConventions, EvalTakesTheSourcesOwnClip) {
                                 " --no-threejs --max-frames 8");
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("egocentric"), std::string::npos) << r.out;
+}
+
+// A file that cannot be read or parsed is named once, on one line, by every command that loads it.
+TEST(CliConventions, ABadInputFileIsNamedOnce) {
+  const std::string target = test::SourcePath("assets/characters/child.glb");
+  if (!Exists(target)) GTEST_SKIP() << "shipped assets not generated";
+  const std::string missing = test::UniqueTempPath("egomap_missing.glb");
+  const std::string bad = test::UniqueTempPath("egomap_not_a_model.glb");
+  ASSERT_EQ(std::system(("printf 'garbage' > " + Q(bad)).c_str()), 0);
+  const std::string out = test::UniqueTempPath("egomap_named_once.glb");
+  struct Case {
+    std::string command, file, message;
+  };
+  const std::vector<Case> cases = {
+      {"eval --no-threejs --source " + Q(missing) + " --target " + Q(target), missing,
+       "cannot open the file"},
+      {"retarget --source " + Q(bad) + " --target " + Q(target) + " --out " + Q(out), bad,
+       "unrecognised format"},
+      {"retarget --source " + Q(target) + " --target " + Q(missing) + " --out " + Q(out), missing,
+       "cannot open the file"},
+      {"info " + Q(bad), bad, "unrecognised format"},
+      {"calibrate " + Q(missing), missing, "cannot open the file"},
+  };
+  for (const Case& c : cases) {
+    test::CliRun r = test::RunCli(c.command);
+    EXPECT_EQ(r.exitCode, 1) << c.command;
+    const size_t at = r.err.find(c.file + ": ");
+    ASSERT_NE(at, std::string::npos) << c.command << ": " << r.err;
+    EXPECT_EQ(r.err.find(c.file, at + 1), std::string::npos) << "named twice: " << r.err;
+    EXPECT_EQ(r.err.substr(at + c.file.size() + 2, c.message.size()), c.message) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+    EXPECT_FALSE(Exists(out)) << c.command;
+  }
+  std::remove(bad.c_str());
 }
 
 }  // namespace

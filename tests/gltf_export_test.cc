@@ -212,7 +212,7 @@ TEST(GltfExport, GltfOutputWritesItsBufferBeside) {
   ASSERT_OK(out);
   ASSERT_EQ(out->beside.size(), 1u);
   EXPECT_EQ(out->beside[0].first, "man.bin");
-  EXPECT_EQ(ExternalUris(out->bytes), std::vector<std::string>{"man.bin"});
+  EXPECT_EQ(ExternalUris(out->bytes), (std::vector<ExternalUri>{{"man.bin", true}}));
   LoadOptions load;
   load.resources = out->beside;
   Expected<Asset> back = LoadAsset(out->bytes, load);

@@ -98,8 +98,14 @@ Expected<ExportedFiles> ExportClip(const Asset& targetAsset, const Character& ta
                                    const ExportOptions& options = {});
 
 // The relative URIs (buffers and images, not data: URIs) of a .gltf JSON document, so that a
-// caller with file access can supply them as LoadOptions::resources. Empty for a GLB.
-std::vector<std::string> ExternalUris(Span<const uint8_t> gltfBytes);
+// caller with file access can supply them as LoadOptions::resources. Empty for a GLB. A buffer
+// is needed to load; an image only to export.
+struct ExternalUri {
+  std::string uri;
+  bool isBuffer = false;
+  bool operator==(const ExternalUri& o) const { return uri == o.uri && isBuffer == o.isBuffer; }
+};
+std::vector<ExternalUri> ExternalUris(Span<const uint8_t> gltfBytes);
 
 // Writes a BVH of the skeleton with the clip sampled at clip.frameRate (6 channels on the root,
 // 3 on the others, ZXY order), in `unitScale` metres per unit (0.01 = centimetres).

@@ -397,8 +397,8 @@ Expected<ExportedFiles> ExportGltf(const Asset& asset, const std::vector<Animati
   return files;
 }
 
-std::vector<std::string> ExternalUris(Span<const uint8_t> bytes) {
-  std::vector<std::string> uris;
+std::vector<ExternalUri> ExternalUris(Span<const uint8_t> bytes) {
+  std::vector<ExternalUri> uris;
   if (bytes.size() >= 4 && gltf::ReadU32(bytes.data()) == gltf::kGlbMagic) return uris;
   json root = json::parse(bytes.begin(), bytes.end(), nullptr, false);
   if (root.is_discarded() || !root.is_object()) return uris;
@@ -411,7 +411,13 @@ std::vector<std::string> ExternalUris(Span<const uint8_t> bytes) {
       if (uri == item.end() || !uri->is_string()) continue;
       const std::string text = uri->get<std::string>();
       if (text.empty() || text.compare(0, 5, "data:") == 0) continue;
-      if (std::find(uris.begin(), uris.end(), text) == uris.end()) uris.push_back(text);
+      const bool isBuffer = std::string(key) == "buffers";
+      auto same = std::find_if(uris.begin(), uris.end(),
+                               [&](const ExternalUri& u) { return u.uri == text; });
+      if (same == uris.end())
+        uris.push_back({text, isBuffer});
+      else
+        same->isBuffer |= isBuffer;
     }
   }
   return uris;
