@@ -7,6 +7,7 @@ import assert from 'node:assert/strict';
 import { readFileSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { loadEgomap, readBytes, repoRoot, sharedData, haveSharedData } from './helpers.mjs';
+import { currentBody, dtsPath, retargetOptionsBody } from '../../tools/gen_dts.mjs';
 
 const TS_TYPE = { bool: 'boolean', int: 'number', float: 'number', mode: 'RetargetMode' };
 
@@ -58,6 +59,9 @@ test('the .d.ts files declare exactly the core options with their types', async 
   const core = Object.fromEntries(egomap.optionInfos.map((o) => [o.name, TS_TYPE[o.type]]));
   const wasm = interfaceFields(join(repoRoot, 'wasm', 'egomap.d.ts'), 'RetargetOptions');
   assert.deepEqual(wasm, core, 'wasm/egomap.d.ts RetargetOptions differs from the core');
+  // The interface is generated from the core's list, help and defaults included.
+  assert.equal(currentBody(readFileSync(dtsPath, 'utf8')), retargetOptionsBody(egomap.optionInfos),
+    'wasm/egomap.d.ts RetargetOptions is not what the core generates: run node tools/gen_dts.mjs');
   // The three.js adapter takes them all (it extends Partial<RetargetOptions>) and adds only its own.
   const three = readFileSync(join(repoRoot, 'packages', 'egomap', 'src', 'three.d.ts'), 'utf8');
   assert.match(three, /interface ThreeRetargeterOptions extends Partial<RetargetOptions>/);

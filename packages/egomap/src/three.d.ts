@@ -55,9 +55,8 @@ export class ThreeCharacter {
   dispose(): void;
 }
 
-/** The adapter's own options and every retargeting option of the core (RetargetOptions:
- * mode, debug (default false), usePlanes, epsilon, passes, surfaceGap, trunkClearance,
- * contactAnchor, passStep, importanceCutoff, armPair; the core's defaults when left out). */
+/** The adapter's own options and every retargeting option of the core (RetargetOptions, with
+ * the core's defaults when left out). */
 export interface ThreeRetargeterOptions extends Partial<RetargetOptions> {
   sourceMapping?: Record<string, string>;
   targetMapping?: Record<string, string>;
