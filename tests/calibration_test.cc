@@ -223,6 +223,97 @@ TEST(CalibrationSkin, NoSkinIsAnError) {
   EXPECT_FALSE(cal.ok());
 }
 
+// The calibration stage on a rig: the first source it has wins, as BuildCharacter documents.
+TEST(CalibrationStage, PicksTheFirstSourceItHas) {
+  const Character c = test::TPoseCharacter();
+  const CharacterRig& rig = c;
+  const Asset asset = test::SyntheticSkinnedAsset(c);
+  CalibrateBodySurface stage;
+  stage.rig = &rig;
+  stage.skin = &asset;
+  Expected<BodySurfaceCalibration> fromStage = stage.Run();
+  Expected<BodySurfaceCalibration> fromSkin = CalibrateFromSkin(rig, asset);
+  ASSERT_OK(fromStage);
+  ASSERT_OK(fromSkin);
+  EXPECT_EQ(fromStage->source, "skin");
+  EXPECT_EQ(fromStage->capsuleRadius, fromSkin->capsuleRadius);
+  EXPECT_EQ(fromStage->vertexOffsetCanonical, fromSkin->vertexOffsetCanonical);
+
+  // A skin with no skinned vertex: the measurements, else the bones.
+  Asset unskinned = asset;
+  unskinned.meshes[0].skin = -1;
+  stage.skin = &unskinned;
+  const BodyMeasurements m = Table1(168, 70, 5, 4, 85, 8, 6, 22);
+  stage.measurements = &m;
+  fromStage = stage.Run();
+  ASSERT_OK(fromStage);
+  EXPECT_EQ(fromStage->source, "measurements");
+  EXPECT_EQ(fromStage->capsuleRadius, CalibrateFromMeasurements(rig, m)->capsuleRadius);
+  stage.measurements = nullptr;
+  fromStage = stage.Run();
+  ASSERT_OK(fromStage);
+  EXPECT_EQ(fromStage->source, "bones");
+  EXPECT_EQ(fromStage->capsuleRadius, CalibrateFromBones(rig)->capsuleRadius);
+
+  // A calibration given whole wins over the skin and is marked as from a file.
+  BodySurfaceCalibration given = *fromSkin;
+  given.capsuleRadius.fill(0.0375f);
+  stage.skin = &asset;
+  stage.calibration = &given;
+  fromStage = stage.Run();
+  ASSERT_OK(fromStage);
+  EXPECT_EQ(fromStage->source, "file");
+  EXPECT_EQ(fromStage->capsuleRadius, given.capsuleRadius);
+}
+
+TEST(CalibrationStage, ValidateListsEveryFailure) {
+  CalibrateBodySurface stage;
+  Status none = stage.Validate();
+  EXPECT_EQ(none.message(), "calibration: no rig");
+  const Character c = test::TPoseCharacter();
+  Asset mismatched = test::SyntheticSkinnedAsset(c);
+  mismatched.skeleton.names.pop_back();
+  mismatched.skeleton.parents.pop_back();
+  const SurfacePoints points;
+  stage.rig = &c;
+  stage.skin = &mismatched;
+  stage.surfacePoints = &points;
+  stage.metresPerUnit = 0.0f;
+  Status both = stage.Validate();
+  ASSERT_FALSE(both.ok());
+  EXPECT_NE(both.message().find("the skin's file has " + std::to_string(c.skeleton.jointCount() - 1) +
+                                " joints, the rig " + std::to_string(c.skeleton.jointCount())),
+            std::string::npos)
+      << both.message();
+  EXPECT_NE(both.message().find("metres per unit must be positive"), std::string::npos)
+      << both.message();
+  EXPECT_FALSE(stage.Run().ok());
+}
+
+// BuildCharacter is the rig, then the stage on it: the two halves give the same character.
+TEST(CalibrationStage, BuildCharacterIsTheRigThenItsCalibration) {
+  const std::string path = test::SourcePath("assets/characters/child.glb");
+  std::vector<uint8_t> bytes = test::ReadBytes(path);
+  if (bytes.empty()) GTEST_SKIP() << "shipped assets not generated";
+  Expected<Asset> asset = LoadAsset(bytes);
+  ASSERT_OK(asset);
+  Expected<Character> whole = BuildCharacter(*asset);
+  Expected<CharacterRig> rig = BuildCharacterRig(*asset);
+  ASSERT_OK(whole);
+  ASSERT_OK(rig);
+  EXPECT_EQ(rig->height, whole->height);
+  EXPECT_EQ(rig->floorY, whole->floorY);
+  EXPECT_EQ(rig->resolvedJoint, whole->resolvedJoint);
+  CalibrateBodySurface stage;
+  stage.rig = &*rig;
+  stage.skin = &*asset;
+  Expected<BodySurfaceCalibration> surface = stage.Run();
+  ASSERT_OK(surface);
+  EXPECT_EQ(surface->source, "skin");
+  EXPECT_EQ(surface->capsuleRadius, whole->surface.capsuleRadius);
+  EXPECT_EQ(surface->vertexOffsetCanonical, whole->surface.vertexOffsetCanonical);
+}
+
 // The generated characters are built from their measurements: the automatic skin
 // calibration must give them back (radii and belly depth within 10 %, the bound).
 TEST(CalibrationSkin, GeneratedCharactersGiveBackTheirMeasurements) {

@@ -53,7 +53,7 @@ constexpr float kHeadJointHeightRatio = 0.93f;
 
 }  // namespace
 
-void ComputeHumanoidPose(const Character& character, Span<const glm::mat4> globalWorld,
+void ComputeHumanoidPose(const CharacterRig& character, Span<const glm::mat4> globalWorld,
                          HumanoidPose* out) {
   // The bones' matrix rotations all at once (RotationsOf, bit for bit RotationOf).
   std::array<const glm::mat4*, kHumanBoneCount> matrices;
@@ -68,30 +68,12 @@ void ComputeHumanoidPose(const Character& character, Span<const glm::mat4> globa
 
 namespace {
 
-// A calibration file from before the hands and feet were elements of their own: their shapes are
-// estimated from the measurements (or the bones), with a warning.
-void EstimateMissingEffectors(const CharacterOptions& options, Character* c) {
-  bool missing = false;
-  for (const EffectorShape& e : c->surface.effector) missing = missing || !e.calibrated;
-  if (!missing) return;
-  Expected<BodySurfaceCalibration> estimate =
-      options.measurements ? CalibrateFromMeasurements(*c, *options.measurements)
-                           : CalibrateFromBones(*c);
-  if (!estimate.ok()) return;  // the capsule radius stands for the extent (EffectorShape)
-  for (int l = 0; l < kEffectorCount; ++l) {
-    if (c->surface.effector[l].calibrated) continue;
-    c->surface.effector[l] = estimate->effector[l];
-    c->surface.effectorWarnings.push_back(std::string(EffectorName(static_cast<Limb>(l))) +
-                                  ": not in the calibration file, shape estimated");
-  }
-}
-
-glm::vec3 RestPositionOf(const Character& c, HumanBone b) {
+glm::vec3 RestPositionOf(const CharacterRig& c, HumanBone b) {
   return PositionOf(c.restGlobal[c.resolvedJoint[Index(b)]]);
 }
 
 // The humanoid map, and every bone resolved to a joint.
-Status MapBones(const Asset& asset, const CharacterOptions& options, Character* c) {
+Status MapBones(const Asset& asset, const CharacterOptions& options, CharacterRig* c) {
   std::vector<int> candidates;
   if (!asset.skins.empty()) candidates = asset.SkinJoints();
   auto mapped = MapHumanoid(c->skeleton, asset.hasHumanoidHint ? &asset.humanoidHint : nullptr,
@@ -115,7 +97,7 @@ Status MapBones(const Asset& asset, const CharacterOptions& options, Character* 
 }
 
 // The rest pose (the skin's bind pose when asked and there is one) and its world matrices.
-Status RestPose(const Asset& asset, const CharacterOptions& options, Character* c) {
+Status RestPose(const Asset& asset, const CharacterOptions& options, CharacterRig* c) {
   const int n = c->skeleton.jointCount();
   const bool useBind = options.useBindPose && !asset.skins.empty() &&
                        asset.bindLocal.size() == static_cast<size_t>(n);
@@ -128,7 +110,7 @@ Status RestPose(const Asset& asset, const CharacterOptions& options, Character* 
 }
 
 // The body frame at rest and every bone's canonical frame, then the rest humanoid pose.
-Status CanonicalFrames(Character* c) {
+Status CanonicalFrames(CharacterRig* c) {
   // Body frame at rest: left from the shoulders and hips, up is the world's +Y (glTF and our BVH
   // loader are Y-up), forward = left x up.
   glm::vec3 left =
@@ -161,7 +143,7 @@ Status CanonicalFrames(Character* c) {
 }
 
 // Every bone's rest length; a limb with a zero-length bone is refused.
-Status SegmentLengths(Character* c) {
+Status SegmentLengths(CharacterRig* c) {
   for (int b = 0; b < kHumanBoneCount; ++b) {
     HumanBone parent = RequiredParent(static_cast<HumanBone>(b));
     c->segmentLength[b] = parent == HumanBone::kCount
@@ -190,21 +172,20 @@ Status SegmentLengths(Character* c) {
   return Status::Ok();
 }
 
-// Floor and height: from the skin when there is one, else from the joints. *haveVertices: the
-// asset has skinned vertices.
-Status FloorAndHeight(const Asset& asset, Character* c, bool* haveVertices) {
+// Floor and height: from the skin when there is one, else from the joints.
+Status FloorAndHeight(const Asset& asset, CharacterRig* c) {
   float minY = 1e30f, maxY = -1e30f;
-  *haveVertices = false;
+  bool haveVertices = false;
   for (const MeshPrimitive& p : asset.meshes) {
     if (p.skin < 0) continue;
     for (const glm::vec3& v : p.positions) {
       minY = std::min(minY, v.y);
       maxY = std::max(maxY, v.y);
-      *haveVertices = true;
+      haveVertices = true;
     }
   }
   const float headY = RestPositionOf(*c, HumanBone::kHead).y;
-  if (*haveVertices && maxY > headY) {
+  if (haveVertices && maxY > headY) {
     c->floorY = minY;
     c->floorFromSkin = true;
     c->height = maxY - minY;
@@ -222,41 +203,10 @@ Status FloorAndHeight(const Asset& asset, Character* c, bool* haveVertices) {
   return Status::Ok();
 }
 
-// The body surface: the given calibration, else from the skin, the measurements or the bones.
-Status Calibrate(const Asset& asset, const CharacterOptions& options, bool haveVertices,
-                 Character* c) {
-  if (options.calibration) {
-    c->surface = *options.calibration;
-    c->surface.source = "file";
-    EstimateMissingEffectors(options, c);
-    return Status::Ok();
-  }
-  Expected<BodySurfaceCalibration> cal = Status::Error("no calibration");
-  if (options.surfacePoints) {
-    cal = CalibrateFromSurfacePoints(*c, *options.surfacePoints, asset.unitScale);
-    if (!cal.ok()) return cal.status();
-  } else if (haveVertices) {
-    cal = CalibrateFromSkin(*c, asset);
-    if (cal.ok() && options.fitTrunkFaces)
-      EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToSkin(*c, asset, &*cal));
-  }
-  if (!cal.ok()) {
-    cal = Status::Error("no calibration");
-    if (options.measurements) cal = CalibrateFromMeasurements(*c, *options.measurements);
-    const BodyMeasurements* measured = cal.ok() ? options.measurements : nullptr;
-    if (!cal.ok()) cal = CalibrateFromBones(*c);
-    if (cal.ok() && options.fitTrunkFaces)
-      EGOMAP_RETURN_IF_ERROR(FitTrunkFacesToBody(*c, measured, &*cal));
-  }
-  if (!cal.ok()) return cal.status();
-  c->surface = *cal;
-  return Status::Ok();
-}
-
 }  // namespace
 
-Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& options) {
-  Character c;
+Expected<CharacterRig> BuildCharacterRig(const Asset& asset, const CharacterOptions& options) {
+  CharacterRig c;
   c.name = options.name.empty() ? std::string("character") : options.name;
   c.skeleton = asset.skeleton;
   if (c.skeleton.jointCount() == 0) return Status::Error("not a humanoid: the file has no joints");
@@ -264,9 +214,26 @@ Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& o
   EGOMAP_RETURN_IF_ERROR(RestPose(asset, options, &c));
   EGOMAP_RETURN_IF_ERROR(CanonicalFrames(&c));
   EGOMAP_RETURN_IF_ERROR(SegmentLengths(&c));
-  bool haveVertices = false;
-  EGOMAP_RETURN_IF_ERROR(FloorAndHeight(asset, &c, &haveVertices));
-  EGOMAP_RETURN_IF_ERROR(Calibrate(asset, options, haveVertices, &c));
+  EGOMAP_RETURN_IF_ERROR(FloorAndHeight(asset, &c));
+  return c;
+}
+
+Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& options) {
+  Expected<CharacterRig> rig = BuildCharacterRig(asset, options);
+  if (!rig.ok()) return rig.status();
+  CalibrateBodySurface calibrate;
+  calibrate.rig = &*rig;
+  calibrate.skin = &asset;
+  calibrate.calibration = options.calibration;
+  calibrate.surfacePoints = options.surfacePoints;
+  calibrate.metresPerUnit = asset.unitScale;
+  calibrate.measurements = options.measurements;
+  calibrate.fitTrunkFaces = options.fitTrunkFaces;
+  Expected<BodySurfaceCalibration> surface = calibrate.Run();
+  if (!surface.ok()) return surface.status();
+  Character c;
+  static_cast<CharacterRig&>(c) = std::move(*rig);
+  c.surface = std::move(*surface);
   return c;
 }
 

@@ -20,7 +20,10 @@
 
 namespace egomap {
 
-struct Character {
+// A character before its body surface: the mapped skeleton, the rest frames, the floor and the
+// sizes. The calibration (METHOD.md section 2) is a stage on it and the skin; BuildCharacter
+// makes the whole Character from the two.
+struct CharacterRig {
   std::string name;
   Skeleton skeleton;
   HumanoidMap humanoid;               // as mapped (optional bones may be -1)
@@ -37,9 +40,13 @@ struct Character {
   // True when floorY is the skin's lowest point at rest; false when it is guessed from the joints
   // (a skeleton-only BVH: the lowest foot joint, or 0), and so is the sole under it.
   bool floorFromSkin = false;
-  BodySurfaceCalibration surface;
   // Length of each required-bone segment from its RequiredParent (0 for hips), at rest.
   std::array<float, kHumanBoneCount> segmentLength;
+};
+
+// A rig with its calibrated body surface: what the Retargeter takes.
+struct Character : CharacterRig {
+  BodySurfaceCalibration surface;
 };
 
 struct CharacterOptions {
@@ -58,11 +65,14 @@ struct CharacterOptions {
   bool fitTrunkFaces = false;
 };
 
-// Maps, computes the rest frames and calibrates (file > skin > measurements > bone lengths).
+// Maps the humanoid and computes the rest frames, floor and sizes: everything but the surface.
+Expected<CharacterRig> BuildCharacterRig(const Asset& asset, const CharacterOptions& options = {});
+// BuildCharacterRig, then the calibration (file > surface points > skin > measurements > bone
+// lengths).
 Expected<Character> BuildCharacter(const Asset& asset, const CharacterOptions& options = {});
 
 // Fills `out` from world matrices of every skeleton joint. No allocation.
-void ComputeHumanoidPose(const Character& character, Span<const glm::mat4> globalWorld,
+void ComputeHumanoidPose(const CharacterRig& character, Span<const glm::mat4> globalWorld,
                          HumanoidPose* out);
 
 }  // namespace egomap

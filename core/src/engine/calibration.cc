@@ -84,7 +84,7 @@ struct BodyFrame {
   }
 };
 
-BodyFrame MakeBodyFrame(const Character& c) {
+BodyFrame MakeBodyFrame(const CharacterRig& c) {
   BodyFrame f;
   glm::vec3 up = c.upWorld;
   if (!IsFinite(up) || glm::length(up) < 1e-6f) up = {0, 1, 0};
@@ -100,7 +100,7 @@ BodyFrame MakeBodyFrame(const Character& c) {
   return f;
 }
 
-glm::vec3 Pos(const Character& c, HumanBone b) { return c.restPose.positionWorld[Index(b)]; }
+glm::vec3 Pos(const CharacterRig& c, HumanBone b) { return c.restPose.positionWorld[Index(b)]; }
 
 // Where every calibration ray starts, from the rest joints.
 struct RestLandmarks {
@@ -112,7 +112,7 @@ struct RestLandmarks {
   std::array<glm::vec3, 4> trunkAxis;  // hip line, spine, chest, neck
 };
 
-Status CheckRestPose(const Character& c) {
+Status CheckRestPose(const CharacterRig& c) {
   for (int b = 0; b < kHumanBoneCount; ++b) {
     if (!IsFinite(c.restPose.positionWorld[b]) || !IsFinite(c.restPose.rotationWorld[b]))
       return Status::Error(std::string("calibration: rest pose of ") +
@@ -124,7 +124,7 @@ Status CheckRestPose(const Character& c) {
   return Status::Ok();
 }
 
-Expected<RestLandmarks> MakeLandmarks(const Character& c, float height) {
+Expected<RestLandmarks> MakeLandmarks(const CharacterRig& c, float height) {
   EGOMAP_RETURN_IF_ERROR(CheckRestPose(c));
   if (!(height > 0.0f) || !std::isfinite(height))
     return Status::Error("calibration: the character's height must be positive (got " +
@@ -208,7 +208,7 @@ Status CheckMeasurements(const BodyMeasurements& m) {
   return Status::Error("calibration measurements: " + s);
 }
 
-BodyShape MakeShape(const Character& c, const RestLandmarks& l, const BodyMeasurements& m) {
+BodyShape MakeShape(const CharacterRig& c, const RestLandmarks& l, const BodyMeasurements& m) {
   BodyShape s;
   const float H = m.height;
   const float hipsWidth = l.hipJointDistance + 2.0f * m.upperLegRadius;
@@ -266,7 +266,7 @@ struct Ray {
   glm::vec3 dirWorld;
 };
 
-Ray MakeRay(const TrunkVertexSpec& spec, const Character& c, const RestLandmarks& l,
+Ray MakeRay(const TrunkVertexSpec& spec, const CharacterRig& c, const RestLandmarks& l,
             const glm::vec3& headCentre) {
   Ray r;
   r.dirWorld = l.frame.ToWorld(internal::SpecDirectionBody(spec));
@@ -329,7 +329,7 @@ float AnalyticHit(const TrunkVertexSpec& spec, const Ray& ray, const RestLandmar
 }  // namespace
 
 namespace internal {
-glm::vec3 OffsetInAnchor(const Character& c, HumanBone anchor, const glm::vec3& pointWorld) {
+glm::vec3 OffsetInAnchor(const CharacterRig& c, HumanBone anchor, const glm::vec3& pointWorld) {
   const int b = Index(anchor);
   return glm::inverse(c.restPose.rotationWorld[b]) * (pointWorld - c.restPose.positionWorld[b]);
 }
@@ -339,7 +339,7 @@ namespace {
 
 using internal::OffsetInAnchor;
 
-BodyMeasurements EstimateFromBones(const Character& c) {
+BodyMeasurements EstimateFromBones(const CharacterRig& c) {
   BodyMeasurements m;
   const float H = c.height;
   m.height = H;
@@ -380,7 +380,7 @@ float MeasuredRadius(const BodyMeasurements& m, LimbSegment s) {
   return 0.0f;
 }
 
-Expected<BodySurfaceCalibration> FromMeasurements(const Character& c, const BodyMeasurements& m,
+Expected<BodySurfaceCalibration> FromMeasurements(const CharacterRig& c, const BodyMeasurements& m,
                                                   const char* source) {
   EGOMAP_RETURN_IF_ERROR(CheckMeasurements(m));
   Expected<RestLandmarks> landmarks = MakeLandmarks(c, m.height);
@@ -450,7 +450,7 @@ using SkinSample = internal::OwnedPoint;
 
 // Owner of every skeleton joint: the nearest mapped canonical bone at or above it (twist, finger
 // and helper joints belong to the bone they hang from). Parents come before children.
-std::vector<int> JointOwners(const Character& c) {
+std::vector<int> JointOwners(const CharacterRig& c) {
   const int n = c.skeleton.jointCount();
   std::vector<int> mapped(n, -1), owner(n, -1);
   for (int b = 0; b < kHumanBoneCount; ++b) {
@@ -477,12 +477,12 @@ float Median(std::vector<float>* values) {
 
 }  // namespace
 
-Expected<BodySurfaceCalibration> CalibrateFromMeasurements(const Character& character,
+Expected<BodySurfaceCalibration> CalibrateFromMeasurements(const CharacterRig& character,
                                                            const BodyMeasurements& measurements) {
   return FromMeasurements(character, measurements, "measurements");
 }
 
-Expected<BodySurfaceCalibration> CalibrateFromBones(const Character& character) {
+Expected<BodySurfaceCalibration> CalibrateFromBones(const CharacterRig& character) {
   if (!(character.height > 0.0f) || !std::isfinite(character.height))
     return Status::Error("calibration from bones: the character's height must be positive (got " +
                          std::to_string(character.height) + ")");
@@ -499,7 +499,7 @@ struct SkinData {
   std::vector<SkinTriangle> triangles;
 };
 
-void CollectMesh(const Character& c, const Asset& asset, size_t mi, const std::vector<int>& owners,
+void CollectMesh(const CharacterRig& c, const Asset& asset, size_t mi, const std::vector<int>& owners,
                  SkinData* skinData, std::vector<std::string>* warnings) {
   const MeshPrimitive& mesh = asset.meshes[mi];
   const int jointCount = c.skeleton.jointCount();
@@ -544,7 +544,7 @@ void CollectMesh(const Character& c, const Asset& asset, size_t mi, const std::v
 // Capsule radii: median distance to the axis of the start bone's vertices in the middle of the
 // segment (METHOD.md section 2: a robust statistic; the median ignores the joint bulges). A
 // radius beyond kMaxRadiusOfHeight of the height is a skin far from its bones: estimated.
-void FitCapsuleRadii(const Character& c, const std::vector<SkinSample>& samples,
+void FitCapsuleRadii(const CharacterRig& c, const std::vector<SkinSample>& samples,
                      const BodyMeasurements& estimate, BodySurfaceCalibration* out) {
   std::vector<float> distances;
   for (int s = 0; s < kLimbSegmentCount; ++s) {
@@ -625,7 +625,7 @@ glm::vec3 FitHeadCentre(const std::vector<SkinSample>& samples, const RestLandma
 }
 
 // Trunk/head vertices: outermost hit of each ray with the allowed skin (docs/body-surface.md).
-void PlaceTrunkVertices(const Character& c, const std::vector<SkinTriangle>& triangles,
+void PlaceTrunkVertices(const CharacterRig& c, const std::vector<SkinTriangle>& triangles,
                         const RestLandmarks& l, const BodyShape& shape,
                         const glm::vec3& headCentre, BodySurfaceCalibration* out) {
   for (int v = 0; v < kTrunkVertexCount; ++v) {
@@ -673,7 +673,7 @@ float Ramp(float x, float lo, float hi) {
 // continuous in the positions (the triangles within a band of the nearest share a skin vertex,
 // the cut-offs fade), so the fit scales with the body to float precision: a hard nearest-triangle
 // pick or a hard cut-off flipped by float noise on a scaled copy of the same skin.
-void FitFaces(const Character& c, const std::vector<SkinSample>& samples,
+void FitFaces(const CharacterRig& c, const std::vector<SkinSample>& samples,
               const RestLandmarks& l, const glm::vec3& headCentre, BodySurfaceCalibration* out) {
   constexpr BoneMask kBody = kTrunkBones | kShoulderBones | Bit(HumanBone::kNeck) |
                              Bit(HumanBone::kHead);
@@ -747,8 +747,8 @@ void FitFaces(const Character& c, const std::vector<SkinSample>& samples,
 
 }  // namespace
 
-Expected<BodySurfaceCalibration> CalibrateFromSkin(const Character& character, const Asset& asset) {
-  const Character& c = character;
+Expected<BodySurfaceCalibration> CalibrateFromSkin(const CharacterRig& character, const Asset& asset) {
+  const CharacterRig& c = character;
   const int jointCount = c.skeleton.jointCount();
   if (static_cast<int>(c.skeleton.parents.size()) != jointCount)
     return Status::Error("calibration from skin: the character's skeleton is inconsistent");
@@ -797,7 +797,7 @@ namespace {
 // between the levels the rays use), the neck's cylinder and the head's ellipsoid. FitFaces on
 // them moves the analytic vertices as it moves a skin's (the faces' chords inside the rings), so
 // a bone- or measurement-estimated body and a skinned one have their faces on their bodies alike.
-std::vector<SkinSample> AnalyticBodySamples(const Character& c, const RestLandmarks& l,
+std::vector<SkinSample> AnalyticBodySamples(const CharacterRig& c, const RestLandmarks& l,
                                             const BodyShape& s) {
   std::vector<SkinSample> out;
   const float span = l.shoulderHeight - l.hipHeight;
@@ -862,9 +862,9 @@ std::vector<SkinSample> AnalyticBodySamples(const Character& c, const RestLandma
 
 }  // namespace
 
-Status FitTrunkFacesToBody(const Character& character, const BodyMeasurements* measurements,
+Status FitTrunkFacesToBody(const CharacterRig& character, const BodyMeasurements* measurements,
                            BodySurfaceCalibration* calibration) {
-  const Character& c = character;
+  const CharacterRig& c = character;
   const BodyMeasurements m = measurements ? *measurements : EstimateFromBones(c);
   EGOMAP_RETURN_IF_ERROR(CheckMeasurements(m));
   Expected<RestLandmarks> landmarks = MakeLandmarks(c, m.height);
@@ -875,9 +875,9 @@ Status FitTrunkFacesToBody(const Character& character, const BodyMeasurements* m
   return Status::Ok();
 }
 
-Status FitTrunkFacesToSkin(const Character& character, const Asset& asset,
+Status FitTrunkFacesToSkin(const CharacterRig& character, const Asset& asset,
                            BodySurfaceCalibration* calibration) {
-  const Character& c = character;
+  const CharacterRig& c = character;
   if (asset.skeleton.jointCount() != c.skeleton.jointCount() ||
       static_cast<int>(c.skeleton.parents.size()) != c.skeleton.jointCount())
     return Status::Error("trunk face fit: the asset's skeleton is not the character's");

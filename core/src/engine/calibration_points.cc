@@ -59,7 +59,7 @@ int VertexIndex(const char* name) {
 
 // A touched point at rest, taken a hand's thickness in toward its anchor bone's axis: the point
 // minus the anchor joint, without its component along the bone, is the outward direction.
-glm::vec3 PointOnSkin(const Character& c, const glm::vec3& pointWorld, HumanBone anchor) {
+glm::vec3 PointOnSkin(const CharacterRig& c, const glm::vec3& pointWorld, HumanBone anchor) {
   const int b = Index(anchor);
   const glm::vec3 axis = c.restPose.rotationWorld[b] * glm::vec3(0, 1, 0);
   glm::vec3 out = pointWorld - c.restPose.positionWorld[b];
@@ -71,7 +71,7 @@ glm::vec3 PointOnSkin(const Character& c, const glm::vec3& pointWorld, HumanBone
 
 }  // namespace
 
-Expected<BodySurfaceCalibration> CalibrateFromSurfacePoints(const Character& character,
+Expected<BodySurfaceCalibration> CalibrateFromSurfacePoints(const CharacterRig& character,
                                                             const SurfacePoints& points,
                                                             float metresPerUnit) {
   if (!(metresPerUnit > 0.0f))

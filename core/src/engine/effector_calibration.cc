@@ -36,26 +36,26 @@ struct EffectorFrame {
   }
 };
 
-EffectorFrame FrameOf(const Character& c, HumanBone bone) {
+EffectorFrame FrameOf(const CharacterRig& c, HumanBone bone) {
   return {c.restPose.positionWorld[Index(bone)], c.restPose.rotationWorld[Index(bone)]};
 }
 
 bool IsArm(Limb limb) { return limb == Limb::kLeftArm || limb == Limb::kRightArm; }
 
-float HandLength(const Character& c, const BodyMeasurements& m) {
+float HandLength(const CharacterRig& c, const BodyMeasurements& m) {
   return m.handLength > 0.0f ? m.handLength : kHandLengthOfHeight * c.height;
 }
-float FootLength(const Character& c, const BodyMeasurements& m) {
+float FootLength(const CharacterRig& c, const BodyMeasurements& m) {
   return m.footLength > 0.0f ? m.footLength : kFootLengthOfHeight * c.height;
 }
-float AnkleHeight(const Character& c, HumanBone foot) {
+float AnkleHeight(const CharacterRig& c, HumanBone foot) {
   const float h = glm::dot(c.restPose.positionWorld[Index(foot)], c.upWorld) - c.floorY;
   return std::clamp(h, 0.02f * c.height, 0.08f * c.height);
 }
 
 // Canonical directions of the palm (the side that faces down at rest, or the body's midline when
 // the arm hangs straight) and of the sole (down at rest).
-glm::vec3 PalmDirection(const Character& c, Limb limb) {
+glm::vec3 PalmDirection(const CharacterRig& c, Limb limb) {
   const EffectorFrame f = FrameOf(c, LimbEndBone(limb));
   const glm::vec3 down = glm::inverse(f.rotationWorld) * (-c.upWorld);
   if (std::fabs(down.x) > 0.3f) return glm::vec3(down.x > 0.0f ? 1.0f : -1.0f, 0, 0);
@@ -64,11 +64,11 @@ glm::vec3 PalmDirection(const Character& c, Limb limb) {
       glm::inverse(f.rotationWorld) * (limb == Limb::kLeftArm ? -left : left);
   return glm::vec3(medial.x >= 0.0f ? 1.0f : -1.0f, 0, 0);
 }
-glm::vec3 SoleDirection(const Character& c, Limb limb) {
+glm::vec3 SoleDirection(const CharacterRig& c, Limb limb) {
   return glm::normalize(glm::inverse(FrameOf(c, LimbEndBone(limb)).rotationWorld) * (-c.upWorld));
 }
 // The body's forward in the foot's canonical frame, perpendicular to the sole direction.
-glm::vec3 FootForward(const Character& c, Limb limb) {
+glm::vec3 FootForward(const CharacterRig& c, Limb limb) {
   const glm::vec3 down = SoleDirection(c, limb);
   const glm::vec3 forward = glm::inverse(FrameOf(c, LimbEndBone(limb)).rotationWorld) * c.forwardWorld;
   return glm::normalize(forward - glm::dot(forward, down) * down);
@@ -115,7 +115,7 @@ EffectorShape ShapeFromAnalytic(const Ellipsoid& body, const Ring& ring,
   return shape;
 }
 
-EffectorShape EstimateHand(const Character& c, Limb limb, const BodyMeasurements& m) {
+EffectorShape EstimateHand(const CharacterRig& c, Limb limb, const BodyMeasurements& m) {
   const float hl = HandLength(c, m);
   const glm::vec3 palm = PalmDirection(c, limb);
   Ellipsoid body{{0, 0.5f * hl, 0},
@@ -127,7 +127,7 @@ EffectorShape EstimateHand(const Character& c, Limb limb, const BodyMeasurements
   return ShapeFromAnalytic(body, ring, {palm, -palm, glm::vec3(0, 1, 0)});
 }
 
-EffectorShape EstimateFoot(const Character& c, Limb limb, const BodyMeasurements& m) {
+EffectorShape EstimateFoot(const CharacterRig& c, Limb limb, const BodyMeasurements& m) {
   const float fl = FootLength(c, m);
   const float ah = AnkleHeight(c, LimbEndBone(limb));
   const glm::quat inverse = glm::inverse(FrameOf(c, LimbEndBone(limb)).rotationWorld);
@@ -169,7 +169,7 @@ glm::vec3 ContactPointOnSkin(const std::vector<glm::vec3>& points, const glm::ve
 
 }  // namespace
 
-std::array<EffectorShape, kEffectorCount> EstimateEffectors(const Character& c,
+std::array<EffectorShape, kEffectorCount> EstimateEffectors(const CharacterRig& c,
                                                             const BodyMeasurements& m) {
   std::array<EffectorShape, kEffectorCount> out;
   for (int l = 0; l < kEffectorCount; ++l) {
@@ -179,7 +179,7 @@ std::array<EffectorShape, kEffectorCount> EstimateEffectors(const Character& c,
   return out;
 }
 
-std::array<EffectorShape, kEffectorCount> FitEffectorsToSkin(const Character& c,
+std::array<EffectorShape, kEffectorCount> FitEffectorsToSkin(const CharacterRig& c,
                                                              const std::vector<OwnedPoint>& skin,
                                                              const BodyMeasurements& estimate,
                                                              std::vector<std::string>* warnings) {
