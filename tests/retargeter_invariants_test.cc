@@ -3,6 +3,7 @@
 // "Invariants on whole clips"):
 // - identity: source = target gives the source motion back;
 // - uniform scale: a target that is the source scaled by s gives the source motion scaled by s;
+// - facing: a target turned about +Y gives the source motion turned;
 // - mirror: retargeting the mirror image of a clip gives the mirror image of the retargeted clip,
 //   on left/right symmetric characters.
 #include <gtest/gtest.h>
@@ -224,6 +225,58 @@ TEST(RetargeterInvariants, UniformlyScaledTargetGivesEveryShippedClipScaled) {
       Print(s < 1.0f ? "scale 0.6" : "scale 1.7", motion, got.size(), source, d);
       EXPECT_LT(d.rotation, kScaleRotationTolerance) << motion << " scaled by " << s;
       EXPECT_LT(d.position, kScalePositionTolerance) << motion << " scaled by " << s;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Facing: the target is the source character turned about +Y (a VRM 0.x faces -Z), so the result
+// is the source motion turned with it: the method works in the body's own frame
+// (docs/choices.md "Canonical frames"), and root travel is turned into the target's facing.
+
+Asset TurnedAsset(const Asset& asset, const glm::quat& turn) {
+  Asset out = asset;
+  out.clips.clear();
+  for (size_t j = 0; j < out.skeleton.parents.size(); ++j) {
+    if (out.skeleton.parents[j] >= 0) continue;
+    for (std::vector<Transform>* rest : {&out.skeleton.restLocal, &out.bindLocal}) {
+      if (j >= rest->size()) continue;
+      Transform& t = (*rest)[j];
+      t.rotation = glm::normalize(turn * t.rotation);
+      t.translation = turn * t.translation;
+    }
+  }
+  // Every bind global turns: inverse(T G) = inverse(G) inverse(T); the skin turns with it.
+  const glm::mat4 unturn = glm::mat4_cast(glm::inverse(turn));
+  for (Skin& skin : out.skins)
+    for (glm::mat4& m : skin.inverseBindMatrices) m = m * unturn;
+  for (MeshPrimitive& p : out.meshes) {
+    for (glm::vec3& v : p.positions) v = turn * v;
+    for (glm::vec3& n : p.normals) n = turn * n;
+  }
+  return out;
+}
+
+TEST(RetargeterInvariants, TurnedTargetGivesEveryShippedClipTurned) {
+  for (float degrees : {180.0f, 90.0f}) {
+    const glm::quat turn = glm::angleAxis(glm::radians(degrees), glm::vec3(0, 1, 0));
+    const glm::mat4 turnMatrix = glm::mat4_cast(turn);
+    for (const char* motion : kShippedMotions) {
+      Asset m = LoadShippedMotion(motion);
+      ASSERT_FALSE(m.clips.empty()) << motion;
+      Character source = Build(m);
+      Character target = Build(TurnedAsset(m, turn));
+      ASSERT_EQ(target.surface.source, "skin");
+      ASSERT_LT(glm::length(target.forwardWorld - turn * source.forwardWorld), 1e-6f) << motion;
+      std::vector<std::vector<glm::mat4>> sourceWorld;
+      auto got = RetargetWorld(source, m.clips[0], target, &sourceWorld);
+      for (auto& frame : sourceWorld)
+        for (glm::mat4& g : frame) g = turnMatrix * g;
+      Deviation d = CompareWorld(sourceWorld, got, 1.0f);
+      Print(degrees > 100.0f ? "turned 180" : "turned 90", motion, got.size(), source, d);
+      // As tight as identity: measured 1.6e-6 rad, 5.6e-7 m.
+      EXPECT_LT(d.rotation, kIdentityRotationTolerance) << motion << " turned " << degrees;
+      EXPECT_LT(d.position, kIdentityPositionTolerance) << motion << " turned " << degrees;
     }
   }
 }

@@ -269,6 +269,10 @@ class CharacterHandle {
   }
   float height() const { return character_->height; }
   float hipsHeight() const { return character_->hipsHeight; }
+  // The body's facing at rest (unit, horizontal), in the rig's space: axis 0, 1, 2 = x, y, z.
+  float forward(int axis) const {
+    return axis >= 0 && axis < 3 ? character_->forwardWorld[axis] : 0.0f;
+  }
   std::string surfaceSource() const { return character_->surface.source; }
   float capsuleRadius(int segment) const {
     return segment >= 0 && segment < kLimbSegmentCount ? character_->surface.capsuleRadius[segment]
@@ -956,6 +960,7 @@ EMSCRIPTEN_BINDINGS(egomap) {
       .function("resolvedJoint", &CharacterHandle::resolvedJoint)
       .function("height", &CharacterHandle::height)
       .function("hipsHeight", &CharacterHandle::hipsHeight)
+      .function("forward", &CharacterHandle::forward)
       .function("surfaceSource", &CharacterHandle::surfaceSource)
       .function("capsuleRadius", &CharacterHandle::capsuleRadius);
 

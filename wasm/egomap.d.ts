@@ -270,6 +270,9 @@ export class Character {
   readonly parents: Int32Array;
   readonly height: number;
   readonly hipsHeight: number;
+  /** The body's facing at rest (x, y, z; horizontal, unit) in the rig's space: glTF characters
+   * face +Z, VRM 0.x ones -Z. */
+  readonly forward: Float32Array;
   /** Where the body surface calibration came from: "skin", "measurements", "bones", "file". */
   readonly surfaceSource: string;
   /** Canonical bone name -> joint index. */

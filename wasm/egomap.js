@@ -396,6 +396,8 @@ export class Character {
     this.parents = Int32Array.from({ length: this.jointCount }, (_, i) => native.parent(i));
     this.height = native.height();
     this.hipsHeight = native.hipsHeight();
+    /** The body's facing at rest, a horizontal unit vector in the rig's space. */
+    this.forward = Float32Array.from({ length: 3 }, (_, a) => native.forward(a));
     this.surfaceSource = native.surfaceSource();
     /** Canonical bone name -> joint index (bones not present are left out). */
     this.humanoid = {};

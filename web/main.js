@@ -100,6 +100,7 @@ class TargetView {
     this.file = file;
     this.group = new THREE.Group();
     this.group.name = file.name;
+    this.group.rotation.y = file.facingTurn;
     this.ghost = file.ghost(GHOST_COLOR);
     this.group.add(file.root, this.ghost.root);
     this.overlays = new CharacterOverlays(egomap, file.height);
@@ -229,6 +230,7 @@ async function setSourceCharacter(name, bytes) {
   const file = await PageRig.load(egomap, name, bytes);
   disposeSource();
   source.file = file;
+  file.root.rotation.y = file.facingTurn;
   stage.scene.add(file.root);
   source.label = stage.label(file.root, 'source', 1.1 * file.height);
   source.label.element.innerHTML = `<b>${name}</b> (source) ${file.height.toFixed(2)} m`;
@@ -706,6 +708,18 @@ Object.assign(demo, {
     const feet = at(0);
     const head = at(t.file.height);
     return { x: feet.x, bottom: feet.y, top: head.y };
+  },
+  // Where character `name` (a target, or the source) faces as drawn: the world horizontal
+  // direction of left-shoulder-to-right-shoulder turned to forward (left x up), {x, z}.
+  facing(name) {
+    const t = targets.find((x) => x.name === name);
+    const rig = t ? t.file.rig : (source.file && source.file.name === name ? source.file.rig : null);
+    if (!rig) return null;
+    const joints = rig.character.resolvedJoints;
+    const at = (bone) => rig.objects[joints[bone]].getWorldPosition(new THREE.Vector3());
+    const left = at('leftUpperArm').sub(at('rightUpperArm'));
+    const forward = left.cross(new THREE.Vector3(0, 1, 0)).setY(0).normalize();
+    return { x: forward.x, z: forward.z };
   },
   download: (format) => {
     if (format) params.downloadFormat = format;

@@ -83,6 +83,11 @@ export class PageRig {
     this.mapping = mapping;
     this.meshed = meshed;
     this.height = rig.character.height;
+    // The turn about +Y that makes the body face the camera (+Z): glTF characters face +Z already,
+    // VRM 0.x and some exports face -Z. The rig's frame is its root, so turning the root (or a
+    // group above it) changes only what is drawn, not the retargeting.
+    const forward = rig.character.forward;
+    this.facingTurn = -Math.atan2(forward[0], forward[2]);
   }
 
   /**

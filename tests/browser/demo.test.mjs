@@ -298,6 +298,51 @@ test('dropped files: a character and a motion are accepted, a non-humanoid is re
     assert.deepEqual(consoleErrors, []);
   });
 
+// A GLB of `path` with every root node of its scene turned 180 degrees about +Y: the same body
+// facing -Z, as VRM 0.x characters do.
+function turnedGlb(path) {
+  const glb = readFileSync(path);
+  const jsonLength = glb.readUInt32LE(12);
+  const doc = JSON.parse(glb.subarray(20, 20 + jsonLength).toString('utf8'));
+  for (const n of doc.scenes[doc.scene || 0].nodes) {
+    assert.ok(!doc.nodes[n].matrix && !doc.nodes[n].rotation, 'a root node with its own turn');
+    doc.nodes[n].rotation = [0, 1, 0, 0];
+  }
+  let text = JSON.stringify(doc);
+  while (text.length % 4) text += ' ';
+  const json = Buffer.from(text, 'utf8');
+  const rest = glb.subarray(20 + jsonLength);
+  const header = Buffer.alloc(20);
+  header.writeUInt32LE(0x46546c67, 0);
+  header.writeUInt32LE(2, 4);
+  header.writeUInt32LE(20 + json.length + rest.length, 8);
+  header.writeUInt32LE(json.length, 12);
+  header.writeUInt32LE(0x4e4f534a, 16);
+  return Buffer.concat([header, json, rest]);
+}
+
+// A character that faces -Z is turned to face the camera (+Z), and its contacts still show.
+test('a character facing -Z is drawn facing the camera', async () => {
+  const child = join(repoRoot, 'assets', 'characters', 'child.glb');
+  if (!existsSync(child)) return;
+  const path = join(mkdtempSync(join(tmpdir(), 'egomap-turned-')), 'turned_child.glb');
+  const { writeFileSync } = await import('node:fs');
+  writeFileSync(path, turnedGlb(child));
+  const dropped = await drop(path, 'turned_child.glb');
+  assert.equal(dropped.error, null, dropped.error);
+  await waitFrames(3);
+  for (const name of ['turned_child', 'child']) {
+    const facing = await demo((n) => window.egomapDemo.facing(n), name);
+    if (facing === null && name === 'child') continue;  // not among the page's targets
+    assert.ok(facing, name);
+    assert.ok(facing.z > 0.999 && Math.abs(facing.x) < 0.03, `${name}: ${JSON.stringify(facing)}`);
+  }
+  const source = await demo(() => window.egomapDemo.sourceName());
+  const sourceFacing = await demo((n) => window.egomapDemo.facing(n), source);
+  assert.ok(sourceFacing && sourceFacing.z > 0.999, JSON.stringify(sourceFacing));
+  assert.deepEqual(consoleErrors, []);
+});
+
 // The downloads in every format (web/files.js): the VRM loads with @pixiv/three-vrm and plays
 // its clip, the VRMA loads with @pixiv/three-vrm-animation and plays on that VRM, the glb of a
 // textured character renders with its texture (coloured pixels), and a .gltf with its .bin
