@@ -3,7 +3,8 @@
 // drawn (counts and pixels), the page is built on the three.js adapter (labels, a ghost that shows,
 // skin contacts coloured, close-ups, a camera that frames the picked character, the Method folder
 // from the core's option list), dropped files are accepted or rejected with their message, and
-// screenshots are saved as artifacts/demo.png and artifacts/demo_child.png.
+// screenshots are saved as artifacts/demo.png and artifacts/demo_child.png; a character facing -Z
+// is drawn facing the camera.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync } from 'node:fs';
@@ -305,8 +306,13 @@ function turnedGlb(path) {
   const jsonLength = glb.readUInt32LE(12);
   const doc = JSON.parse(glb.subarray(20, 20 + jsonLength).toString('utf8'));
   for (const n of doc.scenes[doc.scene || 0].nodes) {
-    assert.ok(!doc.nodes[n].matrix && !doc.nodes[n].rotation, 'a root node with its own turn');
-    doc.nodes[n].rotation = [0, 1, 0, 0];
+    const node = doc.nodes[n];
+    assert.ok(!node.matrix, 'a root node with a matrix');
+    // (0, 1, 0, 0) * q, quaternions as glTF's (x, y, z, w); the translation turned with it.
+    const [x, y, z, w] = node.rotation || [0, 0, 0, 1];
+    node.rotation = [z, w, -x, -y];
+    if (node.translation) node.translation = [-node.translation[0], node.translation[1],
+      -node.translation[2]];
   }
   let text = JSON.stringify(doc);
   while (text.length % 4) text += ' ';
