@@ -166,8 +166,11 @@ test('malformed files raise Errors with the native CLI message, never an abort',
       const out = join(mkdtempSync(join(tmpdir(), 'egomap-')), 'out.glb');
       const r = runCli(['retarget', '--source', path, '--target', target, '--out', out]);
       assert.equal(r.status, 1, `native CLI accepted ${path}`);
-      // The CLI prefixes the path it was given; the rest is the same text.
-      assert.equal(r.stderr.trim(), `egomap: ${path}: ${message}`);
+      // The CLI names the file once, by the path it was given where the module names it by its
+      // file name; the rest is the same text.
+      const name = `${basename(path)}: `;
+      const rest = message.startsWith(name) ? message.slice(name.length) : message;
+      assert.equal(r.stderr.trim(), `egomap: ${path}: ${rest}`);
       assert.ok(!existsSync(out));
     }
   }
