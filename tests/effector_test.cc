@@ -119,6 +119,57 @@ TEST(Effector, FittedToTheGeneratedSkin) {
 }
 
 // Measurements and bones give the same element set, with estimated sizes.
+// Every humanoid skinned character of ../shared/data: the two hands (feet) are calibrated alike
+// (both from the skin or both estimated), and their contact points are the faces' centres, not a
+// lone vertex: the palm and the back of the hand on their sides at the palm's centre, the two
+// hands' palms mirror images (canonical x negated) within what the skins differ by (CesiumMan's
+// wrists 0.5 cm), the sole under the ball of the foot, ahead of the ankle and below it. Before,
+// CesiumMan's two palm points were 6 cm apart, RiggedFigure's palm and sole were the first vertex
+// (at the wrist, behind the ankle), valid_White_F's palm was the thumb tip, and stamenov_girl had
+// an estimated left hand beside a fitted right one.
+TEST(Effector, RealSkinsGiveMirroredFaceCentres) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  for (const char* name : {"khronos_CesiumMan.glb", "khronos_RiggedFigure.glb", "quaternius_Robot.glb",
+                           "quaternius_Wizard.glb", "stamenov_girl.glb", "valid_White_F_2_Busi.glb",
+                           "valid_White_M_2_Medi.glb", "vrmc_isBinary_Overrides.vrm"}) {
+    SCOPED_TRACE(name);
+    Expected<Character> c = BuildCharacter(test::LoadFile(test::SharedData(std::string("characters/") + name)));
+    ASSERT_OK(c);
+    const BodySurfaceCalibration& cal = c->surface;
+    ASSERT_TRUE(AllFinite(cal));
+    for (Limb first : {Limb::kLeftArm, Limb::kLeftLeg}) {
+      const Limb second = static_cast<Limb>(Index(first) + 1);
+      EXPECT_EQ(HasWarning(cal, std::string(EffectorName(first)) + ": "),
+                HasWarning(cal, std::string(EffectorName(second)) + ": "));
+    }
+    const EffectorShape& left = cal.effector[Index(Limb::kLeftArm)];
+    const EffectorShape& right = cal.effector[Index(Limb::kRightArm)];
+    const float reach = EffectorExtent(left, {0, 1, 0});
+    for (const EffectorShape* e : {&left, &right}) {
+      const float palmSign = e->contactPointCanonical[0].x >= 0.0f ? 1.0f : -1.0f;
+      EXPECT_LT(e->contactPointCanonical[1].x * palmSign, 0.0f);  // back on the other side
+      for (int k = 0; k < 2; ++k) {
+        EXPECT_GT(e->contactPointCanonical[k].y, 0.2f * reach);
+        EXPECT_LT(e->contactPointCanonical[k].y, 0.45f * reach);
+      }
+    }
+    for (int k = 0; k < kContactPointCount; ++k) {
+      const glm::vec3 a = left.contactPointCanonical[k], b = right.contactPointCanonical[k];
+      EXPECT_LT(glm::length(a - glm::vec3(-b.x, b.y, b.z)), 0.06f * reach)
+          << ContactPointName(Limb::kLeftArm, k);
+    }
+    for (Limb foot : {Limb::kLeftLeg, Limb::kRightLeg}) {
+      const EffectorShape& e = cal.effector[Index(foot)];
+      const glm::quat toCanonical =
+          glm::inverse(c->restPose.rotationWorld[Index(LimbEndBone(foot))]);
+      const glm::vec3 down = toCanonical * -c->upWorld, forward = toCanonical * c->forwardWorld;
+      const glm::vec3 sole = e.contactPointCanonical[1];
+      EXPECT_GT(glm::dot(sole, forward), 0.0f) << EffectorName(foot);
+      EXPECT_GT(glm::dot(sole, down), 0.5f * EffectorExtent(e, down)) << EffectorName(foot);
+    }
+  }
+}
+
 TEST(Effector, EstimatedFromMeasurementsAndBones) {
   const BodyMeasurements m = *CompleteMeasurements(Shipped("child").measurements);
   const Asset asset = Generated("child");

@@ -27,6 +27,11 @@ constexpr float kEndRingOfSegment = 0.08f;
 // A fitted effector reaching less than this share of the estimate along the hand / the foot is
 // missing its palm and fingers / its toes.
 constexpr float kMinReachOfEstimate = 0.4f;
+// Contact points of a fitted effector (docs/body-surface.md "Hands and feet"): the palm's centre
+// at this share of the hand's reach from the wrist (the palm is about 0.6 of the hand length);
+// the ball of the foot at this share of the foot's length from the heel.
+constexpr float kPalmCentreOfReach = 0.3f;
+constexpr float kBallOfFoot = 0.7f;
 
 struct EffectorFrame {
   glm::vec3 jointWorld;
@@ -123,8 +128,15 @@ EffectorShape EstimateHand(const Character& c, Limb limb, const BodyMeasurements
                  {kPalmHalfThicknessOfHand * hl, 0.5f * hl, kPalmHalfWidthOfHand * hl}};
   const float lar = m.lowerArmRadius;
   const Ring ring{{0, 0, 0}, {0, 1, 0}, kWristRingOfForearm * lar};
-  // Palm and back: the middle of each face; fingertip: the far end.
-  return ShapeFromAnalytic(body, ring, {palm, -palm, glm::vec3(0, 1, 0)});
+  // Palm and back: the middle of each face at the palm's centre, as on a skin (FitEffectorsToSkin);
+  // fingertip: the far end.
+  EffectorShape shape = ShapeFromAnalytic(body, ring, {palm, -palm, glm::vec3(0, 1, 0)});
+  const float centre = kPalmCentreOfReach * hl;
+  const float across = (centre - body.centre.y) / body.half[1];
+  const float thickness = body.half[0] * std::sqrt(std::max(0.0f, 1.0f - across * across));
+  shape.contactPointCanonical[0] = glm::vec3(0, centre, 0) + thickness * palm;
+  shape.contactPointCanonical[1] = glm::vec3(0, centre, 0) - thickness * palm;
+  return shape;
 }
 
 EffectorShape EstimateFoot(const Character& c, Limb limb, const BodyMeasurements& m) {
@@ -145,26 +157,45 @@ EffectorShape EstimateFoot(const Character& c, Limb limb, const BodyMeasurements
                            {-forward, glm::normalize(down + 0.3f * forward), forward});
 }
 
-// Contact points of a fitted effector: the skin points farthest along the contact direction
-// among those in a band of the effector's length (the palm's middle, the ball of the foot).
-glm::vec3 ContactPointOnSkin(const std::vector<glm::vec3>& points, const glm::vec3& direction,
-                             const glm::vec3& along, float bandMin, float bandMax) {
-  float lo = 3.4e38f, hi = -3.4e38f;
-  for (const glm::vec3& p : points) {
-    lo = std::min(lo, glm::dot(p, along));
-    hi = std::max(hi, glm::dot(p, along));
-  }
+// The fingertip, heel and toe of a fitted effector: the skin point farthest along a direction.
+glm::vec3 FarthestPoint(const std::vector<glm::vec3>& points, const glm::vec3& direction) {
   glm::vec3 best = points.front();
-  float bestDot = -3.4e38f;
-  for (const glm::vec3& p : points) {
-    const float t = (glm::dot(p, along) - lo) / std::max(hi - lo, 1e-9f);
-    if (t < bandMin || t > bandMax) continue;
-    if (glm::dot(p, direction) > bestDot) {
-      bestDot = glm::dot(p, direction);
-      best = p;
+  for (const glm::vec3& p : points)
+    if (glm::dot(p, direction) > glm::dot(best, direction)) best = p;
+  return best;
+}
+
+// The support, toward d (perpendicular to the axis), of the skin's convex hull cut by the plane
+// dot(p, axis) = height: the largest over the segments between a point on either side of the plane.
+// It is the hull's own section, so a contact point built from it is neither a lone vertex that
+// sticks out (a thumb tip beside the palm) nor a vertex far from the band a low-poly hand or foot
+// has no vertex in, and mirrored skins give mirrored points.
+float SectionSupport(const std::vector<glm::vec3>& points, const glm::vec3& axis, float height,
+                     const glm::vec3& d) {
+  float best = -3.4e38f;
+  for (const glm::vec3& a : points) {
+    const float ha = glm::dot(a, axis);
+    if (ha > height) continue;
+    for (const glm::vec3& b : points) {
+      const float hb = glm::dot(b, axis);
+      if (hb < height) continue;
+      const float span = hb - ha;
+      const float t = span > 1e-9f ? (height - ha) / span : 0.0f;
+      best = std::max(best, glm::dot(a + t * (b - a), d));
     }
   }
   return best;
+}
+
+// A face's centre on the hull's section at `height` along the axis: `normal` (perpendicular to
+// the axis) out of the face, `side` across it; the point is the section's extreme toward the
+// normal, in the middle of its extent across.
+glm::vec3 FaceCentreOnSection(const std::vector<glm::vec3>& points, const glm::vec3& axis,
+                              float height, const glm::vec3& normal, const glm::vec3& side) {
+  const float out = SectionSupport(points, axis, height, normal);
+  const float across =
+      0.5f * (SectionSupport(points, axis, height, side) - SectionSupport(points, axis, height, -side));
+  return height * axis + out * normal + across * side;
 }
 
 }  // namespace
@@ -183,7 +214,9 @@ std::array<EffectorShape, kEffectorCount> FitEffectorsToSkin(const Character& c,
                                                              const std::vector<OwnedPoint>& skin,
                                                              const BodyMeasurements& estimate,
                                                              std::vector<std::string>* warnings) {
-  std::array<EffectorShape, kEffectorCount> out = EstimateEffectors(c, estimate);
+  const std::array<EffectorShape, kEffectorCount> estimated = EstimateEffectors(c, estimate);
+  std::array<EffectorShape, kEffectorCount> out = estimated;
+  std::array<bool, kEffectorCount> fromSkin{};
   std::vector<glm::vec3> points;
   for (int l = 0; l < kEffectorCount; ++l) {
     const Limb limb = static_cast<Limb>(l);
@@ -229,18 +262,35 @@ std::array<EffectorShape, kEffectorCount> FitEffectorsToSkin(const Character& c,
     }
     shape.pointCanonical = fitted.pointCanonical;
     if (IsArm(limb)) {
-      const glm::vec3 palm = PalmDirection(c, limb), along(0, 1, 0);
-      shape.contactPointCanonical = {ContactPointOnSkin(points, palm, along, 0.3f, 0.6f),
-                                     ContactPointOnSkin(points, -palm, along, 0.3f, 0.6f),
-                                     ContactPointOnSkin(points, along, along, 0.0f, 1.0f)};
+      // Palm and back: the middle of each face at the palm's centre, kPalmCentreOfReach of the
+      // way from the wrist to the fingertip.
+      const glm::vec3 palm = PalmDirection(c, limb), side = glm::cross(palm, along);
+      const float centre = kPalmCentreOfReach * reachFitted;
+      shape.contactPointCanonical = {FaceCentreOnSection(points, along, centre, palm, side),
+                                     FaceCentreOnSection(points, along, centre, -palm, side),
+                                     FarthestPoint(points, along)};
     } else {
-      const glm::vec3 down = SoleDirection(c, limb);
-      const glm::vec3 forward = FootForward(c, limb);
-      shape.contactPointCanonical = {ContactPointOnSkin(points, -forward, forward, 0.0f, 1.0f),
-                                     ContactPointOnSkin(points, down, forward, 0.55f, 0.8f),
-                                     ContactPointOnSkin(points, forward, forward, 0.0f, 1.0f)};
+      // The sole under the ball of the foot, kBallOfFoot of the way from the heel to the toe.
+      const glm::vec3 down = SoleDirection(c, limb), side = glm::cross(down, along);
+      const float heel = EffectorExtent(fitted, -along);
+      const float ball = -heel + kBallOfFoot * (reachFitted + heel);
+      shape.contactPointCanonical = {FarthestPoint(points, -along),
+                                     FaceCentreOnSection(points, along, ball, down, side),
+                                     FarthestPoint(points, along)};
     }
     shape.calibrated = true;
+    fromSkin[l] = true;
+  }
+  // The two hands (feet) of a body are calibrated alike: where one falls back to the estimate
+  // the other does too, so a low-poly skin whose hands straddle the vertex count does not get a
+  // fitted hand beside an estimated one (the mirror invariant, stamenov_girl).
+  for (int l = 0; l < kEffectorCount; l += 2) {
+    if (fromSkin[l] == fromSkin[l + 1]) continue;
+    const int fitted = fromSkin[l] ? l : l + 1, other = fromSkin[l] ? l + 1 : l;
+    out[fitted] = estimated[fitted];
+    warnings->push_back(std::string(EffectorName(static_cast<Limb>(fitted))) +
+                        ": estimated from the measurements as " +
+                        EffectorName(static_cast<Limb>(other)) + " is, so the pair stays alike");
   }
   return out;
 }
