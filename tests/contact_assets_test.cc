@@ -52,7 +52,11 @@ Summary Measure(const Character& source, const AnimationClip& clip, const Charac
   options.mode = mode;
   auto r = Retargeter::Create(source, target, options);
   EXPECT_TRUE(r.ok()) << r.message();
-  FrameEvaluator evaluator(source, target);
+  // The hand measured as the method maps it: the wrist sphere, or with the effector extent the
+  // hand's own extent toward the element.
+  ContactMetricsOptions metricsOptions;
+  metricsOptions.effectorExtent = options.effectorExtent;
+  FrameEvaluator evaluator(source, target, metricsOptions);
   std::vector<Transform> sourceLocal(source.skeleton.jointCount());
   std::vector<Transform> targetLocal(target.skeleton.jointCount());
   struct Frame {
@@ -111,14 +115,14 @@ class ContactAssets : public ::testing::Test {
 std::map<std::string, Character> ContactAssets::targets_;
 
 void CheckMotion(const char* motion, const std::map<std::string, Character>& targets,
-                 std::map<std::string, bool>* baselineFailed) {
+                 std::map<std::string, bool>* baselineFailed, const RetargetOptions& options = {}) {
   Asset m = LoadAssetFileOrDie(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
   ASSERT_FALSE(m.clips.empty());
   auto source = BuildCharacter(m, {});
   ASSERT_TRUE(source.ok()) << source.message();
   for (const auto& [name, target] : targets) {
-    Summary e = Measure(*source, m.clips[0], target, RetargetMode::kEgocentric);
-    Summary b = Measure(*source, m.clips[0], target, RetargetMode::kBaseline);
+    Summary e = Measure(*source, m.clips[0], target, RetargetMode::kEgocentric, options);
+    Summary b = Measure(*source, m.clips[0], target, RetargetMode::kBaseline, options);
     std::printf(
         "%-26s %-6s contact ego %.4f base %.4f (centres ego %.4f base %.4f) | penetration "
         "trunk ego %.3f base %.3f, capsules ego %.3f base %.3f | forearm order flips ego %d "

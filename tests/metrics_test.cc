@@ -61,5 +61,36 @@ TEST(ContactMetrics, UniformlyScaledTargetHasNoError) {
   }
 }
 
+// With effectorExtent the hand's gap is its own extent's: a hand whose skin reaches 3 cm toward
+// the belly (one support point 0.03 along the world -z, in the hand's canonical frame) is 0.1 -
+// 0.03 off it; the source's hand reaches 2 cm (gap 0.08). Without the option, or without a shape
+// on one side, the forearm sphere (0.06) as before; the elbows are measured as before either way.
+TEST(ContactMetrics, EffectorExtentMeasuresTheHandByItsOwnSkin) {
+  const HumanoidPose pose = test::MakeReachingPose();
+  const PosedSurface surface = test::MakeTestSurface(pose);
+  const glm::quat toCanonical = glm::inverse(pose.rotationWorld[Index(HumanBone::kLeftHand)]);
+  std::array<EffectorShape, kEffectorCount> source{}, target{};
+  source[Index(Limb::kLeftArm)].pointCanonical.fill(toCanonical * glm::vec3(0, 0, -0.02f));
+  target[Index(Limb::kLeftArm)].pointCanonical.fill(toCanonical * glm::vec3(0, 0, -0.03f));
+  source[Index(Limb::kLeftArm)].calibrated = target[Index(Limb::kLeftArm)].calibrated = true;
+  ContactMetricsOptions options;
+  options.effectorExtent = true;
+  FrameContactMetrics m, plain;
+  MeasureFrameContacts(pose, surface, 1.75f, pose, surface, 1.75f, nullptr, {}, &plain);
+  MeasureFrameContacts(pose, surface, 1.75f, pose, surface, 1.75f, nullptr, options, &m, &source,
+                       &target);
+  EXPECT_NEAR(m.sourceGap[kLeftHand], 0.08f, 1e-5f);
+  EXPECT_NEAR(m.targetGap[kLeftHand], 0.07f, 1e-5f);
+  EXPECT_NEAR(m.contactError[kLeftHand], 0.01f / 1.75f, 1e-5f);
+  EXPECT_FLOAT_EQ(m.sourceGap[0], plain.sourceGap[0]);  // the left elbow
+  MeasureFrameContacts(pose, surface, 1.75f, pose, surface, 1.75f, nullptr, {}, &m, &source,
+                       &target);
+  EXPECT_NEAR(m.targetGap[kLeftHand], 0.06f, 1e-5f);
+  target[Index(Limb::kLeftArm)].calibrated = false;
+  MeasureFrameContacts(pose, surface, 1.75f, pose, surface, 1.75f, nullptr, options, &m, &source,
+                       &target);
+  EXPECT_NEAR(m.targetGap[kLeftHand], 0.06f, 1e-5f);
+}
+
 }  // namespace
 }  // namespace egomap

@@ -18,6 +18,11 @@ struct ContactMetricsOptions {
   // few centimetres off the skin, a hand over the mouth about a hand length: 13 cm on a 1.6 m
   // performer in rltonoli boca.bvh).
   float contactThreshold = 0.09f;
+  // The gap of a hand / foot is its own extent's (the calibrations' effector shapes,
+  // EffectorExtent toward the element's closest point) instead of the sphere closing the forearm /
+  // shank capsule: what RetargetOptions::effectorExtent maps (docs/choices.md "Hands and feet on
+  // the skin"). Where either side has no effector shape the sphere stands for it.
+  bool effectorExtent = false;
 };
 
 struct FrameContactMetrics {
@@ -27,8 +32,8 @@ struct FrameContactMetrics {
   std::array<float, kEgocentricJointCount> targetDistance{};  // target joint to the same element
   std::array<bool, kEgocentricJointCount> inContact{};
   // Gap between the joint's own limb surface and the element: the distance minus the limb radius
-  // at the joint (EgocentricJointRadius; the hand is the sphere closing the forearm capsule), on
-  // the source and the target. Negative when the limb sinks into the element.
+  // at the joint (EgocentricJointRadius; the hand is the sphere closing the forearm capsule, or
+  // with ContactMetricsOptions::effectorExtent its own extent), on the source and the target. Negative when the limb sinks into the element.
   std::array<float, kEgocentricJointCount> sourceGap{};
   std::array<float, kEgocentricJointCount> targetGap{};
   // The contact error: |targetGap / targetHeight - sourceGap / sourceHeight| (0 when not in

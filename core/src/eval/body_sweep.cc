@@ -128,7 +128,11 @@ Expected<SweepScore> ScoreSweepTarget(const SweepClip& clip, const Character& ta
   SweepScore score;
   std::vector<Transform> sourceLocal(source.skeleton.jointCount());
   std::vector<Transform> targetLocal(target.skeleton.jointCount());
-  FrameEvaluator crude(source, target);
+  // The crude surface's hand as the egocentric options map it (the wrist sphere, or the effector's
+  // own extent).
+  ContactMetricsOptions crudeOptions;
+  crudeOptions.effectorExtent = egocentricOptions.effectorExtent;
+  FrameEvaluator crude(source, target, crudeOptions);
   FrameContactMetrics crudeFrame;
   SkinContactFrame frame;
   for (RetargetMode mode : {RetargetMode::kEgocentric, RetargetMode::kBaseline}) {

@@ -10,11 +10,14 @@ namespace egomap {
 // capsule (negative inside).
 float DistanceToElement(const glm::vec3& pointWorld, const PosedSurface& surface, int element);
 
-// Measures one frame. `sourcePlanes` may be null (then orderViolations = 0).
+// Measures one frame. `sourcePlanes` may be null (then orderViolations = 0). The effector shapes
+// are read with options.effectorExtent, and may be null (then the capsule sphere stands for them).
 void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& sourceSurface,
                           float sourceHeight, const HumanoidPose& targetPose,
                           const PosedSurface& targetSurface, float targetHeight,
                           const EgocentricPlanes* sourcePlanes,
-                          const ContactMetricsOptions& options, FrameContactMetrics* out);
+                          const ContactMetricsOptions& options, FrameContactMetrics* out,
+                          const std::array<EffectorShape, kEffectorCount>* sourceEffector = nullptr,
+                          const std::array<EffectorShape, kEffectorCount>* targetEffector = nullptr);
 
 }  // namespace egomap

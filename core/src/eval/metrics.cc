@@ -55,11 +55,44 @@ float DistanceToElement(const glm::vec3& pointWorld, const PosedSurface& surface
   return SignedDistanceToCapsule(pointWorld, c.startWorld, c.endWorld, c.radius);
 }
 
+namespace {
+
+// An effector's own gap to an element (ContactMetricsOptions::effectorExtent): the joint's
+// distance to the element (to a capsule's surface) minus the effector's extent toward the
+// element's closest point, in the end bone's canonical frame.
+float EffectorGap(const glm::vec3& jointWorld, const glm::quat& rotationWorld,
+                  const EffectorShape& shape, const PosedSurface& surface, int element) {
+  glm::vec3 closest;
+  float radius = 0.0f;
+  if (element < kTrunkTriangleCount) {
+    const SurfaceTriangle& t = surface.triangles[element];
+    closest = ClosestPointOnTriangle(jointWorld, t.aWorld, t.bWorld, t.cWorld).point;
+  } else {
+    const SurfaceCapsule& c = surface.capsules[element - kTrunkTriangleCount];
+    closest = ClosestPointOnSegment(jointWorld, c.startWorld, c.endWorld).point;
+    radius = c.radius;
+  }
+  const glm::vec3 toward = closest - jointWorld;
+  const float length = glm::length(toward);
+  if (!(length > 1e-9f)) return -radius;  // the joint on the element: no direction to it
+  return length - radius - EffectorExtent(shape, glm::conjugate(rotationWorld) * (toward / length));
+}
+
+const EffectorShape* ShapeOf(const std::array<EffectorShape, kEffectorCount>* effector, int joint) {
+  if (effector == nullptr || !IsEndJoint(joint)) return nullptr;
+  const EffectorShape& shape = (*effector)[Index(EgocentricJointLimb(joint))];
+  return shape.calibrated ? &shape : nullptr;
+}
+
+}  // namespace
+
 void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& sourceSurface,
                           float sourceHeight, const HumanoidPose& targetPose,
                           const PosedSurface& targetSurface, float targetHeight,
                           const EgocentricPlanes* sourcePlanes,
-                          const ContactMetricsOptions& options, FrameContactMetrics* out) {
+                          const ContactMetricsOptions& options, FrameContactMetrics* out,
+                          const std::array<EffectorShape, kEffectorCount>* sourceEffector,
+                          const std::array<EffectorShape, kEffectorCount>* targetEffector) {
   *out = FrameContactMetrics();
   for (int j = 0; j < kEgocentricJointCount; ++j) {
     const int bone = Index(EgocentricJointBone(j));
@@ -88,6 +121,14 @@ void MeasureFrameContacts(const HumanoidPose& sourcePose, const PosedSurface& so
     }
     out->sourceGap[j] = best - EgocentricJointRadius(sourceRadius, j);
     out->targetGap[j] = out->targetDistance[j] - EgocentricJointRadius(targetRadius, j);
+    const EffectorShape* sourceShape = options.effectorExtent ? ShapeOf(sourceEffector, j) : nullptr;
+    const EffectorShape* targetShape = options.effectorExtent ? ShapeOf(targetEffector, j) : nullptr;
+    if (sourceShape != nullptr && targetShape != nullptr) {
+      out->sourceGap[j] = EffectorGap(sourceJoint, sourcePose.rotationWorld[bone], *sourceShape,
+                                      sourceSurface, bestElement);
+      out->targetGap[j] = EffectorGap(targetPose.positionWorld[bone], targetPose.rotationWorld[bone],
+                                      *targetShape, targetSurface, bestElement);
+    }
     if (out->inContact[j]) {
       out->contactError[j] =
           std::fabs(out->targetGap[j] / targetHeight - out->sourceGap[j] / sourceHeight);
@@ -146,7 +187,8 @@ Status FrameEvaluator::Measure(Span<const Transform> sourceLocal, Span<const Tra
   EGOMAP_RETURN_IF_ERROR(planes.Validate());
   EGOMAP_RETURN_IF_ERROR(planes.Run());
   MeasureFrameContacts(sourcePose_, sourceSurface_, source_.height, targetPose_, targetSurface_,
-                       target_.height, planes_.get(), options_, out);
+                       target_.height, planes_.get(), options_, out, &source_.surface.effector,
+                       &target_.surface.effector);
   return Status::Ok();
 }
 
