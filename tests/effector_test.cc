@@ -133,7 +133,14 @@ TEST(Effector, RealSkinsGiveMirroredFaceCentres) {
                            "quaternius_Wizard.glb", "stamenov_girl.glb", "valid_White_F_2_Busi.glb",
                            "valid_White_M_2_Medi.glb", "vrmc_isBinary_Overrides.vrm"}) {
     SCOPED_TRACE(name);
-    Expected<Character> c = BuildCharacter(test::LoadFile(test::SharedData(std::string("characters/") + name)));
+    Expected<Asset> asset =
+        LoadAsset(test::ReadBytes(test::SharedData(std::string("characters/") + name)));
+#if defined(EGOMAP_NO_MESHOPT) || defined(__EMSCRIPTEN__)
+    // A build without meshoptimizer cannot read the VALID avatars (gltf_io_test checks its error).
+    if (!asset.ok() && asset.message().find("EXT_meshopt_compression") != std::string::npos) continue;
+#endif
+    ASSERT_OK(asset);
+    Expected<Character> c = BuildCharacter(*asset);
     ASSERT_OK(c);
     const BodySurfaceCalibration& cal = c->surface;
     ASSERT_TRUE(AllFinite(cal));
