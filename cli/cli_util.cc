@@ -180,6 +180,14 @@ nlohmann::json SkinPairsJson(const SkinContactSummary& summary) {
     q["sinking"] = p.sinking;
     q["maxGapShare"] = p.maxGapShare;
     q["maxExtraDepth"] = p.maxExtraDepth;
+    if (p.sinking > 0) {
+      q["sinkingSurfaceShare"] = p.sinkingSurfaceShare;
+      q["sinkingMappingShare"] = p.sinkingMappingShare;
+    }
+    if (p.floating > 0) {
+      q["floatingSurfaceShare"] = p.floatingSurfaceShare;
+      q["floatingMappingShare"] = p.floatingMappingShare;
+    }
     pairs[std::string(BodyPartName(static_cast<BodyPart>(list.pairs[k].effector))) + "-" +
           BodyPartName(static_cast<BodyPart>(list.pairs[k].body))] = q;
   }

@@ -192,6 +192,41 @@ TEST(SkinContacts, AccumulatorCountsKeptFloatingAndSinkingPerPair) {
   EXPECT_NEAR(p.maxGapShare, 0.02f, 1e-6f);
   EXPECT_EQ(ContactPartPairIndex(pair), 3);
   EXPECT_EQ(ContactPartPairIndex(PartPair{0, 0}), -1);
+  // No spot given: no share.
+  EXPECT_EQ(p.sinkingSurfaceShare, 0.0f);
+  EXPECT_EQ(p.floatingMappingShare, 0.0f);
+}
+
+TEST(SkinContacts, AccumulatorSplitsTheMissesIntoSurfaceAndMappingShares) {
+  // Source 1.6 m, target 2 m. The sinking miss: the target's skin 3 cm outside its crude element
+  // at the spot (1.5 % H), the source's 0.8 cm (0.5 %): surface share +1 %; the target's hand
+  // 1 cm inside the crude element (-0.5 %), the source's 1.6 cm outside (+1 %): mapping +1.5 %.
+  // The floating miss: the target's hand 6 cm outside (3 %): mapping -2 %.
+  const PartPair pair = ContactPartPairs().pairs[5];
+  SkinContactFrame frame;
+  frame.sourceHeight = 1.6f;
+  frame.targetHeight = 2.0f;
+  frame.count = frame.measured = 2;
+  for (int k = 0; k < 2; ++k) {
+    SkinContact& c = frame.contacts[k];
+    c.pair = pair;
+    c.measured = true;
+    c.sourceSpot = ContactSpot{0.008f, 0.016f};
+  }
+  frame.contacts[0].targetDepth = 0.02f;
+  frame.contacts[0].targetSpot = ContactSpot{0.03f, -0.01f};
+  frame.contacts[1].targetGapShare = 0.03f;
+  frame.contacts[1].targetSpot = ContactSpot{0.01f, 0.06f};
+  SkinContactAccumulator accumulator;
+  accumulator.Add(frame);
+  const SkinContactSummary summary = accumulator.Summary();
+  const SkinPairSummary& p = summary.pairs[5];
+  EXPECT_EQ(p.sinking, 1);
+  EXPECT_EQ(p.floating, 1);
+  EXPECT_NEAR(p.sinkingSurfaceShare, 0.01f, 1e-6f);
+  EXPECT_NEAR(p.sinkingMappingShare, 0.015f, 1e-6f);
+  EXPECT_NEAR(p.floatingSurfaceShare, 0.0f, 1e-6f);  // 0.5 % on both
+  EXPECT_NEAR(p.floatingMappingShare, -0.02f, 1e-6f);
 }
 
 TEST(SkinContacts, CrudeCapsulesAreTessellatedOnTheirSurface) {
@@ -332,6 +367,58 @@ TEST_F(SkinContactsOnCharacters, TheSourceMeasuredAgainstItselfChangesNoGap) {
     }
   }
   EXPECT_GT(contacts, 0);
+}
+
+TEST_F(SkinContactsOnCharacters, ContactSpotIsWhereTheCrudeSurfaceLiesAgainstTheSkin) {
+  // The same skin and poses on two characters whose crude surfaces differ by hand: the target's
+  // right upper arm capsule 1 cm thinner.
+  // At a contact on the right upper arm, both spot distances grow by exactly 1 cm (a capsule's
+  // signed distance is |p - c| - r); on parts that are not the changed elements nothing changes;
+  // against a hand (no crude element) both are 0.
+  auto source = BuildCharacter(*performer_, {});
+  ASSERT_TRUE(source.ok()) << source.message();
+  Character target = *source;
+  target.surface.capsuleRadius[Index(LimbSegment::kRightUpperArm)] -= 0.01f;
+  auto sourceSurface = ContactSurface::Create(*source, performer_);
+  auto targetSurface = ContactSurface::Create(target, performer_);
+  ASSERT_TRUE(sourceSurface.ok() && targetSurface.ok());
+  std::vector<Transform> local(source->skeleton.jointCount());
+  int onArm = 0, elsewhere = 0, onHand = 0;
+  for (const GeneratedMotion& m : *motions_) {
+    for (const AuthoredContact& c : m.contacts) {
+      ASSERT_OK(SampleClip(source->skeleton, m.clip, c.frame / 30.0f, local));
+      ASSERT_OK(sourceSurface->Pose(local));
+      ASSERT_OK(targetSurface->Pose(local));
+      SkinContactFrame frame;
+      FindSourceContacts(*sourceSurface, {}, &frame);
+      for (int k = 0; k < frame.count; ++k) {
+        const SkinContact& s = frame.contacts[k];
+        const ContactSpot t = MeasureContactSpot(*targetSurface, s.pair);
+        const BodyPart body = static_cast<BodyPart>(s.pair.body);
+        const std::string what = m.name + " " + BodyPartName(body);
+        ASSERT_TRUE(std::isfinite(s.sourceSpot.skinOutsideCrude)) << what;
+        if (body == BodyPart::kRightUpperArm) {
+          EXPECT_NEAR(t.skinOutsideCrude - s.sourceSpot.skinOutsideCrude, 0.01f, 1e-5f) << what;
+          EXPECT_NEAR(t.effectorOutsideCrude - s.sourceSpot.effectorOutsideCrude, 0.01f, 1e-5f)
+              << what;
+          // A contact: the effector within 1 cm of the skin, the skin near its capsule.
+          EXPECT_LT(std::fabs(s.sourceSpot.skinOutsideCrude), 0.03f) << what;
+          ++onArm;
+        } else if (body == BodyPart::kLeftHand || body == BodyPart::kRightHand) {
+          EXPECT_EQ(s.sourceSpot.skinOutsideCrude, 0.0f) << what;
+          EXPECT_EQ(s.sourceSpot.effectorOutsideCrude, 0.0f) << what;
+          ++onHand;
+        } else {
+          EXPECT_EQ(t.skinOutsideCrude, s.sourceSpot.skinOutsideCrude) << what;
+          EXPECT_EQ(t.effectorOutsideCrude, s.sourceSpot.effectorOutsideCrude) << what;
+          ++elsewhere;
+        }
+      }
+    }
+  }
+  EXPECT_GT(onArm, 0);
+  EXPECT_GT(onHand, 0);
+  EXPECT_GT(elsewhere, 0);
 }
 
 }  // namespace

@@ -131,6 +131,16 @@ struct SkinContactOptions {
   float keptExtraDepth = 0.01f;         // metres beyond the source's own depth
 };
 
+// Where the crude surface lies against the skin at a contact (docs/evaluation.md "What the sweep
+// shows"): at the effector vertex nearest (or deepest) to the touched part, and at the touched
+// part's skin point nearest it, the signed distance (metres, positive outside) of each to the crude
+// element that stands for the touched part (the trunk/head mesh, or that limb's capsule). Both 0
+// when the touched part is a hand or a foot (no crude element) or the surface is crude.
+struct ContactSpot {
+  float skinOutsideCrude = 0.0f;      // the touched skin point's distance to its crude element
+  float effectorOutsideCrude = 0.0f;  // the effector vertex's distance to that element
+};
+
 struct SkinContact {
   PartPair pair;
   float sourceGap = 0.0f;    // metres
@@ -140,6 +150,8 @@ struct SkinContact {
   float targetGapShare = 0.0f;  // targetGap / targetHeight
   // targetGap / targetHeight - sourceGap / sourceHeight (0 when source = target).
   float gapChange = 0.0f;
+  ContactSpot sourceSpot;  // found with the source contact
+  ContactSpot targetSpot;  // measured on the target when the contact is not kept
   bool measured = false;  // false when the target has no skin on one of the two parts
   bool kept = false;
 };
@@ -147,6 +159,7 @@ struct SkinContact {
 struct SkinContactFrame {
   std::array<SkinContact, kMaxPartPairs> contacts{};
   float sourceHeight = 0.0f;
+  float targetHeight = 0.0f;  // set by MeasureTargetContacts
   int count = 0;     // source contacts this frame
   int measured = 0;  // of them, measured on the target
   int kept = 0;
@@ -162,6 +175,8 @@ class ContactSurface {
   // Poses the surface from the character's local transforms. No allocation.
   Status Pose(Span<const Transform> local);
   bool isSkin() const { return isSkin_; }
+  // The character's crude surface in the same pose (posed with the skin, for ContactSpot).
+  const PosedSurface& crude() const { return surface_; }
   const PartMesh& mesh() const { return isSkin_ ? skin_.mesh : CrudePartMesh(); }
   const PosedPartMesh& posed() const { return posed_; }
   bool HasPart(int part) const { return !mesh().partTriangles[part].empty(); }
@@ -176,6 +191,9 @@ class ContactSurface {
   PosedSurface surface_{};
   PosedPartMesh posed_;
 };
+
+// The spot of a part pair on a posed surface (both 0 on a crude surface).
+ContactSpot MeasureContactSpot(const ContactSurface& surface, const PartPair& pair);
 
 // The source contacts of a posed source surface (pairs within sourceContactDistance).
 void FindSourceContacts(const ContactSurface& source, const SkinContactOptions& options,
@@ -210,6 +228,14 @@ struct SkinPairSummary {
   int sinking = 0;   // missed by the depth: deeper than keptExtraDepth beyond the source's
   float maxGapShare = 0.0f;
   float maxExtraDepth = 0.0f;  // metres, floored at 0
+  // Why the misses happen (ContactSpot, shares of the height, means over the missed contacts of
+  // each kind): `surface` = target minus source skinOutsideCrude (the target's crude element lies
+  // that much deeper inside its skin than the source's does), `mapping` = source minus target
+  // effectorOutsideCrude (the mapping put the effector that much nearer its crude element than
+  // the source's was). Sinking depth beyond the source's is about surface + mapping. A miss that
+  // both sinks and floats counts as sinking.
+  float sinkingSurfaceShare = 0.0f, sinkingMappingShare = 0.0f;
+  float floatingSurfaceShare = 0.0f, floatingMappingShare = 0.0f;
 };
 
 // A clip's skin contacts summed over frames. Lengths: gaps as shares of the target height,
@@ -239,6 +265,9 @@ class SkinContactAccumulator {
   SkinContactOptions options_;
   SkinContactSummary sums_;
   double gapSum_ = 0.0, depthSum_ = 0.0, changeSum_ = 0.0;
+  // Per pair: the ContactSpot shares (surface, mapping) and count of the sinking misses, then of
+  // the floating ones.
+  std::array<std::array<double, 6>, kMaxPartPairs> spotSums_{};
 };
 
 }  // namespace egomap

@@ -137,6 +137,22 @@ BodyPart SegmentPart(LimbSegment s) {
   }
 }
 
+// The crude element standing for a touched part: its capsule (limb segments), the trunk/head mesh
+// (trunk and head parts), none (hands, feet: -1).
+int CrudeSegmentOfPart(int part) {
+  for (int s = 0; s < kLimbSegmentCount; ++s)
+    if (Index(SegmentPart(static_cast<LimbSegment>(s))) == part) return s;
+  return -1;
+}
+bool IsTrunkPart(int part) { return part <= Index(BodyPart::kPelvis); }
+
+// Signed distance (positive outside) of p to the crude element standing for `part`.
+float CrudeDistance(const PosedSurface& crude, int part, const glm::vec3& p) {
+  const int segment = CrudeSegmentOfPart(part);
+  if (segment >= 0) return ProjectOnCapsule(p, crude.capsules[segment]).signedDistance;
+  return SignedDistanceToTrunk(p, crude).signedDistance;
+}
+
 // Solid k: capsules 0..7, then the sphere closing each lower segment (hand, hand, foot, foot).
 constexpr LimbSegment kSphereSegment[4] = {LimbSegment::kLeftLowerArm, LimbSegment::kRightLowerArm,
                                            LimbSegment::kLeftLowerLeg,
@@ -466,15 +482,67 @@ Expected<ContactSurface> ContactSurface::Create(const Character& character, cons
 
 Status ContactSurface::Pose(Span<const Transform> local) {
   EGOMAP_RETURN_IF_ERROR(ComputeGlobalMatrices(character_->skeleton, local, global_));
+  ComputeHumanoidPose(*character_, global_, &pose_);
+  PoseBodySurface(character_->surface, pose_, &surface_);
   if (isSkin_) {
     SkinPositions(skin_, global_, &skinning_, &posed_.positionWorld);
     FinishPosedPartMesh(skin_.mesh, &posed_);
     return Status::Ok();
   }
-  ComputeHumanoidPose(*character_, global_, &pose_);
-  PoseBodySurface(character_->surface, pose_, &surface_);
   PoseCrudePartMesh(surface_, pose_, character_->height, &posed_);
   return Status::Ok();
+}
+
+ContactSpot MeasureContactSpot(const ContactSurface& surface, const PartPair& pair) {
+  ContactSpot out;
+  const int body = pair.body;
+  if (!surface.isSkin() || (CrudeSegmentOfPart(body) < 0 && !IsTrunkPart(body))) return out;
+  const PartMesh& mesh = surface.mesh();
+  const PosedPartMesh& posed = surface.posed();
+  if (mesh.partTriangles[body].empty() || mesh.partVertices[pair.effector].empty()) return out;
+  // The effector vertex deepest inside the touched part (else the nearest to it), and the
+  // touched part's closest point to it.
+  float bestSigned = 1e30f;
+  glm::vec3 effectorPoint(0.0f), skinPoint(0.0f);
+  const std::vector<glm::vec3>& x = posed.positionWorld;
+  bool seeded = false;
+  glm::vec3 seed(0.0f);  // a point of the part: its distance bounds the nearest (culling)
+  for (uint32_t v : mesh.partVertices[pair.effector]) {
+    const glm::vec3& p = x[v];
+    float nearest = seeded ? glm::length(p - seed) * 1.0001f + 1e-6f : 1e30f;
+    glm::vec3 nearestPoint(0.0f), nearestNormal(0.0f);
+    bool found = false;
+    for (uint32_t t : mesh.partTriangles[body]) {
+      const glm::vec4& s = posed.triangleSphereWorld[t];
+      if (glm::length(p - glm::vec3(s)) - s.w >= nearest) continue;
+      const uint32_t ia = mesh.triangles[3 * t], ib = mesh.triangles[3 * t + 1],
+                     ic = mesh.triangles[3 * t + 2];
+      const TrianglePoint q = ClosestPointOnTriangle(p, x[ia], x[ib], x[ic]);
+      const float d = glm::length(p - q.point);
+      if (d >= nearest) continue;
+      nearest = d;
+      found = true;
+      nearestPoint = q.point;
+      nearestNormal = q.barycentric.x * posed.normalWorld[ia] +
+                      q.barycentric.y * posed.normalWorld[ib] +
+                      q.barycentric.z * posed.normalWorld[ic];
+    }
+    if (!found) continue;
+    seeded = true;
+    seed = nearestPoint;
+    // Inside as MeasurePartPair has it: within the part's box and behind its surface there.
+    const bool inBox = BoxDistance(p, posed.partMinWorld[body], posed.partMaxWorld[body]) == 0.0f;
+    const float signedDistance =
+        inBox && glm::dot(p - nearestPoint, nearestNormal) < 0.0f ? -nearest : nearest;
+    if (signedDistance >= bestSigned) continue;
+    bestSigned = signedDistance;
+    effectorPoint = p;
+    skinPoint = nearestPoint;
+  }
+  if (bestSigned >= 1e30f) return out;
+  out.skinOutsideCrude = CrudeDistance(surface.crude(), body, skinPoint);
+  out.effectorOutsideCrude = CrudeDistance(surface.crude(), body, effectorPoint);
+  return out;
 }
 
 void FindSourceContacts(const ContactSurface& source, const SkinContactOptions& options,
@@ -491,6 +559,7 @@ void FindSourceContacts(const ContactSurface& source, const SkinContactOptions& 
     c.pair = pair;
     c.sourceGap = d.gap;
     c.sourceDepth = d.depth;
+    c.sourceSpot = MeasureContactSpot(source, pair);
   }
 }
 
@@ -501,6 +570,7 @@ void MeasureTargetContacts(const ContactSurface& target, const SkinContactOption
   frame->maxGapShare = 0.0f;
   frame->maxExtraDepth = 0.0f;
   const float height = std::max(1e-6f, target.character().height);
+  frame->targetHeight = height;
   for (int k = 0; k < frame->count; ++k) {
     SkinContact& c = frame->contacts[k];
     c.measured = target.HasPart(c.pair.effector) && target.HasPart(c.pair.body);
@@ -514,6 +584,7 @@ void MeasureTargetContacts(const ContactSurface& target, const SkinContactOption
     c.gapChange = c.targetGapShare - c.sourceGap / std::max(1e-6f, frame->sourceHeight);
     c.kept = d.gap <= options.keptGapShare * height &&
              d.depth <= c.sourceDepth + options.keptExtraDepth;
+    c.targetSpot = c.kept ? ContactSpot() : MeasureContactSpot(target, c.pair);
     ++frame->measured;
     frame->kept += c.kept ? 1 : 0;
     frame->maxGapShare = std::max(frame->maxGapShare, d.gap / height);
@@ -567,8 +638,24 @@ void SkinContactAccumulator::Add(const SkinContactFrame& frame) {
     SkinPairSummary& p = sums_.pairs[index];
     ++p.measured;
     p.kept += c.kept ? 1 : 0;
-    p.floating += c.targetGapShare > options_.keptGapShare ? 1 : 0;
-    p.sinking += c.targetDepth > c.sourceDepth + options_.keptExtraDepth ? 1 : 0;
+    const bool floating = c.targetGapShare > options_.keptGapShare;
+    const bool sinking = c.targetDepth > c.sourceDepth + options_.keptExtraDepth;
+    p.floating += floating ? 1 : 0;
+    p.sinking += sinking ? 1 : 0;
+    const double hs = std::max(1e-6f, frame.sourceHeight), ht = std::max(1e-6f, frame.targetHeight);
+    const double surface = c.targetSpot.skinOutsideCrude / ht - c.sourceSpot.skinOutsideCrude / hs;
+    const double mapping =
+        c.sourceSpot.effectorOutsideCrude / hs - c.targetSpot.effectorOutsideCrude / ht;
+    std::array<double, 6>& spot = spotSums_[index];
+    if (sinking) {
+      spot[0] += surface;
+      spot[1] += mapping;
+      spot[2] += 1.0;
+    } else if (floating) {
+      spot[3] += surface;
+      spot[4] += mapping;
+      spot[5] += 1.0;
+    }
     p.maxGapShare = std::max(p.maxGapShare, c.targetGapShare);
     p.maxExtraDepth = std::max(p.maxExtraDepth, extra);
   }
@@ -581,6 +668,18 @@ SkinContactSummary SkinContactAccumulator::Summary() const {
     out.meanGapShare = static_cast<float>(gapSum_ / out.measured);
     out.meanExtraDepth = static_cast<float>(depthSum_ / out.measured);
     out.meanAbsGapChange = static_cast<float>(changeSum_ / out.measured);
+  }
+  for (int k = 0; k < kMaxPartPairs; ++k) {
+    SkinPairSummary& p = out.pairs[k];
+    const std::array<double, 6>& spot = spotSums_[k];
+    if (spot[2] > 0.0) {
+      p.sinkingSurfaceShare = static_cast<float>(spot[0] / spot[2]);
+      p.sinkingMappingShare = static_cast<float>(spot[1] / spot[2]);
+    }
+    if (spot[5] > 0.0) {
+      p.floatingSurfaceShare = static_cast<float>(spot[3] / spot[5]);
+      p.floatingMappingShare = static_cast<float>(spot[4] / spot[5]);
+    }
   }
   return out;
 }
