@@ -180,11 +180,11 @@ nlohmann::json SkinPairsJson(const SkinContactSummary& summary) {
     q["sinking"] = p.sinking;
     q["maxGapShare"] = p.maxGapShare;
     q["maxExtraDepth"] = p.maxExtraDepth;
-    if (p.sinking > 0) {
+    if (summary.contactSpots && p.sinking > 0) {
       q["sinkingSurfaceShare"] = p.sinkingSurfaceShare;
       q["sinkingMappingShare"] = p.sinkingMappingShare;
     }
-    if (p.floating > 0) {
+    if (summary.contactSpots && p.floating > 0) {
       q["floatingSurfaceShare"] = p.floatingSurfaceShare;
       q["floatingMappingShare"] = p.floatingMappingShare;
     }

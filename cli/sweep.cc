@@ -125,6 +125,13 @@ nlohmann::json TallyJson(const SweepTally& ego, const SweepTally& base) {
   return j;
 }
 
+// The sweep measures each miss's ContactSpot (the surface / mapping split of its JSON pairs).
+SkinContactOptions SweepContactOptions() {
+  SkinContactOptions o;
+  o.contactSpots = true;
+  return o;
+}
+
 struct Motion {
   std::string path;
   Asset asset;
@@ -142,7 +149,7 @@ Expected<nlohmann::json> ScoreTarget(const std::vector<Motion>& motions, const C
   *skinned = surface->isSkin();
   nlohmann::json runs = nlohmann::json::array();
   for (const Motion& m : motions) {
-    auto score = ScoreSweepTarget(m.sweep, target, &*surface, {}, options);
+    auto score = ScoreSweepTarget(m.sweep, target, &*surface, SweepContactOptions(), options);
     if (!score.ok()) return Status::Error(Stem(m.path) + ": " + score.message());
     ego->Add(score->egocentric);
     base->Add(score->baseline);
@@ -172,7 +179,8 @@ Status LoadSweepMotions(const SweepArgs& args, std::vector<Motion>* motions) {
     m.clip = **clip;
   }
   for (Motion& m : *motions) {
-    auto sweep = PrepareSweepClip(Stem(m.path), m.character, &m.asset, m.clip, args.stride);
+    auto sweep = PrepareSweepClip(Stem(m.path), m.character, &m.asset, m.clip, args.stride,
+                                  SweepContactOptions());
     if (!sweep.ok()) return sweep.status();
     m.sweep = std::move(*sweep);
     int contacts = 0;

@@ -217,9 +217,12 @@ TEST(SkinContacts, AccumulatorSplitsTheMissesIntoSurfaceAndMappingShares) {
   frame.contacts[0].targetSpot = ContactSpot{0.03f, -0.01f};
   frame.contacts[1].targetGapShare = 0.03f;
   frame.contacts[1].targetSpot = ContactSpot{0.01f, 0.06f};
-  SkinContactAccumulator accumulator;
+  SkinContactOptions options;
+  options.contactSpots = true;
+  SkinContactAccumulator accumulator(options);
   accumulator.Add(frame);
   const SkinContactSummary summary = accumulator.Summary();
+  EXPECT_TRUE(summary.contactSpots);
   const SkinPairSummary& p = summary.pairs[5];
   EXPECT_EQ(p.sinking, 1);
   EXPECT_EQ(p.floating, 1);
@@ -390,7 +393,13 @@ TEST_F(SkinContactsOnCharacters, ContactSpotIsWhereTheCrudeSurfaceLiesAgainstThe
       ASSERT_OK(sourceSurface->Pose(local));
       ASSERT_OK(targetSurface->Pose(local));
       SkinContactFrame frame;
+      SkinContactOptions options;
+      options.contactSpots = true;
+      // Off by default (the per-frame readouts): no spot measured.
       FindSourceContacts(*sourceSurface, {}, &frame);
+      for (int k = 0; k < frame.count; ++k)
+        EXPECT_EQ(frame.contacts[k].sourceSpot.skinOutsideCrude, 0.0f);
+      FindSourceContacts(*sourceSurface, options, &frame);
       for (int k = 0; k < frame.count; ++k) {
         const SkinContact& s = frame.contacts[k];
         const ContactSpot t = MeasureContactSpot(*targetSurface, s.pair);

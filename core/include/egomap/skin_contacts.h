@@ -129,6 +129,10 @@ struct SkinContactOptions {
   float sourceContactDistance = 0.01f;  // metres: source parts this close are in contact
   float keptGapShare = 0.015f;          // of the target height
   float keptExtraDepth = 0.01f;         // metres beyond the source's own depth
+  // Measure each contact's ContactSpot (source contacts, and target contacts not kept): what the
+  // sweep's surface / mapping split needs; about a third more per frame with contacts, so off for
+  // the per-frame readouts.
+  bool contactSpots = false;
 };
 
 // Where the crude surface lies against the skin at a contact (docs/evaluation.md "What the sweep
@@ -253,6 +257,7 @@ struct SkinContactSummary {
   float maxExtraDepth = 0.0f;
   float meanAbsGapChange = 0.0f;
   std::array<SkinPairSummary, kMaxPartPairs> pairs{};  // where the misses are, and why
+  bool contactSpots = false;  // the pairs' surface / mapping shares were measured
 };
 
 class SkinContactAccumulator {

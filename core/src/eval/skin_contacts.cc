@@ -559,7 +559,7 @@ void FindSourceContacts(const ContactSurface& source, const SkinContactOptions& 
     c.pair = pair;
     c.sourceGap = d.gap;
     c.sourceDepth = d.depth;
-    c.sourceSpot = MeasureContactSpot(source, pair);
+    if (options.contactSpots) c.sourceSpot = MeasureContactSpot(source, pair);
   }
 }
 
@@ -584,7 +584,7 @@ void MeasureTargetContacts(const ContactSurface& target, const SkinContactOption
     c.gapChange = c.targetGapShare - c.sourceGap / std::max(1e-6f, frame->sourceHeight);
     c.kept = d.gap <= options.keptGapShare * height &&
              d.depth <= c.sourceDepth + options.keptExtraDepth;
-    c.targetSpot = c.kept ? ContactSpot() : MeasureContactSpot(target, c.pair);
+    c.targetSpot = c.kept || !options.contactSpots ? ContactSpot() : MeasureContactSpot(target, c.pair);
     ++frame->measured;
     frame->kept += c.kept ? 1 : 0;
     frame->maxGapShare = std::max(frame->maxGapShare, d.gap / height);
@@ -663,6 +663,7 @@ void SkinContactAccumulator::Add(const SkinContactFrame& frame) {
 
 SkinContactSummary SkinContactAccumulator::Summary() const {
   SkinContactSummary out = sums_;
+  out.contactSpots = options_.contactSpots;
   if (out.measured > 0) {
     out.keptFraction = static_cast<float>(out.kept) / static_cast<float>(out.measured);
     out.meanGapShare = static_cast<float>(gapSum_ / out.measured);
