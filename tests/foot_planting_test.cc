@@ -212,6 +212,34 @@ TEST(FootPlanting, FeetStayAboveTheFloorOnCmu0101AsTheEvalSamplesIt) {
   }
 }
 
+// CMU 05_03 (folding arms, standing) as `egomap eval --max-frames 240` samples it: the knees come
+// within 1.1 % of the height of each other, so the leg gate blends the egocentric legs in and out
+// while the feet are planted. The hold used to be measured on the base retarget's point and let
+// the gate's fade through (the egocentric foot lies up to ~16 cm from the base's): the planted
+// feet slid twice the baseline's (0.093 against 0.045 H/s onto the performer). Held on the solved
+// point, and let go only where a foot or hand touches that leg, they slide less than the
+// baseline's (measured 0.041 / 0.045, 0.035 / 0.040 onto the child, 0.034 / 0.051 onto CesiumMan).
+TEST(FootPlanting, PlantedFeetSlideNoMoreThanTheBaselineOnCmu0503) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  AnimationClip clip = m.clips[0];
+  clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+  for (const std::string& path : {test::SourcePath("assets/characters/performer.glb"),
+                                 test::SourcePath("assets/characters/child.glb"),
+                                 test::SharedData("characters/khronos_CesiumMan.glb")}) {
+    const Asset a = LoadFile(path);
+    const Character target = Build(a);
+    const FeetResult r = MeasureFeet(source, clip, target, a);
+    Print((path.substr(path.rfind('/') + 1) + " egocentric").c_str(), r.egocentric);
+    Print((path.substr(path.rfind('/') + 1) + " baseline").c_str(), r.baseline);
+    EXPECT_GT(r.egocentric.plantedSamples, 100) << path;
+    EXPECT_LE(r.egocentric.slidePerSecond, r.baseline.slidePerSecond) << path;
+    EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << path;
+  }
+}
+
 // A skeleton-only source's sole is a guess under a guessed floor: onto a skinned target its depth
 // is not carried (above), onto itself it is, so the clip comes back. CMU 01_01's estimated sole
 // goes centimetres under its floor (a toe-down foot), which the floor must then leave alone.

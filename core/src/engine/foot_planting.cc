@@ -233,17 +233,13 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
     ContactPointState& st = next->points[side][k];
     const glm::vec3 s = ContactPointWorld(sourcePoints->points[side][k], sourceGlobalWorld);
     const glm::vec3 t = ContactPointWorld(targetPoints->points[side][k], targetGlobalWorld);
-    // The slide is measured on the base retarget's point: what the rotation transfer and the
-    // root motion give. The egocentric leg's own moves (a contact, the leg gate's fade) pass
-    // through; fighting them pinned a standing leg straight and popped its knee.
-    const glm::vec3 b = basePointWorld != nullptr ? (*basePointWorld)[side][k] : t;
     const float height = glm::dot(s, upS) - source->floorY;
     const float speed =
         next->havePrevious ? glm::length(Horizontal(s - st.previousSourceWorld, upS)) / frameSeconds
                            : 0.0f;
     const bool planted = ContactPlanted(st.planted, height, speed, hs, options);
     float fade = 0.0f;
-    const glm::vec3 horizontal = HorizontalCorrection(planted, s, b, &st, &fade);
+    const glm::vec3 horizontal = HorizontalCorrection(planted, s, t, &st, &fade);
     // The floor as an element, on the sole: the source sole's height above its floor, scaled,
     // above the target's floor (the same for heel and toe: the foot keeps the pitch the rotation
     // transfer gave it; turning it to the heel and toe heights turned the feet off the source's
@@ -256,20 +252,22 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
     st.previousSourceWorld = s;
     // Float noise (1e-7 m where source = target) is not a correction: the first kDeadBand of
     // the height is taken off every move, continuously, so the identity stays exact.
-    glm::vec3 move = legWeight[side] * (horizontal + vertical);
+    // The hold is weighted by the ankle's own contact, the floor by the leg's: a leg gated in by
+    // its knee alone (knees together) keeps its foot where it was planted.
+    glm::vec3 move = holdWeight[side] * horizontal + legWeight[side] * vertical;
     const float length = glm::length(move);
     const float dead = kDeadBand * ht;
     move = length > dead ? move * ((length - dead) / length) : glm::vec3(0.0f);
     goal.currentWorld[k] = t;
     goal.goalWorld[k] = t + move;
     goal.moved = goal.moved || length > dead;
-    goal.plantWeight = std::max(goal.plantWeight, legWeight[side] * (planted ? 1.0f : fade));
+    goal.plantWeight = std::max(goal.plantWeight, holdWeight[side] * (planted ? 1.0f : fade));
   }
   return goal;
 }
 
 glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceWorld,
-                                          const glm::vec3& baseWorld, ContactPointState* st,
+                                          const glm::vec3& pointWorld, ContactPointState* st,
                                           float* fade) const {
   const glm::vec3 upS = source->upWorld, upT = target->upWorld;
   // The fading correction of an earlier release: what a new plant starts from.
@@ -282,11 +280,11 @@ glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceW
   if (planted) {
     if (!st->planted) {
       st->sourceAtPlantWorld = sourceWorld;
-      st->targetAtPlantWorld = baseWorld + fading;
+      st->targetAtPlantWorld = pointWorld + fading;
     }
     const glm::vec3 creep = facingSourceToTarget * Horizontal(sourceWorld - st->sourceAtPlantWorld, upS);
     st->releaseLeft = 0.0f;
-    return Horizontal(st->targetAtPlantWorld + strideRatio * creep - baseWorld, upT);
+    return Horizontal(st->targetAtPlantWorld + strideRatio * creep - pointWorld, upT);
   }
   if (st->planted) {
     // Released this frame: the last correction fades out from here.

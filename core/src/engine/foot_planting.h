@@ -13,7 +13,8 @@
 //   planted its horizontal position on the target moves from where it was at the plant by the
 //   source point's displacement since then times the stride ratio: 0 on a still source foot, the
 //   source's own creep scaled, so source = target and a uniformly scaled target are unchanged.
-//   The correction is what the base retarget's point slid; the egocentric leg's own moves pass.
+//   The hold is on the solved point, so the leg gate's fade does not move a planted foot; it
+//   gives way by the ankle's own contact weight (a foot on another element is not held).
 //   On release the correction fades out over releaseSeconds (smoothstep).
 // - The foot is moved (heel translation, heel-to-toe turn) and the leg re-solved by the limb IK;
 //   when a moved ankle is beyond maxReachFraction of the leg's reach the hips go down first.
@@ -119,9 +120,6 @@ struct PlantFeet {
   const FootContactPoints* sourcePoints = nullptr;
   const FootContactPoints* targetPoints = nullptr;
   Span<const glm::mat4> sourceGlobalWorld;
-  // The target's heel and toe under the base retarget this frame ([side][heel, toe]): the slide
-  // is what moves them while planted. Null: the points of targetGlobalWorld.
-  const std::array<std::array<glm::vec3, 2>, 2>* basePointWorld = nullptr;
   float frameSeconds = 1.0f / 30.0f;
   float hipsHeightRatio = 1.0f;  // vertical scale (the floor distance)
   float strideRatio = 1.0f;      // horizontal scale (the planted creep)
@@ -132,6 +130,10 @@ struct PlantFeet {
   // against: moving it afterwards took the alien's hands off its knees (0.9 -> 2.0 % of the
   // height on sitting_hands_on_knees).
   std::array<float, 2> legWeight{{1.0f, 1.0f}};
+  // Per leg, how much of the planted hold applies: 1 - the ankle's own contact weight. A leg gated
+  // in by its knee alone (knees together, CMU 05_03) keeps its foot planted; letting the
+  // egocentric leg's fade move it slid the feet twice the baseline's.
+  std::array<float, 2> holdWeight{{1.0f, 1.0f}};
   FootPlantingOptions options;
   // In/out: every target joint.
   Span<Transform> targetLocal;
@@ -175,7 +177,7 @@ struct PlantFeet {
   // The steps of Run(), in order.
   FootGoal FootGoalOf(int side, FootPlantingState* next) const;
   // The planted hold, the release and its fade of one heel or toe; *fade is the release's weight.
-  glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& baseWorld,
+  glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& pointWorld,
                                  ContactPointState* st, float* fade) const;
   AnkleGoals AnkleGoalsOf(std::array<FootGoal, 2>* goals) const;
   float HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,

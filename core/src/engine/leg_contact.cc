@@ -7,11 +7,13 @@
 
 namespace egomap {
 
-float LegSourceGap(const EgocentricCoordinates& coordinates,
-                   const std::array<float, kEgocentricJointCount>* jointRadius, int leg) {
+namespace {
+
+// The smallest source gap of egocentric joints [first, last) to a valid element.
+float SourceGap(const EgocentricCoordinates& coordinates,
+                const std::array<float, kEgocentricJointCount>* jointRadius, int first, int last) {
   float nearest = 3.4e38f;
-  // Egocentric joint order: per limb mid, end; the legs are limbs 2 and 3.
-  for (int j = 4 + 2 * leg; j < 6 + 2 * leg; ++j) {
+  for (int j = first; j < last; ++j) {
     const float radius = jointRadius != nullptr ? (*jointRadius)[j] : 0.0f;
     for (int e = 0; e < kSurfaceElementCount; ++e) {
       if (!coordinates.entries[j][e].valid) continue;
@@ -20,6 +22,14 @@ float LegSourceGap(const EgocentricCoordinates& coordinates,
     }
   }
   return nearest;
+}
+
+}  // namespace
+
+// Egocentric joint order: per limb mid, end; the legs are limbs 2 and 3.
+float LegSourceGap(const EgocentricCoordinates& coordinates,
+                   const std::array<float, kEgocentricJointCount>* jointRadius, int leg) {
+  return SourceGap(coordinates, jointRadius, 4 + 2 * leg, 6 + 2 * leg);
 }
 
 std::array<float, 2> LegEgocentricWeights(const EgocentricCoordinates& coordinates,
@@ -31,6 +41,35 @@ std::array<float, 2> LegEgocentricWeights(const EgocentricCoordinates& coordinat
     weight[leg] = 1.0f - Smoothstep(options.fullContactGap * sourceHeight,
                                     options.noContactGap * sourceHeight, gap);
   }
+  return weight;
+}
+
+float LegHoldSourceGap(const EgocentricCoordinates& coordinates,
+                       const std::array<float, kEgocentricJointCount>* jointRadius, int leg) {
+  // The leg's own ankle against every element.
+  float nearest = SourceGap(coordinates, jointRadius, 5 + 2 * leg, 6 + 2 * leg);
+  // Every other limb's end (the hands, the other ankle) against this leg's thigh and shank.
+  const int capsules[2] = {
+      CapsuleElementId(leg == 0 ? LimbSegment::kLeftUpperLeg : LimbSegment::kRightUpperLeg),
+      CapsuleElementId(leg == 0 ? LimbSegment::kLeftLowerLeg : LimbSegment::kRightLowerLeg)};
+  for (int j = 1; j < kEgocentricJointCount; j += 2) {
+    if (j == 5 + 2 * leg) continue;
+    const float radius = jointRadius != nullptr ? (*jointRadius)[j] : 0.0f;
+    for (int e : capsules) {
+      if (!coordinates.entries[j][e].valid) continue;
+      nearest = std::min(nearest, glm::length(coordinates.debug[j][e].displacementWorld) - radius);
+    }
+  }
+  return nearest;
+}
+
+std::array<float, 2> LegHoldContactWeights(const EgocentricCoordinates& coordinates,
+                                           const std::array<float, kEgocentricJointCount>* jointRadius,
+                                           float sourceHeight, const LegContactGateOptions& options) {
+  std::array<float, 2> weight{};
+  for (int leg = 0; leg < 2; ++leg)
+    weight[leg] = 1.0f - Smoothstep(options.fullContactGap * sourceHeight, options.noContactGap * sourceHeight,
+                                    LegHoldSourceGap(coordinates, jointRadius, leg));
   return weight;
 }
 

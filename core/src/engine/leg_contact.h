@@ -47,5 +47,17 @@ std::array<float, 2> LegEgocentricWeights(const EgocentricCoordinates& coordinat
 // (also the eval's "leg in contact" test).
 float LegSourceGap(const EgocentricCoordinates& coordinates,
                    const std::array<float, kEgocentricJointCount>* jointRadius, int leg);
+// What lets go of a leg's planted foot (foot_planting.h, PlantFeet::holdWeight): the smallest
+// source gap of the leg's own ankle to any element, and of every other limb's end (the hands, the
+// other ankle) to the leg's thigh and shank. Its knee alone near another element (knees together,
+// CMU 05_03) does not count: holding that foot keeps the knee's contact within the hip's swing,
+// and letting it go slid the feet twice the baseline's. A hand or foot resting on the leg does:
+// that effector was solved against the leg where it stands (a foot on the standing knee).
+float LegHoldSourceGap(const EgocentricCoordinates& coordinates,
+                       const std::array<float, kEgocentricJointCount>* jointRadius, int leg);
+// Per leg, 1 - smoothstep of that gap over the gate's band.
+std::array<float, 2> LegHoldContactWeights(const EgocentricCoordinates& coordinates,
+                                           const std::array<float, kEgocentricJointCount>* jointRadius,
+                                           float sourceHeight, const LegContactGateOptions& options);
 
 }  // namespace egomap

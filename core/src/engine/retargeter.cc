@@ -122,14 +122,16 @@ struct Retargeter::Impl {
   std::array<float, 2> legWeight{{1.0f, 1.0f}};
   std::array<float, 2> legContact{{1.0f, 1.0f}};
   std::array<std::array<glm::quat, 3>, 2> baseLegRotation;
-  // Foot planting (foot_planting.h): both characters' heel and toe points, the base retarget's
-  // target points this frame, and the temporal state (with the leg gate's and the cut detector's:
-  // Reset() clears all three).
+  // Foot planting (foot_planting.h): both characters' heel and toe points and the temporal state
+  // (with the leg and ankle gates' and the cut detector's: Reset() clears them all).
   FootContactPoints sourceFootPoints;
   FootContactPoints targetFootPoints;
-  std::array<std::array<glm::vec3, 2>, 2> baseFootPointWorld;
   FootPlantingState planting;
   LegGateState legGate;
+  // How much of its planted hold each foot gives up (LegHoldContactWeights), ramped like the
+  // leg gate.
+  LegGateState holdGate;
+  std::array<float, 2> holdContact{{1.0f, 1.0f}};
   SourceCutDetector sourceCut;
   float frameSeconds = 1.0f / 30.0f;  // of the frame being retargeted
 
@@ -223,6 +225,7 @@ Status Retargeter::Retarget(Span<const Transform> sourceLocal, Span<Transform> t
 void Retargeter::Reset() {
   impl_->planting = FootPlantingState();
   impl_->legGate = LegGateState();
+  impl_->holdGate = LegGateState();
   impl_->sourceCut = SourceCutDetector();
 }
 
@@ -263,13 +266,10 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
   if (sourceCut.Step(sourceGlobal[map.sourceHipsJoint], source.height, frameSeconds)) {
     planting = FootPlantingState();
     legGate = LegGateState();
+    holdGate = LegGateState();
   }
   EGOMAP_RETURN_IF_ERROR(RunBaseRetarget());
   const bool egocentric = options.mode == RetargetMode::kEgocentric;
-  if (egocentric && options.footPlanting)
-    for (int side = 0; side < 2; ++side)
-      for (int k = 0; k < 2; ++k)
-        baseFootPointWorld[side][k] = ContactPointWorld(targetFootPoints.points[side][k], targetGlobal);
   if (egocentric || options.debug) PoseCharacters();
   if (egocentric) EGOMAP_RETURN_IF_ERROR(RunEgocentric());
   for (size_t i = 0; i < targetLocal.size(); ++i) {
@@ -387,6 +387,9 @@ void Retargeter::Impl::GateLegs() {
                                                 source.height, gate),
                            frameSeconds, gate, &legGate);
   legWeight = options.legsFollowSource ? legContact : std::array<float, 2>{{1.0f, 1.0f}};
+  holdContact = StepLegGate(LegHoldContactWeights(coordinates, options.surfaceGap ? &sourceJointRadius : nullptr,
+                                                    source.height, gate),
+                             frameSeconds, gate, &holdGate);
 }
 
 // Legs away from contact: each leg's solved canonical rotations slerped back to the base
@@ -425,12 +428,12 @@ Status Retargeter::Impl::PlantFeetStep() {
   plant.sourcePoints = &sourceFootPoints;
   plant.targetPoints = &targetFootPoints;
   plant.sourceGlobalWorld = sourceGlobal;
-  plant.basePointWorld = &baseFootPointWorld;
   plant.frameSeconds = frameSeconds;
   plant.hipsHeightRatio = map.hipsHeightRatio;
   plant.strideRatio = map.strideRatio;
   plant.facingSourceToTarget = map.facingSourceToTarget;
   plant.legWeight = {{1.0f - legContact[0], 1.0f - legContact[1]}};
+  plant.holdWeight = {{1.0f - holdContact[0], 1.0f - holdContact[1]}};
   plant.targetLocal = Span<Transform>(targetLocal);
   plant.targetGlobalWorld = Span<glm::mat4>(targetGlobal);
   plant.scratchRotationWorld = Span<glm::quat>(targetRotationWorld);
