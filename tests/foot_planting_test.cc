@@ -158,6 +158,33 @@ TEST(FootPlanting, WizardAndRobotLegsFollowTheSourceOnBoca) {
   }
 }
 
+// rltonoli boca and entender (standing, no leg contact): the legs follow the base retarget, and
+// the floor takes the base's feet, which sink up to 1.9 cm into the shipped characters' floors,
+// onto it. Moving the feet by the knees alone bent the standing legs by 6.2-7.8 degrees of mean
+// drift from the baseline; the hips now follow the carrying feet's floor (the smaller of the two
+// feet's moves), so the legs keep the transferred pose: measured 1.7-2.0 (boca), 1.0-1.2
+// (entender) degrees.
+TEST(FootPlanting, StandingLegsStayWithinFiveDegreesOfTheBaseline) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  for (const char* motion : {"rltonoli_source_animation-boca", "rltonoli_source_animation-entender"}) {
+    const Asset m = LoadFile(test::SharedData(std::string("motions/") + motion + ".bvh"));
+    ASSERT_FALSE(m.clips.empty());
+    const Character source = Build(m);
+    AnimationClip clip = m.clips[0];
+    clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+    for (const char* name : {"performer", "child", "alien"}) {
+      const Asset a = LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
+      const Character target = Build(a);
+      const FeetResult r = MeasureFeet(source, clip, target, a);
+      Print((std::string(motion) + " onto " + name).c_str(), r.egocentric);
+      EXPECT_GT(r.egocentric.legFreeFrames, 200) << motion << " " << name;
+      EXPECT_LT(r.egocentric.legDriftMeanDegrees, 5.0f) << motion << " " << name;
+      EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << motion << " " << name;
+      EXPECT_LE(r.egocentric.maxDepthBelowFloor, r.baseline.maxDepthBelowFloor) << motion << " " << name;
+    }
+  }
+}
+
 // Real mocap (CMU 01_01: jumps, turns, steps) onto the shipped characters, on their skin: planted
 // feet a third as far off the floor as the baseline's (measured 0.94-1.07 % of the height against
 // 3.2-4.0 %), never more than 0.5 cm below it, and sliding no more than the source's own feet

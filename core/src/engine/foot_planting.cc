@@ -262,6 +262,7 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
     goal.goalWorld[k] = t + move;
     goal.moved = goal.moved || length > dead;
     goal.plantWeight = std::max(goal.plantWeight, holdWeight[side] * (planted ? 1.0f : fade));
+    goal.floorMove = legWeight[side] * glm::dot(vertical, upT);
   }
   return goal;
 }
@@ -323,9 +324,22 @@ PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals) co
   // foot stays where the floor wants it.
   const SoleFloor sole = SoleLifts(out.ankleGoal, out.footTurn, out.footJoint);
   for (int side = 0; side < 2; ++side) out.raise = std::max(out.raise, sole.support[side] * sole.lift[side]);
+  // The hips follow the floor: where it moves both carrying feet the same way (the base
+  // retarget's soles under or over the target floor), the hips move by the smaller of the two
+  // moves (bilinear in the supports: one carrying foot alone moves them by its own), so the legs
+  // keep the pose of the rotation transfer. Reaching by the knee alone bent a standing leg's knee
+  // by ~10 degrees for 1.5 cm (rltonoli boca onto the shipped characters, whose base feet sink
+  // up to 1.9 cm: leg drift 3.8-4.1 -> 6.2-7.0 degrees).
+  const float s0 = sole.support[0], s1 = sole.support[1];
+  const float m0 = (*goals)[0].floorMove, m1 = (*goals)[1].floorMove;
+  const float common = m0 > 0.0f && m1 > 0.0f ? std::min(m0, m1) : m0 < 0.0f && m1 < 0.0f ? std::max(m0, m1) : 0.0f;
+  const float shift = s0 * s1 * common + s0 * (1.0f - s1) * m0 + (1.0f - s0) * s1 * m1;
+  out.floorShift = std::copysign(std::max(0.0f, std::fabs(shift) - kDeadBand * ht), shift);
   for (int side = 0; side < 2; ++side) {
-    const float up = std::max(sole.lift[side], (1.0f - sole.support[side]) * out.raise);
-    if (!(up > 0.0f)) continue;
+    // A foot that carries nothing rides with the body.
+    const float up = std::max(sole.lift[side], (1.0f - sole.support[side]) * out.raise) +
+                     (1.0f - sole.support[side]) * out.floorShift;
+    if (up == 0.0f) continue;
     out.ankleGoal[side] += up * upT;
     (*goals)[side].moved = true;
     out.anyMoved = true;
@@ -345,13 +359,14 @@ float PlantFeet::HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals
   for (int side = 0; side < 2; ++side) {
     if (!(goals[side].plantWeight > 0.0f)) continue;
     const int knee = target->resolvedJoint[Index(LimbMidBone(kLeg[side]))];
-    const glm::vec3 hip = PositionOf(targetGlobalWorld[feet.hipJoint[side]]) + feet.raise * upT;
+    const glm::vec3 hipNow = PositionOf(targetGlobalWorld[feet.hipJoint[side]]);
     const glm::vec3 kneeWorld = PositionOf(targetGlobalWorld[knee]);
     const glm::vec3 ankleWorld = PositionOf(targetGlobalWorld[feet.footJoint[side]]);
-    const float full = glm::length(kneeWorld - hip) + glm::length(ankleWorld - kneeWorld);
-    // Only what the goal asks beyond the leg's own extension (a straight standing leg stays).
-    const float reach = std::max(glm::length(ankleWorld - hip), options.maxReachFraction * full);
-    const glm::vec3 w = hip - feet.ankleGoal[side];
+    const float full = glm::length(kneeWorld - hipNow) + glm::length(ankleWorld - kneeWorld);
+    // Only what the goal asks beyond the leg's own extension (a straight standing leg stays),
+    // measured on the leg as it is: the hips' rise and floor shift move the whole leg.
+    const float reach = std::max(glm::length(ankleWorld - hipNow), options.maxReachFraction * full);
+    const glm::vec3 w = hipNow + (feet.raise + feet.floorShift) * upT - feet.ankleGoal[side];
     if (glm::length(w) <= reach) continue;
     const float along = glm::dot(w, upT);
     const float disc = along * along - glm::dot(w, w) + reach * reach;
@@ -420,7 +435,7 @@ Status PlantFeet::Run() const {
   }
   // 3. The hips rise for the sole and drop for the reach.
   const float drop = HipsDrop(goals, feet, &next);
-  const float hipsUp = feet.raise - drop;
+  const float hipsUp = feet.raise + feet.floorShift - drop;
   MoveHips(hipsUp);
   // 4. The legs onto their ankle goals.
   TurnLegs(goals, feet, hipsUp);

@@ -164,6 +164,7 @@ struct PlantFeet {
     std::array<glm::vec3, 2> goalWorld;
     bool moved = false;
     float plantWeight = 0.0f;  // 1 planted, fading to 0 over the release (the hips drop's weight)
+    float floorMove = 0.0f;    // how far the floor moves the foot up (the hips follow)
   };
   // Per foot: the ankle's goal and the foot's world turn; the hips' rise for the soles.
   struct AnkleGoals {
@@ -173,6 +174,7 @@ struct PlantFeet {
     std::array<int, 2> hipJoint{{-1, -1}};
     bool anyMoved = false;
     float raise = 0.0f;
+    float floorShift = 0.0f;  // the hips' move up with the carrying feet's floor
   };
   // The steps of Run(), in order.
   FootGoal FootGoalOf(int side, FootPlantingState* next) const;
