@@ -185,6 +185,53 @@ TEST(FootPlanting, StandingLegsStayWithinFiveDegreesOfTheBaseline) {
   }
 }
 
+// Mean contact error (the eval's contErr: over source joint-frames in contact, in heights) of the
+// egocentric mode on a clip, frame by frame.
+float MeanContactError(const Character& source, const AnimationClip& clip, const Character& target,
+                       const RetargetOptions& options) {
+  auto r = Retargeter::Create(source, target, options);
+  EXPECT_TRUE(r.ok()) << r.message();
+  FrameEvaluator evaluator(source, target);
+  std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+  std::vector<Transform> targetLocal(target.skeleton.jointCount());
+  double sum = 0.0;
+  int samples = 0;
+  for (int f = 0; f < clip.frameCount(); ++f) {
+    EXPECT_OK(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
+    EXPECT_OK((*r)->Retarget(sourceLocal, targetLocal, 1.0f / clip.frameRate));
+    FrameContactMetrics contacts;
+    EXPECT_OK(evaluator.Measure(sourceLocal, targetLocal, &contacts));
+    for (int j = 0; j < kEgocentricJointCount; ++j)
+      if (contacts.inContact[j]) {
+        sum += contacts.contactError[j];
+        ++samples;
+      }
+  }
+  return samples > 0 ? static_cast<float>(sum / samples) : 0.0f;
+}
+
+// foot_touching_knee: the leg gate must not take the legs from the egocentric solution while the
+// foot rises to the other knee (a source gap of 3-9 % of the height, which the contact metric
+// counts as contact). With the knee's band alone the child's contact error was 0.69 % of the
+// height against 0.40 % without the gate; with the reach band (leg_contact.h) for the reaching
+// foot's leg and the reached leg, within 0.1 % of it (measured 0.40 / 0.33 child, 0.50 / 0.47
+// alien, 0.21 / 0.21 woman, 0.46 / 0.44 bighead).
+TEST(FootPlanting, LegGateKeepsTheFootOnTheKnee) {
+  const Asset m = LoadFile(test::SourcePath("assets/motions/foot_touching_knee.glb"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  for (const char* name : {"child", "alien", "woman", "bighead"}) {
+    const Character target = Build(LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb")));
+    RetargetOptions without;
+    without.legsFollowSource = false;
+    const float gated = MeanContactError(source, m.clips[0], target, {});
+    const float ungated = MeanContactError(source, m.clips[0], target, without);
+    std::printf("foot_touching_knee onto %-8s contact error %.3f %% (without the leg gate %.3f %%)\n", name,
+                100 * gated, 100 * ungated);
+    EXPECT_LT(gated, ungated + 0.001f) << name;
+  }
+}
+
 // Real mocap (CMU 01_01: jumps, turns, steps) onto the shipped characters, on their skin: planted
 // feet a third as far off the floor as the baseline's (measured 0.94-1.07 % of the height against
 // 3.2-4.0 %), never more than 0.5 cm below it, and sliding no more than the source's own feet

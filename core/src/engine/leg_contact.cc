@@ -27,6 +27,26 @@ float SourceGap(const EgocentricCoordinates& coordinates,
 }  // namespace
 
 // Egocentric joint order: per limb mid, end; the legs are limbs 2 and 3.
+float LegReachSourceGap(const EgocentricCoordinates& coordinates,
+                        const std::array<float, kEgocentricJointCount>* jointRadius, int leg) {
+  const int ankle = 5 + 2 * leg;
+  const int otherShank =
+      CapsuleElementId(leg == 0 ? LimbSegment::kRightLowerLeg : LimbSegment::kLeftLowerLeg);
+  const float radius = jointRadius != nullptr ? (*jointRadius)[ankle] : 0.0f;
+  float nearest = 3.4e38f;
+  for (int e = 0; e < kSurfaceElementCount; ++e) {
+    if (e == otherShank || !coordinates.entries[ankle][e].valid) continue;
+    nearest = std::min(nearest, glm::length(coordinates.debug[ankle][e].displacementWorld) - radius);
+  }
+  // The other foot reaching for this leg's thigh (a foot on the standing knee).
+  const int otherAnkle = 5 + 2 * (1 - leg);
+  const int thigh = CapsuleElementId(leg == 0 ? LimbSegment::kLeftUpperLeg : LimbSegment::kRightUpperLeg);
+  if (coordinates.entries[otherAnkle][thigh].valid)
+    nearest = std::min(nearest, glm::length(coordinates.debug[otherAnkle][thigh].displacementWorld) -
+                                    (jointRadius != nullptr ? (*jointRadius)[otherAnkle] : 0.0f));
+  return nearest;
+}
+
 float LegSourceGap(const EgocentricCoordinates& coordinates,
                    const std::array<float, kEgocentricJointCount>* jointRadius, int leg) {
   return SourceGap(coordinates, jointRadius, 4 + 2 * leg, 6 + 2 * leg);
@@ -40,6 +60,9 @@ std::array<float, 2> LegEgocentricWeights(const EgocentricCoordinates& coordinat
     const float gap = LegSourceGap(coordinates, jointRadius, leg);
     weight[leg] = 1.0f - Smoothstep(options.fullContactGap * sourceHeight,
                                     options.noContactGap * sourceHeight, gap);
+    const float reach = LegReachSourceGap(coordinates, jointRadius, leg);
+    weight[leg] = std::max(weight[leg], 1.0f - Smoothstep(options.reachFullContactGap * sourceHeight,
+                                                          options.reachNoContactGap * sourceHeight, reach));
   }
   return weight;
 }

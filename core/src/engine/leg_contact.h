@@ -18,6 +18,14 @@ struct LegContactGateOptions {
   // mocap in ../shared (boca, entender, CMU 01_01); a foot on the other knee within 1 %.
   float fullContactGap = 0.015f;
   float noContactGap = 0.03f;
+  // A foot reaching for the other thigh, the trunk or an arm (LegReachSourceGap; not the other
+  // shank, beside which a standing foot stands, 4.3 % of the height on the shipped motions): full
+  // egocentric from reachFullContactGap down, the base retarget from reachNoContactGap up, for
+  // that foot's leg and the leg it reaches. With the knee's band alone, foot_touching_knee onto
+  // the child lost 0.69 % of contact error against 0.40 % without the gate, on the frames where
+  // the foot rises to the knee (a gap of 3-9 %, where the eval already counts a contact).
+  float reachFullContactGap = 0.045f;
+  float reachNoContactGap = 0.09f;
   // The weight moves at most frameSeconds / rampSeconds a frame: a knee resting on the other
   // (1.4 % of the height on the shipped performer) leaves it within two frames when that leg
   // lifts, and the jump from the egocentric leg to the base leg (2.4 cm onto the shipped alien)
@@ -42,6 +50,12 @@ std::array<float, 2> StepLegGate(const std::array<float, 2>& wanted, float frame
 std::array<float, 2> LegEgocentricWeights(const EgocentricCoordinates& coordinates,
                                           const std::array<float, kEgocentricJointCount>* jointRadius,
                                           float sourceHeight, const LegContactGateOptions& options);
+
+// The smallest source gap (metres) of the leg's ankle to an element other than the other leg's
+// shank (a foot reaching for the other knee, the trunk or a hand), and of the other ankle to this
+// leg's thigh (the knee that foot reaches).
+float LegReachSourceGap(const EgocentricCoordinates& coordinates,
+                        const std::array<float, kEgocentricJointCount>* jointRadius, int leg);
 
 // The smallest such source gap of the leg's knee and ankle (metres): what the weight is built on
 // (also the eval's "leg in contact" test).
