@@ -252,7 +252,7 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
     st.previousSourceWorld = s;
     // Float noise (1e-7 m where source = target) is not a correction: the first kDeadBand of
     // the height is taken off every move, continuously, so the identity stays exact.
-    // The hold is weighted by the ankle's own contact, the floor by the leg's: a leg gated in by
+    // The hold is weighted by the leg's hold contact, the floor by its contact: a leg gated in by
     // its knee alone (knees together) keeps its foot where it was planted.
     glm::vec3 move = holdWeight[side] * horizontal + legWeight[side] * vertical;
     const float length = glm::length(move);

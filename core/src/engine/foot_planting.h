@@ -14,7 +14,8 @@
 //   source point's displacement since then times the stride ratio: 0 on a still source foot, the
 //   source's own creep scaled, so source = target and a uniformly scaled target are unchanged.
 //   The hold is on the solved point, so the leg gate's fade does not move a planted foot; it
-//   gives way by the ankle's own contact weight (a foot on another element is not held).
+//   gives way where the leg's ankle touches an element or a hand or the other foot touches the
+//   leg (holdWeight).
 //   On release the correction fades out over releaseSeconds (smoothstep).
 // - The foot is moved (heel translation, heel-to-toe turn) and the leg re-solved by the limb IK;
 //   when a moved ankle is beyond maxReachFraction of the leg's reach the hips go down first.
@@ -130,9 +131,9 @@ struct PlantFeet {
   // against: moving it afterwards took the alien's hands off its knees (0.9 -> 2.0 % of the
   // height on sitting_hands_on_knees).
   std::array<float, 2> legWeight{{1.0f, 1.0f}};
-  // Per leg, how much of the planted hold applies: 1 - the ankle's own contact weight. A leg gated
-  // in by its knee alone (knees together, CMU 05_03) keeps its foot planted; letting the
-  // egocentric leg's fade move it slid the feet twice the baseline's.
+  // Per leg, how much of the planted hold applies: 1 - its hold contact weight (leg_contact.h,
+  // LegHoldContactWeights). A leg gated in by its knee alone (knees together, CMU 05_03) keeps
+  // its foot planted; letting the egocentric leg's fade move it slid the feet twice the baseline's.
   std::array<float, 2> holdWeight{{1.0f, 1.0f}};
   FootPlantingOptions options;
   // In/out: every target joint.

@@ -123,7 +123,7 @@ struct Retargeter::Impl {
   std::array<float, 2> legContact{{1.0f, 1.0f}};
   std::array<std::array<glm::quat, 3>, 2> baseLegRotation;
   // Foot planting (foot_planting.h): both characters' heel and toe points and the temporal state
-  // (with the leg and ankle gates' and the cut detector's: Reset() clears them all).
+  // (with the leg and hold gates' and the cut detector's: Reset() clears them all).
   FootContactPoints sourceFootPoints;
   FootContactPoints targetFootPoints;
   FootPlantingState planting;
