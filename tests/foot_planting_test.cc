@@ -158,6 +158,80 @@ TEST(FootPlanting, WizardAndRobotLegsFollowTheSourceOnBoca) {
   }
 }
 
+// rltonoli boca and entender (standing, no leg contact): the legs follow the base retarget, and
+// the floor takes the base's feet, which sink up to 1.9 cm into the shipped characters' floors,
+// onto it. Moving the feet by the knees alone bent the standing legs by 6.2-7.8 degrees of mean
+// drift from the baseline; the hips now follow the carrying feet's floor (the smaller of the two
+// feet's moves), so the legs keep the transferred pose: measured 1.7-2.0 (boca), 1.0-1.2
+// (entender) degrees.
+TEST(FootPlanting, StandingLegsStayWithinFiveDegreesOfTheBaseline) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  for (const char* motion : {"rltonoli_source_animation-boca", "rltonoli_source_animation-entender"}) {
+    const Asset m = LoadFile(test::SharedData(std::string("motions/") + motion + ".bvh"));
+    ASSERT_FALSE(m.clips.empty());
+    const Character source = Build(m);
+    AnimationClip clip = m.clips[0];
+    clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+    for (const char* name : {"performer", "child", "alien"}) {
+      const Asset a = LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
+      const Character target = Build(a);
+      const FeetResult r = MeasureFeet(source, clip, target, a);
+      Print((std::string(motion) + " onto " + name).c_str(), r.egocentric);
+      EXPECT_GT(r.egocentric.legFreeFrames, 200) << motion << " " << name;
+      EXPECT_LT(r.egocentric.legDriftMeanDegrees, 5.0f) << motion << " " << name;
+      EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << motion << " " << name;
+      EXPECT_LE(r.egocentric.maxDepthBelowFloor, r.baseline.maxDepthBelowFloor) << motion << " " << name;
+    }
+  }
+}
+
+// Mean contact error (the eval's contErr: over source joint-frames in contact, in heights) of the
+// egocentric mode on a clip, frame by frame.
+float MeanContactError(const Character& source, const AnimationClip& clip, const Character& target,
+                       const RetargetOptions& options) {
+  auto r = Retargeter::Create(source, target, options);
+  EXPECT_TRUE(r.ok()) << r.message();
+  FrameEvaluator evaluator(source, target);
+  std::vector<Transform> sourceLocal(source.skeleton.jointCount());
+  std::vector<Transform> targetLocal(target.skeleton.jointCount());
+  double sum = 0.0;
+  int samples = 0;
+  for (int f = 0; f < clip.frameCount(); ++f) {
+    EXPECT_OK(SampleClip(source.skeleton, clip, f / clip.frameRate, sourceLocal));
+    EXPECT_OK((*r)->Retarget(sourceLocal, targetLocal, 1.0f / clip.frameRate));
+    FrameContactMetrics contacts;
+    EXPECT_OK(evaluator.Measure(sourceLocal, targetLocal, &contacts));
+    for (int j = 0; j < kEgocentricJointCount; ++j)
+      if (contacts.inContact[j]) {
+        sum += contacts.contactError[j];
+        ++samples;
+      }
+  }
+  return samples > 0 ? static_cast<float>(sum / samples) : 0.0f;
+}
+
+// foot_touching_knee: the leg gate must not take the legs from the egocentric solution while the
+// foot rises to the other knee (a source gap of 3-9 % of the height, which the contact metric
+// counts as contact). With the knee's band alone the child's contact error was 0.69 % of the
+// height against 0.40 % without the gate; with the reach band (leg_contact.h) for the reaching
+// foot's leg and the reached leg, within 0.1 % of it (measured 0.40 / 0.33 child, 0.50 / 0.47
+// alien, 0.21 / 0.21 woman, 0.46 / 0.44 bighead).
+TEST(FootPlanting, LegGateKeepsTheFootOnTheKnee) {
+  const Asset m = LoadFile(test::SourcePath("assets/motions/foot_touching_knee.glb"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  for (const char* name : {"child", "alien", "woman", "bighead"}) {
+    const Character target = Build(LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb")));
+    RetargetOptions without;
+    without.legsFollowSource = false;
+    const float gated = MeanContactError(source, m.clips[0], target, {});
+    const float ungated = MeanContactError(source, m.clips[0], target, without);
+    std::printf("foot_touching_knee onto %-8s contact error %.3f %% (without the leg gate %.3f %%)\n", name,
+                100 * gated, 100 * ungated);
+    EXPECT_LT(gated, ungated + 0.001f) << name;
+  }
+}
+
 // Real mocap (CMU 01_01: jumps, turns, steps) onto the shipped characters, on their skin: planted
 // feet a third as far off the floor as the baseline's (measured 0.94-1.07 % of the height against
 // 3.2-4.0 %), never more than 0.5 cm below it, and sliding no more than the source's own feet
@@ -208,6 +282,34 @@ TEST(FootPlanting, FeetStayAboveTheFloorOnCmu0101AsTheEvalSamplesIt) {
     EXPECT_GT(r.egocentric.plantedSamples, 100) << path;
     EXPECT_LT(r.egocentric.maxDepthBelowFloor, 0.005f) << path;
     EXPECT_LE(r.egocentric.maxDepthBelowFloor, r.baseline.maxDepthBelowFloor) << path;
+    EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << path;
+  }
+}
+
+// CMU 05_03 (folding arms, standing) as `egomap eval --max-frames 240` samples it: the knees come
+// within 1.1 % of the height of each other, so the leg gate blends the egocentric legs in and out
+// while the feet are planted. The hold used to be measured on the base retarget's point and let
+// the gate's fade through (the egocentric foot lies up to ~16 cm from the base's): the planted
+// feet slid twice the baseline's (0.093 against 0.045 H/s onto the performer). Held on the solved
+// point, and let go only where a foot or hand touches that leg, they slide less than the
+// baseline's (measured 0.041 / 0.045, 0.035 / 0.040 onto the child, 0.034 / 0.051 onto CesiumMan).
+TEST(FootPlanting, PlantedFeetSlideNoMoreThanTheBaselineOnCmu0503) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  AnimationClip clip = m.clips[0];
+  clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+  for (const std::string& path : {test::SourcePath("assets/characters/performer.glb"),
+                                 test::SourcePath("assets/characters/child.glb"),
+                                 test::SharedData("characters/khronos_CesiumMan.glb")}) {
+    const Asset a = LoadFile(path);
+    const Character target = Build(a);
+    const FeetResult r = MeasureFeet(source, clip, target, a);
+    Print((path.substr(path.rfind('/') + 1) + " egocentric").c_str(), r.egocentric);
+    Print((path.substr(path.rfind('/') + 1) + " baseline").c_str(), r.baseline);
+    EXPECT_GT(r.egocentric.plantedSamples, 100) << path;
+    EXPECT_LE(r.egocentric.slidePerSecond, r.baseline.slidePerSecond) << path;
     EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << path;
   }
 }
