@@ -50,6 +50,8 @@ bool ParseRetargetMode(const char* name, RetargetMode* out);
     "floor element, online foot planting and stride-scaled root motion (\"Floor and foot planting\")") \
   X(bool, legsFollowSource, true, 0, 1, kClosed, "no-legs-follow",                               \
     "legs far from every element follow the base retarget (\"Legs away from contact\")")          \
+  X(bool, reachLean, true, 0, 1, kClosed, "no-reach-lean",                                     \
+    "the trunk leans forward when a hand's target is beyond the arm's reach (\"Reach lean\")")  \
   X(bool, paper, false, 0, 1, kClosed, "paper",                                                  \
     "the paper's plain method: every extension off, one pass on the base pose (PaperOptions)")
 
@@ -95,8 +97,8 @@ bool RetargetOptionInRange(const RetargetOptionInfo& info, double value);
 Status CheckRetargetOptions(const RetargetOptions& options);
 
 // `options` with `paper` applied: surface gap, effector extent, trunk clearance, contact
-// anchoring, arm pair refinement, foot planting, legs following the source and the importance
-// cutoff off, one denormalise-and-solve pass on
+// anchoring, arm pair refinement, foot planting, legs following the source, the reach lean and
+// the importance cutoff off, one denormalise-and-solve pass on
 // the base pose (docs/choices.md). Unchanged when paper is false; Retargeter::Create applies it.
 RetargetOptions PaperOptions(const RetargetOptions& options);
 

@@ -18,6 +18,7 @@
 #include "engine/geometry.h"
 #include "engine/leg_contact.h"
 #include "engine/limb_ik.h"
+#include "engine/reach_lean.h"
 #include "engine/trunk_clearance.h"
 
 namespace egomap {
@@ -151,6 +152,7 @@ struct Retargeter::Impl {
   DenormalizeEgocentricCoordinates DenormalizeStage(bool trunkMoved);
   bool RePoseTarget();
   Status SolveLimbs();
+  bool LeanToReach();
   Status RefineArms();
   Status SolveLimb(Limb limb, const LimbIkProblem& problem);
   void RecordHandAnchors();
@@ -171,6 +173,7 @@ RetargetOptions PaperOptions(const RetargetOptions& options) {
   paper.armPair = false;
   paper.footPlanting = false;
   paper.legsFollowSource = false;
+  paper.reachLean = false;
   paper.importanceCutoff = 0.0f;
   return paper;
 }
@@ -347,10 +350,12 @@ Status Retargeter::Impl::RunEgocentric() {
   // The trunk and the shoulders do not move in the IK: once per frame.
   if (options.trunkClearance) EGOMAP_RETURN_IF_ERROR(ClearanceStage().Run());
   bool trunkMoved = true;  // since the previous denormalisation into egocentricTargets
+  bool leaned = false;     // the reach lean turned the trunk after the previous pass
   for (int pass = 0; pass < options.passes; ++pass) {
     if (pass > 0) {
       trunkMoved = RePoseTarget();
       EGOMAP_RETURN_IF_ERROR(CheckRePosedTarget(trunkMoved));
+      if (leaned && options.trunkClearance) EGOMAP_RETURN_IF_ERROR(ClearanceStage().Run());
     }
     EGOMAP_RETURN_IF_ERROR(DenormalizeStage(trunkMoved).Run());
     if (options.contactAnchor) {
@@ -373,6 +378,8 @@ Status Retargeter::Impl::RunEgocentric() {
     }
     if (pass + 1 == options.passes) RecordHandAnchors();
     EGOMAP_RETURN_IF_ERROR(SolveLimbs());
+    // The next pass re-poses the leaned trunk and solves the arms from there.
+    if (options.reachLean && pass + 1 < options.passes) leaned = LeanToReach();
   }
   if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms());
   BlendLegsToBase();
@@ -637,6 +644,52 @@ Status Retargeter::Impl::SolveLimbs() {
                                        targetRotationWorld, hasTargetRotation,
                                        Span<glm::mat4>(targetGlobal));
   return Status::Ok();
+}
+
+// The reach lean (docs/choices.md "Reach lean"): the spine turns forward about its joint by the
+// smallest angle that brings each hand's target within reach (engine/reach_lean.h). Returns
+// whether it turned.
+bool Retargeter::Impl::LeanToReach() {
+  const int spine = target.resolvedJoint[Index(HumanBone::kSpine)];
+  const int parent = target.skeleton.parents[spine];
+  if (parent < 0) return false;
+  ReachLean lean;
+  lean.pivotWorld = PositionOf(targetGlobal[spine]);
+  lean.leftWorld = glm::normalize(targetPose.rotationWorld[Index(HumanBone::kHips)] *
+                                  glm::vec3(1.0f, 0.0f, 0.0f));
+  for (int a = 0; a < 2; ++a) {
+    const Limb limb = a == 0 ? Limb::kLeftArm : Limb::kRightArm;
+    const HumanBone root = LimbRootBone(limb), mid = LimbMidBone(limb), end = LimbEndBone(limb);
+    const float sourceReach = source.segmentLength[Index(mid)] + source.segmentLength[Index(end)];
+    ReachLeanArm& arm = lean.arms[a];
+    arm.shoulderWorld = targetPose.positionWorld[Index(root)];
+    arm.handTargetWorld = egocentricTargets.positionWorld[2 * a + 1];
+    arm.reach = target.segmentLength[Index(mid)] + target.segmentLength[Index(end)];
+    arm.sourceExtension =
+        sourceReach > 0.0f ? glm::length(sourcePose.positionWorld[Index(end)] -
+                                         sourcePose.positionWorld[Index(root)]) / sourceReach
+                           : 1.0f;
+    const int hand = 2 * a + 1;
+    float onLegs = 0.0f;
+    for (const EgocentricCoordinate& e : coordinates.entries[hand]) {
+      if (!e.valid) continue;
+      for (LimbSegment s : {LimbSegment::kLeftUpperLeg, LimbSegment::kLeftLowerLeg,
+                            LimbSegment::kRightUpperLeg, LimbSegment::kRightLowerLeg})
+        if (e.element == CapsuleElementId(s)) onLegs += e.importance;
+    }
+    const float sum = coordinates.importanceSum[hand];
+    arm.legShare = sum > 0.0f ? std::min(1.0f, onLegs / sum) : 0.0f;
+    arm.legShare = glm::clamp((arm.legShare - 0.6f) / 0.3f, 0.0f, 1.0f);
+  }
+  const float angle = lean.Angle();
+  if (!(angle > 0.0f)) return false;
+  const glm::quat parentWorld = RotationOf(targetGlobal[parent]);
+  const glm::quat turn = glm::angleAxis(angle, lean.leftWorld);
+  Transform& local = targetLocal[spine];
+  local.rotation = glm::normalize(glm::inverse(parentWorld) * turn * parentWorld * local.rotation);
+  ComputeGlobalMatrices(target.skeleton, Span<const Transform>(targetLocal),
+                        Span<glm::mat4>(targetGlobal));
+  return true;
 }
 
 // Each hand anchored to a capsule of the other arm keeps the distance from its axis that the
