@@ -43,6 +43,12 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
     EXPECT_EQ(GetRetargetOption(defaults, info), info.defaultValue) << info.name;
     EXPECT_TRUE(RetargetOptionInRange(info, info.defaultValue)) << info.name;
     EXPECT_NE(std::string(info.help), "") << info.name;
+    // A boolean's CLI flag says the opposite of its default: "no-..." turns a true default off,
+    // a plain flag turns a false one on. A flipped default must rename its flag with it.
+    if (info.type == OptionType::kBool && info.flag[0] != '\0') {
+      EXPECT_EQ(std::string(info.flag).rfind("no-", 0) == 0, info.defaultValue != 0.0)
+          << info.name << " --" << info.flag;
+    }
   }
 }
 
