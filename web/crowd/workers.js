@@ -58,12 +58,15 @@ async function main() {
   }
   const msPerFrame = (performance.now() - start) / frames;
 
-  // The first and the last character again on this thread, at the last frame's time.
-  const t = ((frames - 1) % clip.frameCount) / clip.frameRate;
+  // The first and the last character again on this thread, through the same frames (the foot
+  // planting keeps state from frame to frame, so the same history gives the same pose).
+  const times = [];
+  for (let f = 0; f < 10; f++) times.push(f / clip.frameRate);
+  for (let f = 0; f < frames; f++) times.push((f % clip.frameCount) / clip.frameRate);
   let maxDifference = 0;
   for (const index of [0, n - 1]) {
     const [check] = createCrowd(egomap, assets, index, 1);
-    retargetCrowd([check], clip, t);
+    for (const t of times) retargetCrowd([check], clip, t);
     const expected = check.retargeter.targetLocalRotations;
     for (let k = 0; k < expected.length; k++) {
       maxDifference = Math.max(maxDifference, Math.abs(expected[k] - rotations[index * STRIDE + k]));
