@@ -118,7 +118,6 @@ TEST(Effector, FittedToTheGeneratedSkin) {
   }
 }
 
-// Measurements and bones give the same element set, with estimated sizes.
 // Every humanoid skinned character of ../shared/data: the two hands (feet) are calibrated alike
 // (both from the skin or both estimated), and their contact points are the faces' centres, not a
 // lone vertex: the palm and the back of the hand on their sides at the palm's centre, the two
@@ -177,6 +176,7 @@ TEST(Effector, RealSkinsGiveMirroredFaceCentres) {
   }
 }
 
+// Measurements and bones give the same element set, with estimated sizes.
 TEST(Effector, EstimatedFromMeasurementsAndBones) {
   const BodyMeasurements m = *CompleteMeasurements(Shipped("child").measurements);
   const Asset asset = Generated("child");

@@ -75,6 +75,17 @@ void Print(const char* what, const FootMetrics& f) {
               f.legDriftMeanDegrees, f.legDriftMaxDegrees, f.legFreeFrames, f.onSkin ? " (skin)" : "");
 }
 
+// The clip onto the character file at `path`, both methods, printed.
+FeetResult MeasureFeetOnto(const Character& source, const AnimationClip& clip,
+                           const std::string& path) {
+  const Asset a = LoadFile(path);
+  const FeetResult r = MeasureFeet(source, clip, Build(a), a);
+  const std::string name = path.substr(path.rfind('/') + 1);
+  Print((name + " egocentric").c_str(), r.egocentric);
+  Print((name + " baseline").c_str(), r.baseline);
+  return r;
+}
+
 // The heel and toe points lie on the floor at rest, under the ankle and the toes.
 TEST(FootPlanting, ContactPointsAreOnTheFloorAtRest) {
   const Asset a = LoadFile(test::SourcePath("assets/characters/woman.glb"));
@@ -273,11 +284,7 @@ TEST(FootPlanting, FeetStayAboveTheFloorOnCmu0101AsTheEvalSamplesIt) {
   for (const std::string& path : {test::SourcePath("assets/characters/performer.glb"),
                                  test::SharedData("characters/khronos_CesiumMan.glb"),
                                  test::SharedData("characters/khronos_RiggedFigure.glb")}) {
-    const Asset a = LoadFile(path);
-    const Character target = Build(a);
-    const FeetResult r = MeasureFeet(source, clip, target, a);
-    Print((path.substr(path.rfind('/') + 1) + " egocentric").c_str(), r.egocentric);
-    Print((path.substr(path.rfind('/') + 1) + " baseline").c_str(), r.baseline);
+    const FeetResult r = MeasureFeetOnto(source, clip, path);
     EXPECT_TRUE(r.egocentric.onSkin) << path;
     EXPECT_GT(r.egocentric.plantedSamples, 100) << path;
     EXPECT_LT(r.egocentric.maxDepthBelowFloor, 0.005f) << path;
@@ -303,11 +310,7 @@ TEST(FootPlanting, PlantedFeetSlideNoMoreThanTheBaselineOnCmu0503) {
   for (const std::string& path : {test::SourcePath("assets/characters/performer.glb"),
                                  test::SourcePath("assets/characters/child.glb"),
                                  test::SharedData("characters/khronos_CesiumMan.glb")}) {
-    const Asset a = LoadFile(path);
-    const Character target = Build(a);
-    const FeetResult r = MeasureFeet(source, clip, target, a);
-    Print((path.substr(path.rfind('/') + 1) + " egocentric").c_str(), r.egocentric);
-    Print((path.substr(path.rfind('/') + 1) + " baseline").c_str(), r.baseline);
+    const FeetResult r = MeasureFeetOnto(source, clip, path);
     EXPECT_GT(r.egocentric.plantedSamples, 100) << path;
     EXPECT_LE(r.egocentric.slidePerSecond, r.baseline.slidePerSecond) << path;
     EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << path;
