@@ -22,7 +22,7 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   const std::vector<std::string> expected = {
       "mode",           "debug",          "usePlanes", "epsilon",         "passes", "surfaceGap",
       "trunkClearance", "contactAnchor",  "passStep",  "importanceCutoff", "armPair",
-      "effectorExtent", "footPlanting", "legsFollowSource", "paper"};
+      "effectorExtent", "footPlanting", "legsFollowSource", "reachLean", "paper"};
   EXPECT_EQ(names, expected);
   // The defaults the docs state (docs/choices.md): the list and the struct agree by construction,
   // these are the values themselves.

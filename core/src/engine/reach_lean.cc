@@ -51,4 +51,15 @@ float ReachLean::Angle() const {
                   arms[1].legShare * ArmAngle(*this, arms[1]));
 }
 
+float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state) {
+  if (!state->have) {
+    state->angle = wanted;
+    state->have = true;
+    return wanted;
+  }
+  const float step = frameSeconds * kLeanRadiansPerSecond;
+  state->angle += std::max(-step, std::min(step, wanted - state->angle));
+  return state->angle;
+}
+
 }  // namespace egomap

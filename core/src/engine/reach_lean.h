@@ -1,7 +1,7 @@
-// The reach lean (docs/choices.md "Reach lean"): where a hand's egocentric target lies beyond
-// its arm's reach (a long trunk with short arms reaching for the knees), the trunk turns forward
-// about the hips until the shoulder is near enough. METHOD.md maps only the limbs; this extension
-// is off in the paper's plain method.
+// The reach lean (docs/choices.md "Reach lean"): where a hand's egocentric target on the legs lies
+// beyond its arm's reach (a long trunk with short arms reaching for the knees), the trunk turns
+// forward about the spine joint until the shoulder is near enough. METHOD.md maps only the limbs;
+// this extension is off in the paper's plain method.
 #pragma once
 #include "egomap/math.h"
 
@@ -14,14 +14,14 @@ struct ReachLeanArm {
   // How far the source's own arm is extended this frame (|hand - shoulder| / reach): the target
   // may be as extended as that, so source = target never leans.
   float sourceExtension = 0.0f;
-  // The share of the hand's target that stays where it is when the trunk turns: its importance on
-  // the leg capsules. A target on the trunk or the other arm turns with the trunk, so leaning
-  // toward it gains nothing; the arm's angle is scaled by this share.
+  // How much the hand's target is a contact on the legs, in [0, 1]: its importance share on the
+  // leg capsules (a target on the trunk or the other arm turns with the trunk, so leaning toward
+  // it gains nothing) times the source hand's contact with them. The arm's angle is scaled by it.
   float legShare = 0.0f;
 };
 
 struct ReachLean {
-  glm::vec3 pivotWorld{0.0f};          // the hips joint: the trunk turns about it
+  glm::vec3 pivotWorld{0.0f};             // the spine joint: the trunk turns about it
   glm::vec3 leftWorld{1.0f, 0.0f, 0.0f};  // the body's left (unit): a positive turn is forward
   ReachLeanArm arms[2];
   float maxAngle = 0.7854f;  // radians (45 degrees)
@@ -36,5 +36,29 @@ struct ReachLean {
 // The share of the reach a target may need before the trunk leans: the limb IK's soft reach band
 // starts near full extension (docs/planes-and-ik.md).
 constexpr float kLeanExtension = 0.97f;
+
+// The source hand's gap to the leg capsules (share of the source height) over which the leg share
+// fades from full to none: a hand resting on the thigh leans the trunk, a hand swinging past it
+// (CMU 01_01, walking) does not. The leg gate's contact band (leg_contact.h).
+constexpr float kLeanFullContactGap = 0.015f;
+constexpr float kLeanNoContactGap = 0.03f;
+
+// The source arm's extension over which the lean fades out: a straight source arm (walking, the
+// hands hanging by the thighs) does not reach for its contact, its length puts the hand there.
+constexpr float kLeanStraightFrom = 0.9f;
+constexpr float kLeanStraight = 0.97f;
+
+// The lean turns at most this fast (radians per second): the wanted angle falls from 13 degrees to
+// none in two frames where a source hand leaves the knee, a 6.8 cm jump of the alien's head.
+constexpr float kLeanRadiansPerSecond = 0.25f;
+
+// The angle carried from frame to frame (part of the retargeter's temporal state).
+struct ReachLeanState {
+  float angle = 0.0f;
+  bool have = false;
+};
+// One frame: `wanted` approached at kLeanRadiansPerSecond from the state's angle; the first frame
+// after a reset takes `wanted`.
+float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state);
 
 }  // namespace egomap

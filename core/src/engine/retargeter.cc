@@ -133,6 +133,7 @@ struct Retargeter::Impl {
   // leg gate.
   LegGateState holdGate;
   std::array<float, 2> holdContact{{1.0f, 1.0f}};
+  ReachLeanState leanState;  // the reach lean's angle, rate limited (reach_lean.h)
   SourceCutDetector sourceCut;
   float frameSeconds = 1.0f / 30.0f;  // of the frame being retargeted
 
@@ -229,6 +230,7 @@ void Retargeter::Reset() {
   impl_->planting = FootPlantingState();
   impl_->legGate = LegGateState();
   impl_->holdGate = LegGateState();
+  impl_->leanState = ReachLeanState();
   impl_->sourceCut = SourceCutDetector();
 }
 
@@ -270,6 +272,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     planting = FootPlantingState();
     legGate = LegGateState();
     holdGate = LegGateState();
+    leanState = ReachLeanState();
   }
   EGOMAP_RETURN_IF_ERROR(RunBaseRetarget());
   const bool egocentric = options.mode == RetargetMode::kEgocentric;
@@ -378,8 +381,9 @@ Status Retargeter::Impl::RunEgocentric() {
     }
     if (pass + 1 == options.passes) RecordHandAnchors();
     EGOMAP_RETURN_IF_ERROR(SolveLimbs());
-    // The next pass re-poses the leaned trunk and solves the arms from there.
-    if (options.reachLean && pass + 1 < options.passes) leaned = LeanToReach();
+    // Once a frame, after the first pass: the next passes re-pose the leaned trunk and solve the
+    // arms from there.
+    if (options.reachLean && pass == 0 && options.passes > 1) leaned = LeanToReach();
   }
   if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms());
   BlendLegsToBase();
@@ -647,8 +651,8 @@ Status Retargeter::Impl::SolveLimbs() {
 }
 
 // The reach lean (docs/choices.md "Reach lean"): the spine turns forward about its joint by the
-// smallest angle that brings each hand's target within reach (engine/reach_lean.h). Returns
-// whether it turned.
+// smallest angle that brings each hand's target on the legs within reach (engine/reach_lean.h),
+// rate limited from frame to frame. Returns whether it turned.
 bool Retargeter::Impl::LeanToReach() {
   const int spine = target.resolvedJoint[Index(HumanBone::kSpine)];
   const int parent = target.skeleton.parents[spine];
@@ -657,6 +661,8 @@ bool Retargeter::Impl::LeanToReach() {
   lean.pivotWorld = PositionOf(targetGlobal[spine]);
   lean.leftWorld = glm::normalize(targetPose.rotationWorld[Index(HumanBone::kHips)] *
                                   glm::vec3(1.0f, 0.0f, 0.0f));
+  const LimbSegment legs[4] = {LimbSegment::kLeftUpperLeg, LimbSegment::kLeftLowerLeg,
+                               LimbSegment::kRightUpperLeg, LimbSegment::kRightLowerLeg};
   for (int a = 0; a < 2; ++a) {
     const Limb limb = a == 0 ? Limb::kLeftArm : Limb::kRightArm;
     const HumanBone root = LimbRootBone(limb), mid = LimbMidBone(limb), end = LimbEndBone(limb);
@@ -670,18 +676,26 @@ bool Retargeter::Impl::LeanToReach() {
                                          sourcePose.positionWorld[Index(root)]) / sourceReach
                            : 1.0f;
     const int hand = 2 * a + 1;
-    float onLegs = 0.0f;
-    for (const EgocentricCoordinate& e : coordinates.entries[hand]) {
+    // The importance share on the legs, ramped from 0.6 to 0.9, times the source hand's contact.
+    float onLegs = 0.0f, gap = 3.4e38f;
+    const float radius = options.surfaceGap ? sourceJointRadius[hand] : 0.0f;
+    for (LimbSegment s : legs) {
+      const int element = CapsuleElementId(s);
+      const EgocentricCoordinate& e = coordinates.entries[hand][element];
       if (!e.valid) continue;
-      for (LimbSegment s : {LimbSegment::kLeftUpperLeg, LimbSegment::kLeftLowerLeg,
-                            LimbSegment::kRightUpperLeg, LimbSegment::kRightLowerLeg})
-        if (e.element == CapsuleElementId(s)) onLegs += e.importance;
+      onLegs += e.importance;
+      gap = std::min(gap, glm::length(coordinates.debug[hand][element].displacementWorld) - radius);
     }
     const float sum = coordinates.importanceSum[hand];
-    arm.legShare = sum > 0.0f ? std::min(1.0f, onLegs / sum) : 0.0f;
-    arm.legShare = glm::clamp((arm.legShare - 0.6f) / 0.3f, 0.0f, 1.0f);
+    const float share = sum > 0.0f ? std::min(1.0f, onLegs / sum) : 0.0f;
+    const float contact = 1.0f - Smoothstep(kLeanFullContactGap * source.height,
+                                            kLeanNoContactGap * source.height, gap);
+    // A source arm hanging straight is as long as it is: its hand lies where that length puts it
+    // (walking, the hands by the thighs), not where it reaches for a contact.
+    const float bent = 1.0f - Smoothstep(kLeanStraightFrom, kLeanStraight, arm.sourceExtension);
+    arm.legShare = glm::clamp((share - 0.6f) / 0.3f, 0.0f, 1.0f) * contact * bent;
   }
-  const float angle = lean.Angle();
+  const float angle = StepReachLean(lean.Angle(), frameSeconds, &leanState);
   if (!(angle > 0.0f)) return false;
   const glm::quat parentWorld = RotationOf(targetGlobal[parent]);
   const glm::quat turn = glm::angleAxis(angle, lean.leftWorld);
