@@ -1,0 +1,155 @@
+// The reach lean (engine/reach_lean.h, docs/choices.md "Reach lean"): the angle against a
+// hand-computed one, the rate limit, and on retargeted clips: a short-armed body sitting with its
+// hands on its knees keeps contacts with the lean that it loses without, and source = target never
+// leans.
+#include "engine/reach_lean.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "egomap/body_sweep.h"
+#include "egomap/generator.h"
+#include "egomap/io.h"
+#include "egomap/retargeter.h"
+#include "test_util.h"
+
+namespace egomap {
+namespace {
+
+// Pivot at the origin, left = +X, shoulder 0.5 m above it, hand target 0.6 m in front of the
+// pivot. Turned by a, the shoulder is at (0, 0.5 cos a, 0.5 sin a), so |target - shoulder|^2 =
+// 0.61 - 0.6 sin a. With the allowed distance 0.97 x reach = 0.7 m: sin a = 0.2.
+ReachLean SimpleLean() {
+  ReachLean lean;
+  lean.pivotWorld = glm::vec3(0.0f);
+  lean.leftWorld = glm::vec3(1.0f, 0.0f, 0.0f);
+  ReachLeanArm& arm = lean.arms[0];
+  arm.shoulderWorld = glm::vec3(0.0f, 0.5f, 0.0f);
+  arm.handTargetWorld = glm::vec3(0.0f, 0.0f, 0.6f);
+  arm.reach = 0.7f / kLeanExtension;
+  arm.sourceExtension = 0.5f;
+  arm.legShare = 1.0f;
+  return lean;  // arms[1] has no reach: it asks for nothing
+}
+
+TEST(ReachLean, AngleIsTheSmallestTurnThatReaches) {
+  ReachLean lean = SimpleLean();
+  EXPECT_NEAR(lean.Angle(), std::asin(0.2f), 1e-5f);
+  // The leg share scales it; the other arm alone gives the same.
+  lean.arms[0].legShare = 0.5f;
+  EXPECT_NEAR(lean.Angle(), 0.5f * std::asin(0.2f), 1e-5f);
+  std::swap(lean.arms[0], lean.arms[1]);
+  EXPECT_NEAR(lean.Angle(), 0.5f * std::asin(0.2f), 1e-5f);
+}
+
+TEST(ReachLean, NoTurnWithinReachOrForAStraightSourceArm) {
+  ReachLean lean = SimpleLean();
+  // 0.781 m from the shoulder: within 0.97 x reach = 0.8 m.
+  lean.arms[0].reach = 0.8f / kLeanExtension;
+  EXPECT_EQ(lean.Angle(), 0.0f);
+  // The source's own arm as extended as the target needs (0.781 / 0.7 x 0.97 of the reach): none.
+  lean = SimpleLean();
+  lean.arms[0].sourceExtension = std::sqrt(0.61f) / lean.arms[0].reach;
+  EXPECT_EQ(lean.Angle(), 0.0f);
+  lean.arms[0].legShare = 0.0f;
+  lean.arms[0].sourceExtension = 0.5f;
+  EXPECT_EQ(lean.Angle(), 0.0f);
+}
+
+TEST(ReachLean, OutOfReachTakesTheClosestTurn) {
+  // Target 3 m ahead: every turn up to 90 degrees comes closer; the largest allowed is closest.
+  ReachLean lean = SimpleLean();
+  lean.arms[0].handTargetWorld = glm::vec3(0.0f, 0.0f, 3.0f);
+  EXPECT_NEAR(lean.Angle(), lean.maxAngle, 1e-5f);
+  // Target straight above the shoulder: turning only takes the shoulder away; no turn.
+  lean.arms[0].handTargetWorld = glm::vec3(0.0f, 3.0f, 0.0f);
+  EXPECT_EQ(lean.Angle(), 0.0f);
+}
+
+TEST(ReachLean, TurnsAtMostItsRate) {
+  ReachLeanState state;
+  EXPECT_EQ(StepReachLean(0.3f, 1.0f / 30.0f, &state), 0.3f);  // first frame: as wanted
+  const float step = kLeanRadiansPerSecond / 30.0f;
+  EXPECT_NEAR(StepReachLean(0.0f, 1.0f / 30.0f, &state), 0.3f - step, 1e-7f);
+  EXPECT_NEAR(StepReachLean(0.0f, 1.0f / 30.0f, &state), 0.3f - 2 * step, 1e-7f);
+  EXPECT_NEAR(StepReachLean(0.3f - 2 * step + 1e-4f, 1.0f / 30.0f, &state),
+              0.3f - 2 * step + 1e-4f, 1e-7f);
+}
+
+struct Motion {
+  Asset asset;
+  Character character;
+};
+Motion LoadMotion(const char* name) {
+  Motion m;
+  m.asset = test::LoadFile(test::SourcePath(std::string("assets/motions/") + name + ".glb"));
+  auto c = BuildCharacter(m.asset, {});
+  EXPECT_TRUE(c.ok()) << c.message();
+  if (c.ok()) m.character = *c;
+  return m;
+}
+
+// shortArms_00 of the body sweep (arms 0.45 m against a hand target 0.62 m from the shoulder):
+// with the lean its hands and forearms reach the thighs on the skin, without it none does
+// (measured: 37 of 60 contacts against 0; the baseline keeps 0).
+TEST(ReachLean, ShortArmedBodyReachesItsKneesWithTheLeanOnly) {
+  Motion m = LoadMotion("sitting_hands_on_knees");
+  ASSERT_FALSE(m.asset.clips.empty());
+  auto clip = PrepareSweepClip("sitting_hands_on_knees", m.character, &m.asset,
+                               m.asset.clips[0], 3);
+  ASSERT_TRUE(clip.ok()) << clip.message();
+  const SweepBody* body = nullptr;
+  const std::vector<SweepBody> bodies = SweepBodies(1);
+  for (const SweepBody& b : bodies)
+    if (b.bodyClass == "shortArms") body = &b;
+  ASSERT_NE(body, nullptr);
+  auto asset = GenerateCharacter(body->measurements, GeneratorOptions{body->name});
+  ASSERT_TRUE(asset.ok()) << asset.message();
+  auto target = BuildCharacter(*asset, {});
+  ASSERT_TRUE(target.ok()) << target.message();
+  auto surface = ContactSurface::Create(*target, &*asset);
+  ASSERT_TRUE(surface.ok()) << surface.message();
+  RetargetOptions withLean, without;
+  without.reachLean = false;
+  auto leaned = ScoreSweepTarget(*clip, *target, &*surface, {}, withLean);
+  auto upright = ScoreSweepTarget(*clip, *target, &*surface, {}, without);
+  ASSERT_TRUE(leaned.ok() && upright.ok());
+  const SkinContactSummary& a = leaned->egocentric.skin;
+  const SkinContactSummary& b = upright->egocentric.skin;
+  std::printf("sitting_hands_on_knees onto %s: kept %d of %d with the lean, %d without, baseline %d\n",
+              body->name.c_str(), a.kept, a.measured, b.kept, leaned->baseline.skin.kept);
+  ASSERT_GT(a.measured, 40);
+  EXPECT_GE(a.kept, a.measured / 2);
+  EXPECT_LE(b.kept, b.measured / 10);
+  EXPECT_GE(a.kept, leaned->baseline.skin.kept);
+}
+
+// Source = target: the source arm's own extension bounds the target's, so nothing leans and the
+// clip is bit for bit the one without the lean.
+TEST(ReachLean, SourceEqualsTargetNeverLeans) {
+  Motion m = LoadMotion("sitting_hands_on_knees");
+  ASSERT_FALSE(m.asset.clips.empty());
+  RetargetOptions without;
+  without.reachLean = false;
+  auto a = Retargeter::Create(m.character, m.character, {});
+  auto b = Retargeter::Create(m.character, m.character, without);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const AnimationClip& clip = m.asset.clips[0];
+  std::vector<Transform> source(m.character.skeleton.jointCount()),
+      outA(source.size()), outB(source.size());
+  const int frames = clip.frameCount();
+  ASSERT_GT(frames, 100);
+  for (int f = 0; f < frames; ++f) {
+    ASSERT_TRUE(SampleClip(m.character.skeleton, clip, f / clip.frameRate, source).ok());
+    ASSERT_TRUE((*a)->Retarget(source, outA, 1.0f / clip.frameRate).ok());
+    ASSERT_TRUE((*b)->Retarget(source, outB, 1.0f / clip.frameRate).ok());
+    for (size_t j = 0; j < source.size(); ++j) {
+      ASSERT_EQ(outA[j].rotation, outB[j].rotation) << "frame " << f << " joint " << j;
+      ASSERT_EQ(outA[j].translation, outB[j].translation) << "frame " << f << " joint " << j;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace egomap
