@@ -1,7 +1,7 @@
 // The reach lean (engine/reach_lean.h, docs/choices.md "Reach lean"): the angle against a
 // hand-computed one, the rate limit, and on retargeted clips: a short-armed body sitting with its
-// hands on its knees keeps contacts with the lean that it loses without, and source = target never
-// leans.
+// hands on its knees keeps contacts with the lean that it loses without, a body whose forearms
+// rest on its thighs upright keeps them there, and source = target never leans.
 #include "engine/reach_lean.h"
 
 #include <gtest/gtest.h>
@@ -57,6 +57,24 @@ TEST(ReachLean, NoTurnWithinReachOrForAStraightSourceArm) {
   EXPECT_EQ(lean.Angle(), 0.0f);
 }
 
+// Upright the target is 0.781 m from the shoulder. With the reach 0.781 / 1.045 it lies 4.5 %
+// beyond it, halfway through the 3-6 % band: half the turn that brings it within 0.97 x reach
+// (sin a = (0.61 - (0.97 x reach)^2) / 0.6). Within 3 % of the reach: no turn at all.
+TEST(ReachLean, TargetsJustBeyondTheReachLeanLess) {
+  ReachLean lean = SimpleLean();
+  const float upright = std::sqrt(0.61f);
+  float reach = upright / 1.045f;
+  lean.arms[0].reach = reach;
+  const float allowed = kLeanExtension * reach;
+  EXPECT_NEAR(lean.Angle(), 0.5f * std::asin((0.61f - allowed * allowed) / 0.6f), 1e-4f);
+  lean.arms[0].reach = upright / 1.029f;
+  EXPECT_EQ(lean.Angle(), 0.0f);
+  lean.arms[0].reach = upright / 1.061f;
+  reach = lean.arms[0].reach;
+  EXPECT_NEAR(lean.Angle(),
+              std::asin((0.61f - kLeanExtension * reach * kLeanExtension * reach) / 0.6f), 1e-5f);
+}
+
 TEST(ReachLean, OutOfReachTakesTheClosestTurn) {
   // Target 3 m ahead: every turn up to 90 degrees comes closer; the largest allowed is closest.
   ReachLean lean = SimpleLean();
@@ -90,39 +108,66 @@ Motion LoadMotion(const char* name) {
   return m;
 }
 
-// shortArms_00 of the body sweep (arms 0.45 m against a hand target 0.62 m from the shoulder):
-// with the lean its hands and forearms reach the thighs on the skin, without it none does
-// (measured: 37 of 60 contacts against 0; the baseline keeps 0).
-TEST(ReachLean, ShortArmedBodyReachesItsKneesWithTheLeanOnly) {
+// sitting_hands_on_knees onto a body of the sweep, with and without the lean: the skin contacts
+// kept (egocentric, and the baseline's).
+struct SittingKept {
+  int withLean = 0, without = 0, baseline = 0, measured = 0;
+};
+SittingKept ScoreSitting(const std::string& bodyName) {
+  SittingKept out;
   Motion m = LoadMotion("sitting_hands_on_knees");
-  ASSERT_FALSE(m.asset.clips.empty());
+  EXPECT_FALSE(m.asset.clips.empty());
+  if (m.asset.clips.empty()) return out;
   auto clip = PrepareSweepClip("sitting_hands_on_knees", m.character, &m.asset,
                                m.asset.clips[0], 3);
-  ASSERT_TRUE(clip.ok()) << clip.message();
+  EXPECT_TRUE(clip.ok()) << clip.message();
+  const std::vector<SweepBody> bodies = SweepBodies(3);
   const SweepBody* body = nullptr;
-  const std::vector<SweepBody> bodies = SweepBodies(1);
   for (const SweepBody& b : bodies)
-    if (b.bodyClass == "shortArms") body = &b;
-  ASSERT_NE(body, nullptr);
+    if (b.name == bodyName) body = &b;
+  EXPECT_NE(body, nullptr) << bodyName;
+  if (!clip.ok() || body == nullptr) return out;
   auto asset = GenerateCharacter(body->measurements, GeneratorOptions{body->name});
-  ASSERT_TRUE(asset.ok()) << asset.message();
+  EXPECT_TRUE(asset.ok()) << asset.message();
   auto target = BuildCharacter(*asset, {});
-  ASSERT_TRUE(target.ok()) << target.message();
+  EXPECT_TRUE(target.ok()) << target.message();
   auto surface = ContactSurface::Create(*target, &*asset);
-  ASSERT_TRUE(surface.ok()) << surface.message();
+  EXPECT_TRUE(surface.ok()) << surface.message();
+  if (!surface.ok()) return out;
   RetargetOptions withLean, without;
   without.reachLean = false;
   auto leaned = ScoreSweepTarget(*clip, *target, &*surface, {}, withLean);
   auto upright = ScoreSweepTarget(*clip, *target, &*surface, {}, without);
-  ASSERT_TRUE(leaned.ok() && upright.ok());
-  const SkinContactSummary& a = leaned->egocentric.skin;
-  const SkinContactSummary& b = upright->egocentric.skin;
+  EXPECT_TRUE(leaned.ok() && upright.ok());
+  if (!leaned.ok() || !upright.ok()) return out;
+  out.withLean = leaned->egocentric.skin.kept;
+  out.without = upright->egocentric.skin.kept;
+  out.baseline = leaned->baseline.skin.kept;
+  out.measured = leaned->egocentric.skin.measured;
   std::printf("sitting_hands_on_knees onto %s: kept %d of %d with the lean, %d without, baseline %d\n",
-              body->name.c_str(), a.kept, a.measured, b.kept, leaned->baseline.skin.kept);
-  ASSERT_GT(a.measured, 40);
-  EXPECT_GE(a.kept, a.measured / 2);
-  EXPECT_LE(b.kept, b.measured / 10);
-  EXPECT_GE(a.kept, leaned->baseline.skin.kept);
+              bodyName.c_str(), out.withLean, out.measured, out.without, out.baseline);
+  return out;
+}
+
+// shortArms_00 (arms 0.45 m against a hand target 0.62 m from the shoulder): with the lean its
+// hands and forearms reach the thighs on the skin, without it none does (measured: 37 of 60
+// contacts against 0; the baseline keeps 0).
+TEST(ReachLean, ShortArmedBodyReachesItsKneesWithTheLeanOnly) {
+  const SittingKept k = ScoreSitting("shortArms_00");
+  ASSERT_GT(k.measured, 40);
+  EXPECT_GE(k.withLean, k.measured / 2);
+  EXPECT_LE(k.without, k.measured / 10);
+  EXPECT_GE(k.withLean, k.baseline);
+}
+
+// child_02: the straight arm ends 1-2 % of the reach short of the hand target, and the forearms
+// rest on the thighs (56 of 60 contacts kept upright). A lean there bent the arms and lifted the
+// forearms off (30 of 60); the lean leaves it upright.
+TEST(ReachLean, ForearmsRestingOnTheThighsStayThere) {
+  const SittingKept k = ScoreSitting("child_02");
+  ASSERT_GT(k.measured, 40);
+  EXPECT_GE(k.without, k.measured * 9 / 10);
+  EXPECT_GE(k.withLean, k.without);
 }
 
 // Source = target: the source arm's own extension bounds the target's, so nothing leans and the

@@ -15,13 +15,24 @@ float Shortfall(const ReachLean& lean, const ReachLeanArm& arm, float angle, flo
   return glm::length(arm.handTargetWorld - shoulder) - allowed;
 }
 
-// The arm's own smallest turn: the first one within its allowed distance, or, where none is, the
-// first that reaches the closest distance any turn gives (so the angle grows continuously as the
-// target comes within reach).
+float SmallestAngle(const ReachLean& lean, const ReachLeanArm& arm, float allowed);
+
+// The arm's angle: none within its allowed distance, else the smallest turn scaled by how far the
+// hand falls short of the full reach upright.
 float ArmAngle(const ReachLean& lean, const ReachLeanArm& arm) {
   if (!(arm.reach > 0.0f) || !(arm.legShare > 0.0f)) return 0.0f;
   float allowed = std::max(kLeanExtension, arm.sourceExtension) * arm.reach;
   if (Shortfall(lean, arm, 0.0f, allowed * (1.0f + 1e-5f)) <= 0.0f) return 0.0f;
+  // Only as much as the hand falls short of the full reach upright (reach_lean.h).
+  const float need = Smoothstep(kLeanBeyondFrom, kLeanBeyondFull,
+                                Shortfall(lean, arm, 0.0f, arm.reach) / arm.reach);
+  if (!(need > 0.0f)) return 0.0f;
+  return need * SmallestAngle(lean, arm, allowed);
+}
+
+// The first turn within `allowed`, or, where none is, the first that reaches the closest distance
+// any turn gives (so the angle grows continuously as the target comes within reach).
+float SmallestAngle(const ReachLean& lean, const ReachLeanArm& arm, float allowed) {
   constexpr int kSteps = 24;
   float closest = Shortfall(lean, arm, 0.0f, 0.0f);
   for (int k = 1; k <= kSteps; ++k)

@@ -28,14 +28,23 @@ struct ReachLean {
 
   // Per arm, the smallest forward turn in [0, maxAngle] that brings its hand target within
   // max(kLeanExtension, sourceExtension) x reach of its shoulder, or, where no turn does, the
-  // smallest turn that comes closest, times the arm's legShare; the larger of the two arms'.
-  // 0 when both are within reach. Continuous in its inputs.
+  // smallest turn that comes closest, times the arm's legShare and times
+  // smoothstep(kLeanBeyondFrom, kLeanBeyondFull) of how far upright the target lies beyond the
+  // full reach (share of the reach); the larger of the two arms'. 0 when both are within reach.
+  // Continuous in its inputs.
   float Angle() const;
 };
 
 // The share of the reach a target may need before the trunk leans: the limb IK's soft reach band
 // starts near full extension (docs/planes-and-ik.md).
 constexpr float kLeanExtension = 0.97f;
+// A hand target beyond the full reach upright by less than 3 % of it gets no lean, from 6 % the
+// whole one (smoothstep between): the straight arm ends that little short along the thigh and
+// the forearm rests on it, where the lean bends the arm and the elbow swings out toward its
+// target, lifting the forearm off (child_02 of the body sweep: 1-2 % beyond, 56 -> 30 of 60
+// contacts with a lean; the short-armed and stocky bodies that need one are 8-18 % beyond).
+constexpr float kLeanBeyondFrom = 0.03f;
+constexpr float kLeanBeyondFull = 0.06f;
 
 // The source hand's gap to the leg capsules (share of the source height) over which the leg share
 // fades from full to none: a hand resting on the thigh leans the trunk, a hand swinging past it
