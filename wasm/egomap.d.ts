@@ -85,6 +85,9 @@ export interface RetargetOptions {
   /** Legs far from every element follow the base retarget ("Legs away from contact") (default
    * true; CLI --no-legs-follow). */
   legsFollowSource: boolean;
+  /** The trunk leans forward when a hand's target is beyond the arm's reach ("Reach lean")
+   * (default true; CLI --no-reach-lean). */
+  reachLean: boolean;
   /** The paper's plain method: every extension off, one pass on the base pose (PaperOptions)
    * (default false; CLI --paper). */
   paper: boolean;

@@ -91,8 +91,15 @@ async function characters(egomap) {
   // The foot planting acts only where a source foot plants and lifts.
   const stepMotion = load('foot_touching_knee');
   const stepClip = egomap.remapClip(stepMotion, 0, source);
-  return { source, target, clip, stepClip,
-    free: () => [a, b, source, target, motion, clip, stepMotion, stepClip].forEach((o) => o.delete()) };
+  // The reach lean acts only where a hand rests on a leg beyond the arm's reach: the alien's
+  // hands on its knees (the child reaches them upright).
+  const sitMotion = load('sitting_hands_on_knees');
+  const sitClip = egomap.remapClip(sitMotion, 0, source);
+  const d = asset('alien');
+  const sitTarget = egomap.buildCharacter(d, { name: 'alien' });
+  return { source, target, clip, stepClip, sitClip, sitTarget,
+    free: () => [a, b, d, source, target, sitTarget, motion, clip, stepMotion, stepClip, sitMotion,
+      sitClip].forEach((o) => o.delete()) };
 }
 
 test('every option can be set from JS and reaches the core', { skip:
@@ -101,8 +108,8 @@ async () => {
   const egomap = await loadEgomap();
   const c = await characters(egomap);
   try {
-    const pose = (options, clip = c.clip) => {
-      const r = egomap.createRetargeter(c.source, c.target, options);
+    const pose = (options, clip = c.clip, target = c.target) => {
+      const r = egomap.createRetargeter(c.source, target, options);
       try {
         // Every frame up to 60 % of the clip, in order, compared over all of them: the foot planting
         // acts only on a foot it has seen planted and lifted.
@@ -135,13 +142,16 @@ async () => {
     const changed = { epsilon: 0.05, passes: 1, passStep: 1, importanceCutoff: 0.01,
       mode: 'baseline', debug: true,
       ...flipped(['usePlanes', 'surfaceGap', 'trunkClearance', 'contactAnchor', 'armPair',
-        'effectorExtent', 'footPlanting', 'legsFollowSource', 'paper']) };
+        'effectorExtent', 'footPlanting', 'legsFollowSource', 'reachLean', 'paper']) };
     assert.deepEqual(Object.keys(changed).sort(), egomap.optionInfos.map((o) => o.name).sort());
+    const sitReference = pose({}, c.sitClip, c.sitTarget);
     for (const [name, value] of Object.entries(changed)) {
       const onStep = name in stepOptions;
+      const onSit = name === 'reachLean';
       const others = onStep ? stepOptions[name] : {};
-      const got = pose({ ...others, [name]: value }, onStep ? c.stepClip : c.clip);
-      const base = onStep ? stepReference[name] : reference;
+      const got = onSit ? pose({ [name]: value }, c.sitClip, c.sitTarget)
+        : pose({ ...others, [name]: value }, onStep ? c.stepClip : c.clip);
+      const base = onStep ? stepReference[name] : onSit ? sitReference : reference;
       const expected = { ...egomap.defaultOptions(), ...others, [name]: value };
       // The retargeter holds the options in effect: `paper` turns the extensions off
       // (PaperOptions), so only its own field is compared.
