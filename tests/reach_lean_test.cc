@@ -95,6 +95,15 @@ TEST(ReachLean, TurnsAtMostItsRate) {
               0.3f - 2 * step + 1e-4f, 1e-7f);
 }
 
+// On by default, off in the paper's plain method (PaperOptions).
+TEST(ReachLean, OnByDefaultOffInThePaperMethod) {
+  EXPECT_TRUE(RetargetOptions().reachLean);
+  RetargetOptions paper;
+  paper.paper = true;
+  EXPECT_FALSE(PaperOptions(paper).reachLean);
+  EXPECT_TRUE(PaperOptions(RetargetOptions()).reachLean);
+}
+
 struct Motion {
   Asset asset;
   Character character;
