@@ -172,6 +172,37 @@ TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
   EXPECT_EQ(gAllocations.load() - before, 0);
 }
 
+// The reach lean (reach_lean.h) on the shipped sitting_hands_on_knees onto the alien, hands on the
+// knees: the trunk leans (the output differs from the one without it), re-posed in the second
+// pass, with no allocation.
+TEST(Retargeter, NoHeapAllocationPerFrameWithTheReachLean) {
+  auto motion =
+      LoadAsset(test::ReadBytes(test::SourcePath("assets/motions/sitting_hands_on_knees.glb")), {});
+  auto alien = LoadAsset(test::ReadBytes(test::SourcePath("assets/characters/alien.glb")), {});
+  ASSERT_OK(motion);
+  ASSERT_OK(alien);
+  auto source = BuildCharacter(*motion, {});
+  auto target = BuildCharacter(*alien, {});
+  ASSERT_OK(source);
+  ASSERT_OK(target);
+  RetargetOptions upright;
+  upright.reachLean = false;
+  auto r = Retargeter::Create(*source, *target, {});
+  auto s = Retargeter::Create(*source, *target, upright);
+  ASSERT_OK(r);
+  ASSERT_OK(s);
+  std::vector<Transform> pose(source->skeleton.jointCount());
+  std::vector<Transform> out(target->skeleton.jointCount()), outUpright(out.size());
+  ASSERT_OK(SampleClip(source->skeleton, motion->clips[0], 80.0f / 30.0f, pose));  // on the knees
+  ASSERT_OK((*r)->Retarget(pose, out));
+  ASSERT_OK((*s)->Retarget(pose, outUpright));
+  const int spine = target->humanoid[HumanBone::kSpine];
+  EXPECT_GT(AngleOf(glm::inverse(out[spine].rotation) * outUpright[spine].rotation), 0.1f);
+  long before = gAllocations.load();
+  for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
+  EXPECT_EQ(gAllocations.load() - before, 0);
+}
+
 // The skin contact metric (skin_contacts.h) on the same folded arms onto the child's skin: no
 // allocation per measured frame once the evaluator exists, and the frame has contacts to measure.
 TEST(Retargeter, NoHeapAllocationPerFrameInTheSkinContactMetric) {
