@@ -93,6 +93,10 @@ TEST(ReachLean, TurnsAtMostItsRate) {
   EXPECT_NEAR(StepReachLean(0.0f, 1.0f / 30.0f, &state), 0.3f - 2 * step, 1e-7f);
   EXPECT_NEAR(StepReachLean(0.3f - 2 * step + 1e-4f, 1.0f / 30.0f, &state),
               0.3f - 2 * step + 1e-4f, 1e-7f);
+  // Not finite: toward none.
+  EXPECT_NEAR(StepReachLean(std::nanf(""), 1.0f / 30.0f, &state), 0.3f - 3 * step + 1e-4f, 1e-6f);
+  ReachLeanState fresh;
+  EXPECT_EQ(StepReachLean(std::nanf(""), 1.0f / 30.0f, &fresh), 0.0f);
 }
 
 // On by default, off in the paper's plain method (PaperOptions).

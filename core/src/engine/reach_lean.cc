@@ -63,6 +63,7 @@ float ReachLean::Angle() const {
 }
 
 float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state) {
+  if (!std::isfinite(wanted)) wanted = 0.0f;
   if (!state->have) {
     state->angle = wanted;
     state->have = true;

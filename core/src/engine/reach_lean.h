@@ -46,6 +46,10 @@ constexpr float kLeanExtension = 0.97f;
 constexpr float kLeanBeyondFrom = 0.03f;
 constexpr float kLeanBeyondFull = 0.06f;
 
+// The hand's importance share on the leg capsules over which its lean ramps from none to full.
+constexpr float kLeanLegShareFrom = 0.6f;
+constexpr float kLeanLegShareFull = 0.9f;
+
 // The source hand's gap to the leg capsules (share of the source height) over which the leg share
 // fades from full to none: a hand resting on the thigh leans the trunk, a hand swinging past it
 // (CMU 01_01, walking) does not. The leg gate's contact band (leg_contact.h).
@@ -67,7 +71,7 @@ struct ReachLeanState {
   bool have = false;
 };
 // One frame: `wanted` approached at kLeanRadiansPerSecond from the state's angle; the first frame
-// after a reset takes `wanted`.
+// after a reset takes `wanted`. A wanted angle that is not finite counts as none.
 float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state);
 
 }  // namespace egomap

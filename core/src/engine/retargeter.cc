@@ -676,7 +676,7 @@ bool Retargeter::Impl::LeanToReach() {
                                          sourcePose.positionWorld[Index(root)]) / sourceReach
                            : 1.0f;
     const int hand = 2 * a + 1;
-    // The importance share on the legs, ramped from 0.6 to 0.9, times the source hand's contact.
+    // The importance share on the legs, ramped, times the source hand's contact.
     float onLegs = 0.0f, gap = 3.4e38f;
     const float radius = options.surfaceGap ? sourceJointRadius[hand] : 0.0f;
     for (LimbSegment s : legs) {
@@ -693,7 +693,8 @@ bool Retargeter::Impl::LeanToReach() {
     // A source arm hanging straight is as long as it is: its hand lies where that length puts it
     // (walking, the hands by the thighs), not where it reaches for a contact.
     const float bent = 1.0f - Smoothstep(kLeanStraightFrom, kLeanStraight, arm.sourceExtension);
-    arm.legShare = glm::clamp((share - 0.6f) / 0.3f, 0.0f, 1.0f) * contact * bent;
+    arm.legShare = glm::clamp((share - kLeanLegShareFrom) / (kLeanLegShareFull - kLeanLegShareFrom),
+                              0.0f, 1.0f) * contact * bent;
   }
   const float angle = StepReachLean(lean.Angle(), frameSeconds, &leanState);
   if (!(angle > 0.0f)) return false;
