@@ -167,6 +167,38 @@ TEST(ContactAnchor, ContinuousWhereTheNearestElementChanges) {
   EXPECT_GT(largestStep, 0.0f);
 }
 
+// With the effector extent the source gap of an entry is |v| minus the hand's extent toward the
+// element, capped at the limb radius r_J = 0.03: the fingers' 0.15 m toward the triangle (|v|
+// 0.05) would make its gap -0.10 and win the soft minimum; capped, its gap is 0.02 and the capsule
+// the palm rests on (|v| 0.035, palm extent 0.025: gap 0.01) is the anchored element. Soft-minimum
+// weights exp(-(g - 0.01) / 0.005) - exp(-6): triangle exp(-2) - exp(-6), capsule 1 - exp(-6).
+TEST(ContactAnchor, EffectorExtentCappedAtTheLimbRadius) {
+  const std::array<float, kEgocentricJointCount> radius{0.05f, 0.03f, 0.05f, 0.03f,
+                                                        0.06f, 0.04f, 0.06f, 0.04f};
+  Fixture f;
+  f.Use(kHand, kTriangle, 0.05f, {0, 0.5f, 0.03f});
+  f.coordinates.debug[kHand][kTriangle].limbExtent = 0.15f;
+  f.Use(kHand, kCapsule, 0.035f, {0, 1.6f, 0.5f});
+  f.coordinates.debug[kHand][kCapsule].limbExtent = 0.025f;
+  f.targets.positionWorld[kHand] = {0, 0.5f, 0.08f};
+  AnchorContacts stage = f.Stage();
+  stage.sourceJointRadius = &radius;
+  stage.entryLimbExtent = true;
+  ASSERT_OK(stage.Run());
+  EXPECT_EQ(f.report.joints[kHand].element, kCapsule);
+  EXPECT_FLOAT_EQ(f.report.joints[kHand].weight, 1.0f);
+  const float floorWeight = std::exp(-6.0f);
+  const float wTriangle = std::exp(-2.0f) - floorWeight, wCapsule = 1.0f - floorWeight;
+  const glm::vec3 radial = glm::vec3(0, -0.5f, -0.42f);  // blend - axis point (0, 1, 0.5)
+  const float have = glm::length(radial);
+  const glm::vec3 capsuleShift = (0.6f - have) / have * radial;
+  const glm::vec3 triangleShift(0, 0, -0.05f);
+  const glm::vec3 expected = glm::vec3(0, 0.5f, 0.08f) + (wTriangle * triangleShift +
+                                                          wCapsule * capsuleShift) /
+                                                             (wTriangle + wCapsule);
+  EXPECT_NEAR(glm::length(f.targets.positionWorld[kHand] - expected), 0.0f, 1e-6f);
+}
+
 // Elbows and knees are left alone unless asked (contact_anchor.h).
 TEST(ContactAnchor, MidJointsOnlyWhenAsked) {
   Fixture f;

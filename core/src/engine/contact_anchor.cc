@@ -95,8 +95,13 @@ Status AnchorContacts::Run() const {
         gap[e] = 3.4e38f;
         if (!(targets->normalizedImportance[j][e] > 0.0f)) continue;
         const EgocentricCoordinateDebug& debug = coordinates->debug[j][e];
-        const float extent = entryLimbExtent && sourceJointRadius != nullptr ? debug.limbExtent
-                                                                             : radius;
+        // The extent is a support function: toward an element the fingers point past it reads
+        // the plane through the fingertip, a gap of -10 cm to a triangle the hand does not touch,
+        // which would win the soft minimum; capped at the limb radius it keeps only the thinner
+        // sides, the palm's (docs/choices.md "Effector extent in the anchor").
+        const float extent = entryLimbExtent && sourceJointRadius != nullptr
+                                 ? std::min(debug.limbExtent, radius)
+                                 : radius;
         gap[e] = glm::length(debug.displacementWorld) - extent;
         if (gap[e] < nearest) {
           nearest = gap[e];

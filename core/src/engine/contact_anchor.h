@@ -39,7 +39,8 @@ struct AnchorContacts {
   // |v| - r_J, as in the surface-gap denormalisation. Null: |v|.
   const std::array<float, kEgocentricJointCount>* sourceJointRadius = nullptr;
   // With sourceJointRadius: the source gap of each entry takes the limb extent the coordinates
-  // used (EgocentricCoordinateDebug::limbExtent: a hand's or foot's extent toward the element).
+  // used (EgocentricCoordinateDebug::limbExtent: a hand's or foot's extent toward the element)
+  // where it is below the limb radius, the radius elsewhere.
   bool entryLimbExtent = false;
   float sourceHeight = 0.0f;
   // Full anchoring where the smallest source gap is at most this share of the source height, none
