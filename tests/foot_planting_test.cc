@@ -247,7 +247,8 @@ TEST(FootPlanting, LegGateKeepsTheFootOnTheKnee) {
 // feet a third as far off the floor as the baseline's (measured 0.94-1.07 % of the height against
 // 3.2-4.0 %), never more than 0.5 cm below it, and sliding no more than the source's own feet
 // (scaled), less than the baseline's. The holding keeps the source's creep by design (source =
-// target must give the motion back), so the slide is the source's: 0.039 heights/s on this clip.
+// target must give the motion back), so the slide is at most the source's (0.039 heights/s on
+// this clip): the least of its step and the base retarget's.
 TEST(FootPlanting, PlantedFeetStayOnTheFloorOnCmu0101) {
   EGOMAP_REQUIRE_SHARED_DATA();
   const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
@@ -314,6 +315,30 @@ TEST(FootPlanting, PlantedFeetSlideNoMoreThanTheBaselineOnCmu0503) {
     EXPECT_GT(r.egocentric.plantedSamples, 100) << path;
     EXPECT_LE(r.egocentric.slidePerSecond, r.baseline.slidePerSecond) << path;
     EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << path;
+  }
+}
+
+// CMU 01_01 (jumps, turns) onto the real rigs whose planted feet slid more than the baseline's
+// (as `egomap eval --max-frames 240` samples it; measured then, egocentric / baseline H/s:
+// CesiumMan 0.0179 / 0.0176, RiggedFigure 0.0356 / 0.0219, valid_White_F 0.0232 / 0.0213,
+// valid_White_M 0.0328 / 0.0284). Three causes: a toe held while its heel lifts was turned about
+// the heel (8 cm off its hold onto RiggedFigure), a heel coming down beside a held toe was held
+// where the unheld pose put it, and the hold carried the source's creep, which the base
+// retarget's feet do less of on these rigs. Measured now 0.0130, 0.0144, 0.0165, 0.0125.
+TEST(FootPlanting, PlantedFeetSlideLessThanTheBaselineOnCmu0101OntoRealRigs) {
+  EGOMAP_REQUIRE_SHARED_DATA();
+  const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
+  ASSERT_FALSE(m.clips.empty());
+  const Character source = Build(m);
+  AnimationClip clip = m.clips[0];
+  clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+  for (const char* name : {"khronos_CesiumMan", "khronos_RiggedFigure", "valid_White_F_2_Busi",
+                           "valid_White_M_2_Medi"}) {
+    const FeetResult r = MeasureFeetOnto(source, clip, test::SharedData(std::string("characters/") + name + ".glb"));
+    EXPECT_GT(r.egocentric.plantedSamples, 100) << name;
+    EXPECT_LT(r.egocentric.slidePerSecond, r.baseline.slidePerSecond) << name;
+    EXPECT_LT(r.egocentric.maxDepthBelowFloor, 0.005f) << name;
+    EXPECT_LT(r.egocentric.meanPlantedHeight, r.baseline.meanPlantedHeight) << name;
   }
 }
 

@@ -24,6 +24,14 @@ constexpr float kStraightLegHint = 0.1f;
 
 glm::vec3 Horizontal(const glm::vec3& v, const glm::vec3& up) { return v - glm::dot(v, up) * up; }
 
+// The point of the segment [a, b] nearest the origin (continuous in a and b; a where a = b).
+glm::vec3 LeastOnSegment(const glm::vec3& a, const glm::vec3& b) {
+  const glm::vec3 ab = b - a;
+  const float length2 = glm::dot(ab, ab);
+  if (!(length2 > 0.0f)) return a;
+  return a + std::max(0.0f, std::min(1.0f, -glm::dot(a, ab) / length2)) * ab;
+}
+
 FootContactPoint PointOn(const Character& c, int joint, glm::vec3 restWorld) {
   FootContactPoint p;
   p.joint = joint;
@@ -239,7 +247,8 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
                            : 0.0f;
     const bool planted = ContactPlanted(st.planted, height, speed, hs, options);
     float fade = 0.0f;
-    const glm::vec3 horizontal = HorizontalCorrection(planted, s, t, &st, &fade);
+    const glm::vec3 horizontal = HorizontalCorrection(planted, s, baseContactWorld[side][k], t,
+                                                      state->points[side][1 - k], &st, &fade);
     // The floor as an element, on the sole: the source sole's height above its floor, scaled,
     // above the target's floor (the same for heel and toe: the foot keeps the pitch the rotation
     // transfer gave it; turning it to the heel and toe heights turned the feet off the source's
@@ -250,6 +259,7 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
     st.planted = planted;
     st.correctionWorld = horizontal;
     st.previousSourceWorld = s;
+    st.previousBaseWorld = baseContactWorld[side][k];
     // Float noise (1e-7 m where source = target) is not a correction: the first kDeadBand of
     // the height is taken off every move, continuously, so the identity stays exact.
     // The hold is weighted by the leg's hold contact, the floor by its contact: a leg gated in by
@@ -261,14 +271,16 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
     goal.currentWorld[k] = t;
     goal.goalWorld[k] = t + move;
     goal.moved = goal.moved || length > dead;
-    goal.plantWeight = std::max(goal.plantWeight, holdWeight[side] * (planted ? 1.0f : fade));
+    goal.holdWeight[k] = holdWeight[side] * (planted ? 1.0f : fade);
+    goal.plantWeight = std::max(goal.plantWeight, goal.holdWeight[k]);
     goal.floorMove = legWeight[side] * glm::dot(vertical, upT);
   }
   return goal;
 }
 
 glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceWorld,
-                                          const glm::vec3& pointWorld, ContactPointState* st,
+                                          const glm::vec3& baseWorld, const glm::vec3& pointWorld,
+                                          const ContactPointState& partner, ContactPointState* st,
                                           float* fade) const {
   const glm::vec3 upS = source->upWorld, upT = target->upWorld;
   // The fading correction of an earlier release: what a new plant starts from.
@@ -280,12 +292,24 @@ glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceW
   }
   if (planted) {
     if (!st->planted) {
-      st->sourceAtPlantWorld = sourceWorld;
-      st->targetAtPlantWorld = pointWorld + fading;
+      // A point planting beside a held one (the heel coming down on a planted toe) starts where
+      // the held foot carries it: from the pose's own point the foot turned about the other and
+      // the toe missed its hold by 2 cm (CMU 01_01 onto valid_White_F).
+      st->heldWorld = pointWorld + (partner.planted ? partner.correctionWorld : fading);
+    } else {
+      // The hold keeps the planted foot's creep, not more: the least step between the source's
+      // (scaled, turned into the target's facing) and the base retarget's. Both are the motion
+      // back where source = target or the target is the source scaled, so the invariants hold;
+      // where they differ the foot does the lesser. The source's alone slid more than the
+      // baseline on CMU 01_01 onto valid_White_F (0.0218 against 0.0213 heights/s): the
+      // baseline's feet creep less than the source's there.
+      const glm::vec3 sourceStep =
+          strideRatio * (facingSourceToTarget * Horizontal(sourceWorld - st->previousSourceWorld, upS));
+      const glm::vec3 baseStep = Horizontal(baseWorld - st->previousBaseWorld, upT);
+      st->heldWorld += LeastOnSegment(sourceStep, baseStep);
     }
-    const glm::vec3 creep = facingSourceToTarget * Horizontal(sourceWorld - st->sourceAtPlantWorld, upS);
     st->releaseLeft = 0.0f;
-    return Horizontal(st->targetAtPlantWorld + strideRatio * creep - pointWorld, upT);
+    return Horizontal(st->heldWorld - pointWorld, upT);
   }
   if (st->planted) {
     // Released this frame: the last correction fades out from here.
@@ -300,7 +324,11 @@ glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceW
 PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals) const {
   const glm::vec3 upT = target->upWorld;
   const float ht = target->height;
-  // The heel moved to its goal, the foot turned so the toe follows.
+  // The foot turned so the heel-to-toe line follows its goals, about the held point: the heel,
+  // or the toe where it is held and the heel is not (a heel lifting off the floor). About the
+  // heel alone, a planted toe went round with the heel's unheld motion: CMU 01_01 onto
+  // khronos_RiggedFigure missed its held toe by up to 8 cm, slide 0.036 against the baseline's
+  // 0.022 heights/s. The pivot moves between the two with the hold weights, so it is continuous.
   AnkleGoals out;
   for (int side = 0; side < 2; ++side) {
     const FootGoal& goal = (*goals)[side];
@@ -315,7 +343,10 @@ PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals) co
     const glm::vec3 to = goal.goalWorld[1] - goal.goalWorld[0];
     if (glm::length(from) > 1e-6f * ht && glm::length(to) > 1e-6f * ht)
       out.footTurn[side] = RotationBetween(glm::normalize(from), glm::normalize(to));
-    out.ankleGoal[side] = goal.goalWorld[0] + out.footTurn[side] * (ankle - goal.currentWorld[0]);
+    const float toePivot = goal.holdWeight[1] * (1.0f - goal.holdWeight[0]);
+    const glm::vec3 pivotNow = glm::mix(goal.currentWorld[0], goal.currentWorld[1], toePivot);
+    const glm::vec3 pivotGoal = glm::mix(goal.goalWorld[0], goal.goalWorld[1], toePivot);
+    out.ankleGoal[side] = pivotGoal + out.footTurn[side] * (ankle - pivotNow);
   }
   // The floor holds the sole (SoleLifts). The hips rise by the largest lift of a foot that
   // carries the body (its source sole near the floor): a straight standing leg shortened by 2.7 cm

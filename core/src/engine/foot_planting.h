@@ -10,9 +10,10 @@
 //   2; the sole never goes further under the floor than the source's does (SoleLifts).
 // - Planting: a heel or toe is planted while it is low and slow on the source (hysteresis: it
 //   enters below plantHeight / plantSpeed and leaves above releaseHeight / releaseSpeed). While
-//   planted its horizontal position on the target moves from where it was at the plant by the
-//   source point's displacement since then times the stride ratio: 0 on a still source foot, the
-//   source's own creep scaled, so source = target and a uniformly scaled target are unchanged.
+//   planted its horizontal position on the target moves from where it was at the plant, each
+//   frame by the shorter of the source point's step times the stride ratio and the base
+//   retarget's point's step (the least of the segment between them): 0 on a still source foot;
+//   both are the motion back where source = target or the target is the source scaled.
 //   The hold is on the solved point, so the leg gate's fade does not move a planted foot; it
 //   gives way where the leg's ankle touches an element or a hand or the other foot touches the
 //   leg (holdWeight).
@@ -86,8 +87,8 @@ inline bool ContactPlanted(bool wasPlanted, float height, float speed, float sou
 // Per contact point, carried from frame to frame.
 struct ContactPointState {
   glm::vec3 previousSourceWorld{0.0f};
-  glm::vec3 sourceAtPlantWorld{0.0f};
-  glm::vec3 targetAtPlantWorld{0.0f};
+  glm::vec3 previousBaseWorld{0.0f};  // the point on the base retarget's pose
+  glm::vec3 heldWorld{0.0f};          // where the hold is (horizontally) while planted
   glm::vec3 releaseCorrectionWorld{0.0f};  // horizontal correction when released
   glm::vec3 correctionWorld{0.0f};         // horizontal correction applied this frame
   float releaseLeft = 0.0f;                // seconds of the release fade left
@@ -121,6 +122,10 @@ struct PlantFeet {
   const FootContactPoints* sourcePoints = nullptr;
   const FootContactPoints* targetPoints = nullptr;
   Span<const glm::mat4> sourceGlobalWorld;
+  // The heel and toe points ([side][heel, toe], ComputeFootContactPoints) on the base retarget's
+  // pose (METHOD.md section 6), before the egocentric stages: the hold's other measure of a
+  // planted foot's motion (HorizontalCorrection).
+  std::array<std::array<glm::vec3, 2>, 2> baseContactWorld{};
   float frameSeconds = 1.0f / 30.0f;
   float hipsHeightRatio = 1.0f;  // vertical scale (the floor distance)
   float strideRatio = 1.0f;      // horizontal scale (the planted creep)
@@ -165,6 +170,7 @@ struct PlantFeet {
     std::array<glm::vec3, 2> goalWorld;
     bool moved = false;
     float plantWeight = 0.0f;  // 1 planted, fading to 0 over the release (the hips drop's weight)
+    std::array<float, 2> holdWeight{{0.0f, 0.0f}};  // the same, per heel and toe
     float floorMove = 0.0f;    // how far the floor moves the foot up (the hips follow)
   };
   // Per foot: the ankle's goal and the foot's world turn; the hips' rise for the soles.
@@ -180,7 +186,9 @@ struct PlantFeet {
   // The steps of Run(), in order.
   FootGoal FootGoalOf(int side, FootPlantingState* next) const;
   // The planted hold, the release and its fade of one heel or toe; *fade is the release's weight.
-  glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& pointWorld,
+  // `partner` is the other point of the same foot on the previous frame.
+  glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& baseWorld,
+                                 const glm::vec3& pointWorld, const ContactPointState& partner,
                                  ContactPointState* st, float* fade) const;
   AnkleGoals AnkleGoalsOf(std::array<FootGoal, 2>* goals) const;
   float HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,

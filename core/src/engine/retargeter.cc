@@ -122,6 +122,8 @@ struct Retargeter::Impl {
   std::array<float, 2> legWeight{{1.0f, 1.0f}};
   std::array<float, 2> legContact{{1.0f, 1.0f}};
   std::array<std::array<glm::quat, 3>, 2> baseLegRotation;
+  // The target's heel and toe points on the base retarget's pose (PlantFeet::baseContactWorld).
+  std::array<std::array<glm::vec3, 2>, 2> baseFootContactWorld{};
   // Foot planting (foot_planting.h): both characters' heel and toe points and the temporal state
   // (with the leg and hold gates' and the cut detector's: Reset() clears them all).
   FootContactPoints sourceFootPoints;
@@ -336,6 +338,8 @@ Status Retargeter::Impl::RunEgocentric() {
     baseLegRotation[leg] = {targetPose.rotationWorld[Index(LimbRootBone(limb))],
                             targetPose.rotationWorld[Index(LimbMidBone(limb))],
                             targetPose.rotationWorld[Index(LimbEndBone(limb))]};
+    for (int k = 0; k < 2; ++k)
+      baseFootContactWorld[leg][k] = ContactPointWorld(targetFootPoints.points[leg][k], targetGlobal);
   }
   sourceTriangles = ComputeTriangleTests(sourceSurface);
   targetTriangles = ComputeTriangleTests(targetSurface);
@@ -428,6 +432,7 @@ Status Retargeter::Impl::PlantFeetStep() {
   plant.sourcePoints = &sourceFootPoints;
   plant.targetPoints = &targetFootPoints;
   plant.sourceGlobalWorld = sourceGlobal;
+  plant.baseContactWorld = baseFootContactWorld;
   plant.frameSeconds = frameSeconds;
   plant.hipsHeightRatio = map.hipsHeightRatio;
   plant.strideRatio = map.strideRatio;
