@@ -4,6 +4,8 @@
 // planted feet of real mocap against the baseline.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -13,6 +15,7 @@
 #include "egomap/io.h"
 #include "egomap/metrics.h"
 #include "egomap/retargeter.h"
+#include "engine/base_retarget.h"
 #include "engine/foot_planting.h"
 #include "test_util.h"
 
@@ -373,6 +376,164 @@ TEST(FootPlanting, SkeletonOnlySourceOntoItselfKeepsItsSoleDepth) {
               100 * deepest, worst);
   EXPECT_GT(deepest, 0.02f);  // the depth the floor must carry
   EXPECT_LT(worst, 1e-5f);
+}
+
+// A generated pose of `c`: each humanoid bone turned in world by `turnWorld` from its rest, every
+// other joint with its nearest humanoid ancestor, the hips then moved vertically so that the
+// lower knee's lowest point (LowestKneeHeight) is `kneeHeight` above the floor.
+std::vector<Transform> PoseFromTurns(const Character& c, const std::array<glm::quat, kHumanBoneCount>& turnWorld,
+                                     float kneeHeight) {
+  const int n = c.skeleton.jointCount();
+  std::vector<int> boneOf(n, -1);
+  for (int b = 0; b < kHumanBoneCount; ++b)
+    if (c.humanoid[static_cast<HumanBone>(b)] >= 0) boneOf[c.humanoid[static_cast<HumanBone>(b)]] = b;
+  std::vector<glm::quat> turn(n, glm::quat(1, 0, 0, 0)), world(n);
+  std::vector<Transform> local = c.restLocal;
+  for (int j = 0; j < n; ++j) {
+    const int parent = c.skeleton.parents[j];
+    EXPECT_LT(parent, j) << "joints in parent order";
+    turn[j] = boneOf[j] >= 0 ? turnWorld[boneOf[j]] : parent >= 0 ? turn[parent] : glm::quat(1, 0, 0, 0);
+    world[j] = glm::normalize(turn[j] * RotationOf(c.restGlobal[j]));
+    const glm::quat parentWorld = parent >= 0 ? world[parent] : glm::quat(1, 0, 0, 0);
+    local[j].rotation = glm::normalize(glm::inverse(parentWorld) * world[j]);
+  }
+  std::vector<glm::mat4> global(n);
+  EXPECT_OK(ComputeGlobalMatrices(c.skeleton, local, global));
+  const float knee = std::min(LowestKneeHeight(c, 0, global), LowestKneeHeight(c, 1, global)) - c.floorY;
+  const int hips = c.resolvedJoint[Index(HumanBone::kHips)];
+  const int parent = c.skeleton.parents[hips];
+  const glm::vec3 move = (kneeHeight - knee) * c.upWorld;
+  local[hips].translation +=
+      parent < 0 ? move : glm::vec3(glm::inverse(global[parent]) * glm::vec4(move, 0.0f));
+  return local;
+}
+
+glm::vec3 RestDirection(const Character& c, HumanBone from, HumanBone to) {
+  return glm::normalize(PositionOf(c.restGlobal[c.resolvedJoint[Index(to)]]) -
+                        PositionOf(c.restGlobal[c.resolvedJoint[Index(from)]]));
+}
+
+// On all fours: the torso pitched forward by `torsoPitch`, the thighs straight down, the shanks
+// back along the floor, the feet pointed (soles up), the arms reaching down and forward at
+// `armAngle` from straight down with the elbows bent 30 degrees; the knees `kneeHeight` up.
+std::vector<Transform> AllFoursPose(const Character& c, float torsoPitch, float armAngle, float kneeHeight) {
+  const glm::vec3 up = c.upWorld, forward = c.forwardWorld;
+  const glm::vec3 pitchAxis = glm::normalize(glm::cross(up, forward));  // turns up toward forward
+  std::array<glm::quat, kHumanBoneCount> turn;
+  turn.fill(glm::angleAxis(torsoPitch, pitchAxis));
+  const glm::quat shankTurn = glm::angleAxis(1.5707963f, pitchAxis);  // down -> back
+  const glm::quat footTurn = glm::angleAxis(3.1415927f, pitchAxis);   // toes back, sole up
+  for (int side = 0; side < 2; ++side) {
+    const Limb leg = side == 0 ? Limb::kLeftLeg : Limb::kRightLeg;
+    const Limb arm = side == 0 ? Limb::kLeftArm : Limb::kRightArm;
+    turn[Index(LimbRootBone(leg))] = RotationBetween(RestDirection(c, LimbRootBone(leg), LimbMidBone(leg)), -up);
+    turn[Index(LimbMidBone(leg))] = shankTurn * RotationBetween(RestDirection(c, LimbMidBone(leg), LimbEndBone(leg)), -up);
+    turn[Index(LimbEndBone(leg))] = footTurn;
+    turn[Index(side == 0 ? HumanBone::kLeftToes : HumanBone::kRightToes)] = footTurn;
+    const glm::vec3 upperDirection = glm::angleAxis(armAngle, pitchAxis) * -up;
+    const glm::vec3 lowerDirection = glm::angleAxis(armAngle + 0.5235988f, pitchAxis) * -up;
+    turn[Index(LimbRootBone(arm))] = RotationBetween(RestDirection(c, LimbRootBone(arm), LimbMidBone(arm)), upperDirection);
+    const glm::quat lower = RotationBetween(RestDirection(c, LimbMidBone(arm), LimbEndBone(arm)), lowerDirection);
+    turn[Index(LimbMidBone(arm))] = lower;
+    turn[Index(LimbEndBone(arm))] = lower;
+  }
+  return PoseFromTurns(c, turn, kneeHeight);
+}
+
+// The arm angle at which the lower hand's lowest point is `handHeight` above the floor (bisection:
+// the hand rises as the arms reach forward).
+float ArmAngleForHandHeight(const Character& c, float torsoPitch, float kneeHeight, float handHeight) {
+  float lo = 0.0f, hi = 1.4f;
+  std::vector<glm::mat4> global(c.skeleton.jointCount());
+  for (int i = 0; i < 40; ++i) {
+    const float mid = 0.5f * (lo + hi);
+    EXPECT_OK(ComputeGlobalMatrices(c.skeleton, AllFoursPose(c, torsoPitch, mid, kneeHeight), global));
+    const float hand = std::min(LowestHandHeight(c, 0, global), LowestHandHeight(c, 1, global)) - c.floorY;
+    (hand < handHeight ? lo : hi) = mid;
+  }
+  return 0.5f * (lo + hi);
+}
+
+struct FloorHeights {
+  std::array<float, 2> knee, hand;  // lowest point above the character's floor, metres
+  std::array<float, 2> armExtension;  // shoulder-hand distance over the arm's length
+};
+FloorHeights HeightsAboveFloor(const Character& c, Span<const Transform> local) {
+  std::vector<glm::mat4> global(c.skeleton.jointCount());
+  EXPECT_OK(ComputeGlobalMatrices(c.skeleton, local, global));
+  FloorHeights h;
+  for (int side = 0; side < 2; ++side) {
+    h.knee[side] = LowestKneeHeight(c, side, global) - c.floorY;
+    h.hand[side] = LowestHandHeight(c, side, global) - c.floorY;
+    const Limb arm = side == 0 ? Limb::kLeftArm : Limb::kRightArm;
+    const glm::vec3 a = PositionOf(global[c.resolvedJoint[Index(LimbRootBone(arm))]]);
+    const glm::vec3 b = PositionOf(global[c.resolvedJoint[Index(LimbMidBone(arm))]]);
+    const glm::vec3 e = PositionOf(global[c.resolvedJoint[Index(LimbEndBone(arm))]]);
+    h.armExtension[side] = glm::length(e - a) / (glm::length(b - a) + glm::length(e - b));
+  }
+  return h;
+}
+
+// The floor as an element for knees and hands (docs/choices.md "Knees and hands on the floor"):
+// the shipped performer on all fours, knees on the floor and hands `handHeight` up, onto bodies
+// of other proportions (generated poses: no shipped or ../shared motion has a knee or a hand
+// within 14 % of the height of the floor). A knee on the source floor is on the target floor and
+// a hand h up is h x the hips-height ratio up, within 0.5 cm, never more than 0.5 cm under the
+// floor; the baseline (the rotation transfer with the root scaled) misses by centimetres. The
+// hand is moved by its arm alone: where the solved arm is already straight (the alien, woman and
+// bighead: 99.3-99.6 % of its length) it stays above its goal, at the arm's full reach (measured
+// 1.1, 2.6, 6.0 cm above the floor against the baseline's 4.3, 3.8, 7.5).
+TEST(FootPlanting, KneesAndHandsOnTheFloorMapOntoTheTargetFloor) {
+  const Asset sourceAsset = LoadFile(test::SourcePath("assets/characters/performer.glb"));
+  const Character source = Build(sourceAsset);
+  const float torsoPitch = 1.3f;
+  float worstBaseline = 0.0f;
+  for (float handHeight : {0.0f, 0.05f}) {
+    const float armAngle = ArmAngleForHandHeight(source, torsoPitch, 0.0f, handHeight);
+    const std::vector<Transform> pose = AllFoursPose(source, torsoPitch, armAngle, 0.0f);
+    const FloorHeights s = HeightsAboveFloor(source, pose);
+    for (int side = 0; side < 2; ++side) {
+      ASSERT_NEAR(s.knee[side], 0.0f, 1e-3f) << "the fixture: knees on the floor";
+      ASSERT_NEAR(s.hand[side], handHeight, 1e-3f) << "the fixture: hands at their height";
+    }
+    for (const char* name : {"child", "alien", "woman", "bighead", "longarms"}) {
+      const Character target = Build(LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb")));
+      auto map = BuildBaseRetargetMap(source, target);
+      ASSERT_TRUE(map.ok()) << map.message();
+      const float ratio = map->hipsHeightRatio;
+      FloorHeights t[2];
+      for (int m = 0; m < 2; ++m) {
+        RetargetOptions options;
+        options.mode = m == 0 ? RetargetMode::kEgocentric : RetargetMode::kBaseline;
+        auto r = Retargeter::Create(source, target, options);
+        ASSERT_TRUE(r.ok()) << r.message();
+        std::vector<Transform> out(target.skeleton.jointCount());
+        for (int f = 0; f < 3; ++f) ASSERT_OK((*r)->Retarget(pose, out));  // a held pose
+        t[m] = HeightsAboveFloor(target, out);
+      }
+      for (int side = 0; side < 2; ++side) {
+        std::printf("hands %.0f cm up onto %-8s side %d: knee %.2f cm (baseline %.2f), hand %.2f cm "
+                    "(wanted %.2f, baseline %.2f), arm at %.1f %% of its length\n",
+                    100 * handHeight, name, side, 100 * t[0].knee[side], 100 * t[1].knee[side],
+                    100 * t[0].hand[side], 100 * ratio * s.hand[side], 100 * t[1].hand[side],
+                    100 * t[0].armExtension[side]);
+        EXPECT_NEAR(t[0].knee[side], ratio * s.knee[side], 0.005f) << name << " side " << side;
+        const float handGoal = ratio * s.hand[side];
+        if (t[0].armExtension[side] < 0.99f) {
+          EXPECT_NEAR(t[0].hand[side], handGoal, 0.005f) << name << " side " << side;
+        } else {  // out of the arm's reach: above the goal, nearer than the baseline
+          EXPECT_GT(t[0].hand[side], handGoal - 0.005f) << name << " side " << side;
+          EXPECT_LT(std::fabs(t[0].hand[side] - handGoal), std::fabs(t[1].hand[side] - handGoal)) << name;
+        }
+        EXPECT_GT(t[0].knee[side], -0.005f) << name;
+        EXPECT_GT(t[0].hand[side], -0.005f) << name;
+        worstBaseline = std::max({worstBaseline, std::fabs(t[1].knee[side] - ratio * s.knee[side]),
+                                  std::fabs(t[1].hand[side] - ratio * s.hand[side])});
+      }
+    }
+  }
+  std::printf("the baseline's worst knee or hand miss: %.2f cm\n", 100 * worstBaseline);
+  EXPECT_GT(worstBaseline, 0.02f);  // what the floor element corrects
 }
 
 }  // namespace

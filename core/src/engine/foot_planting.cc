@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/base_retarget.h"
+#include "engine/denormalization.h"  // EgocentricJointRadius
 #include "egomap/body_surface.h"
 #include "engine/limb_ik.h"  // kIkSoftReachFraction
 #include "egomap/math.h"
@@ -16,10 +17,19 @@ namespace {
 constexpr HumanBone kFootBone[2] = {HumanBone::kLeftFoot, HumanBone::kRightFoot};
 constexpr HumanBone kToesBone[2] = {HumanBone::kLeftToes, HumanBone::kRightToes};
 constexpr Limb kLeg[2] = {Limb::kLeftLeg, Limb::kRightLeg};
+constexpr Limb kArm[2] = {Limb::kLeftArm, Limb::kRightArm};
+
+// The hips' move for two carriers (feet or knees) that the floor moves by m0 and m1 and that
+// carry the body by s0 and s1: the smaller of two moves the same way (the rest is left to the
+// limbs), one carrier alone its own move, bilinear in the supports so it is continuous.
+float CommonShift(float s0, float s1, float m0, float m1) {
+  const float common = m0 > 0.0f && m1 > 0.0f ? std::min(m0, m1) : m0 < 0.0f && m1 < 0.0f ? std::max(m0, m1) : 0.0f;
+  return s0 * s1 * common + s0 * (1.0f - s1) * m0 + (1.0f - s0) * s1 * m1;
+}
 
 // Share of the target height taken off every correction (see PlantFeet::Run).
 constexpr float kDeadBand = 1e-5f;
-// Weight of the forward-knee bend axis against the leg's own (sine of the bend), LegOntoGoal.
+// Weight of the forward-knee bend axis against the leg's own (sine of the bend), LimbOntoGoal.
 constexpr float kStraightLegHint = 0.1f;
 
 glm::vec3 Horizontal(const glm::vec3& v, const glm::vec3& up) { return v - glm::dot(v, up) * up; }
@@ -39,13 +49,15 @@ FootContactPoint PointOn(const Character& c, int joint, glm::vec3 restWorld) {
   return p;
 }
 
-// The two-bone IK of the planting: the least rotation of the leg that puts the ankle on the goal.
+// The two-bone IK of the planting (legs, and arms for the hands on the floor): the least
+// rotation of the limb that puts its end on the goal; `kneeForward` is the way the mid joint
+// points (knees forward, elbows back).
 // The knee bends in its own plane to the goal's distance (softly clamped over the last
 // kIkSoftReachFraction of the reach, so a leg never snaps straight), then the whole leg turns
 // about the hip onto the goal. A correction of a few millimetres turns the bones by as little;
 // the limb IK's swivel choice would re-pick the knee's plane of a nearly straight leg. World
 // turns of the thigh and of the shank.
-void LegOntoGoal(const glm::vec3& hip, const glm::vec3& knee, const glm::vec3& ankle,
+void LimbOntoGoal(const glm::vec3& hip, const glm::vec3& knee, const glm::vec3& ankle,
                  const glm::vec3& goal, const glm::vec3& kneeForward, glm::quat* thighTurn,
                  glm::quat* shankTurn) {
   const glm::vec3 u = knee - hip, v = ankle - knee;
@@ -131,6 +143,28 @@ FootContactPoints ComputeFootContactPoints(const Character& c) {
     out.soleCount[side] = kSolePointCount;
   }
   return out;
+}
+
+float LowestKneeHeight(const Character& c, int leg, Span<const glm::mat4> globalWorld) {
+  const int knee = c.resolvedJoint[Index(LimbMidBone(kLeg[leg & 1]))];
+  const float radius = EgocentricJointRadius(c.surface.capsuleRadius, 2 * Index(kLeg[leg & 1]));
+  return glm::dot(PositionOf(globalWorld[knee]), c.upWorld) - radius;
+}
+
+float LowestHandHeight(const Character& c, int arm, Span<const glm::mat4> globalWorld) {
+  const Limb limb = kArm[arm & 1];
+  const HumanBone bone = LimbEndBone(limb);
+  const glm::mat4& g = globalWorld[c.resolvedJoint[Index(bone)]];
+  const glm::vec3 hand = PositionOf(g);
+  const EffectorShape& shape = c.surface.effector[Index(limb)];
+  if (!shape.calibrated)
+    return glm::dot(hand, c.upWorld) - EgocentricJointRadius(c.surface.capsuleRadius, 2 * Index(limb) + 1);
+  const glm::quat canonical = RotationOf(g) * c.jointToCanonical[Index(bone)];
+  float lowest = 3.4e38f;
+  for (const glm::vec3& p : shape.pointCanonical) lowest = std::min(lowest, glm::dot(hand + canonical * p, c.upWorld));
+  for (const glm::vec3& p : shape.contactPointCanonical)
+    lowest = std::min(lowest, glm::dot(hand + canonical * p, c.upWorld));
+  return lowest;
 }
 
 float LowestSoleHeight(const FootContactPoints& points, int side, Span<const glm::mat4> globalWorld,
@@ -278,6 +312,26 @@ PlantFeet::FootGoal PlantFeet::FootGoalOf(int side, FootPlantingState* next) con
   return goal;
 }
 
+PlantFeet::KneeFloor PlantFeet::KneeFloorOf() const {
+  const float hs = source->height, ht = target->height;
+  KneeFloor out;
+  for (int side = 0; side < 2; ++side) {
+    const float sourceKnee = LowestKneeHeight(*source, side, sourceGlobalWorld) - source->floorY;
+    const float targetKnee = LowestKneeHeight(*target, side, targetGlobalWorld) - target->floorY;
+    // As a foot's sole: on the source floor is on the target floor, h up is h x the hips-height
+    // ratio up, fading out from floorBand to twice that; carrying from releaseHeight down.
+    const float weight = 1.0f - Smoothstep(options.floorBand * hs, 2.0f * options.floorBand * hs, sourceKnee);
+    out.move[side] = weight * (hipsHeightRatio * sourceKnee - targetKnee);
+    out.support[side] = 1.0f - Smoothstep(options.releaseHeight * hs, options.floorBand * hs, sourceKnee);
+  }
+  // The body rests on its knees: the hips take their move (a kneeling leg's foot then follows
+  // its shank, TurnLegs).
+  out.carry = 1.0f - (1.0f - out.support[0]) * (1.0f - out.support[1]);
+  const float shift = CommonShift(out.support[0], out.support[1], out.move[0], out.move[1]);
+  out.shift = std::copysign(std::max(0.0f, std::fabs(shift) - kDeadBand * ht), shift);
+  return out;
+}
+
 glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceWorld,
                                           const glm::vec3& baseWorld, const glm::vec3& pointWorld,
                                           const ContactPointState& partner, ContactPointState* st,
@@ -321,7 +375,7 @@ glm::vec3 PlantFeet::HorizontalCorrection(bool planted, const glm::vec3& sourceW
   return fading;
 }
 
-PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals) const {
+PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals, const KneeFloor& knees) const {
   const glm::vec3 upT = target->upWorld;
   const float ht = target->height;
   // The foot turned so the heel-to-toe line follows its goals, about the held point: the heel,
@@ -354,18 +408,20 @@ PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals) co
   // contacts between the legs. A foot that carries nothing rides up with the body; a carrying
   // foot stays where the floor wants it.
   const SoleFloor sole = SoleLifts(out.ankleGoal, out.footTurn, out.footJoint);
-  for (int side = 0; side < 2; ++side) out.raise = std::max(out.raise, sole.support[side] * sole.lift[side]);
+  // A foot whose knee carries the body (kneeling) reaches its sole lift by the shank.
+  for (int side = 0; side < 2; ++side)
+    out.raise = std::max(out.raise, (1.0f - knees.support[side]) * sole.support[side] * sole.lift[side]);
   // The hips follow the floor: where it moves both carrying feet the same way (the base
   // retarget's soles under or over the target floor), the hips move by the smaller of the two
   // moves (bilinear in the supports: one carrying foot alone moves them by its own), so the legs
   // keep the pose of the rotation transfer. Reaching by the knee alone bent a standing leg's knee
   // by ~10 degrees for 1.5 cm (rltonoli boca onto the shipped characters, whose base feet sink
   // up to 1.9 cm: leg drift 3.8-4.1 -> 6.2-7.0 degrees).
-  const float s0 = sole.support[0], s1 = sole.support[1];
-  const float m0 = (*goals)[0].floorMove, m1 = (*goals)[1].floorMove;
-  const float common = m0 > 0.0f && m1 > 0.0f ? std::min(m0, m1) : m0 < 0.0f && m1 < 0.0f ? std::max(m0, m1) : 0.0f;
-  const float shift = s0 * s1 * common + s0 * (1.0f - s1) * m0 + (1.0f - s0) * s1 * m1;
+  const float shift =
+      CommonShift(sole.support[0], sole.support[1], (*goals)[0].floorMove, (*goals)[1].floorMove);
   out.floorShift = std::copysign(std::max(0.0f, std::fabs(shift) - kDeadBand * ht), shift);
+  // Where the knees carry the body, the hips follow them instead.
+  out.floorShift = knees.shift + (1.0f - knees.carry) * out.floorShift;
   for (int side = 0; side < 2; ++side) {
     // A foot that carries nothing rides with the body.
     const float up = std::max(sole.lift[side], (1.0f - sole.support[side]) * out.raise) +
@@ -379,7 +435,7 @@ PlantFeet::AnkleGoals PlantFeet::AnkleGoalsOf(std::array<FootGoal, 2>* goals) co
 }
 
 float PlantFeet::HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,
-                          FootPlantingState* next) const {
+                          const KneeFloor& knees, FootPlantingState* next) const {
   const glm::vec3 upT = target->upWorld;
   const float ht = target->height;
   // The hips go down when a planted foot's goal is beyond the leg's reach (no straight-knee
@@ -401,7 +457,9 @@ float PlantFeet::HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals
     if (glm::length(w) <= reach) continue;
     const float along = glm::dot(w, upT);
     const float disc = along * along - glm::dot(w, w) + reach * reach;
-    drop = std::max(drop, goals[side].plantWeight * (disc >= 0.0f ? along - std::sqrt(disc) : along));
+    // A kneeling leg's foot is reached by its shank: dropping would put the knees in the floor.
+    drop = std::max(drop, (1.0f - knees.support[side]) * goals[side].plantWeight *
+                              (disc >= 0.0f ? along - std::sqrt(disc) : along));
   }
   drop = std::max(0.0f, drop - kDeadBand * ht);
   if (next->haveDrop) {
@@ -427,8 +485,8 @@ void PlantFeet::MoveHips(float hipsUp) const {
 }
 
 void PlantFeet::TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,
-                         float hipsUp) const {
-  // Each leg turned onto its ankle goal with the least change (LegOntoGoal), the foot turned.
+                         const KneeFloor& knees, float hipsUp) const {
+  // Each leg turned onto its ankle goal with the least change (LimbOntoGoal), the foot turned.
   for (int side = 0; side < 2; ++side) {
     if (!goals[side].moved && hipsUp == 0.0f) continue;
     const Limb leg = kLeg[side];
@@ -438,9 +496,18 @@ void PlantFeet::TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals&
         RotationOf(targetGlobalWorld[hip]) * target->jointToCanonical[Index(LimbRootBone(leg))] *
         glm::vec3(0, 0, 1);
     glm::quat thighTurn, shankTurn;
-    LegOntoGoal(PositionOf(targetGlobalWorld[hip]), PositionOf(targetGlobalWorld[knee]),
-                PositionOf(targetGlobalWorld[foot]), feet.ankleGoal[side], kneeForward, &thighTurn,
-                &shankTurn);
+    const glm::vec3 kneeWorld = PositionOf(targetGlobalWorld[knee]), ankleWorld = PositionOf(targetGlobalWorld[foot]);
+    LimbOntoGoal(PositionOf(targetGlobalWorld[hip]), kneeWorld, ankleWorld, feet.ankleGoal[side], kneeForward,
+                 &thighTurn, &shankTurn);
+    // A knee that carries the body stays on the floor: its foot is turned onto the goal by the
+    // shank alone, blended in by the knee's support.
+    if (knees.support[side] > 0.0f && glm::length(ankleWorld - kneeWorld) > 0.0f &&
+        glm::length(feet.ankleGoal[side] - kneeWorld) > 0.0f) {
+      const glm::quat shankOnly = RotationBetween(glm::normalize(ankleWorld - kneeWorld),
+                                                  glm::normalize(feet.ankleGoal[side] - kneeWorld));
+      thighTurn = glm::slerp(thighTurn, glm::quat(1, 0, 0, 0), knees.support[side]);
+      shankTurn = glm::slerp(shankTurn, shankOnly, knees.support[side]);
+    }
     scratchRotationWorld[hip] = glm::normalize(thighTurn * RotationOf(targetGlobalWorld[hip]));
     scratchRotationWorld[knee] = glm::normalize(shankTurn * RotationOf(targetGlobalWorld[knee]));
     scratchRotationWorld[foot] = glm::normalize(feet.footTurn[side] * RotationOf(targetGlobalWorld[foot]));
@@ -450,6 +517,41 @@ void PlantFeet::TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals&
                                        scratchHasRotation, targetGlobalWorld);
 }
 
+void PlantFeet::HandsOntoFloor() const {
+  const float hs = source->height, ht = target->height;
+  bool any = false;
+  for (size_t i = 0; i < scratchHasRotation.size(); ++i) scratchHasRotation[i] = 0;
+  for (int side = 0; side < 2; ++side) {
+    const float sourceHand = LowestHandHeight(*source, side, sourceGlobalWorld) - source->floorY;
+    const float weight = 1.0f - Smoothstep(options.floorBand * hs, 2.0f * options.floorBand * hs, sourceHand);
+    if (!(weight > 0.0f)) continue;
+    const float targetHand = LowestHandHeight(*target, side, targetGlobalWorld) - target->floorY;
+    float move = weight * (hipsHeightRatio * sourceHand - targetHand);
+    // The dead band keeps float noise from moving the identity.
+    move = std::copysign(std::max(0.0f, std::fabs(move) - kDeadBand * ht), move);
+    if (move == 0.0f) continue;
+    const Limb arm = kArm[side];
+    const int shoulder = target->resolvedJoint[Index(LimbRootBone(arm))];
+    const int elbow = target->resolvedJoint[Index(LimbMidBone(arm))];
+    const int hand = target->resolvedJoint[Index(LimbEndBone(arm))];
+    const glm::vec3 handWorld = PositionOf(targetGlobalWorld[hand]);
+    // Elbows bend back: the upper arm's canonical -Z.
+    const glm::vec3 elbowBack = RotationOf(targetGlobalWorld[shoulder]) *
+                                target->jointToCanonical[Index(LimbRootBone(arm))] * glm::vec3(0, 0, -1);
+    glm::quat upperTurn, lowerTurn;
+    LimbOntoGoal(PositionOf(targetGlobalWorld[shoulder]), PositionOf(targetGlobalWorld[elbow]), handWorld,
+                 handWorld + move * target->upWorld, elbowBack, &upperTurn, &lowerTurn);
+    scratchRotationWorld[shoulder] = glm::normalize(upperTurn * RotationOf(targetGlobalWorld[shoulder]));
+    scratchRotationWorld[elbow] = glm::normalize(lowerTurn * RotationOf(targetGlobalWorld[elbow]));
+    scratchRotationWorld[hand] = glm::normalize(RotationOf(targetGlobalWorld[hand]));
+    scratchHasRotation[shoulder] = scratchHasRotation[elbow] = scratchHasRotation[hand] = 1;
+    any = true;
+  }
+  if (any)
+    ForwardKinematicsWithGlobalRotations(target->skeleton, targetLocal, scratchRotationWorld,
+                                         scratchHasRotation, targetGlobalWorld);
+}
+
 Status PlantFeet::Run() const {
   EGOMAP_RETURN_IF_ERROR(Validate());
   FootPlantingState next = *state;
@@ -457,19 +559,21 @@ Status PlantFeet::Run() const {
   std::array<FootGoal, 2> goals;
   for (int side = 0; side < 2; ++side) goals[side] = FootGoalOf(side, &next);
   next.havePrevious = true;
-  // 2. The feet's goals, the sole held by the floor.
-  const AnkleGoals feet = AnkleGoalsOf(&goals);
-  if (!feet.anyMoved && !(next.hipsDrop > 0.0f)) {
+  // 2. The knees on the floor, the feet's goals with the sole held by the floor.
+  const KneeFloor knees = KneeFloorOf();
+  const AnkleGoals feet = AnkleGoalsOf(&goals, knees);
+  if (!feet.anyMoved && !(next.hipsDrop > 0.0f) && feet.floorShift == 0.0f) {
     next.haveDrop = true;
-    *state = next;
-    return Status::Ok();
+  } else {
+    // 3. The hips rise for the sole, follow the floor and drop for the reach.
+    const float drop = HipsDrop(goals, feet, knees, &next);
+    const float hipsUp = feet.raise + feet.floorShift - drop;
+    MoveHips(hipsUp);
+    // 4. The legs onto their ankle goals.
+    TurnLegs(goals, feet, knees, hipsUp);
   }
-  // 3. The hips rise for the sole and drop for the reach.
-  const float drop = HipsDrop(goals, feet, &next);
-  const float hipsUp = feet.raise + feet.floorShift - drop;
-  MoveHips(hipsUp);
-  // 4. The legs onto their ankle goals.
-  TurnLegs(goals, feet, hipsUp);
+  // 5. The hands on the floor.
+  HandsOntoFloor();
   *state = next;
   return Status::Ok();
 }

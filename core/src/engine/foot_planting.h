@@ -7,7 +7,9 @@
 //   whose source sole is within floorBand of the source floor moves vertically to put its sole at
 //   the target floor plus the source sole's height times the hips-height ratio (a foot on the
 //   source floor is on the target's; 10 cm up is 10 cm x the scale up), fading out to floorBand x
-//   2; the sole never goes further under the floor than the source's does (SoleLifts).
+//   2; the sole never goes further under the floor than the source's does (SoleLifts). Knees and
+//   hands too, by the same rule on their lowest points: the hips take the knees' move (the body
+//   rests on its knees; a kneeling leg's foot then follows by its shank), the arm the hand's.
 // - Planting: a heel or toe is planted while it is low and slow on the source (hysteresis: it
 //   enters below plantHeight / plantSpeed and leaves above releaseHeight / releaseSpeed). While
 //   planted its horizontal position on the target moves from where it was at the plant, each
@@ -16,7 +18,7 @@
 //   both are the motion back where source = target or the target is the source scaled.
 //   The hold is on the solved point, so the leg gate's fade does not move a planted foot; it
 //   gives way where the leg's ankle touches an element or a hand or the other foot touches the
-//   leg (holdWeight).
+//   leg (holdWeight). The foot turns about its held point (the toe where the heel is not held).
 //   On release the correction fades out over releaseSeconds (smoothstep).
 // - The foot is moved (heel translation, heel-to-toe turn) and the leg re-solved by the limb IK;
 //   when a moved ankle is beyond maxReachFraction of the leg's reach the hips go down first.
@@ -62,13 +64,21 @@ inline glm::vec3 ContactPointWorld(const FootContactPoint& point, Span<const glm
 float LowestSoleHeight(const FootContactPoints& points, int side, Span<const glm::mat4> globalWorld,
                        const glm::vec3& up);
 
+// The floor is a reference element for knees and hands too (docs/choices.md "Knees and hands
+// on the floor"): the height along up of a knee's lowest point (the joint less the leg's radius
+// there, EgocentricJointRadius: a sphere about the joint, whatever the leg's turn) and of a
+// hand's (its effector's support and contact points, body_surface.h; the joint less the
+// forearm's radius without a calibrated effector), world metres.
+float LowestKneeHeight(const Character& character, int leg, Span<const glm::mat4> globalWorld);
+float LowestHandHeight(const Character& character, int arm, Span<const glm::mat4> globalWorld);
+
 struct FootPlantingOptions {
   // Shares of the source height, and heights per second.
   float plantHeight = 0.015f;
   float releaseHeight = 0.025f;
   float plantSpeed = 0.05f;
   float releaseSpeed = 0.1f;
-  float floorBand = 0.05f;
+  float floorBand = 0.05f;  // feet, knees and hands alike
   float releaseSeconds = 0.2f;
   float maxReachFraction = 0.985f;
   float maxDropSpeed = 0.01f;  // heights per second
@@ -183,18 +193,33 @@ struct PlantFeet {
     float raise = 0.0f;
     float floorShift = 0.0f;  // the hips' move up with the carrying feet's floor
   };
+  // Per knee: how far the floor moves it up (the source knee's lowest point above its floor,
+  // scaled, over the target's floor) and how much it carries the body (as a foot's support);
+  // the hips' move for the carrying knees (bilinear like the feet's floorShift) and how much the
+  // knees carry in all, 1 - (1 - s0)(1 - s1).
+  struct KneeFloor {
+    std::array<float, 2> move{{0.0f, 0.0f}};
+    std::array<float, 2> support{{0.0f, 0.0f}};
+    float carry = 0.0f;
+    float shift = 0.0f;
+  };
   // The steps of Run(), in order.
   FootGoal FootGoalOf(int side, FootPlantingState* next) const;
+  KneeFloor KneeFloorOf() const;
   // The planted hold, the release and its fade of one heel or toe; *fade is the release's weight.
   // `partner` is the other point of the same foot on the previous frame.
   glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& baseWorld,
                                  const glm::vec3& pointWorld, const ContactPointState& partner,
                                  ContactPointState* st, float* fade) const;
-  AnkleGoals AnkleGoalsOf(std::array<FootGoal, 2>* goals) const;
-  float HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,
+  AnkleGoals AnkleGoalsOf(std::array<FootGoal, 2>* goals, const KneeFloor& knees) const;
+  float HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet, const KneeFloor& knees,
                  FootPlantingState* next) const;
   void MoveHips(float hipsUp) const;
-  void TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet, float hipsUp) const;
+  void TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet, const KneeFloor& knees,
+                float hipsUp) const;
+  // Each hand near the source floor put at its scaled height above the target's by the arm
+  // (the two-bone least turn of the legs; the hand keeps its world rotation).
+  void HandsOntoFloor() const;
 };
 
 }  // namespace egomap
