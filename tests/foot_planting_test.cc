@@ -337,7 +337,13 @@ TEST(FootPlanting, PlantedFeetSlideLessThanTheBaselineOnCmu0101OntoRealRigs) {
   clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
   for (const char* name : {"khronos_CesiumMan", "khronos_RiggedFigure", "valid_White_F_2_Busi",
                            "valid_White_M_2_Medi"}) {
-    const FeetResult r = MeasureFeetOnto(source, clip, test::SharedData(std::string("characters/") + name + ".glb"));
+    const std::string path = test::SharedData(std::string("characters/") + name + ".glb");
+#if defined(EGOMAP_NO_MESHOPT) || defined(__EMSCRIPTEN__)
+    // A build without meshoptimizer cannot read the VALID avatars (gltf_io_test checks its error).
+    const Expected<Asset> asset = LoadAsset(test::ReadBytes(path));
+    if (!asset.ok() && asset.message().find("EXT_meshopt_compression") != std::string::npos) continue;
+#endif
+    const FeetResult r = MeasureFeetOnto(source, clip, path);
     EXPECT_GT(r.egocentric.plantedSamples, 100) << name;
     EXPECT_LT(r.egocentric.slidePerSecond, r.baseline.slidePerSecond) << name;
     EXPECT_LT(r.egocentric.maxDepthBelowFloor, 0.005f) << name;
