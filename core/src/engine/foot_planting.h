@@ -7,15 +7,18 @@
 //   whose source sole is within floorBand of the source floor moves vertically to put its sole at
 //   the target floor plus the source sole's height times the hips-height ratio (a foot on the
 //   source floor is on the target's; 10 cm up is 10 cm x the scale up), fading out to floorBand x
-//   2; the sole never goes further under the floor than the source's does (SoleLifts).
+//   2; the sole never goes further under the floor than the source's does (SoleLifts). Knees and
+//   hands too, by the same rule on their lowest points: the hips take the knees' move (the body
+//   rests on its knees; a kneeling leg's foot then follows by its shank), the arm the hand's.
 // - Planting: a heel or toe is planted while it is low and slow on the source (hysteresis: it
 //   enters below plantHeight / plantSpeed and leaves above releaseHeight / releaseSpeed). While
-//   planted its horizontal position on the target moves from where it was at the plant by the
-//   source point's displacement since then times the stride ratio: 0 on a still source foot, the
-//   source's own creep scaled, so source = target and a uniformly scaled target are unchanged.
+//   planted its horizontal position on the target moves from where it was at the plant, each
+//   frame by the shorter of the source point's step times the stride ratio and the base
+//   retarget's point's step (the least of the segment between them): 0 on a still source foot;
+//   both are the motion back where source = target or the target is the source scaled.
 //   The hold is on the solved point, so the leg gate's fade does not move a planted foot; it
 //   gives way where the leg's ankle touches an element or a hand or the other foot touches the
-//   leg (holdWeight).
+//   leg (holdWeight). The foot turns about its held point (the toe where the heel is not held).
 //   On release the correction fades out over releaseSeconds (smoothstep).
 // - The foot is moved (heel translation, heel-to-toe turn) and the leg re-solved by the limb IK;
 //   when a moved ankle is beyond maxReachFraction of the leg's reach the hips go down first.
@@ -61,13 +64,21 @@ inline glm::vec3 ContactPointWorld(const FootContactPoint& point, Span<const glm
 float LowestSoleHeight(const FootContactPoints& points, int side, Span<const glm::mat4> globalWorld,
                        const glm::vec3& up);
 
+// The floor is a reference element for knees and hands too (docs/choices.md "Knees and hands
+// on the floor"): the height along up of a knee's lowest point (the joint less the leg's radius
+// there, EgocentricJointRadius: a sphere about the joint, whatever the leg's turn) and of a
+// hand's (its effector's support and contact points, body_surface.h; the joint less the
+// forearm's radius without a calibrated effector), world metres.
+float LowestKneeHeight(const Character& character, int leg, Span<const glm::mat4> globalWorld);
+float LowestHandHeight(const Character& character, int arm, Span<const glm::mat4> globalWorld);
+
 struct FootPlantingOptions {
   // Shares of the source height, and heights per second.
   float plantHeight = 0.015f;
   float releaseHeight = 0.025f;
   float plantSpeed = 0.05f;
   float releaseSpeed = 0.1f;
-  float floorBand = 0.05f;
+  float floorBand = 0.05f;  // feet, knees and hands alike
   float releaseSeconds = 0.2f;
   float maxReachFraction = 0.985f;
   float maxDropSpeed = 0.01f;  // heights per second
@@ -86,8 +97,8 @@ inline bool ContactPlanted(bool wasPlanted, float height, float speed, float sou
 // Per contact point, carried from frame to frame.
 struct ContactPointState {
   glm::vec3 previousSourceWorld{0.0f};
-  glm::vec3 sourceAtPlantWorld{0.0f};
-  glm::vec3 targetAtPlantWorld{0.0f};
+  glm::vec3 previousBaseWorld{0.0f};  // the point on the base retarget's pose
+  glm::vec3 heldWorld{0.0f};          // where the hold is (horizontally) while planted
   glm::vec3 releaseCorrectionWorld{0.0f};  // horizontal correction when released
   glm::vec3 correctionWorld{0.0f};         // horizontal correction applied this frame
   float releaseLeft = 0.0f;                // seconds of the release fade left
@@ -121,6 +132,10 @@ struct PlantFeet {
   const FootContactPoints* sourcePoints = nullptr;
   const FootContactPoints* targetPoints = nullptr;
   Span<const glm::mat4> sourceGlobalWorld;
+  // The heel and toe points ([side][heel, toe], ComputeFootContactPoints) on the base retarget's
+  // pose (METHOD.md section 6), before the egocentric stages: the hold's other measure of a
+  // planted foot's motion (HorizontalCorrection).
+  std::array<std::array<glm::vec3, 2>, 2> baseContactWorld{};
   float frameSeconds = 1.0f / 30.0f;
   float hipsHeightRatio = 1.0f;  // vertical scale (the floor distance)
   float strideRatio = 1.0f;      // horizontal scale (the planted creep)
@@ -165,6 +180,7 @@ struct PlantFeet {
     std::array<glm::vec3, 2> goalWorld;
     bool moved = false;
     float plantWeight = 0.0f;  // 1 planted, fading to 0 over the release (the hips drop's weight)
+    std::array<float, 2> holdWeight{{0.0f, 0.0f}};  // the same, per heel and toe
     float floorMove = 0.0f;    // how far the floor moves the foot up (the hips follow)
   };
   // Per foot: the ankle's goal and the foot's world turn; the hips' rise for the soles.
@@ -177,16 +193,33 @@ struct PlantFeet {
     float raise = 0.0f;
     float floorShift = 0.0f;  // the hips' move up with the carrying feet's floor
   };
+  // Per knee: how far the floor moves it up (the source knee's lowest point above its floor,
+  // scaled, over the target's floor) and how much it carries the body (as a foot's support);
+  // the hips' move for the carrying knees (bilinear like the feet's floorShift) and how much the
+  // knees carry in all, 1 - (1 - s0)(1 - s1).
+  struct KneeFloor {
+    std::array<float, 2> move{{0.0f, 0.0f}};
+    std::array<float, 2> support{{0.0f, 0.0f}};
+    float carry = 0.0f;
+    float shift = 0.0f;
+  };
   // The steps of Run(), in order.
   FootGoal FootGoalOf(int side, FootPlantingState* next) const;
+  KneeFloor KneeFloorOf() const;
   // The planted hold, the release and its fade of one heel or toe; *fade is the release's weight.
-  glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& pointWorld,
+  // `partner` is the other point of the same foot on the previous frame.
+  glm::vec3 HorizontalCorrection(bool planted, const glm::vec3& sourceWorld, const glm::vec3& baseWorld,
+                                 const glm::vec3& pointWorld, const ContactPointState& partner,
                                  ContactPointState* st, float* fade) const;
-  AnkleGoals AnkleGoalsOf(std::array<FootGoal, 2>* goals) const;
-  float HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet,
+  AnkleGoals AnkleGoalsOf(std::array<FootGoal, 2>* goals, const KneeFloor& knees) const;
+  float HipsDrop(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet, const KneeFloor& knees,
                  FootPlantingState* next) const;
   void MoveHips(float hipsUp) const;
-  void TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet, float hipsUp) const;
+  void TurnLegs(const std::array<FootGoal, 2>& goals, const AnkleGoals& feet, const KneeFloor& knees,
+                float hipsUp) const;
+  // Each hand near the source floor put at its scaled height above the target's by the arm
+  // (the two-bone least turn of the legs; the hand keeps its world rotation).
+  void HandsOntoFloor() const;
 };
 
 }  // namespace egomap
