@@ -18,6 +18,7 @@
 #include "engine/geometry.h"
 #include "engine/leg_contact.h"
 #include "engine/limb_ik.h"
+#include "engine/reach_lean.h"
 #include "engine/trunk_clearance.h"
 
 namespace egomap {
@@ -134,6 +135,7 @@ struct Retargeter::Impl {
   // leg gate.
   LegGateState holdGate;
   std::array<float, 2> holdContact{{1.0f, 1.0f}};
+  ReachLeanState leanState;  // the reach lean's angle, rate limited (reach_lean.h)
   SourceCutDetector sourceCut;
   float frameSeconds = 1.0f / 30.0f;  // of the frame being retargeted
 
@@ -153,6 +155,7 @@ struct Retargeter::Impl {
   DenormalizeEgocentricCoordinates DenormalizeStage(bool trunkMoved);
   bool RePoseTarget();
   Status SolveLimbs();
+  bool LeanToReach();
   Status RefineArms();
   Status SolveLimb(Limb limb, const LimbIkProblem& problem);
   void RecordHandAnchors();
@@ -173,6 +176,7 @@ RetargetOptions PaperOptions(const RetargetOptions& options) {
   paper.armPair = false;
   paper.footPlanting = false;
   paper.legsFollowSource = false;
+  paper.reachLean = false;
   paper.importanceCutoff = 0.0f;
   return paper;
 }
@@ -228,6 +232,7 @@ void Retargeter::Reset() {
   impl_->planting = FootPlantingState();
   impl_->legGate = LegGateState();
   impl_->holdGate = LegGateState();
+  impl_->leanState = ReachLeanState();
   impl_->sourceCut = SourceCutDetector();
 }
 
@@ -269,6 +274,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     planting = FootPlantingState();
     legGate = LegGateState();
     holdGate = LegGateState();
+    leanState = ReachLeanState();
   }
   EGOMAP_RETURN_IF_ERROR(RunBaseRetarget());
   const bool egocentric = options.mode == RetargetMode::kEgocentric;
@@ -351,10 +357,12 @@ Status Retargeter::Impl::RunEgocentric() {
   // The trunk and the shoulders do not move in the IK: once per frame.
   if (options.trunkClearance) EGOMAP_RETURN_IF_ERROR(ClearanceStage().Run());
   bool trunkMoved = true;  // since the previous denormalisation into egocentricTargets
+  bool leaned = false;     // the reach lean turned the trunk after the previous pass
   for (int pass = 0; pass < options.passes; ++pass) {
     if (pass > 0) {
       trunkMoved = RePoseTarget();
       EGOMAP_RETURN_IF_ERROR(CheckRePosedTarget(trunkMoved));
+      if (leaned && options.trunkClearance) EGOMAP_RETURN_IF_ERROR(ClearanceStage().Run());
     }
     EGOMAP_RETURN_IF_ERROR(DenormalizeStage(trunkMoved).Run());
     if (options.contactAnchor) {
@@ -377,6 +385,9 @@ Status Retargeter::Impl::RunEgocentric() {
     }
     if (pass + 1 == options.passes) RecordHandAnchors();
     EGOMAP_RETURN_IF_ERROR(SolveLimbs());
+    // Once a frame, after the first pass: the next passes re-pose the leaned trunk and solve the
+    // arms from there.
+    if (options.reachLean && pass == 0 && options.passes > 1) leaned = LeanToReach();
   }
   if (options.armPair) EGOMAP_RETURN_IF_ERROR(RefineArms());
   BlendLegsToBase();
@@ -642,6 +653,63 @@ Status Retargeter::Impl::SolveLimbs() {
                                        targetRotationWorld, hasTargetRotation,
                                        Span<glm::mat4>(targetGlobal));
   return Status::Ok();
+}
+
+// The reach lean (docs/choices.md "Reach lean"): the spine turns forward about its joint by the
+// smallest angle that brings each hand's target on the legs within reach (engine/reach_lean.h),
+// rate limited from frame to frame. Returns whether it turned.
+bool Retargeter::Impl::LeanToReach() {
+  const int spine = target.resolvedJoint[Index(HumanBone::kSpine)];
+  const int parent = target.skeleton.parents[spine];
+  if (parent < 0) return false;
+  ReachLean lean;
+  lean.pivotWorld = PositionOf(targetGlobal[spine]);
+  lean.leftWorld = glm::normalize(targetPose.rotationWorld[Index(HumanBone::kHips)] *
+                                  glm::vec3(1.0f, 0.0f, 0.0f));
+  const LimbSegment legs[4] = {LimbSegment::kLeftUpperLeg, LimbSegment::kLeftLowerLeg,
+                               LimbSegment::kRightUpperLeg, LimbSegment::kRightLowerLeg};
+  for (int a = 0; a < 2; ++a) {
+    const Limb limb = a == 0 ? Limb::kLeftArm : Limb::kRightArm;
+    const HumanBone root = LimbRootBone(limb), mid = LimbMidBone(limb), end = LimbEndBone(limb);
+    const float sourceReach = source.segmentLength[Index(mid)] + source.segmentLength[Index(end)];
+    ReachLeanArm& arm = lean.arms[a];
+    arm.shoulderWorld = targetPose.positionWorld[Index(root)];
+    arm.handTargetWorld = egocentricTargets.positionWorld[2 * a + 1];
+    arm.reach = target.segmentLength[Index(mid)] + target.segmentLength[Index(end)];
+    arm.sourceExtension =
+        sourceReach > 0.0f ? glm::length(sourcePose.positionWorld[Index(end)] -
+                                         sourcePose.positionWorld[Index(root)]) / sourceReach
+                           : 1.0f;
+    const int hand = 2 * a + 1;
+    // The importance share on the legs, ramped, times the source hand's contact.
+    float onLegs = 0.0f, gap = 3.4e38f;
+    const float radius = options.surfaceGap ? sourceJointRadius[hand] : 0.0f;
+    for (LimbSegment s : legs) {
+      const int element = CapsuleElementId(s);
+      const EgocentricCoordinate& e = coordinates.entries[hand][element];
+      if (!e.valid) continue;
+      onLegs += e.importance;
+      gap = std::min(gap, glm::length(coordinates.debug[hand][element].displacementWorld) - radius);
+    }
+    const float sum = coordinates.importanceSum[hand];
+    const float share = sum > 0.0f ? std::min(1.0f, onLegs / sum) : 0.0f;
+    const float contact = 1.0f - Smoothstep(kLeanFullContactGap * source.height,
+                                            kLeanNoContactGap * source.height, gap);
+    // A source arm hanging straight is as long as it is: its hand lies where that length puts it
+    // (walking, the hands by the thighs), not where it reaches for a contact.
+    const float bent = 1.0f - Smoothstep(kLeanStraightFrom, kLeanStraight, arm.sourceExtension);
+    arm.legShare = glm::clamp((share - kLeanLegShareFrom) / (kLeanLegShareFull - kLeanLegShareFrom),
+                              0.0f, 1.0f) * contact * bent;
+  }
+  const float angle = StepReachLean(lean.Angle(), frameSeconds, &leanState);
+  if (!(angle > 0.0f)) return false;
+  const glm::quat parentWorld = RotationOf(targetGlobal[parent]);
+  const glm::quat turn = glm::angleAxis(angle, lean.leftWorld);
+  Transform& local = targetLocal[spine];
+  local.rotation = glm::normalize(glm::inverse(parentWorld) * turn * parentWorld * local.rotation);
+  ComputeGlobalMatrices(target.skeleton, Span<const Transform>(targetLocal),
+                        Span<glm::mat4>(targetGlobal));
+  return true;
 }
 
 // Each hand anchored to a capsule of the other arm keeps the distance from its axis that the
