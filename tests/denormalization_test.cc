@@ -777,6 +777,81 @@ TEST(SurfaceGap, JointOnSurface) {
                 "p'_e");
 }
 
+// docs/choices.md "A hand whose outline crosses the element": a hand whose extent toward the
+// belly is R (every support point at R u, u the direction to the element in the hand's frame),
+// |v| = 0.1 off the belly on the same body (tau'/tau = 1), wrist spheres r = 0.03, r' = 0.05.
+std::unique_ptr<EgocentricTargets> DenormalizeWithExtent(float sourceExtent, float targetExtent) {
+  const Character source = MakeCharacter(MakeReachingPose());
+  auto coordinates = Coordinates(source);
+  const EgocentricCoordinate& c =
+      coordinates->entries[kLeftHand][TestTriangleElement(test::kBelly)];
+  const glm::vec3 u =
+      -glm::normalize(glm::conjugate(c.orientationDeviation) * c.displacementNormalized);
+  std::array<EffectorShape, kEffectorCount> sourceShape{}, targetShape{};
+  for (int l = 0; l < kEffectorCount; ++l) {
+    sourceShape[l].calibrated = targetShape[l].calibrated = true;
+    sourceShape[l].pointCanonical.fill(sourceExtent * u);
+    targetShape[l].pointCanonical.fill(targetExtent * u);
+  }
+  GapInputs gap;
+  gap.sourceRadius.fill(0.03f);
+  gap.targetRadius.fill(0.05f);
+  gap.sourceBoneLength = BoneLengths(source.pose);
+  auto out = std::make_unique<EgocentricTargets>();
+  DenormalizeEgocentricCoordinates stage;
+  stage.pose = &source.pose;
+  stage.surface = &source.surface;
+  stage.coordinates = coordinates.get();
+  stage.output = out.get();
+  stage.sourceJointRadius = &gap.sourceRadius;
+  stage.targetJointRadius = &gap.targetRadius;
+  stage.sourceBoneLength = &gap.sourceBoneLength;
+  stage.sourceEffector = &sourceShape;
+  stage.targetEffector = &targetShape;
+  EXPECT_OK(stage.Run());
+  return out;
+}
+
+float BellyGap(const EgocentricTargets& targets) {
+  return targets.candidatePositionWorld[kLeftHand][TestTriangleElement(test::kBelly)].z - 0.12f;
+}
+
+// The hand's outline outside the element (|v| = 0.1 >= R = 0.08): the extents' gap maps,
+// d' = R' + (|v| - R) = 0.06 + 0.02.
+TEST(SurfaceGap, HandOutsideTheElementMapsTheExtentsGap) {
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.08f, 0.06f)), 0.08f, 1e-5f);
+}
+
+// The surface gap's d' for one pair of radii on the same body (tau'/tau = 1), |v| = 0.1.
+float GapOf(float r, float rTarget) {
+  const float x = 0.1f / r;
+  return 0.1f + (x < 1.0f ? x * x * (3.0f - 2.0f * x) : 1.0f) * (rTarget - r);
+}
+
+// The fingers through the element by the wrist radius or more (|v| - R = 0.1 - 0.18 <= -r): the
+// extents' gap is mostly faded out (0.1 + (0.12 - 0.18) s(0.1 / 0.18) = 0.0650), and the wrist
+// sphere's gap r' + (|v| - r) = 0.05 + 0.07 is its floor; a larger extents' gap stays
+// (R' = 0.30: 0.1 + 0.12 s(0.1 / 0.18) = 0.1700).
+TEST(SurfaceGap, HandCrossingTheElementKeepsTheWristSpheresGapAsAFloor) {
+  EXPECT_NEAR(GapOf(0.18f, 0.12f), 0.0650f, 1e-4f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.18f, 0.12f)), 0.12f, 1e-5f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.25f, 0.30f)), 0.12f, 1e-5f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.18f, 0.30f)), 0.1700f, 1e-4f);
+}
+
+// Between the two (|v| - R = -0.015, half the wrist radius in): the floor's share is
+// smoothstep(0.015 / 0.03) = 0.5, d' = g + 0.5 (0.12 - g) with g = GapOf(0.115, 0.095) = 0.0809;
+// and no step at the band's ends, R = 0.1 (share 0) and R = 0.13 (share 1), from either side.
+TEST(SurfaceGap, HandPartlyCrossingTakesPartOfTheFloor) {
+  const float g = GapOf(0.115f, 0.095f);
+  EXPECT_NEAR(g, 0.0809f, 1e-4f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.115f, 0.095f)), g + 0.5f * (0.12f - g), 1e-5f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.1f - 1e-4f, 0.08f)), 0.08f, 2e-4f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.1f + 1e-4f, 0.08f)), 0.08f, 2e-4f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.13f - 1e-4f, 0.08f)), 0.12f, 2e-4f);
+  EXPECT_NEAR(BellyGap(*DenormalizeWithExtent(0.13f + 1e-4f, 0.08f)), 0.12f, 2e-4f);
+}
+
 // Appendix A eq. (1) on the gap: lambda_p = 1 / (|v| - r), 1 / epsilon once the limb touches.
 TEST(SurfaceGap, ProximityImportanceTakesTheGap) {
   const Character source = MakeCharacter(MakeReachingPose());

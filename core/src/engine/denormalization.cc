@@ -309,13 +309,30 @@ Status DenormalizeEgocentricCoordinates::Validate() const {
 
 namespace {
 
+// Where the source hand's outline crosses the element (|v| < r_J,e: the fingers through the crude
+// surface) by this many wrist radii or more, its candidate takes the wrist sphere's gap as a floor
+// (docs/choices.md "A hand whose outline crosses the element").
+constexpr float kCrossingBand = 1.0f;
+
+// The share of the wrist sphere's floor in an effector entry, from the source alone so both sides
+// read it alike: 0 while the outline is outside the element (|v| >= r_J,e), smoothstep up to 1
+// where it crosses by kCrossingBand r_J.
+float CrossingShare(float distanceSource, float extentSource, float wristSource) {
+  const float band = kCrossingBand * wristSource;
+  if (!(band > 0.0f)) return distanceSource < extentSource ? 1.0f : 0.0f;
+  const float t = std::min(1.0f, std::max(0.0f, (extentSource - distanceSource) / band));
+  return t * t * (3.0f - 2.0f * t);
+}
+
 // r_J and r'_J of each used entry of joint j (the surface gap): the joints' limb radii, or, for a
 // hand / foot with shapes on both sides, each effector's extent toward the element, in the
-// direction u = -beta^-1 v-hat / |v-hat| of the joint's own frame (beta^-1 v-hat = q_J^-1 v / tau).
-void EntryLimbRadii(const DenormalizeEgocentricCoordinates& stage, int j, const int* elements,
-                    int used, const float* lengthSquared,
+// direction u = -beta^-1 v-hat / |v-hat| of the joint's own frame (beta^-1 v-hat = q_J^-1 v / tau),
+// with each entry's CrossingShare in `crossing`. Returns whether the extents were read.
+bool EntryLimbRadii(const DenormalizeEgocentricCoordinates& stage, int j, const int* elements,
+                    int used, const float* lengthSquared, const float* tauSource,
                     std::array<float, kSurfaceElementCount>* radiusSource,
-                    std::array<float, kSurfaceElementCount>* radiusTarget) {
+                    std::array<float, kSurfaceElementCount>* radiusTarget,
+                    std::array<float, kSurfaceElementCount>* crossing) {
   const float jointSource = (*stage.sourceJointRadius)[j];
   const float jointTarget = (*stage.targetJointRadius)[j];
   const EffectorShape* source = JointEffector(stage.sourceEffector, j);
@@ -325,7 +342,7 @@ void EntryLimbRadii(const DenormalizeEgocentricCoordinates& stage, int j, const 
       (*radiusSource)[n] = jointSource;
       (*radiusTarget)[n] = jointTarget;
     }
-    return;
+    return false;
   }
   for (int n = 0; n < used; ++n) {
     const EgocentricCoordinate& c = stage.coordinates->entries[j][elements[n]];
@@ -333,6 +350,7 @@ void EntryLimbRadii(const DenormalizeEgocentricCoordinates& stage, int j, const 
       // v = 0: the joint on the element; the direction (and so the extent) does not matter.
       (*radiusSource)[n] = jointSource;
       (*radiusTarget)[n] = jointTarget;
+      (*crossing)[n] = 0.0f;
       continue;
     }
     const glm::vec3 u =
@@ -340,7 +358,21 @@ void EntryLimbRadii(const DenormalizeEgocentricCoordinates& stage, int j, const 
         (-1.0f / std::sqrt(lengthSquared[n]));
     (*radiusSource)[n] = EffectorExtent(*source, u);
     (*radiusTarget)[n] = EffectorExtent(*target, u);
+    (*crossing)[n] = CrossingShare(tauSource[n] * std::sqrt(lengthSquared[n]), (*radiusSource)[n],
+                                   jointSource);
   }
+  return true;
+}
+
+// d' of the surface gap for one pair of radii: d tau'/tau + fade (r' - r tau'/tau), the radius term
+// fading (smoothstep) where the source limb is inside the element (d < r). Both sides of the
+// branch are computed and selected: the loops that call it vectorise.
+inline float SurfaceGapDistance(float distanceSource, float ratio, float radiusSource,
+                                float radiusTarget) {
+  const float x = distanceSource / radiusSource;
+  const float smooth = x * x * (3.0f - 2.0f * x);
+  const float fade = lanes::Select(distanceSource < radiusSource, smooth, 1.0f);
+  return distanceSource * ratio + fade * (radiusTarget - radiusSource * ratio);
 }
 
 }  // namespace
@@ -458,19 +490,31 @@ void DisplacementScales(const DenormalizeEgocentricCoordinates& stage, bool surf
     for (int n = 0; n < used; ++n) entries->scale[n] = entries->tau[n];
     return;
   }
-  std::array<float, kSurfaceElementCount> radiusSource, radiusTarget;
-  EntryLimbRadii(stage, j, entries->usedElements.data(), used, entries->lengthSquared.data(),
-                 &radiusSource, &radiusTarget);
+  std::array<float, kSurfaceElementCount> radiusSource, radiusTarget, crossing, gap;
+  const bool extents =
+      EntryLimbRadii(stage, j, entries->usedElements.data(), used, entries->lengthSquared.data(),
+                     entries->tauSource.data(), &radiusSource, &radiusTarget, &crossing);
+  for (int n = 0; n < used; ++n) {
+    const float distanceSource = entries->tauSource[n] * std::sqrt(entries->lengthSquared[n]);
+    gap[n] = SurfaceGapDistance(distanceSource, entries->tau[n] / entries->tauSource[n],
+                                radiusSource[n], radiusTarget[n]);
+  }
+  if (extents) {
+    // A hand whose outline crosses the element on the source: its extents' gap is mostly faded
+    // out there, so the wrist sphere's gap is a floor, taken by the crossing share.
+    const float wristSource = (*stage.sourceJointRadius)[j];
+    const float wristTarget = (*stage.targetJointRadius)[j];
+    for (int n = 0; n < used; ++n) {
+      const float distanceSource = entries->tauSource[n] * std::sqrt(entries->lengthSquared[n]);
+      const float wristGap = SurfaceGapDistance(
+          distanceSource, entries->tau[n] / entries->tauSource[n], wristSource, wristTarget);
+      const float below = wristGap - gap[n];
+      gap[n] += crossing[n] * lanes::Select(0.0f < below, below, 0.0f);
+    }
+  }
   for (int n = 0; n < used; ++n) {
     const float lengthNormalized = std::sqrt(entries->lengthSquared[n]);
-    const float distanceSource = entries->tauSource[n] * lengthNormalized;
-    const float ratio = entries->tau[n] / entries->tauSource[n];
-    const float x = distanceSource / radiusSource[n];
-    const float smooth = x * x * (3.0f - 2.0f * x);
-    const float fade = lanes::Select(distanceSource < radiusSource[n], smooth, 1.0f);
-    const float offset = radiusTarget[n] - radiusSource[n] * ratio;
-    const float gap = distanceSource * ratio + fade * offset;
-    const float distance = lanes::Select(0.0f < gap, gap, 0.0f);  // std::max(0, gap)
+    const float distance = lanes::Select(0.0f < gap[n], gap[n], 0.0f);  // std::max(0, gap)
     const float gapScale = distance / lengthNormalized;
     entries->scale[n] =
         lanes::Select(lengthNormalized > egocentric_internal::kTinyLength, gapScale,

@@ -66,10 +66,10 @@ struct DenormalizeEgocentricCoordinates {
   const std::array<float, kEgocentricJointCount>* sourceJointRadius = nullptr;
   const std::array<float, kEgocentricJointCount>* targetJointRadius = nullptr;
   // Optional, with the surface gap: the source's and the target's hands and feet. An end joint's
-  // r_J and r'_J are then, per entry, each effector's extent toward the element, in the
-  // direction beta^-1 v-hat of the joint's own frame (the same on both: the target hand turns
-  // by q'_e beta), so the touching point of the hand, not the wrist, lands where the coordinates
-  // say (docs/choices.md "Hands and feet on the skin").
+  // r_J and r'_J are then, per entry, each effector's extent toward the element in the direction
+  // beta^-1 v-hat of its own frame (the same on both: the target hand turns by q'_e beta), so the
+  // touching point, not the wrist, lands where the coordinates say; where the source hand crosses
+  // the element, the wrist sphere's gap is a floor (docs/choices.md "Hands and feet on the skin").
   const std::array<EffectorShape, kEffectorCount>* sourceEffector = nullptr;
   const std::array<EffectorShape, kEffectorCount>* targetEffector = nullptr;
   // Source bone lengths (segment from RequiredParent) in the frame's source pose, for tau of the
