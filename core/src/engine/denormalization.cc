@@ -370,7 +370,8 @@ void PrepareTargetElements(const DenormalizeEgocentricCoordinates& stage, bool s
                            TargetElements* elements) {
   const PosedSurface& surface = *stage.surface;
   // ElementFrameWorld: the triangles' posed frames, the capsules' SegmentFrameWorld (8 at once).
-  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(surface);
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames =
+      stage.segmentFrames != nullptr ? *stage.segmentFrames : SegmentFramesWorld(surface);
   const TriangleTests tests =
       stage.triangleTests != nullptr ? *stage.triangleTests : ComputeTriangleTests(surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {

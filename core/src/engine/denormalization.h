@@ -88,6 +88,9 @@ struct DenormalizeEgocentricCoordinates {
   bool midJointRotations = true;
   // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;
+  // Optional: SegmentFramesWorld(*surface), when the caller has it already (several stages read
+  // the same posed surface); null: computed here.
+  const std::array<glm::quat, kLimbSegmentCount>* segmentFrames = nullptr;
 
   Status Validate() const;  // lists every failure
   // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary

@@ -292,8 +292,10 @@ void PrepareBoneSegments(const HumanoidPose& pose, PoseElements* elements) {
 // Element frames R_e, once per pose: the triangles' posed frames, the capsules'
 // SegmentFrameWorld (8 at once); identity for a degenerate triangle.
 void PrepareElementFrames(const PosedSurface& surface, const TriangleTests* triangleTests,
+                          const std::array<glm::quat, kLimbSegmentCount>* segmentFrames,
                           PoseElements* elements) {
-  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(surface);
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames =
+      segmentFrames != nullptr ? *segmentFrames : SegmentFramesWorld(surface);
   const TriangleTests tests =
       triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
@@ -496,7 +498,7 @@ Status ComputeEgocentricCoordinates::Run() const {
   assert(Validate().ok());
   PoseElements elements;
   PrepareBoneSegments(*pose, &elements);
-  PrepareElementFrames(*surface, triangleTests, &elements);
+  PrepareElementFrames(*surface, triangleTests, segmentFrames, &elements);
   EgocentricCoordinates& out = *output;
   JointState joint;
   for (int j = 0; j < kEgocentricJointCount; ++j) {

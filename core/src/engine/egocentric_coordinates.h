@@ -137,6 +137,9 @@ struct ComputeEgocentricCoordinates {
   const std::array<EffectorShape, kEffectorCount>* effector = nullptr;
   // Optional: ComputeTriangleTests(*surface), when the caller has it already; null: tested here.
   const TriangleTests* triangleTests = nullptr;
+  // Optional: SegmentFramesWorld(*surface), when the caller has it already (several stages read
+  // the same posed surface); null: computed here.
+  const std::array<glm::quat, kLimbSegmentCount>* segmentFrames = nullptr;
   // Entries whose importance is below this share of the joint's importance sum are negligible
   // in the blend (over half of a joint's entries are triangles facing away from it, 1e-5 of the
   // weight each): their kinematic path is not walked and the denormalisation leaves them out,

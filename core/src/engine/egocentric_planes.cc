@@ -192,7 +192,8 @@ Status ComputeEgocentricPlanes::Validate() const {
 
 Status ComputeEgocentricPlanes::Run() const {
   assert(Validate().ok());
-  const std::array<glm::quat, kLimbSegmentCount> frames = SegmentFramesWorld(*surface);
+  const std::array<glm::quat, kLimbSegmentCount> frames =
+      segmentFrames != nullptr ? *segmentFrames : SegmentFramesWorld(*surface);
   for (int i = 0; i < kLimbSegmentCount; ++i) {
     for (int k = 0; k < kPlanesPerSegment; ++k) {
       const int j = ReferenceOf(i, k);
@@ -253,7 +254,8 @@ Status RelaxEgocentricPlanes::Validate() const {
 
 Status RelaxEgocentricPlanes::Run() const {
   assert(Validate().ok());
-  const std::array<glm::quat, kLimbSegmentCount> frames = SegmentFramesWorld(*surface);
+  const std::array<glm::quat, kLimbSegmentCount> frames =
+      segmentFrames != nullptr ? *segmentFrames : SegmentFramesWorld(*surface);
   // ep'_{i|j} for every plane first: each is also the ep'_{j|i} that the transposed plane needs.
   for (int p = 0; p < kEgocentricPlaneCount; ++p) {
     const EgocentricPlane& plane = planes->planes[p];

@@ -68,6 +68,9 @@ float CapsuleSignedDistance(const SurfaceCapsule& capsule, const WorldPlane& pla
 struct ComputeEgocentricPlanes {
   const PosedSurface* surface = nullptr;
   EgocentricPlanes* output = nullptr;
+  // Optional: SegmentFramesWorld(*surface), when the caller has it already (several stages read
+  // the same posed surface); null: computed here.
+  const std::array<glm::quat, kLimbSegmentCount>* segmentFrames = nullptr;
   Status Validate() const;  // lists every failure
   // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
   // (the Retargeter once per frame). Returns Ok.
@@ -102,6 +105,9 @@ struct RelaxEgocentricPlanes {
   const PosedSurface* surface = nullptr;  // the target posed surface
   const EgocentricPlanes* planes = nullptr;
   RelaxedPlanes* output = nullptr;
+  // Optional: SegmentFramesWorld(*surface), when the caller has it already (several stages read
+  // the same posed surface); null: computed here.
+  const std::array<glm::quat, kLimbSegmentCount>* segmentFrames = nullptr;
   Status Validate() const;  // lists every failure
   // Assumes Validate() passes (asserted in debug builds): the caller validates at its boundary
   // (the Retargeter once per frame). Returns Ok.

@@ -87,6 +87,9 @@ struct Retargeter::Impl {
   // pass).
   TriangleTests sourceTriangles;
   TriangleTests targetTriangles;
+  // SegmentFramesWorld of each posed surface, for the stages that read it (once per pose).
+  std::array<glm::quat, kLimbSegmentCount> sourceSegmentFrames;
+  std::array<glm::quat, kLimbSegmentCount> targetSegmentFrames;
   EgocentricCoordinates coordinates;
   EgocentricTargets egocentricTargets;
   EgocentricPlanes planes;
@@ -349,6 +352,7 @@ Status Retargeter::Impl::RunEgocentric() {
   }
   sourceTriangles = ComputeTriangleTests(sourceSurface);
   targetTriangles = ComputeTriangleTests(targetSurface);
+  sourceSegmentFrames = SegmentFramesWorld(sourceSurface);
   EGOMAP_RETURN_IF_ERROR(CoordinatesStage().Run());
   GateLegs();
   if (options.usePlanes) {
@@ -364,6 +368,8 @@ Status Retargeter::Impl::RunEgocentric() {
       EGOMAP_RETURN_IF_ERROR(CheckRePosedTarget(trunkMoved));
       if (leaned && options.trunkClearance) EGOMAP_RETURN_IF_ERROR(ClearanceStage().Run());
     }
+    // The target's capsules as this pass reads them (RePoseTarget re-posed them).
+    targetSegmentFrames = SegmentFramesWorld(targetSurface);
     EGOMAP_RETURN_IF_ERROR(DenormalizeStage(trunkMoved).Run());
     if (options.contactAnchor) {
       AnchorContacts anchor;
@@ -381,6 +387,7 @@ Status Retargeter::Impl::RunEgocentric() {
       relax.surface = &targetSurface;
       relax.planes = &planes;
       relax.output = &relaxedPlanes;
+      relax.segmentFrames = &targetSegmentFrames;
       EGOMAP_RETURN_IF_ERROR(relax.Run());
     }
     if (pass + 1 == options.passes) RecordHandAnchors();
@@ -488,6 +495,7 @@ ComputeEgocentricCoordinates Retargeter::Impl::CoordinatesStage() {
   coords.importanceCutoff = options.importanceCutoff;
   coords.output = &coordinates;
   coords.triangleTests = &sourceTriangles;
+  coords.segmentFrames = &sourceSegmentFrames;
   if (options.surfaceGap) coords.jointRadius = &sourceJointRadius;
   if (options.surfaceGap && options.effectorExtent) coords.effector = &source.surface.effector;
   return coords;
@@ -497,6 +505,7 @@ ComputeEgocentricPlanes Retargeter::Impl::PlanesStage() {
   ComputeEgocentricPlanes computePlanes;
   computePlanes.surface = &sourceSurface;
   computePlanes.output = &planes;
+  computePlanes.segmentFrames = &sourceSegmentFrames;
   return computePlanes;
 }
 
@@ -520,6 +529,7 @@ DenormalizeEgocentricCoordinates Retargeter::Impl::DenormalizeStage(bool trunkMo
   denorm.coordinates = &coordinates;
   denorm.output = &egocentricTargets;
   denorm.triangleTests = &targetTriangles;
+  denorm.segmentFrames = &targetSegmentFrames;
   if (options.surfaceGap) {
     denorm.sourceJointRadius = &sourceJointRadius;
     denorm.targetJointRadius = &targetJointRadius;
