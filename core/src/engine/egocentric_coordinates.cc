@@ -405,7 +405,11 @@ float ComputeReferencesAndImportances(const ComputeEgocentricCoordinates& stage,
     c.valid = true;
 
     debug.referencePointWorld = x;
-    debug.displacementWorld = v;
+    // Float by float: as one vec3 copy GCC moved v through the stack and read it back with an
+    // 8-byte load over 4-byte stores, a store-forwarding stall per entry (docs/egocentric-coordinates.md "Cost").
+    debug.displacementWorld.x = v.x;
+    debug.displacementWorld.y = v.y;
+    debug.displacementWorld.z = v.z;
     debug.normalWorld = normal;
     debug.cosAlpha = cosAlpha;
 
