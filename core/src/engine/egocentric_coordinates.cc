@@ -292,8 +292,10 @@ void PrepareBoneSegments(const HumanoidPose& pose, PoseElements* elements) {
 // Element frames R_e, once per pose: the triangles' posed frames, the capsules'
 // SegmentFrameWorld (8 at once); identity for a degenerate triangle.
 void PrepareElementFrames(const PosedSurface& surface, const TriangleTests* triangleTests,
+                          const std::array<glm::quat, kLimbSegmentCount>* segmentFrames,
                           PoseElements* elements) {
-  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames = SegmentFramesWorld(surface);
+  const std::array<glm::quat, kLimbSegmentCount> capsuleFrames =
+      segmentFrames != nullptr ? *segmentFrames : SegmentFramesWorld(surface);
   const TriangleTests tests =
       triangleTests != nullptr ? *triangleTests : ComputeTriangleTests(surface);
   for (int e = 0; e < kSurfaceElementCount; ++e) {
@@ -403,7 +405,11 @@ float ComputeReferencesAndImportances(const ComputeEgocentricCoordinates& stage,
     c.valid = true;
 
     debug.referencePointWorld = x;
-    debug.displacementWorld = v;
+    // Float by float: as one vec3 copy GCC moved v through the stack and read it back with an
+    // 8-byte load over 4-byte stores, a store-forwarding stall per entry (docs/egocentric-coordinates.md "Cost").
+    debug.displacementWorld.x = v.x;
+    debug.displacementWorld.y = v.y;
+    debug.displacementWorld.z = v.z;
     debug.normalWorld = normal;
     debug.cosAlpha = cosAlpha;
 
@@ -496,7 +502,7 @@ Status ComputeEgocentricCoordinates::Run() const {
   assert(Validate().ok());
   PoseElements elements;
   PrepareBoneSegments(*pose, &elements);
-  PrepareElementFrames(*surface, triangleTests, &elements);
+  PrepareElementFrames(*surface, triangleTests, segmentFrames, &elements);
   EgocentricCoordinates& out = *output;
   JointState joint;
   for (int j = 0; j < kEgocentricJointCount; ++j) {
