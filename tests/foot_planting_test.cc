@@ -78,6 +78,12 @@ void Print(const char* what, const FootMetrics& f) {
               f.legDriftMeanDegrees, f.legDriftMaxDegrees, f.legFreeFrames, f.onSkin ? " (skin)" : "");
 }
 
+// The clip as `egomap eval --max-frames 240` samples it: every n-th frame, n = ceil(frames / 240).
+AnimationClip SampledAsEval(AnimationClip clip) {
+  clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+  return clip;
+}
+
 // The clip onto the character file at `path`, both methods, printed.
 FeetResult MeasureFeetOnto(const Character& source, const AnimationClip& clip,
                            const std::string& path) {
@@ -184,8 +190,7 @@ TEST(FootPlanting, StandingLegsStayWithinFiveDegreesOfTheBaseline) {
     const Asset m = LoadFile(test::SharedData(std::string("motions/") + motion + ".bvh"));
     ASSERT_FALSE(m.clips.empty());
     const Character source = Build(m);
-    AnimationClip clip = m.clips[0];
-    clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+    const AnimationClip clip = SampledAsEval(m.clips[0]);
     for (const char* name : {"performer", "child", "alien"}) {
       const Asset a = LoadFile(test::SourcePath(std::string("assets/characters/") + name + ".glb"));
       const Character target = Build(a);
@@ -309,8 +314,7 @@ TEST(FootPlanting, PlantedFeetSlideNoMoreThanTheBaselineOnCmu0503) {
   const Asset m = LoadFile(test::SharedData("motions/cmu_05_03_folding_arms_iclone-ccrig.bvh"));
   ASSERT_FALSE(m.clips.empty());
   const Character source = Build(m);
-  AnimationClip clip = m.clips[0];
-  clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+  const AnimationClip clip = SampledAsEval(m.clips[0]);
   for (const std::string& path : {test::SourcePath("assets/characters/performer.glb"),
                                  test::SourcePath("assets/characters/child.glb"),
                                  test::SharedData("characters/khronos_CesiumMan.glb")}) {
@@ -333,8 +337,7 @@ TEST(FootPlanting, PlantedFeetSlideLessThanTheBaselineOnCmu0101OntoRealRigs) {
   const Asset m = LoadFile(test::SharedData("motions/cmu_01_01_cgspeed_assimp.bvh"));
   ASSERT_FALSE(m.clips.empty());
   const Character source = Build(m);
-  AnimationClip clip = m.clips[0];
-  clip.frameRate /= static_cast<float>((clip.frameCount() + 239) / 240);
+  const AnimationClip clip = SampledAsEval(m.clips[0]);
   for (const char* name : {"khronos_CesiumMan", "khronos_RiggedFigure", "valid_White_F_2_Busi",
                            "valid_White_M_2_Medi"}) {
     const std::string path = test::SharedData(std::string("characters/") + name + ".glb");
