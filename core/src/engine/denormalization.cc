@@ -19,6 +19,23 @@ void AppendError(std::string* errors, const std::string& message) {
   *errors += message;
 }
 
+// The radial direction of a capsule entry in its axis frame: phi around +Y from +Z toward +X,
+// theta toward +Y. A function of the source's angles only, so a rerun on the same coordinates
+// reuses it (reuseTrunkEntries) instead of calling sincos again.
+glm::vec3 CapsuleRadialLocal(const glm::vec3& referenceNormalized) {
+  const float phi = referenceNormalized.y, theta = referenceNormalized.z;
+  return glm::vec3(std::cos(theta) * std::sin(phi), std::sin(theta),
+                   std::cos(theta) * std::cos(phi));
+}
+
+// A capsule's x': the axis point at t, then the radial direction in the target's axis frame, at
+// the target radius.
+glm::vec3 CapsulePointInFrame(const SurfaceCapsule& cap, float t, const glm::vec3& radialLocal,
+                              const glm::quat& frame) {
+  const glm::vec3 axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
+  return axisPoint + cap.radius * (frame * radialLocal);
+}
+
 // x' with the element frame given (computed once per pose by the stage).
 glm::vec3 ReferencePointInFrame(const PosedSurface& surface, int element,
                                 const glm::vec3& referenceNormalized, const glm::quat& frame) {
@@ -30,12 +47,8 @@ glm::vec3 ReferencePointInFrame(const PosedSurface& surface, int element,
   if (element < kTrunkTriangleCount || element >= kSurfaceElementCount) return glm::vec3(0.0f);
   // Capsule: the axis point at t, then the radial direction (phi around +Y from +Z toward +X,
   // theta toward +Y) in the target's axis frame, at the target radius.
-  const SurfaceCapsule& cap = surface.capsules[element - kTrunkTriangleCount];
-  const float t = referenceNormalized.x, phi = referenceNormalized.y, theta = referenceNormalized.z;
-  const glm::vec3 radialLocal(std::cos(theta) * std::sin(phi), std::sin(theta),
-                              std::cos(theta) * std::cos(phi));
-  const glm::vec3 axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
-  return axisPoint + cap.radius * (frame * radialLocal);
+  return CapsulePointInFrame(surface.capsules[element - kTrunkTriangleCount],
+                             referenceNormalized.x, CapsuleRadialLocal(referenceNormalized), frame);
 }
 
 }  // namespace
@@ -545,7 +558,17 @@ void PlaceCandidates(const DenormalizeEgocentricCoordinates& stage, const Target
     }
     const EgocentricCoordinate& c = stage.coordinates->entries[j][e];
     const glm::quat& frame = elements.frames[e];
-    const glm::vec3 x = ReferencePointInFrame(*stage.surface, e, c.referenceNormalized, frame);
+    glm::vec3 x;
+    if (e < kTrunkTriangleCount) {
+      x = ReferencePointInFrame(*stage.surface, e, c.referenceNormalized, frame);
+    } else {
+      // Same coordinates in a rerun: the radial direction of the first run (exact, no sincos).
+      const int s = e - kTrunkTriangleCount;
+      glm::vec3& radialLocal = out.capsuleRadialLocal[j][s];
+      if (!stage.reuseTrunkEntries) radialLocal = CapsuleRadialLocal(c.referenceNormalized);
+      x = CapsulePointInFrame(stage.surface->capsules[s], c.referenceNormalized.x, radialLocal,
+                              frame);
+    }
     const glm::vec3 direction = frame * c.displacementNormalized;
     referencePoint[e] = x;
     displacementPerScale[e] = direction;

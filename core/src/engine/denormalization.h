@@ -29,6 +29,9 @@ struct EgocentricTargets {
   // R'_e v-hat = v' / tau' per entry, kept for DenormalizeEgocentricCoordinates::reuseTrunkEntries.
   std::array<std::array<glm::vec3, kSurfaceElementCount>, kEgocentricJointCount>
       displacementPerScaleWorld;
+  // A capsule entry's radial direction in its axis frame (from the source's phi, theta), kept for
+  // reuseTrunkEntries, which then skips its sincos: [joint][LimbSegment].
+  std::array<std::array<glm::vec3, kLimbSegmentCount>, kEgocentricJointCount> capsuleRadialLocal;
 };
 
 // x' = e'(x-hat) on a posed surface: barycentric on a triangle; on a capsule t along the axis,
@@ -78,7 +81,8 @@ struct DenormalizeEgocentricCoordinates {
   // For a caller that runs the stage again into the same `output` with the same `coordinates` on
   // a surface whose trunk triangles are bit for bit unchanged (the Retargeter's second pass, which
   // moves limbs only): the trunk entries' x', R'_e v-hat and q'_e beta are taken from `output`
-  // and only the scale (tau') is recomputed, and the entries left out (the same as in the previous
+  // and only the scale (tau') is recomputed, the capsule entries' radial directions are the
+  // previous run's (capsuleRadialLocal), and the entries left out (the same as in the previous
   // run) keep their zeros. Same results as a full run under that condition (and the same
   // midJointRotations in both runs).
   bool reuseTrunkEntries = false;
