@@ -264,8 +264,15 @@ struct PoseElements {
   std::array<glm::quat, kSurfaceElementCount> frames;
   std::array<bool, kSurfaceElementCount> degenerate;
   std::array<glm::vec3, kTrunkTriangleCount> triangleNormal;  // n, the same for every joint
+  std::array<float, kTrunkTriangleCount> normalX, normalY, normalZ;  // n again, in lanes
   std::array<bool, kTrunkTriangleCount> zeroArea;  // ClosestPointOnTriangle's own test, hoisted
   lanes::TriangleLanes triangles;
+};
+
+// 3.2-3.3 of every triangle entry of one joint, one array per value (TriangleImportances).
+struct TriangleEntryLanes {
+  std::array<float, kTrunkTriangleCount> vx, vy, vz;  // v = p - x
+  std::array<float, kTrunkTriangleCount> vLength, cosAlpha, importance;
 };
 
 // One joint of the pose: its position, rotation and the closest points on every triangle.
@@ -274,7 +281,8 @@ struct JointState {
   glm::vec3 positionWorld{0.0f};
   glm::quat rotationWorld{1.0f, 0, 0, 0};
   const EffectorShape* shape = nullptr;
-  lanes::TrianglePointLanes closestLanes;
+  lanes::TrianglePointLanes closestLanes;  // the zero-area triangles' points patched in
+  TriangleEntryLanes triangleEntries;
   std::array<glm::vec3, kLimbSegmentCount> capsuleAxisPoint;  // c of each capsule entry
 };
 
@@ -304,9 +312,15 @@ void PrepareElementFrames(const PosedSurface& surface, const TriangleTests* tria
     elements->frames[e] = degenerate                ? glm::quat(1, 0, 0, 0)
                           : e < kTrunkTriangleCount ? surface.triangles[e].frameWorld
                                                     : capsuleFrames[e - kTrunkTriangleCount];
-    if (e < kTrunkTriangleCount && !degenerate) {
-      elements->triangleNormal[e] = glm::normalize(surface.triangles[e].normalWorld);
-      elements->zeroArea[e] = tests.zeroArea[e];
+    if (e < kTrunkTriangleCount) {
+      // A degenerate triangle's lanes hold a finite placeholder; its entry is never read.
+      const glm::vec3 n =
+          degenerate ? glm::vec3(0.0f) : glm::normalize(surface.triangles[e].normalWorld);
+      elements->triangleNormal[e] = n;
+      elements->normalX[e] = n.x;
+      elements->normalY[e] = n.y;
+      elements->normalZ[e] = n.z;
+      elements->zeroArea[e] = !degenerate && tests.zeroArea[e];
     }
   }
   lanes::LoadTriangleLanes(surface, &elements->triangles);
@@ -337,16 +351,9 @@ bool FindReferencePoint(const PosedSurface& surface, const PoseElements& element
   const glm::vec3 p = joint->positionWorld;
   if (e < kTrunkTriangleCount) {
     if (elements.degenerate[e]) return false;
-    if (elements.zeroArea[e]) {
-      const SurfaceTriangle& tri = surface.triangles[e];
-      const TrianglePoint closest = ClosestPointOnTriangle(p, tri.aWorld, tri.bWorld, tri.cWorld);
-      *x = closest.point;
-      c->referenceNormalized = closest.barycentric;
-    } else {
-      const lanes::TrianglePointLanes& lanes = joint->closestLanes;
-      *x = glm::vec3(lanes.x[e], lanes.y[e], lanes.z[e]);
-      c->referenceNormalized = glm::vec3(lanes.u[e], lanes.v[e], lanes.w[e]);
-    }
+    const lanes::TrianglePointLanes& lanes = joint->closestLanes;
+    *x = glm::vec3(lanes.x[e], lanes.y[e], lanes.z[e]);
+    c->referenceNormalized = glm::vec3(lanes.u[e], lanes.v[e], lanes.w[e]);
     *normal = elements.triangleNormal[e];
     return true;
   }
@@ -362,6 +369,61 @@ bool FindReferencePoint(const PosedSurface& surface, const PoseElements& element
   c->referenceNormalized =
       glm::vec3(projection.t, std::atan2(radialLocal.x, radialLocal.z), std::asin(sinTheta));
   return true;
+}
+
+// 3.1 x on every triangle: the proper ones at once in lanes, the zero-area ones one by one
+// (ClosestPointOnTriangle), patched into the same lanes.
+void ClosestPointsOnTriangles(const PosedSurface& surface, const PoseElements& elements,
+                              JointState* joint) {
+  lanes::TrianglePointLanes& lanes = joint->closestLanes;
+  lanes::ClosestPointsOnProperTriangles(joint->positionWorld, elements.triangles, &lanes);
+  for (int e = 0; e < kTrunkTriangleCount; ++e) {
+    if (!elements.zeroArea[e]) continue;
+    const SurfaceTriangle& tri = surface.triangles[e];
+    const TrianglePoint closest =
+        ClosestPointOnTriangle(joint->positionWorld, tri.aWorld, tri.bWorld, tri.cWorld);
+    lanes.x[e] = closest.point.x;
+    lanes.y[e] = closest.point.y;
+    lanes.z[e] = closest.point.z;
+    lanes.u[e] = closest.barycentric.x;
+    lanes.v[e] = closest.barycentric.y;
+    lanes.w[e] = closest.barycentric.z;
+  }
+}
+
+// 3.2-3.3 of every triangle entry at once, for the joint's limb radius `extent` (0 without one:
+// max(0, |v| - 0) is |v| exactly; an effector's extent per entry is applied afterwards): the same IEEE operations in the same order as one
+// entry at a time (glm's length and dot sum x, y, then z), every branch computed and selected,
+// so the loop runs four triangles to an SSE2 / WASM SIMD instruction and the results are bit for
+// bit (docs/egocentric-coordinates.md "Cost", round 7).
+void TriangleImportances(const PoseElements& elements, float epsilon, float extent,
+                         JointState* joint) {
+  const lanes::TrianglePointLanes& x = joint->closestLanes;
+  TriangleEntryLanes& out = joint->triangleEntries;
+  const float px = joint->positionWorld.x, py = joint->positionWorld.y,
+              pz = joint->positionWorld.z;
+  const float onSurfaceLength = kOnSurfaceFraction * epsilon;
+  const float inverseEpsilon = 1.0f / epsilon;
+  for (int e = 0; e < kTrunkTriangleCount; ++e) {
+    const float vx = px - x.x[e], vy = py - x.y[e], vz = pz - x.z[e];
+    const float vLength = std::sqrt(vx * vx + vy * vy + vz * vz);
+    const bool onSurface = !(vLength > onSurfaceLength);
+    const float dotNormal =
+        elements.normalX[e] * vx + elements.normalY[e] * vy + elements.normalZ[e] * vz;
+    const float cosAlpha = lanes::Select(onSurface, 1.0f, dotNormal / vLength);
+    const float orthogonality = lanes::Select(
+        onSurface, 1.0f, lanes::Select(cosAlpha <= epsilon, epsilon, cosAlpha));  // Appendix A (2)
+    const float gap = vLength - extent;
+    const float proximityLength = lanes::Select(0.0f < gap, gap, 0.0f);  // std::max(0, gap)
+    const float proximity = lanes::Select(proximityLength <= epsilon, inverseEpsilon,
+                                          1.0f / proximityLength);  // Appendix A (1)
+    out.vx[e] = vx;
+    out.vy[e] = vy;
+    out.vz[e] = vz;
+    out.vLength[e] = vLength;
+    out.cosAlpha[e] = cosAlpha;
+    out.importance[e] = proximity * orthogonality;
+  }
 }
 
 // 3.1-3.3 for every element of one joint: x, x-hat, v, cos alpha and the importance lambda.
@@ -387,20 +449,39 @@ float ComputeReferencesAndImportances(const ComputeEgocentricCoordinates& stage,
       continue;
     }
 
-    // 3.2 Displacement and angle to the normal; 3.3 importance.
-    const glm::vec3 v = joint->positionWorld - x;
-    const float vLength = glm::length(v);
-    const bool onSurface = !(vLength > kOnSurfaceFraction * stage.epsilon);
-    const float cosAlpha = onSurface ? 1.0f : glm::dot(normal, v) / vLength;
-    const float orthogonality =
-        onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, stage.epsilon);
+    // 3.2 Displacement and angle to the normal; 3.3 importance (a triangle's from the lanes of
+    // TriangleImportances, which has taken the joint's radius as its extent).
+    glm::vec3 v;
+    float vLength, cosAlpha, orthogonality = 1.0f;
+    const bool triangle = e < kTrunkTriangleCount;
+    const TriangleEntryLanes& lanes = joint->triangleEntries;
+    if (triangle) {
+      v = glm::vec3(lanes.vx[e], lanes.vy[e], lanes.vz[e]);
+      vLength = lanes.vLength[e];
+      cosAlpha = lanes.cosAlpha[e];
+    } else {
+      v = joint->positionWorld - x;
+      vLength = glm::length(v);
+      const bool onSurface = !(vLength > kOnSurfaceFraction * stage.epsilon);
+      cosAlpha = onSurface ? 1.0f : glm::dot(normal, v) / vLength;
+      orthogonality = onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, stage.epsilon);
+    }
     float extent = stage.jointRadius != nullptr ? (*stage.jointRadius)[j] : 0.0f;
-    if (joint->shape != nullptr && vLength > kTinyLength)  // toward the element: -v, joint frame
+    const bool effectorExtent = joint->shape != nullptr && vLength > kTinyLength;
+    if (effectorExtent)  // toward the element: -v, joint frame
       extent = EffectorExtent(*joint->shape, glm::conjugate(joint->rotationWorld) * (v / -vLength));
     debug.limbExtent = extent;
-    const float proximityLength =
-        stage.jointRadius != nullptr ? std::max(0.0f, vLength - extent) : vLength;
-    c.importance = ProximityImportance(proximityLength, stage.epsilon) * orthogonality;
+    if (triangle && !effectorExtent) {
+      c.importance = lanes.importance[e];
+    } else {
+      if (triangle) {
+        const bool onSurface = !(vLength > kOnSurfaceFraction * stage.epsilon);
+        orthogonality = onSurface ? 1.0f : OrthogonalityImportance(cosAlpha, stage.epsilon);
+      }
+      const float proximityLength =
+          stage.jointRadius != nullptr ? std::max(0.0f, vLength - extent) : vLength;
+      c.importance = ProximityImportance(proximityLength, stage.epsilon) * orthogonality;
+    }
     c.pathLength = static_cast<uint8_t>(path.length);
     c.valid = true;
 
@@ -511,9 +592,10 @@ Status ComputeEgocentricCoordinates::Run() const {
     joint.positionWorld = pose->positionWorld[Index(bone)];
     joint.rotationWorld = glm::normalize(pose->rotationWorld[Index(bone)]);
     joint.shape = jointRadius != nullptr ? JointEffector(effector, j) : nullptr;
-    // 3.1 x on every triangle at once (zero-area ones are redone one by one).
-    lanes::ClosestPointsOnProperTriangles(joint.positionWorld, elements.triangles,
-                                          &joint.closestLanes);
+    // 3.1 x on every triangle, 3.2-3.3 v and lambda of every triangle entry, in lanes.
+    ClosestPointsOnTriangles(*surface, elements, &joint);
+    TriangleImportances(elements, epsilon, jointRadius != nullptr ? (*jointRadius)[j] : 0.0f,
+                        &joint);
     float maxImportance = 0.0f;
     int validCount = 0;
     const float importanceSum =
