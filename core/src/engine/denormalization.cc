@@ -94,6 +94,7 @@ struct CompactPath {
   std::array<uint8_t, kMaxKinematicPath> segmentBone{};  // Index(segmentChild[i])
 };
 static_assert(kHumanBoneCount < 256, "bone indices fit a byte");
+static_assert(kSurfaceElementCount < 256, "element ids fit a byte (collectedElements)");
 
 using CompactPathTable =
     std::array<std::array<CompactPath, kSurfaceElementCount>, kEgocentricJointCount>;
@@ -448,23 +449,11 @@ void CollectEntries(const DenormalizeEgocentricCoordinates& stage, const TargetE
   const EgocentricCoordinates& coordinates = *stage.coordinates;
   EgocentricTargets& out = *stage.output;
   auto& weights = out.normalizedImportance[j];
+  auto& collected = out.collectedElements[j];
   const float cutoff = coordinates.importanceCutoff * coordinates.importanceSum[j];
   float importanceSum = 0.0f;
   int used = 0;
-  for (int e = 0; e < kSurfaceElementCount; ++e) {
-    const EgocentricCoordinate& c = coordinates.entries[j][e];
-    const CompactPath& path = paths[j][e];
-    if (!c.valid || path.length != c.pathLength || !elements.usable[e] || c.importance < cutoff) {
-      // Rerun on the same coordinates and trunk (reuseTrunkEntries): the same entries were
-      // left out by the previous run, whose zeros are in `output` already.
-      if (stage.reuseTrunkEntries) continue;
-      out.referencePointWorld[j][e] = glm::vec3(0.0f);
-      out.candidatePositionWorld[j][e] = glm::vec3(0.0f);
-      out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
-      out.displacementPerScaleWorld[j][e] = glm::vec3(0.0f);
-      weights[e] = 0.0f;
-      continue;
-    }
+  auto collect = [&](int e, const EgocentricCoordinate& c, const CompactPath& path) {
     // 4: tau' = sum |s'_k| C_k (and tau of the source for the surface gap).
     if (surfaceGap) {
       const int capsule = e < kTrunkTriangleCount ? 0 : e - kTrunkTriangleCount;
@@ -486,6 +475,31 @@ void CollectEntries(const DenormalizeEgocentricCoordinates& stage, const TargetE
     entries->importance[used] = weight;
     importanceSum += weight;
     entries->usedElements[used++] = e;
+  };
+  if (stage.reuseTrunkEntries) {
+    // Rerun on the same coordinates and trunk: the entries of the previous run, in its order
+    // (collectedElements); those it left out have their zeros in `output` already.
+    const int count = out.collectedCount[j];
+    for (int n = 0; n < count; ++n) {
+      const int e = collected[n];
+      collect(e, coordinates.entries[j][e], paths[j][e]);
+    }
+  } else {
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      const EgocentricCoordinate& c = coordinates.entries[j][e];
+      const CompactPath& path = paths[j][e];
+      if (!c.valid || path.length != c.pathLength || !elements.usable[e] || c.importance < cutoff) {
+        out.referencePointWorld[j][e] = glm::vec3(0.0f);
+        out.candidatePositionWorld[j][e] = glm::vec3(0.0f);
+        out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
+        out.displacementPerScaleWorld[j][e] = glm::vec3(0.0f);
+        weights[e] = 0.0f;
+        continue;
+      }
+      collected[used] = static_cast<uint8_t>(e);
+      collect(e, c, path);
+    }
+    out.collectedCount[j] = used;
   }
   entries->importanceSum = importanceSum;
   entries->used = used;

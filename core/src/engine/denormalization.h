@@ -2,6 +2,7 @@
 // joints' target positions and orientations, blended over the surface elements.
 #pragma once
 #include <array>
+#include <cstdint>
 
 #include "egomap/body_surface.h"
 #include "egomap/humanoid.h"
@@ -32,6 +33,10 @@ struct EgocentricTargets {
   // A capsule entry's radial direction in its axis frame (from the source's phi, theta), kept for
   // reuseTrunkEntries, which then skips its sincos: [joint][LimbSegment].
   std::array<std::array<glm::vec3, kLimbSegmentCount>, kEgocentricJointCount> capsuleRadialLocal;
+  // The elements whose entries took part, in order, before the blend's own checks, kept for
+  // reuseTrunkEntries, which then does not test the others again: [joint][0, collectedCount).
+  std::array<std::array<uint8_t, kSurfaceElementCount>, kEgocentricJointCount> collectedElements;
+  std::array<int, kEgocentricJointCount> collectedCount{};
 };
 
 // x' = e'(x-hat) on a posed surface: barycentric on a triangle; on a capsule t along the axis,
@@ -83,7 +88,7 @@ struct DenormalizeEgocentricCoordinates {
   // moves limbs only): the trunk entries' x', R'_e v-hat and q'_e beta are taken from `output`
   // and only the scale (tau') is recomputed, the capsule entries' radial directions are the
   // previous run's (capsuleRadialLocal), and the entries left out (the same as in the previous
-  // run) keep their zeros. Same results as a full run under that condition (and the same
+  // run, collectedElements) are not tested again and keep their zeros. Same results as a full run under that condition (and the same
   // midJointRotations in both runs).
   bool reuseTrunkEntries = false;
   // False: the mid joints' (elbows, knees) rotations are not blended, only their positions; their
