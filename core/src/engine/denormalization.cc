@@ -19,6 +19,23 @@ void AppendError(std::string* errors, const std::string& message) {
   *errors += message;
 }
 
+// The radial direction of a capsule entry in its axis frame: phi around +Y from +Z toward +X,
+// theta toward +Y. A function of the source's angles only, so a rerun on the same coordinates
+// reuses it (reuseTrunkEntries) instead of calling sincos again.
+glm::vec3 CapsuleRadialLocal(const glm::vec3& referenceNormalized) {
+  const float phi = referenceNormalized.y, theta = referenceNormalized.z;
+  return glm::vec3(std::cos(theta) * std::sin(phi), std::sin(theta),
+                   std::cos(theta) * std::cos(phi));
+}
+
+// A capsule's x': the axis point at t, then the radial direction in the target's axis frame, at
+// the target radius.
+glm::vec3 CapsulePointInFrame(const SurfaceCapsule& cap, float t, const glm::vec3& radialLocal,
+                              const glm::quat& frame) {
+  const glm::vec3 axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
+  return axisPoint + cap.radius * (frame * radialLocal);
+}
+
 // x' with the element frame given (computed once per pose by the stage).
 glm::vec3 ReferencePointInFrame(const PosedSurface& surface, int element,
                                 const glm::vec3& referenceNormalized, const glm::quat& frame) {
@@ -30,12 +47,8 @@ glm::vec3 ReferencePointInFrame(const PosedSurface& surface, int element,
   if (element < kTrunkTriangleCount || element >= kSurfaceElementCount) return glm::vec3(0.0f);
   // Capsule: the axis point at t, then the radial direction (phi around +Y from +Z toward +X,
   // theta toward +Y) in the target's axis frame, at the target radius.
-  const SurfaceCapsule& cap = surface.capsules[element - kTrunkTriangleCount];
-  const float t = referenceNormalized.x, phi = referenceNormalized.y, theta = referenceNormalized.z;
-  const glm::vec3 radialLocal(std::cos(theta) * std::sin(phi), std::sin(theta),
-                              std::cos(theta) * std::cos(phi));
-  const glm::vec3 axisPoint = cap.startWorld + t * (cap.endWorld - cap.startWorld);
-  return axisPoint + cap.radius * (frame * radialLocal);
+  return CapsulePointInFrame(surface.capsules[element - kTrunkTriangleCount],
+                             referenceNormalized.x, CapsuleRadialLocal(referenceNormalized), frame);
 }
 
 }  // namespace
@@ -81,6 +94,7 @@ struct CompactPath {
   std::array<uint8_t, kMaxKinematicPath> segmentBone{};  // Index(segmentChild[i])
 };
 static_assert(kHumanBoneCount < 256, "bone indices fit a byte");
+static_assert(kSurfaceElementCount < 256, "element ids fit a byte (collectedElements)");
 
 using CompactPathTable =
     std::array<std::array<CompactPath, kSurfaceElementCount>, kEgocentricJointCount>;
@@ -435,23 +449,11 @@ void CollectEntries(const DenormalizeEgocentricCoordinates& stage, const TargetE
   const EgocentricCoordinates& coordinates = *stage.coordinates;
   EgocentricTargets& out = *stage.output;
   auto& weights = out.normalizedImportance[j];
+  auto& collected = out.collectedElements[j];
   const float cutoff = coordinates.importanceCutoff * coordinates.importanceSum[j];
   float importanceSum = 0.0f;
   int used = 0;
-  for (int e = 0; e < kSurfaceElementCount; ++e) {
-    const EgocentricCoordinate& c = coordinates.entries[j][e];
-    const CompactPath& path = paths[j][e];
-    if (!c.valid || path.length != c.pathLength || !elements.usable[e] || c.importance < cutoff) {
-      // Rerun on the same coordinates and trunk (reuseTrunkEntries): the same entries were
-      // left out by the previous run, whose zeros are in `output` already.
-      if (stage.reuseTrunkEntries) continue;
-      out.referencePointWorld[j][e] = glm::vec3(0.0f);
-      out.candidatePositionWorld[j][e] = glm::vec3(0.0f);
-      out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
-      out.displacementPerScaleWorld[j][e] = glm::vec3(0.0f);
-      weights[e] = 0.0f;
-      continue;
-    }
+  auto collect = [&](int e, const EgocentricCoordinate& c, const CompactPath& path) {
     // 4: tau' = sum |s'_k| C_k (and tau of the source for the surface gap).
     if (surfaceGap) {
       const int capsule = e < kTrunkTriangleCount ? 0 : e - kTrunkTriangleCount;
@@ -473,6 +475,31 @@ void CollectEntries(const DenormalizeEgocentricCoordinates& stage, const TargetE
     entries->importance[used] = weight;
     importanceSum += weight;
     entries->usedElements[used++] = e;
+  };
+  if (stage.reuseTrunkEntries) {
+    // Rerun on the same coordinates and trunk: the entries of the previous run, in its order
+    // (collectedElements); those it left out have their zeros in `output` already.
+    const int count = out.collectedCount[j];
+    for (int n = 0; n < count; ++n) {
+      const int e = collected[n];
+      collect(e, coordinates.entries[j][e], paths[j][e]);
+    }
+  } else {
+    for (int e = 0; e < kSurfaceElementCount; ++e) {
+      const EgocentricCoordinate& c = coordinates.entries[j][e];
+      const CompactPath& path = paths[j][e];
+      if (!c.valid || path.length != c.pathLength || !elements.usable[e] || c.importance < cutoff) {
+        out.referencePointWorld[j][e] = glm::vec3(0.0f);
+        out.candidatePositionWorld[j][e] = glm::vec3(0.0f);
+        out.candidateRotationWorld[j][e] = glm::quat(1, 0, 0, 0);
+        out.displacementPerScaleWorld[j][e] = glm::vec3(0.0f);
+        weights[e] = 0.0f;
+        continue;
+      }
+      collected[used] = static_cast<uint8_t>(e);
+      collect(e, c, path);
+    }
+    out.collectedCount[j] = used;
   }
   entries->importanceSum = importanceSum;
   entries->used = used;
@@ -545,7 +572,17 @@ void PlaceCandidates(const DenormalizeEgocentricCoordinates& stage, const Target
     }
     const EgocentricCoordinate& c = stage.coordinates->entries[j][e];
     const glm::quat& frame = elements.frames[e];
-    const glm::vec3 x = ReferencePointInFrame(*stage.surface, e, c.referenceNormalized, frame);
+    glm::vec3 x;
+    if (e < kTrunkTriangleCount) {
+      x = ReferencePointInFrame(*stage.surface, e, c.referenceNormalized, frame);
+    } else {
+      // Same coordinates in a rerun: the radial direction of the first run (exact, no sincos).
+      const int s = e - kTrunkTriangleCount;
+      glm::vec3& radialLocal = out.capsuleRadialLocal[j][s];
+      if (!stage.reuseTrunkEntries) radialLocal = CapsuleRadialLocal(c.referenceNormalized);
+      x = CapsulePointInFrame(stage.surface->capsules[s], c.referenceNormalized.x, radialLocal,
+                              frame);
+    }
     const glm::vec3 direction = frame * c.displacementNormalized;
     referencePoint[e] = x;
     displacementPerScale[e] = direction;
