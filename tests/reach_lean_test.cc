@@ -99,6 +99,32 @@ TEST(ReachLean, TurnsAtMostItsRate) {
   EXPECT_EQ(StepReachLean(std::nanf(""), 1.0f / 30.0f, &fresh), 0.0f);
 }
 
+// The seated thigh's rise (RaiseThighsToReach) is ReachLean::Angle() with the hip as the pivot:
+// hip at the origin, left = +X, shoulder 0.5 m above the hip, the hand's target on the thigh
+// 0.3 m in front of it. The thigh turned knee-up by a (angleAxis(-a, left)) puts the target at
+// (0, 0.3 sin a, 0.3 cos a), |target - shoulder|^2 = 0.34 - 0.3 sin a; with the allowed distance
+// 0.97 x reach = 0.5 m: sin a = 0.3, as for the shoulder turned forward by a about the hip.
+TEST(ReachLean, ThighRiseIsTheLeanAboutTheHip) {
+  ReachLean raise;
+  raise.pivotWorld = glm::vec3(0.0f);
+  raise.leftWorld = glm::vec3(1.0f, 0.0f, 0.0f);
+  raise.maxAngle = kRaiseMaxAngle;
+  ReachLeanArm& arm = raise.arms[0];
+  arm.shoulderWorld = glm::vec3(0.0f, 0.5f, 0.0f);
+  arm.handTargetWorld = glm::vec3(0.0f, 0.0f, 0.3f);
+  arm.reach = 0.5f / kLeanExtension;
+  arm.sourceExtension = 0.5f;
+  arm.legShare = 1.0f;
+  const float a = raise.Angle();
+  EXPECT_NEAR(a, std::asin(0.3f), 1e-5f);
+  const glm::vec3 raised = glm::angleAxis(-a, raise.leftWorld) * arm.handTargetWorld;
+  EXPECT_NEAR(raised.y, 0.3f * 0.3f, 1e-5f);  // knee up
+  EXPECT_NEAR(glm::length(raised - arm.shoulderWorld), 0.5f, 1e-5f);
+  // Beyond what 60 degrees give (the target 3 m ahead): the largest rise, the closest.
+  arm.handTargetWorld = glm::vec3(0.0f, 0.0f, 3.0f);
+  EXPECT_NEAR(raise.Angle(), kRaiseMaxAngle, 1e-5f);
+}
+
 // On by default, off in the paper's plain method (PaperOptions).
 TEST(ReachLean, OnByDefaultOffInThePaperMethod) {
   EXPECT_TRUE(RetargetOptions().reachLean);
@@ -181,6 +207,21 @@ TEST(ReachLean, ForearmsRestingOnTheThighsStayThere) {
   ASSERT_GT(k.measured, 40);
   EXPECT_GE(k.without, k.measured * 9 / 10);
   EXPECT_GE(k.withLean, k.without);
+}
+
+// A trunk long for the legs (toddler, stocky): no lean within its rate brings the shoulders near
+// the hand targets on the seated thighs (the lean reaches 21 degrees in the 1.5 s the hands rest
+// on the knees), and before the thighs rose the egocentric hands kept none of toddler_01's 60
+// contacts and 6 of stocky_02's (the baseline none). Measured with the rise: 29 and 25.
+TEST(ReachLean, SeatedThighsRiseToTheHandsOfALongTrunk) {
+  const SittingKept toddler = ScoreSitting("toddler_01");
+  ASSERT_GT(toddler.measured, 40);
+  EXPECT_GE(toddler.withLean, 25);
+  EXPECT_GT(toddler.withLean, toddler.baseline);
+  const SittingKept stocky = ScoreSitting("stocky_02");
+  ASSERT_GT(stocky.measured, 40);
+  EXPECT_GE(stocky.withLean, 20);
+  EXPECT_GT(stocky.withLean, stocky.baseline);
 }
 
 // Source = target: the source arm's own extension bounds the target's, so nothing leans and the

@@ -21,7 +21,7 @@ float SmallestAngle(const ReachLean& lean, const ReachLeanArm& arm, float allowe
 // hand falls short of the full reach upright.
 float ArmAngle(const ReachLean& lean, const ReachLeanArm& arm) {
   if (!(arm.reach > 0.0f) || !(arm.legShare > 0.0f)) return 0.0f;
-  float allowed = std::max(kLeanExtension, arm.sourceExtension) * arm.reach;
+  float allowed = std::max(arm.allowedExtension, arm.sourceExtension) * arm.reach;
   if (Shortfall(lean, arm, 0.0f, allowed * (1.0f + 1e-5f)) <= 0.0f) return 0.0f;
   // Only as much as the hand falls short of the full reach upright (reach_lean.h).
   const float need = Smoothstep(kLeanBeyondFrom, kLeanBeyondFull,
@@ -62,14 +62,15 @@ float ReachLean::Angle() const {
                   arms[1].legShare * ArmAngle(*this, arms[1]));
 }
 
-float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state) {
+float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state,
+                    float radiansPerSecond) {
   if (!std::isfinite(wanted)) wanted = 0.0f;
   if (!state->have) {
     state->angle = wanted;
     state->have = true;
     return wanted;
   }
-  const float step = frameSeconds * kLeanRadiansPerSecond;
+  const float step = frameSeconds * radiansPerSecond;
   state->angle += std::max(-step, std::min(step, wanted - state->angle));
   return state->angle;
 }

@@ -7,6 +7,10 @@
 
 namespace egomap {
 
+// The share of the reach a target may need before the trunk leans: the limb IK's soft reach band
+// starts near full extension (docs/planes-and-ik.md).
+constexpr float kLeanExtension = 0.97f;
+
 struct ReachLeanArm {
   glm::vec3 shoulderWorld{0.0f};
   glm::vec3 handTargetWorld{0.0f};
@@ -14,6 +18,8 @@ struct ReachLeanArm {
   // How far the source's own arm is extended this frame (|hand - shoulder| / reach): the target
   // may be as extended as that, so source = target never leans.
   float sourceExtension = 0.0f;
+  // The extension the target may need before the turn: max(this, sourceExtension) x reach.
+  float allowedExtension = kLeanExtension;
   // How much the hand's target is a contact on the legs, in [0, 1]: its importance share on the
   // leg capsules (a target on the trunk or the other arm turns with the trunk, so leaning toward
   // it gains nothing) times the source hand's contact with them. The arm's angle is scaled by it.
@@ -35,9 +41,6 @@ struct ReachLean {
   float Angle() const;
 };
 
-// The share of the reach a target may need before the trunk leans: the limb IK's soft reach band
-// starts near full extension (docs/planes-and-ik.md).
-constexpr float kLeanExtension = 0.97f;
 // A hand target beyond the full reach upright by less than 3 % of it gets no lean, from 6 % the
 // whole one (smoothstep between): the straight arm ends that little short along the thigh and
 // the forearm rests on it, where the lean bends the arm and the elbow swings out toward its
@@ -70,8 +73,29 @@ struct ReachLeanState {
   float angle = 0.0f;
   bool have = false;
 };
-// One frame: `wanted` approached at kLeanRadiansPerSecond from the state's angle; the first frame
+// One frame: `wanted` approached at `radiansPerSecond` from the state's angle; the first frame
 // after a reset takes `wanted`. A wanted angle that is not finite counts as none.
-float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state);
+float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state,
+                    float radiansPerSecond = kLeanRadiansPerSecond);
+
+// The seated thigh's rise (docs/choices.md "Reach lean", "Seated thighs rise"): where the leaned
+// trunk still leaves a hand's target on a seated thigh beyond the arm's reach (a trunk long for
+// the legs: toddler, shortLegs), that leg turns knee-up about its hip. Turning the thigh up by a
+// about the hip's left axis moves the target as turning the shoulder forward by a about the hip
+// does, so the angle is ReachLean::Angle() with the hip as the pivot and kRaiseMaxAngle.
+constexpr float kRaiseMaxAngle = 1.0472f;  // 60 degrees above the source's thigh
+// The knee and foot move |joint - hip| x this a second: 0.8 cm a frame for the foot of the
+// shortLegs_00 body at 30 fps. 1 rad/s moved bighead's toes 1.6 cm in a frame, over the
+// continuity test's allowance; 0.7 keeps 0.9 mm under it (tests/continuity_test.cc).
+// The rise brings the hand's target within this x reach, not the lean's 0.97: the arm stays
+// straight, and the bend from straight (where the arm magnifies every millimetre of the target's
+// approach into the elbow's swing, 1.9-2.8 cm in a frame on bighead) is left to the slower lean.
+constexpr float kRaiseExtension = 1.03f;
+constexpr float kRaiseRadiansPerSecond = 0.7f;
+// A thigh is seated when the source's points at most kRaiseSeatedBelow below the horizontal (full
+// rise), standing from kRaiseStandingBelow (none; smoothstep between): a standing leg carries the
+// body, and hands on a standing thigh (hands_on_hips) must not lift it.
+constexpr float kRaiseSeatedBelow = 0.4363f;    // 25 degrees
+constexpr float kRaiseStandingBelow = 0.7854f;  // 45 degrees
 
 }  // namespace egomap

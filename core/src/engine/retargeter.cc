@@ -139,6 +139,7 @@ struct Retargeter::Impl {
   LegGateState holdGate;
   std::array<float, 2> holdContact{{1.0f, 1.0f}};
   ReachLeanState leanState;  // the reach lean's angle, rate limited (reach_lean.h)
+  std::array<ReachLeanState, 2> raiseState;  // each seated thigh's rise, rate limited
   SourceCutDetector sourceCut;
   float frameSeconds = 1.0f / 30.0f;  // of the frame being retargeted
 
@@ -159,6 +160,9 @@ struct Retargeter::Impl {
   bool RePoseTarget();
   Status SolveLimbs();
   bool LeanToReach();
+  void FillLeanArm(int a, const LimbSegment* legs, int legCount, ReachLeanArm* arm) const;
+  float HandShareOnLegs(int a, const LimbSegment* legs, int legCount) const;
+  void RaiseThighsToReach();
   Status RefineArms();
   Status SolveLimb(Limb limb, const LimbIkProblem& problem);
   void RecordHandAnchors();
@@ -236,6 +240,7 @@ void Retargeter::Reset() {
   impl_->legGate = LegGateState();
   impl_->holdGate = LegGateState();
   impl_->leanState = ReachLeanState();
+  impl_->raiseState = {};
   impl_->sourceCut = SourceCutDetector();
 }
 
@@ -278,6 +283,7 @@ Status Retargeter::Impl::RunFrame(Span<const Transform> sourceLocal,
     legGate = LegGateState();
     holdGate = LegGateState();
     leanState = ReachLeanState();
+    raiseState = {};
   }
   EGOMAP_RETURN_IF_ERROR(RunBaseRetarget());
   const bool egocentric = options.mode == RetargetMode::kEgocentric;
@@ -390,6 +396,8 @@ Status Retargeter::Impl::RunEgocentric() {
       relax.segmentFrames = &targetSegmentFrames;
       EGOMAP_RETURN_IF_ERROR(relax.Run());
     }
+    // The last pass, from the leaned trunk: the seated thighs rise to what is still out of reach.
+    if (options.reachLean && pass > 0 && pass + 1 == options.passes) RaiseThighsToReach();
     if (pass + 1 == options.passes) RecordHandAnchors();
     EGOMAP_RETURN_IF_ERROR(SolveLimbs());
     // Once a frame, after the first pass: the next passes re-pose the leaned trunk and solve the
@@ -668,6 +676,51 @@ Status Retargeter::Impl::SolveLimbs() {
 // The reach lean (docs/choices.md "Reach lean"): the spine turns forward about its joint by the
 // smallest angle that brings each hand's target on the legs within reach (engine/reach_lean.h),
 // rate limited from frame to frame. Returns whether it turned.
+// Arm a's shoulder, hand target, reach and source extension (ReachLeanArm), and its legShare on
+// the leg capsules `legs`: the importance share there, ramped, times the source hand's contact
+// with them and how bent the source arm is.
+void Retargeter::Impl::FillLeanArm(int a, const LimbSegment* legs, int legCount,
+                                   ReachLeanArm* arm) const {
+  const Limb limb = a == 0 ? Limb::kLeftArm : Limb::kRightArm;
+  const HumanBone root = LimbRootBone(limb), mid = LimbMidBone(limb), end = LimbEndBone(limb);
+  const float sourceReach = source.segmentLength[Index(mid)] + source.segmentLength[Index(end)];
+  arm->shoulderWorld = targetPose.positionWorld[Index(root)];
+  arm->handTargetWorld = egocentricTargets.positionWorld[2 * a + 1];
+  arm->reach = target.segmentLength[Index(mid)] + target.segmentLength[Index(end)];
+  arm->sourceExtension =
+      sourceReach > 0.0f ? glm::length(sourcePose.positionWorld[Index(end)] -
+                                       sourcePose.positionWorld[Index(root)]) / sourceReach
+                         : 1.0f;
+  const float share = HandShareOnLegs(a, legs, legCount);
+  float gap = 3.4e38f;
+  const int hand = 2 * a + 1;
+  const float radius = options.surfaceGap ? sourceJointRadius[hand] : 0.0f;
+  for (int k = 0; k < legCount; ++k) {
+    const int element = CapsuleElementId(legs[k]);
+    if (!coordinates.entries[hand][element].valid) continue;
+    gap = std::min(gap, glm::length(coordinates.debug[hand][element].displacementWorld) - radius);
+  }
+  const float contact = 1.0f - Smoothstep(kLeanFullContactGap * source.height,
+                                          kLeanNoContactGap * source.height, gap);
+  // A source arm hanging straight is as long as it is: its hand lies where that length puts it
+  // (walking, the hands by the thighs), not where it reaches for a contact.
+  const float bent = 1.0f - Smoothstep(kLeanStraightFrom, kLeanStraight, arm->sourceExtension);
+  arm->legShare = glm::clamp((share - kLeanLegShareFrom) / (kLeanLegShareFull - kLeanLegShareFrom),
+                             0.0f, 1.0f) * contact * bent;
+}
+
+// The hand of arm a's importance share on the leg capsules `legs`, in [0, 1].
+float Retargeter::Impl::HandShareOnLegs(int a, const LimbSegment* legs, int legCount) const {
+  const int hand = 2 * a + 1;
+  float onLegs = 0.0f;
+  for (int k = 0; k < legCount; ++k) {
+    const EgocentricCoordinate& e = coordinates.entries[hand][CapsuleElementId(legs[k])];
+    if (e.valid) onLegs += e.importance;
+  }
+  const float sum = coordinates.importanceSum[hand];
+  return sum > 0.0f ? std::min(1.0f, onLegs / sum) : 0.0f;
+}
+
 bool Retargeter::Impl::LeanToReach() {
   const int spine = target.resolvedJoint[Index(HumanBone::kSpine)];
   const int parent = target.skeleton.parents[spine];
@@ -678,39 +731,7 @@ bool Retargeter::Impl::LeanToReach() {
                                   glm::vec3(1.0f, 0.0f, 0.0f));
   const LimbSegment legs[4] = {LimbSegment::kLeftUpperLeg, LimbSegment::kLeftLowerLeg,
                                LimbSegment::kRightUpperLeg, LimbSegment::kRightLowerLeg};
-  for (int a = 0; a < 2; ++a) {
-    const Limb limb = a == 0 ? Limb::kLeftArm : Limb::kRightArm;
-    const HumanBone root = LimbRootBone(limb), mid = LimbMidBone(limb), end = LimbEndBone(limb);
-    const float sourceReach = source.segmentLength[Index(mid)] + source.segmentLength[Index(end)];
-    ReachLeanArm& arm = lean.arms[a];
-    arm.shoulderWorld = targetPose.positionWorld[Index(root)];
-    arm.handTargetWorld = egocentricTargets.positionWorld[2 * a + 1];
-    arm.reach = target.segmentLength[Index(mid)] + target.segmentLength[Index(end)];
-    arm.sourceExtension =
-        sourceReach > 0.0f ? glm::length(sourcePose.positionWorld[Index(end)] -
-                                         sourcePose.positionWorld[Index(root)]) / sourceReach
-                           : 1.0f;
-    const int hand = 2 * a + 1;
-    // The importance share on the legs, ramped, times the source hand's contact.
-    float onLegs = 0.0f, gap = 3.4e38f;
-    const float radius = options.surfaceGap ? sourceJointRadius[hand] : 0.0f;
-    for (LimbSegment s : legs) {
-      const int element = CapsuleElementId(s);
-      const EgocentricCoordinate& e = coordinates.entries[hand][element];
-      if (!e.valid) continue;
-      onLegs += e.importance;
-      gap = std::min(gap, glm::length(coordinates.debug[hand][element].displacementWorld) - radius);
-    }
-    const float sum = coordinates.importanceSum[hand];
-    const float share = sum > 0.0f ? std::min(1.0f, onLegs / sum) : 0.0f;
-    const float contact = 1.0f - Smoothstep(kLeanFullContactGap * source.height,
-                                            kLeanNoContactGap * source.height, gap);
-    // A source arm hanging straight is as long as it is: its hand lies where that length puts it
-    // (walking, the hands by the thighs), not where it reaches for a contact.
-    const float bent = 1.0f - Smoothstep(kLeanStraightFrom, kLeanStraight, arm.sourceExtension);
-    arm.legShare = glm::clamp((share - kLeanLegShareFrom) / (kLeanLegShareFull - kLeanLegShareFrom),
-                              0.0f, 1.0f) * contact * bent;
-  }
+  for (int a = 0; a < 2; ++a) FillLeanArm(a, legs, 4, &lean.arms[a]);
   const float angle = StepReachLean(lean.Angle(), frameSeconds, &leanState);
   if (!(angle > 0.0f)) return false;
   const glm::quat parentWorld = RotationOf(targetGlobal[parent]);
@@ -720,6 +741,53 @@ bool Retargeter::Impl::LeanToReach() {
   ComputeGlobalMatrices(target.skeleton, Span<const Transform>(targetLocal),
                         Span<glm::mat4>(targetGlobal));
   return true;
+}
+
+// Seated thighs rise (reach_lean.h): on the last pass, with the trunk leaned, each seated leg
+// whose thigh a hand's target lies on beyond the arm's reach turns knee-up about its hip by the
+// ReachLean angle with the hip as pivot, rate limited. The leg's knee and foot targets turn
+// rigidly with it, and each hand's target by its importance share on that leg (the part of it
+// that lies on the thigh).
+void Retargeter::Impl::RaiseThighsToReach() {
+  const glm::vec3 leftWorld = glm::normalize(targetPose.rotationWorld[Index(HumanBone::kHips)] *
+                                             glm::vec3(1.0f, 0.0f, 0.0f));
+  for (int leg = 0; leg < 2; ++leg) {
+    const Limb limb = leg == 0 ? Limb::kLeftLeg : Limb::kRightLeg;
+    const HumanBone hip = LimbRootBone(limb), knee = LimbMidBone(limb);
+    const LimbSegment segments[2] = {UpperSegment(limb), LowerSegment(limb)};
+    // The source thigh's slope below the horizontal (world up: the floor's normal).
+    const glm::vec3 thighSource =
+        sourcePose.positionWorld[Index(knee)] - sourcePose.positionWorld[Index(hip)];
+    const float thighLength = glm::length(thighSource);
+    const float below = thighLength > 0.0f
+                            ? std::asin(glm::clamp(-thighSource.y / thighLength, -1.0f, 1.0f))
+                            : kRaiseStandingBelow;
+    const float seated = 1.0f - Smoothstep(kRaiseSeatedBelow, kRaiseStandingBelow, below);
+    ReachLean raise;
+    raise.pivotWorld = targetPose.positionWorld[Index(hip)];
+    raise.leftWorld = leftWorld;
+    raise.maxAngle = kRaiseMaxAngle;
+    for (int a = 0; a < 2; ++a) {
+      FillLeanArm(a, segments, 2, &raise.arms[a]);
+      raise.arms[a].legShare *= seated;
+      raise.arms[a].allowedExtension = kRaiseExtension;
+    }
+    const float angle = StepReachLean(seated > 0.0f ? raise.Angle() : 0.0f, frameSeconds,
+                                      &raiseState[leg], kRaiseRadiansPerSecond);
+    if (!(angle > 0.0f)) continue;
+    // Knee up: the shoulder turning forward about the hip is the thigh turning back up.
+    const glm::quat turn = glm::angleAxis(-angle, leftWorld);
+    for (int j = 2 * Index(limb); j < 2 * Index(limb) + 2; ++j) {
+      glm::vec3& p = egocentricTargets.positionWorld[j];
+      p = raise.pivotWorld + turn * (p - raise.pivotWorld);
+      egocentricTargets.rotationWorld[j] = glm::normalize(turn * egocentricTargets.rotationWorld[j]);
+    }
+    for (int a = 0; a < 2; ++a) {
+      const glm::quat handTurn = glm::angleAxis(-angle * HandShareOnLegs(a, segments, 2), leftWorld);
+      glm::vec3& p = egocentricTargets.positionWorld[2 * a + 1];
+      p = raise.pivotWorld + handTurn * (p - raise.pivotWorld);
+    }
+  }
 }
 
 // Each hand anchored to a capsule of the other arm keeps the distance from its axis that the
