@@ -78,19 +78,16 @@ struct ReachLeanState {
 float StepReachLean(float wanted, float frameSeconds, ReachLeanState* state,
                     float radiansPerSecond = kLeanRadiansPerSecond);
 
-// The seated thigh's rise (docs/choices.md "Reach lean", "Seated thighs rise"): where the leaned
-// trunk still leaves a hand's target on a seated thigh beyond the arm's reach (a trunk long for
-// the legs: toddler, shortLegs), that leg turns knee-up about its hip. Turning the thigh up by a
-// about the hip's left axis moves the target as turning the shoulder forward by a about the hip
-// does, so the angle is ReachLean::Angle() with the hip as the pivot and kRaiseMaxAngle.
-constexpr float kRaiseMaxAngle = 1.0472f;  // 60 degrees above the source's thigh
-// The knee and foot move |joint - hip| x this a second: 0.8 cm a frame for the foot of the
-// shortLegs_00 body at 30 fps. 1 rad/s moved bighead's toes 1.6 cm in a frame, over the
-// continuity test's allowance; 0.7 keeps 0.9 mm under it (tests/continuity_test.cc).
-// The rise brings the hand's target within this x reach, not the lean's 0.97: the arm stays
-// straight, and the bend from straight (where the arm magnifies every millimetre of the target's
-// approach into the elbow's swing, 1.9-2.8 cm in a frame on bighead) is left to the slower lean.
+// The seated thigh's rise (docs/choices.md "Seated thighs rise"): where the leaned trunk still
+// leaves a hand's target on a seated thigh beyond the arm's reach (a trunk long for the legs),
+// that leg turns knee-up about its hip. Turning the thigh up by a about the hip's left axis moves
+// the target as turning the shoulder forward by a about the hip does, so the angle is
+// ReachLean::Angle() with the hip as the pivot.
+constexpr float kRaiseMaxAngle = 1.0472f;  // radians (60 degrees)
+// The rise brings the target within this x reach, not the lean's 0.97: the arm stays straight and
+// the slower lean does the bend, which the arm magnifies into the elbow's swing.
 constexpr float kRaiseExtension = 1.03f;
+// The knee and foot move |joint - hip| x this a second: under the continuity test's allowance.
 constexpr float kRaiseRadiansPerSecond = 0.7f;
 // A thigh is seated when the source's points at most kRaiseSeatedBelow below the horizontal (full
 // rise), standing from kRaiseStandingBelow (none; smoothstep between): a standing leg carries the
