@@ -767,13 +767,17 @@ void Retargeter::Impl::RaiseThighsToReach() {
     raise.pivotWorld = targetPose.positionWorld[Index(hip)];
     raise.leftWorld = leftWorld;
     raise.maxAngle = kRaiseMaxAngle;
-    for (int a = 0; a < 2; ++a) {
-      FillLeanArm(a, segments, 2, &raise.arms[a]);
-      raise.arms[a].legShare *= seated;
-      raise.arms[a].allowedExtension = kRaiseExtension;
+    float wanted = 0.0f;  // a standing leg: none, and the arms are not read
+    if (seated > 0.0f) {
+      for (int a = 0; a < 2; ++a) {
+        FillLeanArm(a, segments, 2, &raise.arms[a]);
+        raise.arms[a].legShare *= seated;
+        raise.arms[a].allowedExtension = kRaiseExtension;
+      }
+      wanted = raise.Angle();
     }
-    const float angle = StepReachLean(seated > 0.0f ? raise.Angle() : 0.0f, frameSeconds,
-                                      &raiseState[leg], kRaiseRadiansPerSecond);
+    const float angle =
+        StepReachLean(wanted, frameSeconds, &raiseState[leg], kRaiseRadiansPerSecond);
     if (!(angle > 0.0f)) continue;
     // Knee up: the shoulder turning forward about the hip is the thigh turning back up.
     const glm::quat turn = glm::angleAxis(-angle, leftWorld);
