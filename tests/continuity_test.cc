@@ -72,9 +72,25 @@ constexpr NamedAllowance kNamedAllowances[] = {
     {"rltonoli_source_animation-entender", "alien", 0.017f},
 };
 
-float AllowanceFor(const std::string& motion, const std::string& character) {
+// With the effector extent on (RetargetOptions::effectorExtent; off by default) two more cases
+// are over the bound, pops that are not yet fixed and keep the extent off by default, listed
+// with their measured jumps so that a regression still fails (docs/choices.md "The proximity by
+// the extent"). In both the egocentric targets move under 1.1 cm a frame; the elbow jumps in the
+// solve after them:
+// - arms_crossed onto bighead: the right elbow 3.3 cm (its target 0.9 cm), the arm pair's rounds;
+// - sitting_hands_on_knees onto bighead: the right elbow 2.0 cm (its target 0.35 cm), the same
+//   with the arm pair off.
+constexpr NamedAllowance kExtentAllowances[] = {
+    {"arms_crossed", "bighead", 0.023f},
+    {"sitting_hands_on_knees", "bighead", 0.017f},
+};
+
+float AllowanceFor(const std::string& motion, const std::string& character, bool effectorExtent) {
   for (const NamedAllowance& a : kNamedAllowances)
     if (motion == a.motion && character == a.character) return a.allowance;
+  if (effectorExtent)
+    for (const NamedAllowance& a : kExtentAllowances)
+      if (motion == a.motion && character == a.character) return a.allowance;
   return kJumpAllowance;
 }
 constexpr float kReferenceFrameRate = 30.0f;
@@ -84,9 +100,11 @@ using test::LoadFile;
 // World position of every target joint, frame by frame.
 std::vector<std::vector<glm::vec3>> RetargetPositions(const Character& source,
                                                       const AnimationClip& clip,
-                                                      const Character& target, RetargetMode mode) {
+                                                      const Character& target, RetargetMode mode,
+                                                      bool effectorExtent) {
   RetargetOptions options;
   options.mode = mode;
+  options.effectorExtent = effectorExtent;
   auto r = Retargeter::Create(source, target, options);
   EXPECT_TRUE(r.ok()) << r.message();
   std::vector<std::vector<glm::vec3>> out;
@@ -149,15 +167,16 @@ std::map<std::string, Character> LoadCharacters() {
 }
 
 void CheckClip(const std::string& motion, const Character& source, const AnimationClip& clip,
-               const std::map<std::string, Character>& characters) {
+               const std::map<std::string, Character>& characters, bool effectorExtent = false) {
   for (const char* name : kCharacters) {
     if (!characters.count(name)) continue;
     const Character& target = characters.at(name);
-    const float allowance = AllowanceFor(motion, name) * (target.height / kReferenceHeight) *
+    const float allowance = AllowanceFor(motion, name, effectorExtent) *
+                            (target.height / kReferenceHeight) *
                             (kReferenceFrameRate / clip.frameRate);
-    const Jumps j =
-        CompareJumps(RetargetPositions(source, clip, target, RetargetMode::kEgocentric),
-                     RetargetPositions(source, clip, target, RetargetMode::kBaseline), allowance);
+    const Jumps j = CompareJumps(
+        RetargetPositions(source, clip, target, RetargetMode::kEgocentric, effectorExtent),
+        RetargetPositions(source, clip, target, RetargetMode::kBaseline, false), allowance);
     const char* joint = j.joint < 0 ? "-" : target.skeleton.names[j.joint].c_str();
     std::printf(
         "%-26s onto %-9s max jump ego %.4f base %.4f m | worst %s frame %d: ego %.4f "
@@ -181,6 +200,20 @@ TEST(Continuity, NoJointPopsAgainstTheBaselineOnTheShippedClips) {
   }
 }
 
+// The same with the hands' and feet's own extent: its proximity softened near contact
+// (EffectorProximityLength) keeps the blend from handing a hand to one element within a frame
+// (sitting_hands_on_knees onto the child went 2.4 cm a frame, clapping onto longarms 6.4 cm).
+TEST(Continuity, NoJointPopsAgainstTheBaselineWithTheEffectorExtent) {
+  const std::map<std::string, Character> characters = LoadCharacters();
+  for (const char* motion : kMotions) {
+    const Asset m = LoadFile(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
+    ASSERT_FALSE(m.clips.empty()) << motion;
+    auto source = BuildCharacter(m, {});
+    ASSERT_TRUE(source.ok()) << source.message();
+    CheckClip(motion, *source, m.clips[0], characters, true);
+  }
+}
+
 // Real mocap (SOURCES.md): boca (the right hand to the mouth, the left at the thigh), where an
 // earlier tie-break (knees forward, elbows back, taken only at a tie) moved the alien's tie, and
 // on main the alien's and bighead's knees popped 1.4 and 2.1 cm; and entender. Not the CMU
@@ -196,6 +229,7 @@ TEST(Continuity, NoJointPopsAgainstTheBaselineOnMocap) {
     auto source = BuildCharacter(m, {});
     ASSERT_TRUE(source.ok()) << source.message();
     CheckClip(motion, *source, m.clips[0], characters);
+    CheckClip(motion, *source, m.clips[0], characters, /*effectorExtent=*/true);
   }
 }
 

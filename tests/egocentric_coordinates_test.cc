@@ -80,6 +80,19 @@ TEST(EgocentricImportance, ProximityBothBranches) {
   EXPECT_FLOAT_EQ(ProximityImportance(2e-3f, kEps), 500.0f);
 }
 
+// The hand's proximity by its extent: sqrt(g^2 + (0.1 r_J)^2), so a gap of 0 gives 1/(0.1 r_J)
+// (286 for a 3.5 cm wrist, not the 1/epsilon = 1000 of eq. (1)) and a far gap stays ~g.
+TEST(EgocentricImportance, EffectorProximityIsSoftenedByTheWristRadius) {
+  EXPECT_FLOAT_EQ(EffectorProximityLength(0.0f, 0.035f), 0.0035f);
+  EXPECT_NEAR(ProximityImportance(EffectorProximityLength(0.0f, 0.035f), kEps), 285.714f, 1e-3f);
+  EXPECT_FLOAT_EQ(EffectorProximityLength(0.004f, 0.03f), 0.005f);  // 3-4-5: sqrt(4^2 + 3^2) mm
+  EXPECT_NEAR(EffectorProximityLength(0.12f, 0.035f), 0.1200510f, 1e-7f);
+  EXPECT_FLOAT_EQ(EffectorProximityLength(0.01f, 0.0f), 0.01f);  // no wrist radius: the gap
+  // Increasing in the gap: a nearer element never weighs less.
+  for (float g = 0.0f; g < 0.05f; g += 0.001f)
+    EXPECT_LT(EffectorProximityLength(g, 0.035f), EffectorProximityLength(g + 0.001f, 0.035f));
+}
+
 // Appendix A eq. (2) with the floor choice: epsilon (not cos epsilon ~ 1) when cos alpha <= eps.
 TEST(EgocentricImportance, OrthogonalityBothBranchesWithFloor) {
   EXPECT_FLOAT_EQ(OrthogonalityImportance(0.6f, kEps), 0.6f);

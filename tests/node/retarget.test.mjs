@@ -68,6 +68,10 @@ const AGREEMENT_CASES = [
     flags: ['--importance-cutoff', '1e-4'], options: { importanceCutoff: 1e-4 } },
   { mode: 'egocentric', name: 'egocentric with the exact blend (no importance cutoff)',
     flags: ['--importance-cutoff', '0'], options: { importanceCutoff: 0 } },
+  // The hands' and feet's own extent (docs/choices.md "Hands and feet on the skin"): EffectorExtent
+  // in the coordinates, the denormalisation's radii and crossing floor, and the contact anchor.
+  { mode: 'egocentric', name: 'egocentric with the effector extent',
+    flags: ['--effector-extent'], options: { effectorExtent: true } },
 ];
 for (const { mode, name, flags, options } of AGREEMENT_CASES) {
   test(`native and WASM ${name} retargeting agree within 1e-5`,
@@ -113,6 +117,25 @@ for (const { mode, name, flags, options } of AGREEMENT_CASES) {
       }
     });
 }
+
+// The agreement with the extent above covers it only if the extent changes the motion on this
+// case: the CLI's hands with and without it, apart by more than the agreement's tolerance.
+test('the effector extent moves the hands on the agreement case',
+  { skip: !which ? 'no character/motion available' : !existsSync(nativeCli) ?
+    `native CLI missing at ${nativeCli} (run scripts/test.d/10-native.sh)` : false },
+  () => {
+    const plain = nativeReport('egocentric').report;
+    const extent = nativeReport('egocentric', ['--effector-extent']).report;
+    let largest = 0;
+    for (const bone of ['leftHand', 'rightHand']) {
+      assert.ok(plain.positionsWorld[bone] && extent.positionsWorld[bone], `no ${bone} track`);
+      plain.positionsWorld[bone].forEach((p, f) => {
+        const q = extent.positionsWorld[bone][f];
+        largest = Math.max(largest, Math.hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
+      });
+    }
+    assert.ok(largest > 1e-3, `the extent moves the hands by only ${largest} m`);
+  });
 
 test('the CLI rejects a pass step outside (0, 1] and names it',
   { skip: !which ? 'no character/motion available' : !existsSync(nativeCli) ?

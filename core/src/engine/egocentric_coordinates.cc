@@ -152,6 +152,11 @@ float ProximityImportance(float displacementLength, float epsilon) {
   return displacementLength <= epsilon ? 1.0f / epsilon : 1.0f / displacementLength;
 }
 
+float EffectorProximityLength(float extentGap, float limbRadius) {
+  const float softening = kEffectorProximitySoftening * limbRadius;
+  return std::sqrt(extentGap * extentGap + softening * softening);
+}
+
 float OrthogonalityImportance(float cosAlpha, float epsilon) {
   // (choice, METHOD.md 3.3) floor epsilon instead of the printed cos(epsilon) ~ 1.
   return cosAlpha <= epsilon ? epsilon : cosAlpha;
@@ -398,8 +403,10 @@ float ComputeReferencesAndImportances(const ComputeEgocentricCoordinates& stage,
     if (joint->shape != nullptr && vLength > kTinyLength)  // toward the element: -v, joint frame
       extent = EffectorExtent(*joint->shape, glm::conjugate(joint->rotationWorld) * (v / -vLength));
     debug.limbExtent = extent;
-    const float proximityLength =
+    float proximityLength =
         stage.jointRadius != nullptr ? std::max(0.0f, vLength - extent) : vLength;
+    if (joint->shape != nullptr)
+      proximityLength = EffectorProximityLength(proximityLength, (*stage.jointRadius)[j]);
     c.importance = ProximityImportance(proximityLength, stage.epsilon) * orthogonality;
     c.pathLength = static_cast<uint8_t>(path.length);
     c.valid = true;

@@ -96,6 +96,13 @@ float NormalizedImportance(const EgocentricCoordinates& coordinates, int joint, 
 
 // Appendix A, eq. (1): lambda_p = 1/epsilon if |v| <= epsilon, else 1/|v|.
 float ProximityImportance(float displacementLength, float epsilon);
+// The proximity length of a hand or foot read by its extent, sqrt(g^2 + (k r_J)^2) with g its
+// extent gap max(0, |v| - r_J,e), r_J the wrist / ankle radius and k kEffectorProximitySoftening.
+// The extent's gap reaches 0 where the fingers' support plane meets an element (a knee 16 cm from
+// the wrist), and 1/g then hands that element the blend within a frame or two; softened, its
+// importance grows at most to 1/(k r_J) and evenly (docs/choices.md "The proximity by the extent").
+inline constexpr float kEffectorProximitySoftening = 0.1f;
+float EffectorProximityLength(float extentGap, float limbRadius);
 // Appendix A, eq. (2) with the floor choice: lambda_perp = epsilon if cos(alpha) <= epsilon,
 // else cos(alpha) (the printed cos(epsilon) would reward surfaces facing away; METHOD.md 3.3).
 float OrthogonalityImportance(float cosAlpha, float epsilon);
