@@ -172,6 +172,33 @@ TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
   EXPECT_EQ(gAllocations.load() - before, 0);
 }
 
+// The same with the hands' and feet's own extent (effectorExtent, off by default): the extents in
+// the coordinates, the denormalisation's radii and floor, the anchor (the output differs).
+TEST(Retargeter, NoHeapAllocationPerFrameWithTheEffectorExtent) {
+  Expected<Asset> motion = Status::Error("not loaded");
+  Expected<Character> source = Status::Error("not loaded"), target = Status::Error("not loaded");
+  LoadFoldedArmsOntoTheChild(&motion, &source, &target);
+  ASSERT_OK(motion);
+  ASSERT_OK(source);
+  ASSERT_OK(target);
+  RetargetOptions extent;
+  extent.effectorExtent = true;
+  auto r = Retargeter::Create(*source, *target, extent);
+  auto s = Retargeter::Create(*source, *target, {});
+  ASSERT_OK(r);
+  ASSERT_OK(s);
+  std::vector<Transform> pose(source->skeleton.jointCount());
+  std::vector<Transform> out(target->skeleton.jointCount()), outPlain(out.size());
+  ASSERT_OK(SampleClip(source->skeleton, motion->clips[0], 2.0f, pose));  // arms folded
+  ASSERT_OK((*r)->Retarget(pose, out));
+  ASSERT_OK((*s)->Retarget(pose, outPlain));
+  EXPECT_NE(out[target->humanoid[HumanBone::kLeftLowerArm]].rotation,
+            outPlain[target->humanoid[HumanBone::kLeftLowerArm]].rotation);
+  long before = gAllocations.load();
+  for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
+  EXPECT_EQ(gAllocations.load() - before, 0);
+}
+
 // The reach lean (reach_lean.h) on the shipped sitting_hands_on_knees onto the alien, hands on the
 // knees: the trunk leans (the output differs from the one without it), re-posed in the second
 // pass, with no allocation.
