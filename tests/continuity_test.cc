@@ -77,9 +77,10 @@ constexpr NamedAllowance kNamedAllowances[] = {
 // with their measured jumps so that a regression still fails (docs/choices.md "The proximity by
 // the extent"). In both the egocentric targets move under 1.1 cm a frame; the elbow jumps in the
 // solve after them:
-// - arms_crossed onto bighead: the right elbow 3.3 cm (its target 0.9 cm), the arm pair's rounds;
+// - arms_crossed onto bighead: the right elbow 3.3 cm (its target 0.9 cm), gone with the arm pair,
+//   the trunk clearance or the anchor off: the solve's stages after the second pass;
 // - sitting_hands_on_knees onto bighead: the right elbow 2.0 cm (its target 0.35 cm), the same
-//   with the arm pair off.
+//   with the arm pair off; the second pass's half re-pose (one pass: 0.96 cm).
 constexpr NamedAllowance kExtentAllowances[] = {
     {"arms_crossed", "bighead", 0.023f},
     {"sitting_hands_on_knees", "bighead", 0.017f},
