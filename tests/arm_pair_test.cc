@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "engine/geometry.h"
 #include "test_util.h"
@@ -274,6 +275,183 @@ TEST(ArmPair, ContinuousAsTheForearmsMeet) {
   EXPECT_LT(worst, 3.0f);
 }
 
+// Hands that touch each other (docs/choices.md "Hands that touch each other"): two hands whose
+// skin is a sphere of radius 0.05 around the wrist (the 26 support points at 0.05 along their
+// directions, so the extent along +-x is exactly 0.05), reaching in front of the chest on the
+// x axis. The left arm's hand at (x, 0, 0.3), the right's at (-x, 0, 0.3).
+EffectorShape SphereHand() {
+  EffectorShape shape;
+  for (int k = 0; k < kEffectorDirectionCount; ++k)
+    shape.pointCanonical[k] = 0.05f * EffectorDirection(k);
+  shape.calibrated = true;
+  return shape;
+}
+
+std::array<ArmChain, 2> ReachingArms(float x) {
+  std::array<ArmChain, 2> arms;
+  arms[0] = {{0.2f, 0.3f, 0}, {0.25f, 0, 0.1f}, {x, 0, 0.3f}};
+  arms[1] = {{-0.2f, 0.3f, 0}, {-0.25f, 0, 0.1f}, {-x, 0, 0.3f}};
+  return arms;
+}
+
+RefineArmPair HandsStage(const std::array<ArmChain, 2>& arms, float sourceX,
+                         const EffectorShape* shape, PosedSurface* source) {
+  *source = SurfaceOf(ReachingArms(sourceX));
+  // Thin source forearms, apart (the pair counts only where the forearms do not touch too).
+  for (LimbSegment s : {LimbSegment::kLeftLowerArm, LimbSegment::kRightLowerArm})
+    source->capsules[Index(s)].radius = 0.01f;
+  RefineArmPair r = Stage(arms, source);
+  r.sourceHeight = 1.0f;
+  for (int a = 0; a < 2; ++a) {
+    r.hands.sourceShape[a] = shape;
+    r.hands.targetShape[a] = shape;
+  }
+  r.hands.sourceHandWorld = {glm::vec3(sourceX, 0, 0.3f), glm::vec3(-sourceX, 0, 0.3f)};
+  return r;
+}
+
+// A trunk/head mesh whose every triangle is (a, b, c).
+PosedSurface PlaneTrunk(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  PosedSurface s{};
+  for (SurfaceTriangle& t : s.triangles) {
+    t.aWorld = a;
+    t.bWorld = b;
+    t.cWorld = c;
+  }
+  return s;
+}
+
+// Source hands touching (wrists 0.1 apart: gap 0); the target's 0.14 apart (gap 0.04, beyond the
+// dead band of 0.002 by 0.038): each hand moves 0.019 toward the other in the first round, which
+// leaves the gap at the band, so the second round does nothing.
+TEST(ArmPair, HandsThatTouchOnTheSourceComeTogether) {
+  const EffectorShape shape = SphereHand();
+  PosedSurface source;
+  const std::array<ArmChain, 2> arms = ReachingArms(0.07f);
+  const std::array<ArmChain, 2> out = RunStage(HandsStage(arms, 0.05f, &shape, &source));
+  ExpectVecNear(out[0].handWorld, glm::vec3(0.051f, 0, 0.3f), 1e-6f);
+  ExpectVecNear(out[1].handWorld, glm::vec3(-0.051f, 0, 0.3f), 1e-6f);
+  ExpectBoneLengthsKept(arms, out);
+  // Scaled by the height ratio: the source gap 0.002 (wrists 0.102 apart) at ratio 2 wants 0.004,
+  // the band 0.002 of the target's height 1: each hand moves (0.04 - 0.004 - 0.002) / 2 = 0.017.
+  RefineArmPair scaled = HandsStage(arms, 0.051f, &shape, &source);
+  scaled.heightRatio = 2.0f;
+  scaled.sourceHeight = 0.5f;
+  const std::array<ArmChain, 2> outScaled = RunStage(scaled);
+  ExpectVecNear(outScaled[0].handWorld, glm::vec3(0.053f, 0, 0.3f), 1e-6f);
+}
+
+// One-sided, and only where the source hands touch: hands nearer than the source's gap stay (not
+// pushed apart), and so do hands whose source hands are 0.08 apart (beyond handsNoGap, 0.04 of
+// the source height), or when the pair is off.
+TEST(ArmPair, HandsAreNotPushedApartNorPulledWhereTheSourceHandsAreApart) {
+  const EffectorShape shape = SphereHand();
+  PosedSurface source;
+  const std::array<ArmChain, 2> near = ReachingArms(0.04f);  // gap -0.02
+  const std::array<ArmChain, 2> outNear = RunStage(HandsStage(near, 0.05f, &shape, &source));
+  const std::array<ArmChain, 2> far = ReachingArms(0.07f);
+  const std::array<ArmChain, 2> outApart = RunStage(HandsStage(far, 0.09f, &shape, &source));
+  RefineArmPair off = HandsStage(far, 0.05f, &shape, &source);
+  off.handPair = false;
+  const std::array<ArmChain, 2> outOff = RunStage(off);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_EQ(outNear[a].handWorld, near[a].handWorld);
+    EXPECT_EQ(outApart[a].handWorld, far[a].handWorld);
+    EXPECT_EQ(outOff[a].handWorld, far[a].handWorld);
+  }
+  // Halfway through the fade (source gap 0.0225 of the height: weight 1/2): the gap 0.04 wants
+  // 0.0225, each hand moves 0.5 * 0.5 * (0.04 - 0.0225 - 0.002) = 0.003875 in the first round and
+  // 0.5 * 0.5 * (0.03225 - 0.0245) = 0.0019375 in the second.
+  const std::array<ArmChain, 2> outHalf =
+      RunStage(HandsStage(far, 0.05f + 0.5f * 0.0225f, &shape, &source));
+  EXPECT_NEAR(0.07f - outHalf[0].handWorld.x, 0.003875f + 0.0019375f, 1e-6f);
+}
+
+// The left hand is anchored on a plane it may not go into (x = 0.04, outward +x, the hand 0.03
+// off it): its share of the move is taken out entirely, so it stays, and the right hand comes
+// the rest of the way: 0.019 in the first round, (0.121 - 0.1 - 0.002) / 2 = 0.0095 in the
+// second, ending at x = -0.0415.
+TEST(ArmPair, AnAnchoredHandSlidesOverItsElementNotIntoIt) {
+  const EffectorShape shape = SphereHand();
+  PosedSurface source;
+  const std::array<ArmChain, 2> arms = ReachingArms(0.07f);
+  RefineArmPair r = HandsStage(arms, 0.05f, &shape, &source);
+  const PosedSurface trunk = PlaneTrunk({0.04f, -1, -1}, {0.04f, 1, -1}, {0.04f, 0, 2});
+  r.hands.trunkSurface = &trunk;
+  HandAnchorOnElement& plane = r.hands.anchors[0];
+  plane.known = true;
+  plane.distance = 0.03f;
+  const std::array<ArmChain, 2> out = RunStage(r);
+  ExpectVecNear(out[0].handWorld, arms[0].handWorld, 1e-6f);
+  ExpectVecNear(out[1].handWorld, glm::vec3(-0.0415f, 0, 0.3f), 1e-6f);
+  // Its target 0.02 off the plane but the IK's hand 0.03: it is not brought nearer than the IK
+  // had it (the pair only undoes its own lifting).
+  r.hands.anchors[0].distance = 0.02f;
+  const std::array<ArmChain, 2> outHeld = RunStage(r);
+  ExpectVecNear(outHeld[0].handWorld, arms[0].handWorld, 1e-6f);
+}
+
+// Mirrored hands (with a mirrored anchor) give the mirrored result.
+TEST(ArmPair, MirroredHandsGiveTheMirroredResult) {
+  const EffectorShape shape = SphereHand();
+  PosedSurface source, mirroredSource;
+  std::array<ArmChain, 2> arms = ReachingArms(0.07f);
+  arms[0].handWorld += glm::vec3(0.01f, 0.02f, -0.01f);
+  std::array<ArmChain, 2> mirrored;
+  for (int a = 0; a < 2; ++a)
+    mirrored[1 - a] = {Mirror(arms[a].shoulderWorld), Mirror(arms[a].elbowWorld),
+                       Mirror(arms[a].handWorld)};
+  RefineArmPair r = HandsStage(arms, 0.05f, &shape, &source);
+  const glm::vec3 a(0.04f, -1, -1), b(0.04f, 1, -1), c(0.06f, 0, 2);
+  const PosedSurface trunk = PlaneTrunk(a, b, c);
+  const PosedSurface mirroredTrunk = PlaneTrunk(Mirror(a), Mirror(c), Mirror(b));
+  HandAnchorOnElement plane;
+  plane.known = true;
+  plane.distance = 0.025f;
+  r.hands.anchors[0] = plane;
+  r.hands.trunkSurface = &trunk;
+  RefineArmPair m = HandsStage(mirrored, 0.05f, &shape, &mirroredSource);
+  m.hands.anchors[1] = plane;
+  m.hands.trunkSurface = &mirroredTrunk;
+  const std::array<ArmChain, 2> out = RunStage(r);
+  const std::array<ArmChain, 2> outMirrored = RunStage(m);
+  EXPECT_GT(glm::length(out[1].handWorld - arms[1].handWorld), 1e-3f);  // it did move
+  for (int a = 0; a < 2; ++a) {
+    ExpectVecNear(outMirrored[1 - a].elbowWorld, Mirror(out[a].elbowWorld), 1e-6f);
+    ExpectVecNear(outMirrored[1 - a].handWorld, Mirror(out[a].handWorld), 1e-6f);
+  }
+}
+
+// As the source hands come together (0.06 of the height apart to 0.06 into each other), the
+// refined hands move continuously: the largest move between neighbouring source poses halves
+// with the step (a jump would not), and stays within 10 times the step (the pair's weight ramps
+// over 3.5 % of the height, the forearms' over 2.3 %).
+float WorstHandMove(const EffectorShape& shape, float step) {
+  PosedSurface source;
+  const std::array<ArmChain, 2> arms = ReachingArms(0.07f);
+  glm::vec3 previous(0.0f);
+  float worst = 0.0f;
+  const int steps = static_cast<int>(std::lround(0.06f / step));
+  for (int k = 0; k <= steps; ++k) {
+    const float sourceX = 0.08f - k * step;
+    const std::array<ArmChain, 2> out = RunStage(HandsStage(arms, sourceX, &shape, &source));
+    if (k > 0) worst = std::max(worst, glm::length(out[0].handWorld - previous));
+    previous = out[0].handWorld;
+  }
+  return worst;
+}
+
+TEST(ArmPair, ContinuousAsTheSourceHandsMeet) {
+  const EffectorShape shape = SphereHand();
+  const float coarse = WorstHandMove(shape, 2.5e-4f);
+  const float fine = WorstHandMove(shape, 1.25e-4f);
+  std::printf("largest hand move per source step: %.3g m (step 2.5e-4), %.3g m (1.25e-4)\n",
+              coarse, fine);
+  EXPECT_GT(coarse, 0.0f);
+  EXPECT_LT(fine, 0.6f * coarse);
+  EXPECT_LT(coarse, 10.0f * 2.5e-4f);
+}
+
 TEST(ArmPair, RoundsZeroChangesNothing) {
   const std::array<ArmChain, 2> arms = CrossedArms(0.03f);
   const PosedSurface source = SurfaceOf(CrossedArms(0.3f));
@@ -334,6 +512,26 @@ TEST(ArmPairValidate, EachBadField) {
     RefineArmPair r = good;
     r.orderFadeIn = 0.0f;
     ExpectInvalid(r, "orderFadeIn must be positive and finite");
+  }
+  {
+    RefineArmPair r = good;
+    r.handsNoGap = r.handsFullGap;
+    ExpectInvalid(r, "handsFullGap and handsNoGap must be finite with 0 <= full < no");
+  }
+  {
+    RefineArmPair r = good;
+    r.handsDeadBand = -1.0f;
+    ExpectInvalid(r, "handsDeadBand must be finite and >= 0");
+  }
+  {
+    RefineArmPair r = good;
+    r.hands.sourceHandWorld[1].y = std::nanf("");
+    ExpectInvalid(r, "hands: the right hand is not finite");
+  }
+  {
+    RefineArmPair r = good;
+    r.hands.anchors[1].known = true;
+    ExpectInvalid(r, "hands: an anchor on the trunk needs trunkSurface");
   }
   {
     RefineArmPair r = good;

@@ -80,6 +80,9 @@ const std::map<std::string, double> kClassFloor = {
     {"bigHead", 0.96}};
 constexpr double kOverallFloor = 0.76;
 
+// Measured leftHand-rightHand contact-frames kept (HandsThatTouchEachOtherStayTogether).
+constexpr int kHandsBellyStocky = 13, kHandsBellyThick = 15, kHandsHeadThick = 13;
+
 TEST_F(BodySweep, GeneratedBodiesKeepTheirFloorsAndBeatTheBaseline) {
   SweepTally allEgo, allBase;
   int below = 0;
@@ -107,6 +110,61 @@ TEST_F(BodySweep, GeneratedBodiesKeepTheirFloorsAndBeatTheBaseline) {
               100 * allEgo.KeptFraction(), 100 * allBase.KeptFraction(), allEgo.measured, below);
   EXPECT_GE(allEgo.KeptFraction(), kOverallFloor);
   EXPECT_GT(allEgo.KeptFraction(), allBase.KeptFraction());
+}
+
+// Hands that touch each other on the source (docs/choices.md "Hands that touch each other"): on
+// the bodies where the hands, each mapped to its own spot of a wider belly or head, ended apart
+// (0 of the leftHand-rightHand contact-frames kept without it), the two hands meet with
+// `handPair` (off by default), and the clip's other contacts (the hands on the belly and head) are
+// not lost for it: at least as many as without it. Counts measured on this subset (2026-12-22).
+TEST_F(BodySweep, HandsThatTouchEachOtherStayTogether) {
+  struct Case {
+    const char* body;
+    const char* motion;
+    int handsKeptAtLeast;  // of the leftHand-rightHand contact-frames
+  };
+  // Not toddler_00: there the hands still do not meet and hands_on_belly loses 13 hand-pelvis
+  // contact-frames (docs/choices.md "Hands that touch each other": what is not solved).
+  const Case cases[] = {{"stocky_00", "hands_on_belly", kHandsBellyStocky},
+                        {"thickLimbed_00", "hands_on_belly", kHandsBellyThick},
+                        {"thickLimbed_00", "hands_on_head", kHandsHeadThick}};
+  const int handsPair =
+      ContactPartPairIndex(PartPair{static_cast<uint8_t>(BodyPart::kLeftHand),
+                                    static_cast<uint8_t>(BodyPart::kRightHand)});
+  ASSERT_GE(handsPair, 0);
+  const std::vector<SweepBody> bodies = SweepBodies(1);
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.body) + " " + c.motion);
+    const SweepBody* body = nullptr;
+    for (const SweepBody& b : bodies)
+      if (b.name == c.body) body = &b;
+    ASSERT_NE(body, nullptr);
+    const Motion* motion = nullptr;
+    for (const Motion& m : *motions_)
+      if (m.sweep.name == c.motion) motion = &m;
+    ASSERT_NE(motion, nullptr);
+    auto asset = GenerateCharacter(body->measurements, GeneratorOptions{body->name});
+    ASSERT_TRUE(asset.ok()) << asset.message();
+    auto character = BuildCharacter(*asset, {});
+    ASSERT_TRUE(character.ok()) << character.message();
+    auto surface = ContactSurface::Create(*character, &*asset);
+    ASSERT_TRUE(surface.ok()) << surface.message();
+    RetargetOptions pair;
+    pair.handPair = true;
+    auto with = ScoreSweepTarget(motion->sweep, *character, &*surface, {}, pair);
+    auto without = ScoreSweepTarget(motion->sweep, *character, &*surface, {}, {});
+    ASSERT_TRUE(with.ok() && without.ok());
+    const SkinContactSummary& w = with->egocentric.skin;
+    const SkinContactSummary& wo = without->egocentric.skin;
+    const int others = (w.kept - w.pairs[handsPair].kept), othersWithout =
+                                                                (wo.kept - wo.pairs[handsPair].kept);
+    std::printf("%-15s %-15s hands together %d / %d (without the hand pair %d); the other "
+                "contacts %d (without %d)\n",
+                c.body, c.motion, w.pairs[handsPair].kept, w.pairs[handsPair].measured,
+                wo.pairs[handsPair].kept, others, othersWithout);
+    EXPECT_GE(w.pairs[handsPair].kept, c.handsKeptAtLeast);
+    EXPECT_GE(others, othersWithout);
+  }
 }
 
 // Real characters (../shared/data/characters): CesiumMan and RiggedFigure.

@@ -22,7 +22,7 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   const std::vector<std::string> expected = {
       "mode",           "debug",          "usePlanes", "epsilon",         "passes", "surfaceGap",
       "trunkClearance", "contactAnchor",  "passStep",  "importanceCutoff", "armPair",
-      "effectorExtent", "footPlanting", "legsFollowSource", "reachLean", "paper"};
+      "handPair",       "effectorExtent", "footPlanting", "legsFollowSource", "reachLean", "paper"};
   EXPECT_EQ(names, expected);
   // The defaults the docs state (docs/choices.md): the list and the struct agree by construction,
   // these are the values themselves.
@@ -37,6 +37,7 @@ TEST(RetargetOptions, TheListNamesEveryFieldInStructOrder) {
   EXPECT_TRUE(defaults.surfaceGap && defaults.trunkClearance && defaults.contactAnchor &&
               defaults.armPair);
   EXPECT_FALSE(defaults.effectorExtent);
+  EXPECT_FALSE(defaults.handPair);
   EXPECT_FALSE(defaults.paper);
   EXPECT_TRUE(defaults.footPlanting && defaults.legsFollowSource);
   for (const RetargetOptionInfo& info : RetargetOptionInfos()) {

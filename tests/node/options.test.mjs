@@ -97,9 +97,12 @@ async function characters(egomap) {
   const sitClip = egomap.remapClip(sitMotion, 0, source);
   const d = asset('alien');
   const sitTarget = egomap.buildCharacter(d, { name: 'alien' });
-  return { source, target, clip, stepClip, sitClip, sitTarget,
+  // The hand pair acts only where the source hands touch each other: fingertips on the head.
+  const headMotion = load('hands_on_head');
+  const headClip = egomap.remapClip(headMotion, 0, source);
+  return { source, target, clip, stepClip, sitClip, sitTarget, headClip,
     free: () => [a, b, d, source, target, sitTarget, motion, clip, stepMotion, stepClip, sitMotion,
-      sitClip].forEach((o) => o.delete()) };
+      sitClip, headMotion, headClip].forEach((o) => o.delete()) };
 }
 
 test('every option can be set from JS and reaches the core', { skip:
@@ -142,16 +145,20 @@ async () => {
     const changed = { epsilon: 0.05, passes: 1, passStep: 1, importanceCutoff: 0.01,
       mode: 'baseline', debug: true,
       ...flipped(['usePlanes', 'surfaceGap', 'trunkClearance', 'contactAnchor', 'armPair',
-        'effectorExtent', 'footPlanting', 'legsFollowSource', 'reachLean', 'paper']) };
+        'handPair', 'effectorExtent', 'footPlanting', 'legsFollowSource', 'reachLean', 'paper']) };
     assert.deepEqual(Object.keys(changed).sort(), egomap.optionInfos.map((o) => o.name).sort());
     const sitReference = pose({}, c.sitClip, c.sitTarget);
+    const headReference = pose({}, c.headClip);
     for (const [name, value] of Object.entries(changed)) {
       const onStep = name in stepOptions;
       const onSit = name === 'reachLean';
+      const onHead = name === 'handPair';
       const others = onStep ? stepOptions[name] : {};
       const got = onSit ? pose({ [name]: value }, c.sitClip, c.sitTarget)
+        : onHead ? pose({ [name]: value }, c.headClip)
         : pose({ ...others, [name]: value }, onStep ? c.stepClip : c.clip);
-      const base = onStep ? stepReference[name] : onSit ? sitReference : reference;
+      const base = onStep ? stepReference[name] : onSit ? sitReference
+        : onHead ? headReference : reference;
       const expected = { ...egomap.defaultOptions(), ...others, [name]: value };
       // The retargeter holds the options in effect: `paper` turns the extensions off
       // (PaperOptions), so only its own field is compared.

@@ -418,7 +418,7 @@ test('ThreeRetargeter passes every core option, and only known ones', async () =
   const changed = { epsilon: 0.002, passes: 1, passStep: 1, importanceCutoff: 0,
     mode: 'baseline', debug: true,
     ...flipped(['usePlanes', 'surfaceGap', 'trunkClearance', 'contactAnchor', 'armPair',
-      'effectorExtent', 'footPlanting', 'legsFollowSource', 'reachLean']) };
+      'handPair', 'effectorExtent', 'footPlanting', 'legsFollowSource', 'reachLean']) };
   assert.deepEqual([...Object.keys(changed), 'paper'].sort(),
     egomap.optionInfos.map((o) => o.name).sort());
   const paper = new ThreeRetargeter(egomap, source.scene, target.scene, { paper: true });

@@ -44,6 +44,8 @@ bool ParseRetargetMode(const char* name, RetargetMode* out);
     "leave out blend entries below this share of a joint's importance; 0 = paper (\"Importance cutoff\")") \
   X(bool, armPair, true, 0, 1, kClosed, "no-arm-pair",                                           \
     "move the two arms together onto their mutual constraints after the IK (\"Arm pair refinement\")") \
+  X(bool, handPair, false, 0, 1, kClosed, "hand-pair",                                           \
+    "hands that touch each other on the source meet on the target (\"Hands that touch each other\")") \
   X(bool, effectorExtent, false, 0, 1, kClosed, "effector-extent",                               \
     "a hand's or foot's radius toward an element is its skin's extent that way (\"Effector extent\")") \
   X(bool, footPlanting, true, 0, 1, kClosed, "no-foot-planting",                                \

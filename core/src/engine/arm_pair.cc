@@ -99,6 +99,21 @@ Status RefineArmPair::Validate() const {
     AppendError(&errors, "orderFullGap and orderNoGap must be finite with 0 <= full < no");
   if (!(std::isfinite(orderFadeIn) && orderFadeIn > 0.0f))
     AppendError(&errors, "orderFadeIn must be positive and finite");
+  if (!(std::isfinite(handsFullGap) && std::isfinite(handsNoGap) && handsFullGap >= 0.0f &&
+        handsNoGap > handsFullGap))
+    AppendError(&errors, "handsFullGap and handsNoGap must be finite with 0 <= full < no");
+  if (!(std::isfinite(handsDeadBand) && handsDeadBand >= 0.0f))
+    AppendError(&errors, "handsDeadBand must be finite and >= 0");
+  for (int k = 0; k < 2; ++k) {
+    if (!IsFinite(hands.sourceHandWorld[k]) || !IsFinite(hands.sourceRotationWorld[k]) ||
+        !IsFinite(hands.targetRotationWorld[k]) || !IsFinite(hands.anchors[k].aWorld) ||
+        !IsFinite(hands.anchors[k].bWorld) ||
+        !(std::isfinite(hands.anchors[k].distance) && hands.anchors[k].distance >= 0.0f))
+      AppendError(&errors, k == 0 ? "hands: the left hand is not finite"
+                                  : "hands: the right hand is not finite");
+    if (hands.anchors[k].known && hands.anchors[k].trunk && hands.trunkSurface == nullptr)
+      AppendError(&errors, "hands: an anchor on the trunk needs trunkSurface");
+  }
   if (rounds < 0 || rounds > kMaxArmPairRounds)
     AppendError(&errors, "rounds " + std::to_string(rounds) + " is outside [0, " +
                              std::to_string(kMaxArmPairRounds) + "]");
@@ -155,10 +170,33 @@ using ArmPair = std::array<ArmChain, 2>;
 // the left x of the right), scaled, and the forearms' order and how much it counts.
 struct SourceArms {
   float allowed[2][2];
+  float handsWeight = 0.0f;  // how much the hands touch each other
+  float handsGap = 0.0f;     // their scaled gap, metres
   float orderSign = 1.0f;
   float orderWeight = 0.0f;
   float orderWanted = 0.0f;
 };
+
+bool ShapesKnown(const std::array<const EffectorShape*, 2>& shapes) {
+  return shapes[0] != nullptr && shapes[1] != nullptr && shapes[0]->calibrated &&
+         shapes[1]->calibrated;
+}
+
+// The gap between the two hands' skins along the line between their joints: the joints' distance
+// less each hand's extent toward the other (a support-point estimate, as EffectorGap measures a
+// hand against an element). False when it is unknown (no shapes, or the joints coincide).
+bool HandsGap(const std::array<const EffectorShape*, 2>& shapes,
+              const std::array<glm::vec3, 2>& handWorld,
+              const std::array<glm::quat, 2>& rotationWorld, float* gap) {
+  if (!ShapesKnown(shapes)) return false;
+  const glm::vec3 leftToRight = handWorld[1] - handWorld[0];
+  const float distance = glm::length(leftToRight);
+  if (!(distance > 1e-6f)) return false;
+  const glm::vec3 u = leftToRight / distance;
+  *gap = distance - EffectorExtent(*shapes[0], glm::conjugate(rotationWorld[0]) * u) -
+         EffectorExtent(*shapes[1], glm::conjugate(rotationWorld[1]) * -u);
+  return true;
+}
 
 SourceArms MeasureSourceArms(const RefineArmPair& stage) {
   SourceArms source;
@@ -188,6 +226,17 @@ SourceArms MeasureSourceArms(const RefineArmPair& stage) {
       Smoothstep(0.0f, stage.orderFadeIn * height, std::fabs(sourceOrder));
   // Half the scaled source separation: enough to keep the order, not a new contact.
   source.orderWanted = 0.5f * stage.heightRatio * std::fabs(sourceOrder);
+  float sourceHandsGap = 0.0f;
+  if (stage.handPair && HandsGap(stage.hands.sourceShape, stage.hands.sourceHandWorld,
+                                 stage.hands.sourceRotationWorld, &sourceHandsGap)) {
+    // Where the source forearms touch each other too (clapping), the forearm pairs and the planes
+    // already hold the arms together; pulling the hands as well took CesiumMan's forearms apart.
+    source.handsWeight =
+        (1.0f - Smoothstep(stage.handsFullGap * height, stage.handsNoGap * height,
+                           sourceHandsGap)) *
+        Smoothstep(stage.orderFullGap * height, stage.orderNoGap * height, sourceForearmGap);
+    source.handsGap = stage.heightRatio * sourceHandsGap;
+  }
   return source;
 }
 
@@ -255,6 +304,72 @@ bool AnchorHandsAndClearElbows(const RefineArmPair& stage, const ArmPair& now, f
   return any;
 }
 
+// The nearest point of the trunk/head mesh.
+glm::vec3 ClosestPointOnMesh(const PosedSurface& surface, const glm::vec3& p) {
+  glm::vec3 best = surface.triangles[0].aWorld;
+  float bestDistance = 3.4e38f;
+  for (const SurfaceTriangle& t : surface.triangles) {
+    const glm::vec3 q = ClosestPointOnTriangle(p, t.aWorld, t.bWorld, t.cWorld).point;
+    const float d = glm::dot(p - q, p - q);
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = q;
+    }
+  }
+  return best;
+}
+
+// The nearest point of the element hand a is held by (HandPairInput::anchors, known).
+glm::vec3 ClosestPointOnElement(const HandPairInput& hands, int a, const glm::vec3& p) {
+  const HandAnchorOnElement& e = hands.anchors[a];
+  return e.trunk ? ClosestPointOnMesh(*hands.trunkSurface, p)
+                 : ClosestPointOnSegment(p, e.aWorld, e.bWorld).point;
+}
+
+// Hands that touch each other on the source come as near each other as the source's scaled gap:
+// where the target gap exceeds it by more than a dead band, the excess beyond the band moves the
+// two hands toward each other along the line between them, half each, weighted by how much the
+// source hands touch. One-sided: hands nearer than the source's gap are not pushed apart, since
+// along the joints' line the support-point extents misjudge palms that face each other (clapping
+// sank deeper; docs/choices.md "Hands that touch each other"). Each hand loses the part of that
+// move that goes into the element nearest it and is brought back to that element where it has
+// come farther from it than its target or the IK had it (beyond the band, by the pair's weight):
+// a pair meeting over a wider belly or head slides over it instead of sinking into it or leaving
+// it. True when a hand was moved.
+bool KeepHandsTogether(const RefineArmPair& stage, const SourceArms& source, const ArmPair& now,
+                       const std::array<float, 2>& heldDistance, float tiny, Corrections* c) {
+  if (!(source.handsWeight > 0.0f)) return false;
+  const std::array<glm::vec3, 2> handWorld{now[0].handWorld, now[1].handWorld};
+  float gap = 0.0f;
+  if (!HandsGap(stage.hands.targetShape, handWorld, stage.hands.targetRotationWorld, &gap))
+    return false;
+  const float band = stage.handsDeadBand * stage.sourceHeight * stage.heightRatio;
+  const float beyond = std::max(0.0f, gap - source.handsGap - band);
+  const glm::vec3 u = glm::normalize(handWorld[1] - handWorld[0]);
+  bool any = false;
+  for (int a = 0; a < 2; ++a) {
+    glm::vec3 move = ((a == 0 ? 0.5f : -0.5f) * source.handsWeight * beyond) * u;
+    const HandAnchorOnElement& e = stage.hands.anchors[a];
+    if (e.known) {
+      const glm::vec3 away = handWorld[a] - ClosestPointOnElement(stage.hands, a, handWorld[a]);
+      const float distance = glm::length(away);
+      if (distance > tiny) {
+        const glm::vec3 n = away / distance;
+        const float into = glm::dot(move, n);
+        if (into < 0.0f) move -= into * n;
+        // Back toward the element where the hand has come off it (beyond the band).
+        const float off = std::max(0.0f, distance - heldDistance[a] - band);
+        move -= (source.handsWeight * off) * n;
+      }
+    }
+    if (move != glm::vec3(0.0f)) {
+      c->hand[a] += move;
+      any = true;
+    }
+  }
+  return any;
+}
+
 // The crossed forearms' order, on the moved arms: it has the last word, since the clearance
 // pushing both elbows out of the chest is what swaps crossed forearms (CMU 05_03). True when the
 // forearms were moved.
@@ -290,18 +405,27 @@ Status RefineArmPair::Run() const {
   }
   const SourceArms source = MeasureSourceArms(*this);
   const float tiny = 1e-6f * (l1[0] + l2[0]);
+  // How far from its element each hand may come: its target's distance, or the IK's where that
+  // left it farther (the pair only undoes its own lifting).
+  std::array<float, 2> heldDistance{0.0f, 0.0f};
+  for (int a = 0; a < 2; ++a)
+    if (hands.anchors[a].known)
+      heldDistance[a] = std::max(
+          hands.anchors[a].distance,
+          glm::length(arms[a].handWorld - ClosestPointOnElement(hands, a, arms[a].handWorld)));
   for (int round = 0; round < rounds; ++round) {
     Corrections c;
     // Nothing violated: the arms are left exactly as they are.
     const bool separated = SeparateArms(*this, source, now, tiny, &c);
     const bool anchored = AnchorHandsAndClearElbows(*this, now, tiny, &c);
+    const bool together = KeepHandsTogether(*this, source, now, heldDistance, tiny, &c);
     // An arm no correction acts on stays exactly where it is.
     for (int a = 0; a < 2; ++a)
       if (c.hand[a] != glm::vec3(0.0f) || c.elbow[a] != glm::vec3(0.0f))
         MoveArm(l1[a], l2[a], now[a].handWorld + c.hand[a], now[a].elbowWorld + c.elbow[a],
                 &now[a]);
     const bool ordered = KeepForearmOrder(*this, source, l1, l2, &now);
-    if (!separated && !anchored && !ordered) break;
+    if (!separated && !anchored && !together && !ordered) break;
   }
   *output = now;
   return Status::Ok();

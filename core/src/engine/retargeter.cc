@@ -98,6 +98,9 @@ struct Retargeter::Impl {
   // The last pass's contact anchors, and the hands' anchors on the other arm (RefineArmPair).
   ContactAnchors contactAnchors;
   std::array<HandAnchorOnArm, 2> handAnchors;
+  // The element each hand's anchor chose and the hand target's distance from it
+  // (RefineArmPair's hands that touch each other slide over it).
+  std::array<HandAnchorOnElement, 2> handAnchorElements;
   // Copies of the planes between capsules that overlap on the source, moved back by that overlap
   // (SolveLimbs), and the capsules the previous pass read (passStep).
   std::array<RelaxedPlane, kEgocentricPlaneCount> ikPlanes;
@@ -162,6 +165,7 @@ struct Retargeter::Impl {
   Status RefineArms();
   Status SolveLimb(Limb limb, const LimbIkProblem& problem);
   void RecordHandAnchors();
+  void RecordHandAnchorElement(int a, const ContactAnchor& anchor);
   void BuildIkPlanes();
   void StepCapsules();
   void FillDebug();
@@ -177,6 +181,7 @@ RetargetOptions PaperOptions(const RetargetOptions& options) {
   paper.trunkClearance = false;
   paper.contactAnchor = false;
   paper.armPair = false;
+  paper.handPair = false;
   paper.footPlanting = false;
   paper.legsFollowSource = false;
   paper.reachLean = false;
@@ -729,10 +734,13 @@ void Retargeter::Impl::RecordHandAnchors() {
     HandAnchorOnArm& h = handAnchors[a];
     h = HandAnchorOnArm();
     h.segment = UpperSegment(static_cast<Limb>(1 - a));
+    handAnchorElements[a] = HandAnchorOnElement();
     if (!options.contactAnchor) continue;
     const ContactAnchor& anchor = contactAnchors.joints[2 * a + 1];
+    if (options.handPair && anchor.element >= 0) RecordHandAnchorElement(a, anchor);
+    if (!(anchor.weight > 0.0f) || anchor.element < 0) continue;
     const int segment = anchor.element - kTrunkTriangleCount;
-    if (anchor.element < kTrunkTriangleCount || !(anchor.weight > 0.0f)) continue;
+    if (anchor.element < kTrunkTriangleCount) continue;
     if (LimbOf(static_cast<LimbSegment>(segment)) != static_cast<Limb>(1 - a)) continue;
     const SurfaceCapsule& c = targetSurface.capsules[segment];
     const glm::vec3 hand = egocentricTargets.positionWorld[2 * a + 1];
@@ -741,6 +749,34 @@ void Retargeter::Impl::RecordHandAnchors() {
     h.axisDistance =
         glm::length(hand - ClosestPointOnSegment(hand, c.startWorld, c.endWorld).point);
   }
+}
+
+// The trunk/head mesh (when the hand's anchor chose one of its triangles) or the leg capsule the
+// anchor chose, as this pass posed it, and the hand target's distance from it (from a capsule's
+// axis).
+void Retargeter::Impl::RecordHandAnchorElement(int a, const ContactAnchor& anchor) {
+  const glm::vec3 hand = egocentricTargets.positionWorld[2 * a + 1];
+  HandAnchorOnElement& e = handAnchorElements[a];
+  e.trunk = anchor.element < kTrunkTriangleCount;
+  if (e.trunk) {
+    float nearest = 3.4e38f;
+    for (const SurfaceTriangle& t : targetSurface.triangles)
+      nearest = std::min(nearest, glm::length(hand - ClosestPointOnTriangle(hand, t.aWorld, t.bWorld,
+                                                                            t.cWorld).point));
+    e.distance = nearest;
+  } else {
+    // The other arm moves in the refinement: a hand on it is held by HandAnchorOnArm instead.
+    const LimbSegment segment = static_cast<LimbSegment>(anchor.element - kTrunkTriangleCount);
+    if (LimbOf(segment) == Limb::kLeftArm || LimbOf(segment) == Limb::kRightArm) return;
+    const SurfaceCapsule& c = targetSurface.capsules[Index(segment)];
+    e.aWorld = c.startWorld;
+    e.bWorld = c.endWorld;
+    e.distance = glm::length(hand - ClosestPointOnSegment(hand, c.startWorld, c.endWorld).point);
+  }
+  // Known whatever the anchor's weight: a hand the pair pulls must not go into or leave the
+  // element it is nearest even where its wrist is too far for the anchor (fingertips on the
+  // head, hands_on_head onto the child: 2.2 % H off it with the anchor's weight).
+  e.known = true;
 }
 
 // RefineArmPair on the solved arms; an arm it moves is solved again by the limb IK toward the
@@ -780,6 +816,17 @@ Status Retargeter::Impl::RefineArms() {
   refine.targetForwardWorld =
       glm::normalize(targetPose.rotationWorld[Index(HumanBone::kChest)] * glm::vec3(0, 0, 1));
   refine.handAnchors = handAnchors;
+  for (int a = 0; a < 2; ++a) {
+    const HumanBone hand = LimbEndBone(static_cast<Limb>(a));
+    refine.hands.sourceShape[a] = &source.surface.effector[a];
+    refine.hands.targetShape[a] = &target.surface.effector[a];
+    refine.hands.sourceHandWorld[a] = sourcePose.positionWorld[Index(hand)];
+    refine.hands.sourceRotationWorld[a] = sourcePose.rotationWorld[Index(hand)];
+    refine.hands.targetRotationWorld[a] = targetPose.rotationWorld[Index(hand)];
+    refine.hands.anchors[a] = handAnchorElements[a];
+  }
+  refine.hands.trunkSurface = &targetSurface;
+  refine.handPair = options.handPair;
   if (options.trunkClearance) refine.clearances = &trunkClearances;
   std::array<ArmChain, 2> refined;
   refine.output = &refined;
