@@ -76,6 +76,9 @@ export interface RetargetOptions {
   /** Move the two arms together onto their mutual constraints after the IK ("Arm pair refinement")
    * (default true; CLI --no-arm-pair). */
   armPair: boolean;
+  /** Hands that touch each other on the source meet on the target ("Hands that touch each other")
+   * (default false; CLI --hand-pair). */
+  handPair: boolean;
   /** A hand's or foot's radius toward an element is its skin's extent that way ("Effector extent")
    * (default false; CLI --effector-extent). */
   effectorExtent: boolean;
