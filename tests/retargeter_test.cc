@@ -145,58 +145,45 @@ void LoadFoldedArmsOntoTheChild(Expected<Asset>* motion, Expected<Character>* so
   *target = BuildCharacter(*child, {});
 }
 
-// The same on the shipped folded arms onto the child, where the arm pair refinement and its
-// second limb IK run on every held frame (the output differs from the one without it).
-TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
+// Folded arms onto the child at 2 s: `options` must change `bone`'s output against `other`
+// (so the option's code runs), then ten frames with `options` allocate nothing.
+void ExpectFoldedArmsAllocateNothing(const RetargetOptions& options, const RetargetOptions& other,
+                                     HumanBone bone) {
   Expected<Asset> motion = Status::Error("not loaded");
   Expected<Character> source = Status::Error("not loaded"), target = Status::Error("not loaded");
   LoadFoldedArmsOntoTheChild(&motion, &source, &target);
   ASSERT_OK(motion);
   ASSERT_OK(source);
   ASSERT_OK(target);
-  RetargetOptions alone;
-  alone.armPair = false;
-  auto r = Retargeter::Create(*source, *target, {});
-  auto s = Retargeter::Create(*source, *target, alone);
+  auto r = Retargeter::Create(*source, *target, options);
+  auto s = Retargeter::Create(*source, *target, other);
   ASSERT_OK(r);
   ASSERT_OK(s);
   std::vector<Transform> pose(source->skeleton.jointCount());
-  std::vector<Transform> out(target->skeleton.jointCount()), outAlone(out.size());
+  std::vector<Transform> out(target->skeleton.jointCount()), outOther(out.size());
   ASSERT_OK(SampleClip(source->skeleton, motion->clips[0], 2.0f, pose));  // arms folded
   ASSERT_OK((*r)->Retarget(pose, out));
-  ASSERT_OK((*s)->Retarget(pose, outAlone));
-  EXPECT_NE(out[target->humanoid[HumanBone::kLeftUpperArm]].rotation,
-            outAlone[target->humanoid[HumanBone::kLeftUpperArm]].rotation);
+  ASSERT_OK((*s)->Retarget(pose, outOther));
+  EXPECT_NE(out[target->humanoid[bone]].rotation, outOther[target->humanoid[bone]].rotation);
   long before = gAllocations.load();
   for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
   EXPECT_EQ(gAllocations.load() - before, 0);
 }
 
+// The same on the shipped folded arms onto the child, where the arm pair refinement and its
+// second limb IK run on every held frame (the output differs from the one without it).
+TEST(Retargeter, NoHeapAllocationPerFrameWithTheArmPairRefinement) {
+  RetargetOptions alone;
+  alone.armPair = false;
+  ExpectFoldedArmsAllocateNothing({}, alone, HumanBone::kLeftUpperArm);
+}
+
 // The same with the hands' and feet's own extent (effectorExtent, off by default): the extents in
 // the coordinates, the denormalisation's radii and floor, the anchor (the output differs).
 TEST(Retargeter, NoHeapAllocationPerFrameWithTheEffectorExtent) {
-  Expected<Asset> motion = Status::Error("not loaded");
-  Expected<Character> source = Status::Error("not loaded"), target = Status::Error("not loaded");
-  LoadFoldedArmsOntoTheChild(&motion, &source, &target);
-  ASSERT_OK(motion);
-  ASSERT_OK(source);
-  ASSERT_OK(target);
   RetargetOptions extent;
   extent.effectorExtent = true;
-  auto r = Retargeter::Create(*source, *target, extent);
-  auto s = Retargeter::Create(*source, *target, {});
-  ASSERT_OK(r);
-  ASSERT_OK(s);
-  std::vector<Transform> pose(source->skeleton.jointCount());
-  std::vector<Transform> out(target->skeleton.jointCount()), outPlain(out.size());
-  ASSERT_OK(SampleClip(source->skeleton, motion->clips[0], 2.0f, pose));  // arms folded
-  ASSERT_OK((*r)->Retarget(pose, out));
-  ASSERT_OK((*s)->Retarget(pose, outPlain));
-  EXPECT_NE(out[target->humanoid[HumanBone::kLeftLowerArm]].rotation,
-            outPlain[target->humanoid[HumanBone::kLeftLowerArm]].rotation);
-  long before = gAllocations.load();
-  for (int i = 0; i < 10; ++i) ASSERT_OK((*r)->Retarget(pose, out));
-  EXPECT_EQ(gAllocations.load() - before, 0);
+  ExpectFoldedArmsAllocateNothing(extent, {}, HumanBone::kLeftLowerArm);
 }
 
 // The reach lean (reach_lean.h) on the shipped sitting_hands_on_knees onto the alien, hands on the
