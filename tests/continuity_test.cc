@@ -190,30 +190,24 @@ void CheckClip(const std::string& motion, const Character& source, const Animati
   }
 }
 
-TEST(Continuity, NoJointPopsAgainstTheBaselineOnTheShippedClips) {
+// Every shipped clip onto every shipped character (CheckClip's `effectorExtent`).
+void CheckShippedClips(bool effectorExtent) {
   const std::map<std::string, Character> characters = LoadCharacters();
   for (const char* motion : kMotions) {
     const Asset m = LoadFile(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
     ASSERT_FALSE(m.clips.empty()) << motion;
     auto source = BuildCharacter(m, {});
     ASSERT_TRUE(source.ok()) << source.message();
-    CheckClip(motion, *source, m.clips[0], characters);
+    CheckClip(motion, *source, m.clips[0], characters, effectorExtent);
   }
 }
+
+TEST(Continuity, NoJointPopsAgainstTheBaselineOnTheShippedClips) { CheckShippedClips(false); }
 
 // The same with the hands' and feet's own extent: its proximity softened near contact
 // (EffectorProximityLength) keeps the blend from handing a hand to one element within a frame
 // (sitting_hands_on_knees onto the child went 2.4 cm a frame, clapping onto longarms 6.4 cm).
-TEST(Continuity, NoJointPopsAgainstTheBaselineWithTheEffectorExtent) {
-  const std::map<std::string, Character> characters = LoadCharacters();
-  for (const char* motion : kMotions) {
-    const Asset m = LoadFile(test::SourcePath(std::string("assets/motions/") + motion + ".glb"));
-    ASSERT_FALSE(m.clips.empty()) << motion;
-    auto source = BuildCharacter(m, {});
-    ASSERT_TRUE(source.ok()) << source.message();
-    CheckClip(motion, *source, m.clips[0], characters, true);
-  }
-}
+TEST(Continuity, NoJointPopsAgainstTheBaselineWithTheEffectorExtent) { CheckShippedClips(true); }
 
 // Real mocap (SOURCES.md): boca (the right hand to the mouth, the left at the thigh), where an
 // earlier tie-break (knees forward, elbows back, taken only at a tie) moved the alien's tie, and
